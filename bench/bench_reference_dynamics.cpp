@@ -1,0 +1,21 @@
+// Google Benchmark suite: the reference RNEA on serial:N, the time unit every derivative method is compared to.
+#include <benchmark/benchmark.h>
+
+#include "cmtm/data.hpp"
+#include "cmtm/generators.hpp"
+
+namespace {
+
+void BM_ReferenceRnea(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const cmtm::Model model = cmtm::makeSerialArm(n, 1);
+  const cmtm::State x = cmtm::randomState(model, 7);
+  cmtm::Data data(model);
+  for (auto _ : st) benchmark::DoNotOptimize(cmtm::inverseDynamics(model, x, data).data());
+  st.counters["n"] = n;
+}
+BENCHMARK(BM_ReferenceRnea)->RangeMultiplier(2)->Range(5, 160);
+
+}  // namespace
+
+BENCHMARK_MAIN();

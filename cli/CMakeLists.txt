@@ -1,0 +1,8 @@
+add_executable(cmtm-bench
+  main.cpp
+  output_file.cpp
+  model_options.cpp
+  info_command.cpp
+)
+target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt)
+install(TARGETS cmtm-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,58 @@
+// cmtm-bench info MODEL: links, joints, sizes and mass of a model; --json writes the JSON model with a summary.
+#include <fmt/core.h>
+#include <memory>
+
+#include "cmtm/json_model.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "model_options.hpp"
+#include "output_file.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+struct InfoOptions {
+  ModelSelection model;
+  bool json = false;
+  std::string out = "-";
+};
+
+std::string infoText(const Model& m) {
+  std::string s = fmt::format("model {}: {} links, {} frames, nq = {}, nv = {}, total mass {:.4g} kg, gravity [{} {} {}]\n",
+                              m.name(), m.numLinks(), m.frames().size(), m.nq(), m.nv(), m.totalMass(),
+                              m.gravity().x(), m.gravity().y(), m.gravity().z());
+  s += fmt::format("{:>4}  {:<20} {:<20} {:<22} {:<10} {:<12} {:>4} {:>3} {:>4} {:>3} {:>9}\n", "#", "link", "parent",
+                   "joint", "type", "param", "q_ix", "nq", "v_ix", "nv", "mass [kg]");
+  for (int i = 0; i < m.numLinks(); ++i) {
+    const Link& L = m.link(i);
+    const bool multi = L.type == JointType::Spherical || L.type == JointType::Free;
+    s += fmt::format("{:>4}  {:<20} {:<20} {:<22} {:<10} {:<12} {:>4} {:>3} {:>4} {:>3} {:>9.4g}\n", i, L.name,
+                     L.parent >= 0 ? m.link(L.parent).name : "(world)", L.joint_name, toString(L.type),
+                     multi ? toString(L.param) : "-", L.q_index, L.nq, L.v_index, L.nv, L.inertia.mass);
+  }
+  if (!m.frames().empty()) {
+    s += "frames:\n";
+    for (const Frame& f : m.frames())
+      s += fmt::format("      {:<20} on {:<20} at [{:.4g} {:.4g} {:.4g}]\n", f.name, m.link(f.link).name, f.offset.p.x(),
+                       f.offset.p.y(), f.offset.p.z());
+  }
+  return s;
+}
+
+}  // namespace
+
+void registerInfoCommand(CLI::App& app, int& exit_code) {
+  auto opts = std::make_shared<InfoOptions>();
+  CLI::App* cmd = app.add_subcommand("info", "Print the links, joints (type, parameterization, q/v offsets), nq, nv "
+                                             "and total mass of a model");
+  addModelOptions(*cmd, opts->model, true);
+  cmd->add_flag("--json", opts->json, "write the equivalent JSON model with a summary (nq, nv, joint table)");
+  cmd->add_option("-o,--out", opts->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->callback([opts, &exit_code] {
+    const Model model = loadSelectedModel(opts->model);
+    writeOutput(opts->out, opts->json ? modelSummaryJson(model).dump(2) + "\n" : infoText(model));
+    exit_code = kExitSuccess;
+  });
+}
+
+}  // namespace cmtm::cli

@@ -1,0 +1,35 @@
+// cmtm-bench: CMTM derivatives of robot dynamics, their references, and the benchmarks that compare them.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "cmtm/error.hpp"
+#include "cmtm/version.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+
+int main(int argc, char** argv) {
+  using namespace cmtm::cli;
+  CLI::App app{"cmtm-bench: analytical derivatives of robot kinematics and dynamics with the Comprehensive Motion "
+               "Transformation Matrix (Ayusawa & Yoshida, IJRR 2018), checked against finite differences and "
+               "autodiff, and benchmarked.\nExit codes: 0 success, 1 a check failed, 2 usage or input error.",
+               "cmtm-bench"};
+  app.set_version_flag("--version", std::string("cmtm-bench ") + cmtm::version() + " (" + cmtm::gitRevision() + ")");
+  app.require_subcommand(1);
+  int exit_code = kExitSuccess;
+  registerInfoCommand(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  } catch (const cmtm::Error& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: unexpected failure: {}\n", e.what());
+    return kExitUsage;
+  }
+  return exit_code;
+}

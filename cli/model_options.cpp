@@ -1,0 +1,24 @@
+#include "model_options.hpp"
+
+#include <fmt/core.h>
+
+namespace cmtm::cli {
+
+void addModelOptions(CLI::App& app, ModelSelection& sel, bool positional) {
+  const std::string help = std::string("robot model: ") + modelSpecHelp();
+  if (positional)
+    app.add_option("model", sel.spec, help)->required();
+  else
+    app.add_option("-m,--model", sel.spec, help)->required();
+  app.add_flag("--floating-base", sel.options.floating_base, "add a free-floating base joint at the root");
+  app.add_option("--seed", sel.options.seed, "seed of the random model generators")->capture_default_str();
+}
+
+Model loadSelectedModel(const ModelSelection& sel) {
+  std::vector<std::string> warnings;
+  Model model = loadModel(sel.spec, sel.options, &warnings);
+  for (const std::string& w : warnings) fmt::print(stderr, "warning: {}: {}\n", sel.spec, w);
+  return model;
+}
+
+}  // namespace cmtm::cli

@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+set(CMTM_FIXTURES_DIR ${CMAKE_SOURCE_DIR}/fixtures)
+
+function(cmtm_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE cmtm cmtm_warnings GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+cmtm_add_test(test_so3 test_so3.cpp)
