@@ -21,14 +21,15 @@ class CapturedLog : public console_bridge::OutputHandler {
   CapturedLog(const CapturedLog&) = delete;
   CapturedLog& operator=(const CapturedLog&) = delete;
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages.push_back(text);
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors.push_back(text);
+    else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN) warnings.push_back(text);
   }
   std::string joined() const {
     std::string s;
-    for (const std::string& m : messages) s += (s.empty() ? "" : "; ") + m;
+    for (const std::string& m : errors) s += (s.empty() ? "" : "; ") + m;
     return s.empty() ? "urdfdom rejected the file" : s;
   }
-  std::vector<std::string> messages;
+  std::vector<std::string> errors, warnings;
 };
 
 Pose3d toPose(const urdf::Pose& p) {
@@ -122,7 +123,10 @@ Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOpt
     } catch (const std::exception& e) {
       throw Error(source + ": invalid URDF: " + e.what());
     }
-    if (!urdf_model) throw Error(source + ": invalid URDF: " + log.joined());
+    // urdfdom sometimes logs an error yet returns a model (e.g. an unparsable mass becomes 0): never accept that.
+    if (!urdf_model || !log.errors.empty()) throw Error(source + ": invalid URDF: " + log.joined());
+    if (warnings)
+      for (const std::string& w : log.warnings) warnings->push_back("urdfdom: " + w);
   }
   try {
     const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
