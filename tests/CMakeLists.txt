@@ -10,3 +10,5 @@ function(cmtm_add_test name)
 endfunction()
 
 cmtm_add_test(test_so3 test_so3.cpp)
+cmtm_add_test(test_reference_dynamics test_reference_dynamics.cpp)
+cmtm_add_test(test_model_io test_model_io.cpp)

@@ -185,12 +185,9 @@ RigidInertia combineInertia(const RigidInertia& a, const RigidInertia& b) {
   const double m = a.mass + b.mass;
   if (m <= 0.0) return RigidInertia{0.0, Vector3d::Zero(), a.inertia_com + b.inertia_com};
   const Vector3d c = (a.mass * a.com + b.mass * b.com) / m;
-  // Parallel-axis theorem for each part about the common COM.
-  const auto shift = [&](const RigidInertia& x) {
-    const Vector3d d = x.com - c;
-    return x.inertia_com + x.mass * (d.squaredNorm() * Matrix3d::Identity() - d * d.transpose());
-  };
-  return RigidInertia{m, c, shift(a) + shift(b)};
+  // Parallel-axis theorem for each part about the common COM: I + m (|d|^2 1 - d d^T) = I - m d^ d^.
+  const Matrix3d Da = skew<double>(Vector3d(a.com - c)), Db = skew<double>(Vector3d(b.com - c));
+  return RigidInertia{m, c, a.inertia_com - a.mass * Da * Da + b.inertia_com - b.mass * Db * Db};
 }
 
 LinkSpec linkSpec(const Model& model, int index) {

@@ -1,0 +1,254 @@
+// Model construction, generators, URDF and JSON loading: sizes, validation errors that name the problem, the
+// JSON round trip, and determinism of seeded generators and states.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cmtm/error.hpp"
+#include "cmtm/generators.hpp"
+#include "cmtm/json_model.hpp"
+#include "cmtm/urdf_loader.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+using cmtm::test::fixture;
+
+namespace {
+
+// Runs `load` and returns the error message it throws (fails the test if it does not throw).
+template <class F>
+std::string errorOf(F&& load) {
+  try {
+    load();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected cmtm::Error";
+  return "";
+}
+
+}  // namespace
+
+TEST(Generators, SizesMatchTheirDescription) {
+  EXPECT_EQ(loadModel("serial:80").nv(), 80);
+  const Model sph = loadModel("spherical:5");
+  EXPECT_EQ(sph.nv(), 15);
+  EXPECT_EQ(sph.nq(), 15);
+  const Model sph_tan = loadModel("spherical:5:tangent");
+  EXPECT_EQ(sph_tan.nv(), 15);
+  EXPECT_EQ(sph_tan.nq(), 20);
+  const Model h = loadModel("humanoid:tangent");
+  EXPECT_GE(h.nv(), 30);
+  EXPECT_LE(h.nv(), 40);
+  EXPECT_EQ(h.link(0).type, JointType::Free);
+  EXPECT_EQ(h.nq(), h.nv() + 1 + 2);  // free quaternion adds 1, two spherical shoulders add 1 each
+  EXPECT_NEAR(h.totalMass(), 39.6, 0.1 * 39.6);
+  EXPECT_EQ(loadModel("tree:20").numLinks(), 20);
+}
+
+TEST(Generators, SameSeedSameModelOtherSeedOtherModel) {
+  const auto dump = [](const std::string& spec, std::uint64_t seed) {
+    ModelOptions o;
+    o.seed = seed;
+    return modelToJson(loadModel(spec, o)).dump();
+  };
+  for (const char* spec : {"serial:6", "tree:9", "humanoid", "spherical:3"}) {
+    EXPECT_EQ(dump(spec, 5), dump(spec, 5)) << spec;
+    EXPECT_NE(dump(spec, 5), dump(spec, 6)) << spec;
+  }
+}
+
+TEST(Generators, RandomTreeHasEveryJointKindAndBranches) {
+  const Model m = loadModel("tree:40");
+  int count[5] = {0, 0, 0, 0, 0};
+  int branching = 0;
+  for (const Link& L : m.links()) {
+    ++count[static_cast<int>(L.type)];
+    if (L.children.size() > 1) ++branching;
+  }
+  EXPECT_GT(count[static_cast<int>(JointType::Revolute)], 0);
+  EXPECT_GT(count[static_cast<int>(JointType::Prismatic)], 0);
+  EXPECT_GT(count[static_cast<int>(JointType::Spherical)], 0);
+  EXPECT_GT(count[static_cast<int>(JointType::Fixed)], 0);
+  EXPECT_GT(branching, 0);
+}
+
+TEST(ModelSource, BadGeneratorNamesAreErrors) {
+  EXPECT_NE(errorOf([] { loadModel("serial:0"); }).find("positive"), std::string::npos);
+  EXPECT_NE(errorOf([] { loadModel("serial:abc"); }).find("'abc'"), std::string::npos);
+  EXPECT_NE(errorOf([] { loadModel("robotarm"); }).find("unknown model"), std::string::npos);
+  EXPECT_NE(errorOf([] { loadModel("missing.urdf"); }).find("missing.urdf: cannot open"), std::string::npos);
+}
+
+TEST(ModelBuilder, RejectsUnphysicalOrInconsistentLinks) {
+  const auto single = [](LinkSpec s) {
+    ModelBuilder b;
+    b.addLink(s);
+  };
+  LinkSpec s;
+  s.name = "arm";
+  s.type = JointType::Revolute;
+  s.inertia.mass = -1;
+  EXPECT_NE(errorOf([&] { single(s); }).find("link 'arm': negative mass"), std::string::npos);
+  s.inertia.mass = 1;
+  s.inertia.inertia_com << 1, 0, 0, 0, 1, 0, 0, 0.5, 1;
+  EXPECT_NE(errorOf([&] { single(s); }).find("not symmetric"), std::string::npos);
+  s.inertia.inertia_com = Matrix3d::Identity();
+  s.axis.setZero();
+  EXPECT_NE(errorOf([&] { single(s); }).find("zero or non-finite axis"), std::string::npos);
+  s.axis = Vector3d::UnitX();
+  s.offset.p.x() = std::nan("");
+  EXPECT_NE(errorOf([&] { single(s); }).find("finite"), std::string::npos);
+  s.offset.p.setZero();
+  s.offset.R(0, 0) = 2.0;
+  EXPECT_NE(errorOf([&] { single(s); }).find("rotation"), std::string::npos);
+  EXPECT_NE(errorOf([] {
+              ModelBuilder b;
+              LinkSpec a;
+              a.name = "a";
+              b.addLink(a).addLink(a);
+            }).find("duplicate link name"),
+            std::string::npos);
+}
+
+TEST(ModelBuilder, FloatingBaseOption) {
+  ModelOptions o;
+  o.floating_base = true;
+  const Model serial = loadModel("serial:4", o);  // revolute root: a massless free link is inserted
+  EXPECT_EQ(serial.nv(), 10);
+  EXPECT_EQ(serial.link(0).type, JointType::Free);
+  EXPECT_EQ(serial.link(0).param, Parameterization::Tangent);
+  const Model arm = loadModel(fixture("serial_arm.urdf"), o);  // fixed root becomes free
+  EXPECT_EQ(arm.nv(), 13);
+  EXPECT_EQ(arm.numLinks(), loadModel(fixture("serial_arm.urdf")).numLinks());
+  EXPECT_NE(errorOf([&] { loadModel("humanoid", o); }).find("already free-floating"), std::string::npos);
+}
+
+TEST(UrdfLoader, LoadsFixturesWithMergedFixedJointsAsFrames) {
+  const Model arm = loadUrdf(fixture("serial_arm.urdf"));
+  EXPECT_EQ(arm.nv(), 7);
+  EXPECT_EQ(arm.numLinks(), 8);  // base + 7 moving links; flange, tool, tcp merged
+  EXPECT_EQ(arm.frame("tcp").link, arm.findLink("link7"));
+  EXPECT_EQ(arm.frame("flange").link, arm.findLink("link7"));
+  EXPECT_NEAR(arm.totalMass(), 4.0 + 3.2 + 2.9 + 2.1 + 1.8 + 1.2 + 0.9 + 0.45 + 0.2 + 0.6, 1e-12);
+  EXPECT_THROW(arm.frame("no_such_frame"), Error);
+
+  std::vector<std::string> warnings;
+  const Model tree = loadUrdf(fixture("branching_tree.urdf"), {}, &warnings);
+  EXPECT_EQ(tree.nv(), 9);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("r_finger_b"), std::string::npos);
+
+  const Model quad = loadUrdf(fixture("floating_quadruped.urdf"));
+  EXPECT_EQ(quad.nv(), 18);
+  EXPECT_EQ(quad.nq(), 19);
+  EXPECT_EQ(quad.link(quad.findLink("trunk")).type, JointType::Free);
+}
+
+TEST(UrdfLoader, MergedInertiaEqualsTheSumOfItsParts) {
+  // link7 carries link7 + flange + tool: total mass and first moment must add up.
+  const Model arm = loadUrdf(fixture("serial_arm.urdf"));
+  const RigidInertia& in = arm.link(arm.findLink("link7")).inertia;
+  EXPECT_NEAR(in.mass, 0.45 + 0.2 + 0.6, 1e-14);
+  const Pose3d flange = arm.frame("flange").offset, tool = arm.frame("tool").offset;
+  const Vector3d first_moment = 0.45 * Vector3d(0, 0, 0.03) + 0.2 * (flange.R * Vector3d(0, 0, 0.01) + flange.p) +
+                                0.6 * (tool.R * Vector3d(0, 0.01, 0.02) + tool.p);
+  EXPECT_LT((in.mass * in.com - first_moment).norm(), 1e-14);
+}
+
+struct BadInput {
+  const char* file;
+  const char* expected;  // a phrase the message must contain, besides the file name
+};
+
+class BadModelFile : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(BadModelFile, GivesAnErrorNamingFileAndProblem) {
+  const std::string path = fixture(std::string("bad/") + GetParam().file);
+  const std::string msg = errorOf([&] { loadModel(path); });
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find(GetParam().expected), std::string::npos) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Fixtures, BadModelFile,
+    ::testing::Values(BadInput{"malformed.urdf", "invalid URDF"}, BadInput{"planar_joint.urdf", "planar"},
+                      BadInput{"missing_limit.urdf", "does not specify limits"},
+                      BadInput{"negative_mass.urdf", "link 'arm': negative mass"},
+                      BadInput{"non_psd_inertia.urdf", "link 'arm': inertia matrix is not positive"},
+                      BadInput{"nan_value.urdf", "[nan]"}, BadInput{"inf_mass.urdf", "mass [inf]"},
+                      BadInput{"zero_axis.urdf", "joint 'j1': axis"}, BadInput{"malformed.json", "malformed JSON"},
+                      BadInput{"unknown_joint_type.json", "links[1].joint.type: unknown joint type 'helical'"},
+                      BadInput{"missing_inertia.json", "links[0].inertial: missing field 'inertia'"},
+                      BadInput{"non_psd_inertia.json", "links[0].inertial.inertia"},
+                      BadInput{"unknown_parent.json", "parent 'torso'"},
+                      BadInput{"bad_parameterization.json", "parameterization: unknown value 'euler'"}));
+
+class JsonRoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(JsonRoundTrip, SummaryJsonLoadsBackToTheSameModel) {
+  const Model a = loadModel(GetParam());
+  const nlohmann::json j = modelSummaryJson(a);
+  EXPECT_EQ(j.at("nq"), a.nq());
+  EXPECT_EQ(j.at("nv"), a.nv());
+  const Model b = modelFromJson(nlohmann::json::parse(j.dump()), "roundtrip");
+  EXPECT_EQ(modelToJson(a).dump(), modelToJson(b).dump());
+  const State s = randomState(a, 81);
+  Data da(a), db(b);
+  EXPECT_EQ(inverseDynamics(a, s, da), inverseDynamics(b, s, db));  // bit-identical
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, JsonRoundTrip, ::testing::ValuesIn(test::allModelSpecs()));
+
+TEST(JsonModel, AcceptsRpyOriginsAndRejectsUnknownFields) {
+  const nlohmann::json ok = nlohmann::json::parse(R"({"links": [{"name": "a", "joint": {"type": "revolute",
+      "axis": [0, 0, 2], "origin": {"xyz": [0, 0, 1], "rpy": [0, 0, 1.5707963267948966]}}}]})");
+  const Model m = modelFromJson(ok, "inline");
+  EXPECT_NEAR(m.link(0).offset.R(1, 0), 1.0, 1e-15);
+  EXPECT_NEAR(m.link(0).axis.z(), 1.0, 1e-15);  // normalized
+  nlohmann::json typo = ok;
+  typo["links"][0]["joint"]["axsi"] = {1, 0, 0};
+  EXPECT_NE(errorOf([&] { modelFromJson(typo, "inline"); }).find("links[0].joint.axsi: unknown field"),
+            std::string::npos);
+}
+
+TEST(State, RandomStatesAreValidAndDeterministic) {
+  for (const std::string& spec : test::allModelSpecs()) {
+    const Model m = loadModel(spec);
+    const State a = randomState(m, 3), b = randomState(m, 3);
+    EXPECT_NO_THROW(validateState(m, a)) << spec;
+    EXPECT_EQ(a.q, b.q);
+    EXPECT_EQ(a.ddq, b.ddq);
+    for (const Link& L : m.links()) {
+      if (L.type == JointType::Spherical && L.param == Parameterization::Coordinates) {
+        EXPECT_LT(a.q.segment<3>(L.q_index).norm(), M_PI);
+      }
+    }
+  }
+}
+
+TEST(State, JsonRoundTripAndErrors) {
+  const Model m = loadModel("spherical:2:tangent");
+  const State s = randomState(m, 4);
+  const State r = stateFromJson(m, nlohmann::json::parse(stateToJson(s).dump()), "inline");
+  EXPECT_EQ(s.q, r.q);
+  EXPECT_EQ(s.dq, r.dq);
+  nlohmann::json bad = stateToJson(s);
+  bad["q"][0] = 2.0;  // breaks the unit norm of the first quaternion
+  EXPECT_NE(errorOf([&] { stateFromJson(m, bad, "x.json"); }).find("x.json: field 'q[0..3]'"), std::string::npos);
+  bad = stateToJson(s);
+  bad["dq"].erase(0);
+  EXPECT_NE(errorOf([&] { stateFromJson(m, bad, "x.json"); }).find("field 'dq': expected 6 values, got 5"),
+            std::string::npos);
+  bad = stateToJson(s);
+  bad["ddq"][2] = "fast";
+  EXPECT_NE(errorOf([&] { stateFromJson(m, bad, "x.json"); }).find("'ddq[2]' is not a number"), std::string::npos);
+  const Model arm = loadModel("serial:7");
+  EXPECT_NE(errorOf([&] { loadState(arm, fixture("bad/state_wrong_length.json")); }).find("field 'q': expected 7"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { loadState(arm, fixture("bad/state_nan.json")); }).find("malformed JSON"), std::string::npos);
+  State inf = randomState(arm, 1);
+  inf.dq[3] = INFINITY;
+  EXPECT_NE(errorOf([&] { validateState(arm, inf); }).find("'dq[3]' is not finite"), std::string::npos);
+}
