@@ -12,3 +12,9 @@ endfunction()
 cmtm_add_test(test_so3 test_so3.cpp)
 cmtm_add_test(test_reference_dynamics test_reference_dynamics.cpp)
 cmtm_add_test(test_model_io test_model_io.cpp)
+
+# End-to-end checks of the command line (exit codes, errors, outputs).
+add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
+
+cmtm_add_test(test_reference_jet test_reference_jet.cpp)
+target_include_directories(test_reference_jet PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -105,7 +105,7 @@ Mat3<S> rightJacobianSecondDerivative(const Vec3<S>& phi, const Vec3<S>& u, cons
 // Rotation of a unit quaternion stored as [qx, qy, qz, qw] (the order of Pinocchio and of our state files).
 template <class S, class Q>
 Mat3<S> quaternionToRotation(const Q& q) {
-  const S x = q[0], y = q[1], z = q[2], w = q[3];
+  const S x = S(q[0]), y = S(q[1]), z = S(q[2]), w = S(q[3]);
   Mat3<S> R;
   R << S(1) - S(2) * (y * y + z * z), S(2) * (x * y - z * w), S(2) * (x * z + y * w),  //
       S(2) * (x * y + z * w), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - x * w),   //

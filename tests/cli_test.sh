@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# End-to-end checks of the cmtm-bench command: exit codes, error lines, JSON output, no partial files.
+# Usage: cli_test.sh path/to/cmtm-bench path/to/fixtures
+set -u
+BIN=$1
+FIX=$2
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+passed=0
+failed=0
+
+# expect CODE DESCRIPTION -- COMMAND...: runs COMMAND, checks its exit code; output in $TMP/out, $TMP/err.
+expect() {
+  local code=$1 what=$2
+  shift 3
+  "$@" >"$TMP/out" 2>"$TMP/err"
+  local rc=$?
+  if [ "$rc" -eq "$code" ]; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1))
+    echo "FAIL: $what: exit $rc, expected $code"
+    sed 's/^/  stderr: /' "$TMP/err" | head -5
+  fi
+}
+contains() {  # contains FILE TEXT DESCRIPTION
+  if grep -qF -- "$2" "$1"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $3: '$2' not in $1"; fi
+}
+
+expect 0 "help" -- "$BIN" --help
+contains "$TMP/out" "info" "top-level help lists info"
+expect 0 "info help" -- "$BIN" info --help
+expect 0 "version" -- "$BIN" --version
+contains "$TMP/out" "cmtm-bench" "version text"
+expect 2 "no subcommand" -- "$BIN"
+expect 2 "unknown option" -- "$BIN" info serial:3 --frobnicate
+
+for model in serial:7 spherical:5 spherical:5:tangent humanoid humanoid:tangent tree:12 \
+             "$FIX/serial_arm.urdf" "$FIX/branching_tree.urdf" "$FIX/floating_quadruped.urdf" "$FIX/branching_tree.json"; do
+  expect 0 "info $model" -- "$BIN" info "$model"
+  contains "$TMP/out" "nv =" "info $model prints sizes"
+done
+expect 0 "info humanoid prints joint types" -- "$BIN" info humanoid:tangent
+contains "$TMP/out" "spherical  tangent" "parameterization column"
+
+# --json round trip: the written model loads back and describes the same model.
+expect 0 "info --json" -- "$BIN" info "$FIX/serial_arm.urdf" --json --out "$TMP/arm.json"
+contains "$TMP/arm.json" '"nv": 7' "summary nv"
+contains "$TMP/arm.json" '"q_index"' "joint table"
+expect 0 "info of the written JSON" -- "$BIN" info "$TMP/arm.json" --json --out "$TMP/arm2.json"
+if cmp -s "$TMP/arm.json" "$TMP/arm2.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: JSON round trip differs"; fi
+expect 0 "floating base" -- "$BIN" info "$FIX/serial_arm.urdf" --floating-base
+contains "$TMP/out" "nv = 13" "floating base adds 6 DOF"
+
+# Bad inputs: exit 2, one clear error line naming the file, and no output file left behind.
+for bad in "$FIX"/bad/*.urdf "$FIX"/bad/*.json; do
+  case "$bad" in *state_*) continue ;; esac
+  expect 2 "bad input $bad" -- "$BIN" info "$bad" --json --out "$TMP/never.json"
+  contains "$TMP/err" "error: $bad" "error names $bad"
+  if [ -e "$TMP/never.json" ] || ls "$TMP"/never.json.tmp.* >/dev/null 2>&1; then
+    failed=$((failed + 1)); echo "FAIL: partial output left for $bad"
+  else
+    passed=$((passed + 1))
+  fi
+done
+expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
+expect 2 "unwritable output" -- "$BIN" info serial:3 --out "$TMP/no/such/dir/x.txt"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
