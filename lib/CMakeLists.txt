@@ -11,6 +11,12 @@ add_library(cmtm
   src/random.cpp
   src/version.cpp
   src/reference_dynamics_double.cpp
+  src/cmtm_algebra.cpp
+  src/joint_jet.cpp
+  src/cmtm_derivatives.cpp
+  src/quantity.cpp
+  src/finite_difference_reference.cpp
+  src/autodiff_reference.cpp
 )
 add_library(cmtm::cmtm ALIAS cmtm)
 target_include_directories(cmtm PUBLIC
@@ -19,6 +25,8 @@ target_include_directories(cmtm PUBLIC
 target_link_libraries(cmtm
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE $<BUILD_INTERFACE:cmtm_warnings> urdfdom::urdfdom_model console_bridge::console_bridge)
+# ceres::Jet is header-only: take Ceres' include directories, not its static archive.
+target_include_directories(cmtm PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _cmtm_bt)
 set(_cmtm_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_cmtm_bt}}")
 if(CMTM_NATIVE)

@@ -1,0 +1,280 @@
+#include "cmtm/cmtm_derivatives.hpp"
+
+#include "cmtm/error.hpp"
+#include "cmtm/reference_dynamics.hpp"
+
+namespace cmtm {
+
+CmtmWorkspace::CmtmWorkspace(const Model& model)
+    : joint(static_cast<size_t>(model.numLinks())),
+      jet(joint.size()),
+      relative(joint.size()),
+      world(joint.size()),
+      f(joint.size()),
+      fJ(joint.size()),
+      tau(VectorXd::Zero(model.nv())),
+      M(joint.size()),
+      composite(joint.size()),
+      G(joint.size()),
+      SG(joint.size()),
+      Z(joint.size()),
+      F(joint.size()),
+      s(joint.size()),
+      D(joint.size()),
+      in_subtree(joint.size(), 0) {}
+
+namespace {
+
+// Writes the 3 n_i columns of joint i (a rows x 3n_i block) into the full-width Jacobian at row offset `row`.
+template <class Block>
+void scatter(Eigen::Ref<Eigen::MatrixXd> out, int row, const Model& model, const Link& Li, const Block& block) {
+  const int nv = model.nv(), n = Li.nv, rows = static_cast<int>(block.rows());
+  for (int k = 0; k < 3; ++k) out.block(row, k * nv + Li.v_index, rows, n) = block.middleCols(k * n, n);
+}
+
+void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int rows, const char* what) {
+  if (out.rows() != rows || out.cols() != 3 * model.nv())
+    throw Error(std::string(what) + ": output must be " + std::to_string(rows) + " x " + std::to_string(3 * model.nv()));
+}
+
+}  // namespace
+
+void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& ws) {
+  validateState(model, x);
+  const int N = model.numLinks();
+  const Vector3d g = model.gravity();
+  const PitfallInjection& pit = ws.pitfalls;
+  // Forward kinematics as a chain of CMTM products (spec §3.1, §7 FK).
+  for (int j = 0; j < N; ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = model.link(j);
+    const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
+    computeJointMotion<double>(L, q, dq, ddq, nullptr, ws.joint[u]);
+    computeJointJet(L, q, dq, ddq, ws.joint[u], ws.jet[u], pit.naive_joint_jet);
+    ws.relative[u] = Cmtm{L.offset * ws.joint[u].T, ws.joint[u].nu, ws.joint[u].nudot};
+    ws.world[u] = L.parent < 0 ? ws.relative[u] : ws.world[static_cast<size_t>(L.parent)] * ws.relative[u];
+  }
+  // Inverse dynamics (spec §4) and the inertial-force operator M_j (spec §5.2).
+  for (int j = 0; j < N; ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const RigidInertia& in = model.link(j).inertia;
+    const Cmtm& C = ws.world[u];
+    const Vector6d gj = stack<double>(C.T.R.transpose() * g, Vector3d::Zero());
+    const Vector6d Mv = in.apply<double>(C.v);
+    ws.f[u] = in.apply<double>(Vector6d(C.a - gj)) + crossForce<double>(C.v, Mv);
+    ws.fJ[u] = ws.f[u];
+    const Matrix6d Aa = in.matrix();
+    const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(Mv);
+    const Matrix6d Ax = pit.drop_gravity_term ? Matrix6d::Zero() : Matrix6d(-Aa * motionCrossMatrix(gj));
+    const Matrix6d V = motionCrossMatrix(C.v);
+    ws.M[u].leftCols<6>() = Ax + Av * V + Aa * motionCrossMatrix(C.a);
+    ws.M[u].middleCols<6>(6) = Av + Aa * V;
+    ws.M[u].rightCols<6>() = 2.0 * Aa;
+    ws.composite[u] = ws.M[u];
+    if (!pit.unprimed_composite) ws.composite[u].leftCols<6>() -= forceBar(ws.f[u]);  // M'_j
+  }
+  // Leaf to root: joint forces, torques and the composite operators I_j (spec §5.3, Eq. 42).
+  ws.fw.setZero();
+  for (int j = N - 1; j >= 0; --j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = model.link(j);
+    const Pose3d& relT = ws.relative[u].T;
+    if (L.parent >= 0) {
+      const size_t p = static_cast<size_t>(L.parent);
+      ws.fJ[p] += relT.actForce(ws.fJ[u]);
+      // lambda X*_c I_c (lambda X_c)^-1, with the inverse applied in structured form.
+      const Matrix6x18d IcInv = ws.relative[u].inverse().rightMultiply(ws.composite[u]);
+      Matrix6d Xf = Matrix6d::Zero();
+      Xf.topLeftCorner<3, 3>() = relT.R;
+      Xf.bottomLeftCorner<3, 3>() = skew<double>(relT.p) * relT.R;
+      Xf.bottomRightCorner<3, 3>() = relT.R;
+      ws.composite[p].noalias() += Xf * IcInv;
+    } else {
+      ws.fw += ws.world[u].T.actForce(ws.fJ[u]);
+    }
+    projectJointForce<double>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
+  }
+  // World-frame arrangement (spec §7): Z_i, F_i, s_j, G_j, S_j^T G_j, D_j.
+  for (int j = 0; j < N; ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = model.link(j);
+    const Cmtm& C = ws.world[u];
+    const JointJet& jt = ws.jet[u];
+    const int n3 = 3 * L.nv;
+    ws.Z[u].resize(18, n3);
+    for (int c = 0; c < n3; ++c) ws.Z[u].col(c) = C.apply(jt.Sbar.col(c));
+    ws.F[u].resize(6, n3);
+    const Matrix6x18d worldComposite = [&] {
+      Matrix6x18d W;
+      for (int c = 0; c < 18; ++c) W.col(c) = C.T.actForce(ws.composite[u].col(c));
+      return W;
+    }();
+    ws.F[u].noalias() = worldComposite * jt.Sbar;
+    ws.s[u].resize(6, L.nv);
+    for (int c = 0; c < L.nv; ++c) ws.s[u].col(c) = C.T.actMotion(jt.S.col(c));
+    Matrix6x18d rowOp = ws.composite[u];
+    if (!pit.drop_joint_frame_motion) rowOp.leftCols<6>() += forceBar(ws.fJ[u]);
+    ws.G[u] = C.inverse().rightMultiply(rowOp);
+    ws.SG[u].resize(L.nv, 18);
+    ws.SG[u].noalias() = jt.S.transpose() * ws.G[u];
+    computeTorqueCorrection(L, x.q.data() + L.q_index, ws.fJ[u], ws.D[u]);
+    if (pit.drop_torque_correction) ws.D[u].setZero();
+  }
+}
+
+Cmtm frameCmtm(const CmtmWorkspace& ws, const Frame& frame) {
+  return ws.world[static_cast<size_t>(frame.link)] * Cmtm{frame.offset, Vector6d::Zero(), Vector6d::Zero()};
+}
+
+// spec §5.1: delta X_f = sum_{i in anc} X_f^-1 Z_i delta xi_i, then [dx; dv; da] = L(v_f, a_f)^-1 delta X_f.
+void linkJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, 18, "linkJacobian");
+  out.setZero();
+  const Cmtm Cf = frameCmtm(ws, frame), inv = Cf.inverse();
+  JointJetMap block;
+  for (int i = frame.link; i >= 0; i = model.link(i).parent) {
+    const JointJetMap& Zi = ws.Z[static_cast<size_t>(i)];
+    block.resize(18, Zi.cols());
+    for (int c = 0; c < Zi.cols(); ++c) block.col(c) = applyVariationMapInverse(Cf.v, Cf.a, inv.apply(Zi.col(c)));
+    scatter(out, 0, model, model.link(i), block);
+  }
+}
+
+// World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (spec §5.1 conversion).
+void linkWorldJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, 9, "linkWorldJacobian");
+  Eigen::MatrixXd body(18, 3 * model.nv());
+  linkJacobian(model, ws, frame, body);
+  const Cmtm Cf = frameCmtm(ws, frame);
+  const Matrix3d& R = Cf.T.R;
+  const Vector3d nu = linear(Cf.v), w = angular(Cf.v);
+  const Vector3d l = linear(Cf.a) + w.cross(nu);
+  const Matrix3d Nu = skew<double>(nu), W = skew<double>(w), Lh = skew<double>(l);
+  const auto dphi = body.middleRows<3>(3);
+  const auto dnu = body.middleRows<3>(6), dw = body.middleRows<3>(9), dnud = body.middleRows<3>(12);
+  out.topRows<3>().noalias() = R * body.topRows<3>();
+  out.middleRows<3>(3).noalias() = R * (dnu - Nu * dphi);
+  const Eigen::MatrixXd dl = dnud + W * dnu - Nu * dw;
+  out.bottomRows<3>().noalias() = R * (dl - Lh * dphi);
+}
+
+// spec §5.2: delta f_j = M_j delta X_j.
+void inertialForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, 6, "inertialForceJacobian");
+  out.setZero();
+  const Cmtm inv = ws.world[static_cast<size_t>(link)].inverse();
+  const Matrix6x18d Mw = inv.rightMultiply(ws.M[static_cast<size_t>(link)]);  // M_j X_j^-1
+  JointForceMap block;
+  for (int i = link; i >= 0; i = model.link(i).parent) {
+    block.noalias() = Mw * ws.Z[static_cast<size_t>(i)];
+    scatter(out, 0, model, model.link(i), block);
+  }
+}
+
+// spec §5.3 (Eq. 41, 48) in the world arrangement of §7: G_j Z_i on ancestors, X_j^T F_i on descendants.
+void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, 6, "jointForceJacobian");
+  out.setZero();
+  const size_t u = static_cast<size_t>(link);
+  JointForceMap block;
+  for (int i = link; i >= 0; i = model.link(i).parent) {
+    block.noalias() = ws.G[u] * ws.Z[static_cast<size_t>(i)];
+    scatter(out, 0, model, model.link(i), block);
+  }
+  const Pose3d& Tj = ws.world[u].T;
+  for (int i = link + 1; i < model.numLinks(); ++i) {
+    bool below = false;
+    for (int k = model.link(i).parent; k >= link; k = model.link(k).parent)
+      if (k == link) {
+        below = true;
+        break;
+      }
+    if (!below) continue;
+    const JointForceMap& Fi = ws.F[static_cast<size_t>(i)];
+    block.resize(6, Fi.cols());
+    for (int c = 0; c < Fi.cols(); ++c) block.col(c) = Tj.actForceInverse(Fi.col(c));
+    scatter(out, 0, model, model.link(i), block);
+  }
+}
+
+// spec §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
+void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+  const size_t u = static_cast<size_t>(link);
+  const Link& Lj = model.link(link);
+  checkOut(model, out, Lj.nv, "torqueRowJacobian");
+  out.setZero();
+  if (Lj.nv == 0) return;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 18> block;
+  for (int i = link; i >= 0; i = model.link(i).parent) {
+    block.noalias() = ws.SG[u] * ws.Z[static_cast<size_t>(i)];
+    scatter(out, 0, model, model.link(i), block);
+  }
+  // Descendants: one forward sweep marks sub(j) (parents precede children).
+  ws.in_subtree[u] = 1;
+  for (int i = link + 1; i < model.numLinks(); ++i) {
+    const size_t w = static_cast<size_t>(i);
+    const int p = model.link(i).parent;
+    ws.in_subtree[w] = (p >= link && ws.in_subtree[static_cast<size_t>(p)]) ? 1 : 0;
+    if (!ws.in_subtree[w]) continue;
+    block.noalias() = ws.s[u].transpose() * ws.F[w];
+    scatter(out, 0, model, model.link(i), block);
+  }
+  out.block(0, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
+}
+
+// All rows: for every link j, its ancestors i give (j, i) = S_j^T G_j Z_i and (i, j) = s_i^T F_j.
+void torqueJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, model.nv(), "torqueJacobian");
+  out.setZero();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 18> block;
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& Lj = model.link(j);
+    if (Lj.nv > 0) {
+      for (int i = j; i >= 0; i = model.link(i).parent) {
+        block.noalias() = ws.SG[u] * ws.Z[static_cast<size_t>(i)];
+        scatter(out, Lj.v_index, model, model.link(i), block);
+      }
+      out.block(Lj.v_index, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
+    }
+    for (int i = Lj.parent; i >= 0; i = model.link(i).parent) {
+      const Link& Li = model.link(i);
+      if (Li.nv == 0) continue;
+      block.noalias() = ws.s[static_cast<size_t>(i)].transpose() * ws.F[u];
+      scatter(out, Li.v_index, model, Lj, block);
+    }
+  }
+}
+
+// spec §5.5: delta fw = sum_i F_i delta xi_i.
+void wrenchJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, 6, "wrenchJacobian");
+  out.setZero();
+  for (int i = 0; i < model.numLinks(); ++i) scatter(out, 0, model, model.link(i), ws.F[static_cast<size_t>(i)]);
+}
+
+Eigen::Matrix<double, 2, 6> zmpPartial(const Vector6d& fw, double h, double min_fz) {
+  const Eigen::Vector2d p = zmpOnPlane(fw, h, min_fz);
+  const double Fz = fw[2];
+  Eigen::Matrix<double, 2, 6> P = Eigen::Matrix<double, 2, 6>::Zero();
+  P(0, 0) = h / Fz;
+  P(0, 2) = -p.x() / Fz;
+  P(0, 4) = -1.0 / Fz;
+  P(1, 1) = h / Fz;
+  P(1, 2) = -p.y() / Fz;
+  P(1, 3) = 1.0 / Fz;
+  return P;
+}
+
+void zmpJacobian(const Model& model, const CmtmWorkspace& ws, double h, Eigen::Ref<Eigen::MatrixXd> out, double min_fz) {
+  checkOut(model, out, 2, "zmpJacobian");
+  const Eigen::Matrix<double, 2, 6> P = zmpPartial(ws.fw, h, min_fz);
+  out.setZero();
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const JointForceMap& Fi = ws.F[static_cast<size_t>(i)];
+    const Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 18> block = P * Fi;
+    scatter(out, 0, model, model.link(i), block);
+  }
+}
+
+}  // namespace cmtm
