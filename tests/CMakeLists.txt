@@ -19,3 +19,4 @@ add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.s
 cmtm_add_test(test_reference_jet test_reference_jet.cpp)
 target_include_directories(test_reference_jet PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
 cmtm_add_test(test_cmtm_jacobians test_cmtm_jacobians.cpp)
+cmtm_add_test(test_cmtm_algebra test_cmtm_algebra.cpp)

@@ -2,7 +2,11 @@
 // the reference Newton-Euler dynamics) on every joint type and both parameterizations, plus structural identities.
 #include <gtest/gtest.h>
 
+#include <iomanip>
+#include <sstream>
+
 #include "cmtm/generators.hpp"
+#include "cmtm/so3.hpp"
 #include "cmtm/quantity.hpp"
 #include "test_support.hpp"
 
@@ -47,8 +51,9 @@ TEST_P(CmtmAgainstReferences, EveryQuantityMatchesAutodiffAndFiniteDifferences) 
     worst_ad = std::max(worst_ad, e_ad);
     worst_fd = std::max(worst_fd, e_fd);
   }
-  RecordProperty("worst_autodiff", std::to_string(worst_ad));
-  RecordProperty("worst_fd", std::to_string(worst_fd));
+  std::ostringstream worst;
+  worst << std::scientific << std::setprecision(2) << "autodiff " << worst_ad << ", fd " << worst_fd;
+  RecordProperty("worst_relative_error", worst.str());
 }
 
 TEST_P(CmtmAgainstReferences, SingleRowsEqualRowsOfTheFullJacobianAndDdqBlockIsTheMassMatrix) {
@@ -83,3 +88,98 @@ INSTANTIATE_TEST_SUITE_P(Models, CmtmAgainstReferences,
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return n;
                          });
+
+// Negative controls: each pitfall of spec §9, injected on purpose, must be caught by the autodiff comparison.
+struct Pitfall {
+  const char* name;
+  std::string spec;
+  std::string quantity;
+  void (*inject)(PitfallInjection&);
+};
+
+class PitfallIsDetected : public ::testing::TestWithParam<Pitfall> {};
+
+TEST_P(PitfallIsDetected, WrongVariantDiffersFromAutodiff) {
+  const Pitfall& p = GetParam();
+  const Model model = loadModel(p.spec);
+  const State s = randomState(model, 201);
+  const Quantity q = parseQuantity(model, p.quantity);
+  const JacobianResult ad = autodiffJacobian(model, s, q);
+  CmtmWorkspace ws(model);
+  EXPECT_LT(relativeError(cmtmJacobian(model, s, q, ws).jacobian, ad.jacobian), 1e-10) << "correct variant";
+  p.inject(ws.pitfalls);
+  EXPECT_GT(relativeError(cmtmJacobian(model, s, q, ws).jacobian, ad.jacobian), 1e-3) << p.name << " not detected";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Spec9, PitfallIsDetected,
+    ::testing::Values(
+        Pitfall{"N1_drop_joint_frame_motion", "serial:6", "joint-force:link3_joint",
+                [](PitfallInjection& x) { x.drop_joint_frame_motion = true; }},
+        Pitfall{"N6_unprimed_composite", "tree:10", "wrench", [](PitfallInjection& x) { x.unprimed_composite = true; }},
+        Pitfall{"N7_drop_gravity_term", "serial:6", "inertial-force:link4",
+                [](PitfallInjection& x) { x.drop_gravity_term = true; }},
+        Pitfall{"N2_drop_torque_correction", "spherical:5", "torque",
+                [](PitfallInjection& x) { x.drop_torque_correction = true; }},
+        Pitfall{"N2_drop_torque_correction_free", "humanoid", "torque-row:pelvis_joint",
+                [](PitfallInjection& x) { x.drop_torque_correction = true; }},
+        Pitfall{"N3_naive_jet_coordinates", "spherical:5", "link:link5",
+                [](PitfallInjection& x) { x.naive_joint_jet = true; }},
+        Pitfall{"N4_naive_jet_tangent", "humanoid:tangent", "link:l_hand",
+                [](PitfallInjection& x) { x.naive_joint_jet = true; }}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// Pitfall N8: a finite difference of a tangent free base that holds the world twist fixed computes a different
+// Jacobian; ours holds the body twist (spec §9 protocol) and must agree with CMTM where N8 does not.
+TEST(FiniteDifferenceProtocol, TangentBaseHoldsTheBodyTwist) {
+  const Model model = loadModel("humanoid:tangent");
+  const State s = randomState(model, 202);
+  const Quantity q = parseQuantity(model, "torque");
+  CmtmWorkspace ws(model);
+  const JacobianResult c = cmtmJacobian(model, s, q, ws);
+  EXPECT_LT(relativeError(c.jacobian, finiteDifferenceJacobian(model, s, q).jacobian), 1e-6);
+  // N8: perturb the base orientation while keeping its world-frame twist: dq_body = R_+^T R dq_body.
+  const double h = 1e-6;
+  Data data(model);
+  Eigen::MatrixXd wrong(model.nv(), 3);
+  for (int k = 0; k < 3; ++k) {
+    Eigen::VectorXd t[2];
+    for (int sign = 0; sign < 2; ++sign) {
+      const double e = sign == 0 ? h : -h;
+      VectorXd delta = VectorXd::Zero(model.nv());
+      delta[3 + k] = e;
+      const Matrix3d dR = expSO3<double>(Vector3d(Vector3d::Unit(k) * e));
+      State p = s;
+      p.dq.segment<3>(0) = dR.transpose() * s.dq.segment<3>(0);
+      p.dq.segment<3>(3) = dR.transpose() * s.dq.segment<3>(3);
+      p.ddq.segment<3>(0) = dR.transpose() * s.ddq.segment<3>(0);
+      p.ddq.segment<3>(3) = dR.transpose() * s.ddq.segment<3>(3);
+      referenceInverseDynamics<double>(model, p.q, p.dq, p.ddq, delta, data.reference);
+      t[sign] = data.reference.tau;
+    }
+    wrong.col(k) = (t[0] - t[1]) / (2 * h);
+  }
+  EXPECT_GT(relativeError(c.jacobian.middleCols(3, 3), wrong), 1e-3);
+}
+
+// Forward kinematics as a chain of CMTM products equals the vector recursion of the reference to round-off.
+TEST(CmtmForwardKinematics, ChainProductMatchesReferenceRecursion) {
+  for (const std::string& spec : test::allModelSpecs()) {
+    const Model model = loadModel(spec);
+    const State s = randomState(model, 301);
+    CmtmWorkspace ws(model);
+    computeCmtmDerivatives(model, s, ws);
+    Data data(model);
+    const VectorXd tau = inverseDynamics(model, s, data);
+    for (int j = 0; j < model.numLinks(); ++j) {
+      const size_t u = static_cast<size_t>(j);
+      const Cmtm& C = ws.world[u];
+      EXPECT_LT((C.T.R - data.reference.world[u].R).cwiseAbs().maxCoeff(), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.T.p, data.reference.world[u].p), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.v, data.reference.v[u]), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.a, data.reference.a[u]), 1e-13) << spec;
+    }
+    EXPECT_LT(relativeError(ws.tau, tau), 1e-14) << spec;
+    EXPECT_LT(relativeError(ws.fw, data.reference.fw), 1e-14) << spec;
+  }
+}
