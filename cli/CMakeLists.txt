@@ -3,6 +3,10 @@ add_executable(cmtm-bench
   output_file.cpp
   model_options.cpp
   info_command.cpp
+  eval_command.cpp
+  validate_command.cpp
+  state_options.cpp
+  build_info.cpp
 )
-target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt)
+target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 install(TARGETS cmtm-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,5 +6,7 @@
 namespace cmtm::cli {
 
 void registerInfoCommand(CLI::App& app, int& exit_code);
+void registerEvalCommand(CLI::App& app, int& exit_code);
+void registerValidateCommand(CLI::App& app, int& exit_code);
 
 }  // namespace cmtm::cli

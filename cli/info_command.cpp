@@ -45,7 +45,7 @@ void registerInfoCommand(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Print the links, joints (type, parameterization, q/v offsets), nq, nv "
                                              "and total mass of a model");
-  addModelOptions(*cmd, opts->model, true);
+  addModelOptions(*cmd, opts->model, true, "--seed");
   cmd->add_flag("--json", opts->json, "write the equivalent JSON model with a summary (nq, nv, joint table)");
   cmd->add_option("-o,--out", opts->out, "output file ('-' = standard output)")->capture_default_str();
   cmd->callback([opts, &exit_code] {

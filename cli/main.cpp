@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = kExitSuccess;
   registerInfoCommand(app, exit_code);
+  registerEvalCommand(app, exit_code);
+  registerValidateCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

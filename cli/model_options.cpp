@@ -4,14 +4,14 @@
 
 namespace cmtm::cli {
 
-void addModelOptions(CLI::App& app, ModelSelection& sel, bool positional) {
+void addModelOptions(CLI::App& app, ModelSelection& sel, bool positional, const std::string& seed_option) {
   const std::string help = std::string("robot model: ") + modelSpecHelp();
   if (positional)
     app.add_option("model", sel.spec, help)->required();
   else
     app.add_option("-m,--model", sel.spec, help)->required();
   app.add_flag("--floating-base", sel.options.floating_base, "add a free-floating base joint at the root");
-  app.add_option("--seed", sel.options.seed, "seed of the random model generators")->capture_default_str();
+  app.add_option(seed_option, sel.options.seed, "seed of the random model generators")->capture_default_str();
 }
 
 Model loadSelectedModel(const ModelSelection& sel) {

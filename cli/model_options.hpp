@@ -14,8 +14,9 @@ struct ModelSelection {
   ModelOptions options;
 };
 
-// Adds the model as a positional argument (info) or as --model (other commands), plus --floating-base/--seed.
-void addModelOptions(CLI::App& app, ModelSelection& sel, bool positional);
+// Adds the model as a positional argument (info) or as --model (other commands), plus --floating-base and the
+// generator seed option (`seed_option`: "--seed" for info, "--model-seed" where --seed picks the state).
+void addModelOptions(CLI::App& app, ModelSelection& sel, bool positional, const std::string& seed_option);
 
 // Loads the selected model; prints loader warnings to stderr.
 Model loadSelectedModel(const ModelSelection& sel);

@@ -66,5 +66,37 @@ done
 expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
 expect 2 "unwritable output" -- "$BIN" info serial:3 --out "$TMP/no/such/dir/x.txt"
 
+# eval: JSON with the documented keys, for every method; bad quantities and states are input errors.
+for method in cmtm fd autodiff; do
+  expect 0 "eval $method" -- "$BIN" eval --model "$FIX/serial_arm.urdf" --state "$FIX/states/serial_arm.json" \
+    --quantity torque --method "$method" --out "$TMP/eval_$method.json"
+  for key in '"model"' '"joints"' '"quantity"' '"method"' '"state"' '"value"' '"d_q"' '"d_dq"' '"d_ddq"' '"rows"'; do
+    contains "$TMP/eval_$method.json" "$key" "eval $method key $key"
+  done
+done
+expect 0 "eval link frame" -- "$BIN" eval -m humanoid:tangent --seed 3 -q link:l_sole
+contains "$TMP/out" '"dx.w.x"' "link row labels"
+expect 0 "eval zmp" -- "$BIN" eval -m humanoid --seed 3 -q zmp:0.1 --method autodiff
+expect 2 "eval unknown quantity" -- "$BIN" eval -m serial:3 -q torque-col:1
+contains "$TMP/err" "unknown quantity 'torque-col:1'" "unknown quantity message"
+expect 2 "eval unknown joint" -- "$BIN" eval -m serial:3 -q torque-row:elbow
+contains "$TMP/err" "no joint named 'elbow'" "unknown joint message"
+expect 2 "eval unknown method" -- "$BIN" eval -m serial:3 -q torque --method guess
+expect 2 "eval wrong state size" -- "$BIN" eval -m serial:3 -q torque --state "$FIX/states/serial_arm.json"
+contains "$TMP/err" "field 'q': expected 3 values, got 7" "state size message"
+expect 2 "eval bad quaternion" -- "$BIN" eval -m spherical:2:tangent -q torque \
+  --state "$FIX/states/spherical2_tangent_bad_quaternion.json" --out "$TMP/never.json"
+contains "$TMP/err" "quaternion" "bad quaternion message"
+if [ -e "$TMP/never.json" ]; then failed=$((failed + 1)); echo "FAIL: partial eval output"; else passed=$((passed + 1)); fi
+expect 2 "eval state and seed together" -- "$BIN" eval -m serial:7 -q torque --seed 2 --state "$FIX/states/serial_arm.json"
+
+# validate: passes (exit 0) and writes JSON and CSV.
+expect 0 "validate" -- "$BIN" validate -m spherical:3 --states 2 --json "$TMP/v.json" --csv "$TMP/v.csv"
+contains "$TMP/out" "PASS" "validate verdict"
+contains "$TMP/v.json" '"passed": true' "validate json verdict"
+contains "$TMP/v.csv" "model,family,pair,count,max_abs,max_rel,worst_quantity,check" "validate csv header"
+expect 0 "validate selection" -- "$BIN" validate -m serial:4 --quantities torque-row link:link4
+expect 2 "validate bad selection" -- "$BIN" validate -m serial:4 --quantities nonsense
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

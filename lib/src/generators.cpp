@@ -67,7 +67,7 @@ Model makeSerialArm(int n, std::uint64_t seed) {
 Model makeSphericalArm(int n, std::uint64_t seed, Parameterization param) {
   checkCount(n, "spherical");
   Rng rng(seed);
-  ModelBuilder b("spherical:" + std::to_string(n));
+  ModelBuilder b("spherical:" + std::to_string(n) + (param == Parameterization::Tangent ? ":tangent" : ""));
   for (int j = 0; j < n; ++j) {
     const double length = rng.uniform(0.25, 0.35);
     const std::string parent = j == 0 ? "" : "link" + std::to_string(j);
@@ -86,7 +86,7 @@ Model makeHumanoid(std::uint64_t seed, Parameterization param) {
   };
   const Vector3d X = Vector3d::UnitX(), Y = Vector3d::UnitY(), Z = Vector3d::UnitZ();
   const auto R = JointType::Revolute;
-  ModelBuilder b("humanoid");
+  ModelBuilder b(param == Parameterization::Tangent ? "humanoid:tangent" : "humanoid");
   b.addLink(joint("pelvis", "", JointType::Free, at(0, 0, 0.75), Z, box(6.0, {0.2, 0.3, 0.15}, {0, 0, 0}), param));
   for (const char* side : {"l", "r"}) {
     const double s = side[0] == 'l' ? 1.0 : -1.0;
@@ -120,7 +120,7 @@ Model makeHumanoid(std::uint64_t seed, Parameterization param) {
 Model makeRandomTree(int n, std::uint64_t seed, Parameterization param) {
   checkCount(n, "tree");
   Rng rng(seed);
-  ModelBuilder b("tree:" + std::to_string(n));
+  ModelBuilder b("tree:" + std::to_string(n) + (param == Parameterization::Tangent ? ":tangent" : ""));
   for (int j = 0; j < n; ++j) {
     const std::string parent = j == 0 ? "" : "link" + std::to_string(rng.integer(0, j - 1) + 1);
     JointType type = JointType::Revolute;

@@ -181,3 +181,48 @@ JacobianResult evaluateJacobian(const Model& model, const State& state, const Qu
 }
 
 }  // namespace cmtm
+
+namespace cmtm {
+
+const char* familyName(QuantityKind kind) {
+  switch (kind) {
+    case QuantityKind::Torque: return "torque";
+    case QuantityKind::TorqueRow: return "torque-row";
+    case QuantityKind::JointForce: return "joint-force";
+    case QuantityKind::InertialForce: return "inertial-force";
+    case QuantityKind::Link: return "link";
+    case QuantityKind::LinkWorld: return "link-world";
+    case QuantityKind::Wrench: return "wrench";
+    case QuantityKind::Zmp: return "zmp";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> rowLabels(const Model& model, const Quantity& q) {
+  std::vector<std::string> out;
+  const auto jointRows = [&](const Link& L) {
+    for (int k = 0; k < L.nv; ++k)
+      out.push_back("tau[" + L.joint_name + (L.nv > 1 ? "." + std::to_string(k) : "") + "]");
+  };
+  const auto withPrefix = [&](std::initializer_list<const char*> prefixes, std::initializer_list<const char*> axes) {
+    for (const char* p : prefixes)
+      for (const char* a : axes) out.push_back(std::string(p) + "." + a);
+  };
+  switch (q.kind) {
+    case QuantityKind::Torque:
+      for (const Link& L : model.links()) jointRows(L);
+      break;
+    case QuantityKind::TorqueRow: jointRows(model.link(q.link)); break;
+    case QuantityKind::JointForce:
+    case QuantityKind::InertialForce:
+    case QuantityKind::Wrench: withPrefix({"F", "n"}, {"x", "y", "z"}); break;
+    case QuantityKind::Link:
+      withPrefix({"dx.v", "dx.w", "dv.v", "dv.w", "da.v", "da.w"}, {"x", "y", "z"});
+      break;
+    case QuantityKind::LinkWorld: withPrefix({"p", "dp", "ddp"}, {"x", "y", "z"}); break;
+    case QuantityKind::Zmp: out = {"zmp.x", "zmp.y"}; break;
+  }
+  return out;
+}
+
+}  // namespace cmtm

@@ -58,3 +58,12 @@ JacobianResult autodiffJacobian(const Model& model, const State& state, const Qu
 JacobianResult evaluateJacobian(const Model& model, const State& state, const Quantity& q, Method method);
 
 }  // namespace cmtm
+
+namespace cmtm {
+
+// Names of the Jacobian rows, e.g. "tau[j1]", "dx.wx", "F.z" (documented order for eval output).
+std::vector<std::string> rowLabels(const Model& model, const Quantity& q);
+// Family name of a quantity kind: "torque", "torque-row", "joint-force", ...
+const char* familyName(QuantityKind kind);
+
+}  // namespace cmtm

@@ -1,0 +1,67 @@
+// cmtm-bench eval: one quantity and its Jacobians w.r.t. q, dq, ddq at one state by one method, as JSON.
+#include <memory>
+
+#include "build_info.hpp"
+#include "cmtm/json_model.hpp"
+#include "cmtm/quantity.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "json_matrix.hpp"
+#include "model_options.hpp"
+#include "output_file.hpp"
+#include "state_options.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+struct EvalOptions {
+  ModelSelection model;
+  StateSelection state;
+  std::string quantity;
+  std::string method = "cmtm";
+  double fd_step = 1e-6;
+  std::string out = "-";
+};
+
+}  // namespace
+
+void registerEvalCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate one quantity and its Jacobians w.r.t. q, dq, ddq at one state; writes JSON.\n"
+              "Quantities: torque, torque-row:JOINT, joint-force:JOINT, inertial-force:LINK, link:FRAME, "
+              "link-world:FRAME, wrench, zmp[:h]. d_q is w.r.t. the tangent variation for tangent joints.");
+  addModelOptions(*cmd, o->model, false, "--model-seed");
+  addStateOptions(*cmd, o->state);
+  cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required();
+  cmd->add_option("--method", o->method, "cmtm, fd (central differences) or autodiff (ceres::Jet)")
+      ->capture_default_str();
+  cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->callback([o, &exit_code] {
+    const Model model = loadSelectedModel(o->model);
+    const State state = loadSelectedState(model, o->state);
+    const Quantity q = parseQuantity(model, o->quantity);
+    const Method method = parseMethod(o->method);
+    const JacobianResult r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o->fd_step)
+                                                                : evaluateJacobian(model, state, q, method);
+    const int nv = model.nv();
+    nlohmann::json j{{"model", model.name()},
+                     {"nq", model.nq()},
+                     {"nv", nv},
+                     {"joints", jointTableJson(model)},
+                     {"quantity", q.name},
+                     {"method", toString(method)},
+                     {"state", stateToJson(state)},
+                     {"rows", rowLabels(model, q)},
+                     {"value", vectorJson(r.value)},
+                     {"d_q", matrixJson(r.jacobian.leftCols(nv))},
+                     {"d_dq", matrixJson(r.jacobian.middleCols(nv, nv))},
+                     {"d_ddq", matrixJson(r.jacobian.rightCols(nv))},
+                     {"build", buildInfoJson()}};
+    writeOutput(o->out, j.dump(1) + "\n");
+    exit_code = kExitSuccess;
+  });
+}
+
+}  // namespace cmtm::cli

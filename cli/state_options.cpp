@@ -1,0 +1,16 @@
+#include "state_options.hpp"
+
+namespace cmtm::cli {
+
+void addStateOptions(CLI::App& app, StateSelection& sel) {
+  auto* file = app.add_option("--state", sel.file, "state file {\"q\":[...],\"dq\":[...],\"ddq\":[...]}");
+  auto* seed = app.add_option("--seed", sel.seed, "seed of a random state (used when --state is not given)")
+                   ->capture_default_str();
+  file->excludes(seed);
+}
+
+State loadSelectedState(const Model& model, const StateSelection& sel) {
+  return sel.file.empty() ? randomState(model, sel.seed) : loadState(model, sel.file);
+}
+
+}  // namespace cmtm::cli

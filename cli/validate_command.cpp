@@ -1,0 +1,141 @@
+// cmtm-bench validate: every quantity, every pair of methods, on K random states; exits 1 when CMTM disagrees
+// with autodiff beyond 1e-9 or with finite differences beyond 1e-5 (relative to max(1, |reference|)).
+#include <fmt/core.h>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "build_info.hpp"
+#include "cmtm/error.hpp"
+#include "cmtm/quantity.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "model_options.hpp"
+#include "output_file.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+struct ValidateOptions {
+  ModelSelection model;
+  int states = 3;
+  std::uint64_t seed = 1;
+  std::vector<std::string> quantities;
+  std::string json_out, csv_out;
+  double tol_autodiff = 1e-9, tol_fd = 1e-5;
+};
+
+struct Agreement {
+  int count = 0;
+  double max_abs = 0, max_rel = 0;
+  std::string worst;
+};
+
+// The quantities selected by --quantities: family names ("torque-row") or single quantities ("link:tool").
+std::vector<Quantity> selectQuantities(const Model& model, const std::vector<std::string>& wanted) {
+  const std::vector<Quantity> all = allQuantities(model);
+  if (wanted.empty()) return all;
+  std::vector<Quantity> out;
+  for (const std::string& w : wanted) {
+    bool family = false;
+    for (const Quantity& q : all)
+      if (familyName(q.kind) == w && w.find(':') == std::string::npos) {
+        out.push_back(q);
+        family = true;
+      }
+    if (!family) out.push_back(parseQuantity(model, w));
+  }
+  return out;
+}
+
+const char* const kPairs[3] = {"cmtm-autodiff", "cmtm-fd", "autodiff-fd"};
+
+}  // namespace
+
+void registerValidateCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<ValidateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate", "Compare CMTM, autodiff and finite-difference Jacobians of every quantity on random states; "
+                  "exit 1 if CMTM differs from autodiff by > 1e-9 or from FD by > 1e-5 (relative)");
+  addModelOptions(*cmd, o->model, false, "--model-seed");
+  cmd->add_option("--states", o->states, "number of random states")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "seed of the first random state")->capture_default_str();
+  cmd->add_option("--quantities", o->quantities,
+                  "families (torque, torque-row, joint-force, inertial-force, link, link-world, wrench, zmp) or "
+                  "single quantities (default: all)");
+  cmd->add_option("--json", o->json_out, "write the results as JSON");
+  cmd->add_option("--csv", o->csv_out, "write the results as CSV");
+  cmd->callback([o, &exit_code] {
+    const Model model = loadSelectedModel(o->model);
+    const std::vector<Quantity> quantities = selectQuantities(model, o->quantities);
+    std::map<std::pair<std::string, int>, Agreement> table;  // (family, pair) -> agreement
+    std::vector<std::string> skipped;
+    CmtmWorkspace ws(model);
+    for (int k = 0; k < o->states; ++k) {
+      fmt::print(stderr, "validate {}: state {}/{}, {} quantities\n", model.name(), k + 1, o->states, quantities.size());
+      const State s = randomState(model, o->seed + static_cast<std::uint64_t>(k));
+      for (const Quantity& q : quantities) {
+        JacobianResult r[3];
+        try {
+          r[0] = cmtmJacobian(model, s, q, ws);
+          r[1] = autodiffJacobian(model, s, q);
+          r[2] = finiteDifferenceJacobian(model, s, q);
+        } catch (const Error& e) {
+          if (q.kind != QuantityKind::Zmp) throw;
+          skipped.push_back(fmt::format("{} at state {}: {}", q.name, k, e.what()));
+          continue;
+        }
+        const int ab[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+        for (int p = 0; p < 3; ++p) {
+          const Eigen::MatrixXd& a = r[ab[p][0]].jacobian;
+          const Eigen::MatrixXd& b = r[ab[p][1]].jacobian;
+          const double abs = (a - b).cwiseAbs().maxCoeff();
+          const double rel = abs / std::max(1.0, b.cwiseAbs().maxCoeff());
+          Agreement& g = table[{familyName(q.kind), p}];
+          ++g.count;
+          g.max_abs = std::max(g.max_abs, abs);
+          if (rel >= g.max_rel) {
+            g.max_rel = rel;
+            g.worst = q.name;
+          }
+        }
+      }
+    }
+    bool passed = true;
+    std::string text = fmt::format("validate {} (nv = {}, {} states from seed {})\n{}\n", model.name(), model.nv(),
+                                   o->states, o->seed, buildInfoLine());
+    text += fmt::format("{:<16} {:<14} {:>6} {:>11} {:>11}  {:<8} {}\n", "quantity", "methods", "count", "max abs",
+                        "max rel", "check", "worst");
+    nlohmann::json rows = nlohmann::json::array();
+    std::string csv = "model,family,pair,count,max_abs,max_rel,worst_quantity,check\n";
+    for (const auto& [key, g] : table) {
+      const double tol = key.second == 0 ? o->tol_autodiff : key.second == 1 ? o->tol_fd : -1.0;
+      const bool ok = tol < 0 || g.max_rel <= tol;
+      passed = passed && ok;
+      const std::string check = tol < 0 ? "-" : ok ? "ok" : "FAIL";
+      text += fmt::format("{:<16} {:<14} {:>6} {:>11.3e} {:>11.3e}  {:<8} {}\n", key.first, kPairs[key.second],
+                          g.count, g.max_abs, g.max_rel, check, g.worst);
+      rows.push_back({{"family", key.first}, {"pair", kPairs[key.second]}, {"count", g.count}, {"max_abs", g.max_abs},
+                      {"max_rel", g.max_rel}, {"worst_quantity", g.worst}, {"check", check}});
+      csv += fmt::format("{},{},{},{},{:.6e},{:.6e},{},{}\n", model.name(), key.first, kPairs[key.second], g.count,
+                         g.max_abs, g.max_rel, g.worst, check);
+    }
+    for (const std::string& s : skipped) text += "skipped: " + s + "\n";
+    text += passed ? "PASS\n" : fmt::format("FAIL: CMTM vs autodiff must be <= {:g}, vs fd <= {:g}\n", o->tol_autodiff, o->tol_fd);
+    fmt::print("{}", text);
+    const nlohmann::json j{{"model", model.name()},
+                           {"nv", model.nv()},
+                           {"states", o->states},
+                           {"seed", o->seed},
+                           {"thresholds", {{"cmtm-autodiff", o->tol_autodiff}, {"cmtm-fd", o->tol_fd}}},
+                           {"results", rows},
+                           {"skipped", skipped},
+                           {"passed", passed},
+                           {"build", buildInfoJson()}};
+    if (!o->json_out.empty()) writeOutput(o->json_out, j.dump(1) + "\n");
+    if (!o->csv_out.empty()) writeOutput(o->csv_out, csv);
+    exit_code = passed ? kExitSuccess : kExitCheckFailed;
+  });
+}
+
+}  // namespace cmtm::cli
