@@ -14,8 +14,6 @@ void BM_ReferenceRnea(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(cmtm::inverseDynamics(model, x, data).data());
   st.counters["n"] = n;
 }
-BENCHMARK(BM_ReferenceRnea)->RangeMultiplier(2)->Range(5, 160);
+BENCHMARK(BM_ReferenceRnea)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Arg(160);
 
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -32,6 +32,42 @@ void scatter(Eigen::Ref<Eigen::MatrixXd> out, int row, const Model& model, const
   for (int k = 0; k < 3; ++k) out.block(row, k * nv + Li.v_index, rows, n) = block.middleCols(k * n, n);
 }
 
+// out(row0 + r, joint i's columns) = A * Z_i for a row operator A (rows x 18) and the world jet Z_i (18 x 3 n_i),
+// skipping Z's structural zeros: its delta-dq columns vanish in the first 6 rows, its delta-ddq columns in the
+// first 12 (spec §7). This is the inner loop of the torque Jacobian: about 36 multiply-adds per 1-DOF pair.
+template <class RowOp>
+void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, int v_index, int row0,
+                         Eigen::Ref<Eigen::MatrixXd> out) {
+  const Eigen::Index rows = A.rows();
+  for (int k = 0; k < 3; ++k) {
+    const int m0 = 6 * k;
+    for (int c = 0; c < n; ++c) {
+      const double* z = Z.data() + static_cast<Eigen::Index>(k * n + c) * 18;
+      double* o = &out(row0, static_cast<Eigen::Index>(k) * nv + v_index + c);
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        double sum = 0.0;
+        for (int m = m0; m < 18; ++m) sum += A(r, m) * z[m];
+        o[r] = sum;
+      }
+    }
+  }
+}
+
+// out(row0 + r, joint j's columns) = s^T F_j for a world motion subspace s (6 x n_i) and force columns F_j.
+inline void subspaceTimesForces(const JointSubspace& sw, const JointForceMap& F, int nv, int v_index, int row0,
+                                Eigen::Ref<Eigen::MatrixXd> out) {
+  const Eigen::Index n = F.cols() / 3;
+  for (Eigen::Index col = 0; col < F.cols(); ++col) {
+    const Eigen::Index k = col / n, c = col % n;
+    const double* f = F.data() + col * 6;
+    double* o = &out(row0, k * nv + v_index + c);
+    for (Eigen::Index r = 0; r < sw.cols(); ++r) {
+      const double* sc = sw.data() + r * 6;
+      o[r] = sc[0] * f[0] + sc[1] * f[1] + sc[2] * f[2] + sc[3] * f[3] + sc[4] * f[4] + sc[5] * f[5];
+    }
+  }
+}
+
 void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int rows, const char* what) {
   if (out.rows() != rows || out.cols() != 3 * model.nv())
     throw Error(std::string(what) + ": output must be " + std::to_string(rows) + " x " + std::to_string(3 * model.nv()));
@@ -70,53 +106,48 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
     ws.M[u].leftCols<6>() = Ax + Av * V + Aa * motionCrossMatrix(C.a);
     ws.M[u].middleCols<6>(6) = Av + Aa * V;
     ws.M[u].rightCols<6>() = 2.0 * Aa;
-    ws.composite[u] = ws.M[u];
-    if (!pit.unprimed_composite) ws.composite[u].leftCols<6>() -= forceBar(ws.f[u]);  // M'_j
+    // World-frame operator X_j^* M'_j X_j^-1 of this link, M'_j = M_j - bar(f_j) E0 (spec §5.3).
+    Matrix6x18d Mp = ws.M[u];
+    if (!pit.unprimed_composite) Mp.leftCols<6>() -= forceBar(ws.f[u]);
+    const Matrix6x18d MpInv = C.inverse().rightMultiply(Mp);
+    for (int c = 0; c < 18; ++c) ws.composite[u].col(c) = C.T.actForce(MpInv.col(c));
   }
-  // Leaf to root: joint forces, torques and the composite operators I_j (spec §5.3, Eq. 42).
+  // Leaf to root: joint forces, torques, and the composite operators (spec §5.3, Eq. 42). In the world frame,
+  // X_j^* I_j X_j^-1 = sum_{k in sub(j)} X_k^* M'_k X_k^-1, so the recursion of Eq. 42 becomes a plain sum.
   ws.fw.setZero();
   for (int j = N - 1; j >= 0; --j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
-    const Pose3d& relT = ws.relative[u].T;
     if (L.parent >= 0) {
       const size_t p = static_cast<size_t>(L.parent);
-      ws.fJ[p] += relT.actForce(ws.fJ[u]);
-      // lambda X*_c I_c (lambda X_c)^-1, with the inverse applied in structured form.
-      const Matrix6x18d IcInv = ws.relative[u].inverse().rightMultiply(ws.composite[u]);
-      Matrix6d Xf = Matrix6d::Zero();
-      Xf.topLeftCorner<3, 3>() = relT.R;
-      Xf.bottomLeftCorner<3, 3>() = skew<double>(relT.p) * relT.R;
-      Xf.bottomRightCorner<3, 3>() = relT.R;
-      ws.composite[p].noalias() += Xf * IcInv;
+      ws.fJ[p] += ws.relative[u].T.actForce(ws.fJ[u]);
+      ws.composite[p] += ws.composite[u];
     } else {
       ws.fw += ws.world[u].T.actForce(ws.fJ[u]);
     }
     projectJointForce<double>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
   }
-  // World-frame arrangement (spec §7): Z_i, F_i, s_j, G_j, S_j^T G_j, D_j.
+  // World-frame arrangement (spec §7) with W_j = X_j^* I_j X_j^-1 (ws.composite):
+  //   Z_i = X_i Sbar_i, F_i = W_i Z_i, s_j = X_j S_j, G_j = X_j^T (W_j + bar(X_j^* fJ_j) E0), S_j^T G_j = s_j^T (...).
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
     const Cmtm& C = ws.world[u];
     const JointJet& jt = ws.jet[u];
-    const int n3 = 3 * L.nv;
-    ws.Z[u].resize(18, n3);
-    for (int c = 0; c < n3; ++c) ws.Z[u].col(c) = C.apply(jt.Sbar.col(c));
-    ws.F[u].resize(6, n3);
-    const Matrix6x18d worldComposite = [&] {
-      Matrix6x18d W;
-      for (int c = 0; c < 18; ++c) W.col(c) = C.T.actForce(ws.composite[u].col(c));
-      return W;
-    }();
-    ws.F[u].noalias() = worldComposite * jt.Sbar;
-    ws.s[u].resize(6, L.nv);
-    for (int c = 0; c < L.nv; ++c) ws.s[u].col(c) = C.T.actMotion(jt.S.col(c));
+    const int n = L.nv;
+    ws.Z[u].resize(18, 3 * n);
+    for (int c = 0; c < 3 * n; ++c) ws.Z[u].col(c) = C.apply(jt.Sbar.col(c));
+    ws.F[u].resize(6, 3 * n);
+    for (int k = 0; k < 3; ++k)  // Z's structural zeros: the delta-dq / delta-ddq columns start at row 6 / 12
+      ws.F[u].middleCols(k * n, n).noalias() =
+          ws.composite[u].rightCols(18 - 6 * k).lazyProduct(ws.Z[u].block(6 * k, k * n, 18 - 6 * k, n));
+    ws.s[u].resize(6, n);
+    for (int c = 0; c < n; ++c) ws.s[u].col(c) = C.T.actMotion(jt.S.col(c));
     Matrix6x18d rowOp = ws.composite[u];
-    if (!pit.drop_joint_frame_motion) rowOp.leftCols<6>() += forceBar(ws.fJ[u]);
-    ws.G[u] = C.inverse().rightMultiply(rowOp);
-    ws.SG[u].resize(L.nv, 18);
-    ws.SG[u].noalias() = jt.S.transpose() * ws.G[u];
+    if (!pit.drop_joint_frame_motion) rowOp.leftCols<6>() += forceBar(C.T.actForce(ws.fJ[u]));
+    for (int c = 0; c < 18; ++c) ws.G[u].col(c) = C.T.actForceInverse(rowOp.col(c));
+    ws.SG[u].resize(n, 18);
+    ws.SG[u].noalias() = ws.s[u].transpose().lazyProduct(rowOp);
     computeTorqueCorrection(L, x.q.data() + L.q_index, ws.fJ[u], ws.D[u]);
     if (pit.drop_torque_correction) ws.D[u].setZero();
   }
@@ -166,7 +197,7 @@ void inertialForceJacobian(const Model& model, const CmtmWorkspace& ws, int link
   const Matrix6x18d Mw = inv.rightMultiply(ws.M[static_cast<size_t>(link)]);  // M_j X_j^-1
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = Mw * ws.Z[static_cast<size_t>(i)];
+    block.noalias() = Mw.lazyProduct(ws.Z[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
 }
@@ -178,7 +209,7 @@ void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, E
   const size_t u = static_cast<size_t>(link);
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = ws.G[u] * ws.Z[static_cast<size_t>(i)];
+    block.noalias() = ws.G[u].lazyProduct(ws.Z[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
   const Pose3d& Tj = ws.world[u].T;
@@ -204,10 +235,10 @@ void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::R
   checkOut(model, out, Lj.nv, "torqueRowJacobian");
   out.setZero();
   if (Lj.nv == 0) return;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 18> block;
+  const int nv = model.nv();
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = ws.SG[u] * ws.Z[static_cast<size_t>(i)];
-    scatter(out, 0, model, model.link(i), block);
+    const Link& Li = model.link(i);
+    rowOperatorTimesJet(ws.SG[u], ws.Z[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, 0, out);
   }
   // Descendants: one forward sweep marks sub(j) (parents precede children).
   ws.in_subtree[u] = 1;
@@ -215,9 +246,7 @@ void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::R
     const size_t w = static_cast<size_t>(i);
     const int p = model.link(i).parent;
     ws.in_subtree[w] = (p >= link && ws.in_subtree[static_cast<size_t>(p)]) ? 1 : 0;
-    if (!ws.in_subtree[w]) continue;
-    block.noalias() = ws.s[u].transpose() * ws.F[w];
-    scatter(out, 0, model, model.link(i), block);
+    if (ws.in_subtree[w]) subspaceTimesForces(ws.s[u], ws.F[w], nv, model.link(i).v_index, 0, out);
   }
   out.block(0, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
 }
@@ -226,22 +255,21 @@ void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::R
 void torqueJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 18> block;
+  const int nv = model.nv();
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& Lj = model.link(j);
     if (Lj.nv > 0) {
       for (int i = j; i >= 0; i = model.link(i).parent) {
-        block.noalias() = ws.SG[u] * ws.Z[static_cast<size_t>(i)];
-        scatter(out, Lj.v_index, model, model.link(i), block);
+        const Link& Li = model.link(i);
+        rowOperatorTimesJet(ws.SG[u], ws.Z[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, Lj.v_index, out);
       }
       out.block(Lj.v_index, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
     }
+    if (Lj.nv == 0) continue;
     for (int i = Lj.parent; i >= 0; i = model.link(i).parent) {
       const Link& Li = model.link(i);
-      if (Li.nv == 0) continue;
-      block.noalias() = ws.s[static_cast<size_t>(i)].transpose() * ws.F[u];
-      scatter(out, Li.v_index, model, Lj, block);
+      if (Li.nv > 0) subspaceTimesForces(ws.s[static_cast<size_t>(i)], ws.F[u], nv, Lj.v_index, Li.v_index, out);
     }
   }
 }
@@ -272,7 +300,7 @@ void zmpJacobian(const Model& model, const CmtmWorkspace& ws, double h, Eigen::R
   out.setZero();
   for (int i = 0; i < model.numLinks(); ++i) {
     const JointForceMap& Fi = ws.F[static_cast<size_t>(i)];
-    const Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 18> block = P * Fi;
+    const Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 18> block = P.lazyProduct(Fi);
     scatter(out, 0, model, model.link(i), block);
   }
 }
