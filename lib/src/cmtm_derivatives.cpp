@@ -128,7 +128,8 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
     projectJointForce<double>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
   }
   // World-frame arrangement (spec §7) with W_j = X_j^* I_j X_j^-1 (ws.composite):
-  //   Z_i = X_i Sbar_i, F_i = W_i Z_i, s_j = X_j S_j, G_j = X_j^T (W_j + bar(X_j^* fJ_j) E0), S_j^T G_j = s_j^T (...).
+  //   Z_i = X_i Sbar_i, F_i = W_i Z_i, s_j = X_j S_j, the joint-force row operator X_j^T (W_j + bar(X_j^* fJ_j) E0)
+  //   (ws.G holds the part in parentheses) and the torque row operator S_j^T X_j^T (...) = s_j^T (...).
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
@@ -143,9 +144,9 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
           ws.composite[u].rightCols(18 - 6 * k).lazyProduct(ws.Z[u].block(6 * k, k * n, 18 - 6 * k, n));
     ws.s[u].resize(6, n);
     for (int c = 0; c < n; ++c) ws.s[u].col(c) = C.T.actMotion(jt.S.col(c));
-    Matrix6x18d rowOp = ws.composite[u];
+    Matrix6x18d& rowOp = ws.G[u];  // W_j + bar(X_j^* fJ_j) E0; jointForceJacobian applies the X_j^T
+    rowOp = ws.composite[u];
     if (!pit.drop_joint_frame_motion) rowOp.leftCols<6>() += forceBar(C.T.actForce(ws.fJ[u]));
-    for (int c = 0; c < 18; ++c) ws.G[u].col(c) = C.T.actForceInverse(rowOp.col(c));
     ws.SG[u].resize(n, 18);
     ws.SG[u].noalias() = ws.s[u].transpose().lazyProduct(rowOp);
     computeTorqueCorrection(L, x.q.data() + L.q_index, ws.fJ[u], ws.D[u]);
@@ -207,12 +208,14 @@ void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, E
   checkOut(model, out, 6, "jointForceJacobian");
   out.setZero();
   const size_t u = static_cast<size_t>(link);
+  const Pose3d& Tj = ws.world[u].T;
+  Matrix6x18d G;  // X_j^T (W_j + bar(X_j^* fJ_j) E0) = (I_j + bar(fJ_j) E0) X_j^-1
+  for (int c = 0; c < 18; ++c) G.col(c) = Tj.actForceInverse(ws.G[u].col(c));
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = ws.G[u].lazyProduct(ws.Z[static_cast<size_t>(i)]);
+    block.noalias() = G.lazyProduct(ws.Z[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
-  const Pose3d& Tj = ws.world[u].T;
   for (int i = link + 1; i < model.numLinks(); ++i) {
     bool below = false;
     for (int k = model.link(i).parent; k >= link; k = model.link(k).parent)

@@ -38,8 +38,8 @@ struct CmtmWorkspace {
   Vector6d fw = Vector6d::Zero();          // external wrench, world frame
   std::vector<Matrix6x18d> M;              // inertial-force operator M_j (spec §5.2)
   std::vector<Matrix6x18d> composite;      // X_j^* I_j X_j^-1: composite operator of Eq. 42 on world jets
-  std::vector<Matrix6x18d> G;              // (I_j + bar(fJ_j) E0) X_j^-1: joint-force row operator on world jets
-  std::vector<JointRowMap> SG;             // S_j^T G_j: torque row operator on world jets
+  std::vector<Matrix6x18d> G;              // W_j + bar(X_j^* fJ_j) E0; X_j^T G_j is the joint-force row operator
+  std::vector<JointRowMap> SG;             // s_j^T G_j: torque row operator on world jets
   std::vector<JointJetMap> Z;              // X_i Sbar_i: world jets of joint i
   std::vector<JointForceMap> F;            // X_i^* I_i Sbar_i: world force columns of joint i (spec §5.5)
   std::vector<JointSubspace> s;            // X_j S_j: world motion subspace
