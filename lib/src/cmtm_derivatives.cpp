@@ -75,7 +75,7 @@ void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int ro
 
 }  // namespace
 
-void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& ws) {
+void computeCmtmDynamics(const Model& model, const State& x, CmtmWorkspace& ws) {
   validateState(model, x);
   const int N = model.numLinks();
   const Vector3d g = model.gravity();
@@ -90,15 +90,39 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
     ws.relative[u] = Cmtm{L.offset * ws.joint[u].T, ws.joint[u].nu, ws.joint[u].nudot};
     ws.world[u] = L.parent < 0 ? ws.relative[u] : ws.world[static_cast<size_t>(L.parent)] * ws.relative[u];
   }
-  // Inverse dynamics (spec §4) and the inertial-force operator M_j (spec §5.2).
+  // Inverse dynamics (spec §4), leaf to root for the joint forces.
+  for (int j = 0; j < N; ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const Cmtm& C = ws.world[u];
+    const Vector6d gj = stack<double>(C.T.R.transpose() * g, Vector3d::Zero());
+    const RigidInertia& in = model.link(j).inertia;
+    ws.f[u] = in.apply<double>(Vector6d(C.a - gj)) + crossForce<double>(C.v, in.apply<double>(C.v));
+    ws.fJ[u] = ws.f[u];
+  }
+  ws.fw.setZero();
+  for (int j = N - 1; j >= 0; --j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = model.link(j);
+    if (L.parent >= 0)
+      ws.fJ[static_cast<size_t>(L.parent)] += ws.relative[u].T.actForce(ws.fJ[u]);
+    else
+      ws.fw += ws.world[u].T.actForce(ws.fJ[u]);
+    projectJointForce<double>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
+  }
+}
+
+void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& ws) {
+  computeCmtmDynamics(model, x, ws);
+  const int N = model.numLinks();
+  const Vector3d g = model.gravity();
+  const PitfallInjection& pit = ws.pitfalls;
+  // The inertial-force operator M_j (spec §5.2) and its world-frame composite form (spec §5.3).
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const RigidInertia& in = model.link(j).inertia;
     const Cmtm& C = ws.world[u];
     const Vector6d gj = stack<double>(C.T.R.transpose() * g, Vector3d::Zero());
     const Vector6d Mv = in.apply<double>(C.v);
-    ws.f[u] = in.apply<double>(Vector6d(C.a - gj)) + crossForce<double>(C.v, Mv);
-    ws.fJ[u] = ws.f[u];
     const Matrix6d Aa = in.matrix();
     const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(Mv);
     const Matrix6d Ax = pit.drop_gravity_term ? Matrix6d::Zero() : Matrix6d(-Aa * motionCrossMatrix(gj));
@@ -112,20 +136,11 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
     const Matrix6x18d MpInv = C.inverse().rightMultiply(Mp);
     for (int c = 0; c < 18; ++c) ws.composite[u].col(c) = C.T.actForce(MpInv.col(c));
   }
-  // Leaf to root: joint forces, torques, and the composite operators (spec §5.3, Eq. 42). In the world frame,
-  // X_j^* I_j X_j^-1 = sum_{k in sub(j)} X_k^* M'_k X_k^-1, so the recursion of Eq. 42 becomes a plain sum.
-  ws.fw.setZero();
+  // Leaf to root: the composite operators of Eq. 42 (spec §5.3). In the world frame,
+  // X_j^* I_j X_j^-1 = sum_{k in sub(j)} X_k^* M'_k X_k^-1, so the recursion becomes a plain sum.
   for (int j = N - 1; j >= 0; --j) {
-    const size_t u = static_cast<size_t>(j);
-    const Link& L = model.link(j);
-    if (L.parent >= 0) {
-      const size_t p = static_cast<size_t>(L.parent);
-      ws.fJ[p] += ws.relative[u].T.actForce(ws.fJ[u]);
-      ws.composite[p] += ws.composite[u];
-    } else {
-      ws.fw += ws.world[u].T.actForce(ws.fJ[u]);
-    }
-    projectJointForce<double>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
+    const int p = model.link(j).parent;
+    if (p >= 0) ws.composite[static_cast<size_t>(p)] += ws.composite[static_cast<size_t>(j)];
   }
   // World-frame arrangement (spec §7) with W_j = X_j^* I_j X_j^-1 (ws.composite):
   //   Z_i = X_i Sbar_i, F_i = W_i Z_i, s_j = X_j S_j, the joint-force row operator X_j^T (W_j + bar(X_j^* fJ_j) E0)

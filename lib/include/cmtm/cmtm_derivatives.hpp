@@ -48,6 +48,10 @@ struct CmtmWorkspace {
   PitfallInjection pitfalls;               // all false except in negative-control tests
 };
 
+// The light part, O(N) and about one RNEA: CMTM chain-product forward kinematics, joint jets Sbar, inertial and
+// joint forces, torques and the external wrench. Enough for DGC gradients (dgc.hpp).
+void computeCmtmDynamics(const Model& model, const State& state, CmtmWorkspace& ws);
+// computeCmtmDynamics plus everything the Jacobian getters below read (M_j, composites, Z_i, F_i, row operators).
 void computeCmtmDerivatives(const Model& model, const State& state, CmtmWorkspace& ws);
 
 // CMTM of a named frame (link j with a constant offset): X_j (offset, 0, 0).
