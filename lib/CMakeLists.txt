@@ -17,6 +17,9 @@ add_library(cmtm
   src/quantity.cpp
   src/finite_difference_reference.cpp
   src/autodiff_reference.cpp
+  src/suleiman.cpp
+  src/cost.cpp
+  src/dgc.cpp
 )
 add_library(cmtm::cmtm ALIAS cmtm)
 target_include_directories(cmtm PUBLIC

@@ -21,3 +21,4 @@ target_include_directories(test_reference_jet PRIVATE $<TARGET_PROPERTY:Ceres::c
 cmtm_add_test(test_cmtm_jacobians test_cmtm_jacobians.cpp)
 cmtm_add_test(test_cmtm_algebra test_cmtm_algebra.cpp)
 cmtm_add_test(test_no_allocation test_no_allocation.cpp)
+cmtm_add_test(test_dgc test_dgc.cpp)

@@ -6,6 +6,8 @@
 #include <new>
 
 #include "cmtm/cmtm_derivatives.hpp"
+#include "cmtm/dgc.hpp"
+#include "cmtm/suleiman.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -30,6 +32,8 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
     Data data(model);
     CmtmWorkspace ws(model);
     Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(model.numLinks() - 1).nv, 3 * model.nv());
+    const Cost cost = parseCost(model, "torque,zmp:0.1,0.0,position:" + model.link(model.numLinks() - 1).name + ":0,0,1");
+    DgcWorkspace dgc(model);
     g_allocations = 0;
     g_counting = true;
     inverseDynamics(model, s, data);
@@ -37,9 +41,22 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
     torqueJacobian(model, ws, full);
     torqueRowJacobian(model, ws, model.numLinks() - 1, row);
     wrenchJacobian(model, ws, Eigen::Ref<Eigen::MatrixXd>(full.topRows(6)));
+    dgcGradient(model, s, cost, dgc);
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << spec;
   }
+}
+
+TEST(NoAllocation, SuleimanPasses) {
+  const Model model = loadModel("serial:12");
+  const State s = randomState(model, 2);
+  SuleimanWorkspace ws(model);
+  Eigen::MatrixXd row(1, 3 * model.nv());
+  g_allocations = 0;
+  g_counting = true;
+  suleimanTorqueRow(model, s, 0, ws, row);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 TEST(NoAllocation, CounterDetectsAllocations) {

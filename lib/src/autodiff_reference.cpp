@@ -46,3 +46,36 @@ JacobianResult autodiffJacobian(const Model& model, const State& state, const Qu
 }
 
 }  // namespace cmtm
+
+#include "cmtm/cost_reference.hpp"
+#include "cmtm/dgc.hpp"
+
+namespace cmtm {
+
+double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient) {
+  validateState(model, state);
+  const int nv = model.nv();
+  gradient.resize(3 * nv);
+  ReferenceWorkspace<Jet> ws(model);
+  VecX<Jet> delta(nv), dq(nv), ddq(nv);
+  double h = 0.0;
+  for (int c0 = 0; c0 < 3 * nv; c0 += kAutodiffChunk) {
+    for (int k = 0; k < nv; ++k) {
+      delta[k] = Jet(0.0);
+      dq[k] = Jet(state.dq[k]);
+      ddq[k] = Jet(state.ddq[k]);
+    }
+    const int width = std::min(kAutodiffChunk, 3 * nv - c0);
+    for (int s = 0; s < width; ++s) {
+      const int c = c0 + s, part = c / nv, k = c % nv;
+      (part == 0 ? delta : part == 1 ? dq : ddq)[k].v[s] = 1.0;
+    }
+    referenceInverseDynamics<Jet>(model, state.q, dq, ddq, delta, ws);
+    const Jet value = referenceCostValue<Jet>(model, cost, ws);
+    h = value.a;
+    for (int s = 0; s < width; ++s) gradient[c0 + s] = value.v[s];
+  }
+  return h;
+}
+
+}  // namespace cmtm

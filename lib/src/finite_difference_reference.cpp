@@ -33,3 +33,35 @@ JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, 
 }
 
 }  // namespace cmtm
+
+#include "cmtm/cost_reference.hpp"
+#include "cmtm/dgc.hpp"
+
+namespace cmtm {
+
+double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
+                                double step) {
+  validateState(model, state);
+  if (!(step > 0.0)) throw Error("finite-difference step must be positive");
+  const int nv = model.nv();
+  ReferenceWorkspace<double> ws(model);
+  referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);
+  const double h = referenceCostValue<double>(model, cost, ws);
+  gradient.resize(3 * nv);
+  VectorXd delta(nv), dq, ddq;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    const auto evaluate = [&](double e) {
+      delta.setZero();
+      dq = state.dq;
+      ddq = state.ddq;
+      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += e;
+      referenceInverseDynamics<double>(model, state.q, dq, ddq, delta, ws);
+      return referenceCostValue<double>(model, cost, ws);
+    };
+    gradient[c] = (evaluate(step) - evaluate(-step)) / (2.0 * step);
+  }
+  return h;
+}
+
+}  // namespace cmtm

@@ -1,0 +1,37 @@
+// Decomposed gradient computation (paper §5, spec §6): the gradient of a scalar cost of link motion, forces,
+// torques and the ZMP w.r.t. (q, dq, ddq) in O(N), without forming any Jacobian: seeds gamma_j from the cost's
+// partials, one root-to-leaf pass (eta, only for joint forces/torques/ZMP) and one leaf-to-root pass (Gamma).
+// Also the references it is checked against: the Jacobian route (CMTM Jacobians times partials), finite
+// differences and autodiff of the reference dynamics.
+#pragma once
+
+#include <vector>
+
+#include "cmtm/cmtm_derivatives.hpp"
+#include "cmtm/cost.hpp"
+
+namespace cmtm {
+
+struct DgcWorkspace {
+  explicit DgcWorkspace(const Model& model);
+  CmtmWorkspace cmtm;              // light CMTM pass (computeCmtmDynamics)
+  CostSeeds seeds;
+  std::vector<Vector6d> eta;       // spec §6, 5.3: eta_j = g^J_j + jX_lambda eta_lambda (plus the wrench part)
+  std::vector<Vector18d> Gamma;    // Gamma_j = gamma_j + sum_c (lambda X_c^-1)^T Gamma_c
+  JointSquare D;                   // scratch for the torque correction
+  VectorXd gradient;               // [dh/dq | dh/ddq | dh/dddq], 3 nv
+};
+
+// h and its gradient (in ws.gradient). No allocation.
+double dgcGradient(const Model& model, const State& state, const Cost& cost, DgcWorkspace& ws);
+
+// The "without DGC" route: the Jacobians each term needs (CMTM), transposed and multiplied by its partials.
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmWorkspace& ws,
+                             VectorXd& gradient);
+
+// Central finite differences (spec §9 protocol) and forward-mode autodiff of h from the reference dynamics.
+double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
+                                double step = 1e-6);
+double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient);
+
+}  // namespace cmtm

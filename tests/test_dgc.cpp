@@ -1,0 +1,141 @@
+// DGC gradients against the Jacobian route, autodiff and finite differences for every cost family; the Suleiman
+// baseline against CMTM; no allocation in the DGC pass.
+#include <gtest/gtest.h>
+
+#include "cmtm/dgc.hpp"
+#include "cmtm/error.hpp"
+#include "cmtm/suleiman.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+using cmtm::test::fixture;
+using cmtm::test::relativeError;
+
+namespace {
+
+// One cost per family on a model, plus a mixed one, using its last link, a middle joint and the ZMP.
+std::vector<std::string> costFamilies(const Model& model) {
+  const Link& last = model.link(model.numLinks() - 1);
+  std::string joint;
+  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  const std::string frame = model.frames().empty() ? last.name : model.frames().back().name;
+  return {"torque",
+          "torque:" + joint,
+          "joint-force:" + joint,
+          "position:" + frame + ":0.1,-0.2,0.3",
+          "orientation:" + last.name + ":0.3,-0.1,0.7",
+          "velocity:" + frame + ":0.1,0.2,-0.3,0.4,0.5,-0.6",
+          "acceleration:" + last.name + ":1,-1,0.5,0.2,0.1,-0.3",
+          "zmp:0.05,-0.02,0.01",
+          "torque*0.01,zmp:0.05,-0.02*10,position:" + frame + ":0.1,0.2,0.3*3,joint-force:" + joint + "*0.5"};
+}
+
+}  // namespace
+
+class DgcAgainstReferences : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DgcAgainstReferences, EveryCostFamily) {
+  const Model model = loadModel(GetParam());
+  const State s = randomState(model, 401);
+  DgcWorkspace dgc(model);
+  CmtmWorkspace ws(model);
+  for (const std::string& text : costFamilies(model)) {
+    const Cost cost = parseCost(model, text);
+    const double h = dgcGradient(model, s, cost, dgc);
+    VectorXd route, ad, fd;
+    const double h_route = jacobianRouteGradient(model, s, cost, ws, route);
+    const double h_ad = autodiffGradient(model, s, cost, ad);
+    finiteDifferenceGradient(model, s, cost, fd);
+    EXPECT_NEAR(h, h_route, 1e-12 * std::max(1.0, std::abs(h))) << text;
+    EXPECT_NEAR(h, h_ad, 1e-12 * std::max(1.0, std::abs(h))) << text;
+    EXPECT_LT(relativeError(dgc.gradient, route), 1e-12) << text;
+    EXPECT_LT(relativeError(dgc.gradient, ad), 1e-10) << text;
+    EXPECT_LT(relativeError(dgc.gradient, fd), 1e-6) << text;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, DgcAgainstReferences,
+                         ::testing::Values("serial:7", "tree:12", "tree:12:tangent", "spherical:5", "spherical:5:tangent",
+                                           "humanoid", "humanoid:tangent", fixture("serial_arm.urdf")),
+                         [](const auto& info) {
+                           std::string n = info.param.substr(info.param.find_last_of('/') + 1);
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+TEST(Dgc, NoAllocationPerEvaluation) {
+  // Covered by test_no_allocation for the pass itself; here: repeated gradients give identical results.
+  const Model model = loadModel("humanoid:tangent");
+  const State s = randomState(model, 402);
+  const Cost cost = parseCost(model, costFamilies(model).back());
+  DgcWorkspace dgc(model);
+  dgcGradient(model, s, cost, dgc);
+  const VectorXd first = dgc.gradient;
+  dgcGradient(model, s, cost, dgc);
+  EXPECT_EQ(first, dgc.gradient);
+}
+
+TEST(CostParser, ErrorsNameTheTerm) {
+  const Model model = loadModel("serial:4");
+  const auto message = [&](const std::string& text) {
+    try {
+      parseCost(model, text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("torque,jerk").find("unknown cost term 'jerk'"), std::string::npos);
+  EXPECT_NE(message("position:link4:1,2").find("expected 3 numbers"), std::string::npos);
+  EXPECT_NE(message("position:nowhere:1,2,3").find("no link or frame named 'nowhere'"), std::string::npos);
+  EXPECT_NE(message("torque*x").find("'x' is not a number"), std::string::npos);
+  EXPECT_NE(message("torque:elbow").find("no joint named 'elbow'"), std::string::npos);
+  const Cost c = parseCost(model, "zmp:0.1,0.2,torque*3");
+  ASSERT_EQ(c.terms.size(), 2u);
+  EXPECT_EQ(c.terms[0].zmp_target, Eigen::Vector2d(0.1, 0.2));
+  EXPECT_EQ(c.terms[1].weight, 3.0);
+}
+
+class SuleimanAgainstCmtm : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SuleimanAgainstCmtm, FullJacobianAndRows) {
+  const Model model = loadModel(GetParam());
+  const State s = randomState(model, 403);
+  CmtmWorkspace ws(model);
+  computeCmtmDerivatives(model, s, ws);
+  const int nv = model.nv();
+  Eigen::MatrixXd cm(nv, 3 * nv), su(nv, 3 * nv), row(1, 3 * nv);
+  torqueJacobian(model, ws, cm);
+  SuleimanWorkspace sw(model);
+  suleimanTorqueJacobian(model, s, sw, su);
+  EXPECT_LT(relativeError(su, cm), 1e-12);
+  for (int j = 0; j < model.numLinks(); ++j) {
+    if (model.link(j).nv == 0) continue;
+    suleimanTorqueRow(model, s, j, sw, row);
+    EXPECT_LT(relativeError(row, cm.row(model.link(j).v_index)), 1e-12) << model.link(j).joint_name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, SuleimanAgainstCmtm,
+                         ::testing::Values("serial:7", "serial:20", fixture("serial_arm.urdf"),
+                                           fixture("branching_tree.urdf"), fixture("branching_tree.json")),
+                         [](const auto& info) {
+                           std::string n = info.param.substr(info.param.find_last_of('/') + 1);
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+TEST(Suleiman, RefusesSphericalAndFreeJoints) {
+  for (const char* spec : {"spherical:3", "humanoid"}) {
+    const Model model = loadModel(spec);
+    try {
+      SuleimanWorkspace ws(model);
+      ADD_FAILURE() << spec << " accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("supports revolute, prismatic and fixed joints only"), std::string::npos);
+    }
+  }
+}
