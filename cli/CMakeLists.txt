@@ -5,6 +5,7 @@ add_executable(cmtm-bench
   info_command.cpp
   eval_command.cpp
   validate_command.cpp
+  grad_command.cpp
   state_options.cpp
   build_info.cpp
 )

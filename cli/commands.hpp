@@ -2,11 +2,20 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
+
+#include "cmtm/cost.hpp"
+#include "cmtm/state.hpp"
 
 namespace cmtm::cli {
 
 void registerInfoCommand(CLI::App& app, int& exit_code);
 void registerEvalCommand(CLI::App& app, int& exit_code);
 void registerValidateCommand(CLI::App& app, int& exit_code);
+void registerGradCommand(CLI::App& app, int& exit_code);
+
+// Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
+double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
+                    VectorXd& gradient, double fd_step = 1e-6);
 
 }  // namespace cmtm::cli

@@ -34,7 +34,7 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
   cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required();
-  cmd->add_option("--method", o->method, "cmtm, fd (central differences) or autodiff (ceres::Jet)")
+  cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet) or suleiman (torque, torque-row; 1-DOF joints)")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   registerInfoCommand(app, exit_code);
   registerEvalCommand(app, exit_code);
   registerValidateCommand(app, exit_code);
+  registerGradCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

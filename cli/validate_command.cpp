@@ -7,7 +7,9 @@
 
 #include "build_info.hpp"
 #include "cmtm/error.hpp"
+#include "cmtm/cost.hpp"
 #include "cmtm/quantity.hpp"
+#include "cmtm/suleiman.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "model_options.hpp"
@@ -22,7 +24,8 @@ struct ValidateOptions {
   std::uint64_t seed = 1;
   std::vector<std::string> quantities;
   std::string json_out, csv_out;
-  double tol_autodiff = 1e-9, tol_fd = 1e-5;
+  double tol_autodiff = 1e-9, tol_fd = 1e-5, tol_route = 1e-12;
+  bool gradients = true;
 };
 
 struct Agreement {
@@ -48,21 +51,44 @@ std::vector<Quantity> selectQuantities(const Model& model, const std::vector<std
   return out;
 }
 
-const char* const kPairs[3] = {"cmtm-autodiff", "cmtm-fd", "autodiff-fd"};
+const char* const kPairs[7] = {"cmtm-autodiff", "cmtm-fd",  "autodiff-fd",   "dgc-jacobian",
+                               "dgc-autodiff",  "dgc-fd",   "cmtm-suleiman"};
+
+const char* const kGradientMethods[4] = {"dgc", "jacobian", "autodiff", "fd"};
+
+// Family of a cost for the table: "grad:" and the kind of its single term, or "grad:mixed".
+std::string costFamily(const Cost& c) {
+  if (c.terms.size() > 1) return "grad:mixed";
+  const std::string& t = c.terms[0].text;
+  return "grad:" + t.substr(0, t.find(':'));
+}
+
+void accumulate(Agreement& g, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::string& name) {
+  const double abs = (a - b).cwiseAbs().maxCoeff();
+  const double rel = abs / std::max(1.0, b.cwiseAbs().maxCoeff());
+  ++g.count;
+  g.max_abs = std::max(g.max_abs, abs);
+  if (rel >= g.max_rel) {
+    g.max_rel = rel;
+    g.worst = name;
+  }
+}
 
 }  // namespace
 
 void registerValidateCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ValidateOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "validate", "Compare CMTM, autodiff and finite-difference Jacobians of every quantity on random states; "
-                  "exit 1 if CMTM differs from autodiff by > 1e-9 or from FD by > 1e-5 (relative)");
+      "validate", "Compare CMTM, autodiff and finite-difference Jacobians of every quantity, and DGC gradients of "
+                  "every cost family with the Jacobian route, autodiff and FD, on random states; exit 1 if CMTM/DGC "
+                  "differ from autodiff by > 1e-9, from FD by > 1e-5, or DGC from the Jacobian route by > 1e-12");
   addModelOptions(*cmd, o->model, false, "--model-seed");
   cmd->add_option("--states", o->states, "number of random states")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "seed of the first random state")->capture_default_str();
   cmd->add_option("--quantities", o->quantities,
                   "families (torque, torque-row, joint-force, inertial-force, link, link-world, wrench, zmp) or "
                   "single quantities (default: all)");
+  cmd->add_flag("!--no-gradients", o->gradients, "skip the DGC gradient checks");
   cmd->add_option("--json", o->json_out, "write the results as JSON");
   cmd->add_option("--csv", o->csv_out, "write the results as CSV");
   cmd->callback([o, &exit_code] {
@@ -71,6 +97,14 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
     std::map<std::pair<std::string, int>, Agreement> table;  // (family, pair) -> agreement
     std::vector<std::string> skipped;
     CmtmWorkspace ws(model);
+    const bool suleiman = [&] {  // the baseline joins the comparison where it applies (1-DOF joints)
+      try {
+        checkSuleimanSupported(model);
+        return true;
+      } catch (const Error&) {
+        return false;
+      }
+    }();
     for (int k = 0; k < o->states; ++k) {
       fmt::print(stderr, "validate {}: state {}/{}, {} quantities\n", model.name(), k + 1, o->states, quantities.size());
       const State s = randomState(model, o->seed + static_cast<std::uint64_t>(k));
@@ -86,19 +120,22 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
           continue;
         }
         const int ab[3][2] = {{0, 1}, {0, 2}, {1, 2}};
-        for (int p = 0; p < 3; ++p) {
-          const Eigen::MatrixXd& a = r[ab[p][0]].jacobian;
-          const Eigen::MatrixXd& b = r[ab[p][1]].jacobian;
-          const double abs = (a - b).cwiseAbs().maxCoeff();
-          const double rel = abs / std::max(1.0, b.cwiseAbs().maxCoeff());
-          Agreement& g = table[{familyName(q.kind), p}];
-          ++g.count;
-          g.max_abs = std::max(g.max_abs, abs);
-          if (rel >= g.max_rel) {
-            g.max_rel = rel;
-            g.worst = q.name;
-          }
+        for (int p = 0; p < 3; ++p)
+          accumulate(table[{familyName(q.kind), p}], r[ab[p][0]].jacobian, r[ab[p][1]].jacobian, q.name);
+        if (suleiman && (q.kind == QuantityKind::Torque || q.kind == QuantityKind::TorqueRow))
+          accumulate(table[{familyName(q.kind), 6}], r[0].jacobian, suleimanJacobian(model, s, q).jacobian, q.name);
+      }
+      if (!o->gradients) continue;
+      for (const std::string& text : validationCosts(model)) {
+        const Cost cost = parseCost(model, text);
+        VectorXd g[4];
+        try {
+          for (int m = 0; m < 4; ++m) costGradient(model, s, cost, kGradientMethods[m], g[m]);
+        } catch (const Error& e) {
+          skipped.push_back(fmt::format("cost {} at state {}: {}", text, k, e.what()));
+          continue;
         }
+        for (int p = 0; p < 3; ++p) accumulate(table[{costFamily(cost), 3 + p}], g[0], g[1 + p], text);
       }
     }
     bool passed = true;
@@ -109,7 +146,8 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
     nlohmann::json rows = nlohmann::json::array();
     std::string csv = "model,family,pair,count,max_abs,max_rel,worst_quantity,check\n";
     for (const auto& [key, g] : table) {
-      const double tol = key.second == 0 ? o->tol_autodiff : key.second == 1 ? o->tol_fd : -1.0;
+      const double tols[7] = {o->tol_autodiff, o->tol_fd, -1.0, o->tol_route, o->tol_autodiff, o->tol_fd, 1e-12};
+      const double tol = tols[key.second];
       const bool ok = tol < 0 || g.max_rel <= tol;
       passed = passed && ok;
       const std::string check = tol < 0 ? "-" : ok ? "ok" : "FAIL";
@@ -121,13 +159,17 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
                          g.max_abs, g.max_rel, g.worst, check);
     }
     for (const std::string& s : skipped) text += "skipped: " + s + "\n";
-    text += passed ? "PASS\n" : fmt::format("FAIL: CMTM vs autodiff must be <= {:g}, vs fd <= {:g}\n", o->tol_autodiff, o->tol_fd);
+    text += passed ? "PASS\n"
+                   : fmt::format("FAIL: CMTM/DGC vs autodiff must be <= {:g}, vs fd <= {:g}, DGC vs Jacobian route <= {:g}\n",
+                                 o->tol_autodiff, o->tol_fd, o->tol_route);
     fmt::print("{}", text);
     const nlohmann::json j{{"model", model.name()},
                            {"nv", model.nv()},
                            {"states", o->states},
                            {"seed", o->seed},
-                           {"thresholds", {{"cmtm-autodiff", o->tol_autodiff}, {"cmtm-fd", o->tol_fd}}},
+                           {"thresholds", {{"cmtm-autodiff", o->tol_autodiff}, {"cmtm-fd", o->tol_fd},
+                                           {"dgc-jacobian", o->tol_route}, {"dgc-autodiff", o->tol_autodiff},
+                                           {"dgc-fd", o->tol_fd}}},
                            {"results", rows},
                            {"skipped", skipped},
                            {"passed", passed},

@@ -98,5 +98,20 @@ contains "$TMP/v.csv" "model,family,pair,count,max_abs,max_rel,worst_quantity,ch
 expect 0 "validate selection" -- "$BIN" validate -m serial:4 --quantities torque-row link:link4
 expect 2 "validate bad selection" -- "$BIN" validate -m serial:4 --quantities nonsense
 
+# grad: every method, JSON keys; bad costs are input errors; suleiman refuses spherical joints.
+for method in dgc jacobian fd autodiff; do
+  expect 0 "grad $method" -- "$BIN" grad -m humanoid:tangent --seed 4 -c "torque*0.01,zmp:0.05,0,position:l_sole:0,0.1,0" \
+    --method "$method" --out "$TMP/grad_$method.json"
+  for key in '"cost"' '"value"' '"grad_q"' '"grad_dq"' '"grad_ddq"' '"joints"' '"state"'; do
+    contains "$TMP/grad_$method.json" "$key" "grad $method key $key"
+  done
+done
+expect 2 "grad unknown term" -- "$BIN" grad -m serial:3 -c "torque,snap"
+contains "$TMP/err" "unknown cost term 'snap'" "unknown cost message"
+expect 2 "grad unknown method" -- "$BIN" grad -m serial:3 -c torque --method newton
+expect 0 "eval suleiman" -- "$BIN" eval -m "$FIX/serial_arm.urdf" -q torque-row:j1 --method suleiman
+expect 2 "suleiman refuses spherical" -- "$BIN" eval -m spherical:2 -q torque --method suleiman
+contains "$TMP/err" "supports revolute, prismatic and fixed joints only" "suleiman message"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -11,28 +11,6 @@ using namespace cmtm;
 using cmtm::test::fixture;
 using cmtm::test::relativeError;
 
-namespace {
-
-// One cost per family on a model, plus a mixed one, using its last link, a middle joint and the ZMP.
-std::vector<std::string> costFamilies(const Model& model) {
-  const Link& last = model.link(model.numLinks() - 1);
-  std::string joint;
-  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
-    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
-  const std::string frame = model.frames().empty() ? last.name : model.frames().back().name;
-  return {"torque",
-          "torque:" + joint,
-          "joint-force:" + joint,
-          "position:" + frame + ":0.1,-0.2,0.3",
-          "orientation:" + last.name + ":0.3,-0.1,0.7",
-          "velocity:" + frame + ":0.1,0.2,-0.3,0.4,0.5,-0.6",
-          "acceleration:" + last.name + ":1,-1,0.5,0.2,0.1,-0.3",
-          "zmp:0.05,-0.02,0.01",
-          "torque*0.01,zmp:0.05,-0.02*10,position:" + frame + ":0.1,0.2,0.3*3,joint-force:" + joint + "*0.5"};
-}
-
-}  // namespace
-
 class DgcAgainstReferences : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(DgcAgainstReferences, EveryCostFamily) {
@@ -40,7 +18,7 @@ TEST_P(DgcAgainstReferences, EveryCostFamily) {
   const State s = randomState(model, 401);
   DgcWorkspace dgc(model);
   CmtmWorkspace ws(model);
-  for (const std::string& text : costFamilies(model)) {
+  for (const std::string& text : validationCosts(model)) {
     const Cost cost = parseCost(model, text);
     const double h = dgcGradient(model, s, cost, dgc);
     VectorXd route, ad, fd;
@@ -69,7 +47,7 @@ TEST(Dgc, NoAllocationPerEvaluation) {
   // Covered by test_no_allocation for the pass itself; here: repeated gradients give identical results.
   const Model model = loadModel("humanoid:tangent");
   const State s = randomState(model, 402);
-  const Cost cost = parseCost(model, costFamilies(model).back());
+  const Cost cost = parseCost(model, validationCosts(model).back());
   DgcWorkspace dgc(model);
   dgcGradient(model, s, cost, dgc);
   const VectorXd first = dgc.gradient;

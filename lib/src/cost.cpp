@@ -120,6 +120,25 @@ Cost parseCost(const Model& model, const std::string& text) {
   return cost;
 }
 
+std::vector<std::string> validationCosts(const Model& model) {
+  const Link& last = model.link(model.numLinks() - 1);
+  std::string joint;
+  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  for (int i = 0; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  const std::string frame = model.frames().empty() ? last.name : model.frames().back().name;
+  return {"torque",
+          "torque:" + joint,
+          "joint-force:" + joint,
+          "position:" + frame + ":0.1,-0.2,0.3",
+          "orientation:" + last.name + ":0.3,-0.1,0.7",
+          "velocity:" + frame + ":0.1,0.2,-0.3,0.4,0.5,-0.6",
+          "acceleration:" + last.name + ":1,-1,0.5,0.2,0.1,-0.3",
+          "zmp:0.05,-0.02,0.01",
+          "torque*0.01,zmp:0.05,-0.02*10,position:" + frame + ":0.1,0.2,0.3*3,joint-force:" + joint + "*0.5"};
+}
+
 CostSeeds::CostSeeds(const Model& model)
     : g_x(static_cast<size_t>(model.numLinks())),
       g_v(g_x.size()),

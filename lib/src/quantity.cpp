@@ -1,7 +1,9 @@
 #include "cmtm/quantity.hpp"
 
+#include "cmtm/data.hpp"
 #include "cmtm/error.hpp"
 #include "cmtm/reference_dynamics.hpp"
+#include "cmtm/suleiman.hpp"
 
 namespace cmtm {
 namespace {
@@ -106,6 +108,7 @@ const char* toString(Method m) {
     case Method::Cmtm: return "cmtm";
     case Method::FiniteDifference: return "fd";
     case Method::Autodiff: return "autodiff";
+    case Method::Suleiman: return "suleiman";
   }
   return "unknown";
 }
@@ -114,7 +117,8 @@ Method parseMethod(const std::string& name) {
   if (name == "cmtm") return Method::Cmtm;
   if (name == "fd") return Method::FiniteDifference;
   if (name == "autodiff") return Method::Autodiff;
-  throw Error("unknown method '" + name + "' (expected cmtm, fd or autodiff)");
+  if (name == "suleiman") return Method::Suleiman;
+  throw Error("unknown method '" + name + "' (expected cmtm, fd, autodiff or suleiman)");
 }
 
 JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmWorkspace& ws) {
@@ -170,10 +174,29 @@ JacobianResult cmtmJacobian(const Model& model, const State& state, const Quanti
   return r;
 }
 
+JacobianResult suleimanJacobian(const Model& model, const State& state, const Quantity& q) {
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    throw Error("method suleiman computes the quantities torque and torque-row only, not '" + q.name + "'");
+  SuleimanWorkspace ws(model);
+  JacobianResult r;
+  Data data(model);
+  const VectorXd& tau = inverseDynamics(model, state, data);
+  r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
+  if (q.kind == QuantityKind::Torque) {
+    r.value = tau;
+    suleimanTorqueJacobian(model, state, ws, r.jacobian);
+  } else {
+    r.value = tau.segment(model.link(q.link).v_index, 1);
+    suleimanTorqueRow(model, state, q.link, ws, r.jacobian);
+  }
+  return r;
+}
+
 JacobianResult evaluateJacobian(const Model& model, const State& state, const Quantity& q, Method method) {
   switch (method) {
     case Method::FiniteDifference: return finiteDifferenceJacobian(model, state, q);
     case Method::Autodiff: return autodiffJacobian(model, state, q);
+    case Method::Suleiman: return suleimanJacobian(model, state, q);
     case Method::Cmtm: break;
   }
   CmtmWorkspace ws(model);

@@ -43,6 +43,10 @@ struct Cost {
 
 Cost parseCost(const Model& model, const std::string& text);
 
+// One cost of every family on `model` (its last link and frame, a middle joint, the ZMP) and a mixed one;
+// used by `validate` and the tests.
+std::vector<std::string> validationCosts(const Model& model);
+
 // Partial derivatives of h w.r.t. the quantities of spec §6, per link (body frames) plus the world wrench.
 struct CostSeeds {
   explicit CostSeeds(const Model& model);

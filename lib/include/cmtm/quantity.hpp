@@ -38,7 +38,7 @@ int valueSize(const Model& model, const Quantity& q);
 // Every quantity of a model, for validation: torque, wrench, zmp, and per link/joint the others.
 std::vector<Quantity> allQuantities(const Model& model);
 
-enum class Method { Cmtm, FiniteDifference, Autodiff };
+enum class Method { Cmtm, FiniteDifference, Autodiff, Suleiman };
 const char* toString(Method m);
 Method parseMethod(const std::string& name);
 
@@ -54,6 +54,9 @@ JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, 
 // Forward-mode autodiff (ceres::Jet, width kAutodiffChunk) of the reference dynamics.
 inline constexpr int kAutodiffChunk = 8;
 JacobianResult autodiffJacobian(const Model& model, const State& state, const Quantity& q);
+
+// The Suleiman baseline (suleiman.hpp): torque and torque-row quantities of 1-DOF-joint models only.
+JacobianResult suleimanJacobian(const Model& model, const State& state, const Quantity& q);
 
 JacobianResult evaluateJacobian(const Model& model, const State& state, const Quantity& q, Method method);
 

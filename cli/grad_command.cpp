@@ -1,0 +1,84 @@
+// cmtm-bench grad: a scalar cost and its gradient w.r.t. q, dq, ddq at one state, by DGC or a reference route.
+#include <memory>
+
+#include "build_info.hpp"
+#include "cmtm/dgc.hpp"
+#include "cmtm/error.hpp"
+#include "cmtm/json_model.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "json_matrix.hpp"
+#include "model_options.hpp"
+#include "output_file.hpp"
+#include "state_options.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+struct GradOptions {
+  ModelSelection model;
+  StateSelection state;
+  std::string cost;
+  std::string method = "dgc";
+  double fd_step = 1e-6;
+  std::string out = "-";
+};
+
+}  // namespace
+
+double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
+                    VectorXd& gradient, double fd_step) {
+  if (method == "dgc") {
+    DgcWorkspace ws(model);
+    const double h = dgcGradient(model, state, cost, ws);
+    gradient = ws.gradient;
+    return h;
+  }
+  if (method == "jacobian") {
+    CmtmWorkspace ws(model);
+    return jacobianRouteGradient(model, state, cost, ws, gradient);
+  }
+  if (method == "fd") return finiteDifferenceGradient(model, state, cost, gradient, fd_step);
+  if (method == "autodiff") return autodiffGradient(model, state, cost, gradient);
+  throw Error("unknown gradient method '" + method + "' (expected dgc, jacobian, fd or autodiff)");
+}
+
+void registerGradCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<GradOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "grad", "Gradient of a scalar cost w.r.t. q, dq, ddq at one state; writes JSON.\nCost: comma-separated terms "
+              "torque, torque:JOINT, joint-force:JOINT, position:FRAME:x,y,z, orientation:FRAME:r,p,y, "
+              "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W.");
+  addModelOptions(*cmd, o->model, false, "--model-seed");
+  addStateOptions(*cmd, o->state);
+  cmd->add_option("-c,--cost", o->cost, "cost specification, e.g. \"torque*0.01,zmp:0,0.05\"")->required();
+  cmd->add_option("--method", o->method,
+                  "dgc (decomposed gradient, O(N)), jacobian (CMTM Jacobians times partials), fd, autodiff")
+      ->capture_default_str();
+  cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->callback([o, &exit_code] {
+    const Model model = loadSelectedModel(o->model);
+    const State state = loadSelectedState(model, o->state);
+    const Cost cost = parseCost(model, o->cost);
+    VectorXd grad;
+    const double h = costGradient(model, state, cost, o->method, grad, o->fd_step);
+    const int nv = model.nv();
+    const nlohmann::json j{{"model", model.name()},
+                           {"nq", model.nq()},
+                           {"nv", nv},
+                           {"joints", jointTableJson(model)},
+                           {"state", stateToJson(state)},
+                           {"cost", cost.text},
+                           {"method", o->method},
+                           {"value", h},
+                           {"grad_q", vectorJson(grad.head(nv))},
+                           {"grad_dq", vectorJson(grad.segment(nv, nv))},
+                           {"grad_ddq", vectorJson(grad.tail(nv))},
+                           {"build", buildInfoJson()}};
+    writeOutput(o->out, j.dump(1) + "\n");
+    exit_code = kExitSuccess;
+  });
+}
+
+}  // namespace cmtm::cli
