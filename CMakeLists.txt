@@ -23,6 +23,8 @@ find_package(Ceres REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+# Google Benchmark is used as a library by `cmtm-bench scale` and by the bench/ suites.
+find_package(benchmark REQUIRED)
 
 # Warnings apply to our own targets only.
 add_library(cmtm_warnings INTERFACE)
@@ -45,7 +47,6 @@ if(CMTM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(CMTM_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
 

@@ -6,8 +6,10 @@ add_executable(cmtm-bench
   eval_command.cpp
   validate_command.cpp
   grad_command.cpp
+  scale_command.cpp
+  scaling.cpp
   state_options.cpp
   build_info.cpp
 )
-target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json benchmark::benchmark)
 install(TARGETS cmtm-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

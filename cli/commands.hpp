@@ -13,6 +13,7 @@ void registerInfoCommand(CLI::App& app, int& exit_code);
 void registerEvalCommand(CLI::App& app, int& exit_code);
 void registerValidateCommand(CLI::App& app, int& exit_code);
 void registerGradCommand(CLI::App& app, int& exit_code);
+void registerScaleCommand(CLI::App& app, int& exit_code);
 
 // Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   registerEvalCommand(app, exit_code);
   registerValidateCommand(app, exit_code);
   registerGradCommand(app, exit_code);
+  registerScaleCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -1,6 +1,7 @@
 #include "output_file.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <unistd.h>
@@ -31,6 +32,12 @@ void writeOutput(const std::string& path, const std::string& content) {
     std::remove(tmp.c_str());
     throw Error(path + ": cannot move the finished file into place");
   }
+}
+
+void ensureDirectory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) throw Error(dir + ": cannot create output directory");
 }
 
 }  // namespace cmtm::cli

@@ -7,5 +7,7 @@
 namespace cmtm::cli {
 
 void writeOutput(const std::string& path, const std::string& content);
+// Creates the directory (and its parents) if missing; throws cmtm::Error naming it otherwise.
+void ensureDirectory(const std::string& dir);
 
 }  // namespace cmtm::cli

@@ -15,6 +15,7 @@
 #include "exit_codes.hpp"
 #include "model_options.hpp"
 #include "output_file.hpp"
+#include "progress.hpp"
 #include "validation.hpp"
 
 namespace cmtm::cli {
@@ -88,7 +89,7 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
     }
   }();
   for (int k = 0; k < opt.states; ++k) {
-    fmt::print(stderr, "validate {}: state {}/{}, {} quantities\n", model.name(), k + 1, opt.states, quantities.size());
+    progress("validate {}: state {}/{}, {} quantities", model.name(), k + 1, opt.states, quantities.size());
     const State s = randomState(model, opt.seed + static_cast<std::uint64_t>(k));
     for (const Quantity& q : quantities) {
       JacobianResult r[3];
@@ -120,6 +121,7 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
       for (int p = 0; p < 3; ++p) accumulate(table[{costFamily(cost), 3 + p}], g[0], g[1 + p], text);
     }
   }
+  progressDone();
   bool passed = true;
   std::string text = fmt::format("validate {} (nv = {}, {} states from seed {})\n{}\n", model.name(), model.nv(),
                                  opt.states, opt.seed, buildInfoLine());

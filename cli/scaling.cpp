@@ -1,0 +1,368 @@
+#include "scaling.hpp"
+
+#include <benchmark/benchmark.h>
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+#include "cmtm/data.hpp"
+#include "cmtm/dgc.hpp"
+#include "cmtm/error.hpp"
+#include "cmtm/generators.hpp"
+#include "cmtm/model_source.hpp"
+#include "cmtm/quantity.hpp"
+#include "cmtm/suleiman.hpp"
+#include "progress.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+// Everything one benchmark needs, built before timing so that the timed loop only evaluates.
+struct Bench {
+  Bench(Model m, std::uint64_t state_seed)
+      : model(std::move(m)), state(randomState(model, state_seed)), data(model), cmtm(model), dgc(model) {
+    for (int i = 0; i < model.numLinks() && first < 0; ++i)
+      if (model.link(i).nv > 0) first = i;
+    if (first < 0) throw Error("model '" + model.name() + "' has no moving joint");
+    row_quantity = parseQuantity(model, "torque-row:" + model.link(first).joint_name);
+    row.resize(model.link(first).nv, 3 * model.nv());
+    full.resize(model.nv(), 3 * model.nv());
+    cost_one = parseCost(model, "torque:" + model.link(first).joint_name);
+    cost_all = parseCost(model, "torque");
+    try {
+      suleiman = std::make_unique<SuleimanWorkspace>(model);
+    } catch (const Error&) {
+    }
+  }
+  Model model;
+  State state;
+  Data data;
+  CmtmWorkspace cmtm;
+  DgcWorkspace dgc;
+  std::unique_ptr<SuleimanWorkspace> suleiman;
+  int first = -1;
+  Quantity row_quantity;
+  Cost cost_one, cost_all;
+  Eigen::MatrixXd row, full;
+  VectorXd grad;
+};
+
+// One evaluation of `method`; returns the result compared across methods (a torque row or a gradient).
+Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
+  if (m == "rnea") return inverseDynamics(b.model, b.state, b.data);
+  if (figure == 3) {
+    if (m == "cmtm-row") {
+      computeCmtmDerivatives(b.model, b.state, b.cmtm);
+      torqueRowJacobian(b.model, b.cmtm, b.first, b.row);
+      return b.row;
+    }
+    if (m == "cmtm-full") {
+      computeCmtmDerivatives(b.model, b.state, b.cmtm);
+      torqueJacobian(b.model, b.cmtm, b.full);
+      return b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+    }
+    if (m == "suleiman-row") {
+      suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
+      return b.row;
+    }
+    if (m == "autodiff-row") return autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;
+    if (m == "fd-row") return finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;
+  } else {
+    const Cost& cost = figure == 4 ? b.cost_one : b.cost_all;
+    if (m == "dgc") {
+      dgcGradient(b.model, b.state, cost, b.dgc);
+      return b.dgc.gradient;
+    }
+    if (m == "jacobian-route") jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.grad);
+    if (m == "autodiff-grad") autodiffGradient(b.model, b.state, cost, b.grad);
+    if (m == "fd-grad") finiteDifferenceGradient(b.model, b.state, cost, b.grad);
+    return b.grad;
+  }
+  throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));
+}
+
+// One timed evaluation: the same calls as evaluate(), without copying the result (returns one entry of it).
+double evaluateTimed(Bench& b, int figure, const std::string& m) {
+  if (m == "rnea") return inverseDynamics(b.model, b.state, b.data)[0];
+  if (m == "cmtm-row" || m == "cmtm-full" || m == "suleiman-row" || m == "dgc" || m == "jacobian-route") {
+    if (m == "cmtm-row") {
+      computeCmtmDerivatives(b.model, b.state, b.cmtm);
+      torqueRowJacobian(b.model, b.cmtm, b.first, b.row);
+      return b.row(0, 0);
+    }
+    if (m == "cmtm-full") {
+      computeCmtmDerivatives(b.model, b.state, b.cmtm);
+      torqueJacobian(b.model, b.cmtm, b.full);
+      return b.full(0, 0);
+    }
+    if (m == "suleiman-row") {
+      suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
+      return b.row(0, 0);
+    }
+    const Cost& cost = figure == 4 ? b.cost_one : b.cost_all;
+    if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.dgc);
+    return jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.grad);
+  }
+  return evaluate(b, figure, m)(0, 0);  // autodiff and fd: their own allocations are part of the method
+}
+
+// Collects the per-repetition CPU times of every run; Google Benchmark writes its own JSON file beside it.
+class CaptureReporter : public benchmark::BenchmarkReporter {
+ public:
+  explicit CaptureReporter(size_t total) : total_(total) {}
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Iteration) continue;
+      if (r.error_occurred) throw Error("benchmark " + r.benchmark_name() + " failed: " + r.error_message);
+      Samples& s = samples[r.run_name.function_name];
+      s.cpu_ns.push_back(r.GetAdjustedCPUTime());
+      s.iterations += r.iterations;
+      if (s.cpu_ns.size() == 1) ++done_;
+      progress("scale: {}/{} {}", done_, total_, r.run_name.function_name);
+    }
+  }
+  struct Samples {
+    std::vector<double> cpu_ns;
+    long long iterations = 0;
+  };
+  std::map<std::string, Samples> samples;
+
+ private:
+  size_t total_, done_ = 0;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+std::vector<std::string> figureMethods(int figure) {
+  if (figure == 3) return {"rnea", "cmtm-row", "cmtm-full", "suleiman-row", "autodiff-row", "fd-row"};
+  return {"rnea", "dgc", "jacobian-route", "autodiff-grad", "fd-grad"};
+}
+
+int expectedOrder(int figure, const std::string& m) {
+  if (m == "rnea" || m == "cmtm-row" || m == "dgc") return 1;
+  if (m == "jacobian-route") return figure == 4 ? 1 : 2;
+  return 2;
+}
+
+std::vector<int> parseSizes(const std::string& text) {
+  std::vector<int> out;
+  const auto number = [&](const std::string& s) {
+    size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || v < 1) throw Error("--n: '" + s + "' is not a positive integer");
+    return v;
+  };
+  if (text.find(':') != std::string::npos) {
+    const size_t a = text.find(':'), b = text.find(":x");
+    if (b == std::string::npos || b <= a) throw Error("--n: expected A:B:xK, e.g. 5:160:x2");
+    const int lo = number(text.substr(0, a)), hi = number(text.substr(a + 1, b - a - 1)), k = number(text.substr(b + 2));
+    if (k < 2 || hi < lo) throw Error("--n: need B >= A and K >= 2 in A:B:xK");
+    for (long n = lo; n <= hi; n *= k) out.push_back(static_cast<int>(n));
+    return out;
+  }
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(number(item));
+  if (out.empty()) throw Error("--n: no sizes given");
+  return out;
+}
+
+ScaleResult runScale(const ScaleConfig& cfg) {
+  struct Entry {
+    int figure;
+    std::string method;
+    std::shared_ptr<Bench> bench;
+    double max_rel_err = -1;
+  };
+  std::vector<Entry> entries;
+  std::vector<std::string> notes;
+  const std::vector<int> sizes = cfg.model.empty() ? cfg.sizes : std::vector<int>{0};
+  for (int n : sizes) {
+    ModelOptions mo;
+    mo.seed = cfg.model_seed;
+    auto bench = std::make_shared<Bench>(cfg.model.empty() ? makeSerialArm(n, cfg.model_seed) : loadModel(cfg.model, mo),
+                                         cfg.state_seed);
+    for (int fig : cfg.figures) {
+      Eigen::MatrixXd reference;
+      for (const std::string& m : figureMethods(fig)) {
+        if (!cfg.methods.empty() && m != "rnea" && std::find(cfg.methods.begin(), cfg.methods.end(), m) == cfg.methods.end())
+          continue;
+        if (m == "suleiman-row" && !bench->suleiman) {
+          notes.push_back("suleiman-row skipped on " + bench->model.name() + ": it has spherical or free joints");
+          continue;
+        }
+        Entry e{fig, m, bench};
+        if (m != "rnea") {  // agreement with CMTM (Fig. 3) or DGC (Figs. 4-5), computed once outside timing
+          const Eigen::MatrixXd value = evaluate(*bench, fig, fig == 3 ? "cmtm-row" : "dgc");
+          const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
+          e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
+        }
+        entries.push_back(e);
+      }
+    }
+  }
+  // Google Benchmark as a library: flags through a synthetic command line, its JSON into a temporary file.
+  char tmpl[] = "/tmp/cmtm-scale-XXXXXX";
+  const int fd = mkstemp(tmpl);
+  if (fd < 0) throw Error("scale: cannot create a temporary file");
+  ::close(fd);
+  const std::string gb_out = tmpl;
+  std::vector<std::string> args = {"cmtm-bench", "--benchmark_out=" + gb_out, "--benchmark_out_format=json"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  int argc = static_cast<int>(argv.size());
+  benchmark::Initialize(&argc, argv.data());
+  std::map<std::string, size_t> by_name;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    Entry& e = entries[i];
+    const std::string name = fmt::format("fig{}/{}/{}", e.figure, e.method, e.bench->model.name());
+    by_name[name] = i;
+    const int nv = e.bench->model.nv();
+    benchmark::RegisterBenchmark(name.c_str(),
+                                 [&e, nv](benchmark::State& st) {
+                                   for (auto _ : st) benchmark::DoNotOptimize(evaluateTimed(*e.bench, e.figure, e.method));
+                                   st.counters["n"] = nv;
+                                   st.counters["figure"] = e.figure;
+                                 })
+        ->Unit(benchmark::kNanosecond)
+        ->Repetitions(cfg.repetitions)
+        ->MinTime(cfg.min_time)
+        ->MinWarmUpTime(cfg.min_time / 2);
+  }
+  CaptureReporter reporter(entries.size());
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::ClearRegisteredBenchmarks();
+  progressDone();
+  ScaleResult result;
+  result.notes = notes;
+  {
+    std::ifstream in(gb_out);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    result.benchmark_json = ss.str();
+  }
+  std::remove(gb_out.c_str());
+  for (const auto& [name, i] : by_name) {
+    const Entry& e = entries[i];
+    const auto it = reporter.samples.find(name);
+    if (it == reporter.samples.end()) throw Error("scale: no result for " + name);
+    const std::vector<double>& t = it->second.cpu_ns;
+    ScaleRow row;
+    row.figure = e.figure;
+    row.method = e.method;
+    row.model = e.bench->model.name();
+    row.n = e.bench->model.nv();
+    row.median_ns = median(t);
+    row.min_ns = *std::min_element(t.begin(), t.end());
+    row.max_ns = *std::max_element(t.begin(), t.end());
+    double mean = 0, var = 0;
+    for (double x : t) mean += x / static_cast<double>(t.size());
+    for (double x : t) var += (x - mean) * (x - mean) / std::max<double>(1.0, static_cast<double>(t.size()) - 1.0);
+    row.stddev_ns = std::sqrt(var);
+    row.iterations = it->second.iterations;
+    row.repetitions = static_cast<int>(t.size());
+    row.max_rel_err = e.max_rel_err;
+    result.rows.push_back(row);
+  }
+  std::sort(result.rows.begin(), result.rows.end(), [](const ScaleRow& a, const ScaleRow& b) {
+    if (a.figure != b.figure) return a.figure < b.figure;
+    const auto ms = figureMethods(a.figure);
+    const auto ia = std::find(ms.begin(), ms.end(), a.method), ib = std::find(ms.begin(), ms.end(), b.method);
+    if (ia != ib) return ia < ib;
+    return a.n < b.n;
+  });
+  // Log-log least-squares slopes over the fit range.
+  if (cfg.model.empty()) {
+    for (int fig : cfg.figures)
+      for (const std::string& m : figureMethods(fig)) {
+        std::vector<double> x, y;
+        for (const ScaleRow& r : result.rows)
+          if (r.figure == fig && r.method == m && r.n >= cfg.fit_min_n && r.n <= cfg.fit_max_n) {
+            x.push_back(std::log(r.n));
+            y.push_back(std::log(r.median_ns));
+          }
+        if (x.size() < 2) continue;
+        const double k = static_cast<double>(x.size());
+        double mx = 0, my = 0;
+        for (size_t i = 0; i < x.size(); ++i) mx += x[i] / k, my += y[i] / k;
+        double sxx = 0, sxy = 0, syy = 0;
+        for (size_t i = 0; i < x.size(); ++i) {
+          sxx += (x[i] - mx) * (x[i] - mx);
+          sxy += (x[i] - mx) * (y[i] - my);
+          syy += (y[i] - my) * (y[i] - my);
+        }
+        SlopeFit f;
+        f.figure = fig;
+        f.method = m;
+        f.slope = sxy / sxx;
+        f.r2 = syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
+        f.expected_order = expectedOrder(fig, m);
+        f.points = static_cast<int>(x.size());
+        result.fits.push_back(f);
+      }
+  }
+  return result;
+}
+
+const ScaleRow* findRow(const ScaleResult& r, int figure, const std::string& method, int n) {
+  for (const ScaleRow& row : r.rows)
+    if (row.figure == figure && row.method == method && row.n == n) return &row;
+  return nullptr;
+}
+
+std::string scaleCsv(const ScaleResult& r) {
+  std::string s = "figure,method,model,n,median_ns,min_ns,max_ns,stddev_ns,iterations,repetitions,max_rel_err\n";
+  for (const ScaleRow& x : r.rows)
+    s += fmt::format("{},{},{},{},{:.1f},{:.1f},{:.1f},{:.1f},{},{},{}\n", x.figure, x.method, x.model, x.n, x.median_ns,
+                     x.min_ns, x.max_ns, x.stddev_ns, x.iterations, x.repetitions,
+                     x.max_rel_err < 0 ? std::string() : fmt::format("{:.3e}", x.max_rel_err));
+  return s;
+}
+
+std::string scaleTable(const ScaleResult& r) {
+  std::string s;
+  int fig = -1;
+  for (const ScaleRow& x : r.rows) {
+    if (x.figure != fig) {
+      fig = x.figure;
+      s += fmt::format("\nFig. {}  {:<15} {:<18} {:>5} {:>14} {:>10} {:>10} {:>11}\n", fig, "method", "model", "n",
+                       "median [ns]", "x rnea", "x cmtm-row", "max rel err");
+    }
+    const ScaleRow* rnea = findRow(r, x.figure, "rnea", x.n);
+    const ScaleRow* ref = findRow(r, x.figure, x.figure == 3 ? "cmtm-row" : "dgc", x.n);
+    const ScaleRow* row = findRow(r, 3, "cmtm-row", x.n);
+    if (!row) row = ref;
+    s += fmt::format("        {:<15} {:<18} {:>5} {:>14.0f} {:>10.2f} {:>10.2f} {:>11}\n", x.method, x.model, x.n,
+                     x.median_ns, rnea ? x.median_ns / rnea->median_ns : NAN, row ? x.median_ns / row->median_ns : NAN,
+                     x.max_rel_err < 0 ? "-" : fmt::format("{:.2e}", x.max_rel_err));
+  }
+  if (!r.fits.empty()) {
+    s += fmt::format("\nlog-log slopes          {:<15} {:>6} {:>6} {:>9} {:>7}\n", "method", "slope", "R^2", "expected", "points");
+    for (const SlopeFit& f : r.fits)
+      s += fmt::format("        Fig. {}          {:<15} {:>6.2f} {:>6.3f} {:>9} {:>7}\n", f.figure, f.method, f.slope, f.r2,
+                       fmt::format("O(N^{})", f.expected_order), f.points);
+  }
+  for (const std::string& n : r.notes) s += "note: " + n + "\n";
+  return s;
+}
+
+}  // namespace cmtm::cli

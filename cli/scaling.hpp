@@ -1,0 +1,64 @@
+// The scaling study of the paper's Figs. 3-5, measured with Google Benchmark used as a library: every method at
+// every N in one run on one machine, the error of each method against CMTM/DGC at each N, and log-log slopes.
+//   Fig. 3  Jacobian of the first joint's torque w.r.t. (q, dq, ddq):
+//           rnea (time unit), cmtm-row, cmtm-full, suleiman-row, autodiff-row, fd-row
+//   Fig. 4  gradient of 1/2 tau_1^2:  rnea, dgc, jacobian-route (one CMTM row), autodiff-grad, fd-grad
+//   Fig. 5  gradient of 1/2 |tau|^2: rnea, dgc, jacobian-route (full CMTM Jacobian), autodiff-grad, fd-grad
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cmtm::cli {
+
+struct ScaleConfig {
+  std::vector<int> figures = {3, 4, 5};
+  std::string model;                        // empty: serial:N for every N; otherwise this model as a single point
+  std::vector<int> sizes = {5, 10, 20, 40, 80, 160};
+  std::vector<std::string> methods;         // empty: every method of each figure
+  int repetitions = 3;
+  double min_time = 0.05;                   // seconds per repetition
+  std::uint64_t model_seed = 1, state_seed = 7;
+  int fit_min_n = 0, fit_max_n = 1 << 30;   // N range of the slope fits
+};
+
+struct ScaleRow {
+  int figure = 0;
+  std::string method, model;
+  int n = 0;  // degrees of freedom
+  double median_ns = 0, min_ns = 0, max_ns = 0, stddev_ns = 0;
+  long long iterations = 0;
+  int repetitions = 0;
+  double max_rel_err = -1;  // against cmtm-row (Fig. 3) or dgc (Figs. 4-5); -1: not applicable
+};
+
+struct SlopeFit {
+  int figure = 0;
+  std::string method;
+  double slope = 0, r2 = 0;
+  int expected_order = 0;  // the paper's complexity order
+  int points = 0;
+};
+
+struct ScaleResult {
+  std::vector<ScaleRow> rows;
+  std::vector<SlopeFit> fits;
+  std::string benchmark_json;  // Google Benchmark's own JSON output of the run
+  std::vector<std::string> notes;
+};
+
+// Method identifiers of a figure, in display order.
+std::vector<std::string> figureMethods(int figure);
+int expectedOrder(int figure, const std::string& method);
+
+ScaleResult runScale(const ScaleConfig& config);
+
+// Parses "5,10,20" or "A:B:xK" (geometric from A to B with factor K).
+std::vector<int> parseSizes(const std::string& text);
+
+std::string scaleCsv(const ScaleResult& r);
+std::string scaleTable(const ScaleResult& r);  // plain text for the terminal and summary.md
+const ScaleRow* findRow(const ScaleResult& r, int figure, const std::string& method, int n);
+
+}  // namespace cmtm::cli
