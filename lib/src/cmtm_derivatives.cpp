@@ -13,7 +13,6 @@ CmtmWorkspace::CmtmWorkspace(const Model& model)
       f(joint.size()),
       fJ(joint.size()),
       tau(VectorXd::Zero(model.nv())),
-      M(joint.size()),
       composite(joint.size()),
       G(joint.size()),
       SG(joint.size()),
@@ -39,6 +38,13 @@ template <class RowOp>
 void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, int v_index, int row0,
                          Eigen::Ref<Eigen::MatrixXd> out) {
   const Eigen::Index rows = A.rows();
+  if (rows == 1 && n == 1) {  // the common 1-DOF pair, with fixed-size (vectorized) dot products
+    const Eigen::Map<const Eigen::Matrix<double, 18, 1>> a(A.data()), z0(Z.data()), z1(Z.data() + 18), z2(Z.data() + 36);
+    out(row0, v_index) = a.dot(z0);
+    out(row0, nv + v_index) = a.tail<12>().dot(z1.tail<12>());
+    out(row0, 2 * nv + v_index) = a.tail<6>().dot(z2.tail<6>());
+    return;
+  }
   for (int k = 0; k < 3; ++k) {
     const int m0 = 6 * k;
     for (int c = 0; c < n; ++c) {
@@ -57,6 +63,13 @@ void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, in
 inline void subspaceTimesForces(const JointSubspace& sw, const JointForceMap& F, int nv, int v_index, int row0,
                                 Eigen::Ref<Eigen::MatrixXd> out) {
   const Eigen::Index n = F.cols() / 3;
+  if (n == 1 && sw.cols() == 1) {
+    const Eigen::Map<const Vector6d> sc(sw.data()), f0(F.data()), f1(F.data() + 6), f2(F.data() + 12);
+    out(row0, v_index) = sc.dot(f0);
+    out(row0, nv + v_index) = sc.dot(f1);
+    out(row0, 2 * nv + v_index) = sc.dot(f2);
+    return;
+  }
   for (Eigen::Index col = 0; col < F.cols(); ++col) {
     const Eigen::Index k = col / n, c = col % n;
     const double* f = F.data() + col * 6;
@@ -116,25 +129,25 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
   const int N = model.numLinks();
   const Vector3d g = model.gravity();
   const PitfallInjection& pit = ws.pitfalls;
-  // The inertial-force operator M_j (spec §5.2) and its world-frame composite form (spec §5.3).
+  // Per-link world-frame operator W_k = X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (spec §5.3 composite,
+  // rewritten in world coordinates; derivation in docs/derivations.md). With the spatial inertia M_w about the world
+  // origin, spatial velocity v = X v_k, acceleration a = X a_k, h_v = M_w v and h_a = M_w (a - g):
+  //   W = [-bar(h_a) - M_w [g x] + bar(h_v)[v x] - [v x]* bar(h_v),  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w].
+  const Vector6d gw = stack<double>(g, Vector3d::Zero());
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const RigidInertia& in = model.link(j).inertia;
     const Cmtm& C = ws.world[u];
-    const Vector6d gj = stack<double>(C.T.R.transpose() * g, Vector3d::Zero());
-    const Vector6d Mv = in.apply<double>(C.v);
-    const Matrix6d Aa = in.matrix();
-    const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(Mv);
-    const Matrix6d Ax = pit.drop_gravity_term ? Matrix6d::Zero() : Matrix6d(-Aa * motionCrossMatrix(gj));
-    const Matrix6d V = motionCrossMatrix(C.v);
-    ws.M[u].leftCols<6>() = Ax + Av * V + Aa * motionCrossMatrix(C.a);
-    ws.M[u].middleCols<6>(6) = Av + Aa * V;
-    ws.M[u].rightCols<6>() = 2.0 * Aa;
-    // World-frame operator X_j^* M'_j X_j^-1 of this link, M'_j = M_j - bar(f_j) E0 (spec §5.3).
-    Matrix6x18d Mp = ws.M[u];
-    if (!pit.unprimed_composite) Mp.leftCols<6>() -= forceBar(ws.f[u]);
-    const Matrix6x18d MpInv = C.inverse().rightMultiply(Mp);
-    for (int c = 0; c < 18; ++c) ws.composite[u].col(c) = C.T.actForce(MpInv.col(c));
+    const Matrix6d Mw = RigidInertia{in.mass, C.T.R * in.com + C.T.p, C.T.R * in.inertia_com * C.T.R.transpose()}.matrix();
+    const Vector6d v = C.T.actMotion(C.v), a = C.T.actMotion(C.a);
+    const Vector6d hv = Mw * v, ha = Mw * (a - gw);
+    const Matrix6d V = motionCrossMatrix(v), Vf = forceCrossMatrix(v), Hv = forceBar(hv);
+    Matrix6x18d& W = ws.composite[u];
+    W.leftCols<6>().noalias() = Hv * V - Vf * Hv - forceBar(ha);
+    if (!pit.drop_gravity_term) W.leftCols<6>().noalias() -= Mw * motionCrossMatrix(gw);
+    if (pit.unprimed_composite) W.leftCols<6>() += forceBar(C.T.actForce(ws.f[u]));  // M_k instead of M'_k
+    W.middleCols<6>(6).noalias() = Vf * Mw - Mw * V - Hv;
+    W.rightCols<6>() = 2.0 * Mw;
   }
   // Leaf to root: the composite operators of Eq. 42 (spec §5.3). In the world frame,
   // X_j^* I_j X_j^-1 = sum_{k in sub(j)} X_k^* M'_k X_k^-1, so the recursion becomes a plain sum.
@@ -205,12 +218,29 @@ void linkWorldJacobian(const Model& model, const CmtmWorkspace& ws, const Frame&
   out.bottomRows<3>().noalias() = R * (dl - Lh * dphi);
 }
 
+Matrix6x18d inertialForceOperator(const Model& model, const CmtmWorkspace& ws, int link) {
+  // spec §5.2: M_j = [A_x + A_v [v x] + A_a [a x], A_v + A_a [v x], 2 A_a], A_a = M, A_v = [v x]* M - bar(M v),
+  // A_x = -M [g_j x].
+  const RigidInertia& in = model.link(link).inertia;
+  const Cmtm& C = ws.world[static_cast<size_t>(link)];
+  const Vector6d gj = stack<double>(C.T.R.transpose() * model.gravity(), Vector3d::Zero());
+  const Matrix6d Aa = in.matrix();
+  const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(in.apply<double>(C.v));
+  const Matrix6d Ax = ws.pitfalls.drop_gravity_term ? Matrix6d::Zero() : Matrix6d(-Aa * motionCrossMatrix(gj));
+  const Matrix6d V = motionCrossMatrix(C.v);
+  Matrix6x18d M;
+  M.leftCols<6>() = Ax + Av * V + Aa * motionCrossMatrix(C.a);
+  M.middleCols<6>(6) = Av + Aa * V;
+  M.rightCols<6>() = 2.0 * Aa;
+  return M;
+}
+
 // spec §5.2: delta f_j = M_j delta X_j.
 void inertialForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "inertialForceJacobian");
   out.setZero();
-  const Cmtm inv = ws.world[static_cast<size_t>(link)].inverse();
-  const Matrix6x18d Mw = inv.rightMultiply(ws.M[static_cast<size_t>(link)]);  // M_j X_j^-1
+  const Cmtm& C = ws.world[static_cast<size_t>(link)];
+  const Matrix6x18d Mw = C.inverse().rightMultiply(inertialForceOperator(model, ws, link));  // M_j X_j^-1
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
     block.noalias() = Mw.lazyProduct(ws.Z[static_cast<size_t>(i)]);

@@ -36,7 +36,6 @@ struct CmtmWorkspace {
   std::vector<Vector6d> f, fJ;             // inertial and joint constraint forces (body frames)
   VectorXd tau;                            // joint torques
   Vector6d fw = Vector6d::Zero();          // external wrench, world frame
-  std::vector<Matrix6x18d> M;              // inertial-force operator M_j (spec §5.2)
   std::vector<Matrix6x18d> composite;      // X_j^* I_j X_j^-1: composite operator of Eq. 42 on world jets
   std::vector<Matrix6x18d> G;              // W_j + bar(X_j^* fJ_j) E0; X_j^T G_j is the joint-force row operator
   std::vector<JointRowMap> SG;             // s_j^T G_j: torque row operator on world jets
@@ -56,6 +55,9 @@ void computeCmtmDerivatives(const Model& model, const State& state, CmtmWorkspac
 
 // CMTM of a named frame (link j with a constant offset): X_j (offset, 0, 0).
 Cmtm frameCmtm(const CmtmWorkspace& ws, const Frame& frame);
+
+// The inertial-force operator M_j of spec §5.2 (6 x 18, body frame), from the workspace's kinematics.
+Matrix6x18d inertialForceOperator(const Model& model, const CmtmWorkspace& ws, int link);
 
 // Each getter writes a (rows x 3nv) matrix into `out`, which must already have that size.
 // Link jet variation [delta x; delta v; delta a] of a frame (18 rows, spec §5.1).
