@@ -62,6 +62,11 @@ TEST(CmtmAlgebra, ProductInverseAndActionsMatchDenseMatrices) {
     const Vector18d u = random18(rng);
     EXPECT_LT(relativeError(A.apply(u), A.dense() * u), 1e-14);
     EXPECT_LT(relativeError(A.applyTranspose(u), A.dense().transpose() * u), 1e-14);
+    Vector18d lower = u, last = u;
+    lower.head<6>().setZero();
+    last.head<12>().setZero();
+    EXPECT_LT(relativeError(A.applyLowerBlocks(lower), A.dense() * lower), 1e-14);
+    EXPECT_LT(relativeError(A.applyLastBlock(last), A.dense() * last), 1e-14);
     Matrix6x18d Bm;
     for (int c = 0; c < 18; ++c) Bm.col(c) = random6(rng);
     EXPECT_LT(relativeError(A.rightMultiply(Bm), Bm * A.dense()), 1e-14);

@@ -48,6 +48,21 @@ Vector18d Cmtm::apply(const Vector18d& u) const {
   return r;
 }
 
+Vector18d Cmtm::applyLowerBlocks(const Vector18d& u) const {
+  const Vector6d u1 = u.segment<6>(6);
+  Vector18d r;
+  r.segment<6>(0).setZero();
+  r.segment<6>(6) = T.actMotion(u1);
+  r.segment<6>(12) = T.actMotion(Vector6d(u.segment<6>(12) + crossMotion<double>(v, u1)));
+  return r;
+}
+
+Vector18d Cmtm::applyLastBlock(const Vector18d& u) const {
+  Vector18d r = Vector18d::Zero();
+  r.segment<6>(12) = T.actMotion(Vector6d(u.segment<6>(12)));
+  return r;
+}
+
 Vector18d Cmtm::applyTranspose(const Vector18d& g) const {
   // X^T maps co-vectors like a force from frame A back to frame B: actForceInverse.
   const Vector6d b0 = T.actForceInverse(g.segment<6>(0)), b1 = T.actForceInverse(g.segment<6>(6)),

@@ -131,22 +131,34 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
   const PitfallInjection& pit = ws.pitfalls;
   // Per-link world-frame operator W_k = X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (spec §5.3 composite,
   // rewritten in world coordinates; derivation in docs/derivations.md). With the spatial inertia M_w about the world
-  // origin, spatial velocity v = X v_k, acceleration a = X a_k, h_v = M_w v and h_a = M_w (a - g):
-  //   W = [-bar(h_a) - M_w [g x] + bar(h_v)[v x] - [v x]* bar(h_v),  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w].
-  const Vector6d gw = stack<double>(g, Vector3d::Zero());
+  // origin, spatial velocity v = X v_k, h_v = M_w v and the world inertial force f_w = X^* f_k:
+  //   W = [-bar(f_w) - M_w [g x],  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w],
+  // every block assembled from 3x3 pieces (no 6x6 product).
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const RigidInertia& in = model.link(j).inertia;
     const Cmtm& C = ws.world[u];
-    const Matrix6d Mw = RigidInertia{in.mass, C.T.R * in.com + C.T.p, C.T.R * in.inertia_com * C.T.R.transpose()}.matrix();
-    const Vector6d v = C.T.actMotion(C.v), a = C.T.actMotion(C.a);
-    const Vector6d hv = Mw * v, ha = Mw * (a - gw);
-    const Matrix6d V = motionCrossMatrix(v), Vf = forceCrossMatrix(v), Hv = forceBar(hv);
+    const double m = in.mass;
+    const Vector3d c = C.T.R * in.com + C.T.p;  // world COM
+    const RigidInertia world_inertia{m, c, C.T.R * in.inertia_com * C.T.R.transpose()};
+    const Matrix6d Mw = world_inertia.matrix();
+    const Matrix3d Io = Mw.bottomRightCorner<3, 3>();  // rotational inertia about the world origin
+    const Vector6d v = C.T.actMotion(C.v);
+    const Vector3d nu = linear(v), w = angular(v);
+    const Matrix3d Nu = skew<double>(nu), Wh = skew<double>(w), Ch = skew<double>(c);
     Matrix6x18d& W = ws.composite[u];
-    W.leftCols<6>().noalias() = Hv * V - Vf * Hv - forceBar(ha);
-    if (!pit.drop_gravity_term) W.leftCols<6>().noalias() -= Mw * motionCrossMatrix(gw);
+    W.leftCols<6>() = -forceBar(C.T.actForce(ws.f[u]));
+    if (!pit.drop_gravity_term) {  // - M_w [g x], [g x] = [0 g^; 0 0]
+      const Matrix3d G = skew<double>(g);
+      W.block<3, 3>(0, 3) -= m * G;
+      W.block<3, 3>(3, 3) -= m * Ch * G;
+    }
     if (pit.unprimed_composite) W.leftCols<6>() += forceBar(C.T.actForce(ws.f[u]));  // M_k instead of M'_k
-    W.middleCols<6>(6).noalias() = Vf * Mw - Mw * V - Hv;
+    W.block<3, 3>(0, 6).setZero();
+    W.block<3, 3>(0, 9) = m * (skew<double>(Vector3d(c.cross(w))) - Nu);
+    W.block<3, 3>(3, 6) = m * (Nu + skew<double>(Vector3d(w.cross(c))));
+    W.block<3, 3>(3, 9) = -m * (Nu * Ch + Ch * Nu) + Wh * Io - Io * Wh;
+    W.middleCols<6>(6) -= forceBar(world_inertia.apply<double>(v));
     W.rightCols<6>() = 2.0 * Mw;
   }
   // Leaf to root: the composite operators of Eq. 42 (spec §5.3). In the world frame,
@@ -165,18 +177,24 @@ void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& w
     const JointJet& jt = ws.jet[u];
     const int n = L.nv;
     ws.Z[u].resize(18, 3 * n);
-    for (int c = 0; c < 3 * n; ++c) ws.Z[u].col(c) = C.apply(jt.Sbar.col(c));
     ws.F[u].resize(6, 3 * n);
-    for (int k = 0; k < 3; ++k)  // Z's structural zeros: the delta-dq / delta-ddq columns start at row 6 / 12
-      ws.F[u].middleCols(k * n, n).noalias() =
-          ws.composite[u].rightCols(18 - 6 * k).lazyProduct(ws.Z[u].block(6 * k, k * n, 18 - 6 * k, n));
+    for (int c = 0; c < n; ++c) {
+      // Z = X Sbar with Sbar's zero blocks skipped; F = W Z with Z's zero blocks skipped (fixed-size products).
+      ws.Z[u].col(c) = C.apply(jt.Sbar.col(c));
+      ws.Z[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
+      ws.Z[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
+      ws.F[u].col(c).noalias() = ws.composite[u] * Vector18d(ws.Z[u].col(c));
+      ws.F[u].col(n + c).noalias() =
+          ws.composite[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(ws.Z[u].col(n + c).tail<12>());
+      ws.F[u].col(2 * n + c).noalias() = ws.composite[u].rightCols<6>() * Vector6d(ws.Z[u].col(2 * n + c).tail<6>());
+    }
     ws.s[u].resize(6, n);
     for (int c = 0; c < n; ++c) ws.s[u].col(c) = C.T.actMotion(jt.S.col(c));
     Matrix6x18d& rowOp = ws.G[u];  // W_j + bar(X_j^* fJ_j) E0; jointForceJacobian applies the X_j^T
     rowOp = ws.composite[u];
     if (!pit.drop_joint_frame_motion) rowOp.leftCols<6>() += forceBar(C.T.actForce(ws.fJ[u]));
     ws.SG[u].resize(n, 18);
-    ws.SG[u].noalias() = ws.s[u].transpose().lazyProduct(rowOp);
+    for (int r = 0; r < n; ++r) ws.SG[u].row(r).noalias() = Vector6d(ws.s[u].col(r)).transpose() * rowOp;
     computeTorqueCorrection(L, x.q.data() + L.q_index, ws.fJ[u], ws.D[u]);
     if (pit.drop_torque_correction) ws.D[u].setZero();
   }

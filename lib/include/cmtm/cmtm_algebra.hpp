@@ -32,6 +32,9 @@ struct Cmtm {
   Cmtm inverse() const;
   // X u for a motion jet u = [u0; u1; u2].
   Vector18d apply(const Vector18d& u) const;
+  // X u for a jet whose first block is zero (u0 = 0), and for one with only the last block (u0 = u1 = 0).
+  Vector18d applyLowerBlocks(const Vector18d& u) const;
+  Vector18d applyLastBlock(const Vector18d& u) const;
   // X^T g for a co-jet g (X^T is block upper triangular and not a CMTM).
   Vector18d applyTranspose(const Vector18d& g) const;
   // Right product B X for a 6x18 row operator B = [B0 B1 B2]: [B0 X0 + B1 X1 + B2 X2, B1 X0 + B2 X1, B2 X0].
