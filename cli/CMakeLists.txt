@@ -8,6 +8,8 @@ add_executable(cmtm-bench
   grad_command.cpp
   scale_command.cpp
   scaling.cpp
+  report_command.cpp
+  check_command.cpp
   state_options.cpp
   build_info.cpp
 )

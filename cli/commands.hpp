@@ -14,9 +14,15 @@ void registerEvalCommand(CLI::App& app, int& exit_code);
 void registerValidateCommand(CLI::App& app, int& exit_code);
 void registerGradCommand(CLI::App& app, int& exit_code);
 void registerScaleCommand(CLI::App& app, int& exit_code);
+void registerReportCommand(CLI::App& app, int& exit_code);
+void registerCheckCommand(CLI::App& app, int& exit_code);
 
 // Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
                     VectorXd& gradient, double fd_step = 1e-6);
+
+struct ScaleResult;
+// Writes scale.json, scale.csv and summary.md into dir.
+void writeScaleOutputs(const std::string& dir, const ScaleResult& r, const std::string& command_line);
 
 }  // namespace cmtm::cli

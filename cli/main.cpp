@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   registerValidateCommand(app, exit_code);
   registerGradCommand(app, exit_code);
   registerScaleCommand(app, exit_code);
+  registerReportCommand(app, exit_code);
+  registerCheckCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
