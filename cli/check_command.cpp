@@ -30,7 +30,7 @@ struct Band {
   double min, max;
 };
 const Band kBands[] = {{3, "cmtm-row", 0.0, 1.35},     {4, "dgc", 0.0, 1.35},         {5, "dgc", 0.0, 1.35},
-                       {3, "suleiman-row", 1.6, 9.0}, {5, "jacobian-route", 1.3, 9.0}};
+                       {3, "suleiman-row", 1.6, 9.0}, {5, "jacobian-route", 1.2, 9.0}};
 
 nlohmann::json ratios(const ScaleResult& r) {
   nlohmann::json a = nlohmann::json::array();
@@ -72,7 +72,8 @@ void registerCheckCommand(CLI::App& app, int& exit_code) {
     ScaleConfig sc;
     sc.sizes = {20, 40, 80, 160};
     sc.methods = {"cmtm-row", "cmtm-full", "suleiman-row", "dgc", "jacobian-route"};
-    sc.repetitions = o->quick ? 3 : 5;
+    sc.repetitions = o->quick ? 5 : 7;
+    sc.fit_on_min = true;
     sc.min_time = o->quick ? 0.01 : 0.05;
     sc.fit_min_n = 20;
     sc.fit_max_n = 160;

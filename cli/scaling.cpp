@@ -202,7 +202,6 @@ ScaleResult runScale(const ScaleConfig& cfg) {
     auto bench = std::make_shared<Bench>(cfg.model.empty() ? makeSerialArm(n, cfg.model_seed) : loadModel(cfg.model, mo),
                                          cfg.state_seed);
     for (int fig : cfg.figures) {
-      Eigen::MatrixXd reference;
       for (const std::string& m : figureMethods(fig)) {
         if (!cfg.methods.empty() && m != "rnea" && std::find(cfg.methods.begin(), cfg.methods.end(), m) == cfg.methods.end())
           continue;
@@ -211,8 +210,9 @@ ScaleResult runScale(const ScaleConfig& cfg) {
           continue;
         }
         Entry e{fig, m, bench};
-        if (m != "rnea") {  // agreement with CMTM (Fig. 3) or DGC (Figs. 4-5), computed once outside timing
-          const Eigen::MatrixXd value = evaluate(*bench, fig, fig == 3 ? "cmtm-row" : "dgc");
+        const std::string reference_method = fig == 3 ? "cmtm-row" : "dgc";
+        if (m != "rnea" && m != reference_method) {  // agreement with the reference method, computed outside timing
+          const Eigen::MatrixXd value = evaluate(*bench, fig, reference_method);
           const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
           e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
         }
@@ -298,7 +298,7 @@ ScaleResult runScale(const ScaleConfig& cfg) {
         for (const ScaleRow& r : result.rows)
           if (r.figure == fig && r.method == m && r.n >= cfg.fit_min_n && r.n <= cfg.fit_max_n) {
             x.push_back(std::log(r.n));
-            y.push_back(std::log(r.median_ns));
+            y.push_back(std::log(cfg.fit_on_min ? r.min_ns : r.median_ns));
           }
         if (x.size() < 2) continue;
         const double k = static_cast<double>(x.size());

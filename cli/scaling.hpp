@@ -21,6 +21,7 @@ struct ScaleConfig {
   double min_time = 0.05;                   // seconds per repetition
   std::uint64_t model_seed = 1, state_seed = 7;
   int fit_min_n = 0, fit_max_n = 1 << 30;   // N range of the slope fits
+  bool fit_on_min = false;                  // fit the fastest repetition (least disturbed by other load) not the median
 };
 
 struct ScaleRow {

@@ -1,6 +1,15 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cmtm-bench needs to build and test. Idempotent: does nothing when all are present.
+#   --plots  also create the project-local Python venv (.venv) with matplotlib for scripts/plot_scaling.py
 set -euo pipefail
+cd "$(dirname "$0")/.."
+WITH_PLOTS=0
+for arg in "$@"; do
+  case "$arg" in
+    --plots) WITH_PLOTS=1 ;;
+    *) echo "setup: unknown option $arg" >&2; exit 2 ;;
+  esac
+done
 
 PACKAGES=(cmake g++ make libeigen3-dev liburdfdom-dev libceres-dev libbenchmark-dev
           nlohmann-json3-dev libgtest-dev libcli11-dev libfmt-dev)
@@ -10,14 +19,28 @@ for pkg in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#PACKAGES[@]} packages present"
-  exit 0
+if [ "$WITH_PLOTS" -eq 1 ]; then
+  for pkg in python3 python3-venv; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+  done
 fi
 
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all packages present"
+else
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if [ "$WITH_PLOTS" -eq 1 ]; then
+  if ! .venv/bin/python -c "import matplotlib" >/dev/null 2>&1; then
+    echo "setup: creating .venv with matplotlib"
+    python3 -m venv .venv
+    .venv/bin/pip install --quiet --disable-pip-version-check "matplotlib>=3.7,<4"
+  fi
+  echo "setup: .venv ready for plots"
+fi

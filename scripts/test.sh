@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the whole test suite. This is what CI runs.
+# Installs what is missing, builds, runs the whole test suite, then the regression gate (cmtm-bench check --quick
+# against results/baseline.json). This is what CI runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -9,3 +10,6 @@ echo "build: $(( $(date +%s) - start )) s"
 start=$(date +%s)
 (cd build && ctest --output-on-failure -j "$(nproc)")
 echo "tests: $(( $(date +%s) - start )) s"
+start=$(date +%s)
+build/cli/cmtm-bench check --quick --baseline results/baseline.json
+echo "check: $(( $(date +%s) - start )) s"

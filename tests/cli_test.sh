@@ -113,5 +113,18 @@ expect 0 "eval suleiman" -- "$BIN" eval -m "$FIX/serial_arm.urdf" -q torque-row:
 expect 2 "suleiman refuses spherical" -- "$BIN" eval -m spherical:2 -q torque --method suleiman
 contains "$TMP/err" "supports revolute, prismatic and fixed joints only" "suleiman message"
 
+# scale: a tiny run writes the three files; bad sizes and figures are usage errors.
+expect 0 "scale tiny" -- "$BIN" scale --figure 3 --n 5,10 --methods cmtm-row,suleiman-row --repetitions 1 \
+  --min-time 0.001 --out "$TMP/scale"
+for f in scale.json scale.csv summary.md; do
+  if [ -s "$TMP/scale/$f" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: scale wrote no $f"; fi
+done
+contains "$TMP/scale/scale.csv" "figure,method,model,n,median_ns,min_ns,max_ns,stddev_ns,iterations,repetitions,max_rel_err" "scale csv header"
+contains "$TMP/scale/scale.csv" "3,suleiman-row,serial:10,10," "scale csv row"
+contains "$TMP/scale/scale.json" '"benchmarks"' "Google Benchmark JSON"
+expect 2 "scale bad sizes" -- "$BIN" scale --n 5:1:x2 --out "$TMP/scale2"
+expect 2 "scale bad figure" -- "$BIN" scale --figure 6 --out "$TMP/scale2"
+expect 2 "scale bad method" -- "$BIN" scale --methods magic --out "$TMP/scale2"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
