@@ -75,7 +75,8 @@ void registerScaleCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--figure", o->figure, "3, 4, 5 or all")->capture_default_str();
   cmd->add_option("-m,--model", o->model, "measure this model as a single point instead of serial:N");
   cmd->add_option("--n", o->sizes, "sizes: a list 5,10,20 or A:B:xK (default 5:160:x2)");
-  cmd->add_option("--methods", o->methods, "only these methods (rnea is always measured: it is the time unit)");
+  cmd->add_option("--methods", o->methods, "only these methods, comma-separated (rnea is always measured: it is the time unit)")
+      ->delimiter(',');
   cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark (the median is reported)")
       ->capture_default_str();
   cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition")->capture_default_str();

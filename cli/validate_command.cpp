@@ -188,7 +188,8 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", o->options.seed, "seed of the first random state")->capture_default_str();
   cmd->add_option("--quantities", o->options.quantities,
                   "families (torque, torque-row, joint-force, inertial-force, link, link-world, wrench, zmp) or "
-                  "single quantities (default: all)");
+                  "single quantities (default: all)")
+      ->delimiter(',');
   cmd->add_flag("!--no-gradients", o->options.gradients, "skip the DGC gradient checks");
   cmd->add_option("--json", o->json_out, "write the results as JSON");
   cmd->add_option("--csv", o->csv_out, "write the results as CSV");
