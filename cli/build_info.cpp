@@ -6,6 +6,9 @@
 #include <thread>
 #include <unistd.h>
 
+#include <Eigen/Core>
+#include <ceres/version.h>
+
 #include "cmtm/version.hpp"
 
 namespace cmtm::cli {
@@ -24,7 +27,28 @@ std::string hostName() {
   return gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
 }
 
+std::string& storedCommandLine() {
+  static std::string line;
+  return line;
+}
+
+std::string eigenVersion() {
+  return fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
+}
+
 }  // namespace
+
+void recordCommandLine(int argc, char** argv) {
+  std::string& line = storedCommandLine();
+  line.clear();
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool quote = a.empty() || a.find_first_of(" \t\"'*$") != std::string::npos;
+    line += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+  }
+}
+
+const std::string& commandLine() { return storedCommandLine(); }
 
 nlohmann::json buildInfoJson() {
   utsname u{};
@@ -36,12 +60,17 @@ nlohmann::json buildInfoJson() {
                         {"host", hostName()},
                         {"os", std::string(u.sysname) + " " + u.release + " " + u.machine},
                         {"cpu", cpuModel()},
-                        {"hardware_threads", std::thread::hardware_concurrency()}};
+                        {"hardware_threads", std::thread::hardware_concurrency()},
+                        {"eigen", eigenVersion()},
+                        {"ceres", CERES_VERSION_STRING},
+                        {"google_benchmark", CMTM_BENCHMARK_VERSION},
+                        {"command_line", commandLine()}};
 }
 
 std::string buildInfoLine() {
-  return fmt::format("cmtm-bench {} ({}) on {} [{}], {}, {}", version(), gitRevision(), hostName(), cpuModel(),
-                     compilerDescription(), buildType());
+  return fmt::format("cmtm-bench {} ({}) on {} [{}, {} threads], {}, {}; Eigen {}, Ceres {}, Google Benchmark {}",
+                     version(), gitRevision(), hostName(), cpuModel(), std::thread::hardware_concurrency(),
+                     compilerDescription(), buildType(), eigenVersion(), CERES_VERSION_STRING, CMTM_BENCHMARK_VERSION);
 }
 
 }  // namespace cmtm::cli

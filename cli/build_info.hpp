@@ -7,7 +7,10 @@
 namespace cmtm::cli {
 
 nlohmann::json buildInfoJson();
-// One line for text reports: "cmtm-bench 0.1.0 (rev) on host, GCC 12.2.0 -O3 -DNDEBUG, Release".
+// The exact command line of this process (recorded by main before parsing).
+void recordCommandLine(int argc, char** argv);
+const std::string& commandLine();
+// One line for text reports: version, git revision, host, CPU, threads, compiler and flags, build type, library versions.
 std::string buildInfoLine();
 
 }  // namespace cmtm::cli

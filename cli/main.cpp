@@ -4,6 +4,7 @@
 
 #include "cmtm/error.hpp"
 #include "cmtm/version.hpp"
+#include "build_info.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
                "cmtm-bench"};
   app.set_version_flag("--version", std::string("cmtm-bench ") + cmtm::version() + " (" + cmtm::gitRevision() + ")");
   app.require_subcommand(1);
+  recordCommandLine(argc, argv);
   int exit_code = kExitSuccess;
   registerInfoCommand(app, exit_code);
   registerEvalCommand(app, exit_code);

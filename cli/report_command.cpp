@@ -59,8 +59,8 @@ void registerReportCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("-o,--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--fixtures", o->fixtures, "directory of the fixture models")->capture_default_str();
   cmd->add_flag("--quick", o->quick, "fewer states and a quick scale run");
-  cmd->callback([o, &exit_code, cmd] {
-    const std::string command_line = "cmtm-bench report " + cmd->config_to_str();
+  cmd->callback([o, &exit_code] {
+    const std::string command_line = commandLine();
     ensureDirectory(o->out + "/validation");
     std::string md = fmt::format("# cmtm-bench report\n\n{}  \n`{}`  \n{}\n\n", today(), command_line, buildInfoLine());
     md += "## Validation: every Jacobian and gradient against autodiff and finite differences\n\n";
@@ -81,11 +81,11 @@ void registerReportCommand(CLI::App& app, int& exit_code) {
       writeOutput(o->out + "/validation/" + name + ".json", v.json.dump(1) + "\n");
       writeOutput(o->out + "/validation/" + name + ".csv", v.csv);
       const double sul = worst(v.json, "cmtm-suleiman");
-      md += fmt::format("| {} | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} | {} |\n", model.name(), model.nv(),
+      md += fmt::format("| `{}` | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} | {} |\n", spec, model.nv(),
                         worst(v.json, "cmtm-autodiff"), worst(v.json, "cmtm-fd"), worst(v.json, "dgc-jacobian"),
                         worst(v.json, "dgc-autodiff"), worst(v.json, "dgc-fd"),
                         sul > 0 ? fmt::format("{:.1e}", sul) : std::string("n/a"), v.passed ? "pass" : "**FAIL**");
-      fmt::print("validate {:<28} {}\n", model.name(), v.passed ? "PASS" : "FAIL");
+      fmt::print("validate {:<40} {}\n", spec, v.passed ? "PASS" : "FAIL");
     }
     ScaleConfig sc;
     if (o->quick) {
@@ -94,7 +94,8 @@ void registerReportCommand(CLI::App& app, int& exit_code) {
     }
     const ScaleResult r = runScale(sc);
     writeScaleOutputs(o->out, r, command_line);
-    md += "\n## Scaling (serial:N, CPU time per evaluation, median of repetitions, one run)\n\n";
+    md += fmt::format("\n## Scaling (serial:N from model seed {}, state seed {}; CPU time per evaluation, median of {} "
+                      "repetitions of at least {} s, one run)\n\n", sc.model_seed, sc.state_seed, sc.repetitions, sc.min_time);
     md += "![Fig. 3](fig3.png) ![Fig. 4](fig4.png) ![Fig. 5](fig5.png)\n\n![errors](errors.png)\n\n";
     md += "Fig. 3: Jacobian of the first joint's torque w.r.t. (q, dq, ddq). Fig. 4: gradient of 1/2 tau_1^2. "
           "Fig. 5: gradient of 1/2 |tau|^2. `x rnea` is the ratio to one reference RNEA call at the same N, measured in "

@@ -82,11 +82,11 @@ void registerScaleCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition")->capture_default_str();
   cmd->add_flag("--quick", o->quick, "short run: N = 10..160, 0.01 s per repetition");
   cmd->add_option("-o,--out", o->out, "output directory")->capture_default_str();
-  cmd->callback([o, &exit_code, cmd] {
+  cmd->callback([o, &exit_code] {
     const ScaleConfig cfg = scaleConfig(o->figure, o->model, o->sizes, o->methods, o->repetitions, o->min_time, o->quick);
     const ScaleResult r = runScale(cfg);
     fmt::print("{}\n{}", buildInfoLine(), scaleTable(r));
-    writeScaleOutputs(o->out, r, "cmtm-bench scale " + cmd->config_to_str());
+    writeScaleOutputs(o->out, r, commandLine());
     exit_code = kExitSuccess;
   });
 }
