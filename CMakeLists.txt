@@ -33,12 +33,12 @@ if(CMTM_NATIVE)
   target_compile_options(cmtm_warnings INTERFACE -march=native)
 endif()
 
-# Git revision and compiler facts recorded in every report.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE CMTM_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CMTM_GIT_REVISION)
-  set(CMTM_GIT_REVISION "unknown")
-endif()
+# Git revision recorded in every report, regenerated at every build (cmake/git_revision.cmake).
+add_custom_target(cmtm_git_revision ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/cmtm_git_revision.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/cmtm_git_revision.hpp
+  COMMENT "git revision")
 
 add_subdirectory(lib)
 add_subdirectory(cli)

@@ -22,6 +22,8 @@ add_library(cmtm
   src/dgc.cpp
 )
 add_library(cmtm::cmtm ALIAS cmtm)
+add_dependencies(cmtm cmtm_git_revision)
+target_include_directories(cmtm PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
 target_include_directories(cmtm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -37,7 +39,7 @@ if(CMTM_NATIVE)
 endif()
 string(STRIP "${_cmtm_flags}" _cmtm_flags)
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
-  "CMTM_VERSION=\"${PROJECT_VERSION}\";CMTM_GIT_REVISION=\"${CMTM_GIT_REVISION}\";CMTM_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${_cmtm_flags}\";CMTM_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+  "CMTM_VERSION=\"${PROJECT_VERSION}\";CMTM_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${_cmtm_flags}\";CMTM_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 
 install(TARGETS cmtm EXPORT cmtmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,5 +1,7 @@
 #include "cmtm/version.hpp"
 
+#include "cmtm_git_revision.hpp"
+
 namespace cmtm {
 
 const char* version() { return CMTM_VERSION; }
