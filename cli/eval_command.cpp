@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "json_matrix.hpp"
+#include "model_state_json.hpp"
 #include "model_options.hpp"
 #include "output_file.hpp"
 #include "state_options.hpp"
@@ -46,19 +47,15 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
     const JacobianResult r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o->fd_step)
                                                                 : evaluateJacobian(model, state, q, method);
     const int nv = model.nv();
-    nlohmann::json j{{"model", model.name()},
-                     {"nq", model.nq()},
-                     {"nv", nv},
-                     {"joints", jointTableJson(model)},
-                     {"quantity", q.name},
-                     {"method", toString(method)},
-                     {"state", stateToJson(state)},
-                     {"rows", rowLabels(model, q)},
-                     {"value", vectorJson(r.value)},
-                     {"d_q", matrixJson(r.jacobian.leftCols(nv))},
-                     {"d_dq", matrixJson(r.jacobian.middleCols(nv, nv))},
-                     {"d_ddq", matrixJson(r.jacobian.rightCols(nv))},
-                     {"build", buildInfoJson()}};
+    nlohmann::json j = modelStateJson(model, state);
+    j["quantity"] = q.name;
+    j["method"] = toString(method);
+    j["rows"] = rowLabels(model, q);
+    j["value"] = vectorJson(r.value);
+    j["d_q"] = matrixJson(r.jacobian.leftCols(nv));
+    j["d_dq"] = matrixJson(r.jacobian.middleCols(nv, nv));
+    j["d_ddq"] = matrixJson(r.jacobian.rightCols(nv));
+    j["build"] = buildInfoJson();
     writeOutput(o->out, j.dump(1) + "\n");
     exit_code = kExitSuccess;
   });

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "json_matrix.hpp"
+#include "model_state_json.hpp"
 #include "model_options.hpp"
 #include "output_file.hpp"
 #include "state_options.hpp"
@@ -64,18 +65,14 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
     VectorXd grad;
     const double h = costGradient(model, state, cost, o->method, grad, o->fd_step);
     const int nv = model.nv();
-    const nlohmann::json j{{"model", model.name()},
-                           {"nq", model.nq()},
-                           {"nv", nv},
-                           {"joints", jointTableJson(model)},
-                           {"state", stateToJson(state)},
-                           {"cost", cost.text},
-                           {"method", o->method},
-                           {"value", h},
-                           {"grad_q", vectorJson(grad.head(nv))},
-                           {"grad_dq", vectorJson(grad.segment(nv, nv))},
-                           {"grad_ddq", vectorJson(grad.tail(nv))},
-                           {"build", buildInfoJson()}};
+    nlohmann::json j = modelStateJson(model, state);
+    j["cost"] = cost.text;
+    j["method"] = o->method;
+    j["value"] = h;
+    j["grad_q"] = vectorJson(grad.head(nv));
+    j["grad_dq"] = vectorJson(grad.segment(nv, nv));
+    j["grad_ddq"] = vectorJson(grad.tail(nv));
+    j["build"] = buildInfoJson();
     writeOutput(o->out, j.dump(1) + "\n");
     exit_code = kExitSuccess;
   });

@@ -17,6 +17,7 @@
 #include "cmtm/error.hpp"
 #include "cmtm/generators.hpp"
 #include "cmtm/model_source.hpp"
+#include "cmtm/parse.hpp"
 #include "cmtm/quantity.hpp"
 #include "cmtm/suleiman.hpp"
 #include "progress.hpp"
@@ -161,15 +162,9 @@ int expectedOrder(int figure, const std::string& m) {
 std::vector<int> parseSizes(const std::string& text) {
   std::vector<int> out;
   const auto number = [&](const std::string& s) {
-    size_t used = 0;
-    int v = 0;
-    try {
-      v = std::stoi(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != s.size() || v < 1) throw Error("--n: '" + s + "' is not a positive integer");
-    return v;
+    const std::optional<long> v = parseInteger(s);
+    if (!v || *v < 1 || *v > 100000) throw Error("--n: '" + s + "' is not a positive integer");
+    return static_cast<int>(*v);
   };
   if (text.find(':') != std::string::npos) {
     const size_t a = text.find(':'), b = text.find(":x");

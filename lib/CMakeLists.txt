@@ -9,6 +9,7 @@ add_library(cmtm
   src/json_model.cpp
   src/model_source.cpp
   src/random.cpp
+  src/parse.cpp
   src/version.cpp
   src/reference_dynamics_double.cpp
   src/cmtm_algebra.cpp

@@ -11,6 +11,24 @@ namespace cmtm {
 
 using Jet = ceres::Jet<double, kAutodiffChunk>;
 
+namespace {
+// Seeds input directions c0 .. c0 + width of xi = [delta q | dq | ddq] (3 nv) into Jets; returns width.
+int seedChunk(const State& state, int c0, VecX<Jet>& delta, VecX<Jet>& dq, VecX<Jet>& ddq) {
+  const int nv = static_cast<int>(state.dq.size());
+  for (int k = 0; k < nv; ++k) {
+    delta[k] = Jet(0.0);
+    dq[k] = Jet(state.dq[k]);
+    ddq[k] = Jet(state.ddq[k]);
+  }
+  const int width = std::min(kAutodiffChunk, 3 * nv - c0);
+  for (int s = 0; s < width; ++s) {
+    const int c = c0 + s, part = c / nv, k = c % nv;
+    (part == 0 ? delta : part == 1 ? dq : ddq)[k].v[s] = 1.0;
+  }
+  return width;
+}
+}  // namespace
+
 JacobianResult autodiffJacobian(const Model& model, const State& state, const Quantity& q) {
   validateState(model, state);
   const int nv = model.nv();
@@ -25,16 +43,7 @@ JacobianResult autodiffJacobian(const Model& model, const State& state, const Qu
   VecX<Jet> delta(nv), dq(nv), ddq(nv), raw;
   VectorXd d(r.value.size());
   for (int c0 = 0; c0 < 3 * nv; c0 += kAutodiffChunk) {
-    for (int k = 0; k < nv; ++k) {
-      delta[k] = Jet(0.0);
-      dq[k] = Jet(state.dq[k]);
-      ddq[k] = Jet(state.ddq[k]);
-    }
-    const int width = std::min(kAutodiffChunk, 3 * nv - c0);
-    for (int s = 0; s < width; ++s) {
-      const int c = c0 + s, part = c / nv, k = c % nv;
-      (part == 0 ? delta : part == 1 ? dq : ddq)[k].v[s] = 1.0;
-    }
+    const int width = seedChunk(state, c0, delta, dq, ddq);
     referenceInverseDynamics<Jet>(model, state.q, dq, ddq, delta, ws);
     referenceQuantityValue<Jet>(model, q, ws, raw);
     for (int s = 0; s < width; ++s) {
@@ -60,16 +69,7 @@ double autodiffGradient(const Model& model, const State& state, const Cost& cost
   VecX<Jet> delta(nv), dq(nv), ddq(nv);
   double h = 0.0;
   for (int c0 = 0; c0 < 3 * nv; c0 += kAutodiffChunk) {
-    for (int k = 0; k < nv; ++k) {
-      delta[k] = Jet(0.0);
-      dq[k] = Jet(state.dq[k]);
-      ddq[k] = Jet(state.ddq[k]);
-    }
-    const int width = std::min(kAutodiffChunk, 3 * nv - c0);
-    for (int s = 0; s < width; ++s) {
-      const int c = c0 + s, part = c / nv, k = c % nv;
-      (part == 0 ? delta : part == 1 ? dq : ddq)[k].v[s] = 1.0;
-    }
+    const int width = seedChunk(state, c0, delta, dq, ddq);
     referenceInverseDynamics<Jet>(model, state.q, dq, ddq, delta, ws);
     const Jet value = referenceCostValue<Jet>(model, cost, ws);
     h = value.a;

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "cmtm/error.hpp"
+#include "cmtm/parse.hpp"
 #include "cmtm/reference_dynamics.hpp"
 #include "cmtm/so3.hpp"
 
@@ -16,16 +17,9 @@ std::vector<double> parseNumbers(const std::string& list, const std::string& ter
   std::stringstream ss(list);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || item.empty() || !std::isfinite(x))
-      throw Error("cost term '" + term + "': '" + item + "' is not a number");
-    out.push_back(x);
+    const std::optional<double> x = parseDouble(item);
+    if (!x) throw Error("cost term '" + term + "': '" + item + "' is not a number");
+    out.push_back(*x);
   }
   return out;
 }

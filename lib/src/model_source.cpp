@@ -5,6 +5,7 @@
 #include "cmtm/error.hpp"
 #include "cmtm/generators.hpp"
 #include "cmtm/json_model.hpp"
+#include "cmtm/parse.hpp"
 #include "cmtm/urdf_loader.hpp"
 
 namespace cmtm {
@@ -23,16 +24,10 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 int parseCount(const std::string& spec, const std::string& text) {
-  size_t used = 0;
-  int n = 0;
-  try {
-    n = std::stoi(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty() || n < 1)
+  const std::optional<long> n = parseInteger(text);
+  if (!n || *n < 1 || *n > 1000000)
     throw Error("model '" + spec + "': '" + text + "' is not a positive number of links");
-  return n;
+  return static_cast<int>(*n);
 }
 
 Model generate(const std::string& spec, std::uint64_t seed) {

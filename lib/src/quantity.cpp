@@ -2,6 +2,7 @@
 
 #include "cmtm/data.hpp"
 #include "cmtm/error.hpp"
+#include "cmtm/parse.hpp"
 #include "cmtm/reference_dynamics.hpp"
 #include "cmtm/suleiman.hpp"
 
@@ -54,13 +55,9 @@ Quantity parseQuantity(const Model& model, const std::string& name) {
   } else if (kind == "zmp") {
     q.kind = QuantityKind::Zmp;
     if (!arg.empty()) {
-      size_t used = 0;
-      try {
-        q.zmp_height = std::stod(arg, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != arg.size()) throw Error("quantity '" + name + "': '" + arg + "' is not a plane height");
+      const std::optional<double> h = parseDouble(arg);
+      if (!h) throw Error("quantity '" + name + "': '" + arg + "' is not a plane height");
+      q.zmp_height = *h;
     }
   } else {
     throw Error("unknown quantity '" + name +

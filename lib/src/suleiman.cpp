@@ -117,17 +117,23 @@ void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int ro
 
 }  // namespace
 
-void suleimanTorqueJacobian(const Model& model, const State& x, SuleimanWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
-  checkOut(model, out, model.nv());
+// The conventional method: all 3 nv derivative passes, each handing dtau (one Jacobian column) to `column`.
+template <class Column>
+void forEachTorqueColumn(const Model& model, const State& x, SuleimanWorkspace& ws, Column&& column) {
   nominalPass(model, x, ws);
   for (int i = 0; i < model.numLinks(); ++i) {
     const Link& L = model.link(i);
     if (L.nv == 0) continue;
     for (int part = 0; part < 3; ++part) {
       derivativePass(model, x, i, part, ws);
-      out.col(part * model.nv() + L.v_index) = ws.dtau;
+      column(part * model.nv() + L.v_index, ws.dtau);
     }
   }
+}
+
+void suleimanTorqueJacobian(const Model& model, const State& x, SuleimanWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, model.nv());
+  forEachTorqueColumn(model, x, ws, [&](int c, const VectorXd& dtau) { out.col(c) = dtau; });
 }
 
 void suleimanTorqueRow(const Model& model, const State& x, int link, SuleimanWorkspace& ws,
@@ -135,15 +141,7 @@ void suleimanTorqueRow(const Model& model, const State& x, int link, SuleimanWor
   checkOut(model, out, 1);
   const Link& row = model.link(link);
   if (row.nv != 1) throw Error("suleiman: joint '" + row.joint_name + "' has no torque (fixed)");
-  nominalPass(model, x, ws);
-  for (int i = 0; i < model.numLinks(); ++i) {
-    const Link& L = model.link(i);
-    if (L.nv == 0) continue;
-    for (int part = 0; part < 3; ++part) {
-      derivativePass(model, x, i, part, ws);
-      out(0, part * model.nv() + L.v_index) = ws.dtau[row.v_index];
-    }
-  }
+  forEachTorqueColumn(model, x, ws, [&](int c, const VectorXd& dtau) { out(0, c) = dtau[row.v_index]; });
 }
 
 }  // namespace cmtm
