@@ -14,6 +14,9 @@ add_executable(cmtm-bench
   build_info.cpp
 )
 target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json benchmark::benchmark)
+if(TARGET cmtm_pinocchio)
+  target_link_libraries(cmtm-bench PRIVATE cmtm_pinocchio)
+endif()
 install(TARGETS cmtm-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_include_directories(cmtm-bench PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
 set_source_files_properties(build_info.cpp PROPERTIES COMPILE_DEFINITIONS "CMTM_BENCHMARK_VERSION=\"${benchmark_VERSION}\"")

@@ -21,6 +21,9 @@
 #include "cmtm/quantity.hpp"
 #include "cmtm/suleiman.hpp"
 #include "progress.hpp"
+#ifdef CMTM_HAVE_PINOCCHIO
+#include "pinocchio_peer.hpp"
+#endif
 
 namespace cmtm::cli {
 namespace {
@@ -41,6 +44,13 @@ struct Bench {
       suleiman = std::make_unique<SuleimanWorkspace>(model);
     } catch (const Error&) {
     }
+#ifdef CMTM_HAVE_PINOCCHIO
+    try {
+      pinocchio = std::make_unique<peer::PinocchioPeer>(model);
+      pinocchio->prepare(state);
+    } catch (const Error&) {
+    }
+#endif
   }
   Model model;
   State state;
@@ -48,6 +58,9 @@ struct Bench {
   CmtmWorkspace cmtm;
   DgcWorkspace dgc;
   std::unique_ptr<SuleimanWorkspace> suleiman;
+#ifdef CMTM_HAVE_PINOCCHIO
+  std::unique_ptr<peer::PinocchioPeer> pinocchio;
+#endif
   int first = -1;
   Quantity row_quantity;
   Cost cost_one, cost_all;
@@ -58,6 +71,18 @@ struct Bench {
 // One evaluation of `method`; returns the result compared across methods (a torque row or a gradient).
 Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
   if (m == "rnea") return inverseDynamics(b.model, b.state, b.data);
+#ifdef CMTM_HAVE_PINOCCHIO
+  if (m == "pinocchio-rnea") return b.pinocchio->rnea(b.state);
+  if (m == "pinocchio-full") {
+    b.pinocchio->rneaDerivatives(b.state, b.full);
+    return b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+  }
+  if (m == "pinocchio-route") {
+    b.pinocchio->allTorqueCostGradient(b.state, b.grad);
+    b.pinocchio->prepare(b.state);
+    return b.grad;
+  }
+#endif
   if (figure == 3) {
     if (m == "cmtm-row") {
       computeCmtmDerivatives(b.model, b.state, b.cmtm);
@@ -92,6 +117,11 @@ Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
 // One timed evaluation: the same calls as evaluate(), without copying the result (returns one entry of it).
 double evaluateTimed(Bench& b, int figure, const std::string& m) {
   if (m == "rnea") return inverseDynamics(b.model, b.state, b.data)[0];
+#ifdef CMTM_HAVE_PINOCCHIO
+  if (m == "pinocchio-rnea") return b.pinocchio->timedRnea();
+  if (m == "pinocchio-full") return b.pinocchio->timedRneaDerivatives();
+  if (m == "pinocchio-route") return b.pinocchio->timedAllTorqueCostGradient();
+#endif
   if (m == "cmtm-row" || m == "cmtm-full" || m == "suleiman-row" || m == "dgc" || m == "jacobian-route") {
     if (m == "cmtm-row") {
       computeCmtmDerivatives(b.model, b.state, b.cmtm);
@@ -148,13 +178,27 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+bool havePinocchio() {
+#ifdef CMTM_HAVE_PINOCCHIO
+  return true;
+#else
+  return false;
+#endif
+}
+
 std::vector<std::string> figureMethods(int figure) {
-  if (figure == 3) return {"rnea", "cmtm-row", "cmtm-full", "suleiman-row", "autodiff-row", "fd-row"};
-  return {"rnea", "dgc", "jacobian-route", "autodiff-grad", "fd-grad"};
+  std::vector<std::string> m;
+  if (figure == 3)
+    m = {"rnea", "cmtm-row", "cmtm-full", "suleiman-row", "autodiff-row", "fd-row"};
+  else
+    m = {"rnea", "dgc", "jacobian-route", "autodiff-grad", "fd-grad"};
+  if (havePinocchio() && figure == 3) m.insert(m.end(), {"pinocchio-rnea", "pinocchio-full"});
+  if (havePinocchio() && figure == 5) m.push_back("pinocchio-route");
+  return m;
 }
 
 int expectedOrder(int figure, const std::string& m) {
-  if (m == "rnea" || m == "cmtm-row" || m == "dgc") return 1;
+  if (m == "rnea" || m == "cmtm-row" || m == "dgc" || m == "pinocchio-rnea") return 1;
   if (m == "jacobian-route") return figure == 4 ? 1 : 2;
   return 2;
 }
@@ -204,9 +248,15 @@ ScaleResult runScale(const ScaleConfig& cfg) {
           notes.push_back("suleiman-row skipped on " + bench->model.name() + ": it has spherical or free joints");
           continue;
         }
+#ifdef CMTM_HAVE_PINOCCHIO
+        if (m.rfind("pinocchio-", 0) == 0 && !bench->pinocchio) {
+          notes.push_back(m + " skipped on " + bench->model.name() + ": rotation-vector joints (use :tangent)");
+          continue;
+        }
+#endif
         Entry e{fig, m, bench};
         const std::string reference_method = fig == 3 ? "cmtm-row" : "dgc";
-        if (m != "rnea" && m != reference_method) {  // agreement with the reference method, computed outside timing
+        if (m != "rnea" && m != "pinocchio-rnea" && m != reference_method) {  // agreement with the reference method, computed outside timing
           const Eigen::MatrixXd value = evaluate(*bench, fig, reference_method);
           const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
           e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());

@@ -49,6 +49,8 @@ struct ScaleResult {
   std::vector<std::string> notes;
 };
 
+// True when the Pinocchio peer is compiled in (its methods pinocchio-rnea, pinocchio-full, pinocchio-route).
+bool havePinocchio();
 // Method identifiers of a figure, in display order.
 std::vector<std::string> figureMethods(int figure);
 int expectedOrder(int figure, const std::string& method);

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cmtm-bench needs to build and test. Idempotent: does nothing when all are present.
 #   --plots  also create the project-local Python venv (.venv) with matplotlib for scripts/plot_scaling.py
+#   --peers  also install the peer library Pinocchio (C++ library from PyPI's `pin`) and example-robot-data
+#            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO=AUTO|ON|OFF)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_PLOTS=0
+WITH_PEERS=0
 for arg in "$@"; do
   case "$arg" in
     --plots) WITH_PLOTS=1 ;;
+    --peers) WITH_PEERS=1 ;;
     *) echo "setup: unknown option $arg" >&2; exit 2 ;;
   esac
 done
@@ -19,7 +23,7 @@ for pkg in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 
-if [ "$WITH_PLOTS" -eq 1 ]; then
+if [ "$WITH_PLOTS" -eq 1 ] || [ "$WITH_PEERS" -eq 1 ]; then
   for pkg in python3 python3-venv; do
     dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
   done
@@ -43,4 +47,17 @@ if [ "$WITH_PLOTS" -eq 1 ]; then
     .venv/bin/pip install --quiet --disable-pip-version-check "matplotlib>=3.7,<4"
   fi
   echo "setup: .venv ready for plots"
+fi
+
+if [ "$WITH_PEERS" -eq 1 ]; then
+  if [ ! -x .venv/bin/python ]; then python3 -m venv .venv; fi
+  if ! ls .venv/lib/python3*/site-packages/cmeel.prefix/lib/libpinocchio_default.so >/dev/null 2>&1 ||
+     ! ls -d .venv/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots >/dev/null 2>&1; then
+    echo "setup: installing Pinocchio and example-robot-data into .venv"
+    # pin does not bring the headers pinocchio's C++ interface needs: cmeel-eigen, cmeel-urdfdom-headers.
+    .venv/bin/pip install --quiet --disable-pip-version-check "pin>=3,<5" example-robot-data cmeel-eigen \
+      cmeel-urdfdom-headers
+  fi
+  ls .venv/lib/python3*/site-packages/cmeel.prefix/lib/libpinocchio_default.so >/dev/null
+  echo "setup: Pinocchio ready in .venv"
 fi

@@ -22,3 +22,11 @@ cmtm_add_test(test_cmtm_jacobians test_cmtm_jacobians.cpp)
 cmtm_add_test(test_cmtm_algebra test_cmtm_algebra.cpp)
 cmtm_add_test(test_no_allocation test_no_allocation.cpp)
 cmtm_add_test(test_dgc test_dgc.cpp)
+
+# Agreement with the Pinocchio peer (only when it is built in); ctest -L peer runs these alone.
+if(TARGET cmtm_pinocchio)
+  add_executable(test_pinocchio_peer test_pinocchio_peer.cpp)
+  target_link_libraries(test_pinocchio_peer PRIVATE cmtm_pinocchio cmtm_warnings GTest::gtest_main)
+  target_compile_definitions(test_pinocchio_peer PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
+  gtest_discover_tests(test_pinocchio_peer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
+endif()

@@ -1,0 +1,40 @@
+// Pinocchio (Carpentier & Mansard, RSS 2018) as a peer library, behind a header free of Pinocchio types so that
+// only pinocchio_peer.cpp includes Pinocchio (it is slow to compile). The Pinocchio model is built from our Model
+// joint by joint (same placements, axes, inertias; fixed links appended as bodies), with our joint names; results
+// are mapped back by joint name. Only models whose spherical and free joints use the tangent parameterization
+// can be expressed (Pinocchio's quaternion joints).
+#pragma once
+
+#include <memory>
+
+#include "cmtm/model.hpp"
+#include "cmtm/state.hpp"
+
+namespace cmtm::peer {
+
+class PinocchioPeer {
+ public:
+  explicit PinocchioPeer(const Model& model);  // throws cmtm::Error for coordinate spherical/free joints
+  ~PinocchioPeer();
+  PinocchioPeer(const PinocchioPeer&) = delete;
+  PinocchioPeer& operator=(const PinocchioPeer&) = delete;
+
+  // Pinocchio's rnea, in our joint order.
+  const VectorXd& rnea(const State& state);
+  // computeRNEADerivatives: [dtau/dq | dtau/ddq | dtau/dddq] (nv x 3nv) in our joint order and column layout.
+  void rneaDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out);
+  // Timing helpers without any conversion (state already in Pinocchio's order, set by prepare()).
+  void prepare(const State& state);
+  double timedRnea();
+  double timedRneaDerivatives();
+  // Pinocchio's route to the gradient of 1/2 |tau|^2: computeRNEADerivatives, then [dtau/dq dtau/dv M]^T tau.
+  double timedAllTorqueCostGradient();
+  // The same gradient mapped to our order ([q | dq | ddq], 3 nv).
+  void allTorqueCostGradient(const State& state, VectorXd& gradient);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cmtm::peer
