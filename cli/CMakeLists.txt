@@ -10,6 +10,7 @@ add_executable(cmtm-bench
   scaling.cpp
   report_command.cpp
   check_command.cpp
+  robots_command.cpp
   state_options.cpp
   build_info.cpp
 )

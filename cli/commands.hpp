@@ -16,6 +16,9 @@ void registerGradCommand(CLI::App& app, int& exit_code);
 void registerScaleCommand(CLI::App& app, int& exit_code);
 void registerReportCommand(CLI::App& app, int& exit_code);
 void registerCheckCommand(CLI::App& app, int& exit_code);
+void registerRobotsCommand(CLI::App& app, int& exit_code);
+// The real-robot table (robots.md/csv/json into `out`); returns its markdown rows. Needs the Pinocchio peer.
+std::string robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions);
 
 // Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   registerScaleCommand(app, exit_code);
   registerReportCommand(app, exit_code);
   registerCheckCommand(app, exit_code);
+  registerRobotsCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -15,6 +15,12 @@
 #include "scaling.hpp"
 #include "validation.hpp"
 
+#ifdef CMTM_EXAMPLE_ROBOT_DATA
+#define CMTM_EXAMPLE_ROBOT_DATA_DIR CMTM_EXAMPLE_ROBOT_DATA
+#else
+#define CMTM_EXAMPLE_ROBOT_DATA_DIR ""
+#endif
+
 namespace cmtm::cli {
 namespace {
 
@@ -118,6 +124,13 @@ void registerReportCommand(CLI::App& app, int& exit_code) {
         md += fmt::format("- Fig. {} {}: fitted slope {:.2f} over this N range, below the O(N^2) it is: its O(N) "
                           "preparation (the CMTM pass) still dominates at small N; the slope rises toward 2 as N "
                           "grows.\n", f.figure, f.method, f.slope);
+    if (havePinocchio()) {
+      md += "\n## Real robots next to Pinocchio (peer library)\n\nDetails and CSV/JSON in `robots/`.\n\n";
+      md += robotsTable(std::string(CMTM_EXAMPLE_ROBOT_DATA_DIR), o->out + "/robots", o->quick ? 0.01 : 0.05, 3);
+    } else {
+      md += "\n## Real robots next to Pinocchio\n\nNot measured: this build has no Pinocchio peer "
+            "(`scripts/setup.sh --peers`, then rebuild).\n";
+    }
     writeOutput(o->out + "/report.md", md);
     fmt::print("report written to {}/report.md\n", o->out);
     exit_code = all_passed ? kExitSuccess : kExitCheckFailed;

@@ -238,6 +238,7 @@ ScaleResult runScale(const ScaleConfig& cfg) {
   for (int n : sizes) {
     ModelOptions mo;
     mo.seed = cfg.model_seed;
+    mo.floating_base = cfg.floating_base;
     auto bench = std::make_shared<Bench>(cfg.model.empty() ? makeSerialArm(n, cfg.model_seed) : loadModel(cfg.model, mo),
                                          cfg.state_seed);
     for (int fig : cfg.figures) {

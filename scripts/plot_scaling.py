@@ -33,6 +33,9 @@ STYLE = {
     "jacobian-route": ("tab:orange", "^", "without DGC (Jacobian)"),
     "autodiff-grad": ("tab:purple", "D", "autodiff (ceres::Jet)"),
     "fd-grad": ("tab:gray", "x", "finite differences"),
+    "pinocchio-rnea": ("tab:olive", "o", "Pinocchio rnea"),
+    "pinocchio-full": ("tab:green", "P", "Pinocchio computeRNEADerivatives"),
+    "pinocchio-route": ("tab:green", "P", "Pinocchio derivatives + transpose"),
 }
 
 

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-results}
-bash scripts/setup.sh --plots
+bash scripts/setup.sh --plots --peers
 mkdir -p build
 bash scripts/build.sh > build/build.log 2>&1 || { cat build/build.log; exit 1; }
 status=0

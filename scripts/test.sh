@@ -3,9 +3,11 @@
 # against results/baseline.json). This is what CI runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+# --peers: Pinocchio and example-robot-data into .venv; the build then requires them (CMTM_WITH_PINOCCHIO=ON), so a
+# failed peer install fails CI loudly instead of skipping the peer tests.
+bash scripts/setup.sh --peers
 start=$(date +%s)
-bash scripts/build.sh
+bash scripts/build.sh -DCMTM_WITH_PINOCCHIO=ON
 echo "build: $(( $(date +%s) - start )) s"
 start=$(date +%s)
 (cd build && ctest --output-on-failure -j "$(nproc)")

@@ -1,0 +1,131 @@
+// cmtm-bench robots: real robots from example-robot-data, our methods next to Pinocchio in one run per robot,
+// with the agreement of Pinocchio's derivatives and gradient with ours. Needs the Pinocchio peer.
+#include <filesystem>
+#include <fmt/core.h>
+#include <memory>
+
+#include "build_info.hpp"
+#include "cmtm/error.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "output_file.hpp"
+#include "progress.hpp"
+#include "scaling.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+struct RobotsOptions {
+  std::string dir;
+  std::string out = "results/robots";
+  double min_time = 0.05;
+  int repetitions = 3;
+};
+
+struct RobotEntry {
+  const char* name;
+  const char* path;  // relative to example-robot-data/robots
+  bool floating;
+};
+
+const RobotEntry kRobots[] = {
+    {"ur5", "ur_description/urdf/ur5_robot.urdf", false},
+    {"panda", "panda_description/urdf/panda.urdf", false},
+    {"kinova", "kinova_description/robots/kinova.urdf", false},
+    {"solo12", "solo_description/robots/solo12.urdf", true},
+    {"anymal_c", "anymal_c_simple_description/urdf/anymal.urdf", true},
+    {"go2", "go2_description/urdf/go2.urdf", true},
+    {"talos", "talos_data/robots/talos_full_v2.urdf", true},
+    {"romeo", "romeo_description/urdf/romeo.urdf", true},
+    {"g1", "g1_description/urdf/g1_29dof_rev_1_0.urdf", true},
+    {"icub", "icub_description/robots/icub.urdf", true},
+};
+
+std::string defaultRobotDir() {
+#ifdef CMTM_EXAMPLE_ROBOT_DATA
+  return CMTM_EXAMPLE_ROBOT_DATA;
+#else
+  return "";
+#endif
+}
+
+}  // namespace
+
+// Runs the table; returns its markdown (also written with CSV and JSON into `out`).
+std::string robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions) {
+  if (!havePinocchio()) throw Error("robots: this build has no Pinocchio peer (scripts/setup.sh --peers, rebuild)");
+  if (dir.empty() || !std::filesystem::is_directory(dir))
+    throw Error("robots: example-robot-data directory '" + dir + "' not found");
+  ensureDirectory(out);
+  std::string md = fmt::format(
+      "| robot | nv | our RNEA [us] | Pinocchio rnea [us] | CMTM full torque Jacobian [us] | Pinocchio "
+      "computeRNEADerivatives [us] | CMTM one row [us] | DGC all-torque gradient [us] | Pinocchio route to it [us] | "
+      "RNEA ours/pin | full ours/pin | pin full / CMTM row | pin route / DGC | max rel diff Jacobian | max rel diff "
+      "gradient |\n|{}\n", "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+  std::string csv =
+      "robot,nv,rnea_ns,pinocchio_rnea_ns,cmtm_full_ns,pinocchio_full_ns,cmtm_row_ns,dgc_ns,pinocchio_route_ns,"
+      "jacobian_max_rel_diff,gradient_max_rel_diff\n";
+  nlohmann::json rows = nlohmann::json::array();
+  for (const RobotEntry& r : kRobots) {
+    ScaleConfig c;
+    c.figures = {3, 5};
+    c.model = dir + "/" + r.path;
+    c.floating_base = r.floating;
+    c.methods = {"cmtm-row", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
+    c.min_time = min_time;
+    c.repetitions = repetitions;
+    progress("robots: {}", r.name);
+    const ScaleResult s = runScale(c);
+    const auto t = [&](int fig, const char* m) {
+      for (const ScaleRow& x : s.rows)
+        if (x.figure == fig && x.method == m) return x;
+      throw Error(std::string("robots: no result for ") + m + " on " + r.name);
+    };
+    const ScaleRow rnea = t(3, "rnea"), prnea = t(3, "pinocchio-rnea"), full = t(3, "cmtm-full"),
+                   pfull = t(3, "pinocchio-full"), row = t(3, "cmtm-row"), dgc = t(5, "dgc"),
+                   proute = t(5, "pinocchio-route");
+    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.2f} | {:.2f} "
+                      "| {:.2f} | {:.1e} | {:.1e} |\n",
+                      r.name, rnea.n, rnea.median_ns / 1e3, prnea.median_ns / 1e3, full.median_ns / 1e3,
+                      pfull.median_ns / 1e3, row.median_ns / 1e3, dgc.median_ns / 1e3, proute.median_ns / 1e3,
+                      rnea.median_ns / prnea.median_ns, full.median_ns / pfull.median_ns,
+                      pfull.median_ns / row.median_ns, proute.median_ns / dgc.median_ns, pfull.max_rel_err,
+                      proute.max_rel_err);
+    csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", r.name, rnea.n,
+                       rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns, dgc.median_ns,
+                       proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
+    rows.push_back({{"robot", r.name}, {"nv", rnea.n}, {"rnea_ns", rnea.median_ns},
+                    {"pinocchio_rnea_ns", prnea.median_ns}, {"cmtm_full_ns", full.median_ns},
+                    {"pinocchio_full_ns", pfull.median_ns}, {"cmtm_row_ns", row.median_ns}, {"dgc_ns", dgc.median_ns},
+                    {"pinocchio_route_ns", proute.median_ns}, {"jacobian_max_rel_diff", pfull.max_rel_err},
+                    {"gradient_max_rel_diff", proute.max_rel_err}});
+  }
+  progressDone();
+  const std::string doc = fmt::format(
+      "# Real robots: cmtm next to Pinocchio\n\n{}  \n`{}`\n\nCPU-time medians of {} repetitions (>= {} s each), "
+      "each robot measured in one run. Free-floating robots use Pinocchio's free-flyer convention (tangent base). "
+      "The CMTM row is the first moving joint's torque row; the gradient is that of 1/2 |tau|^2. Max rel diff: "
+      "Pinocchio vs CMTM (Jacobian row) and vs DGC (gradient).\n\n{}",
+      buildInfoLine(), commandLine(), repetitions, min_time, md);
+  writeOutput(out + "/robots.md", doc);
+  writeOutput(out + "/robots.csv", csv);
+  writeOutput(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");
+  return md;
+}
+
+void registerRobotsCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<RobotsOptions>();
+  o->dir = defaultRobotDir();
+  CLI::App* cmd = app.add_subcommand("robots", "Real robots from example-robot-data: our RNEA, CMTM and DGC next to "
+                                               "Pinocchio's rnea and computeRNEADerivatives (needs the peer)");
+  cmd->add_option("--dir", o->dir, "example-robot-data robots directory")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "output directory (robots.md, robots.csv, robots.json)")->capture_default_str();
+  cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition")->capture_default_str();
+  cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark")->capture_default_str();
+  cmd->callback([o, &exit_code] {
+    fmt::print("{}", robotsTable(o->dir, o->out, o->min_time, o->repetitions));
+    exit_code = kExitSuccess;
+  });
+}
+
+}  // namespace cmtm::cli
