@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cmtm/cost.hpp"
+#include "cmtm/quantity.hpp"
 #include "cmtm/state.hpp"
 
 namespace cmtm::cli {
@@ -23,6 +24,9 @@ std::string robotsTable(const std::string& dir, const std::string& out, double m
 // Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
                     VectorXd& gradient, double fd_step = 1e-6);
+
+// Pinocchio's computeRNEADerivatives for the torque and torque-row quantities (Error without the peer).
+JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q);
 
 struct ScaleResult;
 // Writes scale.json, scale.csv and summary.md into dir.

@@ -35,7 +35,8 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
   cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required();
-  cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet) or suleiman (torque, torque-row; 1-DOF joints)")
+  cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet), suleiman (torque, torque-row; 1-DOF joints) or "
+                  "pinocchio (torque, torque-row; when built with the peer)")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
@@ -43,13 +44,20 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
     const Model model = loadSelectedModel(o->model);
     const State state = loadSelectedState(model, o->state);
     const Quantity q = parseQuantity(model, o->quantity);
-    const Method method = parseMethod(o->method);
-    const JacobianResult r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o->fd_step)
-                                                                : evaluateJacobian(model, state, q, method);
+    JacobianResult r;
+    std::string method_name = o->method;
+    if (o->method == "pinocchio") {
+      r = pinocchioJacobian(model, state, q);
+    } else {
+      const Method method = parseMethod(o->method);
+      method_name = toString(method);
+      r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o->fd_step)
+                                             : evaluateJacobian(model, state, q, method);
+    }
     const int nv = model.nv();
     nlohmann::json j = modelStateJson(model, state);
     j["quantity"] = q.name;
-    j["method"] = toString(method);
+    j["method"] = method_name;
     j["rows"] = rowLabels(model, q);
     j["value"] = vectorJson(r.value);
     j["d_q"] = matrixJson(r.jacobian.leftCols(nv));

@@ -20,6 +20,7 @@
 #include "cmtm/parse.hpp"
 #include "cmtm/quantity.hpp"
 #include "cmtm/suleiman.hpp"
+#include "commands.hpp"
 #include "progress.hpp"
 #ifdef CMTM_HAVE_PINOCCHIO
 #include "pinocchio_peer.hpp"
@@ -367,6 +368,32 @@ ScaleResult runScale(const ScaleConfig& cfg) {
       }
   }
   return result;
+}
+
+JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q) {
+#ifdef CMTM_HAVE_PINOCCHIO
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    throw Error("method pinocchio computes the quantities torque and torque-row only, not '" + q.name + "'");
+  peer::PinocchioPeer pin(model);
+  JacobianResult r;
+  Eigen::MatrixXd full(model.nv(), 3 * model.nv());
+  pin.rneaDerivatives(state, full);
+  const VectorXd tau = pin.rnea(state);
+  if (q.kind == QuantityKind::Torque) {
+    r.value = tau;
+    r.jacobian = full;
+  } else {
+    const Link& L = model.link(q.link);
+    r.value = tau.segment(L.v_index, L.nv);
+    r.jacobian = full.middleRows(L.v_index, L.nv);
+  }
+  return r;
+#else
+  (void)model;
+  (void)state;
+  (void)q;
+  throw Error("method pinocchio: this build has no Pinocchio peer (scripts/setup.sh --peers, then rebuild)");
+#endif
 }
 
 const ScaleRow* findRow(const ScaleResult& r, int figure, const std::string& method, int n) {

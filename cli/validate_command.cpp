@@ -16,6 +16,7 @@
 #include "model_options.hpp"
 #include "output_file.hpp"
 #include "progress.hpp"
+#include "scaling.hpp"
 #include "validation.hpp"
 
 namespace cmtm::cli {
@@ -50,8 +51,8 @@ std::vector<Quantity> selectQuantities(const Model& model, const std::vector<std
   return out;
 }
 
-const char* const kPairs[7] = {"cmtm-autodiff", "cmtm-fd", "autodiff-fd",  "dgc-jacobian",
-                               "dgc-autodiff",  "dgc-fd",  "cmtm-suleiman"};
+const char* const kPairs[8] = {"cmtm-autodiff", "cmtm-fd", "autodiff-fd",   "dgc-jacobian",
+                               "dgc-autodiff",  "dgc-fd",  "cmtm-suleiman", "cmtm-pinocchio"};
 
 const char* const kGradientMethods[4] = {"dgc", "jacobian", "autodiff", "fd"};
 
@@ -88,6 +89,13 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
       return false;
     }
   }();
+  const bool pinocchio = [&] {  // the peer joins where it can express the model (tangent joints)
+    if (!havePinocchio()) return false;
+    for (const Link& L : model.links())
+      if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param != Parameterization::Tangent)
+        return false;
+    return true;
+  }();
   for (int k = 0; k < opt.states; ++k) {
     progress("validate {}: state {}/{}, {} quantities", model.name(), k + 1, opt.states, quantities.size());
     const State s = randomState(model, opt.seed + static_cast<std::uint64_t>(k));
@@ -105,6 +113,8 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
       const int ab[3][2] = {{0, 1}, {0, 2}, {1, 2}};
       for (int p = 0; p < 3; ++p)
         accumulate(table[{familyName(q.kind), p}], r[ab[p][0]].jacobian, r[ab[p][1]].jacobian, q.name);
+      if (pinocchio && (q.kind == QuantityKind::Torque || q.kind == QuantityKind::TorqueRow))
+        accumulate(table[{familyName(q.kind), 7}], r[0].jacobian, pinocchioJacobian(model, s, q).jacobian, q.name);
       if (suleiman && (q.kind == QuantityKind::Torque || q.kind == QuantityKind::TorqueRow))
         accumulate(table[{familyName(q.kind), 6}], r[0].jacobian, suleimanJacobian(model, s, q).jacobian, q.name);
     }
@@ -130,7 +140,7 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
   nlohmann::json rows = nlohmann::json::array();
   std::string csv = "model,family,pair,count,max_abs,max_rel,worst_quantity,check\n";
   for (const auto& [key, g] : table) {
-    const double tols[7] = {opt.tol_autodiff, opt.tol_fd, -1.0, opt.tol_route, opt.tol_autodiff, opt.tol_fd, 1e-12};
+    const double tols[8] = {opt.tol_autodiff, opt.tol_fd, -1.0, opt.tol_route, opt.tol_autodiff, opt.tol_fd, 1e-12, 1e-9};
     const double tol = tols[key.second];
     const bool ok = tol < 0 || g.max_rel <= tol;
     passed = passed && ok;

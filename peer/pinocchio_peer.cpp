@@ -2,6 +2,7 @@
 #include "pinocchio_peer.hpp"
 
 #include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics-derivatives.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
@@ -135,6 +136,28 @@ void PinocchioPeer::allTorqueCostGradient(const State& s, VectorXd& gradient) {
   gradient.resize(3 * nv);
   for (long k = 0; k < nv; ++k)
     for (int part = 0; part < 3; ++part) gradient[part * nv + k] = p.grad[part * p.model.nv + p.v_ours[static_cast<size_t>(k)]];
+}
+
+void PinocchioPeer::linkMotionDerivatives(const State& s, const std::string& joint_name,
+                                          Eigen::Ref<Eigen::MatrixXd> out) {
+  Impl& p = *impl_;
+  if (!p.model.existJointName(joint_name)) throw Error("pinocchio peer: no moving joint named '" + joint_name + "'");
+  prepare(s);
+  pinocchio::computeForwardKinematicsDerivatives(p.model, *p.data, p.q, p.v, p.a);
+  const long n = p.model.nv;
+  Eigen::MatrixXd vq = Eigen::MatrixXd::Zero(6, n), vv = vq, aq = vq, av = vq, aa = vq;
+  pinocchio::getJointAccelerationDerivatives(p.model, *p.data, p.model.getJointId(joint_name), pinocchio::LOCAL, vq, vv,
+                                             aq, av, aa);
+  const long nv = static_cast<long>(p.v_ours.size());
+  out.setZero();
+  for (long k = 0; k < nv; ++k) {
+    const int c = p.v_ours[static_cast<size_t>(k)];
+    out.block<6, 1>(0, k) = vq.col(c);
+    out.block<6, 1>(0, nv + k) = vv.col(c);
+    out.block<6, 1>(6, k) = aq.col(c);
+    out.block<6, 1>(6, nv + k) = av.col(c);
+    out.block<6, 1>(6, 2 * nv + k) = aa.col(c);
+  }
 }
 
 const VectorXd& PinocchioPeer::rnea(const State& s) {

@@ -23,6 +23,9 @@ class PinocchioPeer {
   const VectorXd& rnea(const State& state);
   // computeRNEADerivatives: [dtau/dq | dtau/ddq | dtau/dddq] (nv x 3nv) in our joint order and column layout.
   void rneaDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out);
+  // Body velocity and acceleration Jacobians of a moving link (Pinocchio's LOCAL frame of the joint carrying it,
+  // which is our link frame): rows [dv (6); da (6)], columns [q | dq | ddq] (12 x 3nv), our order.
+  void linkMotionDerivatives(const State& state, const std::string& joint_name, Eigen::Ref<Eigen::MatrixXd> out);
   // Timing helpers without any conversion (state already in Pinocchio's order, set by prepare()).
   void prepare(const State& state);
   double timedRnea();

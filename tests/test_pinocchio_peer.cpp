@@ -40,6 +40,15 @@ TEST_P(PinocchioAgreement, TorquesTorqueJacobianAndAllTorqueGradient) {
     torqueJacobian(model, ws, ours);
     pin.rneaDerivatives(s, theirs);
     EXPECT_LT(relativeError(ours, theirs), 1e-9);
+    // Body velocity and acceleration Jacobians of every moving link (Pinocchio: LOCAL frame).
+    Eigen::MatrixXd link(18, 3 * model.nv()), pin_link(12, 3 * model.nv());
+    for (int j = 0; j < model.numLinks(); ++j) {
+      const Link& L = model.link(j);
+      if (L.nv == 0) continue;
+      linkJacobian(model, ws, Frame{L.name, j, Pose3d::identity()}, link);
+      pin.linkMotionDerivatives(s, L.joint_name, pin_link);
+      EXPECT_LT(relativeError(link.bottomRows(12), pin_link), 1e-9) << L.joint_name;
+    }
     VectorXd g;
     dgcGradient(model, s, cost, dgc);
     pin.allTorqueCostGradient(s, g);
