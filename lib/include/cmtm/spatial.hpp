@@ -5,6 +5,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+// The spatial helpers below are a few flops each and sit in every inner loop; GCC does not inline them on its own.
+#if defined(__GNUC__)
+#define CMTM_INLINE inline __attribute__((always_inline))
+#else
+#define CMTM_INLINE inline
+#endif
+
 namespace cmtm {
 
 template <class S> using Vec3 = Eigen::Matrix<S, 3, 1>;
@@ -20,7 +27,7 @@ using Matrix6d = Mat6<double>;
 using VectorXd = Eigen::VectorXd;
 
 template <class S>
-Mat3<S> skew(const Vec3<S>& w) {
+CMTM_INLINE Mat3<S> skew(const Vec3<S>& w) {
   Mat3<S> m;
   m << S(0), -w.z(), w.y(),  //
       w.z(), S(0), -w.x(),   //
@@ -28,11 +35,11 @@ Mat3<S> skew(const Vec3<S>& w) {
   return m;
 }
 
-template <class S> Vec3<S> linear(const Vec6<S>& v) { return v.template head<3>(); }
-template <class S> Vec3<S> angular(const Vec6<S>& v) { return v.template tail<3>(); }
+template <class S> CMTM_INLINE Vec3<S> linear(const Vec6<S>& v) { return v.template head<3>(); }
+template <class S> CMTM_INLINE Vec3<S> angular(const Vec6<S>& v) { return v.template tail<3>(); }
 
 template <class S>
-Vec6<S> stack(const Vec3<S>& top, const Vec3<S>& bottom) {
+CMTM_INLINE Vec6<S> stack(const Vec3<S>& top, const Vec3<S>& bottom) {
   Vec6<S> r;
   r << top, bottom;
   return r;
@@ -40,14 +47,14 @@ Vec6<S> stack(const Vec3<S>& top, const Vec3<S>& bottom) {
 
 // v x u with [v x] = [w^ nu^; 0 w^] (motion cross, ad-operator).
 template <class S>
-Vec6<S> crossMotion(const Vec6<S>& v, const Vec6<S>& u) {
+CMTM_INLINE Vec6<S> crossMotion(const Vec6<S>& v, const Vec6<S>& u) {
   const Vec3<S> nu = linear(v), w = angular(v);
   return stack<S>(w.cross(linear(u)) + nu.cross(angular(u)), w.cross(angular(u)));
 }
 
 // v x* f with [v x]* = [w^ 0; nu^ w^] (force cross).
 template <class S>
-Vec6<S> crossForce(const Vec6<S>& v, const Vec6<S>& f) {
+CMTM_INLINE Vec6<S> crossForce(const Vec6<S>& v, const Vec6<S>& f) {
   const Vec3<S> nu = linear(v), w = angular(v);
   return stack<S>(w.cross(linear(f)), nu.cross(linear(f)) + w.cross(angular(f)));
 }
@@ -59,25 +66,25 @@ struct Pose {
   Vec3<S> p = Vec3<S>::Zero();
 
   static Pose identity() { return Pose(); }
-  Pose operator*(const Pose& o) const { return Pose{R * o.R, R * o.p + p}; }
-  Pose inverse() const { return Pose{R.transpose(), -(R.transpose() * p)}; }
+  CMTM_INLINE Pose operator*(const Pose& o) const { return Pose{R * o.R, R * o.p + p}; }
+  CMTM_INLINE Pose inverse() const { return Pose{R.transpose(), -(R.transpose() * p)}; }
 
   // X = Ad_T: B-motion -> A-motion.
-  Vec6<S> actMotion(const Vec6<S>& v) const {
+  CMTM_INLINE Vec6<S> actMotion(const Vec6<S>& v) const {
     const Vec3<S> w = R * angular(v);
     return stack<S>(R * linear(v) + p.cross(w), w);
   }
   // X^{-1}: A-motion -> B-motion.
-  Vec6<S> actMotionInverse(const Vec6<S>& v) const {
+  CMTM_INLINE Vec6<S> actMotionInverse(const Vec6<S>& v) const {
     return stack<S>(R.transpose() * (linear(v) - p.cross(angular(v))), R.transpose() * angular(v));
   }
   // X^* = X^{-T}: B-force -> A-force.
-  Vec6<S> actForce(const Vec6<S>& f) const {
+  CMTM_INLINE Vec6<S> actForce(const Vec6<S>& f) const {
     const Vec3<S> F = R * linear(f);
     return stack<S>(F, p.cross(F) + R * angular(f));
   }
   // X^T: A-force -> B-force.
-  Vec6<S> actForceInverse(const Vec6<S>& f) const {
+  CMTM_INLINE Vec6<S> actForceInverse(const Vec6<S>& f) const {
     return stack<S>(R.transpose() * linear(f), R.transpose() * (angular(f) - p.cross(linear(f))));
   }
 
@@ -97,7 +104,7 @@ struct RigidInertia {
 
   // M v without forming M: [m(nu + w x c); I_c w + c x m(nu + w x c)].
   template <class S>
-  Vec6<S> apply(const Vec6<S>& v) const {
+  CMTM_INLINE Vec6<S> apply(const Vec6<S>& v) const {
     const Vec3<S> c = com.cast<S>();
     const Vec3<S> lin = S(mass) * (linear(v) + angular(v).cross(c));
     return stack<S>(lin, inertia_com.cast<S>() * angular(v) + c.cross(lin));
