@@ -1,4 +1,5 @@
 // cmtm-bench scale: the paper's scaling figures, measured side by side in one run.
+#include <ctime>
 #include <fmt/core.h>
 #include <memory>
 
@@ -62,8 +63,14 @@ void writeScaleOutputs(const std::string& dir, const ScaleResult& r, const std::
   ensureDirectory(dir);
   writeOutput(dir + "/scale.json", r.benchmark_json);
   writeOutput(dir + "/scale.csv", scaleCsv(r));
-  writeOutput(dir + "/summary.md", fmt::format("# cmtm-bench scale\n\n`{}`\n\n{}\n\n```\n{}\n```\n", command_line,
-                                               buildInfoLine(), scaleTable(r)));
+  const std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  writeOutput(dir + "/summary.md",
+              fmt::format("# cmtm-bench scale\n\n{}  \n`{}`  \n{}  \nmodel seed {}, state seed {}, {} repetitions of at "
+                          "least {} s (CPU time, median)\n\n```\n{}\n```\n",
+                          date, command_line, buildInfoLine(), r.model_seed, r.state_seed, r.repetitions, r.min_time,
+                          scaleTable(r)));
 }
 
 void registerScaleCommand(CLI::App& app, int& exit_code) {

@@ -301,6 +301,10 @@ ScaleResult runScale(const ScaleConfig& cfg) {
   progressDone();
   ScaleResult result;
   result.notes = notes;
+  result.model_seed = cfg.model_seed;
+  result.state_seed = cfg.state_seed;
+  result.repetitions = cfg.repetitions;
+  result.min_time = cfg.min_time;
   {
     std::ifstream in(gb_out);
     std::stringstream ss;

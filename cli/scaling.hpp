@@ -48,6 +48,9 @@ struct ScaleResult {
   std::vector<SlopeFit> fits;
   std::string benchmark_json;  // Google Benchmark's own JSON output of the run
   std::vector<std::string> notes;
+  std::uint64_t model_seed = 0, state_seed = 0;
+  int repetitions = 0;
+  double min_time = 0;
 };
 
 // True when the Pinocchio peer is compiled in (its methods pinocchio-rnea, pinocchio-full, pinocchio-route).
