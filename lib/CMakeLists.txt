@@ -21,6 +21,7 @@ add_library(cmtm
   src/suleiman.cpp
   src/cost.cpp
   src/dgc.cpp
+  src/trajectory.cpp
 )
 add_library(cmtm::cmtm ALIAS cmtm)
 add_dependencies(cmtm cmtm_git_revision)
