@@ -4,15 +4,11 @@
 
 #include "cmtm/cmtm_derivatives.hpp"
 #include "cmtm/generators.hpp"
+#include "serial_arm_fixture.hpp"
 
 namespace {
 
-struct Fixture {
-  explicit Fixture(int n) : model(cmtm::makeSerialArm(n, 1)), x(cmtm::randomState(model, 7)), ws(model) {}
-  cmtm::Model model;
-  cmtm::State x;
-  cmtm::CmtmWorkspace ws;
-};
+using Fixture = cmtm::bench::SerialArm;
 
 void BM_CmtmPass(benchmark::State& st) {
   Fixture f(static_cast<int>(st.range(0)));

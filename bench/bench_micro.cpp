@@ -4,6 +4,7 @@
 #include "cmtm/cmtm_derivatives.hpp"
 #include "cmtm/generators.hpp"
 #include "cmtm/random.hpp"
+#include "serial_arm_fixture.hpp"
 
 namespace {
 
@@ -36,13 +37,9 @@ void BM_CmtmApplyJet(benchmark::State& st) {
 }
 BENCHMARK(BM_CmtmApplyJet);
 
-struct Arm {
-  explicit Arm(int n) : model(cmtm::makeSerialArm(n, 1)), x(cmtm::randomState(model, 7)), ws(model) {
-    cmtm::computeCmtmDerivatives(model, x, ws);
-  }
-  cmtm::Model model;
-  cmtm::State x;
-  cmtm::CmtmWorkspace ws;
+// serial:N with the derivative pass already run, for the getters below.
+struct Arm : cmtm::bench::SerialArm {
+  explicit Arm(int n) : SerialArm(n) { cmtm::computeCmtmDerivatives(model, x, ws); }
 };
 
 // Forward kinematics as a CMTM chain product plus inverse dynamics (what DGC needs).

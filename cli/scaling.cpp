@@ -69,80 +69,54 @@ struct Bench {
   VectorXd grad;
 };
 
-// One evaluation of `method`; returns the result compared across methods (a torque row or a gradient).
-Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
-  if (m == "rnea") return inverseDynamics(b.model, b.state, b.data);
-#ifdef CMTM_HAVE_PINOCCHIO
-  if (m == "pinocchio-rnea") return b.pinocchio->rnea(b.state);
-  if (m == "pinocchio-full") {
-    b.pinocchio->rneaDerivatives(b.state, b.full);
-    return b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
-  }
-  if (m == "pinocchio-route") {
-    b.pinocchio->allTorqueCostGradient(b.state, b.grad);
-    b.pinocchio->prepare(b.state);
-    return b.grad;
-  }
-#endif
-  if (figure == 3) {
-    if (m == "cmtm-row") {
-      computeCmtmDerivatives(b.model, b.state, b.cmtm);
-      torqueRowJacobian(b.model, b.cmtm, b.first, b.row);
-      return b.row;
-    }
-    if (m == "cmtm-full") {
-      computeCmtmDerivatives(b.model, b.state, b.cmtm);
-      torqueJacobian(b.model, b.cmtm, b.full);
-      return b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
-    }
-    if (m == "suleiman-row") {
-      suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
-      return b.row;
-    }
-    if (m == "autodiff-row") return autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;
-    if (m == "fd-row") return finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;
-  } else {
-    const Cost& cost = figure == 4 ? b.cost_one : b.cost_all;
-    if (m == "dgc") {
-      dgcGradient(b.model, b.state, cost, b.dgc);
-      return b.dgc.gradient;
-    }
-    if (m == "jacobian-route") jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.grad);
-    if (m == "autodiff-grad") autodiffGradient(b.model, b.state, cost, b.grad);
-    if (m == "fd-grad") finiteDifferenceGradient(b.model, b.state, cost, b.grad);
-    return b.grad;
-  }
-  throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));
-}
-
-// One timed evaluation: the same calls as evaluate(), without copying the result (returns one entry of it).
-double evaluateTimed(Bench& b, int figure, const std::string& m) {
+// One evaluation of `method`, the timed unit: it leaves its result in the bench's buffers (b.row, b.full, b.grad,
+// b.dgc.gradient) and returns one entry so that the work cannot be optimized away.
+double run(Bench& b, int figure, const std::string& m) {
   if (m == "rnea") return inverseDynamics(b.model, b.state, b.data)[0];
 #ifdef CMTM_HAVE_PINOCCHIO
   if (m == "pinocchio-rnea") return b.pinocchio->timedRnea();
   if (m == "pinocchio-full") return b.pinocchio->timedRneaDerivatives();
   if (m == "pinocchio-route") return b.pinocchio->timedAllTorqueCostGradient();
 #endif
-  if (m == "cmtm-row" || m == "cmtm-full" || m == "suleiman-row" || m == "dgc" || m == "jacobian-route") {
+  const Cost& cost = figure == 4 ? b.cost_one : b.cost_all;
+  if (m == "cmtm-row" || m == "cmtm-full") {
+    computeCmtmDerivatives(b.model, b.state, b.cmtm);
     if (m == "cmtm-row") {
-      computeCmtmDerivatives(b.model, b.state, b.cmtm);
       torqueRowJacobian(b.model, b.cmtm, b.first, b.row);
       return b.row(0, 0);
     }
-    if (m == "cmtm-full") {
-      computeCmtmDerivatives(b.model, b.state, b.cmtm);
-      torqueJacobian(b.model, b.cmtm, b.full);
-      return b.full(0, 0);
-    }
-    if (m == "suleiman-row") {
-      suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
-      return b.row(0, 0);
-    }
-    const Cost& cost = figure == 4 ? b.cost_one : b.cost_all;
-    if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.dgc);
-    return jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.grad);
+    torqueJacobian(b.model, b.cmtm, b.full);
+    b.row = b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+    return b.full(0, 0);
   }
-  return evaluate(b, figure, m)(0, 0);  // autodiff and fd: their own allocations are part of the method
+  if (m == "suleiman-row") suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
+  if (m == "autodiff-row") b.row = autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;  // allocations are
+  if (m == "fd-row") b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;  // part of these
+  if (figure == 3) return b.row(0, 0);
+  if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.dgc);
+  if (m == "jacobian-route") return jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.grad);
+  if (m == "autodiff-grad") return autodiffGradient(b.model, b.state, cost, b.grad);
+  if (m == "fd-grad") return finiteDifferenceGradient(b.model, b.state, cost, b.grad);
+  throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));
+}
+
+// The result compared across methods (a torque row or a gradient, in our joint order), after one run().
+Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
+#ifdef CMTM_HAVE_PINOCCHIO
+  if (m == "pinocchio-rnea") return b.pinocchio->rnea(b.state);
+  if (m == "pinocchio-full") {  // mapped from Pinocchio's joint order
+    b.pinocchio->rneaDerivatives(b.state, b.full);
+    return b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+  }
+  if (m == "pinocchio-route") {
+    b.pinocchio->allTorqueCostGradient(b.state, b.grad);
+    return b.grad;
+  }
+#endif
+  run(b, figure, m);
+  if (m == "rnea") return b.data.reference.tau;
+  if (figure == 3) return b.row;
+  return m == "dgc" ? b.dgc.gradient : b.grad;
 }
 
 // Collects the per-repetition CPU times of every run; Google Benchmark writes its own JSON file beside it.
@@ -286,7 +260,7 @@ ScaleResult runScale(const ScaleConfig& cfg) {
     const int nv = e.bench->model.nv();
     benchmark::RegisterBenchmark(name.c_str(),
                                  [&e, nv](benchmark::State& st) {
-                                   for (auto _ : st) benchmark::DoNotOptimize(evaluateTimed(*e.bench, e.figure, e.method));
+                                   for (auto _ : st) benchmark::DoNotOptimize(run(*e.bench, e.figure, e.method));
                                    st.counters["n"] = nv;
                                    st.counters["figure"] = e.figure;
                                  })

@@ -81,6 +81,16 @@ inline void subspaceTimesForces(const JointSubspace& sw, const JointForceMap& F,
   }
 }
 
+// Membership of link i > j in sub(j), for i visited in increasing order after j: one forward sweep over the
+// scratch marks (parents precede children), O(1) per link.
+bool inSubtree(const Model& model, int j, int i, std::vector<char>& mark) {
+  const int p = model.link(i).parent;
+  mark[static_cast<size_t>(j)] = 1;
+  const bool in = p == j || (p > j && mark[static_cast<size_t>(p)]);
+  mark[static_cast<size_t>(i)] = in ? 1 : 0;
+  return in;
+}
+
 void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int rows, const char* what) {
   if (out.rows() != rows || out.cols() != 3 * model.nv())
     throw Error(std::string(what) + ": output must be " + std::to_string(rows) + " x " + std::to_string(3 * model.nv()));
@@ -280,13 +290,7 @@ void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, E
     scatter(out, 0, model, model.link(i), block);
   }
   for (int i = link + 1; i < model.numLinks(); ++i) {
-    bool below = false;
-    for (int k = model.link(i).parent; k >= link; k = model.link(k).parent)
-      if (k == link) {
-        below = true;
-        break;
-      }
-    if (!below) continue;
+    if (!inSubtree(model, link, i, ws.in_subtree)) continue;
     const JointForceMap& Fi = ws.F[static_cast<size_t>(i)];
     block.resize(6, Fi.cols());
     for (int c = 0; c < Fi.cols(); ++c) block.col(c) = Tj.actForceInverse(Fi.col(c));
@@ -295,7 +299,7 @@ void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, E
 }
 
 // spec §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
-void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void torqueRowJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   const size_t u = static_cast<size_t>(link);
   const Link& Lj = model.link(link);
   checkOut(model, out, Lj.nv, "torqueRowJacobian");
@@ -306,14 +310,9 @@ void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::R
     const Link& Li = model.link(i);
     rowOperatorTimesJet(ws.SG[u], ws.Z[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, 0, out);
   }
-  // Descendants: one forward sweep marks sub(j) (parents precede children).
-  ws.in_subtree[u] = 1;
-  for (int i = link + 1; i < model.numLinks(); ++i) {
-    const size_t w = static_cast<size_t>(i);
-    const int p = model.link(i).parent;
-    ws.in_subtree[w] = (p >= link && ws.in_subtree[static_cast<size_t>(p)]) ? 1 : 0;
-    if (ws.in_subtree[w]) subspaceTimesForces(ws.s[u], ws.F[w], nv, model.link(i).v_index, 0, out);
-  }
+  for (int i = link + 1; i < model.numLinks(); ++i)
+    if (inSubtree(model, link, i, ws.in_subtree))
+      subspaceTimesForces(ws.s[u], ws.F[static_cast<size_t>(i)], nv, model.link(i).v_index, 0, out);
   out.block(0, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
 }
 

@@ -43,7 +43,7 @@ struct CmtmWorkspace {
   std::vector<JointForceMap> F;            // X_i^* I_i Sbar_i: world force columns of joint i (spec §5.5)
   std::vector<JointSubspace> s;            // X_j S_j: world motion subspace
   std::vector<JointSquare> D;              // torque correction D_j(q_j, fJ_j)
-  std::vector<char> in_subtree;            // scratch for single-row queries
+  mutable std::vector<char> in_subtree;    // scratch of the getters' subtree sweeps
   PitfallInjection pitfalls;               // all false except in negative-control tests
 };
 
@@ -68,8 +68,8 @@ void linkWorldJacobian(const Model& model, const CmtmWorkspace& ws, const Frame&
 void inertialForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
 // Joint constraint force fJ_j in body frame j (6 rows, spec §5.3).
 void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
-// The torque rows of the joint of `link` (nv_j rows, spec §5.4), O(N). Uses ws.in_subtree as scratch.
-void torqueRowJacobian(const Model& model, CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
+// The torque rows of the joint of `link` (nv_j rows, spec §5.4), O(N).
+void torqueRowJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
 // All torques (nv rows), O(N^2).
 void torqueJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out);
 // External wrench in the world frame (6 rows, spec §5.5).

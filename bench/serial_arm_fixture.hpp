@@ -1,0 +1,16 @@
+// The benchmark arm: serial:N with a fixed seed, a random state and a CMTM workspace (shared by the suites).
+#pragma once
+
+#include "cmtm/cmtm_derivatives.hpp"
+#include "cmtm/generators.hpp"
+
+namespace cmtm::bench {
+
+struct SerialArm {
+  explicit SerialArm(int n) : model(makeSerialArm(n, 1)), x(randomState(model, 7)), ws(model) {}
+  Model model;
+  State x;
+  CmtmWorkspace ws;
+};
+
+}  // namespace cmtm::bench
