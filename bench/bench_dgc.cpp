@@ -36,9 +36,8 @@ void BM_JacobianRouteTorqueCost(benchmark::State& st) {
   const cmtm::Model model = cmtm::makeSerialArm(static_cast<int>(st.range(0)), 1);
   const cmtm::State x = cmtm::randomState(model, 7);
   const cmtm::Cost cost = cmtm::parseCost(model, st.range(1) ? "torque:link1_joint" : "torque");
-  cmtm::CmtmWorkspace ws(model);
-  cmtm::VectorXd grad;
-  for (auto _ : st) benchmark::DoNotOptimize(cmtm::jacobianRouteGradient(model, x, cost, ws, grad));
+  cmtm::JacobianRouteWorkspace ws(model);
+  for (auto _ : st) benchmark::DoNotOptimize(cmtm::jacobianRouteGradient(model, x, cost, ws));
   st.counters["n"] = static_cast<double>(st.range(0));
 }
 

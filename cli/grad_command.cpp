@@ -36,8 +36,10 @@ double costGradient(const Model& model, const State& state, const Cost& cost, co
     return h;
   }
   if (method == "jacobian") {
-    CmtmWorkspace ws(model);
-    return jacobianRouteGradient(model, state, cost, ws, gradient);
+    JacobianRouteWorkspace ws(model);
+    const double h = jacobianRouteGradient(model, state, cost, ws);
+    gradient = ws.gradient;
+    return h;
   }
   if (method == "fd") return finiteDifferenceGradient(model, state, cost, gradient, fd_step);
   if (method == "autodiff") return autodiffGradient(model, state, cost, gradient);

@@ -32,7 +32,7 @@ namespace {
 // Everything one benchmark needs, built before timing so that the timed loop only evaluates.
 struct Bench {
   Bench(Model m, std::uint64_t state_seed)
-      : model(std::move(m)), state(randomState(model, state_seed)), data(model), cmtm(model), dgc(model) {
+      : model(std::move(m)), state(randomState(model, state_seed)), data(model), cmtm(model), dgc(model), route(model) {
     for (int i = 0; i < model.numLinks() && first < 0; ++i)
       if (model.link(i).nv > 0) first = i;
     if (first < 0) throw Error("model '" + model.name() + "' has no moving joint");
@@ -58,6 +58,7 @@ struct Bench {
   Data data;
   CmtmWorkspace cmtm;
   DgcWorkspace dgc;
+  JacobianRouteWorkspace route;
   std::unique_ptr<SuleimanWorkspace> suleiman;
 #ifdef CMTM_HAVE_PINOCCHIO
   std::unique_ptr<peer::PinocchioPeer> pinocchio;
@@ -94,7 +95,7 @@ double run(Bench& b, int figure, const std::string& m) {
   if (m == "fd-row") b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;  // part of these
   if (figure == 3) return b.row(0, 0);
   if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.dgc);
-  if (m == "jacobian-route") return jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.grad);
+  if (m == "jacobian-route") return jacobianRouteGradient(b.model, b.state, cost, b.route);
   if (m == "autodiff-grad") return autodiffGradient(b.model, b.state, cost, b.grad);
   if (m == "fd-grad") return finiteDifferenceGradient(b.model, b.state, cost, b.grad);
   throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));
@@ -116,6 +117,7 @@ Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
   run(b, figure, m);
   if (m == "rnea") return b.data.reference.tau;
   if (figure == 3) return b.row;
+  if (m == "jacobian-route") return b.route.gradient;
   return m == "dgc" ? b.dgc.gradient : b.grad;
 }
 

@@ -6,6 +6,7 @@ add_library(cmtm
   src/state.cpp
   src/generators.cpp
   src/urdf_loader.cpp
+  src/json_read.cpp
   src/json_model.cpp
   src/model_source.cpp
   src/random.cpp
@@ -22,6 +23,7 @@ add_library(cmtm
   src/cost.cpp
   src/dgc.cpp
   src/trajectory.cpp
+  src/geometry.cpp
 )
 add_library(cmtm::cmtm ALIAS cmtm)
 add_dependencies(cmtm cmtm_git_revision)

@@ -17,12 +17,13 @@ TEST_P(DgcAgainstReferences, EveryCostFamily) {
   const Model model = loadModel(GetParam());
   const State s = randomState(model, 401);
   DgcWorkspace dgc(model);
-  CmtmWorkspace ws(model);
+  JacobianRouteWorkspace ws(model);
   for (const std::string& text : validationCosts(model)) {
     const Cost cost = parseCost(model, text);
     const double h = dgcGradient(model, s, cost, dgc);
     VectorXd route, ad, fd;
-    const double h_route = jacobianRouteGradient(model, s, cost, ws, route);
+    const double h_route = jacobianRouteGradient(model, s, cost, ws);
+    route = ws.gradient;
     const double h_ad = autodiffGradient(model, s, cost, ad);
     finiteDifferenceGradient(model, s, cost, fd);
     EXPECT_NEAR(h, h_route, 1e-12 * std::max(1.0, std::abs(h))) << text;

@@ -50,10 +50,10 @@ TEST_P(TrajectoryGradient, DgcEqualsJacobianRouteAndFiniteDifferences) {
   const Cost cost = parseCost(model, "torque*0.01,position:" + last.name + ":0.1,0.2,0.3,velocity:" + last.name +
                                          ":0,0,0,0,0,0*0.1");
   const Eigen::MatrixXd c = randomControl(K, n, 2);
-  DgcWorkspace ws(model);
-  Eigen::MatrixXd g_dgc, g_route, dummy;
-  const double h = trajectoryCost(model, spline, c, times, cost, GradientRoute::Dgc, ws, g_dgc);
-  const double h2 = trajectoryCost(model, spline, c, times, cost, GradientRoute::Jacobian, ws, g_route);
+  TrajectoryWorkspace ws(model);
+  Eigen::MatrixXd g_dgc, g_route;
+  const double h = trajectoryCost(model, spline, c, times, cost, GradientRoute::Dgc, ws, &g_dgc);
+  const double h2 = trajectoryCost(model, spline, c, times, cost, GradientRoute::Jacobian, ws, &g_route);
   EXPECT_NEAR(h, h2, 1e-12 * std::abs(h));
   EXPECT_LT(relativeError(g_dgc, g_route), 1e-10);
   Eigen::MatrixXd fd(K, n);
@@ -63,8 +63,8 @@ TEST_P(TrajectoryGradient, DgcEqualsJacobianRouteAndFiniteDifferences) {
       Eigen::MatrixXd cp = c, cm = c;
       cp(k, i) += e;
       cm(k, i) -= e;
-      fd(k, i) = (trajectoryCost(model, spline, cp, times, cost, GradientRoute::Dgc, ws, dummy) -
-                  trajectoryCost(model, spline, cm, times, cost, GradientRoute::Dgc, ws, dummy)) / (2 * e);
+      fd(k, i) = (trajectoryCost(model, spline, cp, times, cost, GradientRoute::Dgc, ws, nullptr) -
+                  trajectoryCost(model, spline, cm, times, cost, GradientRoute::Dgc, ws, nullptr)) / (2 * e);
     }
   EXPECT_LT(relativeError(g_dgc, fd), 1e-6);
 }
@@ -80,9 +80,9 @@ INSTANTIATE_TEST_SUITE_P(Models, TrajectoryGradient, ::testing::Values("serial:4
 TEST(TrajectoryGradient, RejectsQuaternionJoints) {
   const Model model = loadModel("spherical:2:tangent");
   const SplineTrajectory spline(model.nv(), 5, 0.1);
-  DgcWorkspace ws(model);
+  TrajectoryWorkspace ws(model);
   Eigen::MatrixXd g;
   EXPECT_THROW(trajectoryCost(model, spline, Eigen::MatrixXd::Zero(5, model.nv()), {0.0}, parseCost(model, "torque"),
-                              GradientRoute::Dgc, ws, g),
+                              GradientRoute::Dgc, ws, &g),
                Error);
 }

@@ -32,9 +32,14 @@ Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const
 }  // namespace
 
 double dgcGradient(const Model& model, const State& state, const Cost& cost, DgcWorkspace& ws) {
+  computeCmtmDynamics(model, state, ws.cmtm);
+  const double h = evaluateCost(model, ws.cmtm, cost, ws.seeds);
+  dgcGradientFromSeeds(model, state, ws);
+  return h;
+}
+
+void dgcGradientFromSeeds(const Model& model, const State& state, DgcWorkspace& ws) {
   CmtmWorkspace& c = ws.cmtm;
-  computeCmtmDynamics(model, state, c);
-  const double h = evaluateCost(model, c, cost, ws.seeds);
   CostSeeds& s = ws.seeds;
   const int N = model.numLinks(), nv = model.nv();
   const bool forces = s.any_joint_force || s.any_wrench || s.g_tau.any();
@@ -77,16 +82,29 @@ double dgcGradient(const Model& model, const State& state, const Cost& cost, Dgc
       ws.gradient.segment(L.v_index, n).noalias() += ws.D.transpose() * s.g_tau.segment(L.v_index, n);
     }
   }
+}
+
+JacobianRouteWorkspace::JacobianRouteWorkspace(const Model& model)
+    : cmtm(model),
+      seeds(model),
+      torque_row(6, 3 * model.nv()),
+      torque(model.nv(), 3 * model.nv()),
+      J6(6, 3 * model.nv()),
+      J18(18, 3 * model.nv()),
+      gradient(3 * model.nv()) {}
+
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, JacobianRouteWorkspace& ws) {
+  computeCmtmDerivatives(model, state, ws.cmtm);
+  const double h = evaluateCost(model, ws.cmtm, cost, ws.seeds);
+  jacobianRouteFromSeeds(model, ws);
   return h;
 }
 
-double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmWorkspace& ws,
-                             VectorXd& gradient) {
-  computeCmtmDerivatives(model, state, ws);
-  CostSeeds s(model);
-  const double h = evaluateCost(model, ws, cost, s);
-  const int nv = model.nv();
-  gradient.setZero(3 * nv);
+void jacobianRouteFromSeeds(const Model& model, JacobianRouteWorkspace& ws) {
+  const CostSeeds& s = ws.seeds;
+  const CmtmWorkspace& c = ws.cmtm;
+  VectorXd& gradient = ws.gradient;
+  gradient.setZero();
   // Torques: the rows that have a partial (one row as in Fig. 4, or the full Jacobian as in Fig. 5).
   int rows_used = 0, only = -1;
   for (int j = 0; j < model.numLinks(); ++j)
@@ -96,37 +114,34 @@ double jacobianRouteGradient(const Model& model, const State& state, const Cost&
     }
   if (rows_used == 1) {
     const Link& L = model.link(only);
-    Eigen::MatrixXd row(L.nv, 3 * nv);
-    torqueRowJacobian(model, ws, only, row);
-    gradient += row.transpose() * s.g_tau.segment(L.v_index, L.nv);
+    auto row = ws.torque_row.topRows(L.nv);
+    torqueRowJacobian(model, c, only, row);
+    gradient.noalias() += row.transpose() * s.g_tau.segment(L.v_index, L.nv);
   } else if (rows_used > 1) {
-    Eigen::MatrixXd J(nv, 3 * nv);
-    torqueJacobian(model, ws, J);
-    gradient += J.transpose() * s.g_tau;
+    torqueJacobian(model, c, ws.torque);
+    gradient.noalias() += ws.torque.transpose() * s.g_tau;
   }
-  Eigen::MatrixXd J6(6, 3 * nv), J18(18, 3 * nv);
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     if (s.g_J[u].any()) {
-      jointForceJacobian(model, ws, j, J6);
-      gradient += J6.transpose() * s.g_J[u];
+      jointForceJacobian(model, c, j, ws.J6);
+      gradient.noalias() += ws.J6.transpose() * s.g_J[u];
     }
     if (s.g_f[u].any()) {
-      inertialForceJacobian(model, ws, j, J6);
-      gradient += J6.transpose() * s.g_f[u];
+      inertialForceJacobian(model, c, j, ws.J6);
+      gradient.noalias() += ws.J6.transpose() * s.g_f[u];
     }
     if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
-      linkJacobian(model, ws, Frame{model.link(j).name, j, Pose3d::identity()}, J18);
+      linkJacobian(model, c, Frame{std::string(), j, Pose3d::identity()}, ws.J18);
       Vector18d g18;
       g18 << s.g_x[u], s.g_v[u], s.g_a[u];
-      gradient += J18.transpose() * g18;
+      gradient.noalias() += ws.J18.transpose() * g18;
     }
   }
   if (s.g_w.any()) {
-    wrenchJacobian(model, ws, J6);
-    gradient += J6.transpose() * s.g_w;
+    wrenchJacobian(model, c, ws.J6);
+    gradient.noalias() += ws.J6.transpose() * s.g_w;
   }
-  return h;
 }
 
 }  // namespace cmtm

@@ -1,16 +1,17 @@
 #include "cmtm/json_model.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <set>
 
 #include "cmtm/error.hpp"
+#include "cmtm/json_read.hpp"
 #include "cmtm/so3.hpp"
 
 namespace cmtm {
 namespace {
 
 using nlohmann::json;
+using json_read::checkKeys;
+using json_read::require;
 
 json toJson(const Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 json toJson(const Matrix3d& m) {
@@ -20,66 +21,13 @@ json toJson(const Matrix3d& m) {
 }
 json toJson(const Pose3d& T) { return json{{"xyz", toJson(T.p)}, {"rotation", toJson(T.R)}}; }
 
-// Readers: each takes the JSON value and its path for messages ("links[2].joint.axis").
-double readNumber(const json& j, const std::string& path) {
-  if (!j.is_number()) throw Error(path + ": expected a number");
-  const double x = j.get<double>();
-  if (!std::isfinite(x)) throw Error(path + ": not finite");
-  return x;
-}
-
-std::string readString(const json& j, const std::string& path) {
-  if (!j.is_string()) throw Error(path + ": expected a string");
-  return j.get<std::string>();
-}
-
-Vector3d readVec3(const json& j, const std::string& path) {
-  if (!j.is_array() || j.size() != 3) throw Error(path + ": expected an array of 3 numbers");
-  Vector3d v;
-  for (int k = 0; k < 3; ++k) v[k] = readNumber(j[static_cast<size_t>(k)], path + "[" + std::to_string(k) + "]");
-  return v;
-}
-
-Matrix3d readMat3(const json& j, const std::string& path) {
-  if (!j.is_array() || j.size() != 3) throw Error(path + ": expected a 3x3 array of arrays");
-  Matrix3d m;
-  for (int r = 0; r < 3; ++r) m.row(r) = readVec3(j[static_cast<size_t>(r)], path + "[" + std::to_string(r) + "]");
-  return m;
-}
-
-void checkKeys(const json& j, const std::string& path, const std::set<std::string>& allowed) {
-  if (!j.is_object()) throw Error(path + ": expected an object");
-  for (const auto& item : j.items())
-    if (!allowed.count(item.key())) throw Error(path + "." + item.key() + ": unknown field");
-}
-
-const json& require(const json& j, const std::string& key, const std::string& path) {
-  if (!j.contains(key)) throw Error(path + ": missing field '" + key + "'");
-  return j.at(key);
-}
-
-Pose3d readOrigin(const json& j, const std::string& path) {
-  checkKeys(j, path, {"xyz", "rpy", "rotation"});
-  Pose3d T;
-  if (j.contains("xyz")) T.p = readVec3(j.at("xyz"), path + ".xyz");
-  if (j.contains("rpy") && j.contains("rotation")) throw Error(path + ": give either 'rpy' or 'rotation', not both");
-  if (j.contains("rpy")) T.R = rotationFromRpy(readVec3(j.at("rpy"), path + ".rpy"));
-  if (j.contains("rotation")) T.R = readMat3(j.at("rotation"), path + ".rotation");
-  try {
-    validatePose(T);
-  } catch (const Error& e) {
-    rethrowWithContext(path, e);
-  }
-  return T;
-}
-
 RigidInertia readInertial(const json& j, const std::string& path) {
   checkKeys(j, path, {"mass", "com", "inertia"});
   RigidInertia in;
-  in.mass = readNumber(require(j, "mass", path), path + ".mass");
+  in.mass = json_read::number(require(j, "mass", path), path + ".mass");
   if (in.mass < 0) throw Error(path + ".mass: negative mass");
-  if (j.contains("com")) in.com = readVec3(j.at("com"), path + ".com");
-  in.inertia_com = readMat3(require(j, "inertia", path), path + ".inertia");
+  if (j.contains("com")) in.com = json_read::vec3(j.at("com"), path + ".com");
+  in.inertia_com = json_read::mat3(require(j, "inertia", path), path + ".inertia");
   try {
     validateInertia(in);
   } catch (const Error& e) {
@@ -91,13 +39,13 @@ RigidInertia readInertial(const json& j, const std::string& path) {
 LinkSpec readLink(const json& j, const std::string& path) {
   checkKeys(j, path, {"name", "parent", "joint", "inertial"});
   LinkSpec s;
-  s.name = readString(require(j, "name", path), path + ".name");
-  if (j.contains("parent") && !j.at("parent").is_null()) s.parent = readString(j.at("parent"), path + ".parent");
+  s.name = json_read::string(require(j, "name", path), path + ".name");
+  if (j.contains("parent") && !j.at("parent").is_null()) s.parent = json_read::string(j.at("parent"), path + ".parent");
   const json& jt = require(j, "joint", path);
   const std::string jp = path + ".joint";
   checkKeys(jt, jp, {"name", "type", "parameterization", "axis", "origin"});
-  if (jt.contains("name")) s.joint_name = readString(jt.at("name"), jp + ".name");
-  const std::string type = readString(require(jt, "type", jp), jp + ".type");
+  if (jt.contains("name")) s.joint_name = json_read::string(jt.at("name"), jp + ".name");
+  const std::string type = json_read::string(require(jt, "type", jp), jp + ".type");
   const auto t = parseJointType(type);
   if (!t)
     throw Error(jp + ".type: unknown joint type '" + type +
@@ -106,19 +54,19 @@ LinkSpec readLink(const json& j, const std::string& path) {
   const bool multi = s.type == JointType::Spherical || s.type == JointType::Free;
   if (jt.contains("parameterization")) {
     if (!multi) throw Error(jp + ".parameterization: only spherical and free joints have one");
-    const std::string p = readString(jt.at("parameterization"), jp + ".parameterization");
+    const std::string p = json_read::string(jt.at("parameterization"), jp + ".parameterization");
     const auto param = parseParameterization(p);
     if (!param) throw Error(jp + ".parameterization: unknown value '" + p + "' (expected coordinates or tangent)");
     s.param = *param;
   }
   const bool axial = s.type == JointType::Revolute || s.type == JointType::Prismatic;
   if (axial) {
-    s.axis = readVec3(require(jt, "axis", jp), jp + ".axis");
+    s.axis = json_read::vec3(require(jt, "axis", jp), jp + ".axis");
     if (s.axis.norm() < 1e-12) throw Error(jp + ".axis: zero axis");
   } else if (jt.contains("axis")) {
     throw Error(jp + ".axis: a " + type + " joint has no axis");
   }
-  if (jt.contains("origin")) s.offset = readOrigin(jt.at("origin"), jp + ".origin");
+  if (jt.contains("origin")) s.offset = json_read::origin(jt.at("origin"), jp + ".origin");
   if (j.contains("inertial")) s.inertia = readInertial(j.at("inertial"), path + ".inertial");
   return s;
 }
@@ -174,8 +122,8 @@ Model modelFromJson(const json& j, const std::string& source) {
     if (j.contains("format") && j.at("format") != "cmtm-model")
       throw Error("format: expected \"cmtm-model\"");
     if (j.contains("version") && j.at("version") != 1) throw Error("version: only version 1 is supported");
-    ModelBuilder b(j.contains("name") ? readString(j.at("name"), "name") : source);
-    if (j.contains("gravity")) b.setGravity(readVec3(j.at("gravity"), "gravity"));
+    ModelBuilder b(j.contains("name") ? json_read::string(j.at("name"), "name") : source);
+    if (j.contains("gravity")) b.setGravity(json_read::vec3(j.at("gravity"), "gravity"));
     const json& links = require(j, "links", "model");
     if (!links.is_array() || links.empty()) throw Error("links: expected a non-empty array");
     for (size_t i = 0; i < links.size(); ++i) {
@@ -193,10 +141,10 @@ Model modelFromJson(const json& j, const std::string& source) {
       for (size_t i = 0; i < frames.size(); ++i) {
         const std::string path = "frames[" + std::to_string(i) + "]";
         checkKeys(frames[i], path, {"name", "link", "origin"});
-        const Pose3d T = frames[i].contains("origin") ? readOrigin(frames[i].at("origin"), path + ".origin") : Pose3d();
+        const Pose3d T = frames[i].contains("origin") ? json_read::origin(frames[i].at("origin"), path + ".origin") : Pose3d();
         try {
-          b.addFrame(readString(require(frames[i], "name", path), path + ".name"),
-                     readString(require(frames[i], "link", path), path + ".link"), T);
+          b.addFrame(json_read::string(require(frames[i], "name", path), path + ".name"),
+                     json_read::string(require(frames[i], "link", path), path + ".link"), T);
         } catch (const Error& e) {
           rethrowWithContext(path, e);
         }
@@ -208,16 +156,6 @@ Model modelFromJson(const json& j, const std::string& source) {
   }
 }
 
-Model loadJsonModel(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open model file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw Error(path + ": malformed JSON: " + e.what());
-  }
-  return modelFromJson(j, path);
-}
+Model loadJsonModel(const std::string& path) { return modelFromJson(json_read::parseFile(path, "model"), path); }
 
 }  // namespace cmtm

@@ -36,48 +36,92 @@ void SplineTrajectory::basis(double t, int& first, double B[4], double dB[4], do
 }
 
 State SplineTrajectory::sample(const Eigen::MatrixXd& control, double t) const {
+  State s{VectorXd::Zero(n_), VectorXd::Zero(n_), VectorXd::Zero(n_)};
+  sample(control, t, s);
+  return s;
+}
+
+void SplineTrajectory::sample(const Eigen::MatrixXd& control, double t, State& s) const {
   if (control.rows() != K_ || control.cols() != n_)
     throw Error("spline: control points must be " + std::to_string(K_) + " x " + std::to_string(n_));
   int first = 0;
   double B[4], dB[4], ddB[4];
   basis(t, first, B, dB, ddB);
-  State s{VectorXd::Zero(n_), VectorXd::Zero(n_), VectorXd::Zero(n_)};
+  s.q.setZero();
+  s.dq.setZero();
+  s.ddq.setZero();
   for (int k = 0; k < 4; ++k) {
-    s.q += B[k] * control.row(first + k).transpose();
-    s.dq += dB[k] * control.row(first + k).transpose();
-    s.ddq += ddB[k] * control.row(first + k).transpose();
+    s.q.noalias() += B[k] * control.row(first + k).transpose();
+    s.dq.noalias() += dB[k] * control.row(first + k).transpose();
+    s.ddq.noalias() += ddB[k] * control.row(first + k).transpose();
   }
-  return s;
 }
 
+void SplineTrajectory::accumulateGradient(double t, const VectorXd& g, Eigen::MatrixXd& gradient) const {
+  int first = 0;
+  double B[4], dB[4], ddB[4];
+  basis(t, first, B, dB, ddB);
+  for (int k = 0; k < 4; ++k)
+    gradient.row(first + k).noalias() +=
+        (B[k] * g.head(n_) + dB[k] * g.segment(n_, n_) + ddB[k] * g.tail(n_)).transpose();
+}
+
+const char* toString(GradientRoute route) { return route == GradientRoute::Dgc ? "dgc" : "jacobian"; }
+
+TrajectoryWorkspace::TrajectoryWorkspace(const Model& model)
+    : dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
+
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
-                      const std::vector<double>& times, const Cost& cost, GradientRoute route, DgcWorkspace& ws,
-                      Eigen::MatrixXd& gradient) {
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
   if (model.nq() != model.nv())
     throw Error("trajectory: model '" + model.name() + "' has quaternion joints; spline rotation vectors (:coord)");
   if (spline.coordinates() != model.nv()) throw Error("trajectory: spline and model sizes differ");
-  const int nv = model.nv();
-  gradient.setZero(spline.controlPoints(), nv);
-  VectorXd route_gradient;
+  if (gradient) {
+    gradient->resize(spline.controlPoints(), model.nv());
+    gradient->setZero();
+  }
   double total = 0.0;
-  for (double t : times) {
-    const State s = spline.sample(control, t);
-    const VectorXd* g = nullptr;
-    if (route == GradientRoute::Dgc) {
-      total += dgcGradient(model, s, cost, ws);
-      g = &ws.gradient;
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double t = times[i];
+    spline.sample(control, t, ws.state);
+    const bool dgc = !gradient || route == GradientRoute::Dgc;
+    CmtmWorkspace& c = dgc ? ws.dgc.cmtm : ws.route.cmtm;
+    CostSeeds& seeds = dgc ? ws.dgc.seeds : ws.route.seeds;
+    if (dgc)
+      computeCmtmDynamics(model, ws.state, c);
+    else
+      computeCmtmDerivatives(model, ws.state, c);
+    seeds.clear();
+    total += cost.evaluate(static_cast<int>(i), t, ws.state, c, seeds);
+    if (!gradient) continue;
+    if (dgc) {
+      dgcGradientFromSeeds(model, ws.state, ws.dgc);
+      spline.accumulateGradient(t, ws.dgc.gradient, *gradient);
     } else {
-      total += jacobianRouteGradient(model, s, cost, ws.cmtm, route_gradient);
-      g = &route_gradient;
+      jacobianRouteFromSeeds(model, ws.route);
+      spline.accumulateGradient(t, ws.route.gradient, *gradient);
     }
-    int first = 0;
-    double B[4], dB[4], ddB[4];
-    spline.basis(t, first, B, dB, ddB);
-    for (int k = 0; k < 4; ++k)  // spec §6: dh/dc_k = B_k dh/dq + dB_k dh/ddq + ddB_k dh/dddq
-      gradient.row(first + k) +=
-          (B[k] * g->head(nv) + dB[k] * g->segment(nv, nv) + ddB[k] * g->tail(nv)).transpose();
   }
   return total;
+}
+
+namespace {
+struct SameCostEverySample : SampleCost {
+  SameCostEverySample(const Model& m, const Cost& c) : model(m), cost(c) {}
+  double evaluate(int, double, const State&, const CmtmWorkspace& ws, CostSeeds& seeds) override {
+    return evaluateCost(model, ws, cost, seeds);
+  }
+  const Model& model;
+  const Cost& cost;
+};
+}  // namespace
+
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, const Cost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+  SameCostEverySample sample_cost(model, cost);
+  return trajectoryCost(model, spline, control, times, sample_cost, route, ws, gradient);
 }
 
 }  // namespace cmtm

@@ -24,10 +24,23 @@ struct DgcWorkspace {
 
 // h and its gradient (in ws.gradient). No allocation.
 double dgcGradient(const Model& model, const State& state, const Cost& cost, DgcWorkspace& ws);
+// The two DGC passes alone, for costs that fill ws.seeds themselves after computeCmtmDynamics(model, state,
+// ws.cmtm) (motion_problem.hpp's penalties): the gradient of the seeded cost into ws.gradient. No allocation.
+void dgcGradientFromSeeds(const Model& model, const State& state, DgcWorkspace& ws);
+
+// Buffers of the "without DGC" route, so that repeated calls do not allocate.
+struct JacobianRouteWorkspace {
+  explicit JacobianRouteWorkspace(const Model& model);
+  CmtmWorkspace cmtm;  // full CMTM pass (computeCmtmDerivatives)
+  CostSeeds seeds;
+  Eigen::MatrixXd torque_row, torque, J6, J18;
+  VectorXd gradient;   // [dh/dq | dh/ddq | dh/dddq]
+};
 
 // The "without DGC" route: the Jacobians each term needs (CMTM), transposed and multiplied by its partials.
-double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmWorkspace& ws,
-                             VectorXd& gradient);
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, JacobianRouteWorkspace& ws);
+// The route alone, from ws.seeds after computeCmtmDerivatives(model, state, ws.cmtm).
+void jacobianRouteFromSeeds(const Model& model, JacobianRouteWorkspace& ws);
 
 // Central finite differences (spec §9 protocol) and forward-mode autodiff of h from the reference dynamics.
 double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,

@@ -24,8 +24,12 @@ class SplineTrajectory {
   // The 4 basis functions active at t (clamped to the horizon) and their first and second time derivatives;
   // `first` is the index of the first active control point.
   void basis(double t, int& first, double B[4], double dB[4], double ddB[4]) const;
-  // q, dq, ddq at t for control points `control` (K x coordinates).
+  // q, dq, ddq at t for control points `control` (K x coordinates); the second form writes into `out` (sized).
   State sample(const Eigen::MatrixXd& control, double t) const;
+  void sample(const Eigen::MatrixXd& control, double t, State& out) const;
+  // Adds dh/dc (K x n) for a sample at t with partials g = [dh/dq | dh/ddq | dh/dddq] (spec §6: dh/dc_k =
+  // B_k dh/dq + dB_k dh/ddq + ddB_k dh/dddq).
+  void accumulateGradient(double t, const VectorXd& g, Eigen::MatrixXd& gradient) const;
 
  private:
   int n_, K_;
@@ -33,11 +37,32 @@ class SplineTrajectory {
 };
 
 enum class GradientRoute { Dgc, Jacobian };
+const char* toString(GradientRoute route);
 
-// Sum over `times` of cost(q(t), dq(t), ddq(t)); its gradient w.r.t. the control points into `gradient` (K x n).
-// Throws cmtm::Error if the model has tangent joints or the sizes do not match.
+// Buffers of a trajectory evaluation: one per route, and the sampled state.
+struct TrajectoryWorkspace {
+  explicit TrajectoryWorkspace(const Model& model);
+  DgcWorkspace dgc;
+  JacobianRouteWorkspace route;
+  State state;
+};
+
+// A per-sample cost that writes its own seeds: called after the CMTM pass at sample `index` (time `t`), it returns
+// h and fills `seeds` (cleared before the call). `ws` holds the kinematics, forces and torques at the sample.
+struct SampleCost {
+  virtual ~SampleCost() = default;
+  virtual double evaluate(int index, double t, const State& state, const CmtmWorkspace& ws, CostSeeds& seeds) = 0;
+};
+
+// Sum over `times` of the sample costs; if `gradient` is non-null, its gradient w.r.t. the control points (K x n)
+// by `route`. Without a gradient only the light CMTM pass runs. Throws cmtm::Error if the model has tangent joints
+// or the sizes do not match. Does not allocate once `ws` and `gradient` are sized.
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
-                      const std::vector<double>& times, const Cost& cost, GradientRoute route, DgcWorkspace& ws,
-                      Eigen::MatrixXd& gradient);
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+// The same cost (cost.hpp) at every sample.
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, const Cost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
 
 }  // namespace cmtm
