@@ -23,6 +23,33 @@ Vector3d unitFrom(const Vector3d& y, const Vector3d& x, const Vector3d& axis = V
   return axis.isZero(0.0) ? Vector3d::UnitZ() : Vector3d(axis.cross(e).normalized());
 }
 
+// Inside a box the signed distance is the max of the six face depths +-x_k - h_k (box frame), so along a segment
+// that crosses the interior its minimum usually sits where two faces tie: opposite faces of one axis (the
+// mid-plane, where the distance is locally constant) or faces of two axes. There the envelope gradient is not
+// either face's normal but the combination lambda n_i + (1 - lambda) n_j whose slope along the segment is zero.
+Vector3d boxInteriorNormal(const Shape& box, const Vector3d& x, const Vector3d& d) {
+  const Vector3d xl = box.rotation.transpose() * (x - box.center);
+  const Vector3d dl = box.rotation.transpose() * d;
+  double depth[6], slope[6];
+  for (int f = 0; f < 6; ++f) {
+    const int k = f / 2;
+    const double sg = f % 2 ? -1.0 : 1.0;
+    depth[f] = sg * xl[k] - box.half_extents[k];
+    slope[f] = sg * dl[k];
+  }
+  const double top = *std::max_element(depth, depth + 6);
+  int down = -1, up = -1;  // the active faces with the most negative and the most positive slope
+  for (int f = 0; f < 6; ++f) {
+    if (depth[f] < top - 1e-8) continue;
+    if (down < 0 || slope[f] < slope[down]) down = f;
+    if (up < 0 || slope[f] > slope[up]) up = f;
+  }
+  const auto normal = [&](int f) { return Vector3d(box.rotation.col(f / 2) * (f % 2 ? -1.0 : 1.0)); };
+  if (!(slope[down] < 0 && slope[up] > 0)) return normal(slope[down] >= 0 ? down : up);
+  const double lambda = slope[up] / (slope[up] - slope[down]);
+  return lambda * normal(down) + (1.0 - lambda) * normal(up);
+}
+
 }  // namespace
 
 Vector3d Shape::boundCenter() const { return kind == ShapeKind::Capsule ? Vector3d(0.5 * (a + b)) : center; }
@@ -96,6 +123,7 @@ CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double rad
   Vector3d n;
   r.s = s;
   r.distance = pointDistance(shape, a + s * d, n) - radius;
+  if (shape.kind == ShapeKind::Box && s > 0 && s < 1 && r.distance + radius < 0) n = boxInteriorNormal(shape, a + s * d, d);
   r.grad_a = (1.0 - s) * n;
   r.grad_b = s * n;
   return r;

@@ -1,0 +1,141 @@
+// Collision geometry: signed point distances against hand-computed values, capsule distances against a brute-force
+// scan of the segment, and their gradients against finite differences, in separated, touching and deeply
+// penetrating configurations of every shape kind.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cmtm/geometry.hpp"
+#include "cmtm/random.hpp"
+
+using namespace cmtm;
+
+namespace {
+
+Shape sphere(const Vector3d& c, double r) {
+  Shape s;
+  s.kind = ShapeKind::Sphere;
+  s.center = c;
+  s.radius = r;
+  return s;
+}
+Shape capsule(const Vector3d& a, const Vector3d& b, double r) {
+  Shape s;
+  s.kind = ShapeKind::Capsule;
+  s.a = a, s.b = b, s.radius = r;
+  return s;
+}
+Shape box(const Vector3d& c, const Matrix3d& R, const Vector3d& h) {
+  Shape s;
+  s.kind = ShapeKind::Box;
+  s.center = c, s.rotation = R, s.half_extents = h;
+  return s;
+}
+
+Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
+
+// min over 200001 points of the segment: an independent (slow) reference for the value.
+double bruteForce(const Vector3d& a, const Vector3d& b, double r, const Shape& shape) {
+  double best = 1e300;
+  Vector3d n;
+  for (int i = 0; i <= 200000; ++i) best = std::min(best, pointDistance(shape, a + (i / 200000.0) * (b - a), n));
+  return best - r;
+}
+
+void expectGradientMatchesFd(const Vector3d& a, const Vector3d& b, double r, const Shape& shape, const char* what) {
+  const CapsuleDistance d = capsuleDistance(a, b, r, shape);
+  const double e = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    Vector3d ap = a, am = a, bp = b, bm = b;
+    ap[k] += e, am[k] -= e, bp[k] += e, bm[k] -= e;
+    const double ga = (capsuleDistance(ap, b, r, shape).distance - capsuleDistance(am, b, r, shape).distance) / (2 * e);
+    const double gb = (capsuleDistance(a, bp, r, shape).distance - capsuleDistance(a, bm, r, shape).distance) / (2 * e);
+    EXPECT_NEAR(d.grad_a[k], ga, 1e-5) << what << " a[" << k << "]";
+    EXPECT_NEAR(d.grad_b[k], gb, 1e-5) << what << " b[" << k << "]";
+  }
+}
+
+}  // namespace
+
+TEST(PointDistance, HandComputedValues) {
+  Vector3d n;
+  const Shape B = box(Vector3d(1, 2, 3), Matrix3d::Identity(), Vector3d(1, 0.5, 0.25));
+  EXPECT_NEAR(pointDistance(B, Vector3d(3, 2, 3), n), 1.0, 1e-15);  // in front of the +x face
+  EXPECT_NEAR((n - Vector3d::UnitX()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(pointDistance(B, Vector3d(3, 3.5, 3), n), std::sqrt(2.0), 1e-15);  // off the (+x, +y) edge
+  EXPECT_NEAR(pointDistance(B, Vector3d(1, 2, 3.1), n), -0.15, 1e-15);          // inside, nearest the +z face
+  EXPECT_NEAR((n - Vector3d::UnitZ()).norm(), 0.0, 1e-15);
+  // The same box turned 90 degrees about z: its long axis now lies along world y.
+  const Shape Bz = box(Vector3d(1, 2, 3), rotZ(M_PI / 2), Vector3d(1, 0.5, 0.25));
+  EXPECT_NEAR(pointDistance(Bz, Vector3d(1, 3.5, 3), n), 0.5, 1e-14);
+  EXPECT_NEAR(pointDistance(Bz, Vector3d(2, 2, 3), n), 0.5, 1e-14);
+  EXPECT_NEAR(pointDistance(sphere(Vector3d(0, 0, 1), 0.5), Vector3d(0, 3, 5), n), 4.5, 1e-15);
+  EXPECT_NEAR(pointDistance(capsule(Vector3d(0, 0, 0), Vector3d(0, 0, 2), 0.25), Vector3d(1, 0, 1), n), 0.75, 1e-15);
+  EXPECT_NEAR(pointDistance(capsule(Vector3d(0, 0, 0), Vector3d(0, 0, 2), 0.25), Vector3d(0, 0, 3), n), 0.75, 1e-15);
+}
+
+TEST(CapsuleDistance, SegmentAgainstSegmentClosedForm) {
+  // Two perpendicular skew segments one unit apart (x axis at z = 0, y axis at z = 1): distance 1 - 0.1 - 0.2.
+  const CapsuleDistance d =
+      capsuleDistance(Vector3d(-1, 0, 0), Vector3d(1, 0, 0), 0.1, capsule(Vector3d(0, -1, 1), Vector3d(0, 1, 1), 0.2));
+  EXPECT_NEAR(d.distance, 0.7, 1e-12);
+  EXPECT_NEAR(d.s, 0.5, 1e-7);  // a smooth minimum is located to ~sqrt(eps)
+  EXPECT_NEAR((d.grad_a - Vector3d(0, 0, -0.5)).norm(), 0.0, 1e-7);
+}
+
+TEST(CapsuleDistance, MatchesBruteForceScan) {
+  Rng rng(11);
+  for (int trial = 0; trial < 60; ++trial) {
+    const Vector3d a = rng.vector3(-1, 1), b = rng.vector3(-1, 1);
+    const double r = rng.uniform(0.0, 0.1);
+    const Shape shapes[] = {sphere(rng.vector3(-0.5, 0.5), rng.uniform(0.05, 0.4)),
+                            capsule(rng.vector3(-0.5, 0.5), rng.vector3(-0.5, 0.5), rng.uniform(0.05, 0.3)),
+                            box(rng.vector3(-0.5, 0.5), rng.rotation(), rng.vector3(0.05, 0.4))};
+    for (const Shape& s : shapes) {
+      const double fast = capsuleDistance(a, b, r, s).distance;
+      const double slow = bruteForce(a, b, r, s);
+      EXPECT_LE(fast, slow + 1e-12) << trial;  // the scan can only be above the true minimum
+      EXPECT_NEAR(fast, slow, 2e-5) << trial;
+    }
+  }
+}
+
+TEST(CapsuleDistance, GradientMatchesFiniteDifferences) {
+  Rng rng(12);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Vector3d a = rng.vector3(-1, 1), b = rng.vector3(-1, 1);
+    expectGradientMatchesFd(a, b, 0.05, sphere(rng.vector3(-0.5, 0.5), 0.3), "sphere");
+    expectGradientMatchesFd(a, b, 0.05, capsule(rng.vector3(-0.5, 0.5), rng.vector3(-0.5, 0.5), 0.2), "capsule");
+    expectGradientMatchesFd(a, b, 0.05, box(rng.vector3(-0.5, 0.5), rng.rotation(), rng.vector3(0.1, 0.5)), "box");
+  }
+}
+
+TEST(CapsuleDistance, TouchingAndDeepPenetration) {
+  const double r = 0.05;
+  const Vector3d n = Vector3d(1, 2, -0.5).normalized(), t = n.unitOrthogonal();
+  // Touching: the capsule's end cap rests on the surface (distance 0), the segment pointing away.
+  const Shape S = sphere(Vector3d(0.1, 0.2, 0.3), 0.4);
+  const Vector3d a = S.center + (0.4 + r) * n;
+  const CapsuleDistance touch = capsuleDistance(a, a + 0.5 * n + 0.1 * t, r, S);
+  EXPECT_NEAR(touch.distance, 0.0, 1e-14);
+  expectGradientMatchesFd(a, a + 0.5 * n + 0.1 * t, r, S, "sphere touching");
+  const Shape B = box(Vector3d(0.2, -0.1, 0.4), rotZ(0.3), Vector3d(0.3, 0.2, 0.5));
+  const Vector3d top = B.center + Vector3d(0.05, 0.02, 0.5 + r);  // capsule lying flat on the box's top face
+  EXPECT_NEAR(capsuleDistance(top, top + rotZ(0.3) * Vector3d(0.1, 0.05, 0), r, B).distance, 0.0, 1e-12);
+  expectGradientMatchesFd(top + Vector3d(0, 0, 1e-3), top + Vector3d(0.1, 0.05, 2e-3), r, B, "box touching");
+  // Deep penetration: segments that cross the inside of each shape, off its centre and axis (the distance is
+  // smooth there); in the box the minimum sits where two face depths tie.
+  const Vector3d d = Vector3d(0.3, -0.7, 0.2).normalized();
+  const Vector3d p = S.center + 0.05 * t;
+  const CapsuleDistance deep = capsuleDistance(p - 0.6 * d, p + 0.7 * d, r, S);
+  EXPECT_LT(deep.distance, -0.3);
+  expectGradientMatchesFd(p - 0.6 * d, p + 0.7 * d, r, S, "sphere deep");
+  const Vector3d q = B.center + Vector3d(0.04, -0.03, 0.1);
+  const CapsuleDistance inside = capsuleDistance(q - 0.8 * d, q + 0.9 * d, r, B);
+  EXPECT_LT(inside.distance, -0.15);
+  EXPECT_NEAR(inside.distance, bruteForce(q - 0.8 * d, q + 0.9 * d, r, B), 2e-5);
+  expectGradientMatchesFd(q - 0.8 * d, q + 0.9 * d, r, B, "box deep");
+  const Shape C = capsule(Vector3d(-0.5, 0, 0), Vector3d(0.5, 0.1, 0), 0.2);
+  expectGradientMatchesFd(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C, "capsule deep");
+  EXPECT_LT(capsuleDistance(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C).distance, -0.15);
+}
