@@ -11,6 +11,7 @@ add_executable(cmtm-bench
   report_command.cpp
   check_command.cpp
   robots_command.cpp
+  optimize_command.cpp
   state_options.cpp
   build_info.cpp
 )

@@ -18,6 +18,7 @@ void registerScaleCommand(CLI::App& app, int& exit_code);
 void registerReportCommand(CLI::App& app, int& exit_code);
 void registerCheckCommand(CLI::App& app, int& exit_code);
 void registerRobotsCommand(CLI::App& app, int& exit_code);
+void registerOptimizeCommand(CLI::App& app, int& exit_code);
 // The real-robot table (robots.md/csv/json into `out`); returns its markdown rows. Needs the Pinocchio peer.
 std::string robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions);
 

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   registerReportCommand(app, exit_code);
   registerCheckCommand(app, exit_code);
   registerRobotsCommand(app, exit_code);
+  registerOptimizeCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -24,6 +24,10 @@ add_library(cmtm
   src/dgc.cpp
   src/trajectory.cpp
   src/geometry.cpp
+  src/scenario.cpp
+  src/motion_problem.cpp
+  src/motion_optimizer.cpp
+  src/inverse_kinematics.cpp
 )
 add_library(cmtm::cmtm ALIAS cmtm)
 add_dependencies(cmtm cmtm_git_revision)
@@ -34,8 +38,8 @@ target_include_directories(cmtm PUBLIC
 target_link_libraries(cmtm
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE $<BUILD_INTERFACE:cmtm_warnings> urdfdom::urdfdom_model console_bridge::console_bridge)
-# ceres::Jet is header-only: take Ceres' include directories, not its static archive.
-target_include_directories(cmtm PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
+# Ceres: ceres::Jet (autodiff references) and the GradientProblemSolver (motion_optimizer.cpp).
+target_link_libraries(cmtm PRIVATE Ceres::ceres)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _cmtm_bt)
 set(_cmtm_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_cmtm_bt}}")
 if(CMTM_NATIVE)

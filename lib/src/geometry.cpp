@@ -93,6 +93,11 @@ double pointDistance(const Shape& shape, const Vector3d& x, Vector3d& gradient) 
   return 0.0;
 }
 
+double capsuleDistanceLowerBound(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape) {
+  const Vector3d c = shape.boundCenter();
+  return (a + segmentParameter(a, b, c) * (b - a) - c).norm() - shape.boundRadius() - radius;
+}
+
 CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape) {
   const Vector3d d = b - a;
   const auto f = [&](double s) {

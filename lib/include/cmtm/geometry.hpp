@@ -44,5 +44,7 @@ struct CapsuleDistance {
   Vector3d grad_a = Vector3d::Zero(), grad_b = Vector3d::Zero();
 };
 CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape);
+// A cheap lower bound of capsuleDistance(...).distance from the shape's bounding sphere, to skip far pairs.
+double capsuleDistanceLowerBound(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape);
 
 }  // namespace cmtm

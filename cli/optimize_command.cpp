@@ -1,0 +1,273 @@
+// cmtm-bench optimize: trajectory optimization of a scenario (paper §6.3) by L-BFGS with DGC gradients (or the
+// Jacobian route), with per-iteration progress, a constraint summary and CSV/JSON outputs for the plots.
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include "build_info.hpp"
+#include "cmtm/error.hpp"
+#include "cmtm/motion_optimizer.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "json_matrix.hpp"
+#include "output_file.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+struct OptimizeOptions {
+  std::string scenario;
+  std::string gradient = "dgc";
+  int max_iterations = -1;
+  std::string out;
+  bool compare = false;
+  bool quiet = false;
+};
+
+GradientRoute parseRoute(const std::string& s) {
+  if (s == "dgc") return GradientRoute::Dgc;
+  if (s == "jacobian") return GradientRoute::Jacobian;
+  throw Error("--gradient: unknown route '" + s + "' (expected dgc or jacobian)");
+}
+
+// Coordinate labels: "joint1.x" (rotation-vector component) for spherical joints, the joint name for 1-DOF ones.
+std::vector<std::string> coordinateLabels(const Model& m) {
+  std::vector<std::string> out;
+  const char* axes[] = {"x", "y", "z", "rx", "ry", "rz"};
+  for (const Link& L : m.links())
+    for (int k = 0; k < L.nv; ++k) out.push_back(L.nv == 1 ? L.joint_name : L.joint_name + "." + axes[k]);
+  return out;
+}
+
+struct Run {
+  GradientRoute route;
+  MotionOptimizerResult result;
+};
+
+Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, const OptimizeOptions& o) {
+  MotionProblem problem(scenario);
+  MotionOptimizerOptions mo;
+  mo.route = route;
+  mo.max_iterations = o.max_iterations;
+  if (!o.quiet) {
+    fmt::print("[{}] {:>5} {:>5} {:>13} {:>11} {:>9}\n", toString(route), "round", "iter", "cost", "|gradient|", "time [s]");
+    mo.on_iteration = [route](const IterationLog& l) {
+      fmt::print("[{}] {:>5} {:>5} {:>13.6e} {:>11.3e} {:>9.3f}\n", toString(route), l.round + 1, l.iteration, l.cost,
+                 l.gradient_norm, l.time);
+      std::fflush(stdout);
+    };
+    mo.on_round = [route](int round, const ConstraintReport& c) {
+      fmt::print("[{}] round {} done: max torque violation {:.3g} N m, min clearance {:.4f} m, max via error {:.4f} m{}\n",
+                 toString(route), round + 1, c.torque_violation.maxCoeff(), c.min_clearance,
+                 *std::max_element(c.via_error.begin(), c.via_error.end()),
+                 c.feasible() ? " -> feasible" : " -> raising the weights of the violated constraints");
+    };
+  }
+  return Run{route, optimizeMotion(problem, x0, mo)};
+}
+
+nlohmann::json runJson(const Scenario& s, const Run& run) {
+  const MotionOptimizerResult& r = run.result;
+  const ConstraintReport& c = r.constraints;
+  nlohmann::json joints = nlohmann::json::array();
+  for (const Link& L : s.model.links()) {
+    if (!L.nv) continue;
+    const double limit = s.torque_limit.segment(L.v_index, L.nv).minCoeff();
+    joints.push_back({{"joint", L.joint_name},
+                      {"torque_limit", std::isfinite(limit) ? nlohmann::json(limit) : nlohmann::json(nullptr)},
+                      {"max_abs_torque", c.max_abs_torque.segment(L.v_index, L.nv).maxCoeff()},
+                      {"max_violation", c.torque_violation.segment(L.v_index, L.nv).maxCoeff()}});
+  }
+  nlohmann::json via = nlohmann::json::array();
+  for (size_t v = 0; v < c.via_error.size(); ++v) {
+    const ViaPoint& p = v < s.via_points.size() ? s.via_points[v] : s.target;
+    via.push_back({{"name", v < s.via_points.size() ? "via" + std::to_string(v + 1) : "target"},
+                   {"time", p.time},
+                   {"error", c.via_error[v]},
+                   {"tolerance", p.tolerance}});
+  }
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const std::string& rep : r.ceres_reports) rounds.push_back(rep);
+  return {{"gradient", toString(run.route)},
+          {"feasible", c.feasible()},
+          {"iterations", r.iterations},
+          {"penalty_rounds", r.rounds},
+          {"initial_cost", r.initial_cost},
+          {"final_cost", r.final_cost},
+          {"total_seconds", r.total_seconds},
+          {"gradient_seconds", r.gradient_seconds},
+          {"cost_only_seconds", r.cost_seconds},
+          {"gradient_evaluations", r.gradient_evaluations},
+          {"cost_only_evaluations", r.cost_evaluations},
+          {"torque", joints},
+          {"min_clearance", c.min_clearance},
+          {"min_clearance_fine_grid", c.min_clearance_fine},
+          {"via_points", via},
+          {"final_weights",
+           {{"torque_limit", r.final_weights.torque_limit}, {"clearance", r.final_weights.clearance}, {"via", r.final_weights.via}}},
+          {"ceres", rounds}};
+}
+
+void printSummary(const Scenario& s, const Run& run) {
+  const MotionOptimizerResult& r = run.result;
+  const ConstraintReport& c = r.constraints;
+  fmt::print("\n== {} ({} gradients): {} ==\n", s.name, toString(run.route), c.feasible() ? "FEASIBLE" : "NOT FEASIBLE");
+  fmt::print("iterations {} in {} penalty round(s); cost {:.6g} -> {:.6g}\n", r.iterations, r.rounds, r.initial_cost,
+             r.final_cost);
+  fmt::print("time {:.2f} s total, {:.2f} s in {} gradient evaluations, {:.2f} s in {} cost-only evaluations\n",
+             r.total_seconds, r.gradient_seconds, r.gradient_evaluations, r.cost_seconds, r.cost_evaluations);
+  fmt::print("{:<10} {:>12} {:>14} {:>14}\n", "joint", "limit [N m]", "max |tau|", "violation");
+  for (const Link& L : s.model.links()) {
+    if (!L.nv) continue;
+    const double limit = s.torque_limit.segment(L.v_index, L.nv).minCoeff();
+    fmt::print("{:<10} {:>12.4g} {:>14.4g} {:>14.3g}\n", L.joint_name, limit,
+               c.max_abs_torque.segment(L.v_index, L.nv).maxCoeff(), c.torque_violation.segment(L.v_index, L.nv).maxCoeff());
+  }
+  fmt::print("min clearance {:.4f} m on the samples, {:.4f} m on a 4x finer grid (required >= {:.4f})\n",
+             c.min_clearance, c.min_clearance_fine, s.clearance);
+  for (size_t v = 0; v < c.via_error.size(); ++v) {
+    const ViaPoint& p = v < s.via_points.size() ? s.via_points[v] : s.target;
+    fmt::print("{:<8} t = {:.3f} s  error {:.4f} m (tolerance {:.4f})\n",
+               v < s.via_points.size() ? "via" + std::to_string(v + 1) : "target", p.time, c.via_error[v], p.tolerance);
+  }
+}
+
+void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, const nlohmann::json& summary) {
+  ensureDirectory(dir);
+  MotionProblem problem(s);
+  const VectorXd& x = run.result.x;
+  const std::vector<std::string> labels = coordinateLabels(s.model);
+  std::ostringstream cp;
+  cp << "k";
+  for (const auto& l : labels) cp << "," << l;
+  cp << "\n";
+  const Eigen::MatrixXd c = problem.controlPoints(x.data());
+  for (int k = 0; k < c.rows(); ++k) {
+    cp << k;
+    for (int i = 0; i < c.cols(); ++i) cp << fmt::format(",{:.17g}", c(k, i));
+    cp << "\n";
+  }
+  writeOutput(dir + "/control_points.csv", cp.str());
+  const SampledTrajectory tr = problem.sampled(x.data());
+  std::ostringstream t, links;
+  t << "t";
+  for (const char* p : {"q", "dq", "ddq", "tau"})
+    for (const auto& l : labels) t << "," << p << ":" << l;
+  t << ",ee_x,ee_y,ee_z,min_distance\n";
+  links << "t,capsule,link,radius,ax,ay,az,bx,by,bz\n";
+  for (size_t i = 0; i < tr.t.size(); ++i) {
+    const int r = static_cast<int>(i);
+    t << fmt::format("{:.6g}", tr.t[i]);
+    for (const Eigen::MatrixXd* m : {&tr.q, &tr.dq, &tr.ddq, &tr.tau})
+      for (int k = 0; k < m->cols(); ++k) t << fmt::format(",{:.10g}", (*m)(r, k));
+    t << fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g}\n", tr.end_effector(r, 0), tr.end_effector(r, 1),
+                     tr.end_effector(r, 2), tr.min_distance[r]);
+    for (size_t k = 0; k < tr.capsules[i].size(); ++k) {
+      const auto& [a, b] = tr.capsules[i][k];
+      const LinkCapsule& cap = s.capsules[k];
+      links << fmt::format("{:.6g},{},{},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g}\n", tr.t[i], k,
+                           s.model.link(cap.link).name, cap.radius, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+    }
+  }
+  writeOutput(dir + "/trajectory.csv", t.str());
+  writeOutput(dir + "/links.csv", links.str());
+  std::ostringstream it;
+  it << "round,iteration,cost,gradient_norm,step_norm,time\n";
+  for (const IterationLog& l : run.result.log)
+    it << fmt::format("{},{},{:.10g},{:.6g},{:.6g},{:.6g}\n", l.round + 1, l.iteration, l.cost, l.gradient_norm,
+                      l.step_norm, l.time);
+  writeOutput(dir + "/iterations.csv", it.str());
+  writeOutput(dir + "/summary.json", summary.dump(1) + "\n");
+}
+
+}  // namespace
+
+void registerOptimizeCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<OptimizeOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "optimize",
+      "Trajectory optimization of a scenario (JSON, docs/scenario-format.md) by L-BFGS (Ceres) with penalty rounds; "
+      "prints progress per iteration and a constraint summary. Exit code 0 if the result meets every constraint, "
+      "1 if not, 2 on bad input.");
+  cmd->add_option("-s,--scenario", o->scenario, "scenario file, e.g. fixtures/scenarios/spherical-arm.json")->required();
+  cmd->add_option("--gradient", o->gradient, "dgc (decomposed gradient, O(N) per sample) or jacobian (CMTM Jacobians)")
+      ->capture_default_str();
+  cmd->add_option("--max-iterations", o->max_iterations, "L-BFGS iterations over all rounds (default: the scenario's)");
+  cmd->add_option("-o,--out", o->out, "directory for control_points.csv, trajectory.csv, links.csv, iterations.csv, "
+                                      "summary.json (default: none)");
+  cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
+  cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
+  cmd->callback([o, &exit_code] {
+    const Scenario scenario = loadScenario(o->scenario);
+    const GradientRoute route = parseRoute(o->gradient);
+    if (o->max_iterations == 0 || o->max_iterations < -1) throw Error("--max-iterations: must be >= 1");
+    MotionProblem probe(scenario);
+    const VectorXd x0 = probe.initialGuess();
+    const ConstraintReport initial = probe.constraints(x0.data());
+    fmt::print("scenario {}: model {} (nv = {}), {} control points x {} coordinates = {} variables, {} samples, "
+               "{} obstacles\n",
+               scenario.name, scenario.model.name(), scenario.model.nv(), scenario.control_points, scenario.model.nv(),
+               probe.numParameters(), probe.sampleTimes().size(),
+               scenario.obstacles.size());
+    fmt::print("initial guess ({}): max torque / limit {:.2f}, min clearance {:.4f} m, max via error {:.4f} m\n",
+               scenario.initial_guess_kind == Scenario::InitialGuess::Ik     ? "position IK at the via points, joint-space interpolation"
+               : scenario.initial_guess_kind == Scenario::InitialGuess::Rest ? "rest at the start"
+                                                                             : "keyframes",
+               initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff(), initial.min_clearance,
+               *std::max_element(initial.via_error.begin(), initial.via_error.end()));
+    std::vector<Run> runs;
+    runs.push_back(runOnce(scenario, route, x0, *o));
+    if (o->compare)
+      runs.push_back(runOnce(scenario, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, *o));
+    for (const Run& r : runs) printSummary(scenario, r);
+    nlohmann::json summary{{"scenario", scenario.name},
+                           {"scenario_file", scenario.source},
+                           {"description", scenario.description},
+                           {"model", scenario.model.name()},
+                           {"nv", scenario.model.nv()},
+                           {"variables", probe.numParameters()},
+                           {"samples", probe.sampleTimes().size()},
+                           {"initial_guess",
+                            {{"min_clearance", initial.min_clearance},
+                             {"max_torque_over_limit", initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff()},
+                             {"via_errors", initial.via_error}}},
+                           {"horizon", scenario.horizon},
+                           {"geometry", scenarioGeometryJson(scenario)},
+                           {"run", runJson(scenario, runs.front())},
+                           {"build", buildInfoJson()}};
+    if (o->compare) {
+      const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
+      const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
+      const double total = jac.result.total_seconds / dgc.result.total_seconds;
+      const double grad = (jac.result.gradient_seconds / jac.result.gradient_evaluations) /
+                          (dgc.result.gradient_seconds / dgc.result.gradient_evaluations);
+      const double dx = (dgc.result.x - jac.result.x).cwiseAbs().maxCoeff();
+      fmt::print("\n== compare ==\n");
+      fmt::print("{:<10} {:>6} {:>12} {:>12} {:>16}\n", "gradient", "iter", "total [s]", "grad [s]", "per gradient [ms]");
+      for (const Run* r : {&dgc, &jac})
+        fmt::print("{:<10} {:>6} {:>12.2f} {:>12.2f} {:>16.3f}\n", toString(r->route), r->result.iterations,
+                   r->result.total_seconds, r->result.gradient_seconds,
+                   1e3 * r->result.gradient_seconds / r->result.gradient_evaluations);
+      fmt::print("total time ratio jacobian / dgc = {:.2f}, per-gradient ratio = {:.2f}; max |x_dgc - x_jacobian| = {:.2e}\n",
+                 total, grad, dx);
+      summary["compare"] = {{"dgc", runJson(scenario, dgc)},
+                            {"jacobian", runJson(scenario, jac)},
+                            {"total_time_ratio_jacobian_over_dgc", total},
+                            {"per_gradient_ratio_jacobian_over_dgc", grad},
+                            {"max_abs_difference_of_solutions", dx}};
+    }
+    summary["command_line"] = commandLine();
+    if (!o->out.empty()) {
+      writeRunOutputs(o->out, scenario, runs.front(), summary);
+      fmt::print("wrote {}/summary.json, trajectory.csv, links.csv, control_points.csv, iterations.csv\n", o->out);
+    }
+    bool ok = true;
+    for (const Run& r : runs) ok = ok && r.result.constraints.feasible();
+    exit_code = ok ? kExitSuccess : kExitCheckFailed;
+  });
+}
+
+}  // namespace cmtm::cli
