@@ -1,5 +1,6 @@
 #include "cmtm/motion_optimizer.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include <ceres/ceres.h>
@@ -61,11 +62,13 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
   r.x = x0;
   const auto start = Clock::now();
   r.initial_cost = problem.evaluate(r.x.data(), nullptr, options.route);
+  const double torque_weight = problem.weights().torque_limit;
+  if (settings.geometry_first) problem.weights().torque_limit = 0.0;
   for (int round = 0; round < settings.penalty_rounds && r.iterations < budget; ++round) {
     ceres::GradientProblem gp(new PenaltyFunction(problem, options.route, r));
     ceres::GradientProblemSolver::Options o;
     o.line_search_direction_type = ceres::LBFGS;
-    o.max_num_iterations = budget - r.iterations;
+    o.max_num_iterations = std::min(settings.iterations_per_round, budget - r.iterations);
     o.function_tolerance = settings.function_tolerance;
     o.gradient_tolerance = settings.gradient_tolerance;
     o.parameter_tolerance = 1e-12;
@@ -80,7 +83,10 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
     if (options.on_round) options.on_round(round, r.constraints);
     if (r.constraints.feasible()) break;
     PenaltySettings& w = problem.weights();
-    if (!r.constraints.torque_ok) w.torque_limit *= settings.penalty_growth;
+    if (w.torque_limit == 0.0)
+      w.torque_limit = torque_weight;  // after the geometry-first round
+    else if (!r.constraints.torque_ok)
+      w.torque_limit *= settings.penalty_growth;
     if (!r.constraints.clearance_ok) w.clearance *= settings.penalty_growth;
     if (!r.constraints.via_ok) w.via *= settings.penalty_growth;
   }

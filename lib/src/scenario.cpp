@@ -100,13 +100,20 @@ void readPenalty(const json& j, const std::string& path, PenaltySettings& p) {
 }
 
 void readOptimizer(const json& j, const std::string& path, OptimizerSettings& o) {
-  jr::checkKeys(j, path, {"max_iterations", "penalty_rounds", "penalty_growth", "function_tolerance",
+  jr::checkKeys(j, path, {"max_iterations", "iterations_per_round", "penalty_rounds", "geometry_first", "penalty_growth", "function_tolerance",
                           "gradient_tolerance"});
   if (j.contains("max_iterations")) o.max_iterations = static_cast<int>(jr::integer(j.at("max_iterations"), path + ".max_iterations"));
   if (o.max_iterations < 1) throw Error(path + ".max_iterations: must be >= 1");
+  if (j.contains("iterations_per_round"))
+    o.iterations_per_round = static_cast<int>(jr::integer(j.at("iterations_per_round"), path + ".iterations_per_round"));
+  if (o.iterations_per_round < 1) throw Error(path + ".iterations_per_round: must be >= 1");
   if (j.contains("penalty_rounds")) o.penalty_rounds = static_cast<int>(jr::integer(j.at("penalty_rounds"), path + ".penalty_rounds"));
   if (o.penalty_rounds < 1) throw Error(path + ".penalty_rounds: must be >= 1");
   if (j.contains("penalty_growth")) o.penalty_growth = jr::numberAtLeast(j.at("penalty_growth"), path + ".penalty_growth", 1.0, false);
+  if (j.contains("geometry_first")) {
+    if (!j.at("geometry_first").is_boolean()) throw Error(path + ".geometry_first: expected true or false");
+    o.geometry_first = j.at("geometry_first").get<bool>();
+  }
   if (j.contains("function_tolerance")) o.function_tolerance = positive(j, "function_tolerance", path);
   if (j.contains("gradient_tolerance")) o.gradient_tolerance = positive(j, "gradient_tolerance", path);
 }

@@ -41,9 +41,13 @@ struct PenaltySettings {
 };
 
 struct OptimizerSettings {
-  int max_iterations = 1000;  // L-BFGS iterations over all penalty rounds
+  int max_iterations = 3000;        // L-BFGS iterations over all penalty rounds
+  int iterations_per_round = 500;   // at most this many in one round
   int penalty_rounds = 6;     // rounds of "solve, then multiply the weights of violated constraints"
   double penalty_growth = 10.0;
+  // Round 1 without the torque-limit penalty: first a collision-free motion through the via points, which the
+  // later rounds bend under the torque limits (starting with the limits on tends to stall behind an obstacle).
+  bool geometry_first = true;
   double function_tolerance = 1e-9;
   double gradient_tolerance = 1e-10;
 };
