@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <fmt/core.h>
+#include <glog/logging.h>
 #include <fmt/format.h>
 
 #include "build_info.hpp"
@@ -100,6 +101,7 @@ nlohmann::json runJson(const Scenario& s, const Run& run) {
           {"total_seconds", r.total_seconds},
           {"gradient_seconds", r.gradient_seconds},
           {"cost_only_seconds", r.cost_seconds},
+          {"geometry_seconds", r.geometry_seconds},
           {"gradient_evaluations", r.gradient_evaluations},
           {"cost_only_evaluations", r.cost_evaluations},
           {"torque", joints},
@@ -117,8 +119,10 @@ void printSummary(const Scenario& s, const Run& run) {
   fmt::print("\n== {} ({} gradients): {} ==\n", s.name, toString(run.route), c.feasible() ? "FEASIBLE" : "NOT FEASIBLE");
   fmt::print("iterations {} in {} penalty round(s); cost {:.6g} -> {:.6g}\n", r.iterations, r.rounds, r.initial_cost,
              r.final_cost);
-  fmt::print("time {:.2f} s total, {:.2f} s in {} gradient evaluations, {:.2f} s in {} cost-only evaluations\n",
-             r.total_seconds, r.gradient_seconds, r.gradient_evaluations, r.cost_seconds, r.cost_evaluations);
+  fmt::print("time {:.2f} s total, {:.2f} s in {} gradient evaluations, {:.2f} s in {} cost-only evaluations "
+             "({:.2f} s of them in clearance distances)\n",
+             r.total_seconds, r.gradient_seconds, r.gradient_evaluations, r.cost_seconds, r.cost_evaluations,
+             r.geometry_seconds);
   fmt::print("{:<10} {:>12} {:>14} {:>14}\n", "joint", "limit [N m]", "max |tau|", "violation");
   for (const Link& L : s.model.links()) {
     if (!L.nv) continue;
@@ -201,6 +205,10 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] {
+    // Ceres logs a warning whenever a Wolfe line search falls back to an Armijo step, which is routine here.
+    if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
+    FLAGS_logtostderr = true;
+    FLAGS_minloglevel = google::GLOG_ERROR;
     const Scenario scenario = loadScenario(o->scenario);
     const GradientRoute route = parseRoute(o->gradient);
     if (o->max_iterations == 0 || o->max_iterations < -1) throw Error("--max-iterations: must be >= 1");
@@ -242,21 +250,30 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
       const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
       const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
       const double total = jac.result.total_seconds / dgc.result.total_seconds;
-      const double grad = (jac.result.gradient_seconds / jac.result.gradient_evaluations) /
-                          (dgc.result.gradient_seconds / dgc.result.gradient_evaluations);
+      const auto perGradient = [](const MotionOptimizerResult& r) { return r.gradient_seconds / r.gradient_evaluations; };
+      // The route-dependent part of a gradient evaluation: everything but the shared clearance distances.
+      const auto dynamicsPerGradient = [](const MotionOptimizerResult& r) {
+        return (r.gradient_seconds + r.cost_seconds - r.geometry_seconds) / (r.gradient_evaluations + r.cost_evaluations);
+      };
+      const double grad = perGradient(jac.result) / perGradient(dgc.result);
+      const double dyn = dynamicsPerGradient(jac.result) / dynamicsPerGradient(dgc.result);
       const double dx = (dgc.result.x - jac.result.x).cwiseAbs().maxCoeff();
       fmt::print("\n== compare ==\n");
-      fmt::print("{:<10} {:>6} {:>12} {:>12} {:>16}\n", "gradient", "iter", "total [s]", "grad [s]", "per gradient [ms]");
+      fmt::print("{:<10} {:>6} {:>11} {:>10} {:>14} {:>19} {:>20}\n", "gradient", "iter", "total [s]", "grad [s]",
+                 "geometry [s]", "per gradient [ms]", "of it dynamics [ms]");
       for (const Run* r : {&dgc, &jac})
-        fmt::print("{:<10} {:>6} {:>12.2f} {:>12.2f} {:>16.3f}\n", toString(r->route), r->result.iterations,
-                   r->result.total_seconds, r->result.gradient_seconds,
-                   1e3 * r->result.gradient_seconds / r->result.gradient_evaluations);
-      fmt::print("total time ratio jacobian / dgc = {:.2f}, per-gradient ratio = {:.2f}; max |x_dgc - x_jacobian| = {:.2e}\n",
-                 total, grad, dx);
+        fmt::print("{:<10} {:>6} {:>11.2f} {:>10.2f} {:>14.2f} {:>19.3f} {:>20.3f}\n", toString(r->route),
+                   r->result.iterations, r->result.total_seconds, r->result.gradient_seconds, r->result.geometry_seconds,
+                   1e3 * perGradient(r->result), 1e3 * dynamicsPerGradient(r->result));
+      fmt::print("jacobian / dgc: total time {:.2f}, per gradient evaluation {:.2f}, dynamics part alone {:.2f}\n", total,
+                 grad, dyn);
+      fmt::print("max |x_dgc - x_jacobian| = {:.2e} (the gradients agree to round-off, but {} L-BFGS iterations "
+                 "amplify it)\n", dx, dgc.result.iterations);
       summary["compare"] = {{"dgc", runJson(scenario, dgc)},
                             {"jacobian", runJson(scenario, jac)},
                             {"total_time_ratio_jacobian_over_dgc", total},
                             {"per_gradient_ratio_jacobian_over_dgc", grad},
+                            {"dynamics_part_ratio_jacobian_over_dgc", dyn},
                             {"max_abs_difference_of_solutions", dx}};
     }
     summary["command_line"] = commandLine();

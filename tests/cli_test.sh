@@ -126,5 +126,27 @@ expect 2 "scale bad sizes" -- "$BIN" scale --n 5:1:x2 --out "$TMP/scale2"
 expect 2 "scale bad figure" -- "$BIN" scale --figure 6 --out "$TMP/scale2"
 expect 2 "scale bad method" -- "$BIN" scale --methods magic --out "$TMP/scale2"
 
+# optimize: the small scenario converges (exit 0) and writes its files; --compare runs both routes; bad scenarios
+# are input errors that name the field and leave no output directory behind.
+expect 0 "optimize small" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --out "$TMP/opt"
+contains "$TMP/out" "FEASIBLE" "optimize summary"
+for f in summary.json trajectory.csv links.csv control_points.csv iterations.csv; do
+  if [ -s "$TMP/opt/$f" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: optimize wrote no $f"; fi
+done
+contains "$TMP/opt/trajectory.csv" "t,q:link1_joint.x" "trajectory csv header"
+contains "$TMP/opt/summary.json" '"feasible": true' "optimize summary json"
+expect 1 "optimize progress (5 iterations: not yet feasible)" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --max-iterations 5
+contains "$TMP/out" "[dgc]     1     5" "per-iteration progress line"
+expect 0 "optimize compare" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --compare --gradient jacobian
+contains "$TMP/out" "jacobian / dgc: total time" "compare ratio line"
+expect 1 "optimize not converged is exit 1" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --max-iterations 3
+contains "$TMP/out" "NOT FEASIBLE" "infeasible summary"
+expect 2 "optimize bad route" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --gradient fd
+expect 2 "optimize missing scenario" -- "$BIN" optimize -s "$TMP/none.json"
+sed 's/"radius": 0.08/"radius": -1/' "$FIX/scenarios/small-arm.json" > "$TMP/bad-scenario.json"
+expect 2 "optimize bad radius" -- "$BIN" optimize -s "$TMP/bad-scenario.json" --out "$TMP/opt-bad"
+contains "$TMP/err" "obstacles[0].shapes[0].radius" "bad scenario names the field"
+if [ -e "$TMP/opt-bad" ]; then failed=$((failed + 1)); echo "FAIL: bad scenario left $TMP/opt-bad"; else passed=$((passed + 1)); fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

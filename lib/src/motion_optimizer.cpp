@@ -61,6 +61,7 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
   MotionOptimizerResult r;
   r.x = x0;
   const auto start = Clock::now();
+  const double geometry_before = problem.geometrySeconds();
   r.initial_cost = problem.evaluate(r.x.data(), nullptr, options.route);
   const double torque_weight = problem.weights().torque_limit;
   if (settings.geometry_first) problem.weights().torque_limit = 0.0;
@@ -92,6 +93,7 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
   }
   r.final_cost = problem.evaluate(r.x.data(), nullptr, options.route);
   r.total_seconds = seconds(start, Clock::now());
+  r.geometry_seconds = problem.geometrySeconds() - geometry_before;
   r.final_weights = problem.weights();
   return r;
 }

@@ -1,6 +1,7 @@
 #include "cmtm/motion_problem.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -120,6 +121,7 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmWorksp
     h += 0.5 * w_.torque_limit * excess * excess;
     seeds.g_tau[i] += w_.torque_limit * excess * (ws.tau[i] < 0 ? -1.0 : 1.0);
   }
+  const auto t0 = std::chrono::steady_clock::now();
   const double threshold = s_.clearance + w_.clearance_margin;
   for (const LinkCapsule& c : s_.capsules) {
     const Pose3d& T = ws.world[static_cast<size_t>(c.link)].T;
@@ -137,6 +139,7 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmWorksp
         seeds.g_x[static_cast<size_t>(c.link)] += stack<double>(la + lb, c.a.cross(la) + c.b.cross(lb));
       }
   }
+  geometry_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return h;
 }
 

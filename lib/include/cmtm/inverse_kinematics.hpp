@@ -14,6 +14,6 @@ struct IkResult {
 // Starts at q_ref; `regularization` (eps) keeps the solution near it in redundant arms. Models with tangent
 // joints are rejected (q is optimized as plain coordinates).
 IkResult solvePositionIk(const Model& model, const Frame& frame, const Vector3d& target, const VectorXd& q_ref,
-                         double regularization = 1e-4, int max_iterations = 500);
+                         double regularization = 1e-6, int max_iterations = 500);
 
 }  // namespace cmtm

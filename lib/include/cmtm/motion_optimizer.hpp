@@ -30,6 +30,7 @@ struct MotionOptimizerResult {
   double total_seconds = 0.0;
   double gradient_seconds = 0.0;  // inside evaluations that computed a gradient
   double cost_seconds = 0.0;      // inside evaluations of the cost alone (line search)
+  double geometry_seconds = 0.0;  // of both, in the clearance terms (shared by the two gradient routes)
   int gradient_evaluations = 0, cost_evaluations = 0;
   std::vector<std::string> ceres_reports;  // Ceres' BriefReport of each round
   std::vector<IterationLog> log;

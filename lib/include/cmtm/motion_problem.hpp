@@ -55,6 +55,10 @@ class MotionProblem : private SampleCost {
   // Cost at x; its gradient into `gradient` (numParameters) unless null. Not thread-safe (uses workspaces).
   double evaluate(const double* x, double* gradient, GradientRoute route);
 
+  // Seconds spent in the clearance terms (distances and their seeds) since construction: the part of an
+  // evaluation that is the same for both gradient routes.
+  double geometrySeconds() const { return geometry_seconds_; }
+
   // Current penalty weights (the optimizer raises those of violated constraints between rounds).
   PenaltySettings& weights() { return w_; }
 
@@ -73,6 +77,7 @@ class MotionProblem : private SampleCost {
   std::vector<double> times_;  // running samples, then one time per via point and the target
   int running_ = 0;
   PenaltySettings w_;
+  double geometry_seconds_ = 0.0;
   TrajectoryWorkspace ws_;
   Eigen::MatrixXd control_, gradient_;
 };

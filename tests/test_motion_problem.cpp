@@ -1,0 +1,135 @@
+// Motion optimization end to end: the penalized trajectory cost's gradient (DGC and Jacobian routes) against
+// finite differences with every penalty family active, the scenario loader's errors, position IK, and a small
+// scenario that must converge to a motion meeting every constraint (the pipeline check, not a timing test).
+#include <gtest/gtest.h>
+
+#include "cmtm/error.hpp"
+#include "cmtm/inverse_kinematics.hpp"
+#include "cmtm/json_read.hpp"
+#include "cmtm/motion_optimizer.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+using cmtm::test::fixture;
+using nlohmann::json;
+
+namespace {
+
+Scenario smallScenario() { return loadScenario(fixture("scenarios/small-arm.json")); }
+
+json smallJson() { return json_read::parseFile(fixture("scenarios/small-arm.json"), "scenario"); }
+
+}  // namespace
+
+TEST(MotionProblem, GradientMatchesFiniteDifferencesWithEveryPenaltyActive) {
+  const Scenario s = smallScenario();
+  MotionProblem p(s);
+  const VectorXd x = p.initialGuess();
+  // The initial guess collides, exceeds the torque limits and (with a tighter tolerance) misses the via points.
+  const ConstraintReport c = p.constraints(x.data());
+  ASSERT_LT(c.min_clearance, 0.0);
+  ASSERT_FALSE(c.torque_ok);
+  p.weights().via_margin = 0.99;  // so that the via/target hinges are active too
+  p.weights().smoothness = 1e-3;
+  VectorXd g_dgc(p.numParameters()), g_jac(p.numParameters());
+  const double h = p.evaluate(x.data(), g_dgc.data(), GradientRoute::Dgc);
+  const double h2 = p.evaluate(x.data(), g_jac.data(), GradientRoute::Jacobian);
+  EXPECT_NEAR(h, h2, 1e-12 * h);
+  EXPECT_LT(test::relativeError(g_dgc, g_jac), 1e-10);
+  VectorXd fd(p.numParameters());
+  const double e = 1e-6;
+  for (int i = 0; i < p.numParameters(); ++i) {
+    VectorXd xp = x, xm = x;
+    xp[i] += e;
+    xm[i] -= e;
+    fd[i] = (p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - p.evaluate(xm.data(), nullptr, GradientRoute::Dgc)) / (2 * e);
+  }
+  EXPECT_LT(test::relativeError(g_dgc, fd), 1e-6);
+}
+
+TEST(MotionProblem, StartsAndEndsAtRest) {
+  const Scenario s = smallScenario();
+  MotionProblem p(s);
+  const SampledTrajectory t = p.sampled(p.initialGuess().data());
+  EXPECT_LT((t.q.row(0).transpose() - s.start).cwiseAbs().maxCoeff(), 1e-14);
+  const Eigen::Index last = t.q.rows() - 1;
+  for (const Eigen::MatrixXd* m : {&t.dq, &t.ddq}) {
+    EXPECT_LT(m->row(0).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(m->row(last).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(MotionOptimizer, SmallScenarioConvergesToAFeasibleMotion) {
+  const Scenario s = smallScenario();
+  MotionProblem p(s);
+  const VectorXd x0 = p.initialGuess();
+  ASSERT_FALSE(p.constraints(x0.data()).feasible());
+  MotionOptimizerOptions o;
+  const MotionOptimizerResult r = optimizeMotion(p, x0, o);
+  EXPECT_TRUE(r.constraints.feasible()) << "torque violation " << r.constraints.torque_violation.maxCoeff()
+                                        << ", clearance " << r.constraints.min_clearance;
+  EXPECT_GE(r.constraints.min_clearance_fine, 0.0);
+  EXPECT_LT(r.final_cost, r.initial_cost);
+  for (size_t v = 0; v < r.constraints.via_error.size(); ++v) EXPECT_LE(r.constraints.via_error[v], 0.01) << v;
+  // Independent re-check of the result from its sampled trajectory (not the optimizer's own report).
+  const SampledTrajectory t = p.sampled(r.x.data());
+  for (int i = 0; i < t.tau.cols(); ++i) EXPECT_LE(t.tau.col(i).cwiseAbs().maxCoeff(), s.torque_limit[i]) << i;
+  EXPECT_GE(t.min_distance.minCoeff(), 0.0);
+}
+
+TEST(InverseKinematics, ReachesAReachablePoint) {
+  const Model m = loadModel("spherical:3");
+  const Frame f = m.frame("tool");
+  const IkResult r = solvePositionIk(m, f, Vector3d(0.3, 0.4, 0.5), VectorXd::Constant(9, 0.1));
+  EXPECT_LT(r.error, 1e-5);
+}
+
+TEST(Scenario, LoadsTheShippedScenarios) {
+  const Scenario s = loadScenario(fixture("scenarios/spherical-arm.json"));
+  EXPECT_EQ(s.model.nv(), 15);
+  EXPECT_EQ(s.control_points, 24);
+  EXPECT_EQ(s.model.gravity().norm(), 0.0);
+  EXPECT_EQ(s.capsules.size(), 5u);
+  EXPECT_EQ(MotionProblem(s).sampleTimes().size(), 401u + s.via_points.size() + 1);
+}
+
+TEST(Scenario, RejectsBadInputNamingTheField) {
+  const auto expectError = [](json j, const std::string& needle) {
+    try {
+      scenarioFromJson(j, "test.json", std::string(CMTM_FIXTURES_DIR) + "/scenarios");
+      ADD_FAILURE() << "accepted a scenario with " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  json j = smallJson();
+  j["extra"] = 1;
+  expectError(j, "extra: unknown field");
+  j = smallJson();
+  j["start"] = {0, 0.6, 0};
+  expectError(j, "start: expected 9 joint coordinates");
+  j = smallJson();
+  j["obstacles"][0]["shapes"][0]["radius"] = -0.1;
+  expectError(j, "obstacles[0].shapes[0].radius");
+  j = smallJson();
+  j["obstacles"][1]["shapes"][0]["type"] = "cone";
+  expectError(j, "unknown shape 'cone'");
+  j = smallJson();
+  j["via_points"][0]["time"] = 3.0;
+  expectError(j, "via_points[0].time");
+  j = smallJson();
+  j["torque_limits"]["joints"] = {{"elbow", 2.0}};
+  expectError(j, "torque_limits.joints.elbow");
+  j = smallJson();
+  j["model"] = "spherical:3:tangent";
+  expectError(j, "quaternion joints");
+  j = smallJson();
+  j["end_effector"] = "hand";
+  expectError(j, "end_effector");
+  j = smallJson();
+  j["target"]["position"] = {0, std::nan(""), 0};
+  expectError(j, "target.position");
+  j = smallJson();
+  j.erase("start");
+  expectError(j, "missing field 'start'");
+}
