@@ -49,7 +49,7 @@ def plot_torques(d, summary, rows, cols, base_joint):
         if lim is not None:
             for s in (1, -1):
                 ax.axhline(s * lim, color="red", ls="--", lw=1)
-            ax.text(t[-1], lim, f" limit {lim:g} N m", color="red", va="bottom", ha="right", fontsize=8)
+            ax.text(t[-1], lim, f"limit {lim:g} N m ", color="red", va="top", ha="right", fontsize=8)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("joint torque [N m]")
         ax.set_title(f"{summary['scenario']}: torques of {title} ({run['gradient']} gradients)")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing (Debian packages, the plotting venv), builds, then `cmtm-bench report`:
 # validation of every built-in model and fixture, the scaling figures of the paper (Figs. 3-5), report.md and
-# the plots, all in results/ (override with OUT=dir).
+# the plots, then the §6.3 trajectory optimization (results/optimization/), all in results/ (override with OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-results}
@@ -11,5 +11,9 @@ bash scripts/build.sh > build/build.log 2>&1 || { cat build/build.log; exit 1; }
 status=0
 build/cli/cmtm-bench report --out "$OUT" "$@" || status=$?
 .venv/bin/python scripts/plot_scaling.py "$OUT"
+# The paper's §6.3 experiment: trajectory optimization of the spherical arm, with both gradient routes.
+build/cli/cmtm-bench optimize --scenario fixtures/scenarios/spherical-arm.json --compare --quiet \
+  --out "$OUT/optimization" || status=$?
+.venv/bin/python scripts/plot_optimization.py "$OUT/optimization"
 echo "open $OUT/report.md"
 exit $status
