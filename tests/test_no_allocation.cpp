@@ -1,4 +1,4 @@
-// The hot paths allocate nothing once their workspace exists: counted by replacing the global operator new.
+// The hot paths allocate nothing once their workspace exists: counted by interposing malloc (see below).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -7,6 +7,7 @@
 
 #include "cmtm/cmtm_derivatives.hpp"
 #include "cmtm/dgc.hpp"
+#include "cmtm/motion_problem.hpp"
 #include "cmtm/suleiman.hpp"
 #include "test_support.hpp"
 
@@ -15,15 +16,30 @@ std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
 }  // namespace
 
-void* operator new(std::size_t size) {
+// Count at the malloc level: Eigen's dynamic matrices call std::malloc directly, not operator new, so counting
+// operator new alone would miss them. glibc lets the executable interpose malloc; operator new goes through it.
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t size) {
   if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(size);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+extern "C" void* calloc(std::size_t n, std::size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, std::size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(p, size);
+}
 
 using namespace cmtm;
+
+namespace {
+// Keeps the compiler from dropping an allocation whose result is unused.
+void benchmark_guard(const Eigen::VectorXd& x) { asm volatile("" : : "r"(x.data()) : "memory"); }
+}  // namespace
 
 TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
   for (const char* spec : {"serial:20", "humanoid", "humanoid:tangent", "spherical:5", "tree:15"}) {
@@ -59,12 +75,38 @@ TEST(NoAllocation, SuleimanPasses) {
   EXPECT_EQ(g_allocations.load(), 0);
 }
 
+TEST(NoAllocation, MotionProblemEvaluationsBothRoutes) {
+  // Cost and gradient of the penalized trajectory (spline sampling, CMTM pass, penalties and distances, DGC or
+  // the Jacobian route, chain rule), evaluated once first so that the workspaces exist.
+  const Scenario s = loadScenario(test::fixture("scenarios/small-arm.json"));
+  MotionProblem p(s);
+  const VectorXd x = p.initialGuess();
+  VectorXd g(p.numParameters());
+  for (GradientRoute route : {GradientRoute::Dgc, GradientRoute::Jacobian}) {
+    p.evaluate(x.data(), g.data(), route);
+    g_allocations = 0;
+    g_counting = true;
+    p.evaluate(x.data(), g.data(), route);
+    p.evaluate(x.data(), nullptr, route);
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0) << toString(route);
+  }
+}
+
 TEST(NoAllocation, CounterDetectsAllocations) {
-  // The counter itself works: a vector that grows allocates.
+  // The counter itself works: operator new and Eigen's dynamic vectors are both seen.
   g_allocations = 0;
   g_counting = true;
   std::vector<double>* v = new std::vector<double>(100);
   g_counting = false;
   delete v;
   EXPECT_GE(g_allocations.load(), 2);
+  g_allocations = 0;
+  g_counting = true;
+  {
+    const Eigen::VectorXd x = Eigen::VectorXd::Ones(50);
+    benchmark_guard(x);
+  }
+  g_counting = false;
+  EXPECT_GE(g_allocations.load(), 1);
 }

@@ -74,7 +74,7 @@ double MotionProblem::smoothness(const Eigen::MatrixXd& c, Eigen::MatrixXd* grad
   const double h = spline_.horizon() / (K_ - 3), scale = w_.smoothness / (h * h * h);
   double total = 0.0;
   for (int k = 1; k + 1 < K_; ++k) {
-    const Eigen::RowVectorXd d = c.row(k + 1) - 2 * c.row(k) + c.row(k - 1);
+    const auto d = c.row(k + 1) - 2 * c.row(k) + c.row(k - 1);  // an expression: no temporary vector
     total += 0.5 * scale * d.squaredNorm();
     if (gradient) {
       gradient->row(k + 1) += scale * d;

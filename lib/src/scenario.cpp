@@ -22,24 +22,24 @@ double positive(const json& j, const std::string& key, const std::string& path) 
 Shape readShape(const json& j, const std::string& path) {
   Shape s;
   const std::string type = jr::string(jr::require(j, "type", path), path + ".type");
+  const auto vec = [&](const char* key) { return jr::vec3(jr::require(j, key, path), path + "." + key); };
   if (type == "sphere") {
     jr::checkKeys(j, path, {"type", "center", "radius"});
     s.kind = ShapeKind::Sphere;
-    s.center = jr::vec3(jr::require(j, "center", path), path + ".center");
+    s.center = vec("center");
     s.radius = positive(j, "radius", path);
   } else if (type == "capsule") {
     jr::checkKeys(j, path, {"type", "from", "to", "radius"});
     s.kind = ShapeKind::Capsule;
-    s.a = jr::vec3(jr::require(j, "from", path), path + ".from");
-    s.b = jr::vec3(jr::require(j, "to", path), path + ".to");
+    s.a = vec("from"), s.b = vec("to");
     s.radius = positive(j, "radius", path);
   } else if (type == "box") {
     jr::checkKeys(j, path, {"type", "center", "half_extents", "rpy"});
     s.kind = ShapeKind::Box;
-    s.center = jr::vec3(jr::require(j, "center", path), path + ".center");
-    s.half_extents = jr::vec3(jr::require(j, "half_extents", path), path + ".half_extents");
+    s.center = vec("center");
+    s.half_extents = vec("half_extents");
     if (!(s.half_extents.minCoeff() > 0)) throw Error(path + ".half_extents: every half extent must be > 0");
-    if (j.contains("rpy")) s.rotation = rotationFromRpy(jr::vec3(j.at("rpy"), path + ".rpy"));
+    if (j.contains("rpy")) s.rotation = rotationFromRpy(vec("rpy"));
   } else {
     throw Error(path + ".type: unknown shape '" + type + "' (expected sphere, capsule or box)");
   }
