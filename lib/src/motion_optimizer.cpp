@@ -91,6 +91,7 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
     if (!r.constraints.clearance_ok) w.clearance *= settings.penalty_growth;
     if (!r.constraints.via_ok) w.via *= settings.penalty_growth;
   }
+  if (problem.weights().torque_limit == 0.0) problem.weights().torque_limit = torque_weight;  // feasible in round 1
   r.final_cost = problem.evaluate(r.x.data(), nullptr, options.route);
   r.total_seconds = seconds(start, Clock::now());
   r.geometry_seconds = problem.geometrySeconds() - geometry_before;
