@@ -70,22 +70,34 @@ Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, c
   return Run{route, optimizeMotion(problem, x0, mo)};
 }
 
+// Per moving joint: its (smallest) limit, the largest |tau| component and the largest violation.
+struct JointTorque {
+  std::string joint;
+  double limit, max_abs, violation;
+};
+std::vector<JointTorque> jointTorques(const Scenario& s, const ConstraintReport& c) {
+  std::vector<JointTorque> out;
+  for (const Link& L : s.model.links())
+    if (L.nv)
+      out.push_back({L.joint_name, s.torque_limit.segment(L.v_index, L.nv).minCoeff(),
+                     c.max_abs_torque.segment(L.v_index, L.nv).maxCoeff(),
+                     c.torque_violation.segment(L.v_index, L.nv).maxCoeff()});
+  return out;
+}
+
 nlohmann::json runJson(const Scenario& s, const Run& run) {
   const MotionOptimizerResult& r = run.result;
   const ConstraintReport& c = r.constraints;
   nlohmann::json joints = nlohmann::json::array();
-  for (const Link& L : s.model.links()) {
-    if (!L.nv) continue;
-    const double limit = s.torque_limit.segment(L.v_index, L.nv).minCoeff();
-    joints.push_back({{"joint", L.joint_name},
-                      {"torque_limit", std::isfinite(limit) ? nlohmann::json(limit) : nlohmann::json(nullptr)},
-                      {"max_abs_torque", c.max_abs_torque.segment(L.v_index, L.nv).maxCoeff()},
-                      {"max_violation", c.torque_violation.segment(L.v_index, L.nv).maxCoeff()}});
-  }
+  for (const JointTorque& t : jointTorques(s, c))
+    joints.push_back({{"joint", t.joint},
+                      {"torque_limit", std::isfinite(t.limit) ? nlohmann::json(t.limit) : nlohmann::json(nullptr)},
+                      {"max_abs_torque", t.max_abs},
+                      {"max_violation", t.violation}});
   nlohmann::json via = nlohmann::json::array();
   for (size_t v = 0; v < c.via_error.size(); ++v) {
-    const ViaPoint& p = v < s.via_points.size() ? s.via_points[v] : s.target;
-    via.push_back({{"name", v < s.via_points.size() ? "via" + std::to_string(v + 1) : "target"},
+    const ViaPoint& p = s.waypoint(v);
+    via.push_back({{"name", s.waypointName(v)},
                    {"time", p.time},
                    {"error", c.via_error[v]},
                    {"tolerance", p.tolerance}});
@@ -124,18 +136,14 @@ void printSummary(const Scenario& s, const Run& run) {
              r.total_seconds, r.gradient_seconds, r.gradient_evaluations, r.cost_seconds, r.cost_evaluations,
              r.geometry_seconds);
   fmt::print("{:<10} {:>12} {:>14} {:>14}\n", "joint", "limit [N m]", "max |tau|", "violation");
-  for (const Link& L : s.model.links()) {
-    if (!L.nv) continue;
-    const double limit = s.torque_limit.segment(L.v_index, L.nv).minCoeff();
-    fmt::print("{:<10} {:>12.4g} {:>14.4g} {:>14.3g}\n", L.joint_name, limit,
-               c.max_abs_torque.segment(L.v_index, L.nv).maxCoeff(), c.torque_violation.segment(L.v_index, L.nv).maxCoeff());
-  }
+  for (const JointTorque& t : jointTorques(s, c))
+    fmt::print("{:<10} {:>12.4g} {:>14.4g} {:>14.3g}\n", t.joint, t.limit, t.max_abs, t.violation);
   fmt::print("min clearance {:.4f} m on the samples, {:.4f} m on a 4x finer grid (required >= {:.4f})\n",
              c.min_clearance, c.min_clearance_fine, s.clearance);
   for (size_t v = 0; v < c.via_error.size(); ++v) {
-    const ViaPoint& p = v < s.via_points.size() ? s.via_points[v] : s.target;
-    fmt::print("{:<8} t = {:.3f} s  error {:.4f} m (tolerance {:.4f})\n",
-               v < s.via_points.size() ? "via" + std::to_string(v + 1) : "target", p.time, c.via_error[v], p.tolerance);
+    const ViaPoint& p = s.waypoint(v);
+    fmt::print("{:<8} t = {:.3f} s  error {:.4f} m (tolerance {:.4f})\n", s.waypointName(v), p.time, c.via_error[v],
+               p.tolerance);
   }
 }
 

@@ -23,8 +23,7 @@ MotionProblem::MotionProblem(const Scenario& scenario)
   const int count = static_cast<int>(std::lround(s_.horizon / s_.sample_period));
   for (int i = 0; i <= count; ++i) times_.push_back(std::min(i * s_.sample_period, s_.horizon));
   running_ = static_cast<int>(times_.size());
-  for (const ViaPoint& v : s_.via_points) times_.push_back(v.time);
-  times_.push_back(s_.target.time);
+  for (size_t v = 0; v < s_.numWaypoints(); ++v) times_.push_back(s_.waypoint(v).time);
 }
 
 void MotionProblem::fillControlPoints(const double* x, Eigen::MatrixXd& c) const {
@@ -44,8 +43,8 @@ VectorXd MotionProblem::initialGuess() const {
   if (s_.initial_guess_kind == Scenario::InitialGuess::Rest) keys.clear();
   if (s_.initial_guess_kind == Scenario::InitialGuess::Ik) {
     VectorXd q = s_.start;
-    for (size_t v = 0; v <= s_.via_points.size(); ++v) {
-      const ViaPoint& via = v < s_.via_points.size() ? s_.via_points[v] : s_.target;
+    for (size_t v = 0; v < s_.numWaypoints(); ++v) {
+      const ViaPoint& via = s_.waypoint(v);
       q = solvePositionIk(s_.model, s_.end_effector, via.position, q).q;
       keys.emplace_back(via.time, q);
     }
@@ -101,15 +100,13 @@ double MotionProblem::evaluate(const double* x, double* gradient, GradientRoute 
 double MotionProblem::evaluate(int index, double, const State&, const CmtmWorkspace& ws, CostSeeds& seeds) {
   double h = 0.0;
   if (index >= running_) {  // via point or target: squared hinge on the end-effector position error
-    const size_t v = static_cast<size_t>(index - running_);
-    const ViaPoint& via = v < s_.via_points.size() ? s_.via_points[v] : s_.target;
+    const ViaPoint& via = s_.waypoint(static_cast<size_t>(index - running_));
     const Cmtm C = frameCmtm(ws, s_.end_effector);
     const Vector3d e = C.T.p - via.position;
     const double excess = e.norm() - (1.0 - w_.via_margin) * via.tolerance;
     if (excess <= 0) return 0.0;
-    const Vector3d g = w_.via * excess * e / e.norm();
-    seeds.g_x[static_cast<size_t>(s_.end_effector.link)] +=
-        s_.end_effector.offset.actForce(stack<double>(C.T.R.transpose() * g, Vector3d::Zero()));
+    const size_t link = static_cast<size_t>(s_.end_effector.link);
+    seeds.g_x[link] += pointPositionSeed(ws.world[link].T.R, s_.end_effector.offset.p, w_.via * excess * e / e.norm());
     return 0.5 * w_.via * excess * excess;
   }
   const double dt = s_.sample_period;
@@ -133,10 +130,9 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmWorksp
         const double excess = threshold - d.distance;
         if (excess <= 0) continue;
         h += 0.5 * w_.clearance * excess * excess;
-        // dh/dd = -w excess; a world point p + R a moves by R (dnu + dtheta x a) under the body pose variation.
-        const Vector3d la = T.R.transpose() * (-w_.clearance * excess * d.grad_a);
-        const Vector3d lb = T.R.transpose() * (-w_.clearance * excess * d.grad_b);
-        seeds.g_x[static_cast<size_t>(c.link)] += stack<double>(la + lb, c.a.cross(la) + c.b.cross(lb));
+        const double dh_dd = -w_.clearance * excess;
+        seeds.g_x[static_cast<size_t>(c.link)] +=
+            pointPositionSeed(T.R, c.a, dh_dd * d.grad_a) + pointPositionSeed(T.R, c.b, dh_dd * d.grad_b);
       }
   }
   geometry_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -174,8 +170,8 @@ ConstraintReport MotionProblem::constraints(const double* x) {
   r.torque_violation = (r.max_abs_torque - s_.torque_limit).cwiseMax(0.0);
   r.torque_ok = r.torque_violation.maxCoeff() == 0.0;
   r.clearance_ok = r.min_clearance >= s_.clearance;
-  for (size_t v = 0; v <= s_.via_points.size(); ++v) {
-    const ViaPoint& via = v < s_.via_points.size() ? s_.via_points[v] : s_.target;
+  for (size_t v = 0; v < s_.numWaypoints(); ++v) {
+    const ViaPoint& via = s_.waypoint(v);
     spline_.sample(c, via.time, ws_.state);
     computeCmtmDynamics(s_.model, ws_.state, ws);
     r.via_error.push_back((frameCmtm(ws, s_.end_effector).T.p - via.position).norm());

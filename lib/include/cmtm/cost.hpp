@@ -59,6 +59,14 @@ struct CostSeeds {
   bool any_joint_force = false, any_wrench = false;  // g_J / g_w set (g_tau is tested separately)
 };
 
+// Link-pose seed of a partial g (world frame) w.r.t. the world position of a point fixed at `point` in the frame
+// of a link with world rotation R: the point p + R a moves by R (dnu + dtheta x a) under the body pose variation,
+// so the seed is [R^T g; a x R^T g].
+inline Vector6d pointPositionSeed(const Matrix3d& R, const Vector3d& point, const Vector3d& g) {
+  const Vector3d f = R.transpose() * g;
+  return stack<double>(f, point.cross(f));
+}
+
 // Value of the cost after computeCmtmDynamics, and its seeds (accumulated into `seeds`, which is cleared first).
 double evaluateCost(const Model& model, const CmtmWorkspace& ws, const Cost& cost, CostSeeds& seeds);
 

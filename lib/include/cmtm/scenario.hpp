@@ -72,6 +72,11 @@ struct Scenario {
   std::vector<std::pair<double, VectorXd>> initial_guess;
   PenaltySettings penalty;
   OptimizerSettings optimizer;
+
+  // The via points, then the target: the end-effector position constraints in time order of the file.
+  size_t numWaypoints() const { return via_points.size() + 1; }
+  const ViaPoint& waypoint(size_t i) const { return i < via_points.size() ? via_points[i] : target; }
+  std::string waypointName(size_t i) const { return i < via_points.size() ? "via" + std::to_string(i + 1) : "target"; }
 };
 
 Scenario scenarioFromJson(const nlohmann::json& j, const std::string& source, const std::string& base_directory);
