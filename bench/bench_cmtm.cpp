@@ -2,8 +2,8 @@
 // to one reference RNEA call (bench_reference_dynamics.cpp) measured in the same run.
 #include <benchmark/benchmark.h>
 
-#include "cmtm/cmtm_derivatives.hpp"
-#include "cmtm/generators.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/multibody/generators.hpp"
 #include "serial_arm_fixture.hpp"
 
 namespace {

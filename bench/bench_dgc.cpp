@@ -2,9 +2,10 @@
 // baseline, and the gradient of a torque cost by DGC and by the Jacobian route.
 #include <benchmark/benchmark.h>
 
-#include "cmtm/dgc.hpp"
-#include "cmtm/generators.hpp"
-#include "cmtm/suleiman.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/multibody/generators.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
 
 namespace {
 

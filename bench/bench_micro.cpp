@@ -1,9 +1,9 @@
 // Micro benchmarks for developers: CMTM algebra, the light CMTM pass (FK + dynamics) and each Jacobian getter.
 #include <benchmark/benchmark.h>
 
-#include "cmtm/cmtm_derivatives.hpp"
-#include "cmtm/generators.hpp"
-#include "cmtm/random.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/multibody/generators.hpp"
+#include "cmtm/core/random.hpp"
 #include "serial_arm_fixture.hpp"
 
 namespace {

@@ -1,8 +1,8 @@
 // The benchmark arm: serial:N with a fixed seed, a random state and a CMTM workspace (shared by the suites).
 #pragma once
 
-#include "cmtm/cmtm_derivatives.hpp"
-#include "cmtm/generators.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/multibody/generators.hpp"
 
 namespace cmtm::bench {
 

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <ceres/version.h>
 
-#include "cmtm/version.hpp"
+#include "cmtm/core/version.hpp"
 
 namespace cmtm::cli {
 namespace {

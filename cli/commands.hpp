@@ -4,9 +4,9 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "cmtm/cost.hpp"
-#include "cmtm/quantity.hpp"
-#include "cmtm/state.hpp"
+#include "cmtm/gradient/cost.hpp"
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/multibody/state.hpp"
 
 namespace cmtm::cli {
 

@@ -2,8 +2,8 @@
 #include <memory>
 
 #include "build_info.hpp"
-#include "cmtm/json_model.hpp"
-#include "cmtm/quantity.hpp"
+#include "cmtm/io/json_model.hpp"
+#include "cmtm/derivatives/quantity.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "json_matrix.hpp"
@@ -11,6 +11,8 @@
 #include "model_options.hpp"
 #include "output_file.hpp"
 #include "state_options.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/method.hpp"
 
 namespace cmtm::cli {
 namespace {

@@ -2,9 +2,9 @@
 #include <memory>
 
 #include "build_info.hpp"
-#include "cmtm/dgc.hpp"
-#include "cmtm/error.hpp"
-#include "cmtm/json_model.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/io/json_model.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "json_matrix.hpp"
@@ -12,6 +12,9 @@
 #include "model_options.hpp"
 #include "output_file.hpp"
 #include "state_options.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
 
 namespace cmtm::cli {
 namespace {

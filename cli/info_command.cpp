@@ -2,7 +2,7 @@
 #include <fmt/core.h>
 #include <memory>
 
-#include "cmtm/json_model.hpp"
+#include "cmtm/io/json_model.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "model_options.hpp"

@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
-#include "cmtm/error.hpp"
-#include "cmtm/version.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/version.hpp"
 #include "build_info.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"

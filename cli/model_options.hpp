@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cmtm/model_source.hpp"
+#include "cmtm/io/model_source.hpp"
 
 namespace cmtm::cli {
 

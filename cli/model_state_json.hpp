@@ -3,8 +3,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cmtm/json_model.hpp"
-#include "cmtm/state.hpp"
+#include "cmtm/io/json_model.hpp"
+#include "cmtm/multibody/state.hpp"
+#include "cmtm/io/state_json.hpp"
 
 namespace cmtm::cli {
 

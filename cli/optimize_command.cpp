@@ -9,8 +9,8 @@
 #include <fmt/format.h>
 
 #include "build_info.hpp"
-#include "cmtm/error.hpp"
-#include "cmtm/motion_optimizer.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/motion/motion_optimizer.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "json_matrix.hpp"

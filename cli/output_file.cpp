@@ -6,7 +6,7 @@
 #include <iostream>
 #include <unistd.h>
 
-#include "cmtm/error.hpp"
+#include "cmtm/core/error.hpp"
 
 namespace cmtm::cli {
 

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "build_info.hpp"
-#include "cmtm/model_source.hpp"
+#include "cmtm/io/model_source.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "output_file.hpp"

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "build_info.hpp"
-#include "cmtm/error.hpp"
+#include "cmtm/core/error.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "output_file.hpp"

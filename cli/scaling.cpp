@@ -12,18 +12,21 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "cmtm/data.hpp"
-#include "cmtm/dgc.hpp"
-#include "cmtm/error.hpp"
-#include "cmtm/generators.hpp"
-#include "cmtm/model_source.hpp"
-#include "cmtm/parse.hpp"
-#include "cmtm/quantity.hpp"
-#include "cmtm/suleiman.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/multibody/generators.hpp"
+#include "cmtm/io/model_source.hpp"
+#include "cmtm/core/parse.hpp"
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 #ifdef CMTM_HAVE_PINOCCHIO
 #include "pinocchio_peer.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
 #endif
 
 namespace cmtm::cli {
@@ -55,7 +58,7 @@ struct Bench {
   }
   Model model;
   State state;
-  Data data;
+  RneaData<double> data;
   CmtmWorkspace cmtm;
   DgcWorkspace dgc;
   JacobianRouteWorkspace route;
@@ -115,7 +118,7 @@ Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
   }
 #endif
   run(b, figure, m);
-  if (m == "rnea") return b.data.reference.tau;
+  if (m == "rnea") return b.data.tau;
   if (figure == 3) return b.row;
   if (m == "jacobian-route") return b.route.gradient;
   return m == "dgc" ? b.dgc.gradient : b.grad;

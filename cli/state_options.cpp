@@ -1,4 +1,5 @@
 #include "state_options.hpp"
+#include "cmtm/io/state_json.hpp"
 
 namespace cmtm::cli {
 

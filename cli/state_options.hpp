@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "cmtm/state.hpp"
+#include "cmtm/multibody/state.hpp"
 
 namespace cmtm::cli {
 

@@ -7,10 +7,10 @@
 #include <set>
 
 #include "build_info.hpp"
-#include "cmtm/cost.hpp"
-#include "cmtm/error.hpp"
-#include "cmtm/quantity.hpp"
-#include "cmtm/suleiman.hpp"
+#include "cmtm/gradient/cost.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "model_options.hpp"
@@ -18,6 +18,8 @@
 #include "progress.hpp"
 #include "scaling.hpp"
 #include "validation.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/autodiff.hpp"
 
 namespace cmtm::cli {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cmtm/model.hpp"
+#include "cmtm/multibody/model.hpp"
 
 namespace cmtm::cli {
 

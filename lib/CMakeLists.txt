@@ -1,55 +1,85 @@
-# The cmtm library. Each heavy template instantiation (double, ceres::Jet) lives in its own .cpp so -j2 helps.
-add_library(cmtm
-  src/error.cpp
-  src/so3.cpp
-  src/model.cpp
-  src/state.cpp
-  src/generators.cpp
-  src/urdf_loader.cpp
-  src/json_read.cpp
-  src/json_model.cpp
-  src/model_source.cpp
-  src/random.cpp
-  src/parse.cpp
-  src/version.cpp
-  src/reference_dynamics_double.cpp
-  src/cmtm_algebra.cpp
-  src/joint_jet.cpp
-  src/cmtm_derivatives.cpp
-  src/quantity.cpp
-  src/finite_difference_reference.cpp
-  src/autodiff_reference.cpp
-  src/suleiman.cpp
-  src/cost.cpp
-  src/dgc.cpp
-  src/trajectory.cpp
-  src/geometry.cpp
-  src/scenario.cpp
-  src/motion_problem.cpp
-  src/motion_optimizer.cpp
-  src/inverse_kinematics.cpp
+# The cmtm library, in four targets by dependency (docs/architecture.md):
+#   cmtm_core       core, spatial, multibody, dynamics, derivatives, gradient   Eigen only
+#   cmtm_io         URDF, JSON models and states, model names                     + urdfdom (private), nlohmann-json
+#   cmtm_reference  finite differences and ceres::Jet autodiff of the reference   + Ceres (Jet)
+#   cmtm_motion     trajectories, geometry, scenarios, the L-BFGS driver           + Ceres (solver), cmtm_io
+# and cmtm (alias cmtm::cmtm), which links all four. Each heavy template instantiation (double, ceres::Jet)
+# lives in its own .cpp so that -j2 helps. Private headers stay in src/ and are not installed.
+function(cmtm_library name)
+  add_library(${name} ${ARGN})
+  add_library(cmtm::${name} ALIAS ${name})
+  target_include_directories(${name}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+  target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:cmtm_warnings>)
+endfunction()
+
+cmtm_library(cmtm_core
+  src/core/error.cpp
+  src/core/parse.cpp
+  src/core/random.cpp
+  src/core/version.cpp
+  src/spatial/so3.cpp
+  src/spatial/cmtm_algebra.cpp
+  src/multibody/model.cpp
+  src/multibody/state.cpp
+  src/multibody/generators.cpp
+  src/multibody/joint_jet.cpp
+  src/dynamics/reference_dynamics_double.cpp
+  src/derivatives/cmtm_derivatives.cpp
+  src/derivatives/quantity.cpp
+  src/derivatives/suleiman.cpp
+  src/gradient/cost.cpp
+  src/gradient/dgc.cpp
+  src/gradient/jacobian_route.cpp
 )
+add_dependencies(cmtm_core cmtm_git_revision)
+target_include_directories(cmtm_core PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
+target_link_libraries(cmtm_core PUBLIC Eigen3::Eigen)
+
+cmtm_library(cmtm_io
+  src/io/json_read.cpp
+  src/io/json_model.cpp
+  src/io/state_json.cpp
+  src/io/urdf_loader.cpp
+  src/io/model_source.cpp
+)
+target_link_libraries(cmtm_io PUBLIC cmtm_core nlohmann_json::nlohmann_json
+                              PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge)
+
+cmtm_library(cmtm_reference
+  src/reference/finite_difference.cpp
+  src/reference/autodiff.cpp
+  src/reference/method.cpp
+)
+# Only ceres/jet.h (header-only) is used here: the include path, not the solver library.
+target_include_directories(cmtm_reference PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(cmtm_reference PUBLIC cmtm_core)
+
+cmtm_library(cmtm_motion
+  src/motion/trajectory.cpp
+  src/motion/geometry.cpp
+  src/motion/scenario.cpp
+  src/motion/motion_problem.cpp
+  src/motion/motion_optimizer.cpp
+  src/motion/inverse_kinematics.cpp
+)
+target_link_libraries(cmtm_motion PUBLIC cmtm_core cmtm_io PRIVATE Ceres::ceres)
+
+add_library(cmtm INTERFACE)
 add_library(cmtm::cmtm ALIAS cmtm)
-add_dependencies(cmtm cmtm_git_revision)
-target_include_directories(cmtm PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
-target_include_directories(cmtm PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cmtm
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE $<BUILD_INTERFACE:cmtm_warnings> urdfdom::urdfdom_model console_bridge::console_bridge)
-# Ceres: ceres::Jet (autodiff references) and the GradientProblemSolver (motion_optimizer.cpp).
-target_link_libraries(cmtm PRIVATE Ceres::ceres)
+target_link_libraries(cmtm INTERFACE cmtm_core cmtm_io cmtm_reference cmtm_motion)
+
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _cmtm_bt)
 set(_cmtm_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_cmtm_bt}}")
 if(CMTM_NATIVE)
   string(APPEND _cmtm_flags " -march=native")
 endif()
 string(STRIP "${_cmtm_flags}" _cmtm_flags)
-set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS
   "CMTM_VERSION=\"${PROJECT_VERSION}\";CMTM_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${_cmtm_flags}\";CMTM_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 
-install(TARGETS cmtm EXPORT cmtmTargets
+install(TARGETS cmtm cmtm_core cmtm_io cmtm_reference cmtm_motion EXPORT cmtmTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

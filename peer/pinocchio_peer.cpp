@@ -7,7 +7,7 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
-#include "cmtm/error.hpp"
+#include "cmtm/core/error.hpp"
 
 namespace cmtm::peer {
 

@@ -7,8 +7,8 @@
 
 #include <memory>
 
-#include "cmtm/model.hpp"
-#include "cmtm/state.hpp"
+#include "cmtm/multibody/model.hpp"
+#include "cmtm/multibody/state.hpp"
 
 namespace cmtm::peer {
 

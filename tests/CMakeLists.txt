@@ -5,6 +5,8 @@ set(CMTM_FIXTURES_DIR ${CMAKE_SOURCE_DIR}/fixtures)
 function(cmtm_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE cmtm cmtm_warnings GTest::gtest_main)
+  # White-box tests read a few private headers (reference dynamics templates, JSON readers).
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/lib/src)
   target_compile_definitions(${name} PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

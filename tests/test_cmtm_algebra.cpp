@@ -3,9 +3,9 @@
 
 #include <functional>
 
-#include "cmtm/cmtm_algebra.hpp"
-#include "cmtm/random.hpp"
-#include "cmtm/so3.hpp"
+#include "cmtm/spatial/cmtm_algebra.hpp"
+#include "cmtm/core/random.hpp"
+#include "cmtm/spatial/so3.hpp"
 #include "test_support.hpp"
 
 using namespace cmtm;

@@ -5,10 +5,13 @@
 #include <iomanip>
 #include <sstream>
 
-#include "cmtm/generators.hpp"
-#include "cmtm/so3.hpp"
-#include "cmtm/quantity.hpp"
+#include "cmtm/multibody/generators.hpp"
+#include "cmtm/spatial/so3.hpp"
+#include "cmtm/derivatives/quantity.hpp"
 #include "test_support.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 
 using namespace cmtm;
 using cmtm::test::fixture;
@@ -140,7 +143,7 @@ TEST(FiniteDifferenceProtocol, TangentBaseHoldsTheBodyTwist) {
   EXPECT_LT(relativeError(c.jacobian, finiteDifferenceJacobian(model, s, q).jacobian), 1e-6);
   // N8: perturb the base orientation while keeping its world-frame twist: dq_body = R_+^T R dq_body.
   const double h = 1e-6;
-  Data data(model);
+  RneaData<double> data(model);
   Eigen::MatrixXd wrong(model.nv(), 3);
   for (int k = 0; k < 3; ++k) {
     Eigen::VectorXd t[2];
@@ -154,8 +157,8 @@ TEST(FiniteDifferenceProtocol, TangentBaseHoldsTheBodyTwist) {
       p.dq.segment<3>(3) = dR.transpose() * s.dq.segment<3>(3);
       p.ddq.segment<3>(0) = dR.transpose() * s.ddq.segment<3>(0);
       p.ddq.segment<3>(3) = dR.transpose() * s.ddq.segment<3>(3);
-      referenceInverseDynamics<double>(model, p.q, p.dq, p.ddq, delta, data.reference);
-      t[sign] = data.reference.tau;
+      referenceInverseDynamics<double>(model, p.q, p.dq, p.ddq, delta, data);
+      t[sign] = data.tau;
     }
     wrong.col(k) = (t[0] - t[1]) / (2 * h);
   }
@@ -169,17 +172,17 @@ TEST(CmtmForwardKinematics, ChainProductMatchesReferenceRecursion) {
     const State s = randomState(model, 301);
     CmtmWorkspace ws(model);
     computeCmtmDerivatives(model, s, ws);
-    Data data(model);
+    RneaData<double> data(model);
     const VectorXd tau = inverseDynamics(model, s, data);
     for (int j = 0; j < model.numLinks(); ++j) {
       const size_t u = static_cast<size_t>(j);
       const Cmtm& C = ws.world[u];
-      EXPECT_LT((C.T.R - data.reference.world[u].R).cwiseAbs().maxCoeff(), 1e-14) << spec;
-      EXPECT_LT(relativeError(C.T.p, data.reference.world[u].p), 1e-14) << spec;
-      EXPECT_LT(relativeError(C.v, data.reference.v[u]), 1e-14) << spec;
-      EXPECT_LT(relativeError(C.a, data.reference.a[u]), 1e-13) << spec;
+      EXPECT_LT((C.T.R - data.world[u].R).cwiseAbs().maxCoeff(), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.T.p, data.world[u].p), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.v, data.v[u]), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.a, data.a[u]), 1e-13) << spec;
     }
     EXPECT_LT(relativeError(ws.tau, tau), 1e-14) << spec;
-    EXPECT_LT(relativeError(ws.fw, data.reference.fw), 1e-14) << spec;
+    EXPECT_LT(relativeError(ws.fw, data.fw), 1e-14) << spec;
   }
 }

@@ -2,10 +2,13 @@
 // baseline against CMTM; no allocation in the DGC pass.
 #include <gtest/gtest.h>
 
-#include "cmtm/dgc.hpp"
-#include "cmtm/error.hpp"
-#include "cmtm/suleiman.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
 #include "test_support.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
 
 using namespace cmtm;
 using cmtm::test::fixture;

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "cmtm/geometry.hpp"
-#include "cmtm/random.hpp"
+#include "cmtm/motion/geometry.hpp"
+#include "cmtm/core/random.hpp"
 
 using namespace cmtm;
 

@@ -5,11 +5,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cmtm/error.hpp"
-#include "cmtm/generators.hpp"
-#include "cmtm/json_model.hpp"
-#include "cmtm/urdf_loader.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/multibody/generators.hpp"
+#include "cmtm/io/json_model.hpp"
+#include "cmtm/io/urdf_loader.hpp"
 #include "test_support.hpp"
+#include "cmtm/io/state_json.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 
 using namespace cmtm;
 using cmtm::test::fixture;
@@ -195,7 +197,7 @@ TEST_P(JsonRoundTrip, SummaryJsonLoadsBackToTheSameModel) {
   const Model b = modelFromJson(nlohmann::json::parse(j.dump()), "roundtrip");
   EXPECT_EQ(modelToJson(a).dump(), modelToJson(b).dump());
   const State s = randomState(a, 81);
-  Data da(a), db(b);
+  RneaData<double> da(a), db(b);
   EXPECT_EQ(inverseDynamics(a, s, da), inverseDynamics(b, s, db));  // bit-identical
 }
 

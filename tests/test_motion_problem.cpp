@@ -3,10 +3,10 @@
 // scenario that must converge to a motion meeting every constraint (the pipeline check, not a timing test).
 #include <gtest/gtest.h>
 
-#include "cmtm/error.hpp"
-#include "cmtm/inverse_kinematics.hpp"
-#include "cmtm/json_read.hpp"
-#include "cmtm/motion_optimizer.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/motion/inverse_kinematics.hpp"
+#include "io/json_read.hpp"
+#include "cmtm/motion/motion_optimizer.hpp"
 #include "test_support.hpp"
 
 using namespace cmtm;

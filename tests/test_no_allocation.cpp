@@ -5,11 +5,12 @@
 #include <cstdlib>
 #include <new>
 
-#include "cmtm/cmtm_derivatives.hpp"
-#include "cmtm/dgc.hpp"
-#include "cmtm/motion_problem.hpp"
-#include "cmtm/suleiman.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/motion/motion_problem.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
 #include "test_support.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -45,7 +46,7 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
   for (const char* spec : {"serial:20", "humanoid", "humanoid:tangent", "spherical:5", "tree:15"}) {
     const Model model = loadModel(spec);
     const State s = randomState(model, 1);
-    Data data(model);
+    RneaData<double> data(model);
     CmtmWorkspace ws(model);
     Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(model.numLinks() - 1).nv, 3 * model.nv());
     const Cost cost = parseCost(model, "torque,zmp:0.1,0.0,position:" + model.link(model.numLinks() - 1).name + ":0,0,1");

@@ -2,10 +2,10 @@
 // robots from example-robot-data and on our generators, to round-off. Runs under the ctest label `peer`.
 #include <gtest/gtest.h>
 
-#include "cmtm/cmtm_derivatives.hpp"
-#include "cmtm/dgc.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/gradient/dgc.hpp"
 #include "pinocchio_peer.hpp"
-#include "cmtm/error.hpp"
+#include "cmtm/core/error.hpp"
 #include "test_support.hpp"
 
 using namespace cmtm;

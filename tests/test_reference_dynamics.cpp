@@ -6,13 +6,14 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "cmtm/error.hpp"
-#include "cmtm/generators.hpp"
-#include "cmtm/json_model.hpp"
-#include "cmtm/random.hpp"
-#include "cmtm/so3.hpp"
-#include "cmtm/urdf_loader.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/multibody/generators.hpp"
+#include "cmtm/io/json_model.hpp"
+#include "cmtm/core/random.hpp"
+#include "cmtm/spatial/so3.hpp"
+#include "cmtm/io/urdf_loader.hpp"
 #include "test_support.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 
 using namespace cmtm;
 using cmtm::test::fixture;
@@ -79,11 +80,11 @@ TEST_P(EveryModel, PowerBalanceAlongTrajectory) {
     }
     return s;
   };
-  Data data(model);
+  RneaData<double> data(model);
   const auto energy = [&](double t) {
     const State s = modelState(t);
-    referenceForwardKinematics<double>(model, s.q, s.dq, s.ddq, VectorXd(), data.reference);
-    return kineticEnergy(model, data.reference) + potentialEnergy(model, data.reference);
+    referenceForwardKinematics<double>(model, s.q, s.dq, s.ddq, VectorXd(), data);
+    return kineticEnergy(model, data) + potentialEnergy(model, data);
   };
   for (double t : {0.0, 0.13, 0.31}) {
     const double h = 1e-5;
@@ -114,7 +115,7 @@ TEST(ReferenceDynamics, SingleRigidBodyMatchesNewtonEulerAtTheCom) {
   b.addLink(spec);
   const Model model = std::move(b).build();
   const State s = randomState(model, 32);
-  Data data(model);
+  RneaData<double> data(model);
   const VectorXd tau = inverseDynamics(model, s, data);
 
   const Matrix3d R = quaternionToRotation<double>(s.q.segment<4>(3));
@@ -132,7 +133,7 @@ TEST(ReferenceDynamics, SingleRigidBodyMatchesNewtonEulerAtTheCom) {
   EXPECT_LT(relativeError(tau, expected), 1e-14);
   Vector6d fw;
   fw << Fw, (p + R * c).cross(Fw) + nc;
-  EXPECT_LT(relativeError(data.reference.fw, fw), 1e-14);
+  EXPECT_LT(relativeError(data.fw, fw), 1e-14);
 }
 
 // Two-link planar arm (rotation about z, gravity along -y) against the closed-form M(q), Coriolis and gravity.
@@ -154,7 +155,7 @@ TEST(ReferenceDynamics, TwoLinkPlanarArmMatchesClosedForm) {
   b.addLink(link("l1", "", 0, m1, lc1, I1));
   b.addLink(link("l2", "l1", l1, m2, lc2, I2));
   const Model model = std::move(b).build();
-  Data data(model);
+  RneaData<double> data(model);
   Rng rng(41);
   for (int trial = 0; trial < 5; ++trial) {
     State s{Eigen::Vector2d(rng.uniform(-3, 3), rng.uniform(-3, 3)), Eigen::Vector2d(rng.uniform(-2, 2), rng.uniform(-2, 2)),
@@ -189,18 +190,18 @@ TEST(ReferenceDynamics, FixedJointMergingLeavesTorquesUnchanged) {
     u.dq[U.v_index] = a.dq[L.v_index];
     u.ddq[U.v_index] = a.ddq[L.v_index];
   }
-  Data dm(merged), du(unmerged);
+  RneaData<double> dm(merged), du(unmerged);
   const VectorXd tm = inverseDynamics(merged, a, dm), tu = inverseDynamics(unmerged, u, du);
   for (const Link& L : merged.links()) {
     if (L.nv == 0) continue;
     const Link& U = unmerged.link(unmerged.findLink(L.name));
     EXPECT_NEAR(tm[L.v_index], tu[U.v_index], 1e-12 * std::max(1.0, std::abs(tu[U.v_index]))) << L.joint_name;
   }
-  EXPECT_LT(relativeError(dm.reference.fw, du.reference.fw), 1e-13);
+  EXPECT_LT(relativeError(dm.fw, du.fw), 1e-13);
   // The merged link stays addressable, at the same world pose.
   const Frame neck = merged.frame("neck");
-  const Pose3d Tm = dm.reference.world[static_cast<size_t>(neck.link)] * neck.offset;
-  const Pose3d& Tu = du.reference.world[static_cast<size_t>(unmerged.findLink("neck"))];
+  const Pose3d Tm = dm.world[static_cast<size_t>(neck.link)] * neck.offset;
+  const Pose3d& Tu = du.world[static_cast<size_t>(unmerged.findLink("neck"))];
   EXPECT_LT((Tm.p - Tu.p).norm() + (Tm.R - Tu.R).norm(), 1e-13);
 }
 
@@ -219,7 +220,7 @@ TEST(ReferenceDynamics, CoordinateAndTangentSphericalJointsAgree) {
     t.dq.segment<3>(3 * i) = m.nu.tail<3>();
     t.ddq.segment<3>(3 * i) = m.nudot.tail<3>();
   }
-  Data dc(coord), dt(tan);
+  RneaData<double> dc(coord), dt(tan);
   const VectorXd tc = inverseDynamics(coord, c, dc), tt = inverseDynamics(tan, t, dt);
   for (int i = 0; i < 5; ++i) {
     const Matrix3d Jr = rightJacobian<double>(Vector3d(c.q.segment<3>(3 * i)));
@@ -230,11 +231,11 @@ TEST(ReferenceDynamics, CoordinateAndTangentSphericalJointsAgree) {
 TEST(ReferenceDynamics, ExternalWrenchEqualsRootJointForceInWorld) {
   for (const std::string spec : {"humanoid", "humanoid:tangent", "serial:5"}) {
     const Model model = loadModel(spec);
-    Data data(model);
+    RneaData<double> data(model);
     inverseDynamics(model, randomState(model, 71), data);
     const int r = model.roots()[0];
-    const Vector6d expected = data.reference.world[static_cast<size_t>(r)].actForce(data.reference.fJ[static_cast<size_t>(r)]);
-    EXPECT_LT(relativeError(data.reference.fw, expected), 1e-14) << spec;
+    const Vector6d expected = data.world[static_cast<size_t>(r)].actForce(data.fJ[static_cast<size_t>(r)]);
+    EXPECT_LT(relativeError(data.fw, expected), 1e-14) << spec;
   }
 }
 
@@ -250,9 +251,9 @@ TEST(ReferenceDynamics, ZmpOfAStandingBodyIsUnderItsCom) {
   const Model model = std::move(b).build();
   State x = neutralState(model);
   x.q.head<3>() = Vector3d(0.5, -0.4, 1.0);
-  Data data(model);
+  RneaData<double> data(model);
   inverseDynamics(model, x, data);
-  const Eigen::Vector2d zmp = zmpOnPlane(data.reference.fw, 0.05);
+  const Eigen::Vector2d zmp = zmpOnPlane(data.fw, 0.05);
   EXPECT_NEAR(zmp.x(), 0.6, 1e-14);
   EXPECT_NEAR(zmp.y(), -0.2, 1e-14);
 }
@@ -266,7 +267,7 @@ TEST(ReferenceDynamics, ZmpWithoutVerticalForceIsAnError) {
 
 TEST(ReferenceDynamics, WrongStateSizeIsAnError) {
   const Model model = loadModel("serial:3");
-  Data data(model);
+  RneaData<double> data(model);
   State s = randomState(model, 1);
   s.dq.resize(2);
   EXPECT_THROW(inverseDynamics(model, s, data), Error);

@@ -4,8 +4,9 @@
 
 #include <ceres/jet.h>
 
-#include "cmtm/reference_dynamics_impl.hpp"
+#include "dynamics/reference_dynamics_impl.hpp"
 #include "test_support.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 
 using namespace cmtm;
 using Jet = ceres::Jet<double, 4>;
@@ -14,7 +15,7 @@ namespace {
 
 // Jacobian of tau w.r.t. dq (which = 0) or ddq (which = 1), seeding four coordinates per pass.
 Eigen::MatrixXd jetJacobian(const Model& model, const State& s, int which) {
-  ReferenceWorkspace<Jet> ws(model);
+  RneaData<Jet> ws(model);
   const int nv = model.nv();
   Eigen::MatrixXd J(nv, nv);
   for (int k0 = 0; k0 < nv; k0 += 4) {
@@ -42,7 +43,7 @@ TEST(ReferenceJet, VelocityJacobianMatchesCentralDifferences) {
   for (const char* spec : {"tree:10", "humanoid:tangent"}) {
     const Model model = loadModel(spec);
     const State s = randomState(model, 92);
-    Data data(model);
+    RneaData<double> data(model);
     Eigen::MatrixXd fd(model.nv(), model.nv());
     const double h = 1e-6;
     for (int k = 0; k < model.nv(); ++k) {

@@ -3,8 +3,8 @@
 
 #include <Eigen/Geometry>
 
-#include "cmtm/random.hpp"
-#include "cmtm/so3.hpp"
+#include "cmtm/core/random.hpp"
+#include "cmtm/spatial/so3.hpp"
 
 using namespace cmtm;
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "cmtm/data.hpp"
-#include "cmtm/model_source.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/io/model_source.hpp"
 
 namespace cmtm::test {
 
@@ -26,7 +26,7 @@ inline double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) 
 
 // Joint-space mass matrix from unit accelerations: column k = tau(q, 0, e_k) - tau(q, 0, 0).
 inline Eigen::MatrixXd massMatrixFromRnea(const Model& model, const VectorXd& q) {
-  Data data(model);
+  RneaData<double> data(model);
   State s{q, VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())};
   const VectorXd bias = inverseDynamics(model, s, data);
   Eigen::MatrixXd M(model.nv(), model.nv());

@@ -2,9 +2,9 @@
 // the control points by DGC vs the Jacobian route vs finite differences of the cost.
 #include <gtest/gtest.h>
 
-#include "cmtm/error.hpp"
-#include "cmtm/random.hpp"
-#include "cmtm/trajectory.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/random.hpp"
+#include "cmtm/motion/trajectory.hpp"
 #include "test_support.hpp"
 
 using namespace cmtm;

@@ -1,0 +1,60 @@
+// The quantities whose Jacobians cmtm computes, named as on the command line:
+//   torque                  all joint torques (nv rows)
+//   torque-row:JOINT        the torque(s) of one joint (nv_j rows)
+//   joint-force:JOINT       joint constraint force fJ of the joint's child link, body frame (6 rows: F, n)
+//   inertial-force:LINK     inertial force f of a link incl. gravity, body frame (6 rows)
+//   link:LINK_OR_FRAME      body-frame pose/velocity/acceleration variation (18 rows: dx(6), dv(6), da(6));
+//                           its value is [p(3), R row-major(9), v(6), a(6)]
+//   link-world:LINK_OR_FRAME world position, velocity, acceleration of the frame origin (9 rows)
+//   wrench                  total external wrench, world frame (6 rows: F, n about the world origin)
+//   zmp[:h]                 ZMP on the plane z = h, default h = 0 (2 rows: x, y)
+// Jacobian columns are [delta q | delta dq | delta ddq] (3 nv), see cmtm_derivatives.hpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/multibody/model.hpp"
+#include "cmtm/multibody/state.hpp"
+
+namespace cmtm {
+
+enum class QuantityKind { Torque, TorqueRow, JointForce, InertialForce, Link, LinkWorld, Wrench, Zmp };
+
+struct Quantity {
+  QuantityKind kind = QuantityKind::Torque;
+  std::string name;  // as given, e.g. "torque-row:j1"
+  int link = -1;     // the link of TorqueRow, JointForce, InertialForce
+  Frame frame;       // Link, LinkWorld
+  double zmp_height = 0.0;
+};
+
+// Parses a quantity name against a model. Throws cmtm::Error for unknown names, links, joints or frames.
+Quantity parseQuantity(const Model& model, const std::string& name);
+// Rows of the quantity's Jacobian, and the length of its value vector.
+int jacobianRows(const Model& model, const Quantity& q);
+int valueSize(const Model& model, const Quantity& q);
+// Every quantity of a model, for validation: torque, wrench, zmp, and per link/joint the others.
+std::vector<Quantity> allQuantities(const Model& model);
+
+struct JacobianResult {
+  VectorXd value;            // the quantity at the state
+  Eigen::MatrixXd jacobian;  // rows x 3nv
+};
+
+// CMTM (spec §5): one computeCmtmDerivatives pass, then the quantity's getter.
+JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmWorkspace& ws);
+// The Suleiman baseline (suleiman.hpp): torque and torque-row quantities of 1-DOF-joint models only.
+JacobianResult suleimanJacobian(const Model& model, const State& state, const Quantity& q);
+
+}  // namespace cmtm
+
+namespace cmtm {
+
+// Names of the Jacobian rows, e.g. "tau[j1]", "dx.wx", "F.z" (documented order for eval output).
+std::vector<std::string> rowLabels(const Model& model, const Quantity& q);
+// Family name of a quantity kind: "torque", "torque-row", "joint-force", ...
+const char* familyName(QuantityKind kind);
+
+}  // namespace cmtm

@@ -1,0 +1,73 @@
+// Scalar costs of link motion, forces, torques and the ZMP at one state, and their partial derivatives
+// ("seeds") with respect to those quantities, which the decomposed gradient computation (dgc.hpp) turns into
+// the gradient w.r.t. (q, dq, ddq). A cost is a weighted sum of terms, written as a comma-separated list:
+//   torque                      1/2 sum_j tau_j^2
+//   torque:JOINT                1/2 tau_j^2 of one joint (Fig. 4 of the paper)
+//   joint-force:JOINT           1/2 |fJ|^2 (body frame)
+//   position:FRAME:x,y,z        1/2 |p - p*|^2 (world position of the frame origin)
+//   orientation:FRAME:r,p,y     1/2 ||R - R*||_F^2, R* from roll-pitch-yaw
+//   velocity:FRAME:v1,..,v6     1/2 |v - v*|^2 (body twist [nu; omega])
+//   acceleration:FRAME:a1,..,a6 1/2 |a - a*|^2 (body acceleration)
+//   zmp:px,py[,h]               1/2 |p_zmp - p*|^2 on the plane z = h (default 0)
+// each optionally followed by *W (weight, default 1), e.g. "torque*0.01,zmp:0,0.05*10".
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/multibody/model.hpp"
+
+namespace cmtm {
+
+enum class CostKind { Torque, TorqueJoint, JointForce, Position, Orientation, Velocity, Acceleration, Zmp };
+
+struct CostTerm {
+  CostKind kind = CostKind::Torque;
+  std::string text;
+  double weight = 1.0;
+  int link = -1;       // TorqueJoint, JointForce
+  Frame frame;         // Position .. Acceleration
+  Vector3d target3 = Vector3d::Zero();
+  Matrix3d target_rotation = Matrix3d::Identity();
+  Vector6d target6 = Vector6d::Zero();
+  Eigen::Vector2d zmp_target = Eigen::Vector2d::Zero();
+  double zmp_height = 0.0;
+};
+
+struct Cost {
+  std::string text;
+  std::vector<CostTerm> terms;
+  bool usesJointForces() const;  // torque or joint-force terms: DGC needs its root-to-leaf eta pass
+};
+
+Cost parseCost(const Model& model, const std::string& text);
+
+// One cost of every family on `model` (its last link and frame, a middle joint, the ZMP) and a mixed one;
+// used by `validate` and the tests.
+std::vector<std::string> validationCosts(const Model& model);
+
+// Partial derivatives of h w.r.t. the quantities of spec §6, per link (body frames) plus the world wrench.
+struct CostSeeds {
+  explicit CostSeeds(const Model& model);
+  void clear();
+  std::vector<Vector6d> g_x, g_v, g_a;  // link pose variation, velocity, acceleration
+  std::vector<Vector6d> g_f;            // inertial force
+  std::vector<Vector6d> g_J;            // joint constraint force
+  VectorXd g_tau;                       // joint torques (kept apart: DGC maps them to g_J = S g_tau)
+  Vector6d g_w = Vector6d::Zero();      // world external wrench
+  bool any_joint_force = false, any_wrench = false;  // g_J / g_w set (g_tau is tested separately)
+};
+
+// Link-pose seed of a partial g (world frame) w.r.t. the world position of a point fixed at `point` in the frame
+// of a link with world rotation R: the point p + R a moves by R (dnu + dtheta x a) under the body pose variation,
+// so the seed is [R^T g; a x R^T g].
+inline Vector6d pointPositionSeed(const Matrix3d& R, const Vector3d& point, const Vector3d& g) {
+  const Vector3d f = R.transpose() * g;
+  return stack<double>(f, point.cross(f));
+}
+
+// Value of the cost after computeCmtmDynamics, and its seeds (accumulated into `seeds`, which is cleared first).
+double evaluateCost(const Model& model, const CmtmWorkspace& ws, const Cost& cost, CostSeeds& seeds);
+
+}  // namespace cmtm

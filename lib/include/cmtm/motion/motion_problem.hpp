@@ -1,0 +1,85 @@
+// The trajectory-optimization problem of a scenario (paper §6.3): decision variables are the B-spline control
+// points that are free (the first three are held at the start configuration, so the motion starts at rest; the
+// last three are one shared point, so it ends at rest), and the cost is
+//   effort      1/2 w_e sum_t dt |tau(t)|^2
+//   smoothness  1/2 w_s sum_k |c_{k+1} - 2 c_k + c_{k-1}|^2 / h^3            (about 1/2 w_s int |ddq|^2 dt)
+//   torque      1/2 w_tau sum_t sum_i max(0, |tau_i(t)| - (1 - m_tau) tau_max,i)^2
+//   clearance   1/2 w_c sum_t sum_(capsule, shape) max(0, clearance + m_c - d(capsule, shape))^2
+//   via/target  1/2 w_v sum_v max(0, |p_ee(t_v) - p_v| - (1 - m_v) tol_v)^2
+// (squared hinges: each constraint is penalized only when violated, inside a safety margin m, so a converged
+// penalty solution meets the hard constraint). Per sample, the penalties' partials become DGC seeds (torques,
+// link poses for distances and the end effector) and the gradient w.r.t. the control points follows by the chain
+// rule (trajectory.hpp), by DGC or by the Jacobian route.
+#pragma once
+
+#include <vector>
+
+#include "cmtm/motion/scenario.hpp"
+#include "cmtm/motion/trajectory.hpp"
+
+namespace cmtm {
+
+// Hard-constraint status of a trajectory, evaluated on the samples.
+struct ConstraintReport {
+  VectorXd max_abs_torque;           // per velocity coordinate, over the samples
+  VectorXd torque_violation;         // max(0, max |tau_i| - tau_max,i)
+  double min_clearance = 0.0;        // min distance over samples, capsules and obstacles
+  double min_clearance_fine = 0.0;   // the same on a 4x finer time grid (between the optimization samples)
+  std::vector<double> via_error;     // |p_ee - p_v| per via point, then the target last
+  bool torque_ok = true, clearance_ok = true, via_ok = true;
+  bool feasible() const { return torque_ok && clearance_ok && via_ok; }
+};
+
+// The sampled trajectory: one row per optimization sample.
+struct SampledTrajectory {
+  std::vector<double> t;
+  Eigen::MatrixXd q, dq, ddq, tau;   // samples x nv
+  Eigen::MatrixXd end_effector;      // samples x 3 (world)
+  VectorXd min_distance;             // per sample
+  // Capsule end points in the world: [sample][capsule] -> (a, b)
+  std::vector<std::vector<std::pair<Vector3d, Vector3d>>> capsules;
+};
+
+class MotionProblem : private SampleCost {
+ public:
+  explicit MotionProblem(const Scenario& scenario);
+  const Scenario& scenario() const { return s_; }
+  const SplineTrajectory& spline() const { return spline_; }
+  const std::vector<double>& sampleTimes() const { return times_; }
+  int numParameters() const { return static_cast<int>(free_rows_ * n_); }
+
+  // Decision vector <-> control points (K x nv).
+  Eigen::MatrixXd controlPoints(const double* x) const;
+  VectorXd initialGuess() const;
+
+  // Cost at x; its gradient into `gradient` (numParameters) unless null. Not thread-safe (uses workspaces).
+  double evaluate(const double* x, double* gradient, GradientRoute route);
+
+  // Seconds spent in the clearance terms (distances and their seeds) since construction: the part of an
+  // evaluation that is the same for both gradient routes.
+  double geometrySeconds() const { return geometry_seconds_; }
+
+  // Current penalty weights (the optimizer raises those of violated constraints between rounds).
+  PenaltySettings& weights() { return w_; }
+
+  ConstraintReport constraints(const double* x);
+  SampledTrajectory sampled(const double* x);
+
+ private:
+  double evaluate(int index, double t, const State& state, const CmtmWorkspace& ws, CostSeeds& seeds) override;
+  void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
+  double smoothness(const Eigen::MatrixXd& control, Eigen::MatrixXd* gradient) const;
+  double minDistance(const CmtmWorkspace& ws) const;
+
+  const Scenario& s_;
+  SplineTrajectory spline_;
+  int n_, K_, free_rows_;
+  std::vector<double> times_;  // running samples, then one time per via point and the target
+  int running_ = 0;
+  PenaltySettings w_;
+  double geometry_seconds_ = 0.0;
+  TrajectoryWorkspace ws_;
+  Eigen::MatrixXd control_, gradient_;
+};
+
+}  // namespace cmtm

@@ -1,0 +1,69 @@
+// Trajectories for motion optimization (paper §2, spec §6 last paragraph): every joint coordinate is a uniform
+// cubic B-spline q_i(t) = sum_k B_k(t) c_{k,i} with knot spacing h over the horizon [0, (K - 3) h]; a trajectory
+// cost sums a per-sample cost (cost.hpp) over sample times, and its gradient w.r.t. the control points follows
+// by the chain rule dh/dc_k = sum_t [B_k dh/dq + dB_k dh/ddq + ddB_k dh/dddq], per sample from DGC (O(N)) or from
+// the CMTM Jacobians (the "without DGC" route). Spherical joints are splined in rotation-vector coordinates, as in
+// the paper; models with quaternion (tangent) joints are rejected.
+#pragma once
+
+#include <vector>
+
+#include "cmtm/gradient/cost.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
+
+namespace cmtm {
+
+class SplineTrajectory {
+ public:
+  // `coordinates` spline channels (= nv of a coordinate model), K >= 4 control points, knot spacing h > 0.
+  SplineTrajectory(int coordinates, int control_points, double knot_spacing);
+  int coordinates() const { return n_; }
+  int controlPoints() const { return K_; }
+  double horizon() const { return (K_ - 3) * h_; }
+
+  // The 4 basis functions active at t (clamped to the horizon) and their first and second time derivatives;
+  // `first` is the index of the first active control point.
+  void basis(double t, int& first, double B[4], double dB[4], double ddB[4]) const;
+  // q, dq, ddq at t for control points `control` (K x coordinates); the second form writes into `out` (sized).
+  State sample(const Eigen::MatrixXd& control, double t) const;
+  void sample(const Eigen::MatrixXd& control, double t, State& out) const;
+  // Adds dh/dc (K x n) for a sample at t with partials g = [dh/dq | dh/ddq | dh/dddq] (spec §6: dh/dc_k =
+  // B_k dh/dq + dB_k dh/ddq + ddB_k dh/dddq).
+  void accumulateGradient(double t, const VectorXd& g, Eigen::MatrixXd& gradient) const;
+
+ private:
+  int n_, K_;
+  double h_;
+};
+
+enum class GradientRoute { Dgc, Jacobian };
+const char* toString(GradientRoute route);
+
+// Buffers of a trajectory evaluation: one per route, and the sampled state.
+struct TrajectoryWorkspace {
+  explicit TrajectoryWorkspace(const Model& model);
+  DgcWorkspace dgc;
+  JacobianRouteWorkspace route;
+  State state;
+};
+
+// A per-sample cost that writes its own seeds: called after the CMTM pass at sample `index` (time `t`), it returns
+// h and fills `seeds` (cleared before the call). `ws` holds the kinematics, forces and torques at the sample.
+struct SampleCost {
+  virtual ~SampleCost() = default;
+  virtual double evaluate(int index, double t, const State& state, const CmtmWorkspace& ws, CostSeeds& seeds) = 0;
+};
+
+// Sum over `times` of the sample costs; if `gradient` is non-null, its gradient w.r.t. the control points (K x n)
+// by `route`. Without a gradient only the light CMTM pass runs. Throws cmtm::Error if the model has tangent joints
+// or the sizes do not match. Does not allocate once `ws` and `gradient` are sized.
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+// The same cost (cost.hpp) at every sample.
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, const Cost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+
+}  // namespace cmtm

@@ -1,0 +1,127 @@
+// The five joint types of spec §3.2, handled in one place: relative pose T_J(q), joint motion in the child
+// frame (nu = S dq, nudot = S ddq + Sdot dq) and the torque projection tau = S(q)^T f^J.
+// Templated on the scalar; `delta` (size nv, may be null) perturbs the configuration by q (+) delta:
+// additively for coordinate joints, by right multiplication exp(delta) for tangent joints (spec §9 FD protocol).
+#pragma once
+
+#include "cmtm/multibody/model.hpp"
+#include "cmtm/spatial/so3.hpp"
+
+namespace cmtm {
+
+template <class S>
+struct JointMotion {
+  Pose<S> T;                             // T_J(q): joint frame to child frame
+  Vec6<S> nu = Vec6<S>::Zero();          // S dq
+  Vec6<S> nudot = Vec6<S>::Zero();       // S ddq + Sdot dq
+  Mat3<S> Jr = Mat3<S>::Identity();      // J_r(phi) of a coordinate spherical/free joint, else I
+  Mat3<S> Jrdot = Mat3<S>::Zero();       // d/dt J_r
+};
+
+template <class S>
+void computeJointMotion(const Link& link, const double* q, const S* dq, const S* ddq, const S* delta,
+                        JointMotion<S>& m) {
+  using std::cos;
+  using std::sin;
+  const auto d = [&](int k) { return delta ? delta[k] : S(0); };
+  const auto vec3 = [](const S* x) { return Vec3<S>(x[0], x[1], x[2]); };
+  switch (link.type) {
+    case JointType::Fixed:
+      m = JointMotion<S>();
+      return;
+    case JointType::Revolute: {
+      const Vec3<S> s = link.axis.cast<S>();
+      const S th = S(q[0]) + d(0);
+      const Mat3<S> K = skew<S>(s);
+      m.T.R = Mat3<S>::Identity() + sin(th) * K + (S(1) - cos(th)) * (K * K);
+      m.T.p.setZero();
+      m.nu = stack<S>(Vec3<S>::Zero(), s * dq[0]);
+      m.nudot = stack<S>(Vec3<S>::Zero(), s * ddq[0]);
+      return;
+    }
+    case JointType::Prismatic: {
+      const Vec3<S> s = link.axis.cast<S>();
+      m.T.R.setIdentity();
+      m.T.p = s * (S(q[0]) + d(0));
+      m.nu = stack<S>(s * dq[0], Vec3<S>::Zero());
+      m.nudot = stack<S>(s * ddq[0], Vec3<S>::Zero());
+      return;
+    }
+    case JointType::Spherical: {
+      if (link.param == Parameterization::Tangent) {
+        m.T.R = quaternionToRotation<S>(q);
+        if (delta) m.T.R = m.T.R * expSO3<S>(vec3(delta));
+        m.T.p.setZero();
+        m.nu = stack<S>(Vec3<S>::Zero(), vec3(dq));
+        m.nudot = stack<S>(Vec3<S>::Zero(), vec3(ddq));
+        return;
+      }
+      const Vec3<S> phi(S(q[0]) + d(0), S(q[1]) + d(1), S(q[2]) + d(2));
+      const Vec3<S> phid = vec3(dq), phidd = vec3(ddq);
+      m.T.R = expSO3<S>(phi);
+      m.T.p.setZero();
+      m.Jr = rightJacobian<S>(phi);
+      m.Jrdot = rightJacobianDerivative<S>(phi, phid);
+      m.nu = stack<S>(Vec3<S>::Zero(), m.Jr * phid);
+      m.nudot = stack<S>(Vec3<S>::Zero(), m.Jrdot * phid + m.Jr * phidd);
+      return;
+    }
+    case JointType::Free: {
+      if (link.param == Parameterization::Tangent) {
+        const Pose<S> T0{quaternionToRotation<S>(q + 3), Vec3<S>(S(q[0]), S(q[1]), S(q[2]))};
+        if (delta) {
+          // T0 * exp(delta^) with delta = [dnu; dw]: exp = (exp(dw^), J_l(dw) dnu), J_l(w) = J_r(-w).
+          const Vec3<S> dv = vec3(delta), dw = vec3(delta + 3);
+          m.T = T0 * Pose<S>{expSO3<S>(dw), rightJacobian<S>(Vec3<S>(-dw)) * dv};
+        } else {
+          m.T = T0;
+        }
+        for (int k = 0; k < 6; ++k) {
+          m.nu[k] = dq[k];
+          m.nudot[k] = ddq[k];
+        }
+        return;
+      }
+      const Vec3<S> p(S(q[0]) + d(0), S(q[1]) + d(1), S(q[2]) + d(2));
+      const Vec3<S> phi(S(q[3]) + d(3), S(q[4]) + d(4), S(q[5]) + d(5));
+      const Vec3<S> pd = vec3(dq), pdd = vec3(ddq), phid = vec3(dq + 3), phidd = vec3(ddq + 3);
+      m.T.R = expSO3<S>(phi);
+      m.T.p = p;
+      m.Jr = rightJacobian<S>(phi);
+      m.Jrdot = rightJacobianDerivative<S>(phi, phid);
+      const Vec3<S> w = m.Jr * phid;
+      const Vec3<S> RtPd = m.T.R.transpose() * pd;
+      // S = blkdiag(R^T, J_r), Sdot = blkdiag(-w^ R^T, Jrdot) (spec §3.2).
+      m.nu = stack<S>(RtPd, w);
+      m.nudot = stack<S>(m.T.R.transpose() * pdd - w.cross(RtPd), m.Jrdot * phid + m.Jr * phidd);
+      return;
+    }
+  }
+}
+
+// tau = S(q)^T f for the joint of `link`, written to tau[0 .. nv).
+template <class S>
+void projectJointForce(const Link& link, const JointMotion<S>& m, const Vec6<S>& f, S* tau) {
+  switch (link.type) {
+    case JointType::Fixed: return;
+    case JointType::Revolute: tau[0] = link.axis.cast<S>().dot(angular(f)); return;
+    case JointType::Prismatic: tau[0] = link.axis.cast<S>().dot(linear(f)); return;
+    case JointType::Spherical: {
+      const Vec3<S> t = m.Jr.transpose() * angular(f);  // J_r = I for tangent joints
+      for (int k = 0; k < 3; ++k) tau[k] = t[k];
+      return;
+    }
+    case JointType::Free: {
+      const Vec3<S> F = m.T.R * linear(f);  // coordinates: dual of the world-frame position rate
+      const Vec3<S> n = m.Jr.transpose() * angular(f);
+      const bool tangent = link.param == Parameterization::Tangent;
+      for (int k = 0; k < 3; ++k) {
+        tau[k] = tangent ? f[k] : F[k];
+        tau[3 + k] = tangent ? f[3 + k] : n[k];
+      }
+      return;
+    }
+  }
+}
+
+}  // namespace cmtm

@@ -1,0 +1,135 @@
+// Immutable robot model: links in parent-before-child order, each with the joint that connects it to its
+// parent (spec §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmWorkspace, ...).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cmtm/spatial/spatial_algebra.hpp"
+
+namespace cmtm {
+
+enum class JointType { Revolute, Prismatic, Fixed, Spherical, Free };
+
+// How a spherical or free joint is parameterized (spec §3.2). Other joint types ignore it.
+//  Coordinates: rotation vector phi (free: [p_world; phi]); q, dq, ddq are the vector and its time derivatives.
+//  Tangent: q a unit quaternion [qx,qy,qz,qw] (free: [x,y,z,qx,qy,qz,qw]); dq the child-frame angular velocity
+//           (free: body twist [nu; omega]); variations are right-multiplicative.
+enum class Parameterization { Coordinates, Tangent };
+
+const char* toString(JointType type);
+const char* toString(Parameterization param);
+// Parses "revolute", "continuous" (= revolute), "prismatic", "fixed", "spherical", "free"/"floating".
+std::optional<JointType> parseJointType(const std::string& name);
+// Parses "coordinates"/"coord" and "tangent".
+std::optional<Parameterization> parseParameterization(const std::string& name);
+
+// Sizes of the configuration (nq) and velocity (nv) of one joint.
+int jointNq(JointType type, Parameterization param);
+int jointNv(JointType type);
+
+struct Link {
+  std::string name;
+  int parent = -1;  // -1: attached to the world
+  std::vector<int> children;
+
+  std::string joint_name;
+  JointType type = JointType::Fixed;
+  Parameterization param = Parameterization::Coordinates;
+  Pose3d offset;                  // constant T_off from the parent frame to the joint frame
+  Vector3d axis = Vector3d::UnitZ();  // unit axis of a revolute or prismatic joint (child frame)
+
+  RigidInertia inertia;  // mass, COM and rotational inertia about the COM, in the link frame
+
+  int q_index = 0, nq = 0;  // slice of the configuration vector
+  int v_index = 0, nv = 0;  // slice of the velocity / acceleration vectors
+};
+
+// A named frame rigidly attached to a link (e.g. a URDF link merged away through a fixed joint).
+struct Frame {
+  std::string name;
+  int link = 0;
+  Pose3d offset;  // pose of the frame in the link frame
+};
+
+class Model {
+ public:
+  const std::string& name() const { return name_; }
+  const std::vector<Link>& links() const { return links_; }
+  const Link& link(int i) const { return links_[static_cast<size_t>(i)]; }
+  int numLinks() const { return static_cast<int>(links_.size()); }
+  const std::vector<Frame>& frames() const { return frames_; }
+  const Vector3d& gravity() const { return gravity_; }
+  int nq() const { return nq_; }
+  int nv() const { return nv_; }
+  double totalMass() const;
+  // Links with parent -1, in order.
+  const std::vector<int>& roots() const { return roots_; }
+
+  // Index of the link with this name, or -1.
+  int findLink(const std::string& name) const;
+  // A link or an extra frame by name, as (link index, pose in the link frame). Throws cmtm::Error if absent.
+  Frame frame(const std::string& name) const;
+
+ private:
+  friend class ModelBuilder;
+  std::string name_;
+  std::vector<Link> links_;
+  std::vector<Frame> frames_;
+  std::vector<int> roots_;
+  Vector3d gravity_ = Vector3d(0, 0, -9.81);
+  int nq_ = 0, nv_ = 0;
+};
+
+// What a caller supplies for one link; ModelBuilder checks it and fills the derived fields.
+struct LinkSpec {
+  std::string name;
+  std::string parent;  // empty: attached to the world
+  std::string joint_name;
+  JointType type = JointType::Fixed;
+  Parameterization param = Parameterization::Coordinates;
+  Pose3d offset;
+  Vector3d axis = Vector3d::UnitZ();
+  RigidInertia inertia;
+};
+
+// Assembles a Model link by link (parents first). Every add* validates its input and throws cmtm::Error naming
+// the link or frame and the problem: duplicate or unknown names, a zero axis, NaN/Inf, a negative mass, an
+// inertia that is not symmetric positive semi-definite, a rotation that is not orthonormal.
+class ModelBuilder {
+ public:
+  explicit ModelBuilder(std::string name = "robot");
+  ModelBuilder& setGravity(const Vector3d& g);
+  ModelBuilder& addLink(const LinkSpec& spec);
+  ModelBuilder& addFrame(const std::string& name, const std::string& link, const Pose3d& offset);
+  int numLinks() const { return model_.numLinks(); }
+  Model build() &&;
+
+ private:
+  Model model_;
+};
+
+// Checks that (mass, inertia about the COM) is physical: finite, mass >= 0, inertia symmetric PSD.
+// Throws cmtm::Error with a message naming the problem (no context prefix).
+void validateInertia(const RigidInertia& inertia);
+// Checks that R is a rotation to 1e-9 and all entries finite.
+void validatePose(const Pose3d& pose);
+
+}  // namespace cmtm
+
+namespace cmtm {
+
+// The same rigid body described in another frame: `in` is given in frame B, T is the pose of B in frame A.
+RigidInertia transformInertia(const RigidInertia& in, const Pose3d& T);
+// Two rigid bodies welded together, both described in the same frame.
+RigidInertia combineInertia(const RigidInertia& a, const RigidInertia& b);
+
+// The LinkSpec that reproduces link `index` of `model` (used to rebuild or re-export a model).
+LinkSpec linkSpec(const Model& model, int index);
+
+// The model with a free (tangent, Pinocchio free-flyer convention) joint at the root: a fixed root joint becomes
+// free; otherwise a massless link "floating_base" is inserted above the roots. Throws if already free-floating.
+Model withFloatingBase(const Model& model);
+
+}  // namespace cmtm

@@ -1,0 +1,20 @@
+// Forward-mode automatic differentiation of the reference dynamics with ceres::Jet (kAutodiffChunk directions per
+// sweep, so 3 nv / kAutodiffChunk sweeps per result): exact to rounding, independent of the CMTM algebra. The
+// Jet instantiation of the reference templates lives in this target (cmtm_reference), so cmtm_core needs no Ceres.
+#pragma once
+
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/gradient/cost.hpp"
+
+namespace cmtm {
+
+// Directions propagated per forward sweep.
+inline constexpr int kAutodiffChunk = 8;
+
+// Jacobian of quantity `q` at `state` (rows x 3 nv) and its value.
+JacobianResult autodiffJacobian(const Model& model, const State& state, const Quantity& q);
+
+// Value of `cost` at `state`; fills `gradient` (3 nv), resizing it.
+double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient);
+
+}  // namespace cmtm

@@ -1,0 +1,19 @@
+// Central finite differences of the reference dynamics (dynamics/reference_dynamics.hpp): the independent
+// reference every analytic Jacobian and gradient is checked against. Protocol of docs/theory.md §9: coordinate
+// joints are perturbed additively, tangent joints by right multiplication q exp(+-h e_k) with the child-frame
+// velocity held; pose outputs are compared as body-frame variations. 2 (3 nv) reference RNEA calls per result.
+#pragma once
+
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/gradient/cost.hpp"
+
+namespace cmtm {
+
+// Jacobian of quantity `q` at `state` (rows x 3 nv, columns [dq | d(dq) | d(ddq)]) and its value.
+JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, const Quantity& q, double step = 1e-6);
+
+// Value of `cost` at `state`; fills `gradient` (3 nv: [dh/dq | dh/ddq | dh/dddq]), resizing it.
+double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
+                                double step = 1e-6);
+
+}  // namespace cmtm

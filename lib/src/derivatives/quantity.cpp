@@ -1,0 +1,219 @@
+#include "cmtm/derivatives/quantity.hpp"
+
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
+#include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
+
+namespace cmtm {
+namespace {
+
+// A joint by joint name, or by the name of its child link.
+int findJoint(const Model& model, const std::string& name, const std::string& quantity) {
+  for (int i = 0; i < model.numLinks(); ++i)
+    if (model.link(i).joint_name == name) return i;
+  const int i = model.findLink(name);
+  if (i >= 0) return i;
+  throw Error("quantity '" + quantity + "': no joint named '" + name + "' in model '" + model.name() + "'");
+}
+
+}  // namespace
+
+Quantity parseQuantity(const Model& model, const std::string& name) {
+  Quantity q;
+  q.name = name;
+  const size_t colon = name.find(':');
+  const std::string kind = name.substr(0, colon);
+  const std::string arg = colon == std::string::npos ? "" : name.substr(colon + 1);
+  const auto needArg = [&] {
+    if (arg.empty()) throw Error("quantity '" + name + "': expected " + kind + ":NAME");
+  };
+  if (kind == "torque" && arg.empty()) {
+    q.kind = QuantityKind::Torque;
+  } else if (kind == "torque-row") {
+    needArg();
+    q.kind = QuantityKind::TorqueRow;
+    q.link = findJoint(model, arg, name);
+    if (model.link(q.link).nv == 0) throw Error("quantity '" + name + "': joint '" + arg + "' is fixed (no torque)");
+  } else if (kind == "joint-force") {
+    needArg();
+    q.kind = QuantityKind::JointForce;
+    q.link = findJoint(model, arg, name);
+  } else if (kind == "inertial-force") {
+    needArg();
+    q.kind = QuantityKind::InertialForce;
+    q.link = model.findLink(arg);
+    if (q.link < 0) throw Error("quantity '" + name + "': no link named '" + arg + "'");
+  } else if (kind == "link" || kind == "link-world") {
+    needArg();
+    q.kind = kind == "link" ? QuantityKind::Link : QuantityKind::LinkWorld;
+    q.frame = model.frame(arg);
+    q.link = q.frame.link;
+  } else if (kind == "wrench" && arg.empty()) {
+    q.kind = QuantityKind::Wrench;
+  } else if (kind == "zmp") {
+    q.kind = QuantityKind::Zmp;
+    if (!arg.empty()) {
+      const std::optional<double> h = parseDouble(arg);
+      if (!h) throw Error("quantity '" + name + "': '" + arg + "' is not a plane height");
+      q.zmp_height = *h;
+    }
+  } else {
+    throw Error("unknown quantity '" + name +
+                "' (expected torque, torque-row:JOINT, joint-force:JOINT, inertial-force:LINK, link:FRAME, "
+                "link-world:FRAME, wrench, zmp[:h])");
+  }
+  return q;
+}
+
+int jacobianRows(const Model& model, const Quantity& q) {
+  switch (q.kind) {
+    case QuantityKind::Torque: return model.nv();
+    case QuantityKind::TorqueRow: return model.link(q.link).nv;
+    case QuantityKind::Link: return 18;
+    case QuantityKind::LinkWorld: return 9;
+    case QuantityKind::Zmp: return 2;
+    default: return 6;
+  }
+}
+
+int valueSize(const Model& model, const Quantity& q) {
+  return q.kind == QuantityKind::Link ? 24 : jacobianRows(model, q);
+}
+
+std::vector<Quantity> allQuantities(const Model& model) {
+  std::vector<std::string> names = {"torque", "wrench", "zmp:0.05"};
+  for (const Link& L : model.links()) {
+    if (L.nv > 0) names.push_back("torque-row:" + L.joint_name);
+    names.push_back("joint-force:" + L.joint_name);
+    names.push_back("inertial-force:" + L.name);
+    names.push_back("link:" + L.name);
+    names.push_back("link-world:" + L.name);
+  }
+  for (const Frame& f : model.frames()) {
+    names.push_back("link:" + f.name);
+    names.push_back("link-world:" + f.name);
+  }
+  std::vector<Quantity> out;
+  for (const std::string& n : names) out.push_back(parseQuantity(model, n));
+  return out;
+}
+
+JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmWorkspace& ws) {
+  computeCmtmDerivatives(model, state, ws);
+  JacobianResult r;
+  r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
+  r.value.resize(valueSize(model, q));
+  const size_t u = static_cast<size_t>(q.link);
+  switch (q.kind) {
+    case QuantityKind::Torque:
+      r.value = ws.tau;
+      torqueJacobian(model, ws, r.jacobian);
+      break;
+    case QuantityKind::TorqueRow:
+      r.value = ws.tau.segment(model.link(q.link).v_index, model.link(q.link).nv);
+      torqueRowJacobian(model, ws, q.link, r.jacobian);
+      break;
+    case QuantityKind::JointForce:
+      r.value = ws.fJ[u];
+      jointForceJacobian(model, ws, q.link, r.jacobian);
+      break;
+    case QuantityKind::InertialForce:
+      r.value = ws.f[u];
+      inertialForceJacobian(model, ws, q.link, r.jacobian);
+      break;
+    case QuantityKind::Wrench:
+      r.value = ws.fw;
+      wrenchJacobian(model, ws, r.jacobian);
+      break;
+    case QuantityKind::Zmp:
+      r.value = zmpOnPlane(ws.fw, q.zmp_height);
+      zmpJacobian(model, ws, q.zmp_height, r.jacobian);
+      break;
+    case QuantityKind::Link:
+    case QuantityKind::LinkWorld: {
+      const Cmtm C = frameCmtm(ws, q.frame);
+      const Vector3d nu = linear(C.v), w = angular(C.v);
+      r.value.head<3>() = C.T.p;
+      if (q.kind == QuantityKind::Link) {
+        for (int i = 0; i < 3; ++i)
+          for (int c = 0; c < 3; ++c) r.value[3 + 3 * i + c] = C.T.R(i, c);
+        r.value.segment<6>(12) = C.v;
+        r.value.segment<6>(18) = C.a;
+        linkJacobian(model, ws, q.frame, r.jacobian);
+      } else {
+        r.value.segment<3>(3) = C.T.R * nu;
+        r.value.segment<3>(6) = C.T.R * (linear(C.a) + w.cross(nu));
+        linkWorldJacobian(model, ws, q.frame, r.jacobian);
+      }
+      break;
+    }
+  }
+  return r;
+}
+
+JacobianResult suleimanJacobian(const Model& model, const State& state, const Quantity& q) {
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    throw Error("method suleiman computes the quantities torque and torque-row only, not '" + q.name + "'");
+  SuleimanWorkspace ws(model);
+  JacobianResult r;
+  RneaData<double> data(model);
+  const VectorXd& tau = inverseDynamics(model, state, data);
+  r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
+  if (q.kind == QuantityKind::Torque) {
+    r.value = tau;
+    suleimanTorqueJacobian(model, state, ws, r.jacobian);
+  } else {
+    r.value = tau.segment(model.link(q.link).v_index, 1);
+    suleimanTorqueRow(model, state, q.link, ws, r.jacobian);
+  }
+  return r;
+}
+
+}  // namespace cmtm
+
+namespace cmtm {
+
+const char* familyName(QuantityKind kind) {
+  switch (kind) {
+    case QuantityKind::Torque: return "torque";
+    case QuantityKind::TorqueRow: return "torque-row";
+    case QuantityKind::JointForce: return "joint-force";
+    case QuantityKind::InertialForce: return "inertial-force";
+    case QuantityKind::Link: return "link";
+    case QuantityKind::LinkWorld: return "link-world";
+    case QuantityKind::Wrench: return "wrench";
+    case QuantityKind::Zmp: return "zmp";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> rowLabels(const Model& model, const Quantity& q) {
+  std::vector<std::string> out;
+  const auto jointRows = [&](const Link& L) {
+    for (int k = 0; k < L.nv; ++k)
+      out.push_back("tau[" + L.joint_name + (L.nv > 1 ? "." + std::to_string(k) : "") + "]");
+  };
+  const auto withPrefix = [&](std::initializer_list<const char*> prefixes, std::initializer_list<const char*> axes) {
+    for (const char* p : prefixes)
+      for (const char* a : axes) out.push_back(std::string(p) + "." + a);
+  };
+  switch (q.kind) {
+    case QuantityKind::Torque:
+      for (const Link& L : model.links()) jointRows(L);
+      break;
+    case QuantityKind::TorqueRow: jointRows(model.link(q.link)); break;
+    case QuantityKind::JointForce:
+    case QuantityKind::InertialForce:
+    case QuantityKind::Wrench: withPrefix({"F", "n"}, {"x", "y", "z"}); break;
+    case QuantityKind::Link:
+      withPrefix({"dx.v", "dx.w", "dv.v", "dv.w", "da.v", "da.w"}, {"x", "y", "z"});
+      break;
+    case QuantityKind::LinkWorld: withPrefix({"p", "dp", "ddp"}, {"x", "y", "z"}); break;
+    case QuantityKind::Zmp: out = {"zmp.x", "zmp.y"}; break;
+  }
+  return out;
+}
+
+}  // namespace cmtm

@@ -1,0 +1,102 @@
+// Definitions of the reference dynamics templates. Include only in the .cpp that instantiates a scalar type.
+#pragma once
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/dynamics/reference_dynamics.hpp"
+
+namespace cmtm {
+
+template <class S>
+RneaData<S>::RneaData(const Model& model)
+    : joint(static_cast<size_t>(model.numLinks())),
+      relative(joint.size()),
+      world(joint.size()),
+      v(joint.size(), Vec6<S>::Zero()),
+      a(joint.size(), Vec6<S>::Zero()),
+      f(joint.size(), Vec6<S>::Zero()),
+      fJ(joint.size(), Vec6<S>::Zero()),
+      tau(VecX<S>::Zero(model.nv())) {}
+
+namespace detail {
+template <class S>
+void checkSizes(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq, const VecX<S>& delta) {
+  if (q.size() != model.nq() || dq.size() != model.nv() || ddq.size() != model.nv() ||
+      (delta.size() != 0 && delta.size() != model.nv()))
+    throw Error("state size mismatch: model '" + model.name() + "' has nq = " + std::to_string(model.nq()) +
+                ", nv = " + std::to_string(model.nv()));
+}
+}  // namespace detail
+
+// spec §3.1: v_j = jX_p v_p + nu_j, a_j = jX_p a_p + nudot_j + v_j x nu_j.
+template <class S>
+void referenceForwardKinematics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
+                                const VecX<S>& delta, RneaData<S>& ws) {
+  detail::checkSizes(model, q, dq, ddq, delta);
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    const size_t u = static_cast<size_t>(j);
+    JointMotion<S>& m = ws.joint[u];
+    computeJointMotion<S>(L, q.data() + L.q_index, dq.data() + L.v_index, ddq.data() + L.v_index,
+                          delta.size() ? delta.data() + L.v_index : nullptr, m);
+    ws.relative[u] = L.offset.template cast<S>() * m.T;
+    if (L.parent < 0) {
+      ws.world[u] = ws.relative[u];
+      ws.v[u] = m.nu;
+      ws.a[u] = m.nudot;
+    } else {
+      const size_t p = static_cast<size_t>(L.parent);
+      ws.world[u] = ws.world[p] * ws.relative[u];
+      ws.v[u] = ws.relative[u].actMotionInverse(ws.v[p]) + m.nu;
+      ws.a[u] = ws.relative[u].actMotionInverse(ws.a[p]) + m.nudot + crossMotion<S>(ws.v[u], m.nu);
+    }
+  }
+}
+
+// spec §4: f_j = M_j(a_j - g_j) + v_j x* M_j v_j;  f^J_j = f_j + sum_c X*_c f^J_c;  tau_j = S_j^T f^J_j.
+template <class S>
+void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
+                              const VecX<S>& delta, RneaData<S>& ws) {
+  referenceForwardKinematics<S>(model, q, dq, ddq, delta, ws);
+  const Vec3<S> g = model.gravity().cast<S>();
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const RigidInertia& M = model.link(j).inertia;
+    const Vec6<S> gj = stack<S>(ws.world[u].R.transpose() * g, Vec3<S>::Zero());
+    ws.f[u] = M.apply<S>(Vec6<S>(ws.a[u] - gj)) + crossForce<S>(ws.v[u], M.apply<S>(ws.v[u]));
+    ws.fJ[u] = ws.f[u];
+  }
+  ws.fw.setZero();
+  for (int j = model.numLinks() - 1; j >= 0; --j) {
+    const Link& L = model.link(j);
+    const size_t u = static_cast<size_t>(j);
+    if (L.parent >= 0)
+      ws.fJ[static_cast<size_t>(L.parent)] += ws.relative[u].actForce(ws.fJ[u]);
+    else
+      ws.fw += ws.world[u].actForce(ws.fJ[u]);
+    projectJointForce<S>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
+  }
+}
+
+template <class S>
+S kineticEnergy(const Model& model, const RneaData<S>& ws) {
+  S e = S(0);
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Vec6<S>& v = ws.v[static_cast<size_t>(j)];
+    e += S(0.5) * v.dot(model.link(j).inertia.apply<S>(v));
+  }
+  return e;
+}
+
+template <class S>
+S potentialEnergy(const Model& model, const RneaData<S>& ws) {
+  S e = S(0);
+  const Vec3<S> g = model.gravity().cast<S>();
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    const Pose<S>& T = ws.world[static_cast<size_t>(j)];
+    e -= S(L.inertia.mass) * g.dot(T.R * L.inertia.com.cast<S>() + T.p);
+  }
+  return e;
+}
+
+}  // namespace cmtm

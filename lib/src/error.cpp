@@ -1,9 +1,0 @@
-#include "cmtm/error.hpp"
-
-namespace cmtm {
-
-void rethrowWithContext(const std::string& context, const Error& inner) {
-  throw Error(context + ": " + inner.what());
-}
-
-}  // namespace cmtm

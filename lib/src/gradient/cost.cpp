@@ -1,0 +1,211 @@
+#include "cmtm/gradient/cost.hpp"
+
+#include <sstream>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
+#include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/spatial/so3.hpp"
+
+namespace cmtm {
+namespace {
+
+bool startsWithLetter(const std::string& s) { return !s.empty() && std::isalpha(static_cast<unsigned char>(s[0])); }
+
+std::vector<double> parseNumbers(const std::string& list, const std::string& term) {
+  std::vector<double> out;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const std::optional<double> x = parseDouble(item);
+    if (!x) throw Error("cost term '" + term + "': '" + item + "' is not a number");
+    out.push_back(*x);
+  }
+  return out;
+}
+
+int findJointLink(const Model& model, const std::string& name, const std::string& term) {
+  for (int i = 0; i < model.numLinks(); ++i)
+    if (model.link(i).joint_name == name || (model.link(i).name == name)) return i;
+  throw Error("cost term '" + term + "': no joint named '" + name + "'");
+}
+
+CostTerm parseTerm(const Model& model, std::string text) {
+  CostTerm t;
+  t.text = text;
+  const size_t star = text.rfind('*');
+  if (star != std::string::npos) {
+    const std::vector<double> w = parseNumbers(text.substr(star + 1), t.text);
+    if (w.size() != 1 || w[0] < 0) throw Error("cost term '" + t.text + "': weight must be one number >= 0");
+    t.weight = w[0];
+    text = text.substr(0, star);
+  }
+  const size_t c1 = text.find(':');
+  const std::string kind = text.substr(0, c1);
+  const std::string rest = c1 == std::string::npos ? "" : text.substr(c1 + 1);
+  const auto frameAndNumbers = [&](size_t count) {
+    const size_t c2 = rest.find(':');
+    if (c2 == std::string::npos) throw Error("cost term '" + t.text + "': expected " + kind + ":FRAME:values");
+    t.frame = model.frame(rest.substr(0, c2));
+    t.link = t.frame.link;
+    const std::vector<double> v = parseNumbers(rest.substr(c2 + 1), t.text);
+    if (v.size() != count)
+      throw Error("cost term '" + t.text + "': expected " + std::to_string(count) + " numbers after the frame");
+    return v;
+  };
+  if (kind == "torque" && rest.empty()) {
+    t.kind = CostKind::Torque;
+  } else if (kind == "torque") {
+    t.kind = CostKind::TorqueJoint;
+    t.link = findJointLink(model, rest, t.text);
+    if (model.link(t.link).nv == 0) throw Error("cost term '" + t.text + "': joint is fixed");
+  } else if (kind == "joint-force") {
+    t.kind = CostKind::JointForce;
+    t.link = findJointLink(model, rest, t.text);
+  } else if (kind == "position") {
+    t.kind = CostKind::Position;
+    const auto v = frameAndNumbers(3);
+    t.target3 = Vector3d(v[0], v[1], v[2]);
+  } else if (kind == "orientation") {
+    t.kind = CostKind::Orientation;
+    const auto v = frameAndNumbers(3);
+    t.target_rotation = rotationFromRpy(Vector3d(v[0], v[1], v[2]));
+  } else if (kind == "velocity" || kind == "acceleration") {
+    t.kind = kind == "velocity" ? CostKind::Velocity : CostKind::Acceleration;
+    const auto v = frameAndNumbers(6);
+    for (int k = 0; k < 6; ++k) t.target6[k] = v[static_cast<size_t>(k)];
+  } else if (kind == "zmp") {
+    t.kind = CostKind::Zmp;
+    const std::vector<double> v = parseNumbers(rest, t.text);
+    if (v.size() != 2 && v.size() != 3) throw Error("cost term '" + t.text + "': expected zmp:px,py[,h]");
+    t.zmp_target = Eigen::Vector2d(v[0], v[1]);
+    if (v.size() == 3) t.zmp_height = v[2];
+  } else {
+    throw Error("unknown cost term '" + t.text +
+                "' (expected torque, torque:JOINT, joint-force:JOINT, position:FRAME:x,y,z, orientation:FRAME:r,p,y, "
+                "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W)");
+  }
+  return t;
+}
+
+}  // namespace
+
+bool Cost::usesJointForces() const {
+  for (const CostTerm& t : terms)
+    if (t.kind == CostKind::Torque || t.kind == CostKind::TorqueJoint || t.kind == CostKind::JointForce) return true;
+  return false;
+}
+
+Cost parseCost(const Model& model, const std::string& text) {
+  Cost cost;
+  cost.text = text;
+  // Split on commas; a piece that does not start with a letter continues the previous term's number list.
+  std::vector<std::string> pieces;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (startsWithLetter(item) || pieces.empty())
+      pieces.push_back(item);
+    else
+      pieces.back() += "," + item;
+  }
+  for (const std::string& p : pieces) cost.terms.push_back(parseTerm(model, p));
+  if (cost.terms.empty()) throw Error("empty cost");
+  return cost;
+}
+
+std::vector<std::string> validationCosts(const Model& model) {
+  const Link& last = model.link(model.numLinks() - 1);
+  std::string joint;
+  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  for (int i = 0; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  const std::string frame = model.frames().empty() ? last.name : model.frames().back().name;
+  return {"torque",
+          "torque:" + joint,
+          "joint-force:" + joint,
+          "position:" + frame + ":0.1,-0.2,0.3",
+          "orientation:" + last.name + ":0.3,-0.1,0.7",
+          "velocity:" + frame + ":0.1,0.2,-0.3,0.4,0.5,-0.6",
+          "acceleration:" + last.name + ":1,-1,0.5,0.2,0.1,-0.3",
+          "zmp:0.05,-0.02,0.01",
+          "torque*0.01,zmp:0.05,-0.02*10,position:" + frame + ":0.1,0.2,0.3*3,joint-force:" + joint + "*0.5"};
+}
+
+CostSeeds::CostSeeds(const Model& model)
+    : g_x(static_cast<size_t>(model.numLinks())),
+      g_v(g_x.size()),
+      g_a(g_x.size()),
+      g_f(g_x.size()),
+      g_J(g_x.size()),
+      g_tau(model.nv()) {
+  clear();
+}
+
+void CostSeeds::clear() {
+  for (auto* v : {&g_x, &g_v, &g_a, &g_f, &g_J})
+    for (Vector6d& x : *v) x.setZero();
+  g_tau.setZero();
+  g_w.setZero();
+  any_joint_force = any_wrench = false;
+}
+
+double evaluateCost(const Model& model, const CmtmWorkspace& ws, const Cost& cost, CostSeeds& seeds) {
+  seeds.clear();
+  double h = 0.0;
+  for (const CostTerm& t : cost.terms) {
+    const double w = t.weight;
+    const size_t u = static_cast<size_t>(t.link);
+    // Partials of a frame quantity map to its link: delta x_f = Ad(off)^-1 delta x_j, so g_j = X*(off) g_f.
+    const auto toLink = [&](const Vector6d& gf) { return t.frame.offset.actForce(gf); };
+    switch (t.kind) {
+      case CostKind::Torque:
+        h += 0.5 * w * ws.tau.squaredNorm();
+        seeds.g_tau += w * ws.tau;
+        break;
+      case CostKind::TorqueJoint: {
+        const Link& L = model.link(t.link);
+        h += 0.5 * w * ws.tau.segment(L.v_index, L.nv).squaredNorm();
+        seeds.g_tau.segment(L.v_index, L.nv) += w * ws.tau.segment(L.v_index, L.nv);
+        break;
+      }
+      case CostKind::JointForce:
+        h += 0.5 * w * ws.fJ[u].squaredNorm();
+        seeds.g_J[u] += w * ws.fJ[u];
+        seeds.any_joint_force = true;
+        break;
+      case CostKind::Position:
+      case CostKind::Orientation:
+      case CostKind::Velocity:
+      case CostKind::Acceleration: {
+        const Cmtm C = frameCmtm(ws, t.frame);
+        if (t.kind == CostKind::Position) {
+          const Vector3d e = C.T.p - t.target3;
+          h += 0.5 * w * e.squaredNorm();
+          seeds.g_x[u] += pointPositionSeed(ws.world[u].T.R, t.frame.offset.p, w * e);
+        } else if (t.kind == CostKind::Orientation) {
+          h += 0.5 * w * (C.T.R - t.target_rotation).squaredNorm();
+          const Matrix3d B = C.T.R.transpose() * t.target_rotation;
+          const Vector3d vee(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));  // 2 vee(B)
+          seeds.g_x[u] += toLink(w * stack<double>(Vector3d::Zero(), -vee));
+        } else {
+          const Vector6d e = (t.kind == CostKind::Velocity ? C.v : C.a) - t.target6;
+          h += 0.5 * w * e.squaredNorm();
+          (t.kind == CostKind::Velocity ? seeds.g_v : seeds.g_a)[u] += toLink(w * e);
+        }
+        break;
+      }
+      case CostKind::Zmp: {
+        const Eigen::Vector2d e = zmpOnPlane(ws.fw, t.zmp_height) - t.zmp_target;
+        h += 0.5 * w * e.squaredNorm();
+        seeds.g_w += zmpPartial(ws.fw, t.zmp_height).transpose() * (w * e);
+        seeds.any_wrench = true;
+        break;
+      }
+    }
+  }
+  return h;
+}
+
+}  // namespace cmtm

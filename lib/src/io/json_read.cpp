@@ -1,0 +1,95 @@
+#include "io/json_read.hpp"
+
+#include <cmath>
+#include <fstream>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/multibody/model.hpp"
+#include "cmtm/spatial/so3.hpp"
+
+namespace cmtm::json_read {
+
+using nlohmann::json;
+
+double number(const json& j, const std::string& path) {
+  if (!j.is_number()) throw Error(path + ": expected a number");
+  const double x = j.get<double>();
+  if (!std::isfinite(x)) throw Error(path + ": not finite");
+  return x;
+}
+
+double numberAtLeast(const json& j, const std::string& path, double min, bool strict) {
+  const double x = number(j, path);
+  if (strict ? !(x > min) : !(x >= min))
+    throw Error(path + ": must be " + (strict ? "> " : ">= ") + std::to_string(min) + " (got " + std::to_string(x) + ")");
+  return x;
+}
+
+long integer(const json& j, const std::string& path) {
+  if (!j.is_number_integer()) throw Error(path + ": expected an integer");
+  return j.get<long>();
+}
+
+std::string string(const json& j, const std::string& path) {
+  if (!j.is_string()) throw Error(path + ": expected a string");
+  return j.get<std::string>();
+}
+
+Vector3d vec3(const json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 3) throw Error(path + ": expected an array of 3 numbers");
+  Vector3d v;
+  for (int k = 0; k < 3; ++k) v[k] = number(j[static_cast<size_t>(k)], path + "[" + std::to_string(k) + "]");
+  return v;
+}
+
+VectorXd vector(const json& j, const std::string& path) {
+  if (!j.is_array()) throw Error(path + ": expected an array of numbers");
+  VectorXd v(static_cast<Eigen::Index>(j.size()));
+  for (size_t k = 0; k < j.size(); ++k) v[static_cast<Eigen::Index>(k)] = number(j[k], path + "[" + std::to_string(k) + "]");
+  return v;
+}
+
+Matrix3d mat3(const json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 3) throw Error(path + ": expected a 3x3 array of arrays");
+  Matrix3d m;
+  for (int r = 0; r < 3; ++r) m.row(r) = vec3(j[static_cast<size_t>(r)], path + "[" + std::to_string(r) + "]");
+  return m;
+}
+
+void checkKeys(const json& j, const std::string& path, const std::set<std::string>& allowed) {
+  if (!j.is_object()) throw Error(path + ": expected an object");
+  for (const auto& item : j.items())
+    if (!allowed.count(item.key())) throw Error(path + "." + item.key() + ": unknown field");
+}
+
+const json& require(const json& j, const std::string& key, const std::string& path) {
+  if (!j.contains(key)) throw Error(path + ": missing field '" + key + "'");
+  return j.at(key);
+}
+
+Pose3d origin(const json& j, const std::string& path) {
+  checkKeys(j, path, {"xyz", "rpy", "rotation"});
+  Pose3d T;
+  if (j.contains("xyz")) T.p = vec3(j.at("xyz"), path + ".xyz");
+  if (j.contains("rpy") && j.contains("rotation")) throw Error(path + ": give either 'rpy' or 'rotation', not both");
+  if (j.contains("rpy")) T.R = rotationFromRpy(vec3(j.at("rpy"), path + ".rpy"));
+  if (j.contains("rotation")) T.R = mat3(j.at("rotation"), path + ".rotation");
+  try {
+    validatePose(T);
+  } catch (const Error& e) {
+    rethrowWithContext(path, e);
+  }
+  return T;
+}
+
+json parseFile(const std::string& file, const std::string& what) {
+  std::ifstream in(file);
+  if (!in) throw Error(file + ": cannot open " + what + " file");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw Error(file + ": malformed JSON: " + e.what());
+  }
+}
+
+}  // namespace cmtm::json_read

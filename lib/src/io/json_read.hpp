@@ -1,0 +1,30 @@
+// Validating readers for the JSON file formats (models, scenarios): each takes the value and its path in the
+// document ("links[2].joint.axis", "obstacles[1].shapes[0].radius") and throws cmtm::Error naming that path.
+#pragma once
+
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cmtm/spatial/spatial_algebra.hpp"
+
+namespace cmtm::json_read {
+
+double number(const nlohmann::json& j, const std::string& path);
+// A number >= `min` (or > `min` when `strict`).
+double numberAtLeast(const nlohmann::json& j, const std::string& path, double min, bool strict);
+long integer(const nlohmann::json& j, const std::string& path);
+std::string string(const nlohmann::json& j, const std::string& path);
+Vector3d vec3(const nlohmann::json& j, const std::string& path);
+VectorXd vector(const nlohmann::json& j, const std::string& path);
+Matrix3d mat3(const nlohmann::json& j, const std::string& path);
+// `xyz` plus either `rpy` or a 3x3 `rotation`.
+Pose3d origin(const nlohmann::json& j, const std::string& path);
+// j must be an object whose keys are all in `allowed` (catches typos).
+void checkKeys(const nlohmann::json& j, const std::string& path, const std::set<std::string>& allowed);
+const nlohmann::json& require(const nlohmann::json& j, const std::string& key, const std::string& path);
+// Parses a whole file, "FILE: malformed JSON: ..." otherwise.
+nlohmann::json parseFile(const std::string& file, const std::string& what);
+
+}  // namespace cmtm::json_read

@@ -1,0 +1,168 @@
+#include "cmtm/io/urdf_loader.hpp"
+
+#include <cmath>
+#include <console_bridge/console.h>
+#include <fstream>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/spatial/so3.hpp"
+
+namespace cmtm {
+namespace {
+
+// Collects urdfdom's console_bridge messages while parsing, so that they become our error text instead of
+// lines on the user's terminal.
+class CapturedLog : public console_bridge::OutputHandler {
+ public:
+  CapturedLog() { console_bridge::useOutputHandler(this); }
+  ~CapturedLog() override { console_bridge::restorePreviousOutputHandler(); }
+  CapturedLog(const CapturedLog&) = delete;
+  CapturedLog& operator=(const CapturedLog&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors.push_back(text);
+    else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN) warnings.push_back(text);
+  }
+  std::string joined() const {
+    std::string s;
+    for (const std::string& m : errors) s += (s.empty() ? "" : "; ") + m;
+    return s.empty() ? "urdfdom rejected the file" : s;
+  }
+  std::vector<std::string> errors, warnings;
+};
+
+Pose3d toPose(const urdf::Pose& p) {
+  const Eigen::Vector4d q(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w);
+  return Pose3d{quaternionToRotation<double>(q / q.norm()), Vector3d(p.position.x, p.position.y, p.position.z)};
+}
+
+// The URDF <inertial> of a link, in the link frame; massless when absent.
+RigidInertia toInertia(const urdf::Link& link) {
+  if (!link.inertial) return RigidInertia{};
+  const urdf::Inertial& in = *link.inertial;
+  Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  const RigidInertia local{in.mass, Vector3d::Zero(), I};
+  try {
+    validateInertia(local);
+  } catch (const Error& e) {
+    rethrowWithContext("link '" + link.name + "'", e);
+  }
+  return transformInertia(local, toPose(in.origin));
+}
+
+// One body of our model: a URDF link with a moving joint plus every link welded to it by fixed joints.
+struct Body {
+  LinkSpec spec;
+  std::vector<std::pair<std::string, Pose3d>> frames;  // merged URDF links and their pose in this body
+};
+
+struct Builder {
+  std::vector<Body> bodies;
+  std::vector<std::string>* warnings;
+
+  // Adds URDF link `link` whose frame is at `pose` in body `body` (or starts a new body when body < 0).
+  void visit(const urdf::Link& link, int body, const Pose3d& pose) {
+    for (const urdf::JointSharedPtr& jp : link.child_joints) {
+      const urdf::Joint& j = *jp;
+      const urdf::LinkConstSharedPtr child = [&] {
+        for (const urdf::LinkSharedPtr& c : link.child_links)
+          if (c->name == j.child_link_name) return urdf::LinkConstSharedPtr(c);
+        throw Error("joint '" + j.name + "': child link '" + j.child_link_name + "' not found");
+      }();
+      const Pose3d origin = toPose(j.parent_to_joint_origin_transform);
+      const std::string where = "joint '" + j.name + "'";
+      if (!origin.p.allFinite() || !origin.R.allFinite()) throw Error(where + ": origin is not finite");
+      if (j.mimic && warnings)
+        warnings->push_back(where + " mimics '" + j.mimic->joint_name + "': loaded as an independent joint");
+      const Pose3d child_pose = pose * origin;
+      if (j.type == urdf::Joint::FIXED) {
+        Body& b = bodies[static_cast<size_t>(body)];
+        b.spec.inertia = combineInertia(b.spec.inertia, transformInertia(toInertia(*child), child_pose));
+        b.frames.emplace_back(child->name, child_pose);
+        visit(*child, body, child_pose);
+        continue;
+      }
+      Body nb;
+      nb.spec.name = child->name;
+      nb.spec.parent = bodies[static_cast<size_t>(body)].spec.name;
+      nb.spec.joint_name = j.name;
+      nb.spec.offset = child_pose;
+      nb.spec.axis = Vector3d(j.axis.x, j.axis.y, j.axis.z);
+      switch (j.type) {
+        case urdf::Joint::REVOLUTE:
+        case urdf::Joint::CONTINUOUS: nb.spec.type = JointType::Revolute; break;
+        case urdf::Joint::PRISMATIC: nb.spec.type = JointType::Prismatic; break;
+        case urdf::Joint::FLOATING:
+          nb.spec.type = JointType::Free;
+          nb.spec.param = Parameterization::Tangent;
+          break;
+        case urdf::Joint::PLANAR: throw Error(where + ": planar joints are not supported");
+        default: throw Error(where + ": unknown joint type");
+      }
+      if ((nb.spec.type == JointType::Revolute || nb.spec.type == JointType::Prismatic) &&
+          (!nb.spec.axis.allFinite() || nb.spec.axis.norm() < 1e-12))
+        throw Error(where + ": axis is zero or not finite");
+      nb.spec.inertia = toInertia(*child);
+      bodies.push_back(nb);
+      visit(*child, static_cast<int>(bodies.size()) - 1, Pose3d::identity());
+    }
+  }
+};
+
+}  // namespace
+
+Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOptions& options,
+                std::vector<std::string>* warnings) {
+  urdf::ModelInterfaceSharedPtr urdf_model;
+  {
+    CapturedLog log;
+    try {
+      urdf_model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      throw Error(source + ": invalid URDF: " + e.what());
+    }
+    // urdfdom sometimes logs an error yet returns a model (e.g. an unparsable mass becomes 0): never accept that.
+    if (!urdf_model || !log.errors.empty()) throw Error(source + ": invalid URDF: " + log.joined());
+    if (warnings)
+      for (const std::string& w : log.warnings) warnings->push_back("urdfdom: " + w);
+  }
+  try {
+    const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
+    if (!root) throw Error("no root link");
+    Builder builder{{}, warnings};
+    Body base;
+    base.spec.name = root->name;
+    base.spec.joint_name = "root_joint";
+    base.spec.type = JointType::Fixed;
+    base.spec.inertia = toInertia(*root);
+    builder.bodies.push_back(base);
+    builder.visit(*root, 0, Pose3d::identity());
+
+    ModelBuilder b(urdf_model->getName().empty() ? source : urdf_model->getName());
+    for (const Body& body : builder.bodies) {
+      try {
+        b.addLink(body.spec);
+      } catch (const Error& e) {
+        rethrowWithContext("joint '" + body.spec.joint_name + "'", e);
+      }
+    }
+    for (const Body& body : builder.bodies)
+      for (const auto& [name, pose] : body.frames) b.addFrame(name, body.spec.name, pose);
+    Model model = std::move(b).build();
+    return options.floating_base ? withFloatingBase(model) : model;
+  } catch (const Error& e) {
+    rethrowWithContext(source, e);
+  }
+}
+
+Model loadUrdf(const std::string& path, const UrdfOptions& options, std::vector<std::string>* warnings) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open URDF file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseUrdf(ss.str(), path, options, warnings);
+}
+
+}  // namespace cmtm

@@ -1,0 +1,137 @@
+#include "cmtm/motion/geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cmtm {
+namespace {
+
+// Closest-point parameter of x on the segment a + s (b - a).
+double segmentParameter(const Vector3d& a, const Vector3d& b, const Vector3d& x) {
+  const Vector3d d = b - a;
+  const double dd = d.squaredNorm();
+  return dd > 0 ? std::clamp((x - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+}
+
+// Unit vector from y to x; at coincidence (the centre of a sphere, a point on a capsule's axis) any direction is a
+// valid subgradient: take one that is perpendicular to `axis` if given.
+Vector3d unitFrom(const Vector3d& y, const Vector3d& x, const Vector3d& axis = Vector3d::Zero()) {
+  const Vector3d d = x - y;
+  const double n = d.norm();
+  if (n > 1e-300) return d / n;
+  const Vector3d e = std::abs(axis.x()) < 0.9 * axis.norm() ? Vector3d::UnitX() : Vector3d::UnitY();
+  return axis.isZero(0.0) ? Vector3d::UnitZ() : Vector3d(axis.cross(e).normalized());
+}
+
+// Inside a box the signed distance is the max of the six face depths +-x_k - h_k (box frame), so along a segment
+// that crosses the interior its minimum usually sits where two faces tie: opposite faces of one axis (the
+// mid-plane, where the distance is locally constant) or faces of two axes. There the envelope gradient is not
+// either face's normal but the combination lambda n_i + (1 - lambda) n_j whose slope along the segment is zero.
+Vector3d boxInteriorNormal(const Shape& box, const Vector3d& x, const Vector3d& d) {
+  const Vector3d xl = box.rotation.transpose() * (x - box.center);
+  const Vector3d dl = box.rotation.transpose() * d;
+  double depth[6], slope[6];
+  for (int f = 0; f < 6; ++f) {
+    const int k = f / 2;
+    const double sg = f % 2 ? -1.0 : 1.0;
+    depth[f] = sg * xl[k] - box.half_extents[k];
+    slope[f] = sg * dl[k];
+  }
+  const double top = *std::max_element(depth, depth + 6);
+  int down = -1, up = -1;  // the active faces with the most negative and the most positive slope
+  for (int f = 0; f < 6; ++f) {
+    if (depth[f] < top - 1e-8) continue;
+    if (down < 0 || slope[f] < slope[down]) down = f;
+    if (up < 0 || slope[f] > slope[up]) up = f;
+  }
+  const auto normal = [&](int f) { return Vector3d(box.rotation.col(f / 2) * (f % 2 ? -1.0 : 1.0)); };
+  if (!(slope[down] < 0 && slope[up] > 0)) return normal(slope[down] >= 0 ? down : up);
+  const double lambda = slope[up] / (slope[up] - slope[down]);
+  return lambda * normal(down) + (1.0 - lambda) * normal(up);
+}
+
+}  // namespace
+
+Vector3d Shape::boundCenter() const { return kind == ShapeKind::Capsule ? Vector3d(0.5 * (a + b)) : center; }
+
+double Shape::boundRadius() const {
+  switch (kind) {
+    case ShapeKind::Sphere: return radius;
+    case ShapeKind::Capsule: return 0.5 * (b - a).norm() + radius;
+    case ShapeKind::Box: return half_extents.norm();
+  }
+  return 0.0;
+}
+
+double pointDistance(const Shape& shape, const Vector3d& x, Vector3d& gradient) {
+  switch (shape.kind) {
+    case ShapeKind::Sphere:
+      gradient = unitFrom(shape.center, x);
+      return (x - shape.center).norm() - shape.radius;
+    case ShapeKind::Capsule: {
+      const Vector3d c = shape.a + segmentParameter(shape.a, shape.b, x) * (shape.b - shape.a);
+      gradient = unitFrom(c, x, shape.b - shape.a);
+      return (x - c).norm() - shape.radius;
+    }
+    case ShapeKind::Box: {
+      // Box frame: q = |x_local| - h. Outside: distance to the clamped point; inside: minus the nearest face depth.
+      const Vector3d xl = shape.rotation.transpose() * (x - shape.center);
+      const Vector3d q = xl.cwiseAbs() - shape.half_extents;
+      const Vector3d sign = xl.unaryExpr([](double v) { return v < 0 ? -1.0 : 1.0; });
+      const Vector3d outside = q.cwiseMax(0.0);
+      const double out = outside.norm();
+      if (out > 0) {
+        gradient = shape.rotation * (sign.cwiseProduct(outside) / out);
+        return out;
+      }
+      int k = 0;
+      const double depth = q.maxCoeff(&k);
+      gradient = shape.rotation.col(k) * sign[k];
+      return depth;
+    }
+  }
+  return 0.0;
+}
+
+double capsuleDistanceLowerBound(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape) {
+  const Vector3d c = shape.boundCenter();
+  return (a + segmentParameter(a, b, c) * (b - a) - c).norm() - shape.boundRadius() - radius;
+}
+
+CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape) {
+  const Vector3d d = b - a;
+  const auto f = [&](double s) {
+    Vector3d n;
+    return pointDistance(shape, a + s * d, n);
+  };
+  double s = 0.0;
+  if (shape.kind == ShapeKind::Sphere) {
+    s = segmentParameter(a, b, shape.center);
+  } else {
+    // Golden-section search of the convex f on [0, 1] to |interval| < 1e-11, then the better end point if that
+    // wins (so minima at s = 0 or 1 are found exactly).
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double lo = 0.0, hi = 1.0, x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo), f1 = f(x1), f2 = f(x2);
+    while (hi - lo > 1e-11) {
+      if (f1 <= f2) {
+        hi = x2, x2 = x1, f2 = f1, x1 = hi - r * (hi - lo), f1 = f(x1);
+      } else {
+        lo = x1, x1 = x2, f1 = f2, x2 = lo + r * (hi - lo), f2 = f(x2);
+      }
+    }
+    s = 0.5 * (lo + hi);
+    double best = f(s);
+    for (double end : {0.0, 1.0})
+      if (const double fe = f(end); fe <= best) best = fe, s = end;
+  }
+  CapsuleDistance r;
+  Vector3d n;
+  r.s = s;
+  r.distance = pointDistance(shape, a + s * d, n) - radius;
+  if (shape.kind == ShapeKind::Box && s > 0 && s < 1 && r.distance + radius < 0) n = boxInteriorNormal(shape, a + s * d, d);
+  r.grad_a = (1.0 - s) * n;
+  r.grad_b = s * n;
+  return r;
+}
+
+}  // namespace cmtm

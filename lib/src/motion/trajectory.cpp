@@ -1,0 +1,128 @@
+#include "cmtm/motion/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
+
+namespace cmtm {
+
+SplineTrajectory::SplineTrajectory(int coordinates, int control_points, double knot_spacing)
+    : n_(coordinates), K_(control_points), h_(knot_spacing) {
+  if (coordinates < 1) throw Error("spline: need at least one coordinate");
+  if (control_points < 4) throw Error("spline: a cubic B-spline needs at least 4 control points");
+  if (!(knot_spacing > 0) || !std::isfinite(knot_spacing)) throw Error("spline: knot spacing must be positive");
+}
+
+void SplineTrajectory::basis(double t, int& first, double B[4], double dB[4], double ddB[4]) const {
+  const double x = std::clamp(t, 0.0, horizon()) / h_;
+  const int s = std::min(static_cast<int>(std::floor(x)), K_ - 4);
+  const double u = x - s, v = 1.0 - u;
+  first = s;
+  // Uniform cubic B-spline segment in u in [0, 1]; derivatives in t carry 1/h and 1/h^2.
+  B[0] = v * v * v / 6;
+  B[1] = (3 * u * u * u - 6 * u * u + 4) / 6;
+  B[2] = (-3 * u * u * u + 3 * u * u + 3 * u + 1) / 6;
+  B[3] = u * u * u / 6;
+  const double ih = 1.0 / h_, ih2 = ih * ih;
+  dB[0] = -v * v / 2 * ih;
+  dB[1] = (3 * u * u - 4 * u) / 2 * ih;
+  dB[2] = (-3 * u * u + 2 * u + 1) / 2 * ih;
+  dB[3] = u * u / 2 * ih;
+  ddB[0] = v * ih2;
+  ddB[1] = (3 * u - 2) * ih2;
+  ddB[2] = (-3 * u + 1) * ih2;
+  ddB[3] = u * ih2;
+}
+
+State SplineTrajectory::sample(const Eigen::MatrixXd& control, double t) const {
+  State s{VectorXd::Zero(n_), VectorXd::Zero(n_), VectorXd::Zero(n_)};
+  sample(control, t, s);
+  return s;
+}
+
+void SplineTrajectory::sample(const Eigen::MatrixXd& control, double t, State& s) const {
+  if (control.rows() != K_ || control.cols() != n_)
+    throw Error("spline: control points must be " + std::to_string(K_) + " x " + std::to_string(n_));
+  int first = 0;
+  double B[4], dB[4], ddB[4];
+  basis(t, first, B, dB, ddB);
+  s.q.setZero();
+  s.dq.setZero();
+  s.ddq.setZero();
+  for (int k = 0; k < 4; ++k) {
+    s.q.noalias() += B[k] * control.row(first + k).transpose();
+    s.dq.noalias() += dB[k] * control.row(first + k).transpose();
+    s.ddq.noalias() += ddB[k] * control.row(first + k).transpose();
+  }
+}
+
+void SplineTrajectory::accumulateGradient(double t, const VectorXd& g, Eigen::MatrixXd& gradient) const {
+  int first = 0;
+  double B[4], dB[4], ddB[4];
+  basis(t, first, B, dB, ddB);
+  for (int k = 0; k < 4; ++k)
+    gradient.row(first + k).noalias() +=
+        (B[k] * g.head(n_) + dB[k] * g.segment(n_, n_) + ddB[k] * g.tail(n_)).transpose();
+}
+
+const char* toString(GradientRoute route) { return route == GradientRoute::Dgc ? "dgc" : "jacobian"; }
+
+TrajectoryWorkspace::TrajectoryWorkspace(const Model& model)
+    : dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
+
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+  if (model.nq() != model.nv())
+    throw Error("trajectory: model '" + model.name() + "' has quaternion joints; spline rotation vectors (:coord)");
+  if (spline.coordinates() != model.nv()) throw Error("trajectory: spline and model sizes differ");
+  if (gradient) {
+    gradient->resize(spline.controlPoints(), model.nv());
+    gradient->setZero();
+  }
+  double total = 0.0;
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double t = times[i];
+    spline.sample(control, t, ws.state);
+    const bool dgc = !gradient || route == GradientRoute::Dgc;
+    CmtmWorkspace& c = dgc ? ws.dgc.cmtm : ws.route.cmtm;
+    CostSeeds& seeds = dgc ? ws.dgc.seeds : ws.route.seeds;
+    if (dgc)
+      computeCmtmDynamics(model, ws.state, c);
+    else
+      computeCmtmDerivatives(model, ws.state, c);
+    seeds.clear();
+    total += cost.evaluate(static_cast<int>(i), t, ws.state, c, seeds);
+    if (!gradient) continue;
+    if (dgc) {
+      dgcGradientFromSeeds(model, ws.state, ws.dgc);
+      spline.accumulateGradient(t, ws.dgc.gradient, *gradient);
+    } else {
+      jacobianRouteFromSeeds(model, ws.route);
+      spline.accumulateGradient(t, ws.route.gradient, *gradient);
+    }
+  }
+  return total;
+}
+
+namespace {
+struct SameCostEverySample : SampleCost {
+  SameCostEverySample(const Model& m, const Cost& c) : model(m), cost(c) {}
+  double evaluate(int, double, const State&, const CmtmWorkspace& ws, CostSeeds& seeds) override {
+    return evaluateCost(model, ws, cost, seeds);
+  }
+  const Model& model;
+  const Cost& cost;
+};
+}  // namespace
+
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, const Cost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+  SameCostEverySample sample_cost(model, cost);
+  return trajectoryCost(model, spline, control, times, sample_cost, route, ws, gradient);
+}
+
+}  // namespace cmtm

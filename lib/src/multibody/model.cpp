@@ -1,0 +1,238 @@
+#include "cmtm/multibody/model.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "cmtm/core/error.hpp"
+
+namespace cmtm {
+
+const char* toString(JointType type) {
+  switch (type) {
+    case JointType::Revolute: return "revolute";
+    case JointType::Prismatic: return "prismatic";
+    case JointType::Fixed: return "fixed";
+    case JointType::Spherical: return "spherical";
+    case JointType::Free: return "free";
+  }
+  return "unknown";
+}
+
+const char* toString(Parameterization param) {
+  return param == Parameterization::Tangent ? "tangent" : "coordinates";
+}
+
+std::optional<JointType> parseJointType(const std::string& name) {
+  if (name == "revolute" || name == "continuous") return JointType::Revolute;
+  if (name == "prismatic") return JointType::Prismatic;
+  if (name == "fixed") return JointType::Fixed;
+  if (name == "spherical") return JointType::Spherical;
+  if (name == "free" || name == "floating") return JointType::Free;
+  return std::nullopt;
+}
+
+std::optional<Parameterization> parseParameterization(const std::string& name) {
+  if (name == "coordinates" || name == "coord") return Parameterization::Coordinates;
+  if (name == "tangent") return Parameterization::Tangent;
+  return std::nullopt;
+}
+
+int jointNv(JointType type) {
+  switch (type) {
+    case JointType::Revolute:
+    case JointType::Prismatic: return 1;
+    case JointType::Fixed: return 0;
+    case JointType::Spherical: return 3;
+    case JointType::Free: return 6;
+  }
+  return 0;
+}
+
+int jointNq(JointType type, Parameterization param) {
+  const bool tangent = param == Parameterization::Tangent;
+  switch (type) {
+    case JointType::Spherical: return tangent ? 4 : 3;
+    case JointType::Free: return tangent ? 7 : 6;
+    default: return jointNv(type);
+  }
+}
+
+double Model::totalMass() const {
+  double m = 0.0;
+  for (const Link& l : links_) m += l.inertia.mass;
+  return m;
+}
+
+int Model::findLink(const std::string& name) const {
+  for (int i = 0; i < numLinks(); ++i)
+    if (links_[static_cast<size_t>(i)].name == name) return i;
+  return -1;
+}
+
+Frame Model::frame(const std::string& name) const {
+  const int i = findLink(name);
+  if (i >= 0) return Frame{name, i, Pose3d::identity()};
+  for (const Frame& f : frames_)
+    if (f.name == name) return f;
+  throw Error("no link or frame named '" + name + "' in model '" + name_ + "'");
+}
+
+void validateInertia(const RigidInertia& in) {
+  if (!std::isfinite(in.mass) || !in.com.allFinite() || !in.inertia_com.allFinite())
+    throw Error("inertial values must be finite (found NaN or Inf)");
+  if (in.mass < 0.0) throw Error("negative mass " + std::to_string(in.mass));
+  const Matrix3d& I = in.inertia_com;
+  const double scale = std::max(1.0, I.cwiseAbs().maxCoeff());
+  if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+    throw Error("inertia matrix is not symmetric");
+  const double min_eig = Eigen::SelfAdjointEigenSolver<Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  if (min_eig < -1e-12 * scale)
+    throw Error("inertia matrix is not positive semi-definite (smallest eigenvalue " + std::to_string(min_eig) + ")");
+}
+
+void validatePose(const Pose3d& pose) {
+  if (!pose.R.allFinite() || !pose.p.allFinite()) throw Error("origin must be finite (found NaN or Inf)");
+  if ((pose.R.transpose() * pose.R - Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 || pose.R.determinant() < 0)
+    throw Error("origin rotation is not a proper rotation matrix");
+}
+
+ModelBuilder::ModelBuilder(std::string name) { model_.name_ = std::move(name); }
+
+ModelBuilder& ModelBuilder::setGravity(const Vector3d& g) {
+  if (!g.allFinite()) throw Error("gravity must be finite");
+  model_.gravity_ = g;
+  return *this;
+}
+
+ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
+  const std::string where = "link '" + spec.name + "'";
+  if (spec.name.empty()) throw Error("link #" + std::to_string(model_.numLinks()) + ": empty name");
+  if (model_.findLink(spec.name) >= 0) throw Error(where + ": duplicate link name");
+  for (const Frame& f : model_.frames_)
+    if (f.name == spec.name) throw Error(where + ": name already used by a frame");
+  Link link;
+  link.name = spec.name;
+  link.joint_name = spec.joint_name.empty() ? spec.name + "_joint" : spec.joint_name;
+  for (const Link& other : model_.links_)
+    if (other.joint_name == link.joint_name && other.type != JointType::Fixed && spec.type != JointType::Fixed)
+      throw Error(where + ": duplicate joint name '" + link.joint_name + "'");
+  if (!spec.parent.empty()) {
+    link.parent = model_.findLink(spec.parent);
+    if (link.parent < 0) throw Error(where + ": parent '" + spec.parent + "' is not defined before it");
+  }
+  link.type = spec.type;
+  link.param = (spec.type == JointType::Spherical || spec.type == JointType::Free) ? spec.param
+                                                                                    : Parameterization::Coordinates;
+  try {
+    validatePose(spec.offset);
+    validateInertia(spec.inertia);
+  } catch (const Error& e) {
+    rethrowWithContext(where, e);
+  }
+  link.offset = spec.offset;
+  if (spec.type == JointType::Revolute || spec.type == JointType::Prismatic) {
+    if (!spec.axis.allFinite() || spec.axis.norm() < 1e-12)
+      throw Error(where + ": joint '" + link.joint_name + "' has a zero or non-finite axis");
+    link.axis = spec.axis.normalized();
+  }
+  link.inertia = spec.inertia;
+  link.nq = jointNq(link.type, link.param);
+  link.nv = jointNv(link.type);
+  link.q_index = model_.nq_;
+  link.v_index = model_.nv_;
+  model_.nq_ += link.nq;
+  model_.nv_ += link.nv;
+  const int index = model_.numLinks();
+  if (link.parent >= 0)
+    model_.links_[static_cast<size_t>(link.parent)].children.push_back(index);
+  else
+    model_.roots_.push_back(index);
+  model_.links_.push_back(std::move(link));
+  return *this;
+}
+
+ModelBuilder& ModelBuilder::addFrame(const std::string& name, const std::string& link, const Pose3d& offset) {
+  const std::string where = "frame '" + name + "'";
+  if (name.empty()) throw Error("frame with an empty name");
+  if (model_.findLink(name) >= 0) throw Error(where + ": name already used by a link");
+  for (const Frame& f : model_.frames_)
+    if (f.name == name) throw Error(where + ": duplicate frame name");
+  const int index = model_.findLink(link);
+  if (index < 0) throw Error(where + ": unknown link '" + link + "'");
+  try {
+    validatePose(offset);
+  } catch (const Error& e) {
+    rethrowWithContext(where, e);
+  }
+  model_.frames_.push_back(Frame{name, index, offset});
+  return *this;
+}
+
+Model ModelBuilder::build() && {
+  if (model_.links_.empty()) throw Error("model '" + model_.name_ + "' has no links");
+  return std::move(model_);
+}
+
+}  // namespace cmtm
+
+namespace cmtm {
+
+RigidInertia transformInertia(const RigidInertia& in, const Pose3d& T) {
+  return RigidInertia{in.mass, T.R * in.com + T.p, T.R * in.inertia_com * T.R.transpose()};
+}
+
+RigidInertia combineInertia(const RigidInertia& a, const RigidInertia& b) {
+  const double m = a.mass + b.mass;
+  if (m <= 0.0) return RigidInertia{0.0, Vector3d::Zero(), a.inertia_com + b.inertia_com};
+  const Vector3d c = (a.mass * a.com + b.mass * b.com) / m;
+  // Parallel-axis theorem for each part about the common COM: I + m (|d|^2 1 - d d^T) = I - m d^ d^.
+  const Matrix3d Da = skew<double>(Vector3d(a.com - c)), Db = skew<double>(Vector3d(b.com - c));
+  return RigidInertia{m, c, a.inertia_com - a.mass * Da * Da + b.inertia_com - b.mass * Db * Db};
+}
+
+LinkSpec linkSpec(const Model& model, int index) {
+  const Link& L = model.link(index);
+  LinkSpec s;
+  s.name = L.name;
+  s.parent = L.parent >= 0 ? model.link(L.parent).name : "";
+  s.joint_name = L.joint_name;
+  s.type = L.type;
+  s.param = L.param;
+  s.offset = L.offset;
+  s.axis = L.axis;
+  s.inertia = L.inertia;
+  return s;
+}
+
+Model withFloatingBase(const Model& model) {
+  for (int r : model.roots())
+    if (model.link(r).type == JointType::Free)
+      throw Error("model '" + model.name() + "' is already free-floating (link '" + model.link(r).name + "')");
+  ModelBuilder b(model.name());
+  b.setGravity(model.gravity());
+  const bool convert_root = model.roots().size() == 1 && model.link(model.roots()[0]).type == JointType::Fixed;
+  std::string base;
+  if (!convert_root) {
+    LinkSpec s;
+    s.name = base = "floating_base";
+    s.joint_name = "root_joint";
+    s.type = JointType::Free;
+    s.param = Parameterization::Tangent;
+    b.addLink(s);
+  }
+  for (int i = 0; i < model.numLinks(); ++i) {
+    LinkSpec s = linkSpec(model, i);
+    if (s.parent.empty() && convert_root) {
+      s.type = JointType::Free;
+      s.param = Parameterization::Tangent;
+      s.joint_name = "root_joint";
+    } else if (s.parent.empty()) {
+      s.parent = base;
+    }
+    b.addLink(s);
+  }
+  for (const Frame& f : model.frames()) b.addFrame(f.name, model.link(f.link).name, f.offset);
+  return std::move(b).build();
+}
+
+}  // namespace cmtm

@@ -1,0 +1,62 @@
+// Central finite differences of the reference dynamics (spec §9): coordinate joints are perturbed additively,
+// tangent joints by right multiplication, with the other state parts held fixed.
+#include "cmtm/reference/finite_difference.hpp"
+#include "reference/cost_reference.hpp"
+#include "reference/quantity_reference.hpp"
+
+namespace cmtm {
+
+JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, const Quantity& q, double step) {
+  validateState(model, state);
+  if (!(step > 0.0)) throw Error("finite-difference step must be positive");
+  const int nv = model.nv();
+  RneaData<double> ws(model);
+  JacobianResult r;
+  referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);
+  referenceQuantityValue<double>(model, q, ws, r.value);
+  r.jacobian.resize(jacobianRows(model, q), 3 * nv);
+  VectorXd plus, minus, delta(nv), dq, ddq;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    const auto evaluate = [&](double h, VectorXd& out) {
+      delta.setZero();
+      dq = state.dq;
+      ddq = state.ddq;
+      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += h;
+      referenceInverseDynamics<double>(model, state.q, dq, ddq, delta, ws);
+      referenceQuantityValue<double>(model, q, ws, out);
+    };
+    evaluate(step, plus);
+    evaluate(-step, minus);
+    rowsFromRawDerivative(model, q, r.value, (plus - minus) / (2.0 * step), r.jacobian.col(c));
+  }
+  return r;
+}
+
+
+double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
+                                double step) {
+  validateState(model, state);
+  if (!(step > 0.0)) throw Error("finite-difference step must be positive");
+  const int nv = model.nv();
+  RneaData<double> ws(model);
+  referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);
+  const double h = referenceCostValue<double>(model, cost, ws);
+  gradient.resize(3 * nv);
+  VectorXd delta(nv), dq, ddq;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    const auto evaluate = [&](double e) {
+      delta.setZero();
+      dq = state.dq;
+      ddq = state.ddq;
+      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += e;
+      referenceInverseDynamics<double>(model, state.q, dq, ddq, delta, ws);
+      return referenceCostValue<double>(model, cost, ws);
+    };
+    gradient[c] = (evaluate(step) - evaluate(-step)) / (2.0 * step);
+  }
+  return h;
+}
+
+}  // namespace cmtm
