@@ -14,7 +14,7 @@ const std::vector<long> kSizes = {5, 10, 20, 40, 80, 160};
 void BM_SuleimanTorqueRow(benchmark::State& st) {
   const cmtm::Model model = cmtm::makeSerialArm(static_cast<int>(st.range(0)), 1);
   const cmtm::State x = cmtm::randomState(model, 7);
-  cmtm::SuleimanWorkspace ws(model);
+  cmtm::SuleimanData ws(model);
   Eigen::MatrixXd row(1, 3 * model.nv());
   for (auto _ : st) {
     cmtm::suleimanTorqueRow(model, x, 0, ws, row);
@@ -28,8 +28,9 @@ void BM_DgcTorqueCost(benchmark::State& st) {
   const cmtm::Model model = cmtm::makeSerialArm(static_cast<int>(st.range(0)), 1);
   const cmtm::State x = cmtm::randomState(model, 7);
   const cmtm::Cost cost = cmtm::parseCost(model, st.range(1) ? "torque:link1_joint" : "torque");
-  cmtm::DgcWorkspace ws(model);
-  for (auto _ : st) benchmark::DoNotOptimize(cmtm::dgcGradient(model, x, cost, ws));
+  cmtm::CmtmData cmtm(model);
+  cmtm::DgcData ws(model);
+  for (auto _ : st) benchmark::DoNotOptimize(cmtm::dgcGradient(model, x, cost, cmtm, ws));
   st.counters["n"] = static_cast<double>(st.range(0));
 }
 
@@ -37,8 +38,9 @@ void BM_JacobianRouteTorqueCost(benchmark::State& st) {
   const cmtm::Model model = cmtm::makeSerialArm(static_cast<int>(st.range(0)), 1);
   const cmtm::State x = cmtm::randomState(model, 7);
   const cmtm::Cost cost = cmtm::parseCost(model, st.range(1) ? "torque:link1_joint" : "torque");
-  cmtm::JacobianRouteWorkspace ws(model);
-  for (auto _ : st) benchmark::DoNotOptimize(cmtm::jacobianRouteGradient(model, x, cost, ws));
+  cmtm::CmtmData cmtm(model);
+  cmtm::JacobianRouteData ws(model);
+  for (auto _ : st) benchmark::DoNotOptimize(cmtm::jacobianRouteGradient(model, x, cost, cmtm, ws));
   st.counters["n"] = static_cast<double>(st.range(0));
 }
 

@@ -10,7 +10,7 @@ struct SerialArm {
   explicit SerialArm(int n) : model(makeSerialArm(n, 1)), x(randomState(model, 7)), ws(model) {}
   Model model;
   State x;
-  CmtmWorkspace ws;
+  CmtmData ws;
 };
 
 }  // namespace cmtm::bench

@@ -33,14 +33,16 @@ struct GradOptions {
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
                     VectorXd& gradient, double fd_step) {
   if (method == "dgc") {
-    DgcWorkspace ws(model);
-    const double h = dgcGradient(model, state, cost, ws);
+    CmtmData cmtm(model);
+    DgcData ws(model);
+    const double h = dgcGradient(model, state, cost, cmtm, ws);
     gradient = ws.gradient;
     return h;
   }
   if (method == "jacobian") {
-    JacobianRouteWorkspace ws(model);
-    const double h = jacobianRouteGradient(model, state, cost, ws);
+    CmtmData cmtm(model);
+    JacobianRouteData ws(model);
+    const double h = jacobianRouteGradient(model, state, cost, cmtm, ws);
     gradient = ws.gradient;
     return h;
   }

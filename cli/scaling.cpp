@@ -45,7 +45,7 @@ struct Bench {
     cost_one = parseCost(model, "torque:" + model.link(first).joint_name);
     cost_all = parseCost(model, "torque");
     try {
-      suleiman = std::make_unique<SuleimanWorkspace>(model);
+      suleiman = std::make_unique<SuleimanData>(model);
     } catch (const Error&) {
     }
 #ifdef CMTM_HAVE_PINOCCHIO
@@ -59,10 +59,10 @@ struct Bench {
   Model model;
   State state;
   RneaData<double> data;
-  CmtmWorkspace cmtm;
-  DgcWorkspace dgc;
-  JacobianRouteWorkspace route;
-  std::unique_ptr<SuleimanWorkspace> suleiman;
+  CmtmData cmtm;
+  DgcData dgc;
+  JacobianRouteData route;
+  std::unique_ptr<SuleimanData> suleiman;
 #ifdef CMTM_HAVE_PINOCCHIO
   std::unique_ptr<peer::PinocchioPeer> pinocchio;
 #endif
@@ -97,8 +97,8 @@ double run(Bench& b, int figure, const std::string& m) {
   if (m == "autodiff-row") b.row = autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;  // allocations are
   if (m == "fd-row") b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;  // part of these
   if (figure == 3) return b.row(0, 0);
-  if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.dgc);
-  if (m == "jacobian-route") return jacobianRouteGradient(b.model, b.state, cost, b.route);
+  if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.cmtm, b.dgc);
+  if (m == "jacobian-route") return jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.route);
   if (m == "autodiff-grad") return autodiffGradient(b.model, b.state, cost, b.grad);
   if (m == "fd-grad") return finiteDifferenceGradient(b.model, b.state, cost, b.grad);
   throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));

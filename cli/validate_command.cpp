@@ -82,7 +82,7 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
   const std::vector<Quantity> quantities = selectQuantities(model, opt.quantities);
   std::map<std::pair<std::string, int>, Agreement> table;  // (family, pair) -> agreement
   std::vector<std::string> skipped;
-  CmtmWorkspace ws(model);
+  CmtmData ws(model);
   const bool suleiman = [&] {  // the baseline joins the comparison where it applies (1-DOF joints)
     try {
       checkSuleimanSupported(model);

@@ -35,3 +35,7 @@ endif()
 cmtm_add_test(test_trajectory test_trajectory.cpp)
 cmtm_add_test(test_geometry test_geometry.cpp)
 cmtm_add_test(test_motion_problem test_motion_problem.cpp)
+
+# find_package(cmtm) from an installed prefix, as an external project: cmtm::cmtm_core alone and cmtm::cmtm.
+add_test(NAME install.external_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

@@ -12,6 +12,7 @@
 #include "cmtm/reference/finite_difference.hpp"
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "derivatives/cmtm_pass.hpp"  // private: the pitfall policy of the negative controls
 
 using namespace cmtm;
 using cmtm::test::fixture;
@@ -41,7 +42,7 @@ class CmtmAgainstReferences : public ::testing::TestWithParam<Case> {};
 TEST_P(CmtmAgainstReferences, EveryQuantityMatchesAutodiffAndFiniteDifferences) {
   const Model model = loadModel(GetParam().spec);
   const State s = stateFor(model, GetParam().seed);
-  CmtmWorkspace ws(model);
+  CmtmData ws(model);
   double worst_ad = 0, worst_fd = 0;
   for (const Quantity& q : allQuantities(model)) {
     const JacobianResult c = cmtmJacobian(model, s, q, ws);
@@ -62,7 +63,7 @@ TEST_P(CmtmAgainstReferences, EveryQuantityMatchesAutodiffAndFiniteDifferences) 
 TEST_P(CmtmAgainstReferences, SingleRowsEqualRowsOfTheFullJacobianAndDdqBlockIsTheMassMatrix) {
   const Model model = loadModel(GetParam().spec);
   const State s = stateFor(model, GetParam().seed);
-  CmtmWorkspace ws(model);
+  CmtmData ws(model);
   computeCmtmDerivatives(model, s, ws);
   const int nv = model.nv();
   Eigen::MatrixXd full(nv, 3 * nv);
@@ -97,7 +98,7 @@ struct Pitfall {
   const char* name;
   std::string spec;
   std::string quantity;
-  void (*inject)(PitfallInjection&);
+  void (*inject)(detail::PitfallInjection&);
 };
 
 class PitfallIsDetected : public ::testing::TestWithParam<Pitfall> {};
@@ -108,28 +109,36 @@ TEST_P(PitfallIsDetected, WrongVariantDiffersFromAutodiff) {
   const State s = randomState(model, 201);
   const Quantity q = parseQuantity(model, p.quantity);
   const JacobianResult ad = autodiffJacobian(model, s, q);
-  CmtmWorkspace ws(model);
-  EXPECT_LT(relativeError(cmtmJacobian(model, s, q, ws).jacobian, ad.jacobian), 1e-10) << "correct variant";
-  p.inject(ws.pitfalls);
-  EXPECT_GT(relativeError(cmtmJacobian(model, s, q, ws).jacobian, ad.jacobian), 1e-3) << p.name << " not detected";
+  CmtmData data(model);
+  JacobianResult r;
+  // The release pass, and the same pass with no pitfall through the test-only policy: both correct.
+  EXPECT_LT(relativeError(cmtmJacobian(model, s, q, data).jacobian, ad.jacobian), 1e-10) << "correct variant";
+  detail::PitfallInjection pitfalls;
+  detail::computeCmtmDerivativesWith(model, s, data, pitfalls);
+  getQuantityJacobian(model, data, q, r);
+  EXPECT_LT(relativeError(r.jacobian, ad.jacobian), 1e-10) << "policy without a pitfall";
+  p.inject(pitfalls);
+  detail::computeCmtmDerivativesWith(model, s, data, pitfalls);
+  getQuantityJacobian(model, data, q, r);
+  EXPECT_GT(relativeError(r.jacobian, ad.jacobian), 1e-3) << p.name << " not detected";
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Spec9, PitfallIsDetected,
     ::testing::Values(
         Pitfall{"N1_drop_joint_frame_motion", "serial:6", "joint-force:link3_joint",
-                [](PitfallInjection& x) { x.drop_joint_frame_motion = true; }},
-        Pitfall{"N6_unprimed_composite", "tree:10", "wrench", [](PitfallInjection& x) { x.unprimed_composite = true; }},
-        Pitfall{"N7_drop_gravity_term", "serial:6", "inertial-force:link4",
-                [](PitfallInjection& x) { x.drop_gravity_term = true; }},
+                [](detail::PitfallInjection& x) { x.drop_joint_frame_motion = true; }},
+        Pitfall{"N6_unprimed_composite", "tree:10", "wrench", [](detail::PitfallInjection& x) { x.unprimed_composite = true; }},
+        Pitfall{"N7_drop_gravity_term", "serial:6", "joint-force:link3_joint",
+                [](detail::PitfallInjection& x) { x.drop_gravity_term = true; }},
         Pitfall{"N2_drop_torque_correction", "spherical:5", "torque",
-                [](PitfallInjection& x) { x.drop_torque_correction = true; }},
+                [](detail::PitfallInjection& x) { x.drop_torque_correction = true; }},
         Pitfall{"N2_drop_torque_correction_free", "humanoid", "torque-row:pelvis_joint",
-                [](PitfallInjection& x) { x.drop_torque_correction = true; }},
+                [](detail::PitfallInjection& x) { x.drop_torque_correction = true; }},
         Pitfall{"N3_naive_jet_coordinates", "spherical:5", "link:link5",
-                [](PitfallInjection& x) { x.naive_joint_jet = true; }},
+                [](detail::PitfallInjection& x) { x.naive_joint_jet = true; }},
         Pitfall{"N4_naive_jet_tangent", "humanoid:tangent", "link:l_hand",
-                [](PitfallInjection& x) { x.naive_joint_jet = true; }}),
+                [](detail::PitfallInjection& x) { x.naive_joint_jet = true; }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // Pitfall N8: a finite difference of a tangent free base that holds the world twist fixed computes a different
@@ -138,7 +147,7 @@ TEST(FiniteDifferenceProtocol, TangentBaseHoldsTheBodyTwist) {
   const Model model = loadModel("humanoid:tangent");
   const State s = randomState(model, 202);
   const Quantity q = parseQuantity(model, "torque");
-  CmtmWorkspace ws(model);
+  CmtmData ws(model);
   const JacobianResult c = cmtmJacobian(model, s, q, ws);
   EXPECT_LT(relativeError(c.jacobian, finiteDifferenceJacobian(model, s, q).jacobian), 1e-6);
   // N8: perturb the base orientation while keeping its world-frame twist: dq_body = R_+^T R dq_body.
@@ -170,15 +179,15 @@ TEST(CmtmForwardKinematics, ChainProductMatchesReferenceRecursion) {
   for (const std::string& spec : test::allModelSpecs()) {
     const Model model = loadModel(spec);
     const State s = randomState(model, 301);
-    CmtmWorkspace ws(model);
+    CmtmData ws(model);
     computeCmtmDerivatives(model, s, ws);
     RneaData<double> data(model);
     const VectorXd tau = inverseDynamics(model, s, data);
     for (int j = 0; j < model.numLinks(); ++j) {
       const size_t u = static_cast<size_t>(j);
-      const Cmtm& C = ws.world[u];
-      EXPECT_LT((C.T.R - data.world[u].R).cwiseAbs().maxCoeff(), 1e-14) << spec;
-      EXPECT_LT(relativeError(C.T.p, data.world[u].p), 1e-14) << spec;
+      const Cmtm& C = ws.oXi[u];
+      EXPECT_LT((C.T.R - data.oMi[u].R).cwiseAbs().maxCoeff(), 1e-14) << spec;
+      EXPECT_LT(relativeError(C.T.p, data.oMi[u].p), 1e-14) << spec;
       EXPECT_LT(relativeError(C.v, data.v[u]), 1e-14) << spec;
       EXPECT_LT(relativeError(C.a, data.a[u]), 1e-13) << spec;
     }

@@ -19,13 +19,14 @@ class DgcAgainstReferences : public ::testing::TestWithParam<std::string> {};
 TEST_P(DgcAgainstReferences, EveryCostFamily) {
   const Model model = loadModel(GetParam());
   const State s = randomState(model, 401);
-  DgcWorkspace dgc(model);
-  JacobianRouteWorkspace ws(model);
+  CmtmData cmtm(model);
+  DgcData dgc(model);
+  JacobianRouteData ws(model);
   for (const std::string& text : validationCosts(model)) {
     const Cost cost = parseCost(model, text);
-    const double h = dgcGradient(model, s, cost, dgc);
+    const double h = dgcGradient(model, s, cost, cmtm, dgc);
     VectorXd route, ad, fd;
-    const double h_route = jacobianRouteGradient(model, s, cost, ws);
+    const double h_route = jacobianRouteGradient(model, s, cost, cmtm, ws);
     route = ws.gradient;
     const double h_ad = autodiffGradient(model, s, cost, ad);
     finiteDifferenceGradient(model, s, cost, fd);
@@ -52,10 +53,11 @@ TEST(Dgc, NoAllocationPerEvaluation) {
   const Model model = loadModel("humanoid:tangent");
   const State s = randomState(model, 402);
   const Cost cost = parseCost(model, validationCosts(model).back());
-  DgcWorkspace dgc(model);
-  dgcGradient(model, s, cost, dgc);
+  CmtmData cmtm(model);
+  DgcData dgc(model);
+  dgcGradient(model, s, cost, cmtm, dgc);
   const VectorXd first = dgc.gradient;
-  dgcGradient(model, s, cost, dgc);
+  dgcGradient(model, s, cost, cmtm, dgc);
   EXPECT_EQ(first, dgc.gradient);
 }
 
@@ -85,12 +87,12 @@ class SuleimanAgainstCmtm : public ::testing::TestWithParam<std::string> {};
 TEST_P(SuleimanAgainstCmtm, FullJacobianAndRows) {
   const Model model = loadModel(GetParam());
   const State s = randomState(model, 403);
-  CmtmWorkspace ws(model);
+  CmtmData ws(model);
   computeCmtmDerivatives(model, s, ws);
   const int nv = model.nv();
   Eigen::MatrixXd cm(nv, 3 * nv), su(nv, 3 * nv), row(1, 3 * nv);
   torqueJacobian(model, ws, cm);
-  SuleimanWorkspace sw(model);
+  SuleimanData sw(model);
   suleimanTorqueJacobian(model, s, sw, su);
   EXPECT_LT(relativeError(su, cm), 1e-12);
   for (int j = 0; j < model.numLinks(); ++j) {
@@ -114,7 +116,7 @@ TEST(Suleiman, RefusesSphericalAndFreeJoints) {
   for (const char* spec : {"spherical:3", "humanoid"}) {
     const Model model = loadModel(spec);
     try {
-      SuleimanWorkspace ws(model);
+      SuleimanData ws(model);
       ADD_FAILURE() << spec << " accepted";
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find("supports revolute, prismatic and fixed joints only"), std::string::npos);

@@ -254,3 +254,21 @@ TEST(State, JsonRoundTripAndErrors) {
   inf.dq[3] = INFINITY;
   EXPECT_NE(errorOf([&] { validateState(arm, inf); }).find("'dq[3]' is not finite"), std::string::npos);
 }
+
+// Model::inSubtree (depth-first tour times) against walking up the parents, on chains and trees (a
+// depth-first order is not assumed by either).
+TEST(Model, InSubtreeMatchesParentWalk) {
+  for (const char* spec : {"tree:25", "humanoid", "serial:9", "fixtures/branching_tree.json"}) {
+    const std::string name = std::string(spec).rfind("fixtures/", 0) == 0 ? test::fixture(spec + 9) : spec;
+    const Model model = loadModel(name);
+    int in = 0;
+    for (int j = 0; j < model.numLinks(); ++j)
+      for (int i = 0; i < model.numLinks(); ++i) {
+        bool expected = false;
+        for (int k = i; k >= 0; k = model.link(k).parent) expected = expected || k == j;
+        EXPECT_EQ(model.inSubtree(i, j), expected) << spec << ": link " << i << " in sub(" << j << ")";
+        in += expected;
+      }
+    EXPECT_GT(in, model.numLinks()) << spec;  // some proper descendants exist
+  }
+}

@@ -47,10 +47,10 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
     const Model model = loadModel(spec);
     const State s = randomState(model, 1);
     RneaData<double> data(model);
-    CmtmWorkspace ws(model);
+    CmtmData ws(model);
     Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(model.numLinks() - 1).nv, 3 * model.nv());
     const Cost cost = parseCost(model, "torque,zmp:0.1,0.0,position:" + model.link(model.numLinks() - 1).name + ":0,0,1");
-    DgcWorkspace dgc(model);
+    DgcData dgc(model);
     g_allocations = 0;
     g_counting = true;
     inverseDynamics(model, s, data);
@@ -58,7 +58,7 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
     torqueJacobian(model, ws, full);
     torqueRowJacobian(model, ws, model.numLinks() - 1, row);
     wrenchJacobian(model, ws, Eigen::Ref<Eigen::MatrixXd>(full.topRows(6)));
-    dgcGradient(model, s, cost, dgc);
+    dgcGradient(model, s, cost, ws, dgc);
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << spec;
   }
@@ -67,7 +67,7 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
 TEST(NoAllocation, SuleimanPasses) {
   const Model model = loadModel("serial:12");
   const State s = randomState(model, 2);
-  SuleimanWorkspace ws(model);
+  SuleimanData ws(model);
   Eigen::MatrixXd row(1, 3 * model.nv());
   g_allocations = 0;
   g_counting = true;

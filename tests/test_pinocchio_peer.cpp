@@ -29,8 +29,9 @@ TEST_P(PinocchioAgreement, TorquesTorqueJacobianAndAllTorqueGradient) {
   o.floating_base = GetParam().floating;
   const Model model = loadModel(GetParam().spec, o);
   peer::PinocchioPeer pin(model);
-  CmtmWorkspace ws(model);
-  DgcWorkspace dgc(model);
+  CmtmData ws(model);
+  CmtmData cmtm(model);
+  DgcData dgc(model);
   const Cost cost = parseCost(model, "torque");
   for (std::uint64_t seed : {1u, 2u}) {
     const State s = randomState(model, seed);
@@ -50,7 +51,7 @@ TEST_P(PinocchioAgreement, TorquesTorqueJacobianAndAllTorqueGradient) {
       EXPECT_LT(relativeError(link.bottomRows(12), pin_link), 1e-9) << L.joint_name;
     }
     VectorXd g;
-    dgcGradient(model, s, cost, dgc);
+    dgcGradient(model, s, cost, cmtm, dgc);
     pin.allTorqueCostGradient(s, g);
     EXPECT_LT(relativeError(dgc.gradient, g), 1e-9);
   }

@@ -200,8 +200,8 @@ TEST(ReferenceDynamics, FixedJointMergingLeavesTorquesUnchanged) {
   EXPECT_LT(relativeError(dm.fw, du.fw), 1e-13);
   // The merged link stays addressable, at the same world pose.
   const Frame neck = merged.frame("neck");
-  const Pose3d Tm = dm.world[static_cast<size_t>(neck.link)] * neck.offset;
-  const Pose3d& Tu = du.world[static_cast<size_t>(unmerged.findLink("neck"))];
+  const Pose3d Tm = dm.oMi[static_cast<size_t>(neck.link)] * neck.offset;
+  const Pose3d& Tu = du.oMi[static_cast<size_t>(unmerged.findLink("neck"))];
   EXPECT_LT((Tm.p - Tu.p).norm() + (Tm.R - Tu.R).norm(), 1e-13);
 }
 
@@ -234,7 +234,7 @@ TEST(ReferenceDynamics, ExternalWrenchEqualsRootJointForceInWorld) {
     RneaData<double> data(model);
     inverseDynamics(model, randomState(model, 71), data);
     const int r = model.roots()[0];
-    const Vector6d expected = data.world[static_cast<size_t>(r)].actForce(data.fJ[static_cast<size_t>(r)]);
+    const Vector6d expected = data.oMi[static_cast<size_t>(r)].actForce(data.fJ[static_cast<size_t>(r)]);
     EXPECT_LT(relativeError(data.fw, expected), 1e-14) << spec;
   }
 }

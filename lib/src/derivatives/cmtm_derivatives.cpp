@@ -2,25 +2,25 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
+#include "derivatives/cmtm_pass.hpp"
 
 namespace cmtm {
 
-CmtmWorkspace::CmtmWorkspace(const Model& model)
+CmtmData::CmtmData(const Model& model)
     : joint(static_cast<size_t>(model.numLinks())),
       jet(joint.size()),
-      relative(joint.size()),
-      world(joint.size()),
+      liXi(joint.size()),
+      oXi(joint.size()),
       f(joint.size()),
       fJ(joint.size()),
       tau(VectorXd::Zero(model.nv())),
-      composite(joint.size()),
-      G(joint.size()),
-      SG(joint.size()),
-      Z(joint.size()),
-      F(joint.size()),
-      s(joint.size()),
-      D(joint.size()),
-      in_subtree(joint.size(), 0) {}
+      oW(joint.size()),
+      oG(joint.size()),
+      oSG(joint.size()),
+      oZ(joint.size()),
+      oF(joint.size()),
+      oS(joint.size()),
+      D(joint.size()) {}
 
 namespace {
 
@@ -81,16 +81,6 @@ inline void subspaceTimesForces(const JointSubspace& sw, const JointForceMap& F,
   }
 }
 
-// Membership of link i > j in sub(j), for i visited in increasing order after j: one forward sweep over the
-// scratch marks (parents precede children), O(1) per link.
-bool inSubtree(const Model& model, int j, int i, std::vector<char>& mark) {
-  const int p = model.link(i).parent;
-  mark[static_cast<size_t>(j)] = 1;
-  const bool in = p == j || (p > j && mark[static_cast<size_t>(p)]);
-  mark[static_cast<size_t>(i)] = in ? 1 : 0;
-  return in;
-}
-
 void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int rows, const char* what) {
   if (out.rows() != rows || out.cols() != 3 * model.nv())
     throw Error(std::string(what) + ": output must be " + std::to_string(rows) + " x " + std::to_string(3 * model.nv()));
@@ -98,130 +88,26 @@ void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int ro
 
 }  // namespace
 
-void computeCmtmDynamics(const Model& model, const State& x, CmtmWorkspace& ws) {
-  validateState(model, x);
-  const int N = model.numLinks();
-  const Vector3d g = model.gravity();
-  const PitfallInjection& pit = ws.pitfalls;
-  // Forward kinematics as a chain of CMTM products (spec §3.1, §7 FK).
-  for (int j = 0; j < N; ++j) {
-    const size_t u = static_cast<size_t>(j);
-    const Link& L = model.link(j);
-    const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
-    computeJointMotion<double>(L, q, dq, ddq, nullptr, ws.joint[u]);
-    computeJointJet(L, q, dq, ddq, ws.joint[u], ws.jet[u], pit.naive_joint_jet);
-    ws.relative[u] = Cmtm{L.offset * ws.joint[u].T, ws.joint[u].nu, ws.joint[u].nudot};
-    ws.world[u] = L.parent < 0 ? ws.relative[u] : ws.world[static_cast<size_t>(L.parent)] * ws.relative[u];
-  }
-  // Inverse dynamics (spec §4), leaf to root for the joint forces.
-  for (int j = 0; j < N; ++j) {
-    const size_t u = static_cast<size_t>(j);
-    const Cmtm& C = ws.world[u];
-    const Vector6d gj = stack<double>(C.T.R.transpose() * g, Vector3d::Zero());
-    const RigidInertia& in = model.link(j).inertia;
-    ws.f[u] = in.apply<double>(Vector6d(C.a - gj)) + crossForce<double>(C.v, in.apply<double>(C.v));
-    ws.fJ[u] = ws.f[u];
-  }
-  ws.fw.setZero();
-  for (int j = N - 1; j >= 0; --j) {
-    const size_t u = static_cast<size_t>(j);
-    const Link& L = model.link(j);
-    if (L.parent >= 0)
-      ws.fJ[static_cast<size_t>(L.parent)] += ws.relative[u].T.actForce(ws.fJ[u]);
-    else
-      ws.fw += ws.world[u].T.actForce(ws.fJ[u]);
-    projectJointForce<double>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
-  }
+void computeCmtmDynamics(const Model& model, const State& state, CmtmData& data) {
+  detail::computeCmtmDynamicsWith(model, state, data, detail::NoPitfalls{});
 }
 
-void computeCmtmDerivatives(const Model& model, const State& x, CmtmWorkspace& ws) {
-  computeCmtmDynamics(model, x, ws);
-  const int N = model.numLinks();
-  const Vector3d g = model.gravity();
-  const PitfallInjection& pit = ws.pitfalls;
-  // Per-link world-frame operator W_k = X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (spec §5.3 composite,
-  // rewritten in world coordinates; derivation in docs/derivations.md). With the spatial inertia M_w about the world
-  // origin, spatial velocity v = X v_k, h_v = M_w v and the world inertial force f_w = X^* f_k:
-  //   W = [-bar(f_w) - M_w [g x],  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w],
-  // every block assembled from 3x3 pieces (no 6x6 product).
-  for (int j = 0; j < N; ++j) {
-    const size_t u = static_cast<size_t>(j);
-    const RigidInertia& in = model.link(j).inertia;
-    const Cmtm& C = ws.world[u];
-    const double m = in.mass;
-    const Vector3d c = C.T.R * in.com + C.T.p;  // world COM
-    const RigidInertia world_inertia{m, c, C.T.R * in.inertia_com * C.T.R.transpose()};
-    const Matrix6d Mw = world_inertia.matrix();
-    const Matrix3d Io = Mw.bottomRightCorner<3, 3>();  // rotational inertia about the world origin
-    const Vector6d v = C.T.actMotion(C.v);
-    const Vector3d nu = linear(v), w = angular(v);
-    const Matrix3d Nu = skew<double>(nu), Wh = skew<double>(w), Ch = skew<double>(c);
-    Matrix6x18d& W = ws.composite[u];
-    W.leftCols<6>() = -forceBar(C.T.actForce(ws.f[u]));
-    if (!pit.drop_gravity_term) {  // - M_w [g x], [g x] = [0 g^; 0 0]
-      const Matrix3d G = skew<double>(g);
-      W.block<3, 3>(0, 3) -= m * G;
-      W.block<3, 3>(3, 3) -= m * Ch * G;
-    }
-    if (pit.unprimed_composite) W.leftCols<6>() += forceBar(C.T.actForce(ws.f[u]));  // M_k instead of M'_k
-    W.block<3, 3>(0, 6).setZero();
-    W.block<3, 3>(0, 9) = m * (skew<double>(Vector3d(c.cross(w))) - Nu);
-    W.block<3, 3>(3, 6) = m * (Nu + skew<double>(Vector3d(w.cross(c))));
-    W.block<3, 3>(3, 9) = -m * (Nu * Ch + Ch * Nu) + Wh * Io - Io * Wh;
-    W.middleCols<6>(6) -= forceBar(world_inertia.apply<double>(v));
-    W.rightCols<6>() = 2.0 * Mw;
-  }
-  // Leaf to root: the composite operators of Eq. 42 (spec §5.3). In the world frame,
-  // X_j^* I_j X_j^-1 = sum_{k in sub(j)} X_k^* M'_k X_k^-1, so the recursion becomes a plain sum.
-  for (int j = N - 1; j >= 0; --j) {
-    const int p = model.link(j).parent;
-    if (p >= 0) ws.composite[static_cast<size_t>(p)] += ws.composite[static_cast<size_t>(j)];
-  }
-  // World-frame arrangement (spec §7) with W_j = X_j^* I_j X_j^-1 (ws.composite):
-  //   Z_i = X_i Sbar_i, F_i = W_i Z_i, s_j = X_j S_j, the joint-force row operator X_j^T (W_j + bar(X_j^* fJ_j) E0)
-  //   (ws.G holds the part in parentheses) and the torque row operator S_j^T X_j^T (...) = s_j^T (...).
-  for (int j = 0; j < N; ++j) {
-    const size_t u = static_cast<size_t>(j);
-    const Link& L = model.link(j);
-    const Cmtm& C = ws.world[u];
-    const JointJet& jt = ws.jet[u];
-    const int n = L.nv;
-    ws.Z[u].resize(18, 3 * n);
-    ws.F[u].resize(6, 3 * n);
-    for (int c = 0; c < n; ++c) {
-      // Z = X Sbar with Sbar's zero blocks skipped; F = W Z with Z's zero blocks skipped (fixed-size products).
-      ws.Z[u].col(c) = C.apply(jt.Sbar.col(c));
-      ws.Z[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
-      ws.Z[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
-      ws.F[u].col(c).noalias() = ws.composite[u] * Vector18d(ws.Z[u].col(c));
-      ws.F[u].col(n + c).noalias() =
-          ws.composite[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(ws.Z[u].col(n + c).tail<12>());
-      ws.F[u].col(2 * n + c).noalias() = ws.composite[u].rightCols<6>() * Vector6d(ws.Z[u].col(2 * n + c).tail<6>());
-    }
-    ws.s[u].resize(6, n);
-    for (int c = 0; c < n; ++c) ws.s[u].col(c) = C.T.actMotion(jt.S.col(c));
-    Matrix6x18d& rowOp = ws.G[u];  // W_j + bar(X_j^* fJ_j) E0; jointForceJacobian applies the X_j^T
-    rowOp = ws.composite[u];
-    if (!pit.drop_joint_frame_motion) rowOp.leftCols<6>() += forceBar(C.T.actForce(ws.fJ[u]));
-    ws.SG[u].resize(n, 18);
-    for (int r = 0; r < n; ++r) ws.SG[u].row(r).noalias() = Vector6d(ws.s[u].col(r)).transpose() * rowOp;
-    computeTorqueCorrection(L, x.q.data() + L.q_index, ws.fJ[u], ws.D[u]);
-    if (pit.drop_torque_correction) ws.D[u].setZero();
-  }
+void computeCmtmDerivatives(const Model& model, const State& state, CmtmData& data) {
+  detail::computeCmtmDerivativesWith(model, state, data, detail::NoPitfalls{});
 }
 
-Cmtm frameCmtm(const CmtmWorkspace& ws, const Frame& frame) {
-  return ws.world[static_cast<size_t>(frame.link)] * Cmtm{frame.offset, Vector6d::Zero(), Vector6d::Zero()};
+Cmtm frameCmtm(const CmtmData& ws, const Frame& frame) {
+  return ws.oXi[static_cast<size_t>(frame.link)] * Cmtm{frame.offset, Vector6d::Zero(), Vector6d::Zero()};
 }
 
 // spec §5.1: delta X_f = sum_{i in anc} X_f^-1 Z_i delta xi_i, then [dx; dv; da] = L(v_f, a_f)^-1 delta X_f.
-void linkJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+void linkJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 18, "linkJacobian");
   out.setZero();
   const Cmtm Cf = frameCmtm(ws, frame), inv = Cf.inverse();
   JointJetMap block;
   for (int i = frame.link; i >= 0; i = model.link(i).parent) {
-    const JointJetMap& Zi = ws.Z[static_cast<size_t>(i)];
+    const JointJetMap& Zi = ws.oZ[static_cast<size_t>(i)];
     block.resize(18, Zi.cols());
     for (int c = 0; c < Zi.cols(); ++c) block.col(c) = applyVariationMapInverse(Cf.v, Cf.a, inv.apply(Zi.col(c)));
     scatter(out, 0, model, model.link(i), block);
@@ -229,7 +115,7 @@ void linkJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& fram
 }
 
 // World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (spec §5.1 conversion).
-void linkWorldJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 9, "linkWorldJacobian");
   Eigen::MatrixXd body(18, 3 * model.nv());
   linkJacobian(model, ws, frame, body);
@@ -246,15 +132,15 @@ void linkWorldJacobian(const Model& model, const CmtmWorkspace& ws, const Frame&
   out.bottomRows<3>().noalias() = R * (dl - Lh * dphi);
 }
 
-Matrix6x18d inertialForceOperator(const Model& model, const CmtmWorkspace& ws, int link) {
+Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int link) {
   // spec §5.2: M_j = [A_x + A_v [v x] + A_a [a x], A_v + A_a [v x], 2 A_a], A_a = M, A_v = [v x]* M - bar(M v),
   // A_x = -M [g_j x].
   const RigidInertia& in = model.link(link).inertia;
-  const Cmtm& C = ws.world[static_cast<size_t>(link)];
-  const Vector6d gj = stack<double>(C.T.R.transpose() * model.gravity(), Vector3d::Zero());
+  const Cmtm& C = ws.oXi[static_cast<size_t>(link)];
+  const Vector6d gj = detail::bodyGravity(C.T.R, model.gravity());
   const Matrix6d Aa = in.matrix();
   const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(in.apply<double>(C.v));
-  const Matrix6d Ax = ws.pitfalls.drop_gravity_term ? Matrix6d::Zero() : Matrix6d(-Aa * motionCrossMatrix(gj));
+  const Matrix6d Ax = -Aa * motionCrossMatrix(gj);
   const Matrix6d V = motionCrossMatrix(C.v);
   Matrix6x18d M;
   M.leftCols<6>() = Ax + Av * V + Aa * motionCrossMatrix(C.a);
@@ -264,34 +150,34 @@ Matrix6x18d inertialForceOperator(const Model& model, const CmtmWorkspace& ws, i
 }
 
 // spec §5.2: delta f_j = M_j delta X_j.
-void inertialForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void inertialForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "inertialForceJacobian");
   out.setZero();
-  const Cmtm& C = ws.world[static_cast<size_t>(link)];
+  const Cmtm& C = ws.oXi[static_cast<size_t>(link)];
   const Matrix6x18d Mw = C.inverse().rightMultiply(inertialForceOperator(model, ws, link));  // M_j X_j^-1
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = Mw.lazyProduct(ws.Z[static_cast<size_t>(i)]);
+    block.noalias() = Mw.lazyProduct(ws.oZ[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
 }
 
 // spec §5.3 (Eq. 41, 48) in the world arrangement of §7: G_j Z_i on ancestors, X_j^T F_i on descendants.
-void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void jointForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "jointForceJacobian");
   out.setZero();
   const size_t u = static_cast<size_t>(link);
-  const Pose3d& Tj = ws.world[u].T;
+  const Pose3d& Tj = ws.oXi[u].T;
   Matrix6x18d G;  // X_j^T (W_j + bar(X_j^* fJ_j) E0) = (I_j + bar(fJ_j) E0) X_j^-1
-  for (int c = 0; c < 18; ++c) G.col(c) = Tj.actForceInverse(ws.G[u].col(c));
+  for (int c = 0; c < 18; ++c) G.col(c) = Tj.actForceInverse(ws.oG[u].col(c));
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = G.lazyProduct(ws.Z[static_cast<size_t>(i)]);
+    block.noalias() = G.lazyProduct(ws.oZ[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
   for (int i = link + 1; i < model.numLinks(); ++i) {
-    if (!inSubtree(model, link, i, ws.in_subtree)) continue;
-    const JointForceMap& Fi = ws.F[static_cast<size_t>(i)];
+    if (!model.inSubtree(i, link)) continue;
+    const JointForceMap& Fi = ws.oF[static_cast<size_t>(i)];
     block.resize(6, Fi.cols());
     for (int c = 0; c < Fi.cols(); ++c) block.col(c) = Tj.actForceInverse(Fi.col(c));
     scatter(out, 0, model, model.link(i), block);
@@ -299,7 +185,7 @@ void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, E
 }
 
 // spec §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
-void torqueRowJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void torqueRowJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   const size_t u = static_cast<size_t>(link);
   const Link& Lj = model.link(link);
   checkOut(model, out, Lj.nv, "torqueRowJacobian");
@@ -308,16 +194,16 @@ void torqueRowJacobian(const Model& model, const CmtmWorkspace& ws, int link, Ei
   const int nv = model.nv();
   for (int i = link; i >= 0; i = model.link(i).parent) {
     const Link& Li = model.link(i);
-    rowOperatorTimesJet(ws.SG[u], ws.Z[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, 0, out);
+    rowOperatorTimesJet(ws.oSG[u], ws.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, 0, out);
   }
   for (int i = link + 1; i < model.numLinks(); ++i)
-    if (inSubtree(model, link, i, ws.in_subtree))
-      subspaceTimesForces(ws.s[u], ws.F[static_cast<size_t>(i)], nv, model.link(i).v_index, 0, out);
+    if (model.inSubtree(i, link))
+      subspaceTimesForces(ws.oS[u], ws.oF[static_cast<size_t>(i)], nv, model.link(i).v_index, 0, out);
   out.block(0, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
 }
 
 // All rows: for every link j, its ancestors i give (j, i) = S_j^T G_j Z_i and (i, j) = s_i^T F_j.
-void torqueJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
   const int nv = model.nv();
@@ -327,23 +213,23 @@ void torqueJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eige
     if (Lj.nv > 0) {
       for (int i = j; i >= 0; i = model.link(i).parent) {
         const Link& Li = model.link(i);
-        rowOperatorTimesJet(ws.SG[u], ws.Z[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, Lj.v_index, out);
+        rowOperatorTimesJet(ws.oSG[u], ws.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, Lj.v_index, out);
       }
       out.block(Lj.v_index, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
     }
     if (Lj.nv == 0) continue;
     for (int i = Lj.parent; i >= 0; i = model.link(i).parent) {
       const Link& Li = model.link(i);
-      if (Li.nv > 0) subspaceTimesForces(ws.s[static_cast<size_t>(i)], ws.F[u], nv, Lj.v_index, Li.v_index, out);
+      if (Li.nv > 0) subspaceTimesForces(ws.oS[static_cast<size_t>(i)], ws.oF[u], nv, Lj.v_index, Li.v_index, out);
     }
   }
 }
 
 // spec §5.5: delta fw = sum_i F_i delta xi_i.
-void wrenchJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+void wrenchJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "wrenchJacobian");
   out.setZero();
-  for (int i = 0; i < model.numLinks(); ++i) scatter(out, 0, model, model.link(i), ws.F[static_cast<size_t>(i)]);
+  for (int i = 0; i < model.numLinks(); ++i) scatter(out, 0, model, model.link(i), ws.oF[static_cast<size_t>(i)]);
 }
 
 Eigen::Matrix<double, 2, 6> zmpPartial(const Vector6d& fw, double h, double min_fz) {
@@ -359,12 +245,12 @@ Eigen::Matrix<double, 2, 6> zmpPartial(const Vector6d& fw, double h, double min_
   return P;
 }
 
-void zmpJacobian(const Model& model, const CmtmWorkspace& ws, double h, Eigen::Ref<Eigen::MatrixXd> out, double min_fz) {
+void zmpJacobian(const Model& model, const CmtmData& ws, double h, Eigen::Ref<Eigen::MatrixXd> out, double min_fz) {
   checkOut(model, out, 2, "zmpJacobian");
   const Eigen::Matrix<double, 2, 6> P = zmpPartial(ws.fw, h, min_fz);
   out.setZero();
   for (int i = 0; i < model.numLinks(); ++i) {
-    const JointForceMap& Fi = ws.F[static_cast<size_t>(i)];
+    const JointForceMap& Fi = ws.oF[static_cast<size_t>(i)];
     const Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 18> block = P.lazyProduct(Fi);
     scatter(out, 0, model, model.link(i), block);
   }

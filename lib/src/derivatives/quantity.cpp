@@ -100,9 +100,14 @@ std::vector<Quantity> allQuantities(const Model& model) {
   return out;
 }
 
-JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmWorkspace& ws) {
-  computeCmtmDerivatives(model, state, ws);
+JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data) {
+  computeCmtmDerivatives(model, state, data);
   JacobianResult r;
+  getQuantityJacobian(model, data, q, r);
+  return r;
+}
+
+void getQuantityJacobian(const Model& model, const CmtmData& ws, const Quantity& q, JacobianResult& r) {
   r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
   r.value.resize(valueSize(model, q));
   const size_t u = static_cast<size_t>(q.link);
@@ -150,13 +155,12 @@ JacobianResult cmtmJacobian(const Model& model, const State& state, const Quanti
       break;
     }
   }
-  return r;
 }
 
 JacobianResult suleimanJacobian(const Model& model, const State& state, const Quantity& q) {
   if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
     throw Error("method suleiman computes the quantities torque and torque-row only, not '" + q.name + "'");
-  SuleimanWorkspace ws(model);
+  SuleimanData ws(model);
   JacobianResult r;
   RneaData<double> data(model);
   const VectorXd& tau = inverseDynamics(model, state, data);

@@ -13,7 +13,7 @@ void checkSuleimanSupported(const Model& model) {
                   "' of model '" + model.name() + "' is " + toString(L.type));
 }
 
-SuleimanWorkspace::SuleimanWorkspace(const Model& model) {
+SuleimanData::SuleimanData(const Model& model) {
   checkSuleimanSupported(model);
   const size_t n = static_cast<size_t>(model.numLinks());
   inv.resize(n);
@@ -24,7 +24,7 @@ SuleimanWorkspace::SuleimanWorkspace(const Model& model) {
 namespace {
 
 // Nominal body-frame RNEA (spec §8).
-void nominalPass(const Model& model, const State& x, SuleimanWorkspace& ws) {
+void nominalPass(const Model& model, const State& x, SuleimanData& ws) {
   validateState(model, x);
   const Vector6d g0 = stack<double>(model.gravity(), Vector3d::Zero());
   for (int j = 0; j < model.numLinks(); ++j) {
@@ -62,7 +62,7 @@ void nominalPass(const Model& model, const State& x, SuleimanWorkspace& ws) {
 }
 
 // Derivative of every torque with respect to one coordinate: part 0/1/2 = q/dq/ddq of the joint of link i.
-void derivativePass(const Model& model, const State& x, int i, int part, SuleimanWorkspace& ws) {
+void derivativePass(const Model& model, const State& x, int i, int part, SuleimanData& ws) {
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
@@ -119,7 +119,7 @@ void checkOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, int ro
 
 // The conventional method: all 3 nv derivative passes, each handing dtau (one Jacobian column) to `column`.
 template <class Column>
-void forEachTorqueColumn(const Model& model, const State& x, SuleimanWorkspace& ws, Column&& column) {
+void forEachTorqueColumn(const Model& model, const State& x, SuleimanData& ws, Column&& column) {
   nominalPass(model, x, ws);
   for (int i = 0; i < model.numLinks(); ++i) {
     const Link& L = model.link(i);
@@ -131,12 +131,12 @@ void forEachTorqueColumn(const Model& model, const State& x, SuleimanWorkspace& 
   }
 }
 
-void suleimanTorqueJacobian(const Model& model, const State& x, SuleimanWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+void suleimanTorqueJacobian(const Model& model, const State& x, SuleimanData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, model.nv());
   forEachTorqueColumn(model, x, ws, [&](int c, const VectorXd& dtau) { out.col(c) = dtau; });
 }
 
-void suleimanTorqueRow(const Model& model, const State& x, int link, SuleimanWorkspace& ws,
+void suleimanTorqueRow(const Model& model, const State& x, int link, SuleimanData& ws,
                        Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 1);
   const Link& row = model.link(link);

@@ -9,8 +9,8 @@ namespace cmtm {
 template <class S>
 RneaData<S>::RneaData(const Model& model)
     : joint(static_cast<size_t>(model.numLinks())),
-      relative(joint.size()),
-      world(joint.size()),
+      liMi(joint.size()),
+      oMi(joint.size()),
       v(joint.size(), Vec6<S>::Zero()),
       a(joint.size(), Vec6<S>::Zero()),
       f(joint.size(), Vec6<S>::Zero()),
@@ -38,16 +38,16 @@ void referenceForwardKinematics(const Model& model, const VectorXd& q, const Vec
     JointMotion<S>& m = ws.joint[u];
     computeJointMotion<S>(L, q.data() + L.q_index, dq.data() + L.v_index, ddq.data() + L.v_index,
                           delta.size() ? delta.data() + L.v_index : nullptr, m);
-    ws.relative[u] = L.offset.template cast<S>() * m.T;
+    ws.liMi[u] = L.offset.template cast<S>() * m.T;
     if (L.parent < 0) {
-      ws.world[u] = ws.relative[u];
+      ws.oMi[u] = ws.liMi[u];
       ws.v[u] = m.nu;
       ws.a[u] = m.nudot;
     } else {
       const size_t p = static_cast<size_t>(L.parent);
-      ws.world[u] = ws.world[p] * ws.relative[u];
-      ws.v[u] = ws.relative[u].actMotionInverse(ws.v[p]) + m.nu;
-      ws.a[u] = ws.relative[u].actMotionInverse(ws.a[p]) + m.nudot + crossMotion<S>(ws.v[u], m.nu);
+      ws.oMi[u] = ws.oMi[p] * ws.liMi[u];
+      ws.v[u] = ws.liMi[u].actMotionInverse(ws.v[p]) + m.nu;
+      ws.a[u] = ws.liMi[u].actMotionInverse(ws.a[p]) + m.nudot + crossMotion<S>(ws.v[u], m.nu);
     }
   }
 }
@@ -61,7 +61,7 @@ void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const RigidInertia& M = model.link(j).inertia;
-    const Vec6<S> gj = stack<S>(ws.world[u].R.transpose() * g, Vec3<S>::Zero());
+    const Vec6<S> gj = stack<S>(ws.oMi[u].R.transpose() * g, Vec3<S>::Zero());
     ws.f[u] = M.apply<S>(Vec6<S>(ws.a[u] - gj)) + crossForce<S>(ws.v[u], M.apply<S>(ws.v[u]));
     ws.fJ[u] = ws.f[u];
   }
@@ -70,9 +70,9 @@ void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<
     const Link& L = model.link(j);
     const size_t u = static_cast<size_t>(j);
     if (L.parent >= 0)
-      ws.fJ[static_cast<size_t>(L.parent)] += ws.relative[u].actForce(ws.fJ[u]);
+      ws.fJ[static_cast<size_t>(L.parent)] += ws.liMi[u].actForce(ws.fJ[u]);
     else
-      ws.fw += ws.world[u].actForce(ws.fJ[u]);
+      ws.fw += ws.oMi[u].actForce(ws.fJ[u]);
     projectJointForce<S>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
   }
 }
@@ -93,7 +93,7 @@ S potentialEnergy(const Model& model, const RneaData<S>& ws) {
   const Vec3<S> g = model.gravity().cast<S>();
   for (int j = 0; j < model.numLinks(); ++j) {
     const Link& L = model.link(j);
-    const Pose<S>& T = ws.world[static_cast<size_t>(j)];
+    const Pose<S>& T = ws.oMi[static_cast<size_t>(j)];
     e -= S(L.inertia.mass) * g.dot(T.R * L.inertia.com.cast<S>() + T.p);
   }
   return e;

@@ -151,7 +151,7 @@ void CostSeeds::clear() {
   any_joint_force = any_wrench = false;
 }
 
-double evaluateCost(const Model& model, const CmtmWorkspace& ws, const Cost& cost, CostSeeds& seeds) {
+double evaluateCost(const Model& model, const CmtmData& ws, const Cost& cost, CostSeeds& seeds) {
   seeds.clear();
   double h = 0.0;
   for (const CostTerm& t : cost.terms) {
@@ -183,7 +183,7 @@ double evaluateCost(const Model& model, const CmtmWorkspace& ws, const Cost& cos
         if (t.kind == CostKind::Position) {
           const Vector3d e = C.T.p - t.target3;
           h += 0.5 * w * e.squaredNorm();
-          seeds.g_x[u] += pointPositionSeed(ws.world[u].T.R, t.frame.offset.p, w * e);
+          seeds.g_x[u] += pointPositionSeed(ws.oXi[u].T.R, t.frame.offset.p, w * e);
         } else if (t.kind == CostKind::Orientation) {
           h += 0.5 * w * (C.T.R - t.target_rotation).squaredNorm();
           const Matrix3d B = C.T.R.transpose() * t.target_rotation;

@@ -2,9 +2,8 @@
 
 namespace cmtm {
 
-DgcWorkspace::DgcWorkspace(const Model& model)
-    : cmtm(model),
-      seeds(model),
+DgcData::DgcData(const Model& model)
+    : seeds(model),
       eta(static_cast<size_t>(model.numLinks()), Vector6d::Zero()),
       Gamma(eta.size(), Vector18d::Zero()),
       gradient(VectorXd::Zero(3 * model.nv())) {}
@@ -31,15 +30,14 @@ Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const
 
 }  // namespace
 
-double dgcGradient(const Model& model, const State& state, const Cost& cost, DgcWorkspace& ws) {
-  computeCmtmDynamics(model, state, ws.cmtm);
-  const double h = evaluateCost(model, ws.cmtm, cost, ws.seeds);
-  dgcGradientFromSeeds(model, state, ws);
+double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm, DgcData& dgc) {
+  computeCmtmDynamics(model, state, cmtm);
+  const double h = evaluateCost(model, cmtm, cost, dgc.seeds);
+  dgcGradientFromSeeds(model, state, cmtm, dgc);
   return h;
 }
 
-void dgcGradientFromSeeds(const Model& model, const State& state, DgcWorkspace& ws) {
-  CmtmWorkspace& c = ws.cmtm;
+void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& c, DgcData& ws) {
   CostSeeds& s = ws.seeds;
   const int N = model.numLinks(), nv = model.nv();
   const bool forces = s.any_joint_force || s.any_wrench || s.g_tau.any();
@@ -47,11 +45,11 @@ void dgcGradientFromSeeds(const Model& model, const State& state, DgcWorkspace& 
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
-    const Cmtm& C = c.world[u];
+    const Cmtm& C = c.oXi[u];
     if (L.nv) s.g_J[u] += c.jet[u].S * s.g_tau.segment(L.v_index, L.nv);  // torques act through g_J = S g_tau
     // Root to leaf (spec §6, 5.3): eta_j = g^J_j + jX_lambda eta_lambda; the wrench seed X_j^-1 g^w joins it.
     if (forces) {
-      const Vector6d up = L.parent < 0 ? Vector6d::Zero() : c.relative[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]);
+      const Vector6d up = L.parent < 0 ? Vector6d::Zero() : c.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]);
       ws.eta[u] = s.g_J[u] + up;
     }
     const Vector6d y = forces ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : Vector6d::Zero();
@@ -71,7 +69,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, DgcWorkspace& 
   for (int j = N - 1; j >= 0; --j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
-    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += c.relative[u].inverse().applyTranspose(ws.Gamma[u]);
+    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += c.liXi[u].inverse().applyTranspose(ws.Gamma[u]);
     const int n = L.nv;
     if (n == 0) continue;
     const JointJetMap& Sbar = c.jet[u].Sbar;

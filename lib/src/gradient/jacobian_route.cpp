@@ -2,25 +2,24 @@
 
 namespace cmtm {
 
-JacobianRouteWorkspace::JacobianRouteWorkspace(const Model& model)
-    : cmtm(model),
-      seeds(model),
+JacobianRouteData::JacobianRouteData(const Model& model)
+    : seeds(model),
       torque_row(6, 3 * model.nv()),
       torque(model.nv(), 3 * model.nv()),
       J6(6, 3 * model.nv()),
       J18(18, 3 * model.nv()),
       gradient(3 * model.nv()) {}
 
-double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, JacobianRouteWorkspace& ws) {
-  computeCmtmDerivatives(model, state, ws.cmtm);
-  const double h = evaluateCost(model, ws.cmtm, cost, ws.seeds);
-  jacobianRouteFromSeeds(model, ws);
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm,
+                             JacobianRouteData& route) {
+  computeCmtmDerivatives(model, state, cmtm);
+  const double h = evaluateCost(model, cmtm, cost, route.seeds);
+  jacobianRouteFromSeeds(model, cmtm, route);
   return h;
 }
 
-void jacobianRouteFromSeeds(const Model& model, JacobianRouteWorkspace& ws) {
+void jacobianRouteFromSeeds(const Model& model, const CmtmData& c, JacobianRouteData& ws) {
   const CostSeeds& s = ws.seeds;
-  const CmtmWorkspace& c = ws.cmtm;
   VectorXd& gradient = ws.gradient;
   gradient.setZero();
   // Torques: the rows that have a partial (one row as in Fig. 4, or the full Jacobian as in Fig. 5).

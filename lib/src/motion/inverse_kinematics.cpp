@@ -11,7 +11,7 @@ namespace {
 class IkCost : public ceres::FirstOrderFunction {
  public:
   IkCost(const Model& m, const Frame& f, const Vector3d& target, const VectorXd& q_ref, double eps)
-      : m_(m), q_ref_(q_ref), eps_(eps), ws_(m), state_{q_ref, VectorXd::Zero(m.nv()), VectorXd::Zero(m.nv())} {
+      : m_(m), q_ref_(q_ref), eps_(eps), cmtm_(m), dgc_(m), state_{q_ref, VectorXd::Zero(m.nv()), VectorXd::Zero(m.nv())} {
     CostTerm t;
     t.kind = CostKind::Position;
     t.text = "position:" + f.name;
@@ -24,8 +24,8 @@ class IkCost : public ceres::FirstOrderFunction {
   bool Evaluate(const double* x, double* cost, double* gradient) const override {
     state_.q = Eigen::Map<const VectorXd>(x, m_.nq());
     const VectorXd d = state_.q - q_ref_;
-    *cost = dgcGradient(m_, state_, cost_, ws_) + 0.5 * eps_ * d.squaredNorm();
-    if (gradient) Eigen::Map<VectorXd>(gradient, m_.nv()) = ws_.gradient.head(m_.nv()) + eps_ * d;
+    *cost = dgcGradient(m_, state_, cost_, cmtm_, dgc_) + 0.5 * eps_ * d.squaredNorm();
+    if (gradient) Eigen::Map<VectorXd>(gradient, m_.nv()) = dgc_.gradient.head(m_.nv()) + eps_ * d;
     return true;
   }
   int NumParameters() const override { return m_.nq(); }
@@ -35,7 +35,8 @@ class IkCost : public ceres::FirstOrderFunction {
   VectorXd q_ref_;
   double eps_;
   Cost cost_;
-  mutable DgcWorkspace ws_;
+  mutable CmtmData cmtm_;  // Ceres calls Evaluate const: the buffers of one evaluation
+  mutable DgcData dgc_;
   mutable State state_;
 };
 
@@ -54,9 +55,9 @@ IkResult solvePositionIk(const Model& model, const Frame& frame, const Vector3d&
   IkResult r;
   r.q = q_ref;
   ceres::Solve(o, problem, r.q.data(), &summary);
-  DgcWorkspace ws(model);
-  computeCmtmDynamics(model, State{r.q, VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())}, ws.cmtm);
-  r.error = (frameCmtm(ws.cmtm, frame).T.p - target).norm();
+  CmtmData cmtm(model);
+  computeCmtmDynamics(model, State{r.q, VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())}, cmtm);
+  r.error = (frameCmtm(cmtm, frame).T.p - target).norm();
   return r;
 }
 

@@ -97,7 +97,7 @@ double MotionProblem::evaluate(const double* x, double* gradient, GradientRoute 
   return total;
 }
 
-double MotionProblem::evaluate(int index, double, const State&, const CmtmWorkspace& ws, CostSeeds& seeds) {
+double MotionProblem::evaluate(int index, double, const State&, const CmtmData& ws, CostSeeds& seeds) {
   double h = 0.0;
   if (index >= running_) {  // via point or target: squared hinge on the end-effector position error
     const ViaPoint& via = s_.waypoint(static_cast<size_t>(index - running_));
@@ -106,7 +106,7 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmWorksp
     const double excess = e.norm() - (1.0 - w_.via_margin) * via.tolerance;
     if (excess <= 0) return 0.0;
     const size_t link = static_cast<size_t>(s_.end_effector.link);
-    seeds.g_x[link] += pointPositionSeed(ws.world[link].T.R, s_.end_effector.offset.p, w_.via * excess * e / e.norm());
+    seeds.g_x[link] += pointPositionSeed(ws.oXi[link].T.R, s_.end_effector.offset.p, w_.via * excess * e / e.norm());
     return 0.5 * w_.via * excess * excess;
   }
   const double dt = s_.sample_period;
@@ -121,7 +121,7 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmWorksp
   const auto t0 = std::chrono::steady_clock::now();
   const double threshold = s_.clearance + w_.clearance_margin;
   for (const LinkCapsule& c : s_.capsules) {
-    const Pose3d& T = ws.world[static_cast<size_t>(c.link)].T;
+    const Pose3d& T = ws.oXi[static_cast<size_t>(c.link)].T;
     const Vector3d pa = T.p + T.R * c.a, pb = T.p + T.R * c.b;
     for (const Obstacle& o : s_.obstacles)
       for (const Shape& shape : o.shapes) {
@@ -139,10 +139,10 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmWorksp
   return h;
 }
 
-double MotionProblem::minDistance(const CmtmWorkspace& ws) const {
+double MotionProblem::minDistance(const CmtmData& ws) const {
   double best = std::numeric_limits<double>::infinity();
   for (const LinkCapsule& c : s_.capsules) {
-    const Pose3d& T = ws.world[static_cast<size_t>(c.link)].T;
+    const Pose3d& T = ws.oXi[static_cast<size_t>(c.link)].T;
     for (const Obstacle& o : s_.obstacles)
       for (const Shape& shape : o.shapes)
         best = std::min(best, capsuleDistance(T.p + T.R * c.a, T.p + T.R * c.b, c.radius, shape).distance);
@@ -155,7 +155,7 @@ ConstraintReport MotionProblem::constraints(const double* x) {
   ConstraintReport r;
   r.max_abs_torque = VectorXd::Zero(n_);
   r.min_clearance = r.min_clearance_fine = std::numeric_limits<double>::infinity();
-  CmtmWorkspace& ws = ws_.dgc.cmtm;
+  CmtmData& ws = ws_.cmtm;
   const int fine = 4 * (running_ - 1);
   for (int i = 0; i <= fine; ++i) {
     const double t = s_.horizon * i / fine;
@@ -187,7 +187,7 @@ SampledTrajectory MotionProblem::sampled(const double* x) {
   out.q.resize(S, n_), out.dq.resize(S, n_), out.ddq.resize(S, n_), out.tau.resize(S, n_);
   out.end_effector.resize(S, 3);
   out.min_distance.resize(S);
-  CmtmWorkspace& ws = ws_.dgc.cmtm;
+  CmtmData& ws = ws_.cmtm;
   for (int i = 0; i < S; ++i) {
     const double t = times_[static_cast<size_t>(i)];
     spline_.sample(c, t, ws_.state);
@@ -201,7 +201,7 @@ SampledTrajectory MotionProblem::sampled(const double* x) {
     out.min_distance[i] = minDistance(ws);
     std::vector<std::pair<Vector3d, Vector3d>> caps;
     for (const LinkCapsule& cap : s_.capsules) {
-      const Pose3d& T = ws.world[static_cast<size_t>(cap.link)].T;
+      const Pose3d& T = ws.oXi[static_cast<size_t>(cap.link)].T;
       caps.emplace_back(T.p + T.R * cap.a, T.p + T.R * cap.b);
     }
     out.capsules.push_back(std::move(caps));

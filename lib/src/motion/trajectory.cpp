@@ -70,7 +70,7 @@ void SplineTrajectory::accumulateGradient(double t, const VectorXd& g, Eigen::Ma
 const char* toString(GradientRoute route) { return route == GradientRoute::Dgc ? "dgc" : "jacobian"; }
 
 TrajectoryWorkspace::TrajectoryWorkspace(const Model& model)
-    : dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
+    : cmtm(model), dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
 
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
@@ -87,7 +87,7 @@ double trajectoryCost(const Model& model, const SplineTrajectory& spline, const 
     const double t = times[i];
     spline.sample(control, t, ws.state);
     const bool dgc = !gradient || route == GradientRoute::Dgc;
-    CmtmWorkspace& c = dgc ? ws.dgc.cmtm : ws.route.cmtm;
+    CmtmData& c = ws.cmtm;
     CostSeeds& seeds = dgc ? ws.dgc.seeds : ws.route.seeds;
     if (dgc)
       computeCmtmDynamics(model, ws.state, c);
@@ -97,10 +97,10 @@ double trajectoryCost(const Model& model, const SplineTrajectory& spline, const 
     total += cost.evaluate(static_cast<int>(i), t, ws.state, c, seeds);
     if (!gradient) continue;
     if (dgc) {
-      dgcGradientFromSeeds(model, ws.state, ws.dgc);
+      dgcGradientFromSeeds(model, ws.state, c, ws.dgc);
       spline.accumulateGradient(t, ws.dgc.gradient, *gradient);
     } else {
-      jacobianRouteFromSeeds(model, ws.route);
+      jacobianRouteFromSeeds(model, c, ws.route);
       spline.accumulateGradient(t, ws.route.gradient, *gradient);
     }
   }
@@ -110,7 +110,7 @@ double trajectoryCost(const Model& model, const SplineTrajectory& spline, const 
 namespace {
 struct SameCostEverySample : SampleCost {
   SameCostEverySample(const Model& m, const Cost& c) : model(m), cost(c) {}
-  double evaluate(int, double, const State&, const CmtmWorkspace& ws, CostSeeds& seeds) override {
+  double evaluate(int, double, const State&, const CmtmData& ws, CostSeeds& seeds) override {
     return evaluateCost(model, ws, cost, seeds);
   }
   const Model& model;

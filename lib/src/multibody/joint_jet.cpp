@@ -5,7 +5,7 @@
 namespace cmtm {
 
 void computeJointJet(const Link& L, const double* q, const double* dq, const double* ddq, const JointMotion<double>& m,
-                     JointJet& jet, bool naive_map) {
+                     JointJet& jet) {
   const int n = L.nv;
   jet.S.setZero(6, n);
   jet.Sd.setZero(6, n);
@@ -50,7 +50,6 @@ void computeJointJet(const Link& L, const double* q, const double* dq, const dou
   jet.Sbar.block(0, 0, 6, n) = jet.S;
   jet.Sbar.block(6, n, 6, n) = jet.S;
   jet.Sbar.block(12, 2 * n, 6, n) = 0.5 * jet.S;
-  if (naive_map) return;
   if (tangent) {
     // Sbar = L(nu, nudot) blkdiag(S, S, S), spec §3.2.
     const Matrix6d V = motionCrossMatrix(m.nu);

@@ -170,6 +170,29 @@ ModelBuilder& ModelBuilder::addFrame(const std::string& name, const std::string&
 
 Model ModelBuilder::build() && {
   if (model_.links_.empty()) throw Error("model '" + model_.name_ + "' has no links");
+  // Depth-first tour with an explicit stack (no recursion, whatever the depth): enter time when a link is first
+  // visited, exit time after its whole subtree.
+  const size_t n = model_.links_.size();
+  model_.tour_enter_.assign(n, 0);
+  model_.tour_exit_.assign(n, 0);
+  int clock = 0;
+  std::vector<std::pair<int, size_t>> stack;  // (link, next child to visit)
+  for (int root : model_.roots_) {
+    model_.tour_enter_[static_cast<size_t>(root)] = clock++;
+    stack.emplace_back(root, 0);
+    while (!stack.empty()) {
+      auto& [link, next] = stack.back();
+      const std::vector<int>& children = model_.links_[static_cast<size_t>(link)].children;
+      if (next < children.size()) {
+        const int child = children[next++];
+        model_.tour_enter_[static_cast<size_t>(child)] = clock++;
+        stack.emplace_back(child, 0);
+      } else {
+        model_.tour_exit_[static_cast<size_t>(link)] = clock++;
+        stack.pop_back();
+      }
+    }
+  }
   return std::move(model_);
 }
 

@@ -26,7 +26,7 @@ S referenceCostValue(const Model& model, const Cost& cost, const RneaData<S>& ws
       case CostKind::Velocity:
       case CostKind::Acceleration: {
         const Pose<S> off = t.frame.offset.template cast<S>();
-        const Pose<S> T = ws.world[u] * off;
+        const Pose<S> T = ws.oMi[u] * off;
         if (t.kind == CostKind::Position) {
           h += S(0.5) * w * (T.p - t.target3.cast<S>()).squaredNorm();
         } else if (t.kind == CostKind::Orientation) {

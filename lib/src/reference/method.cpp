@@ -31,7 +31,7 @@ JacobianResult evaluateJacobian(const Model& model, const State& state, const Qu
     case Method::Suleiman: return suleimanJacobian(model, state, q);
     case Method::Cmtm: break;
   }
-  CmtmWorkspace ws(model);
+  CmtmData ws(model);
   return cmtmJacobian(model, state, q, ws);
 }
 

@@ -33,7 +33,7 @@ void referenceQuantityValue(const Model& model, const Quantity& q, const RneaDat
     case QuantityKind::LinkWorld: {
       const size_t u = static_cast<size_t>(q.frame.link);
       const Pose<S> off = q.frame.offset.template cast<S>();
-      const Pose<S> T = ws.world[u] * off;
+      const Pose<S> T = ws.oMi[u] * off;
       const Vec6<S> v = off.actMotionInverse(ws.v[u]), a = off.actMotionInverse(ws.a[u]);
       if (q.kind == QuantityKind::Link) {
         raw.template head<3>() = T.p;

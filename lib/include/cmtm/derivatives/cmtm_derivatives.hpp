@@ -1,84 +1,59 @@
-// Jacobians of link motion, inertial forces, joint constraint forces, joint torques, the external wrench and the
-// ZMP with respect to xi = [q; dq; ddq] by the CMTM method (spec §3.1, §5, §7). One computeCmtmDerivatives()
-// pass, O(N), fills a CmtmWorkspace; the getters below read the Jacobians out of it.
+// The CMTM method (paper §3-4, docs/theory.md §3-5, §7): Jacobians of link motion, inertial forces, joint
+// constraint forces, joint torques, the external wrench and the ZMP with respect to xi = [q; dq; ddq].
+// compute* passes (O(N)) fill a CmtmData (cmtm_data.hpp); the get-style functions below read Jacobians out of it
+// and write only their `out` argument, so they may run concurrently on one CmtmData.
 //
 // Column layout of every Jacobian (3 nv columns): [delta q (nv) | delta dq (nv) | delta ddq (nv)], where delta q
 // is the tangent variation (q (+) delta) for tangent joints. Pose rows are body-frame variations
-// delta x = [R^T dp; (R^T dR)^vee].
+// delta x = [R^T dp; (R^T dR)^vee]. Every `out` must already be rows x 3 nv (checked; cmtm::Error otherwise).
+// None of these functions allocates.
 #pragma once
 
-#include <vector>
-
-#include "cmtm/spatial/cmtm_algebra.hpp"
-#include "cmtm/multibody/joint_jet.hpp"
-#include "cmtm/multibody/model.hpp"
+#include "cmtm/derivatives/cmtm_data.hpp"
 #include "cmtm/multibody/state.hpp"
 
 namespace cmtm {
 
-// Deliberate mistakes of spec §9, injected only by the negative-control tests to show that they are detected.
-struct PitfallInjection {
-  bool drop_torque_correction = false;   // N2: forget D_j
-  bool naive_joint_jet = false;          // N3/N4: Sbar = diag(S, S, S/2) for every joint
-  bool drop_joint_frame_motion = false;  // N1: drop bar(fJ_j) E0
-  bool unprimed_composite = false;       // N6: M_k instead of M'_k = M_k - bar(f_k) E0
-  bool drop_gravity_term = false;        // N7: forget -M [g_j x]
-};
+// The light pass, O(N) and about one RNEA: CMTM chain-product forward kinematics, joint jets, inertial and joint
+// forces, torques and the external wrench. Enough for DGC gradients (gradient/dgc.hpp).
+// Uses model, state (validated: cmtm::Error on wrong sizes or non-finite entries). Fills joint, jet, liXi, oXi, f,
+// fJ, tau, fw of `data`.
+void computeCmtmDynamics(const Model& model, const State& state, CmtmData& data);
 
-// Every buffer of the CMTM pass. Sized once per model; computeCmtmDerivatives does not allocate.
-struct CmtmWorkspace {
-  explicit CmtmWorkspace(const Model& model);
+// computeCmtmDynamics, then the Jacobian preparation (§7): per-link operators X_k^* M'_k X_k^-1 summed leaf to root
+// into the composites oW, and per joint oZ, oF, oS, oG, oSG and D. Fills every member of `data`.
+void computeCmtmDerivatives(const Model& model, const State& state, CmtmData& data);
 
-  std::vector<JointMotion<double>> joint;  // T_J, nu, nudot
-  std::vector<JointJet> jet;               // S, Sdot, Sddot, Sbar
-  std::vector<Cmtm> relative;              // lambda(j) X j, the triple (relT_j, nu_j, nudot_j)
-  std::vector<Cmtm> world;                 // X_j = X_lambda * lambda X j, the triple (T_j, v_j, a_j)
-  std::vector<Vector6d> f, fJ;             // inertial and joint constraint forces (body frames)
-  VectorXd tau;                            // joint torques
-  Vector6d fw = Vector6d::Zero();          // external wrench, world frame
-  std::vector<Matrix6x18d> composite;      // X_j^* I_j X_j^-1: composite operator of Eq. 42 on world jets
-  std::vector<Matrix6x18d> G;              // W_j + bar(X_j^* fJ_j) E0; X_j^T G_j is the joint-force row operator
-  std::vector<JointRowMap> SG;             // s_j^T G_j: torque row operator on world jets
-  std::vector<JointJetMap> Z;              // X_i Sbar_i: world jets of joint i
-  std::vector<JointForceMap> F;            // X_i^* I_i Sbar_i: world force columns of joint i (spec §5.5)
-  std::vector<JointSubspace> s;            // X_j S_j: world motion subspace
-  std::vector<JointSquare> D;              // torque correction D_j(q_j, fJ_j)
-  mutable std::vector<char> in_subtree;    // scratch of the getters' subtree sweeps
-  PitfallInjection pitfalls;               // all false except in negative-control tests
-};
+// CMTM of a named frame (link j with a constant offset c): oXi_j (c, 0, 0). Uses data.oXi.
+Cmtm frameCmtm(const CmtmData& data, const Frame& frame);
 
-// The light part, O(N) and about one RNEA: CMTM chain-product forward kinematics, joint jets Sbar, inertial and
-// joint forces, torques and the external wrench. Enough for DGC gradients (dgc.hpp).
-void computeCmtmDynamics(const Model& model, const State& state, CmtmWorkspace& ws);
-// computeCmtmDynamics plus everything the Jacobian getters below read (M_j, composites, Z_i, F_i, row operators).
-void computeCmtmDerivatives(const Model& model, const State& state, CmtmWorkspace& ws);
+// The inertial-force operator M_j of §5.2 (6 x 18, body frame j): delta f_j = M_j delta x_j (jet variation).
+// M_j = [A_x + A_v [v x] + A_a [a x], A_v + A_a [v x], 2 A_a]. Uses data.oXi.
+Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& data, int link);
 
-// CMTM of a named frame (link j with a constant offset): X_j (offset, 0, 0).
-Cmtm frameCmtm(const CmtmWorkspace& ws, const Frame& frame);
-
-// The inertial-force operator M_j of spec §5.2 (6 x 18, body frame), from the workspace's kinematics.
-Matrix6x18d inertialForceOperator(const Model& model, const CmtmWorkspace& ws, int link);
-
-// Each getter writes a (rows x 3nv) matrix into `out`, which must already have that size.
-// Link jet variation [delta x; delta v; delta a] of a frame (18 rows, spec §5.1).
-void linkJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out);
-// World-frame position, velocity and acceleration of the frame origin (9 rows, spec §5.1 conversion).
-void linkWorldJacobian(const Model& model, const CmtmWorkspace& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out);
-// Inertial force f_j (6 rows, spec §5.2).
-void inertialForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
-// Joint constraint force fJ_j in body frame j (6 rows, spec §5.3).
-void jointForceJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
-// The torque rows of the joint of `link` (nv_j rows, spec §5.4), O(N).
-void torqueRowJacobian(const Model& model, const CmtmWorkspace& ws, int link, Eigen::Ref<Eigen::MatrixXd> out);
-// All torques (nv rows), O(N^2).
-void torqueJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out);
-// External wrench in the world frame (6 rows, spec §5.5).
-void wrenchJacobian(const Model& model, const CmtmWorkspace& ws, Eigen::Ref<Eigen::MatrixXd> out);
-// ZMP on the plane z = h (2 rows). Throws cmtm::Error if |F_z| < min_fz.
-void zmpJacobian(const Model& model, const CmtmWorkspace& ws, double h, Eigen::Ref<Eigen::MatrixXd> out,
+// Link jet variation [delta x; delta v; delta a] of a frame, body frame (18 rows, §5.1):
+// delta jet_f = sum_{i in anc} X_f^-1 oZ_i delta xi_i, then L(v_f, a_f)^-1. Uses data.oXi, oZ.
+void linkJacobian(const Model& model, const CmtmData& data, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out);
+// World position, velocity and acceleration of the frame origin (9 rows, §5.1 conversion): delta p = R delta x_lin,
+// delta dp = R (delta nu - nu^ delta phi), delta ddp = R (delta l - l^ delta phi). Uses data.oXi, oZ.
+void linkWorldJacobian(const Model& model, const CmtmData& data, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out);
+// Inertial force f_j, body frame (6 rows, §5.2): M_j X_j^-1 oZ_i on the ancestors i. Uses data.oXi, oZ.
+void inertialForceJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out);
+// Joint constraint force fJ_j, body frame j (6 rows, §5.3): X_j^T oG_j oZ_i on ancestors, X_j^T oF_i on
+// descendants. Uses data.oXi, oG, oZ, oF.
+void jointForceJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out);
+// The torque rows of the joint of `link` (nv_j rows, §5.4), O(N): oSG_j oZ_i on ancestors, oS_j^T oF_i on
+// descendants, plus D_j. Uses data.oSG, oZ, oS, oF, D.
+void torqueRowJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out);
+// All torques (nv rows), O(N^2): the row blocks of torqueRowJacobian for every joint.
+void torqueJacobian(const Model& model, const CmtmData& data, Eigen::Ref<Eigen::MatrixXd> out);
+// External wrench, world frame, moment about the origin (6 rows, §5.5): column block i is oF_i.
+void wrenchJacobian(const Model& model, const CmtmData& data, Eigen::Ref<Eigen::MatrixXd> out);
+// ZMP on the plane z = h (2 rows, §5.5): P(fw) oF_i. Throws cmtm::Error if |F_z| < min_fz.
+void zmpJacobian(const Model& model, const CmtmData& data, double h, Eigen::Ref<Eigen::MatrixXd> out,
                  double min_fz = 1e-6);
 
-// Partial derivative P = d(zmp)/d(fw) (2 x 6, spec §4).
+// Partial derivative P = d(zmp)/d(fw) (2 x 6, §4). Throws cmtm::Error if |F_z| < min_fz.
 Eigen::Matrix<double, 2, 6> zmpPartial(const Vector6d& fw, double h, double min_fz = 1e-6);
 
 }  // namespace cmtm

@@ -43,8 +43,11 @@ struct JacobianResult {
   Eigen::MatrixXd jacobian;  // rows x 3nv
 };
 
-// CMTM (spec §5): one computeCmtmDerivatives pass, then the quantity's getter.
-JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmWorkspace& ws);
+// CMTM (docs/theory.md §5): one computeCmtmDerivatives pass into `data`, then getQuantityJacobian.
+JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data);
+// The quantity's value and Jacobian read out of `data` after computeCmtmDerivatives (no pass): the getter of
+// cmtm_derivatives.hpp for its kind. Resizes `out`.
+void getQuantityJacobian(const Model& model, const CmtmData& data, const Quantity& q, JacobianResult& out);
 // The Suleiman baseline (suleiman.hpp): torque and torque-row quantities of 1-DOF-joint models only.
 JacobianResult suleimanJacobian(const Model& model, const State& state, const Quantity& q);
 

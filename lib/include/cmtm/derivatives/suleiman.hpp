@@ -11,8 +11,8 @@
 
 namespace cmtm {
 
-struct SuleimanWorkspace {
-  explicit SuleimanWorkspace(const Model& model);  // throws cmtm::Error for spherical or free joints
+struct SuleimanData {
+  explicit SuleimanData(const Model& model);  // throws cmtm::Error for spherical or free joints
   std::vector<Pose3d> inv;                          // jX_lambda as the pose of the parent in the child frame
   std::vector<Vector6d> S, v, a, g, f, fJ;          // nominal RNEA (g: gravity in body frame, as a motion)
   std::vector<Vector6d> dv, da, dg, df, dfJ;        // one derivative pass
@@ -23,10 +23,10 @@ struct SuleimanWorkspace {
 void checkSuleimanSupported(const Model& model);
 
 // Full torque Jacobian (nv x 3nv), all 3nv passes.
-void suleimanTorqueJacobian(const Model& model, const State& state, SuleimanWorkspace& ws,
+void suleimanTorqueJacobian(const Model& model, const State& state, SuleimanData& ws,
                             Eigen::Ref<Eigen::MatrixXd> out);
 // The torque row of the joint of `link` (1 x 3nv): still all 3nv passes, keeping one entry of each.
-void suleimanTorqueRow(const Model& model, const State& state, int link, SuleimanWorkspace& ws,
+void suleimanTorqueRow(const Model& model, const State& state, int link, SuleimanData& ws,
                        Eigen::Ref<Eigen::MatrixXd> out);
 
 }  // namespace cmtm

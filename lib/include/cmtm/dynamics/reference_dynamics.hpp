@@ -10,19 +10,20 @@
 
 namespace cmtm {
 
-// Every buffer of one reference evaluation, sized once for a model so that evaluations do not allocate.
+// The data of the reference forward kinematics and RNEA: every buffer of one evaluation, sized once for a model
+// (one entry per link, parent-before-child order) so that evaluations do not allocate. One per model and thread.
 template <class S>
 struct RneaData {
   explicit RneaData(const Model& model);
 
-  std::vector<JointMotion<S>> joint;  // T_J, nu, nudot per link
-  std::vector<Pose<S>> relative;      // pose of link j in its parent: T_off * T_J
-  std::vector<Pose<S>> world;         // pose of link j in the world
-  std::vector<Vec6<S>> v, a;          // body twist and its body-frame derivative
-  std::vector<Vec6<S>> f;             // inertial force incl. gravity, f = M(a - g_j) + v x* M v
-  std::vector<Vec6<S>> fJ;            // joint constraint force (body frame of j)
-  VecX<S> tau;                        // joint torques, size nv
-  Vec6<S> fw = Vec6<S>::Zero();       // total external wrench in the world frame, sum_k X_k^* f_k
+  std::vector<JointMotion<S>> joint;  // joint j in its child frame: T_J(q_j), nu_j = S_j dq_j, nudot_j (theory §3.2)
+  std::vector<Pose<S>> liMi;          // pose of link i in its parent lambda(i): T_off,i T_J,i
+  std::vector<Pose<S>> oMi;           // pose of link i in the world: oMi[lambda(i)] liMi[i]
+  std::vector<Vec6<S>> v, a;          // body twist of link i and its body-frame derivative (frame i)
+  std::vector<Vec6<S>> f;             // inertial force incl. gravity, frame i: M_i (a_i - g_i) + v_i x* M_i v_i
+  std::vector<Vec6<S>> fJ;            // joint constraint force, frame i: f_i + sum_c iX_c^* fJ_c
+  VecX<S> tau;                        // joint torques S_i^T fJ_i, size nv
+  Vec6<S> fw = Vec6<S>::Zero();       // total external wrench, world frame (moment about the origin): sum_i X_i^* f_i
 };
 
 // Poses, body twists and accelerations of all links (spec §3.1 recursion). `delta` (size nv or empty) perturbs

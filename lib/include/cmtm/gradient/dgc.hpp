@@ -12,20 +12,24 @@
 
 namespace cmtm {
 
-struct DgcWorkspace {
-  explicit DgcWorkspace(const Model& model);
-  CmtmWorkspace cmtm;              // light CMTM pass (computeCmtmDynamics)
-  CostSeeds seeds;
-  std::vector<Vector6d> eta;       // spec §6, 5.3: eta_j = g^J_j + jX_lambda eta_lambda (plus the wrench part)
-  std::vector<Vector18d> Gamma;    // Gamma_j = gamma_j + sum_c (lambda X_c^-1)^T Gamma_c
-  JointSquare D;                   // scratch for the torque correction
-  VectorXd gradient;               // [dh/dq | dh/ddq | dh/dddq], 3 nv
+// The data of DGC: the seeds it reads and the recursion buffers it fills, one entry per link. The CMTM pass it runs
+// on lives in a CmtmData the caller holds (so one CmtmData can serve DGC, the Jacobian route and the getters).
+struct DgcData {
+  explicit DgcData(const Model& model);
+  CostSeeds seeds;                 // partials of h w.r.t. link jets, forces, torques, the wrench (input, §6)
+  std::vector<Vector6d> eta;       // root to leaf, frame i: eta_i = g^J_i + iX_lambda eta_lambda (§6, family 5.3)
+  std::vector<Vector18d> Gamma;    // leaf to root, co-jet of link i: gamma_i + sum_c (liXi_c^-1)^T Gamma_c (§6)
+  JointSquare D;                   // scratch: torque correction of the joint being reduced
+  VectorXd gradient;               // output [dh/dq | dh/ddq | dh/dddq] (3 nv): Sbar_i^T Gamma_i (+ D_i^T g^tau_i)
 };
 
-// h and its gradient (in ws.gradient). No allocation.
-double dgcGradient(const Model& model, const State& state, const Cost& cost, DgcWorkspace& ws);
-// The two DGC passes alone, for costs that fill ws.seeds themselves after computeCmtmDynamics(model, state,
-// ws.cmtm) (motion_problem.hpp's penalties): the gradient of the seeded cost into ws.gradient. No allocation.
-void dgcGradientFromSeeds(const Model& model, const State& state, DgcWorkspace& ws);
+// h = cost(state) and its gradient, O(N). Runs computeCmtmDynamics into `cmtm`, fills dgc.seeds from the cost,
+// then dgcGradientFromSeeds. Fills cmtm (light-pass members) and every member of `dgc`. No allocation.
+double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm, DgcData& dgc);
+
+// The two DGC passes alone, for costs that fill dgc.seeds themselves after computeCmtmDynamics(model, state, cmtm)
+// (the motion problems' penalties). Uses cmtm (light-pass members), dgc.seeds (g^J is modified: the torque seeds
+// are folded into it as S g^tau). Fills dgc.eta, Gamma, gradient. No allocation.
+void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& cmtm, DgcData& dgc);
 
 }  // namespace cmtm

@@ -8,18 +8,23 @@
 
 namespace cmtm {
 
-// Buffers of the "without DGC" route, so that repeated calls do not allocate.
-struct JacobianRouteWorkspace {
-  explicit JacobianRouteWorkspace(const Model& model);
-  CmtmWorkspace cmtm;  // full CMTM pass (computeCmtmDerivatives)
-  CostSeeds seeds;
-  Eigen::MatrixXd torque_row, torque, J6, J18;
-  VectorXd gradient;   // [dh/dq | dh/ddq | dh/dddq]
+// The data of the route: the seeds it reads, Jacobian buffers sized once (so repeated calls do not allocate) and
+// the gradient. The CMTM pass it reads lives in a CmtmData the caller holds.
+struct JacobianRouteData {
+  explicit JacobianRouteData(const Model& model);
+  CostSeeds seeds;                  // partials of h (input, as for DGC)
+  Eigen::MatrixXd torque_row;       // 6 x 3 nv: one joint's torque rows
+  Eigen::MatrixXd torque;           // nv x 3 nv: the full torque Jacobian
+  Eigen::MatrixXd J6, J18;          // 6 x 3 nv and 18 x 3 nv: force and link Jacobians
+  VectorXd gradient;                // output [dh/dq | dh/ddq | dh/dddq] (3 nv): sum over terms of J^T g
 };
 
-// The "without DGC" route: the Jacobians each term needs (CMTM), transposed and multiplied by its partials.
-double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, JacobianRouteWorkspace& ws);
-// The route alone, from ws.seeds after computeCmtmDerivatives(model, state, ws.cmtm).
-void jacobianRouteFromSeeds(const Model& model, JacobianRouteWorkspace& ws);
+// h = cost(state) and its gradient by the Jacobian route. Runs computeCmtmDerivatives into `cmtm`, fills
+// route.seeds, then jacobianRouteFromSeeds. No allocation.
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm,
+                             JacobianRouteData& route);
+// The route alone, from route.seeds after computeCmtmDerivatives(model, state, cmtm). Fills route.gradient and
+// the Jacobian buffers.
+void jacobianRouteFromSeeds(const Model& model, const CmtmData& cmtm, JacobianRouteData& route);
 
 }  // namespace cmtm

@@ -66,10 +66,10 @@ class MotionProblem : private SampleCost {
   SampledTrajectory sampled(const double* x);
 
  private:
-  double evaluate(int index, double t, const State& state, const CmtmWorkspace& ws, CostSeeds& seeds) override;
+  double evaluate(int index, double t, const State& state, const CmtmData& ws, CostSeeds& seeds) override;
   void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
   double smoothness(const Eigen::MatrixXd& control, Eigen::MatrixXd* gradient) const;
-  double minDistance(const CmtmWorkspace& ws) const;
+  double minDistance(const CmtmData& ws) const;
 
   const Scenario& s_;
   SplineTrajectory spline_;

@@ -40,19 +40,21 @@ class SplineTrajectory {
 enum class GradientRoute { Dgc, Jacobian };
 const char* toString(GradientRoute route);
 
-// Buffers of a trajectory evaluation: one per route, and the sampled state.
+// Buffers of a trajectory evaluation: the CMTM pass of the current sample (shared by both routes), each route's
+// own data, and the sampled state.
 struct TrajectoryWorkspace {
   explicit TrajectoryWorkspace(const Model& model);
-  DgcWorkspace dgc;
-  JacobianRouteWorkspace route;
-  State state;
+  CmtmData cmtm;            // the CMTM pass at the current sample
+  DgcData dgc;              // DGC route (GradientRoute::Dgc)
+  JacobianRouteData route;  // Jacobian route (GradientRoute::Jacobian)
+  State state;              // q, dq, ddq at the current sample
 };
 
 // A per-sample cost that writes its own seeds: called after the CMTM pass at sample `index` (time `t`), it returns
 // h and fills `seeds` (cleared before the call). `ws` holds the kinematics, forces and torques at the sample.
 struct SampleCost {
   virtual ~SampleCost() = default;
-  virtual double evaluate(int index, double t, const State& state, const CmtmWorkspace& ws, CostSeeds& seeds) = 0;
+  virtual double evaluate(int index, double t, const State& state, const CmtmData& ws, CostSeeds& seeds) = 0;
 };
 
 // Sum over `times` of the sample costs; if `gradient` is non-null, its gradient w.r.t. the control points (K x n)

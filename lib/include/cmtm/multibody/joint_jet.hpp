@@ -19,9 +19,8 @@ struct JointJet {
 };
 
 // Joint jet of `link` at (q, dq, ddq); `m` is the joint motion computed for the same state.
-// naive_map = true builds diag(S, S, S/2) for every joint: the pitfall N3/N4 of spec §9, for negative controls only.
 void computeJointJet(const Link& link, const double* q, const double* dq, const double* ddq,
-                     const JointMotion<double>& m, JointJet& jet, bool naive_map = false);
+                     const JointMotion<double>& m, JointJet& jet);
 
 // D = d(S(q)^T f)/dq at fixed f (n x n): nonzero only for spherical and free joints in coordinates.
 void computeTorqueCorrection(const Link& link, const double* q, const Vector6d& f, JointSquare& D);

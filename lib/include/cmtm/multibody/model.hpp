@@ -1,5 +1,5 @@
 // Immutable robot model: links in parent-before-child order, each with the joint that connects it to its
-// parent (spec §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmWorkspace, ...).
+// parent (spec §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmData, ...).
 #pragma once
 
 #include <optional>
@@ -66,6 +66,12 @@ class Model {
   double totalMass() const;
   // Links with parent -1, in order.
   const std::vector<int>& roots() const { return roots_; }
+  // Whether link i is in sub(j), the subtree of link j including j (docs/theory.md §3.1). O(1): compares the
+  // entry/exit times of a depth-first tour made once by ModelBuilder::build (links need not be in DFS order).
+  bool inSubtree(int i, int j) const {
+    const size_t a = static_cast<size_t>(i), b = static_cast<size_t>(j);
+    return tour_enter_[b] <= tour_enter_[a] && tour_exit_[a] <= tour_exit_[b];
+  }
 
   // Index of the link with this name, or -1.
   int findLink(const std::string& name) const;
@@ -78,6 +84,7 @@ class Model {
   std::vector<Link> links_;
   std::vector<Frame> frames_;
   std::vector<int> roots_;
+  std::vector<int> tour_enter_, tour_exit_;  // depth-first tour times of each link, for inSubtree
   Vector3d gravity_ = Vector3d(0, 0, -9.81);
   int nq_ = 0, nv_ = 0;
 };

@@ -1,0 +1,173 @@
+// The CMTM passes as named steps (Pinocchio's ForwardStep/BackwardStep), templated on a pitfall policy so that the
+// negative-control tests (docs/theory.md §9) can inject deliberate mistakes without the release pass carrying any
+// test code: the library instantiates NoPitfalls only, whose checks are discarded at compile time by if constexpr.
+// Private header: included by cmtm_derivatives.cpp and by the negative-control test.
+#pragma once
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/cmtm_data.hpp"
+#include "cmtm/multibody/state.hpp"
+
+namespace cmtm {
+namespace detail {
+
+// The release policy: no mistake is injected.
+struct NoPitfalls {
+  static constexpr bool enabled = false;
+};
+
+// Deliberate mistakes of docs/theory.md §9, for the negative-control tests only.
+struct PitfallInjection {
+  static constexpr bool enabled = true;
+  bool drop_torque_correction = false;   // N2: forget D_j
+  bool naive_joint_jet = false;          // N3/N4: Sbar = diag(S, S, S/2) for every joint
+  bool drop_joint_frame_motion = false;  // N1: drop bar(fJ_j) E0
+  bool unprimed_composite = false;       // N6: M_k instead of M'_k = M_k - bar(f_k) E0
+  bool drop_gravity_term = false;        // N7: forget -M [g_j x]
+};
+
+// Body-frame gravity g_i = X_i^-1 [g; 0] of a link with world rotation R (§4).
+inline Vector6d bodyGravity(const Matrix3d& R, const Vector3d& g) {
+  return stack<double>(R.transpose() * g, Vector3d::Zero());
+}
+
+// Kinematics forward step of link j (§3.1, §7 FK): joint motion and jet, relative CMTM, chain product.
+template <class P>
+void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
+  const size_t u = static_cast<size_t>(j);
+  const Link& L = model.link(j);
+  const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
+  computeJointMotion<double>(L, q, dq, ddq, nullptr, d.joint[u]);
+  computeJointJet(L, q, dq, ddq, d.joint[u], d.jet[u]);
+  if constexpr (P::enabled) {
+    if (pit.naive_joint_jet && L.nv > 0) {  // N3/N4: diag(S, S, S/2) whatever the joint
+      const int n = L.nv;
+      d.jet[u].Sbar.setZero(18, 3 * n);
+      d.jet[u].Sbar.block(0, 0, 6, n) = d.jet[u].S;
+      d.jet[u].Sbar.block(6, n, 6, n) = d.jet[u].S;
+      d.jet[u].Sbar.block(12, 2 * n, 6, n) = 0.5 * d.jet[u].S;
+    }
+  }
+  d.liXi[u] = Cmtm{L.offset * d.joint[u].T, d.joint[u].nu, d.joint[u].nudot};
+  d.oXi[u] = L.parent < 0 ? d.liXi[u] : d.oXi[static_cast<size_t>(L.parent)] * d.liXi[u];
+}
+
+// Inertial force of link j, body frame (§4): f_j = M_j (a_j - g_j) + v_j x* M_j v_j; fJ_j starts as f_j.
+inline void inertialForceStep(const Model& model, int j, CmtmData& d) {
+  const size_t u = static_cast<size_t>(j);
+  const Cmtm& C = d.oXi[u];
+  const RigidInertia& in = model.link(j).inertia;
+  d.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity(C.T.R, model.gravity()))) +
+           crossForce<double>(C.v, in.apply<double>(C.v));
+  d.fJ[u] = d.f[u];
+}
+
+// Force backward step of link j (§4): fJ_lambda += lambdaX_j^* fJ_j (or the world wrench at a root), tau_j.
+inline void forceBackwardStep(const Model& model, int j, CmtmData& d) {
+  const size_t u = static_cast<size_t>(j);
+  const Link& L = model.link(j);
+  if (L.parent >= 0)
+    d.fJ[static_cast<size_t>(L.parent)] += d.liXi[u].T.actForce(d.fJ[u]);
+  else
+    d.fw += d.oXi[u].T.actForce(d.fJ[u]);
+  projectJointForce<double>(L, d.joint[u], d.fJ[u], d.tau.data() + L.v_index);
+}
+
+// Per-link world operator X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (§7, docs/derivations.md). With the
+// spatial inertia M_w about the world origin, v = X v_k, h_v = M_w v and f_w = X^* f_k:
+//   [-bar(f_w) - M_w [g x],  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w], assembled from 3x3 pieces.
+template <class P>
+void linkOperatorStep(const Model& model, int j, CmtmData& d, const P& pit) {
+  const size_t u = static_cast<size_t>(j);
+  const RigidInertia& in = model.link(j).inertia;
+  const Cmtm& C = d.oXi[u];
+  const double m = in.mass;
+  const Vector3d c = C.T.R * in.com + C.T.p;  // world COM
+  const RigidInertia world_inertia{m, c, C.T.R * in.inertia_com * C.T.R.transpose()};
+  const Matrix6d Mw = world_inertia.matrix();
+  const Matrix3d Io = Mw.bottomRightCorner<3, 3>();  // rotational inertia about the world origin
+  const Vector6d v = C.T.actMotion(C.v);
+  const Vector3d nu = linear(v), w = angular(v);
+  const Matrix3d Nu = skew<double>(nu), Wh = skew<double>(w), Ch = skew<double>(c);
+  Matrix6x18d& W = d.oW[u];
+  W.leftCols<6>() = -forceBar(C.T.actForce(d.f[u]));
+  bool gravity = true;
+  if constexpr (P::enabled) gravity = !pit.drop_gravity_term;                       // N7
+  if (gravity) {  // - M_w [g x], [g x] = [0 g^; 0 0]
+    const Matrix3d G = skew<double>(model.gravity());
+    W.block<3, 3>(0, 3) -= m * G;
+    W.block<3, 3>(3, 3) -= m * Ch * G;
+  }
+  if constexpr (P::enabled)
+    if (pit.unprimed_composite) W.leftCols<6>() += forceBar(C.T.actForce(d.f[u]));  // N6: M_k instead of M'_k
+  W.block<3, 3>(0, 6).setZero();
+  W.block<3, 3>(0, 9) = m * (skew<double>(Vector3d(c.cross(w))) - Nu);
+  W.block<3, 3>(3, 6) = m * (Nu + skew<double>(Vector3d(w.cross(c))));
+  W.block<3, 3>(3, 9) = -m * (Nu * Ch + Ch * Nu) + Wh * Io - Io * Wh;
+  W.middleCols<6>(6) -= forceBar(world_inertia.apply<double>(v));
+  W.rightCols<6>() = 2.0 * Mw;
+}
+
+// Composite backward step (§5.3 Eq. 42 in world coordinates): oW_lambda += oW_j, a plain sum.
+inline void compositeBackwardStep(const Model& model, int j, CmtmData& d) {
+  const int p = model.link(j).parent;
+  if (p >= 0) d.oW[static_cast<size_t>(p)] += d.oW[static_cast<size_t>(j)];
+}
+
+// Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oG = oW + bar(X^* fJ) E0, oSG = oS^T oG, D.
+template <class P>
+void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
+  const size_t u = static_cast<size_t>(j);
+  const Link& L = model.link(j);
+  const Cmtm& C = d.oXi[u];
+  const JointJet& jt = d.jet[u];
+  const int n = L.nv;
+  d.oZ[u].resize(18, 3 * n);
+  d.oF[u].resize(6, 3 * n);
+  for (int c = 0; c < n; ++c) {
+    // oZ = X Sbar with Sbar's zero blocks skipped; oF = oW oZ with oZ's zero blocks skipped (fixed-size products).
+    d.oZ[u].col(c) = C.apply(jt.Sbar.col(c));
+    d.oZ[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
+    d.oZ[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
+    d.oF[u].col(c).noalias() = d.oW[u] * Vector18d(d.oZ[u].col(c));
+    d.oF[u].col(n + c).noalias() =
+        d.oW[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(d.oZ[u].col(n + c).tail<12>());
+    d.oF[u].col(2 * n + c).noalias() = d.oW[u].rightCols<6>() * Vector6d(d.oZ[u].col(2 * n + c).tail<6>());
+  }
+  d.oS[u].resize(6, n);
+  for (int c = 0; c < n; ++c) d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
+  Matrix6x18d& rowOp = d.oG[u];
+  rowOp = d.oW[u];
+  bool frame_motion = true;
+  if constexpr (P::enabled) frame_motion = !pit.drop_joint_frame_motion;  // N1
+  if (frame_motion) rowOp.leftCols<6>() += forceBar(C.T.actForce(d.fJ[u]));
+  d.oSG[u].resize(n, 18);
+  for (int r = 0; r < n; ++r) d.oSG[u].row(r).noalias() = Vector6d(d.oS[u].col(r)).transpose() * rowOp;
+  computeTorqueCorrection(L, x.q.data() + L.q_index, d.fJ[u], d.D[u]);
+  if constexpr (P::enabled)
+    if (pit.drop_torque_correction) d.D[u].setZero();  // N2
+}
+
+// The light pass: kinematics root to leaf, inertial forces, joint forces and torques leaf to root.
+template <class P>
+void computeCmtmDynamicsWith(const Model& model, const State& x, CmtmData& d, const P& pit) {
+  validateState(model, x);
+  const int N = model.numLinks();
+  for (int j = 0; j < N; ++j) kinematicsForwardStep(model, x, j, d, pit);
+  for (int j = 0; j < N; ++j) inertialForceStep(model, j, d);
+  d.fw.setZero();
+  for (int j = N - 1; j >= 0; --j) forceBackwardStep(model, j, d);
+}
+
+// The light pass, then the per-link operators, their composite sums leaf to root, and the joint operators.
+template <class P>
+void computeCmtmDerivativesWith(const Model& model, const State& x, CmtmData& d, const P& pit) {
+  computeCmtmDynamicsWith(model, x, d, pit);
+  const int N = model.numLinks();
+  for (int j = 0; j < N; ++j) linkOperatorStep(model, j, d, pit);
+  for (int j = N - 1; j >= 0; --j) compositeBackwardStep(model, j, d);
+  for (int j = 0; j < N; ++j) jointOperatorStep(model, x, j, d, pit);
+}
+
+}  // namespace detail
+}  // namespace cmtm
