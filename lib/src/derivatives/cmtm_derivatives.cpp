@@ -137,7 +137,7 @@ Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int li
   // A_x = -M [g_j x].
   const RigidInertia& in = model.link(link).inertia;
   const Cmtm& C = ws.oXi[static_cast<size_t>(link)];
-  const Vector6d gj = detail::bodyGravity(C.T.R, model.gravity());
+  const Vector6d gj = bodyGravity<double>(C.T.R, model.gravity());
   const Matrix6d Aa = in.matrix();
   const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(in.apply<double>(C.v));
   const Matrix6d Ax = -Aa * motionCrossMatrix(gj);

@@ -26,11 +26,6 @@ struct PitfallInjection {
   bool drop_gravity_term = false;        // N7: forget -M [g_j x]
 };
 
-// Body-frame gravity g_i = X_i^-1 [g; 0] of a link with world rotation R (§4).
-inline Vector6d bodyGravity(const Matrix3d& R, const Vector3d& g) {
-  return stack<double>(R.transpose() * g, Vector3d::Zero());
-}
-
 // Kinematics forward step of link j (§3.1, §7 FK): joint motion and jet, relative CMTM, chain product.
 template <class P>
 void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
@@ -57,7 +52,7 @@ inline void inertialForceStep(const Model& model, int j, CmtmData& d) {
   const size_t u = static_cast<size_t>(j);
   const Cmtm& C = d.oXi[u];
   const RigidInertia& in = model.link(j).inertia;
-  d.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity(C.T.R, model.gravity()))) +
+  d.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity<double>(C.T.R, model.gravity()))) +
            crossForce<double>(C.v, in.apply<double>(C.v));
   d.fJ[u] = d.f[u];
 }

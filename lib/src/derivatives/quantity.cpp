@@ -11,9 +11,7 @@ namespace {
 
 // A joint by joint name, or by the name of its child link.
 int findJoint(const Model& model, const std::string& name, const std::string& quantity) {
-  for (int i = 0; i < model.numLinks(); ++i)
-    if (model.link(i).joint_name == name) return i;
-  const int i = model.findLink(name);
+  const int i = model.findJoint(name);
   if (i >= 0) return i;
   throw Error("quantity '" + quantity + "': no joint named '" + name + "' in model '" + model.name() + "'");
 }

@@ -61,7 +61,7 @@ void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const RigidInertia& M = model.link(j).inertia;
-    const Vec6<S> gj = stack<S>(ws.oMi[u].R.transpose() * g, Vec3<S>::Zero());
+    const Vec6<S> gj = bodyGravity<S>(ws.oMi[u].R, g);
     ws.f[u] = M.apply<S>(Vec6<S>(ws.a[u] - gj)) + crossForce<S>(ws.v[u], M.apply<S>(ws.v[u]));
     ws.fJ[u] = ws.f[u];
   }

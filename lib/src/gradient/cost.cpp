@@ -25,9 +25,9 @@ std::vector<double> parseNumbers(const std::string& list, const std::string& ter
 }
 
 int findJointLink(const Model& model, const std::string& name, const std::string& term) {
-  for (int i = 0; i < model.numLinks(); ++i)
-    if (model.link(i).joint_name == name || (model.link(i).name == name)) return i;
-  throw Error("cost term '" + term + "': no joint named '" + name + "'");
+  const int i = model.findJoint(name);
+  if (i < 0) throw Error("cost term '" + term + "': no joint named '" + name + "'");
+  return i;
 }
 
 CostTerm parseTerm(const Model& model, std::string text) {
@@ -89,12 +89,6 @@ CostTerm parseTerm(const Model& model, std::string text) {
 }
 
 }  // namespace
-
-bool Cost::usesJointForces() const {
-  for (const CostTerm& t : terms)
-    if (t.kind == CostKind::Torque || t.kind == CostKind::TorqueJoint || t.kind == CostKind::JointForce) return true;
-  return false;
-}
 
 Cost parseCost(const Model& model, const std::string& text) {
   Cost cost;

@@ -60,7 +60,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     G.segment<6>(12) = 2.0 * s.g_a[u];
     const Vector6d z = s.g_f[u] + y;
     if (!z.isZero(0.0)) {
-      const Vector6d gB = stack<double>(C.T.R.transpose() * g, Vector3d::Zero());
+      const Vector6d gB = bodyGravity<double>(C.T.R, g);
       G += inertialOperatorTranspose(L.inertia, C, gB, z);
     }
     if (forces) G.segment<6>(0) += applyBar(c.f[u], y) - applyBar(c.fJ[u], s.g_J[u]);

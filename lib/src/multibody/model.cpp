@@ -69,6 +69,12 @@ int Model::findLink(const std::string& name) const {
   return -1;
 }
 
+int Model::findJoint(const std::string& name) const {
+  for (int i = 0; i < numLinks(); ++i)
+    if (links_[static_cast<size_t>(i)].joint_name == name) return i;
+  return findLink(name);
+}
+
 Frame Model::frame(const std::string& name) const {
   const int i = findLink(name);
   if (i >= 0) return Frame{name, i, Pose3d::identity()};

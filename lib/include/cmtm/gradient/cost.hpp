@@ -38,7 +38,6 @@ struct CostTerm {
 struct Cost {
   std::string text;
   std::vector<CostTerm> terms;
-  bool usesJointForces() const;  // torque or joint-force terms: DGC needs its root-to-leaf eta pass
 };
 
 Cost parseCost(const Model& model, const std::string& text);

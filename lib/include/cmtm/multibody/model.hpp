@@ -75,6 +75,9 @@ class Model {
 
   // Index of the link with this name, or -1.
   int findLink(const std::string& name) const;
+  // The link whose parent joint has this name, else the link of this name (a joint is also addressed by its child
+  // link), else -1.
+  int findJoint(const std::string& name) const;
   // A link or an extra frame by name, as (link index, pose in the link frame). Throws cmtm::Error if absent.
   Frame frame(const std::string& name) const;
 

@@ -59,6 +59,12 @@ CMTM_INLINE Vec6<S> crossForce(const Vec6<S>& v, const Vec6<S>& f) {
   return stack<S>(w.cross(linear(f)), nu.cross(linear(f)) + w.cross(angular(f)));
 }
 
+// Gravity seen in a body frame whose world rotation is R: g_B = X^-1 [g; 0] = [R^T g; 0] (docs/theory.md §1).
+template <class S>
+CMTM_INLINE Vec6<S> bodyGravity(const Mat3<S>& R, const Vec3<S>& g) {
+  return stack<S>(R.transpose() * g, Vec3<S>::Zero());
+}
+
 // Rigid transform T = (R, p) of frame B in frame A: x_A = R x_B + p.
 template <class S>
 struct Pose {
