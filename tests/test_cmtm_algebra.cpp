@@ -1,4 +1,4 @@
-// CMTM algebra (spec §2) against its dense 18x18 definition and against time derivatives by finite differences.
+// CMTM algebra (docs/theory.md §2) against its dense 18x18 definition and against time derivatives by finite differences.
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -89,7 +89,7 @@ TEST(CmtmAlgebra, CrossOperatorIdentities) {
   Rng rng(4);
   const Cmtm X = randomCmtm(rng);
   const Vector18d u = random18(rng), w = random18(rng);
-  // X [u x] X^-1 = [(X u) x]  (spec §2.3, the analogue of Eq. 5)
+  // X [u x] X^-1 = [(X u) x]  (docs/theory.md §2.3, the analogue of Eq. 5)
   EXPECT_LT(relativeError(X.dense() * cross18(u) * X.inverse().dense(), cross18(X.apply(u))), 1e-13);
   // J(u x w) = [J(u) x] J(w) for u(t), w(t) polynomials: the jet of a cross product.
   const auto at = [](const Vector18d& j, double t) {
@@ -112,7 +112,7 @@ TEST(CmtmAlgebra, VariationMapAndItsInverse) {
 }
 
 TEST(CmtmAlgebra, VariationOfACmtmIsXTimesCrossOfLTimesVariation) {
-  // delta X = X [delta x_jet x] with delta x_jet = L(v, a) [delta x; delta v; delta a] (spec §2.3, Eq. 14).
+  // delta X = X [delta x_jet x] with delta x_jet = L(v, a) [delta x; delta v; delta a] (docs/theory.md §2.3, Eq. 14).
   Rng rng(6);
   const Cmtm C = randomCmtm(rng);
   const Vector6d dx = random6(rng), dv = random6(rng), da = random6(rng);

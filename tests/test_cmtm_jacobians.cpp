@@ -93,7 +93,7 @@ INSTANTIATE_TEST_SUITE_P(Models, CmtmAgainstReferences,
                            return n;
                          });
 
-// Negative controls: each pitfall of spec §9, injected on purpose, must be caught by the autodiff comparison.
+// Negative controls: each pitfall of docs/theory.md §9, injected on purpose, must be caught by the autodiff comparison.
 struct Pitfall {
   const char* name;
   std::string spec;
@@ -142,7 +142,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return std::string(info.param.name); });
 
 // Pitfall N8: a finite difference of a tangent free base that holds the world twist fixed computes a different
-// Jacobian; ours holds the body twist (spec §9 protocol) and must agree with CMTM where N8 does not.
+// Jacobian; ours holds the body twist (docs/theory.md §9 protocol) and must agree with CMTM where N8 does not.
 TEST(FiniteDifferenceProtocol, TangentBaseHoldsTheBodyTwist) {
   const Model model = loadModel("humanoid:tangent");
   const State s = randomState(model, 202);

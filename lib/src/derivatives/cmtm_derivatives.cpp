@@ -33,7 +33,7 @@ void scatter(Eigen::Ref<Eigen::MatrixXd> out, int row, const Model& model, const
 
 // out(row0 + r, joint i's columns) = A * Z_i for a row operator A (rows x 18) and the world jet Z_i (18 x 3 n_i),
 // skipping Z's structural zeros: its delta-dq columns vanish in the first 6 rows, its delta-ddq columns in the
-// first 12 (spec §7). This is the inner loop of the torque Jacobian: about 36 multiply-adds per 1-DOF pair.
+// first 12 (docs/theory.md §7). This is the inner loop of the torque Jacobian: about 36 multiply-adds per 1-DOF pair.
 template <class RowOp>
 void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, int v_index, int row0,
                          Eigen::Ref<Eigen::MatrixXd> out) {
@@ -100,7 +100,7 @@ Cmtm frameCmtm(const CmtmData& ws, const Frame& frame) {
   return ws.oXi[static_cast<size_t>(frame.link)] * Cmtm{frame.offset, Vector6d::Zero(), Vector6d::Zero()};
 }
 
-// spec §5.1: delta X_f = sum_{i in anc} X_f^-1 Z_i delta xi_i, then [dx; dv; da] = L(v_f, a_f)^-1 delta X_f.
+// docs/theory.md §5.1: delta X_f = sum_{i in anc} X_f^-1 Z_i delta xi_i, then [dx; dv; da] = L(v_f, a_f)^-1 delta X_f.
 void linkJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 18, "linkJacobian");
   out.setZero();
@@ -114,7 +114,7 @@ void linkJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Ei
   }
 }
 
-// World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (spec §5.1 conversion).
+// World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (docs/theory.md §5.1 conversion).
 void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 9, "linkWorldJacobian");
   Eigen::MatrixXd body(18, 3 * model.nv());
@@ -133,7 +133,7 @@ void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& fram
 }
 
 Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int link) {
-  // spec §5.2: M_j = [A_x + A_v [v x] + A_a [a x], A_v + A_a [v x], 2 A_a], A_a = M, A_v = [v x]* M - bar(M v),
+  // docs/theory.md §5.2: M_j = [A_x + A_v [v x] + A_a [a x], A_v + A_a [v x], 2 A_a], A_a = M, A_v = [v x]* M - bar(M v),
   // A_x = -M [g_j x].
   const RigidInertia& in = model.link(link).inertia;
   const Cmtm& C = ws.oXi[static_cast<size_t>(link)];
@@ -149,7 +149,7 @@ Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int li
   return M;
 }
 
-// spec §5.2: delta f_j = M_j delta X_j.
+// docs/theory.md §5.2: delta f_j = M_j delta X_j.
 void inertialForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "inertialForceJacobian");
   out.setZero();
@@ -162,7 +162,7 @@ void inertialForceJacobian(const Model& model, const CmtmData& ws, int link, Eig
   }
 }
 
-// spec §5.3 (Eq. 41, 48) in the world arrangement of §7: G_j Z_i on ancestors, X_j^T F_i on descendants.
+// docs/theory.md §5.3 (Eq. 41, 48) in the world arrangement of §7: G_j Z_i on ancestors, X_j^T F_i on descendants.
 void jointForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "jointForceJacobian");
   out.setZero();
@@ -184,7 +184,7 @@ void jointForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen:
   }
 }
 
-// spec §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
+// docs/theory.md §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
 void torqueRowJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   const size_t u = static_cast<size_t>(link);
   const Link& Lj = model.link(link);
@@ -225,7 +225,7 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
   }
 }
 
-// spec §5.5: delta fw = sum_i F_i delta xi_i.
+// docs/theory.md §5.5: delta fw = sum_i F_i delta xi_i.
 void wrenchJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "wrenchJacobian");
   out.setZero();

@@ -23,7 +23,7 @@ SuleimanData::SuleimanData(const Model& model) {
 
 namespace {
 
-// Nominal body-frame RNEA (spec §8).
+// Nominal body-frame RNEA (docs/theory.md §8).
 void nominalPass(const Model& model, const State& x, SuleimanData& ws) {
   validateState(model, x);
   const Vector6d g0 = stack<double>(model.gravity(), Vector3d::Zero());

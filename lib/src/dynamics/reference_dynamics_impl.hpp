@@ -27,7 +27,7 @@ void checkSizes(const Model& model, const VectorXd& q, const VecX<S>& dq, const 
 }
 }  // namespace detail
 
-// spec §3.1: v_j = jX_p v_p + nu_j, a_j = jX_p a_p + nudot_j + v_j x nu_j.
+// docs/theory.md §3.1: v_j = jX_p v_p + nu_j, a_j = jX_p a_p + nudot_j + v_j x nu_j.
 template <class S>
 void referenceForwardKinematics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
                                 const VecX<S>& delta, RneaData<S>& ws) {
@@ -52,7 +52,7 @@ void referenceForwardKinematics(const Model& model, const VectorXd& q, const Vec
   }
 }
 
-// spec §4: f_j = M_j(a_j - g_j) + v_j x* M_j v_j;  f^J_j = f_j + sum_c X*_c f^J_c;  tau_j = S_j^T f^J_j.
+// docs/theory.md §4: f_j = M_j(a_j - g_j) + v_j x* M_j v_j;  f^J_j = f_j + sum_c X*_c f^J_c;  tau_j = S_j^T f^J_j.
 template <class S>
 void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
                               const VecX<S>& delta, RneaData<S>& ws) {

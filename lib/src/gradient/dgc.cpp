@@ -10,13 +10,13 @@ DgcData::DgcData(const Model& model)
 
 namespace {
 
-// bar(h) z = [F x z_w; F x z_v + n x z_w] (spec §1), without forming the matrix.
+// bar(h) z = [F x z_w; F x z_v + n x z_w] (docs/theory.md §1), without forming the matrix.
 Vector6d applyBar(const Vector6d& h, const Vector6d& z) {
   const Vector3d F = linear(h), n = angular(h);
   return stack<double>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
 }
 
-// M_j^T z for the inertial-force operator of spec §5.2, structured (no 6x18 matrix).
+// M_j^T z for the inertial-force operator of docs/theory.md §5.2, structured (no 6x18 matrix).
 Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const Vector6d& gB, const Vector6d& z) {
   const Vector6d Mz = in.apply<double>(z);
   const Vector6d Avz = applyBar(in.apply<double>(C.v), z) - in.apply<double>(crossMotion<double>(C.v, z));
@@ -47,7 +47,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     const Link& L = model.link(j);
     const Cmtm& C = c.oXi[u];
     if (L.nv) s.g_J[u] += c.jet[u].S * s.g_tau.segment(L.v_index, L.nv);  // torques act through g_J = S g_tau
-    // Root to leaf (spec §6, 5.3): eta_j = g^J_j + jX_lambda eta_lambda; the wrench seed X_j^-1 g^w joins it.
+    // Root to leaf (docs/theory.md §6, 5.3): eta_j = g^J_j + jX_lambda eta_lambda; the wrench seed X_j^-1 g^w joins it.
     if (forces) {
       const Vector6d up = L.parent < 0 ? Vector6d::Zero() : c.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]);
       ws.eta[u] = s.g_J[u] + up;
@@ -65,7 +65,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     }
     if (forces) G.segment<6>(0) += applyBar(c.f[u], y) - applyBar(c.fJ[u], s.g_J[u]);
   }
-  // Leaf to root (spec §6): Gamma_j += (lambda X_c^-1)^T Gamma_c; then dh/dxi_j = Sbar_j^T Gamma_j (+ D_j^T g^tau_j).
+  // Leaf to root (docs/theory.md §6): Gamma_j += (lambda X_c^-1)^T Gamma_c; then dh/dxi_j = Sbar_j^T Gamma_j (+ D_j^T g^tau_j).
   for (int j = N - 1; j >= 0; --j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);

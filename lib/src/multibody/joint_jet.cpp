@@ -34,7 +34,7 @@ void computeJointJet(const Link& L, const double* q, const double* dq, const dou
         const Matrix3d Rt = m.T.R.transpose();
         const Vector3d w = angular(m.nu), wd = m.Jrdot * phid + m.Jr * phidd;
         const Matrix3d W = skew<double>(w);
-        // spec §3.2: S = blkdiag(R^T, J_r), Sdot = blkdiag(-w^ R^T, Jrdot), Sddot = blkdiag((-wd^ + w^2) R^T, Jrddot)
+        // docs/theory.md §3.2: S = blkdiag(R^T, J_r), Sdot = blkdiag(-w^ R^T, Jrdot), Sddot = blkdiag((-wd^ + w^2) R^T, Jrddot)
         jet.S.topLeftCorner<3, 3>() = Rt;
         jet.S.bottomRightCorner<3, 3>() = m.Jr;
         jet.Sd.topLeftCorner<3, 3>() = -W * Rt;
@@ -51,14 +51,14 @@ void computeJointJet(const Link& L, const double* q, const double* dq, const dou
   jet.Sbar.block(6, n, 6, n) = jet.S;
   jet.Sbar.block(12, 2 * n, 6, n) = 0.5 * jet.S;
   if (tangent) {
-    // Sbar = L(nu, nudot) blkdiag(S, S, S), spec §3.2.
+    // Sbar = L(nu, nudot) blkdiag(S, S, S), docs/theory.md §3.2.
     const Matrix6d V = motionCrossMatrix(m.nu);
     const JointSubspace VS = V * jet.S;
     jet.Sbar.block(6, 0, 6, n) = -VS;
     jet.Sbar.block(12, 0, 6, n) = 0.5 * (-motionCrossMatrix(m.nudot) * jet.S + V * VS);
     jet.Sbar.block(12, n, 6, n) = -0.5 * VS;
   } else {
-    // Sbar = [S 0 0; Sd S 0; Sdd/2 Sd S/2], spec §3.2.
+    // Sbar = [S 0 0; Sd S 0; Sdd/2 Sd S/2], docs/theory.md §3.2.
     jet.Sbar.block(6, 0, 6, n) = jet.Sd;
     jet.Sbar.block(12, 0, 6, n) = 0.5 * jet.Sdd;
     jet.Sbar.block(12, n, 6, n) = jet.Sd;
@@ -74,7 +74,7 @@ void computeTorqueCorrection(const Link& L, const double* q, const Vector6d& f, 
   if (L.type == JointType::Spherical) {
     sphericalPart(Vector3d(q[0], q[1], q[2]), angular(f), D.block(0, 0, 3, 3));
   } else if (L.type == JointType::Free) {
-    // rows [R F; J_r^T n], columns [p; phi] (spec §3.2)
+    // rows [R F; J_r^T n], columns [p; phi] (docs/theory.md §3.2)
     const Vector3d phi(q[3], q[4], q[5]);
     D.block(0, 3, 3, 3) = -expSO3<double>(phi) * skew<double>(linear(f)) * rightJacobian<double>(phi);
     sphericalPart(phi, angular(f), D.block(3, 3, 3, 3));

@@ -1,4 +1,4 @@
-// Central finite differences of the reference dynamics (spec §9): coordinate joints are perturbed additively,
+// Central finite differences of the reference dynamics (docs/theory.md §9): coordinate joints are perturbed additively,
 // tangent joints by right multiplication, with the other state parts held fixed.
 #include "cmtm/reference/finite_difference.hpp"
 #include "reference/cost_reference.hpp"

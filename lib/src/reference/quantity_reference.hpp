@@ -1,6 +1,6 @@
 // Reading a quantity out of the reference dynamics, for the finite-difference and autodiff references. Templated
 // on the scalar; `raw` is the quantity's value vector (see quantity.hpp), and rowsFromRawDerivative turns a
-// derivative of the raw value into Jacobian rows (pose outputs become body-frame variations, spec §9).
+// derivative of the raw value into Jacobian rows (pose outputs become body-frame variations, docs/theory.md §9).
 #pragma once
 
 #include "cmtm/core/error.hpp"

@@ -1,4 +1,4 @@
-// Baseline: the conventional recursively differentiated Newton-Euler method (Suleiman et al. 2008; spec §8).
+// Baseline: the conventional recursively differentiated Newton-Euler method (Suleiman et al. 2008; docs/theory.md §8).
 // One O(N) pass per coordinate of (q, dq, ddq) gives one column for all torques, so one torque row costs all 3n
 // passes, O(N^2). Implemented as the paper's conventional method: it shares no CMTM quantity.
 // Only 1-DOF joints (revolute, prismatic) and fixed joints: other joints get a clear error, as in the paper.

@@ -1,4 +1,4 @@
-// Reference forward kinematics and recursive Newton-Euler inverse dynamics in body frames (spec §4).
+// Reference forward kinematics and recursive Newton-Euler inverse dynamics in body frames (docs/theory.md §4).
 // Templated on the scalar so that double and ceres::Jet share one implementation: the Jet instantiation is the
 // autodiff reference the analytic Jacobians are checked against. Definitions: reference_dynamics_impl.hpp.
 #pragma once
@@ -26,13 +26,13 @@ struct RneaData {
   Vec6<S> fw = Vec6<S>::Zero();       // total external wrench, world frame (moment about the origin): sum_i X_i^* f_i
 };
 
-// Poses, body twists and accelerations of all links (spec §3.1 recursion). `delta` (size nv or empty) perturbs
+// Poses, body twists and accelerations of all links (docs/theory.md §3.1 recursion). `delta` (size nv or empty) perturbs
 // the configuration as q (+) delta (additive for coordinate joints, right-multiplicative for tangent joints).
 template <class S>
 void referenceForwardKinematics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
                                 const VecX<S>& delta, RneaData<S>& ws);
 
-// Forward kinematics, then inertial forces, joint constraint forces, torques and the external wrench (spec §4).
+// Forward kinematics, then inertial forces, joint constraint forces, torques and the external wrench (docs/theory.md §4).
 template <class S>
 void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
                               const VecX<S>& delta, RneaData<S>& ws);
@@ -43,7 +43,7 @@ S kineticEnergy(const Model& model, const RneaData<S>& ws);
 template <class S>
 S potentialEnergy(const Model& model, const RneaData<S>& ws);
 
-// ZMP on the horizontal world plane z = h from the external wrench f^w = [F; n] (spec §4). Throws cmtm::Error
+// ZMP on the horizontal world plane z = h from the external wrench f^w = [F; n] (docs/theory.md §4). Throws cmtm::Error
 // when |F_z| < min_fz: the ZMP is undefined there, and dividing would return a silent wrong answer.
 Eigen::Vector2d zmpOnPlane(const Vector6d& fw, double h, double min_fz = 1e-6);
 

@@ -46,7 +46,7 @@ Cost parseCost(const Model& model, const std::string& text);
 // used by `validate` and the tests.
 std::vector<std::string> validationCosts(const Model& model);
 
-// Partial derivatives of h w.r.t. the quantities of spec §6, per link (body frames) plus the world wrench.
+// Partial derivatives of h w.r.t. the quantities of docs/theory.md §6, per link (body frames) plus the world wrench.
 struct CostSeeds {
   explicit CostSeeds(const Model& model);
   void clear();

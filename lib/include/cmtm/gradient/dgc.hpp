@@ -1,4 +1,4 @@
-// Decomposed gradient computation (paper §5, spec §6): the gradient of a scalar cost of link motion, forces,
+// Decomposed gradient computation (paper §5, docs/theory.md §6): the gradient of a scalar cost of link motion, forces,
 // torques and the ZMP w.r.t. (q, dq, ddq) in O(N), without forming any Jacobian: seeds gamma_j from the cost's
 // partials, one root-to-leaf pass (eta, only for joint forces/torques/ZMP) and one leaf-to-root pass (Gamma).
 // The references it is checked against: jacobian_route.hpp (CMTM Jacobians times partials) and

@@ -1,4 +1,4 @@
-// Trajectories for motion optimization (paper §2, spec §6 last paragraph): every joint coordinate is a uniform
+// Trajectories for motion optimization (paper §2, docs/theory.md §6 last paragraph): every joint coordinate is a uniform
 // cubic B-spline q_i(t) = sum_k B_k(t) c_{k,i} with knot spacing h over the horizon [0, (K - 3) h]; a trajectory
 // cost sums a per-sample cost (cost.hpp) over sample times, and its gradient w.r.t. the control points follows
 // by the chain rule dh/dc_k = sum_t [B_k dh/dq + dB_k dh/ddq + ddB_k dh/dddq], per sample from DGC (O(N)) or from
@@ -28,7 +28,7 @@ class SplineTrajectory {
   // q, dq, ddq at t for control points `control` (K x coordinates); the second form writes into `out` (sized).
   State sample(const Eigen::MatrixXd& control, double t) const;
   void sample(const Eigen::MatrixXd& control, double t, State& out) const;
-  // Adds dh/dc (K x n) for a sample at t with partials g = [dh/dq | dh/ddq | dh/dddq] (spec §6: dh/dc_k =
+  // Adds dh/dc (K x n) for a sample at t with partials g = [dh/dq | dh/ddq | dh/dddq] (docs/theory.md §6: dh/dc_k =
   // B_k dh/dq + dB_k dh/ddq + ddB_k dh/dddq).
   void accumulateGradient(double t, const VectorXd& g, Eigen::MatrixXd& gradient) const;
 

@@ -1,4 +1,4 @@
-// Joint jet maps (spec §3.2): the motion subspace S(q) with its time derivatives, the 18 x 3n map
+// Joint jet maps (docs/theory.md §3.2): the motion subspace S(q) with its time derivatives, the 18 x 3n map
 // Sbar: [dq; d(dq); d(ddq)] -> jet of the joint pose variation, and the torque correction D = d(S^T f)/dq.
 // Sizes are bounded (n <= 6), so these fixed-capacity Eigen types never allocate.
 #pragma once

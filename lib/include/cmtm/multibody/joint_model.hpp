@@ -1,7 +1,7 @@
-// The five joint types of spec §3.2, handled in one place: relative pose T_J(q), joint motion in the child
+// The five joint types of docs/theory.md §3.2, handled in one place: relative pose T_J(q), joint motion in the child
 // frame (nu = S dq, nudot = S ddq + Sdot dq) and the torque projection tau = S(q)^T f^J.
 // Templated on the scalar; `delta` (size nv, may be null) perturbs the configuration by q (+) delta:
-// additively for coordinate joints, by right multiplication exp(delta) for tangent joints (spec §9 FD protocol).
+// additively for coordinate joints, by right multiplication exp(delta) for tangent joints (docs/theory.md §9 FD protocol).
 #pragma once
 
 #include "cmtm/multibody/model.hpp"
@@ -91,7 +91,7 @@ void computeJointMotion(const Link& link, const double* q, const S* dq, const S*
       m.Jrdot = rightJacobianDerivative<S>(phi, phid);
       const Vec3<S> w = m.Jr * phid;
       const Vec3<S> RtPd = m.T.R.transpose() * pd;
-      // S = blkdiag(R^T, J_r), Sdot = blkdiag(-w^ R^T, Jrdot) (spec §3.2).
+      // S = blkdiag(R^T, J_r), Sdot = blkdiag(-w^ R^T, Jrdot) (docs/theory.md §3.2).
       m.nu = stack<S>(RtPd, w);
       m.nudot = stack<S>(m.T.R.transpose() * pdd - w.cross(RtPd), m.Jrdot * phid + m.Jr * phidd);
       return;

@@ -1,5 +1,5 @@
 // Immutable robot model: links in parent-before-child order, each with the joint that connects it to its
-// parent (spec §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmData, ...).
+// parent (docs/theory.md §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmData, ...).
 #pragma once
 
 #include <optional>
@@ -12,7 +12,7 @@ namespace cmtm {
 
 enum class JointType { Revolute, Prismatic, Fixed, Spherical, Free };
 
-// How a spherical or free joint is parameterized (spec §3.2). Other joint types ignore it.
+// How a spherical or free joint is parameterized (docs/theory.md §3.2). Other joint types ignore it.
 //  Coordinates: rotation vector phi (free: [p_world; phi]); q, dq, ddq are the vector and its time derivatives.
 //  Tangent: q a unit quaternion [qx,qy,qz,qw] (free: [x,y,z,qx,qy,qz,qw]); dq the child-frame angular velocity
 //           (free: body twist [nu; omega]); variations are right-multiplicative.

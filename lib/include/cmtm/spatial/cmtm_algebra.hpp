@@ -1,4 +1,4 @@
-// The comprehensive motion transformation matrix (spec §2): an 18x18 block-Toeplitz matrix
+// The comprehensive motion transformation matrix (docs/theory.md §2): an 18x18 block-Toeplitz matrix
 //   X = [X 0 0; X[v x] X 0; 1/2 X([a x] + [v x]^2) X[v x] X]
 // stored as its triple (pose, velocity, acceleration). Computation paths use only the structured operations here;
 // dense() exists for tests.
@@ -15,7 +15,7 @@ using Matrix6x18d = Eigen::Matrix<double, 6, 18>;
 // Motion cross matrix [v x] = [w^ nu^; 0 w^] and force cross matrix [v x]* = -[v x]^T.
 Matrix6d motionCrossMatrix(const Vector6d& v);
 Matrix6d forceCrossMatrix(const Vector6d& v);
-// Force "swap" operator: [a x]* h = -bar(h) a, bar(h) = [0 F^; F^ n^] for h = [F; n] (spec §1).
+// Force "swap" operator: [a x]* h = -bar(h) a, bar(h) = [0 F^; F^ n^] for h = [F; n] (docs/theory.md §1).
 Matrix6d forceBar(const Vector6d& h);
 // Ad_T = [R p^R; 0 R] (B-motion to A-motion), as a matrix.
 Matrix6d motionTransform(const Pose3d& T);
@@ -26,7 +26,7 @@ struct Cmtm {
   Vector6d a = Vector6d::Zero();     // body acceleration
 
   static Cmtm identity() { return Cmtm(); }
-  // Closure (spec §2.2): (T1 T2, X2^-1 v1 + v2, X2^-1 a1 + a2 + (X2^-1 v1) x v2).
+  // Closure (docs/theory.md §2.2): (T1 T2, X2^-1 v1 + v2, X2^-1 a1 + a2 + (X2^-1 v1) x v2).
   Cmtm operator*(const Cmtm& o) const;
   // Inverse triple (T^-1, -X v, -X a).
   Cmtm inverse() const;
@@ -45,7 +45,7 @@ struct Cmtm {
 
 // Dense 18-D cross operator [u x] = T([u0 x], [u1 x], [u2 x]) (tests only).
 Matrix18d cross18(const Vector18d& u);
-// Variation map L(v, a): [dx; dv; da] -> jet of the pose variation, and its inverse (spec §2.3), dense (tests).
+// Variation map L(v, a): [dx; dv; da] -> jet of the pose variation, and its inverse (docs/theory.md §2.3), dense (tests).
 Matrix18d variationMap(const Vector6d& v, const Vector6d& a);
 Matrix18d variationMapInverse(const Vector6d& v, const Vector6d& a);
 // Structured L^-1 applied to a jet column: [d0; v x d0 + d1; a x d0 + v x d1 + 2 d2].

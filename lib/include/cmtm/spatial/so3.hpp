@@ -1,6 +1,6 @@
-// SO(3) exponential, quaternions and the right Jacobian J_r with its first and second derivatives (spec §3.3).
+// SO(3) exponential, quaternions and the right Jacobian J_r with its first and second derivatives (docs/theory.md §3.3).
 // Templated on the scalar (double, ceres::Jet). Near |phi| = 0 every coefficient uses its power series:
-// the closed forms lose all accuracy there (spec §9), and their derivatives are singular at 0 for autodiff.
+// the closed forms lose all accuracy there (docs/theory.md §9), and their derivatives are singular at 0 for autodiff.
 #pragma once
 
 #include <cmath>
@@ -9,10 +9,10 @@
 
 namespace cmtm {
 
-// Below this angle the series are used (spec §3.3: the closed forms of a'', b'' lose digits below 0.5).
+// Below this angle the series are used (docs/theory.md §3.3: the closed forms of a'', b'' lose digits below 0.5).
 inline constexpr double kSo3SeriesAngle = 0.5;
 
-// Scalar functions of s = |phi|^2 used by exp and J_r (spec §3.3):
+// Scalar functions of s = |phi|^2 used by exp and J_r (docs/theory.md §3.3):
 //   sinc = sin(t)/t, a = (cos t - 1)/t^2, b = (t - sin t)/t^3 and the derivatives of a, b with respect to s.
 template <class S>
 struct So3Coefficients {
@@ -82,7 +82,7 @@ Mat3<S> rightJacobian(const Vec3<S>& phi) {
   return Mat3<S>::Identity() + k.a * K + k.b * (K * K);
 }
 
-// Directional derivative dJ_r(phi)[u] (spec §3.3).
+// Directional derivative dJ_r(phi)[u] (docs/theory.md §3.3).
 template <class S>
 Mat3<S> rightJacobianDerivative(const Vec3<S>& phi, const Vec3<S>& u) {
   const So3Coefficients<S> k = so3Coefficients<S>(phi.squaredNorm());
@@ -91,7 +91,7 @@ Mat3<S> rightJacobianDerivative(const Vec3<S>& phi, const Vec3<S>& u) {
   return S(2) * k.da * pu * K + k.a * U + S(2) * k.db * pu * (K * K) + k.b * (U * K + K * U);
 }
 
-// Second directional derivative d^2J_r(phi)[u, w] (spec §3.3).
+// Second directional derivative d^2J_r(phi)[u, w] (docs/theory.md §3.3).
 template <class S>
 Mat3<S> rightJacobianSecondDerivative(const Vec3<S>& phi, const Vec3<S>& u, const Vec3<S>& w) {
   const So3Coefficients<S> k = so3Coefficients<S>(phi.squaredNorm());

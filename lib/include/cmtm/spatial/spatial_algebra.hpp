@@ -1,4 +1,4 @@
-// Spatial-vector algebra of spec §1, templated on the scalar so that double and ceres::Jet share one code.
+// Spatial-vector algebra of docs/theory.md §1, templated on the scalar so that double and ceres::Jet share one code.
 // 6-vectors are linear first: motion v = [nu; omega], force f = [F; n] (moment about the frame origin).
 #pragma once
 
@@ -102,7 +102,7 @@ struct Pose {
 
 using Pose3d = Pose<double>;
 
-// Rigid-body inertia about the body-frame origin given mass, COM and rotational inertia about the COM (spec §1).
+// Rigid-body inertia about the body-frame origin given mass, COM and rotational inertia about the COM (docs/theory.md §1).
 struct RigidInertia {
   double mass = 0.0;
   Vector3d com = Vector3d::Zero();
