@@ -1,24 +1,30 @@
+# cmtm-bench: commands/ (one file per subcommand: options, runX, registration), options/ (model and state
+# selection), reports/ (the scaling study, validation, the robots table, peers), output/ (files, JSON, build facts).
 add_executable(cmtm-bench
   main.cpp
-  output_file.cpp
-  model_options.cpp
-  info_command.cpp
-  eval_command.cpp
-  validate_command.cpp
-  grad_command.cpp
-  scale_command.cpp
-  scaling.cpp
-  report_command.cpp
-  check_command.cpp
-  robots_command.cpp
-  optimize_command.cpp
-  state_options.cpp
-  build_info.cpp
+  commands/info_command.cpp
+  commands/eval_command.cpp
+  commands/validate_command.cpp
+  commands/grad_command.cpp
+  commands/scale_command.cpp
+  commands/report_command.cpp
+  commands/check_command.cpp
+  commands/robots_command.cpp
+  commands/optimize_command.cpp
+  options/model_options.cpp
+  options/state_options.cpp
+  reports/scaling.cpp
+  reports/validation.cpp
+  reports/robots.cpp
+  reports/peers.cpp
+  output/output_file.cpp
+  output/build_info.cpp
 )
+target_include_directories(cmtm-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cmtm-bench PRIVATE cmtm cmtm_warnings CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json benchmark::benchmark)
 if(TARGET cmtm_pinocchio)
   target_link_libraries(cmtm-bench PRIVATE cmtm_pinocchio)
 endif()
 install(TARGETS cmtm-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_include_directories(cmtm-bench PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
-set_source_files_properties(build_info.cpp PROPERTIES COMPILE_DEFINITIONS "CMTM_BENCHMARK_VERSION=\"${benchmark_VERSION}\"")
+set_source_files_properties(output/build_info.cpp PROPERTIES COMPILE_DEFINITIONS "CMTM_BENCHMARK_VERSION=\"${benchmark_VERSION}\"")

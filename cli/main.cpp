@@ -4,9 +4,9 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/version.hpp"
-#include "build_info.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
+#include "output/build_info.hpp"
+#include "commands/commands.hpp"
+#include "output/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   using namespace cmtm::cli;

@@ -7,6 +7,7 @@
 
 #include <memory>
 
+#include "cmtm/derivatives/quantity.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/multibody/state.hpp"
 
@@ -39,5 +40,9 @@ class PinocchioPeer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Pinocchio's computeRNEADerivatives for the torque and torque-row quantities, in our joint order and column
+// layout (the `pinocchio` method of eval and validate). Throws cmtm::Error for other quantities.
+JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q);
 
 }  // namespace cmtm::peer

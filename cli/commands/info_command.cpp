@@ -3,19 +3,14 @@
 #include <memory>
 
 #include "cmtm/io/json_model.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
-#include "model_options.hpp"
-#include "output_file.hpp"
+#include "commands/commands.hpp"
+#include "output/exit_codes.hpp"
+#include "options/model_options.hpp"
+#include "output/output_file.hpp"
 
 namespace cmtm::cli {
 namespace {
 
-struct InfoOptions {
-  ModelSelection model;
-  bool json = false;
-  std::string out = "-";
-};
 
 std::string infoText(const Model& m) {
   std::string s = fmt::format("model {}: {} links, {} frames, nq = {}, nv = {}, total mass {:.4g} kg, gravity [{} {} {}]\n",
@@ -41,6 +36,12 @@ std::string infoText(const Model& m) {
 
 }  // namespace
 
+int runInfo(const InfoOptions& o) {
+  const Model model = loadSelectedModel(o.model);
+  writeOutput(o.out, o.json ? modelSummaryJson(model).dump(2) + "\n" : infoText(model));
+  return kExitSuccess;
+}
+
 void registerInfoCommand(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Print the links, joints (type, parameterization, q/v offsets), nq, nv "
@@ -48,11 +49,7 @@ void registerInfoCommand(CLI::App& app, int& exit_code) {
   addModelOptions(*cmd, opts->model, true, "--seed");
   cmd->add_flag("--json", opts->json, "write the equivalent JSON model with a summary (nq, nv, joint table)");
   cmd->add_option("-o,--out", opts->out, "output file ('-' = standard output)")->capture_default_str();
-  cmd->callback([opts, &exit_code] {
-    const Model model = loadSelectedModel(opts->model);
-    writeOutput(opts->out, opts->json ? modelSummaryJson(model).dump(2) + "\n" : infoText(model));
-    exit_code = kExitSuccess;
-  });
+  cmd->callback([opts, &exit_code] { exit_code = runInfo(*opts); });
 }
 
 }  // namespace cmtm::cli

@@ -1,34 +1,22 @@
 // cmtm-bench grad: a scalar cost and its gradient w.r.t. q, dq, ddq at one state, by DGC or a reference route.
 #include <memory>
 
-#include "build_info.hpp"
+#include "output/build_info.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/io/json_model.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
-#include "json_matrix.hpp"
-#include "model_state_json.hpp"
-#include "model_options.hpp"
-#include "output_file.hpp"
-#include "state_options.hpp"
+#include "commands/commands.hpp"
+#include "output/exit_codes.hpp"
+#include "output/json_matrix.hpp"
+#include "output/model_state_json.hpp"
+#include "options/model_options.hpp"
+#include "output/output_file.hpp"
+#include "options/state_options.hpp"
 #include "cmtm/reference/finite_difference.hpp"
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 
 namespace cmtm::cli {
-namespace {
-
-struct GradOptions {
-  ModelSelection model;
-  StateSelection state;
-  std::string cost;
-  std::string method = "dgc";
-  double fd_step = 1e-6;
-  std::string out = "-";
-};
-
-}  // namespace
 
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
                     VectorXd& gradient, double fd_step) {
@@ -51,6 +39,25 @@ double costGradient(const Model& model, const State& state, const Cost& cost, co
   throw Error("unknown gradient method '" + method + "' (expected dgc, jacobian, fd or autodiff)");
 }
 
+int runGrad(const GradOptions& o) {
+  const Model model = loadSelectedModel(o.model);
+  const State state = loadSelectedState(model, o.state);
+  const Cost cost = parseCost(model, o.cost);
+  VectorXd grad;
+  const double h = costGradient(model, state, cost, o.method, grad, o.fd_step);
+  const int nv = model.nv();
+  nlohmann::json j = modelStateJson(model, state);
+  j["cost"] = cost.text;
+  j["method"] = o.method;
+  j["value"] = h;
+  j["grad_q"] = vectorJson(grad.head(nv));
+  j["grad_dq"] = vectorJson(grad.segment(nv, nv));
+  j["grad_ddq"] = vectorJson(grad.tail(nv));
+  j["build"] = buildInfoJson();
+  writeOutput(o.out, j.dump(1) + "\n");
+  return kExitSuccess;
+}
+
 void registerGradCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<GradOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -65,24 +72,7 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
-  cmd->callback([o, &exit_code] {
-    const Model model = loadSelectedModel(o->model);
-    const State state = loadSelectedState(model, o->state);
-    const Cost cost = parseCost(model, o->cost);
-    VectorXd grad;
-    const double h = costGradient(model, state, cost, o->method, grad, o->fd_step);
-    const int nv = model.nv();
-    nlohmann::json j = modelStateJson(model, state);
-    j["cost"] = cost.text;
-    j["method"] = o->method;
-    j["value"] = h;
-    j["grad_q"] = vectorJson(grad.head(nv));
-    j["grad_dq"] = vectorJson(grad.segment(nv, nv));
-    j["grad_ddq"] = vectorJson(grad.tail(nv));
-    j["build"] = buildInfoJson();
-    writeOutput(o->out, j.dump(1) + "\n");
-    exit_code = kExitSuccess;
-  });
+  cmd->callback([o, &exit_code] { exit_code = runGrad(*o); });
 }
 
 }  // namespace cmtm::cli

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "reports/peers.hpp"
+
 namespace cmtm::cli {
 
 struct ScaleConfig {
@@ -53,13 +55,18 @@ struct ScaleResult {
   double min_time = 0;
 };
 
-// True when the Pinocchio peer is compiled in (its methods pinocchio-rnea, pinocchio-full, pinocchio-route).
-bool havePinocchio();
 // Method identifiers of a figure, in display order.
 std::vector<std::string> figureMethods(int figure);
 int expectedOrder(int figure, const std::string& method);
 
-ScaleResult runScale(const ScaleConfig& config);
+// Measures every (figure, method, N) of `config` side by side in one run (after checking each method's result
+// against the figure's reference method outside the timed loop).
+ScaleResult measureScaling(const ScaleConfig& config);
+// The configuration of the scale command's options (validated: cmtm::Error naming the option).
+ScaleConfig scaleConfig(const std::string& figure, const std::string& model, const std::string& sizes,
+                        const std::vector<std::string>& methods, int repetitions, double min_time, bool quick);
+// Writes scale.json (Google Benchmark's JSON), scale.csv and summary.md into dir.
+void writeScaleOutputs(const std::string& dir, const ScaleResult& r, const std::string& command_line);
 
 // Parses "5,10,20" or "A:B:xK" (geometric from A to B with factor K).
 std::vector<int> parseSizes(const std::string& text);

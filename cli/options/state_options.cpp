@@ -1,4 +1,4 @@
-#include "state_options.hpp"
+#include "options/state_options.hpp"
 #include "cmtm/io/state_json.hpp"
 
 namespace cmtm::cli {

@@ -1,26 +1,18 @@
-// cmtm-bench robots: real robots from example-robot-data, our methods next to Pinocchio in one run per robot,
-// with the agreement of Pinocchio's derivatives and gradient with ours. Needs the Pinocchio peer.
+// The real-robot table: robots of example-robot-data, our RNEA, CMTM full Jacobian and row, DGC next to Pinocchio's
+// rnea, computeRNEADerivatives and route, each robot measured in one run, with the agreement of the results.
+#include "reports/robots.hpp"
+
 #include <filesystem>
 #include <fmt/core.h>
-#include <memory>
 
-#include "build_info.hpp"
 #include "cmtm/core/error.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
-#include "output_file.hpp"
-#include "progress.hpp"
-#include "scaling.hpp"
+#include "output/build_info.hpp"
+#include "output/output_file.hpp"
+#include "output/progress.hpp"
+#include "reports/scaling.hpp"
 
 namespace cmtm::cli {
 namespace {
-
-struct RobotsOptions {
-  std::string dir;
-  std::string out = "results/robots";
-  double min_time = 0.05;
-  int repetitions = 3;
-};
 
 struct RobotEntry {
   const char* name;
@@ -41,6 +33,8 @@ const RobotEntry kRobots[] = {
     {"icub", "icub_description/robots/icub.urdf", true},
 };
 
+}  // namespace
+
 std::string defaultRobotDir() {
 #ifdef CMTM_EXAMPLE_ROBOT_DATA
   return CMTM_EXAMPLE_ROBOT_DATA;
@@ -48,8 +42,6 @@ std::string defaultRobotDir() {
   return "";
 #endif
 }
-
-}  // namespace
 
 // Runs the table; returns its markdown (also written with CSV and JSON into `out`).
 std::string robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions) {
@@ -75,7 +67,7 @@ std::string robotsTable(const std::string& dir, const std::string& out, double m
     c.min_time = min_time;
     c.repetitions = repetitions;
     progress("robots: {}", r.name);
-    const ScaleResult s = runScale(c);
+    const ScaleResult s = measureScaling(c);
     const auto t = [&](int fig, const char* m) {
       for (const ScaleRow& x : s.rows)
         if (x.figure == fig && x.method == m) return x;
@@ -111,21 +103,6 @@ std::string robotsTable(const std::string& dir, const std::string& out, double m
   writeOutput(out + "/robots.csv", csv);
   writeOutput(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");
   return md;
-}
-
-void registerRobotsCommand(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<RobotsOptions>();
-  o->dir = defaultRobotDir();
-  CLI::App* cmd = app.add_subcommand("robots", "Real robots from example-robot-data: our RNEA, CMTM and DGC next to "
-                                               "Pinocchio's rnea and computeRNEADerivatives (needs the peer)");
-  cmd->add_option("--dir", o->dir, "example-robot-data robots directory")->capture_default_str();
-  cmd->add_option("-o,--out", o->out, "output directory (robots.md, robots.csv, robots.json)")->capture_default_str();
-  cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition")->capture_default_str();
-  cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark")->capture_default_str();
-  cmd->callback([o, &exit_code] {
-    fmt::print("{}", robotsTable(o->dir, o->out, o->min_time, o->repetitions));
-    exit_code = kExitSuccess;
-  });
 }
 
 }  // namespace cmtm::cli

@@ -8,25 +8,17 @@
 #include <glog/logging.h>
 #include <fmt/format.h>
 
-#include "build_info.hpp"
+#include "output/build_info.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
-#include "json_matrix.hpp"
-#include "output_file.hpp"
+#include "commands/commands.hpp"
+#include "output/exit_codes.hpp"
+#include "output/json_matrix.hpp"
+#include "output/output_file.hpp"
 
 namespace cmtm::cli {
 namespace {
 
-struct OptimizeOptions {
-  std::string scenario;
-  std::string gradient = "dgc";
-  int max_iterations = -1;
-  std::string out;
-  bool compare = false;
-  bool quiet = false;
-};
 
 GradientRoute parseRoute(const std::string& s) {
   if (s == "dgc") return GradientRoute::Dgc;
@@ -197,6 +189,88 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
 
 }  // namespace
 
+int runOptimize(const OptimizeOptions& o) {
+  // Ceres logs a warning whenever a Wolfe line search falls back to an Armijo step, which is routine here.
+  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  const Scenario scenario = loadScenario(o.scenario);
+  const GradientRoute route = parseRoute(o.gradient);
+  if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
+  MotionProblem probe(scenario);
+  const VectorXd x0 = probe.initialGuess();
+  const ConstraintReport initial = probe.constraints(x0.data());
+  fmt::print("scenario {}: model {} (nv = {}), {} control points x {} coordinates = {} variables, {} samples, "
+             "{} obstacles\n",
+             scenario.name, scenario.model.name(), scenario.model.nv(), scenario.control_points, scenario.model.nv(),
+             probe.numParameters(), probe.sampleTimes().size(),
+             scenario.obstacles.size());
+  fmt::print("initial guess ({}): max torque / limit {:.2f}, min clearance {:.4f} m, max via error {:.4f} m\n",
+             scenario.initial_guess_kind == Scenario::InitialGuess::Ik     ? "position IK at the via points, joint-space interpolation"
+             : scenario.initial_guess_kind == Scenario::InitialGuess::Rest ? "rest at the start"
+                                                                           : "keyframes",
+             initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff(), initial.min_clearance,
+             *std::max_element(initial.via_error.begin(), initial.via_error.end()));
+  std::vector<Run> runs;
+  runs.push_back(runOnce(scenario, route, x0, o));
+  if (o.compare)
+    runs.push_back(runOnce(scenario, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, o));
+  for (const Run& r : runs) printSummary(scenario, r);
+  nlohmann::json summary{{"scenario", scenario.name},
+                         {"scenario_file", scenario.source},
+                         {"description", scenario.description},
+                         {"model", scenario.model.name()},
+                         {"nv", scenario.model.nv()},
+                         {"variables", probe.numParameters()},
+                         {"samples", probe.sampleTimes().size()},
+                         {"initial_guess",
+                          {{"min_clearance", initial.min_clearance},
+                           {"max_torque_over_limit", initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff()},
+                           {"via_errors", initial.via_error}}},
+                         {"horizon", scenario.horizon},
+                         {"geometry", scenarioGeometryJson(scenario)},
+                         {"run", runJson(scenario, runs.front())},
+                         {"build", buildInfoJson()}};
+  if (o.compare) {
+    const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
+    const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
+    const double total = jac.result.total_seconds / dgc.result.total_seconds;
+    const auto perGradient = [](const MotionOptimizerResult& r) { return r.gradient_seconds / r.gradient_evaluations; };
+    // The route-dependent part of a gradient evaluation: everything but the shared clearance distances.
+    const auto dynamicsPerGradient = [](const MotionOptimizerResult& r) {
+      return (r.gradient_seconds + r.cost_seconds - r.geometry_seconds) / (r.gradient_evaluations + r.cost_evaluations);
+    };
+    const double grad = perGradient(jac.result) / perGradient(dgc.result);
+    const double dyn = dynamicsPerGradient(jac.result) / dynamicsPerGradient(dgc.result);
+    const double dx = (dgc.result.x - jac.result.x).cwiseAbs().maxCoeff();
+    fmt::print("\n== compare ==\n");
+    fmt::print("{:<10} {:>6} {:>11} {:>10} {:>14} {:>19} {:>20}\n", "gradient", "iter", "total [s]", "grad [s]",
+               "geometry [s]", "per gradient [ms]", "of it dynamics [ms]");
+    for (const Run* r : {&dgc, &jac})
+      fmt::print("{:<10} {:>6} {:>11.2f} {:>10.2f} {:>14.2f} {:>19.3f} {:>20.3f}\n", toString(r->route),
+                 r->result.iterations, r->result.total_seconds, r->result.gradient_seconds, r->result.geometry_seconds,
+                 1e3 * perGradient(r->result), 1e3 * dynamicsPerGradient(r->result));
+    fmt::print("jacobian / dgc: total time {:.2f}, per gradient evaluation {:.2f}, dynamics part alone {:.2f}\n", total,
+               grad, dyn);
+    fmt::print("max |x_dgc - x_jacobian| = {:.2e} (the gradients agree to round-off, but {} L-BFGS iterations "
+               "amplify it)\n", dx, dgc.result.iterations);
+    summary["compare"] = {{"dgc", runJson(scenario, dgc)},
+                          {"jacobian", runJson(scenario, jac)},
+                          {"total_time_ratio_jacobian_over_dgc", total},
+                          {"per_gradient_ratio_jacobian_over_dgc", grad},
+                          {"dynamics_part_ratio_jacobian_over_dgc", dyn},
+                          {"max_abs_difference_of_solutions", dx}};
+  }
+  summary["command_line"] = commandLine();
+  if (!o.out.empty()) {
+    writeRunOutputs(o.out, scenario, runs.front(), summary);
+    fmt::print("wrote {}/summary.json, trajectory.csv, links.csv, control_points.csv, iterations.csv\n", o.out);
+  }
+  bool ok = true;
+  for (const Run& r : runs) ok = ok && r.result.constraints.feasible();
+  return ok ? kExitSuccess : kExitCheckFailed;
+}
+
 void registerOptimizeCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -212,87 +286,7 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
                                       "summary.json (default: none)");
   cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
-  cmd->callback([o, &exit_code] {
-    // Ceres logs a warning whenever a Wolfe line search falls back to an Armijo step, which is routine here.
-    if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
-    FLAGS_logtostderr = true;
-    FLAGS_minloglevel = google::GLOG_ERROR;
-    const Scenario scenario = loadScenario(o->scenario);
-    const GradientRoute route = parseRoute(o->gradient);
-    if (o->max_iterations == 0 || o->max_iterations < -1) throw Error("--max-iterations: must be >= 1");
-    MotionProblem probe(scenario);
-    const VectorXd x0 = probe.initialGuess();
-    const ConstraintReport initial = probe.constraints(x0.data());
-    fmt::print("scenario {}: model {} (nv = {}), {} control points x {} coordinates = {} variables, {} samples, "
-               "{} obstacles\n",
-               scenario.name, scenario.model.name(), scenario.model.nv(), scenario.control_points, scenario.model.nv(),
-               probe.numParameters(), probe.sampleTimes().size(),
-               scenario.obstacles.size());
-    fmt::print("initial guess ({}): max torque / limit {:.2f}, min clearance {:.4f} m, max via error {:.4f} m\n",
-               scenario.initial_guess_kind == Scenario::InitialGuess::Ik     ? "position IK at the via points, joint-space interpolation"
-               : scenario.initial_guess_kind == Scenario::InitialGuess::Rest ? "rest at the start"
-                                                                             : "keyframes",
-               initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff(), initial.min_clearance,
-               *std::max_element(initial.via_error.begin(), initial.via_error.end()));
-    std::vector<Run> runs;
-    runs.push_back(runOnce(scenario, route, x0, *o));
-    if (o->compare)
-      runs.push_back(runOnce(scenario, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, *o));
-    for (const Run& r : runs) printSummary(scenario, r);
-    nlohmann::json summary{{"scenario", scenario.name},
-                           {"scenario_file", scenario.source},
-                           {"description", scenario.description},
-                           {"model", scenario.model.name()},
-                           {"nv", scenario.model.nv()},
-                           {"variables", probe.numParameters()},
-                           {"samples", probe.sampleTimes().size()},
-                           {"initial_guess",
-                            {{"min_clearance", initial.min_clearance},
-                             {"max_torque_over_limit", initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff()},
-                             {"via_errors", initial.via_error}}},
-                           {"horizon", scenario.horizon},
-                           {"geometry", scenarioGeometryJson(scenario)},
-                           {"run", runJson(scenario, runs.front())},
-                           {"build", buildInfoJson()}};
-    if (o->compare) {
-      const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
-      const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
-      const double total = jac.result.total_seconds / dgc.result.total_seconds;
-      const auto perGradient = [](const MotionOptimizerResult& r) { return r.gradient_seconds / r.gradient_evaluations; };
-      // The route-dependent part of a gradient evaluation: everything but the shared clearance distances.
-      const auto dynamicsPerGradient = [](const MotionOptimizerResult& r) {
-        return (r.gradient_seconds + r.cost_seconds - r.geometry_seconds) / (r.gradient_evaluations + r.cost_evaluations);
-      };
-      const double grad = perGradient(jac.result) / perGradient(dgc.result);
-      const double dyn = dynamicsPerGradient(jac.result) / dynamicsPerGradient(dgc.result);
-      const double dx = (dgc.result.x - jac.result.x).cwiseAbs().maxCoeff();
-      fmt::print("\n== compare ==\n");
-      fmt::print("{:<10} {:>6} {:>11} {:>10} {:>14} {:>19} {:>20}\n", "gradient", "iter", "total [s]", "grad [s]",
-                 "geometry [s]", "per gradient [ms]", "of it dynamics [ms]");
-      for (const Run* r : {&dgc, &jac})
-        fmt::print("{:<10} {:>6} {:>11.2f} {:>10.2f} {:>14.2f} {:>19.3f} {:>20.3f}\n", toString(r->route),
-                   r->result.iterations, r->result.total_seconds, r->result.gradient_seconds, r->result.geometry_seconds,
-                   1e3 * perGradient(r->result), 1e3 * dynamicsPerGradient(r->result));
-      fmt::print("jacobian / dgc: total time {:.2f}, per gradient evaluation {:.2f}, dynamics part alone {:.2f}\n", total,
-                 grad, dyn);
-      fmt::print("max |x_dgc - x_jacobian| = {:.2e} (the gradients agree to round-off, but {} L-BFGS iterations "
-                 "amplify it)\n", dx, dgc.result.iterations);
-      summary["compare"] = {{"dgc", runJson(scenario, dgc)},
-                            {"jacobian", runJson(scenario, jac)},
-                            {"total_time_ratio_jacobian_over_dgc", total},
-                            {"per_gradient_ratio_jacobian_over_dgc", grad},
-                            {"dynamics_part_ratio_jacobian_over_dgc", dyn},
-                            {"max_abs_difference_of_solutions", dx}};
-    }
-    summary["command_line"] = commandLine();
-    if (!o->out.empty()) {
-      writeRunOutputs(o->out, scenario, runs.front(), summary);
-      fmt::print("wrote {}/summary.json, trajectory.csv, links.csv, control_points.csv, iterations.csv\n", o->out);
-    }
-    bool ok = true;
-    for (const Run& r : runs) ok = ok && r.result.constraints.feasible();
-    exit_code = ok ? kExitSuccess : kExitCheckFailed;
-  });
+  cmd->callback([o, &exit_code] { exit_code = runOptimize(*o); });
 }
 
 }  // namespace cmtm::cli

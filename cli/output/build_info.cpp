@@ -1,4 +1,4 @@
-#include "build_info.hpp"
+#include "output/build_info.hpp"
 
 #include <fmt/core.h>
 #include <fstream>

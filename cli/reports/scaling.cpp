@@ -1,9 +1,10 @@
-#include "scaling.hpp"
+#include "reports/scaling.hpp"
 
 #include <benchmark/benchmark.h>
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,19 +15,21 @@
 
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/reference/finite_difference.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/multibody/generators.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "cmtm/core/parse.hpp"
 #include "cmtm/derivatives/quantity.hpp"
 #include "cmtm/derivatives/suleiman.hpp"
-#include "commands.hpp"
-#include "progress.hpp"
+#include "commands/commands.hpp"
+#include "output/build_info.hpp"
+#include "output/output_file.hpp"
+#include "output/progress.hpp"
 #ifdef CMTM_HAVE_PINOCCHIO
 #include "pinocchio_peer.hpp"
-#include "cmtm/reference/finite_difference.hpp"
-#include "cmtm/reference/autodiff.hpp"
-#include "cmtm/gradient/jacobian_route.hpp"
 #endif
 
 namespace cmtm::cli {
@@ -158,14 +161,6 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-bool havePinocchio() {
-#ifdef CMTM_HAVE_PINOCCHIO
-  return true;
-#else
-  return false;
-#endif
-}
-
 std::vector<std::string> figureMethods(int figure) {
   std::vector<std::string> m;
   if (figure == 3)
@@ -205,7 +200,7 @@ std::vector<int> parseSizes(const std::string& text) {
   return out;
 }
 
-ScaleResult runScale(const ScaleConfig& cfg) {
+ScaleResult measureScaling(const ScaleConfig& cfg) {
   struct Entry {
     int figure;
     std::string method;
@@ -353,32 +348,6 @@ ScaleResult runScale(const ScaleConfig& cfg) {
   return result;
 }
 
-JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q) {
-#ifdef CMTM_HAVE_PINOCCHIO
-  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
-    throw Error("method pinocchio computes the quantities torque and torque-row only, not '" + q.name + "'");
-  peer::PinocchioPeer pin(model);
-  JacobianResult r;
-  Eigen::MatrixXd full(model.nv(), 3 * model.nv());
-  pin.rneaDerivatives(state, full);
-  const VectorXd tau = pin.rnea(state);
-  if (q.kind == QuantityKind::Torque) {
-    r.value = tau;
-    r.jacobian = full;
-  } else {
-    const Link& L = model.link(q.link);
-    r.value = tau.segment(L.v_index, L.nv);
-    r.jacobian = full.middleRows(L.v_index, L.nv);
-  }
-  return r;
-#else
-  (void)model;
-  (void)state;
-  (void)q;
-  throw Error("method pinocchio: this build has no Pinocchio peer (scripts/setup.sh --peers, then rebuild)");
-#endif
-}
-
 const ScaleRow* findRow(const ScaleResult& r, int figure, const std::string& method, int n) {
   for (const ScaleRow& row : r.rows)
     if (row.figure == figure && row.method == method && row.n == n) return &row;
@@ -419,6 +388,53 @@ std::string scaleTable(const ScaleResult& r) {
   }
   for (const std::string& n : r.notes) s += "note: " + n + "\n";
   return s;
+}
+
+ScaleConfig scaleConfig(const std::string& figure, const std::string& model, const std::string& sizes,
+                        const std::vector<std::string>& methods, int repetitions, double min_time, bool quick) {
+  ScaleConfig c;
+  if (figure == "all")
+    c.figures = {3, 4, 5};
+  else if (figure == "3" || figure == "4" || figure == "5")
+    c.figures = {std::stoi(figure)};
+  else
+    throw Error("--figure: expected 3, 4, 5 or all, got '" + figure + "'");
+  c.model = model;
+  if (quick) {
+    c.sizes = {10, 20, 40, 80, 160};
+    c.repetitions = 3;
+    c.min_time = 0.01;
+  }
+  if (!sizes.empty()) c.sizes = parseSizes(sizes);
+  if (!quick || repetitions != 3) c.repetitions = repetitions;
+  if (!quick || min_time != 0.05) c.min_time = min_time;
+  c.methods = methods;
+  for (const std::string& m : methods) {
+    bool known = false;
+    for (int f : {3, 4, 5})
+      for (const std::string& k : figureMethods(f)) known = known || k == m;
+    if (!known)
+      throw Error("--methods: unknown method '" + m +
+                  "' (rnea, cmtm-row, cmtm-full, suleiman-row, autodiff-row, fd-row, dgc, jacobian-route, "
+                  "autodiff-grad, fd-grad)");
+  }
+  if (c.repetitions < 1) throw Error("--repetitions must be at least 1");
+  if (!(c.min_time > 0)) throw Error("--min-time must be positive");
+  return c;
+}
+
+void writeScaleOutputs(const std::string& dir, const ScaleResult& r, const std::string& command_line) {
+  ensureDirectory(dir);
+  writeOutput(dir + "/scale.json", r.benchmark_json);
+  writeOutput(dir + "/scale.csv", scaleCsv(r));
+  const std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  writeOutput(dir + "/summary.md",
+              fmt::format("# cmtm-bench scale\n\n{}  \n`{}`  \n{}  \nmodel seed {}, state seed {}, {} repetitions of at "
+                          "least {} s (CPU time, median)\n\n```\n{}\n```\n",
+                          date, command_line, buildInfoLine(), r.model_seed, r.state_seed, r.repetitions, r.min_time,
+                          scaleTable(r)));
 }
 
 }  // namespace cmtm::cli

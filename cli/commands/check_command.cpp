@@ -1,0 +1,127 @@
+// cmtm-bench check: the regression gate CI runs. Re-runs validation and a quick scaling run, then fails (exit 1)
+// when an error exceeds its tolerance, a fitted slope leaves its band, or a method's time ratio to the in-run RNEA
+// worsens by more than 2x against the stored baseline. Gates use in-run ratios and slopes, never absolute times.
+#include <fmt/core.h>
+#include <fstream>
+#include <memory>
+
+#include "output/build_info.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/io/model_source.hpp"
+#include "commands/commands.hpp"
+#include "output/exit_codes.hpp"
+#include "output/output_file.hpp"
+#include "reports/scaling.hpp"
+#include "reports/validation.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+
+// Slope bands over N = 20..160 (figure, method, min, max). See the note in README.md on jacobian-route.
+struct Band {
+  int figure;
+  const char* method;
+  double min, max;
+};
+const Band kBands[] = {{3, "cmtm-row", 0.0, 1.35},     {4, "dgc", 0.0, 1.35},         {5, "dgc", 0.0, 1.35},
+                       {3, "suleiman-row", 1.6, 9.0}, {5, "jacobian-route", 1.2, 9.0}};
+
+nlohmann::json ratios(const ScaleResult& r) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const ScaleRow& x : r.rows) {
+    const ScaleRow* rnea = findRow(r, x.figure, "rnea", x.n);
+    if (!rnea || x.method == "rnea") continue;
+    a.push_back({{"figure", x.figure}, {"method", x.method}, {"n", x.n}, {"ratio", x.median_ns / rnea->median_ns}});
+  }
+  return a;
+}
+
+}  // namespace
+
+int runCheck(const CheckOptions& o) {
+  struct Line {
+    std::string gate, subject, value, limit;
+    bool ok;
+  };
+  std::vector<Line> lines;
+  for (const char* spec : {"serial:7", "tree:12:tangent", "spherical:5", "humanoid", "humanoid:tangent"}) {
+    const Model model = loadModel(spec);
+    ValidationOptions vo;
+    vo.states = o.quick ? 1 : 2;
+    const ValidationResult v = runValidation(model, vo);
+    double worst = 0;
+    for (const auto& r : v.json.at("results")) worst = std::max(worst, r.at("max_rel").get<double>());
+    lines.push_back({"validate", spec, fmt::format("worst {:.1e}", worst), "per-pair tolerances", v.passed});
+    if (!v.passed) fmt::print("{}", v.text);
+  }
+  ScaleConfig sc;
+  sc.sizes = {20, 40, 80, 160};
+  sc.methods = {"cmtm-row", "cmtm-full", "suleiman-row", "dgc", "jacobian-route"};
+  sc.repetitions = o.quick ? 5 : 7;
+  sc.fit_on_min = true;
+  sc.min_time = o.quick ? 0.01 : 0.05;
+  sc.fit_min_n = 20;
+  sc.fit_max_n = 160;
+  const ScaleResult r = measureScaling(sc);
+  for (const ScaleRow& x : r.rows)
+    if (x.max_rel_err >= 0)
+      lines.push_back({"agreement", fmt::format("fig{} {} n={}", x.figure, x.method, x.n),
+                       fmt::format("{:.1e}", x.max_rel_err), "<= 1e-9", x.max_rel_err <= 1e-9});
+  for (const Band& b : kBands)
+    for (const SlopeFit& f : r.fits)
+      if (f.figure == b.figure && f.method == b.method)
+        lines.push_back({"slope", fmt::format("fig{} {}", f.figure, f.method), fmt::format("{:.2f}", f.slope),
+                         fmt::format("[{:.2f}, {:.2f}]", b.min, b.max), f.slope >= b.min && f.slope <= b.max});
+  const nlohmann::json now = ratios(r);
+  std::ifstream in(o.baseline);
+  if (in) {
+    nlohmann::json base;
+    try {
+      base = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(o.baseline + ": malformed baseline: " + e.what());
+    }
+    for (const auto& b : base.at("ratios"))
+      for (const auto& x : now)
+        if (x.at("figure") == b.at("figure") && x.at("method") == b.at("method") && x.at("n") == b.at("n")) {
+          const double rb = b.at("ratio").get<double>(), rx = x.at("ratio").get<double>();
+          lines.push_back({"ratio", fmt::format("fig{} {} n={}", x.at("figure").get<int>(),
+                                                x.at("method").get<std::string>(), x.at("n").get<int>()),
+                           fmt::format("{:.2f}x rnea", rx), fmt::format("<= 2 x {:.2f}", rb), rx <= 2.0 * rb});
+        }
+  } else {
+    lines.push_back({"ratio", o.baseline, "no baseline file", "-", true});
+  }
+  bool ok = true;
+  std::string text = fmt::format("check\n{}\n{:<10} {:<34} {:>16} {:>22}  {}\n", buildInfoLine(), "gate", "subject",
+                                 "value", "limit", "result");
+  for (const Line& l : lines) {
+    ok = ok && l.ok;
+    text += fmt::format("{:<10} {:<34} {:>16} {:>22}  {}\n", l.gate, l.subject, l.value, l.limit, l.ok ? "ok" : "FAIL");
+  }
+  text += ok ? "CHECK PASSED\n" : "CHECK FAILED\n";
+  fmt::print("{}", text);
+  if (!o.write_baseline.empty()) {
+    nlohmann::json slopes = nlohmann::json::array();
+    for (const SlopeFit& f : r.fits)
+      slopes.push_back({{"figure", f.figure}, {"method", f.method}, {"slope", f.slope}, {"r2", f.r2}});
+    writeOutput(o.write_baseline,
+                nlohmann::json{{"ratios", now}, {"slopes", slopes}, {"build", buildInfoJson()}}.dump(1) + "\n");
+  }
+  return ok ? kExitSuccess : kExitCheckFailed;
+}
+
+void registerCheckCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<CheckOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "check", "Regression gate: validation errors, slopes of CMTM row / DGC (<= 1.35) and Suleiman row (>= 1.6), "
+               "and time ratios to the in-run RNEA against a stored baseline (fail if > 2x worse); exit 1 on failure");
+  cmd->add_option("--baseline", o->baseline, "baseline file of time ratios (missing: ratio gate skipped)")
+      ->capture_default_str();
+  cmd->add_option("--write-baseline", o->write_baseline, "write this run's ratios and slopes as a new baseline");
+  cmd->add_flag("--quick", o->quick, "one state per model and short benchmark repetitions (CI)");
+  cmd->callback([o, &exit_code] { exit_code = runCheck(*o); });
+}
+
+}  // namespace cmtm::cli

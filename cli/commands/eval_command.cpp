@@ -1,0 +1,65 @@
+// cmtm-bench eval: one quantity and its Jacobians w.r.t. q, dq, ddq at one state by one method, as JSON.
+#include <memory>
+
+#include "output/build_info.hpp"
+#include "cmtm/io/json_model.hpp"
+#include "cmtm/derivatives/quantity.hpp"
+#include "commands/commands.hpp"
+#include "reports/peers.hpp"
+#include "output/exit_codes.hpp"
+#include "output/json_matrix.hpp"
+#include "output/model_state_json.hpp"
+#include "options/model_options.hpp"
+#include "output/output_file.hpp"
+#include "options/state_options.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/reference/method.hpp"
+
+namespace cmtm::cli {
+
+int runEval(const EvalOptions& o) {
+  const Model model = loadSelectedModel(o.model);
+  const State state = loadSelectedState(model, o.state);
+  const Quantity q = parseQuantity(model, o.quantity);
+  JacobianResult r;
+  std::string method_name = o.method;
+  if (o.method == "pinocchio") {
+    r = pinocchioJacobian(model, state, q);
+  } else {
+    const Method method = parseMethod(o.method);
+    method_name = toString(method);
+    r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o.fd_step)
+                                           : evaluateJacobian(model, state, q, method);
+  }
+  const int nv = model.nv();
+  nlohmann::json j = modelStateJson(model, state);
+  j["quantity"] = q.name;
+  j["method"] = method_name;
+  j["rows"] = rowLabels(model, q);
+  j["value"] = vectorJson(r.value);
+  j["d_q"] = matrixJson(r.jacobian.leftCols(nv));
+  j["d_dq"] = matrixJson(r.jacobian.middleCols(nv, nv));
+  j["d_ddq"] = matrixJson(r.jacobian.rightCols(nv));
+  j["build"] = buildInfoJson();
+  writeOutput(o.out, j.dump(1) + "\n");
+  return kExitSuccess;
+}
+
+void registerEvalCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate one quantity and its Jacobians w.r.t. q, dq, ddq at one state; writes JSON.\n"
+              "Quantities: torque, torque-row:JOINT, joint-force:JOINT, inertial-force:LINK, link:FRAME, "
+              "link-world:FRAME, wrench, zmp[:h]. d_q is w.r.t. the tangent variation for tangent joints.");
+  addModelOptions(*cmd, o->model, false, "--model-seed");
+  addStateOptions(*cmd, o->state);
+  cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required();
+  cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet), suleiman (torque, torque-row; 1-DOF joints) or "
+                  "pinocchio (torque, torque-row; when built with the peer)")
+      ->capture_default_str();
+  cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->callback([o, &exit_code] { exit_code = runEval(*o); });
+}
+
+}  // namespace cmtm::cli
