@@ -6,36 +6,37 @@ function(cmtm_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE cmtm cmtm_warnings GTest::gtest_main)
   # White-box tests read a few private headers (reference dynamics templates, JSON readers).
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/lib/src)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/lib/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-cmtm_add_test(test_so3 test_so3.cpp)
-cmtm_add_test(test_reference_dynamics test_reference_dynamics.cpp)
-cmtm_add_test(test_model_io test_model_io.cpp)
+cmtm_add_test(test_so3 spatial/test_so3.cpp)
+cmtm_add_test(test_reference_dynamics dynamics/test_reference_dynamics.cpp)
+cmtm_add_test(test_model_io multibody/test_model_io.cpp)
 
 # End-to-end checks of the command line (exit codes, errors, outputs).
-add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
+add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
 
-cmtm_add_test(test_reference_jet test_reference_jet.cpp)
+cmtm_add_test(test_reference_jet reference/test_reference_jet.cpp)
 target_include_directories(test_reference_jet PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
-cmtm_add_test(test_cmtm_jacobians test_cmtm_jacobians.cpp)
-cmtm_add_test(test_cmtm_algebra test_cmtm_algebra.cpp)
-cmtm_add_test(test_no_allocation test_no_allocation.cpp)
-cmtm_add_test(test_dgc test_dgc.cpp)
+cmtm_add_test(test_cmtm_jacobians derivatives/test_cmtm_jacobians.cpp)
+cmtm_add_test(test_cmtm_algebra spatial/test_cmtm_algebra.cpp)
+cmtm_add_test(test_no_allocation derivatives/test_no_allocation.cpp)
+cmtm_add_test(test_dgc gradient/test_dgc.cpp)
 
 # Agreement with the Pinocchio peer (only when it is built in); ctest -L peer runs these alone.
 if(TARGET cmtm_pinocchio)
-  add_executable(test_pinocchio_peer test_pinocchio_peer.cpp)
+  add_executable(test_pinocchio_peer peer/test_pinocchio_peer.cpp)
   target_link_libraries(test_pinocchio_peer PRIVATE cmtm_pinocchio cmtm_warnings GTest::gtest_main)
+  target_include_directories(test_pinocchio_peer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_pinocchio_peer PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
   gtest_discover_tests(test_pinocchio_peer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
 endif()
-cmtm_add_test(test_trajectory test_trajectory.cpp)
-cmtm_add_test(test_geometry test_geometry.cpp)
-cmtm_add_test(test_motion_problem test_motion_problem.cpp)
+cmtm_add_test(test_trajectory motion/test_trajectory.cpp)
+cmtm_add_test(test_geometry motion/test_geometry.cpp)
+cmtm_add_test(test_motion_problem motion/test_motion_problem.cpp)
 
 # find_package(cmtm) from an installed prefix, as an external project: cmtm::cmtm_core alone and cmtm::cmtm.
 add_test(NAME install.external_consumer
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

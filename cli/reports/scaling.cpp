@@ -76,35 +76,71 @@ struct Bench {
   VectorXd grad;
 };
 
-// One evaluation of `method`, the timed unit: it leaves its result in the bench's buffers (b.row, b.full, b.grad,
-// b.dgc.gradient) and returns one entry so that the work cannot be optimized away.
-double run(Bench& b, int figure, const std::string& m) {
-  if (m == "rnea") return inverseDynamics(b.model, b.state, b.data)[0];
+// One evaluation of a method, the timed unit: it leaves its result in the bench's buffers (b.row, b.full, b.grad,
+// b.dgc.gradient, b.route.gradient) and returns one entry so that the work cannot be optimized away. Resolved
+// from (figure, name) once, before registration, so the timed loop makes no string comparison.
+using TimedMethod = double (*)(Bench&);
+
+double cmtmRow(Bench& b) {
+  computeCmtmDerivatives(b.model, b.state, b.cmtm);
+  torqueRowJacobian(b.model, b.cmtm, b.first, b.row);
+  return b.row(0, 0);
+}
+
+double cmtmFull(Bench& b) {
+  computeCmtmDerivatives(b.model, b.state, b.cmtm);
+  torqueJacobian(b.model, b.cmtm, b.full);
+  b.row = b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+  return b.full(0, 0);
+}
+
+// Figs. 4 and 5 differ only in the cost: the first joint's torque or all torques.
+template <int Figure>
+const Cost& figureCost(const Bench& b) {
+  return Figure == 4 ? b.cost_one : b.cost_all;
+}
+
+template <int Figure>
+TimedMethod gradientMethod(const std::string& m) {
+  if (m == "dgc") return [](Bench& b) { return dgcGradient(b.model, b.state, figureCost<Figure>(b), b.cmtm, b.dgc); };
+  if (m == "jacobian-route")
+    return [](Bench& b) { return jacobianRouteGradient(b.model, b.state, figureCost<Figure>(b), b.cmtm, b.route); };
+  if (m == "autodiff-grad") return [](Bench& b) { return autodiffGradient(b.model, b.state, figureCost<Figure>(b), b.grad); };
+  if (m == "fd-grad") return [](Bench& b) { return finiteDifferenceGradient(b.model, b.state, figureCost<Figure>(b), b.grad); };
+  return nullptr;
+}
+
+TimedMethod timedMethod(int figure, const std::string& m) {
+  if (m == "rnea") return [](Bench& b) { return inverseDynamics(b.model, b.state, b.data)[0]; };
 #ifdef CMTM_HAVE_PINOCCHIO
-  if (m == "pinocchio-rnea") return b.pinocchio->timedRnea();
-  if (m == "pinocchio-full") return b.pinocchio->timedRneaDerivatives();
-  if (m == "pinocchio-route") return b.pinocchio->timedAllTorqueCostGradient();
+  if (m == "pinocchio-rnea") return [](Bench& b) { return b.pinocchio->timedRnea(); };
+  if (m == "pinocchio-full") return [](Bench& b) { return b.pinocchio->timedRneaDerivatives(); };
+  if (m == "pinocchio-route") return [](Bench& b) { return b.pinocchio->timedAllTorqueCostGradient(); };
 #endif
-  const Cost& cost = figure == 4 ? b.cost_one : b.cost_all;
-  if (m == "cmtm-row" || m == "cmtm-full") {
-    computeCmtmDerivatives(b.model, b.state, b.cmtm);
-    if (m == "cmtm-row") {
-      torqueRowJacobian(b.model, b.cmtm, b.first, b.row);
-      return b.row(0, 0);
-    }
-    torqueJacobian(b.model, b.cmtm, b.full);
-    b.row = b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
-    return b.full(0, 0);
+  TimedMethod f = nullptr;
+  if (figure == 3) {
+    if (m == "cmtm-row") f = cmtmRow;
+    if (m == "cmtm-full") f = cmtmFull;
+    if (m == "suleiman-row")
+      f = [](Bench& b) {
+        suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
+        return b.row(0, 0);
+      };
+    if (m == "autodiff-row")  // the allocations are part of these references
+      f = [](Bench& b) {
+        b.row = autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;
+        return b.row(0, 0);
+      };
+    if (m == "fd-row")
+      f = [](Bench& b) {
+        b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;
+        return b.row(0, 0);
+      };
+  } else {
+    f = figure == 4 ? gradientMethod<4>(m) : gradientMethod<5>(m);
   }
-  if (m == "suleiman-row") suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
-  if (m == "autodiff-row") b.row = autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;  // allocations are
-  if (m == "fd-row") b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;  // part of these
-  if (figure == 3) return b.row(0, 0);
-  if (m == "dgc") return dgcGradient(b.model, b.state, cost, b.cmtm, b.dgc);
-  if (m == "jacobian-route") return jacobianRouteGradient(b.model, b.state, cost, b.cmtm, b.route);
-  if (m == "autodiff-grad") return autodiffGradient(b.model, b.state, cost, b.grad);
-  if (m == "fd-grad") return finiteDifferenceGradient(b.model, b.state, cost, b.grad);
-  throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));
+  if (!f) throw Error("unknown method '" + m + "' for figure " + std::to_string(figure));
+  return f;
 }
 
 // The result compared across methods (a torque row or a gradient, in our joint order), after one run().
@@ -120,7 +156,7 @@ Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
     return b.grad;
   }
 #endif
-  run(b, figure, m);
+  timedMethod(figure, m)(b);
   if (m == "rnea") return b.data.tau;
   if (figure == 3) return b.row;
   if (m == "jacobian-route") return b.route.gradient;
@@ -200,15 +236,21 @@ std::vector<int> parseSizes(const std::string& text) {
   return out;
 }
 
-ScaleResult measureScaling(const ScaleConfig& cfg) {
-  struct Entry {
-    int figure;
-    std::string method;
-    std::shared_ptr<Bench> bench;
-    double max_rel_err = -1;
-  };
+namespace {
+
+// One benchmark to register: a method of a figure on one model, resolved to its callable.
+struct Entry {
+  int figure;
+  std::string method;
+  TimedMethod timed;
+  std::shared_ptr<Bench> bench;
+  double max_rel_err = -1;
+};
+
+// Step 1: a bench per model size and an entry per (figure, method), each checked against the figure's reference
+// method outside timing; methods that cannot run on a model are skipped with a note.
+std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::string>& notes) {
   std::vector<Entry> entries;
-  std::vector<std::string> notes;
   const std::vector<int> sizes = cfg.model.empty() ? cfg.sizes : std::vector<int>{0};
   for (int n : sizes) {
     ModelOptions mo;
@@ -230,9 +272,9 @@ ScaleResult measureScaling(const ScaleConfig& cfg) {
           continue;
         }
 #endif
-        Entry e{fig, m, bench};
+        Entry e{fig, m, timedMethod(fig, m), bench};
         const std::string reference_method = fig == 3 ? "cmtm-row" : "dgc";
-        if (m != "rnea" && m != "pinocchio-rnea" && m != reference_method) {  // agreement with the reference method, computed outside timing
+        if (m != "rnea" && m != "pinocchio-rnea" && m != reference_method) {
           const Eigen::MatrixXd value = evaluate(*bench, fig, reference_method);
           const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
           e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
@@ -241,7 +283,14 @@ ScaleResult measureScaling(const ScaleConfig& cfg) {
       }
     }
   }
-  // Google Benchmark as a library: flags through a synthetic command line, its JSON into a temporary file.
+  return entries;
+}
+
+std::string benchmarkName(const Entry& e) { return fmt::format("fig{}/{}/{}", e.figure, e.method, e.bench->model.name()); }
+
+// Step 2: Google Benchmark as a library (flags through a synthetic command line, its JSON into a temporary file):
+// registers every entry, runs them, returns Google Benchmark's JSON; the per-repetition times go to `reporter`.
+std::string timeEntries(std::vector<Entry>& entries, const ScaleConfig& cfg, CaptureReporter& reporter) {
   char tmpl[] = "/tmp/cmtm-scale-XXXXXX";
   const int fd = mkstemp(tmpl);
   if (fd < 0) throw Error("scale: cannot create a temporary file");
@@ -252,15 +301,13 @@ ScaleResult measureScaling(const ScaleConfig& cfg) {
   for (std::string& a : args) argv.push_back(a.data());
   int argc = static_cast<int>(argv.size());
   benchmark::Initialize(&argc, argv.data());
-  std::map<std::string, size_t> by_name;
-  for (size_t i = 0; i < entries.size(); ++i) {
-    Entry& e = entries[i];
-    const std::string name = fmt::format("fig{}/{}/{}", e.figure, e.method, e.bench->model.name());
-    by_name[name] = i;
+  for (Entry& e : entries) {
     const int nv = e.bench->model.nv();
-    benchmark::RegisterBenchmark(name.c_str(),
+    benchmark::RegisterBenchmark(benchmarkName(e).c_str(),
                                  [&e, nv](benchmark::State& st) {
-                                   for (auto _ : st) benchmark::DoNotOptimize(run(*e.bench, e.figure, e.method));
+                                   const TimedMethod timed = e.timed;
+                                   Bench& b = *e.bench;
+                                   for (auto _ : st) benchmark::DoNotOptimize(timed(b));
                                    st.counters["n"] = nv;
                                    st.counters["figure"] = e.figure;
                                  })
@@ -269,25 +316,21 @@ ScaleResult measureScaling(const ScaleConfig& cfg) {
         ->MinTime(cfg.min_time)
         ->MinWarmUpTime(cfg.min_time / 2);
   }
-  CaptureReporter reporter(entries.size());
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::ClearRegisteredBenchmarks();
   progressDone();
-  ScaleResult result;
-  result.notes = notes;
-  result.model_seed = cfg.model_seed;
-  result.state_seed = cfg.state_seed;
-  result.repetitions = cfg.repetitions;
-  result.min_time = cfg.min_time;
-  {
-    std::ifstream in(gb_out);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    result.benchmark_json = ss.str();
-  }
+  std::ifstream in(gb_out);
+  std::stringstream ss;
+  ss << in.rdbuf();
   std::remove(gb_out.c_str());
-  for (const auto& [name, i] : by_name) {
-    const Entry& e = entries[i];
+  return ss.str();
+}
+
+// Step 3: one row per entry (median, min, max, standard deviation of the repetitions), in figure/method/N order.
+std::vector<ScaleRow> collectRows(const std::vector<Entry>& entries, const CaptureReporter& reporter) {
+  std::vector<ScaleRow> rows;
+  for (const Entry& e : entries) {
+    const std::string name = benchmarkName(e);
     const auto it = reporter.samples.find(name);
     if (it == reporter.samples.end()) throw Error("scale: no result for " + name);
     const std::vector<double>& t = it->second.cpu_ns;
@@ -306,45 +349,64 @@ ScaleResult measureScaling(const ScaleConfig& cfg) {
     row.iterations = it->second.iterations;
     row.repetitions = static_cast<int>(t.size());
     row.max_rel_err = e.max_rel_err;
-    result.rows.push_back(row);
+    rows.push_back(row);
   }
-  std::sort(result.rows.begin(), result.rows.end(), [](const ScaleRow& a, const ScaleRow& b) {
+  std::sort(rows.begin(), rows.end(), [](const ScaleRow& a, const ScaleRow& b) {
     if (a.figure != b.figure) return a.figure < b.figure;
     const auto ms = figureMethods(a.figure);
     const auto ia = std::find(ms.begin(), ms.end(), a.method), ib = std::find(ms.begin(), ms.end(), b.method);
     if (ia != ib) return ia < ib;
     return a.n < b.n;
   });
-  // Log-log least-squares slopes over the fit range.
-  if (cfg.model.empty()) {
-    for (int fig : cfg.figures)
-      for (const std::string& m : figureMethods(fig)) {
-        std::vector<double> x, y;
-        for (const ScaleRow& r : result.rows)
-          if (r.figure == fig && r.method == m && r.n >= cfg.fit_min_n && r.n <= cfg.fit_max_n) {
-            x.push_back(std::log(r.n));
-            y.push_back(std::log(cfg.fit_on_min ? r.min_ns : r.median_ns));
-          }
-        if (x.size() < 2) continue;
-        const double k = static_cast<double>(x.size());
-        double mx = 0, my = 0;
-        for (size_t i = 0; i < x.size(); ++i) mx += x[i] / k, my += y[i] / k;
-        double sxx = 0, sxy = 0, syy = 0;
-        for (size_t i = 0; i < x.size(); ++i) {
-          sxx += (x[i] - mx) * (x[i] - mx);
-          sxy += (x[i] - mx) * (y[i] - my);
-          syy += (y[i] - my) * (y[i] - my);
+  return rows;
+}
+
+// Step 4: log-log least-squares slopes of time against N over the fit range, per figure and method.
+std::vector<SlopeFit> fitSlopes(const ScaleConfig& cfg, const std::vector<ScaleRow>& rows) {
+  std::vector<SlopeFit> fits;
+  for (int fig : cfg.figures)
+    for (const std::string& m : figureMethods(fig)) {
+      std::vector<double> x, y;
+      for (const ScaleRow& r : rows)
+        if (r.figure == fig && r.method == m && r.n >= cfg.fit_min_n && r.n <= cfg.fit_max_n) {
+          x.push_back(std::log(r.n));
+          y.push_back(std::log(cfg.fit_on_min ? r.min_ns : r.median_ns));
         }
-        SlopeFit f;
-        f.figure = fig;
-        f.method = m;
-        f.slope = sxy / sxx;
-        f.r2 = syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
-        f.expected_order = expectedOrder(fig, m);
-        f.points = static_cast<int>(x.size());
-        result.fits.push_back(f);
+      if (x.size() < 2) continue;
+      const double k = static_cast<double>(x.size());
+      double mx = 0, my = 0;
+      for (size_t i = 0; i < x.size(); ++i) mx += x[i] / k, my += y[i] / k;
+      double sxx = 0, sxy = 0, syy = 0;
+      for (size_t i = 0; i < x.size(); ++i) {
+        sxx += (x[i] - mx) * (x[i] - mx);
+        sxy += (x[i] - mx) * (y[i] - my);
+        syy += (y[i] - my) * (y[i] - my);
       }
-  }
+      SlopeFit f;
+      f.figure = fig;
+      f.method = m;
+      f.slope = sxy / sxx;
+      f.r2 = syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
+      f.expected_order = expectedOrder(fig, m);
+      f.points = static_cast<int>(x.size());
+      fits.push_back(f);
+    }
+  return fits;
+}
+
+}  // namespace
+
+ScaleResult measureScaling(const ScaleConfig& cfg) {
+  ScaleResult result;
+  std::vector<Entry> entries = prepareEntries(cfg, result.notes);
+  CaptureReporter reporter(entries.size());
+  result.benchmark_json = timeEntries(entries, cfg, reporter);
+  result.rows = collectRows(entries, reporter);
+  if (cfg.model.empty()) result.fits = fitSlopes(cfg, result.rows);
+  result.model_seed = cfg.model_seed;
+  result.state_seed = cfg.state_seed;
+  result.repetitions = cfg.repetitions;
+  result.min_time = cfg.min_time;
   return result;
 }
 
