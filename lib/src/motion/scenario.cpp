@@ -120,6 +120,116 @@ void readOptimizer(const json& j, const std::string& path, OptimizerSettings& o)
 
 }  // namespace
 
+namespace {
+
+// The robot, relative to the scenario file unless it is a generator name ("spherical:5"), and its end effector.
+void readRobot(const json& j, const std::string& base_directory, Scenario& s) {
+  s.model_spec = jr::string(jr::require(j, "model", "scenario"), "model");
+  std::string spec = s.model_spec;
+  if (spec.find(':') == std::string::npos && std::filesystem::path(spec).is_relative())
+    spec = (std::filesystem::path(base_directory) / spec).string();
+  try {
+    s.model = loadModel(spec);
+  } catch (const Error& e) {
+    rethrowWithContext("model", e);
+  }
+  if (s.model.nq() != s.model.nv())
+    throw Error("model: '" + s.model.name() + "' has quaternion joints; trajectories spline rotation vectors (coordinates)");
+  const std::string ee = jr::string(jr::require(j, "end_effector", "scenario"), "end_effector");
+  try {
+    s.end_effector = s.model.frame(ee);
+  } catch (const Error& e) {
+    rethrowWithContext("end_effector", e);
+  }
+}
+
+// Horizon, sampling, spline size, the start configuration, via points and the target.
+void readTiming(const json& j, Scenario& s) {
+  const Model& m = s.model;
+  if (j.contains("horizon")) s.horizon = positive(j, "horizon", "scenario");
+  if (j.contains("sample_period")) s.sample_period = positive(j, "sample_period", "scenario");
+  if (s.sample_period > s.horizon) throw Error("sample_period: longer than the horizon");
+  if (j.contains("control_points")) s.control_points = static_cast<int>(jr::integer(j.at("control_points"), "control_points"));
+  if (s.control_points < 6) throw Error("control_points: need at least 6 (3 held at the start, 3 at the end)");
+  s.start = readConfiguration(jr::require(j, "start", "scenario"), "start", m);
+  if (j.contains("via_points")) {
+    const json& v = j.at("via_points");
+    if (!v.is_array()) throw Error("via_points: expected an array");
+    for (size_t i = 0; i < v.size(); ++i) {
+      const std::string path = "via_points[" + std::to_string(i) + "]";
+      s.via_points.push_back(readPoint(v[i], path, true));
+      const double t = s.via_points.back().time;
+      if (!(t > 0 && t < s.horizon)) throw Error(path + ".time: must lie inside (0, horizon)");
+    }
+  }
+  s.target = readPoint(jr::require(j, "target", "scenario"), "target", false);
+  s.target.time = s.horizon;
+}
+
+// Per-coordinate torque limits: a default and per-joint overrides (infinite when absent).
+void readTorqueLimits(const json& j, Scenario& s) {
+  const Model& m = s.model;
+  s.torque_limit = VectorXd::Constant(m.nv(), std::numeric_limits<double>::infinity());
+  if (!j.contains("torque_limits")) return;
+  const json& tl = j.at("torque_limits");
+  jr::checkKeys(tl, "torque_limits", {"default", "joints"});
+  if (tl.contains("default"))
+    s.torque_limit.setConstant(jr::numberAtLeast(tl.at("default"), "torque_limits.default", 0.0, true));
+  if (!tl.contains("joints")) return;
+  if (!tl.at("joints").is_object()) throw Error("torque_limits.joints: expected an object {joint: limit}");
+  for (const auto& item : tl.at("joints").items()) {
+    const std::string path = "torque_limits.joints." + item.key();
+    int link = -1;
+    for (int i = 0; i < m.numLinks(); ++i)
+      if (m.link(i).joint_name == item.key() && m.link(i).nv > 0) link = i;
+    if (link < 0) throw Error(path + ": no moving joint with this name");
+    s.torque_limit.segment(m.link(link).v_index, m.link(link).nv)
+        .setConstant(jr::numberAtLeast(item.value(), path, 0.0, true));
+  }
+}
+
+// Link capsules, the clearance margin and the obstacles.
+void readGeometry(const json& j, Scenario& s) {
+  const double radius = j.contains("link_radius") ? positive(j, "link_radius", "scenario") : 0.03;
+  s.capsules = capsulesFromModel(s.model, radius);
+  if (j.contains("clearance")) s.clearance = jr::numberAtLeast(j.at("clearance"), "clearance", 0.0, false);
+  if (!j.contains("obstacles")) return;
+  const json& obs = j.at("obstacles");
+  if (!obs.is_array()) throw Error("obstacles: expected an array");
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const std::string path = "obstacles[" + std::to_string(i) + "]";
+    jr::checkKeys(obs[i], path, {"name", "shapes"});
+    Obstacle o;
+    o.name = obs[i].contains("name") ? jr::string(obs[i].at("name"), path + ".name") : "obstacle" + std::to_string(i);
+    const json& shapes = jr::require(obs[i], "shapes", path);
+    if (!shapes.is_array() || shapes.empty()) throw Error(path + ".shapes: expected a non-empty array");
+    for (size_t k = 0; k < shapes.size(); ++k)
+      o.shapes.push_back(readShape(shapes[k], path + ".shapes[" + std::to_string(k) + "]"));
+    s.obstacles.push_back(std::move(o));
+  }
+}
+
+// "ik", "rest" or keyframes [{time, q}] with increasing times inside (0, horizon].
+void readInitialGuess(const json& g, Scenario& s) {
+  if (g == "rest" || g == "ik")
+    s.initial_guess_kind = g == "rest" ? Scenario::InitialGuess::Rest : Scenario::InitialGuess::Ik;
+  else if (!g.is_array())
+    throw Error("initial_guess: expected \"ik\", \"rest\" or an array of {time, q}");
+  else
+    s.initial_guess_kind = Scenario::InitialGuess::Keyframes;
+  double last = 0.0;
+  for (size_t i = 0; g.is_array() && i < g.size(); ++i) {
+    const std::string path = "initial_guess[" + std::to_string(i) + "]";
+    jr::checkKeys(g[i], path, {"time", "q"});
+    const double t = jr::number(jr::require(g[i], "time", path), path + ".time");
+    if (!(t > last && t <= s.horizon)) throw Error(path + ".time: keyframe times must increase inside (0, horizon]");
+    last = t;
+    s.initial_guess.emplace_back(t, readConfiguration(jr::require(g[i], "q", path), path + ".q", s.model));
+  }
+}
+
+}  // namespace
+
 Scenario scenarioFromJson(const json& j, const std::string& source, const std::string& base_directory) {
   try {
     jr::checkKeys(j, "scenario", {"format", "version", "name", "description", "model", "end_effector", "horizon",
@@ -132,98 +242,11 @@ Scenario scenarioFromJson(const json& j, const std::string& source, const std::s
     s.source = source;
     s.name = j.contains("name") ? jr::string(j.at("name"), "name") : std::filesystem::path(source).stem().string();
     if (j.contains("description")) s.description = jr::string(j.at("description"), "description");
-    // A model file is relative to the scenario; generator names ("spherical:5") pass through.
-    s.model_spec = jr::string(jr::require(j, "model", "scenario"), "model");
-    std::string spec = s.model_spec;
-    if (spec.find(':') == std::string::npos && std::filesystem::path(spec).is_relative())
-      spec = (std::filesystem::path(base_directory) / spec).string();
-    try {
-      s.model = loadModel(spec);
-    } catch (const Error& e) {
-      rethrowWithContext("model", e);
-    }
-    const Model& m = s.model;
-    if (m.nq() != m.nv())
-      throw Error("model: '" + m.name() + "' has quaternion joints; trajectories spline rotation vectors (coordinates)");
-    const std::string ee = jr::string(jr::require(j, "end_effector", "scenario"), "end_effector");
-    try {
-      s.end_effector = m.frame(ee);
-    } catch (const Error& e) {
-      rethrowWithContext("end_effector", e);
-    }
-    if (j.contains("horizon")) s.horizon = positive(j, "horizon", "scenario");
-    if (j.contains("sample_period")) s.sample_period = positive(j, "sample_period", "scenario");
-    if (s.sample_period > s.horizon) throw Error("sample_period: longer than the horizon");
-    if (j.contains("control_points")) s.control_points = static_cast<int>(jr::integer(j.at("control_points"), "control_points"));
-    if (s.control_points < 6) throw Error("control_points: need at least 6 (3 held at the start, 3 at the end)");
-    s.start = readConfiguration(jr::require(j, "start", "scenario"), "start", m);
-    if (j.contains("via_points")) {
-      const json& v = j.at("via_points");
-      if (!v.is_array()) throw Error("via_points: expected an array");
-      for (size_t i = 0; i < v.size(); ++i) {
-        const std::string path = "via_points[" + std::to_string(i) + "]";
-        s.via_points.push_back(readPoint(v[i], path, true));
-        const double t = s.via_points.back().time;
-        if (!(t > 0 && t < s.horizon)) throw Error(path + ".time: must lie inside (0, horizon)");
-      }
-    }
-    s.target = readPoint(jr::require(j, "target", "scenario"), "target", false);
-    s.target.time = s.horizon;
-    s.torque_limit = VectorXd::Constant(m.nv(), std::numeric_limits<double>::infinity());
-    if (j.contains("torque_limits")) {
-      const json& tl = j.at("torque_limits");
-      jr::checkKeys(tl, "torque_limits", {"default", "joints"});
-      if (tl.contains("default"))
-        s.torque_limit.setConstant(jr::numberAtLeast(tl.at("default"), "torque_limits.default", 0.0, true));
-      if (tl.contains("joints")) {
-        if (!tl.at("joints").is_object()) throw Error("torque_limits.joints: expected an object {joint: limit}");
-        for (const auto& item : tl.at("joints").items()) {
-          const std::string path = "torque_limits.joints." + item.key();
-          int link = -1;
-          for (int i = 0; i < m.numLinks(); ++i)
-            if (m.link(i).joint_name == item.key() && m.link(i).nv > 0) link = i;
-          if (link < 0) throw Error(path + ": no moving joint with this name");
-          s.torque_limit.segment(m.link(link).v_index, m.link(link).nv)
-              .setConstant(jr::numberAtLeast(item.value(), path, 0.0, true));
-        }
-      }
-    }
-    const double radius = j.contains("link_radius") ? positive(j, "link_radius", "scenario") : 0.03;
-    s.capsules = capsulesFromModel(m, radius);
-    if (j.contains("clearance")) s.clearance = jr::numberAtLeast(j.at("clearance"), "clearance", 0.0, false);
-    if (j.contains("obstacles")) {
-      const json& obs = j.at("obstacles");
-      if (!obs.is_array()) throw Error("obstacles: expected an array");
-      for (size_t i = 0; i < obs.size(); ++i) {
-        const std::string path = "obstacles[" + std::to_string(i) + "]";
-        jr::checkKeys(obs[i], path, {"name", "shapes"});
-        Obstacle o;
-        o.name = obs[i].contains("name") ? jr::string(obs[i].at("name"), path + ".name") : "obstacle" + std::to_string(i);
-        const json& shapes = jr::require(obs[i], "shapes", path);
-        if (!shapes.is_array() || shapes.empty()) throw Error(path + ".shapes: expected a non-empty array");
-        for (size_t k = 0; k < shapes.size(); ++k)
-          o.shapes.push_back(readShape(shapes[k], path + ".shapes[" + std::to_string(k) + "]"));
-        s.obstacles.push_back(std::move(o));
-      }
-    }
-    if (j.contains("initial_guess")) {
-      const json& g = j.at("initial_guess");
-      if (g == "rest" || g == "ik")
-        s.initial_guess_kind = g == "rest" ? Scenario::InitialGuess::Rest : Scenario::InitialGuess::Ik;
-      else if (!g.is_array())
-        throw Error("initial_guess: expected \"ik\", \"rest\" or an array of {time, q}");
-      else
-        s.initial_guess_kind = Scenario::InitialGuess::Keyframes;
-      double last = 0.0;
-      for (size_t i = 0; g.is_array() && i < g.size(); ++i) {
-        const std::string path = "initial_guess[" + std::to_string(i) + "]";
-        jr::checkKeys(g[i], path, {"time", "q"});
-        const double t = jr::number(jr::require(g[i], "time", path), path + ".time");
-        if (!(t > last && t <= s.horizon)) throw Error(path + ".time: keyframe times must increase inside (0, horizon]");
-        last = t;
-        s.initial_guess.emplace_back(t, readConfiguration(jr::require(g[i], "q", path), path + ".q", m));
-      }
-    }
+    readRobot(j, base_directory, s);
+    readTiming(j, s);
+    readTorqueLimits(j, s);
+    readGeometry(j, s);
+    if (j.contains("initial_guess")) readInitialGuess(j.at("initial_guess"), s);
     if (j.contains("penalty")) readPenalty(j.at("penalty"), "penalty", s.penalty);
     if (j.contains("optimizer")) readOptimizer(j.at("optimizer"), "optimizer", s.optimizer);
     return s;

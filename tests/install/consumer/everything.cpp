@@ -1,19 +1,27 @@
-// Uses the umbrella header and cmtm::cmtm: a model by name, a DGC gradient checked against autodiff.
+// The README's library example, built against the installed package with cmtm::cmtm: a model by name, the torque
+// Jacobian and a DGC gradient, the latter checked against autodiff.
 #include <algorithm>
 #include <cstdio>
 
 #include <cmtm/cmtm.hpp>
 
 int main() {
-  const cmtm::Model model = cmtm::loadModel("humanoid:tangent");
-  const cmtm::State x = cmtm::randomState(model, 7);
-  const cmtm::Cost cost = cmtm::parseCost(model, "torque");
-  cmtm::CmtmData cmtm(model);
+  cmtm::Model model = cmtm::loadModel("humanoid:tangent");
+  cmtm::State x = cmtm::randomState(model, /*seed=*/7);
+  cmtm::CmtmData data(model);
+  cmtm::computeCmtmDerivatives(model, x, data);
+  Eigen::MatrixXd J(model.nv(), 3 * model.nv());
+  cmtm::torqueJacobian(model, data, J);
   cmtm::DgcData dgc(model);
-  const double h = cmtm::dgcGradient(model, x, cost, cmtm, dgc);
+  const cmtm::Cost cost = cmtm::parseCost(model, "torque");
+  const double h = cmtm::dgcGradient(model, x, cost, data, dgc);
+  // d(1/2 |tau|^2) = J^T tau, and autodiff of the reference dynamics.
   Eigen::VectorXd reference;
   cmtm::autodiffGradient(model, x, cost, reference);
-  const double diff = (dgc.gradient - reference).cwiseAbs().maxCoeff() / std::max(1.0, reference.cwiseAbs().maxCoeff());
-  std::printf("everything: h = %.6g, relative |dgc - autodiff| = %.3g\n", h, diff);
-  return diff < 1e-9 ? 0 : 1;
+  const double scale = std::max(1.0, reference.cwiseAbs().maxCoeff());
+  const double vs_autodiff = (dgc.gradient - reference).cwiseAbs().maxCoeff() / scale;
+  const double vs_jacobian = (dgc.gradient - J.transpose() * data.tau).cwiseAbs().maxCoeff() / scale;
+  std::printf("everything: h = %.6g, relative |dgc - autodiff| = %.3g, |dgc - J^T tau| = %.3g\n", h, vs_autodiff,
+              vs_jacobian);
+  return vs_autodiff < 1e-9 && vs_jacobian < 1e-12 ? 0 : 1;
 }
