@@ -1,2 +1,5 @@
 add_executable(cmtm-benchmarks bench_main.cpp bench_reference_dynamics.cpp bench_cmtm.cpp bench_dgc.cpp bench_micro.cpp)
 target_link_libraries(cmtm-benchmarks PRIVATE cmtm cmtm_warnings benchmark::benchmark)
+# Instruction-count profiles of one pass at a time (run under valgrind --tool=callgrind; docs/derivations.md).
+add_executable(cmtm-profile profile_passes.cpp)
+target_link_libraries(cmtm-profile PRIVATE cmtm cmtm_warnings)

@@ -11,6 +11,7 @@ CmtmData::CmtmData(const Model& model)
       jet(joint.size()),
       liXi(joint.size()),
       oXi(joint.size()),
+      h(joint.size()),
       f(joint.size()),
       fJ(joint.size()),
       tau(VectorXd::Zero(model.nv())),

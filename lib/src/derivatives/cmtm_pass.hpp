@@ -26,6 +26,11 @@ struct PitfallInjection {
   bool drop_gravity_term = false;        // N7: forget -M [g_j x]
 };
 
+// Revolute and prismatic joints: 1 DOF with a constant motion subspace, the common case the passes specialize.
+inline bool isConstantAxisJoint(const Link& L) {
+  return L.type == JointType::Revolute || L.type == JointType::Prismatic;
+}
+
 // Kinematics forward step of link j (§3.1, §7 FK): joint motion and jet, relative CMTM, chain product.
 template <class P>
 void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
@@ -33,9 +38,18 @@ void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& 
   const Link& L = model.link(j);
   const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
   computeJointMotion<double>(L, q, dq, ddq, nullptr, d.joint[u]);
-  computeJointJet(L, q, dq, ddq, d.joint[u], d.jet[u]);
+  if (isConstantAxisJoint(L)) {  // S alone: the rest of the jet is implied (cmtm_data.hpp)
+    JointSubspace& S = d.jet[u].S;
+    S.resize(6, 1);
+    if (L.type == JointType::Revolute)
+      S << 0, 0, 0, L.axis.x(), L.axis.y(), L.axis.z();
+    else
+      S << L.axis.x(), L.axis.y(), L.axis.z(), 0, 0, 0;
+  } else {
+    computeJointJet(L, q, dq, ddq, d.joint[u], d.jet[u]);
+  }
   if constexpr (P::enabled) {
-    if (pit.naive_joint_jet && L.nv > 0) {  // N3/N4: diag(S, S, S/2) whatever the joint
+    if (pit.naive_joint_jet && !isConstantAxisJoint(L) && L.nv > 0) {  // N3/N4: diag(S, S, S/2) whatever the joint
       const int n = L.nv;
       d.jet[u].Sbar.setZero(18, 3 * n);
       d.jet[u].Sbar.block(0, 0, 6, n) = d.jet[u].S;
@@ -52,8 +66,8 @@ inline void inertialForceStep(const Model& model, int j, CmtmData& d) {
   const size_t u = static_cast<size_t>(j);
   const Cmtm& C = d.oXi[u];
   const RigidInertia& in = model.link(j).inertia;
-  d.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity<double>(C.T.R, model.gravity()))) +
-           crossForce<double>(C.v, in.apply<double>(C.v));
+  d.h[u] = in.apply<double>(C.v);
+  d.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity<double>(C.T.R, model.gravity()))) + crossForce<double>(C.v, d.h[u]);
   d.fJ[u] = d.f[u];
 }
 
@@ -119,7 +133,16 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   const int n = L.nv;
   d.oZ[u].resize(18, 3 * n);
   d.oF[u].resize(6, 3 * n);
-  for (int c = 0; c < n; ++c) {
+  if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
+    Vector18d u0 = Vector18d::Zero();
+    u0.head<6>() = jt.S.col(0);
+    d.oZ[u].col(0) = C.apply(u0);
+    d.oZ[u].col(1).head<6>().setZero();
+    d.oZ[u].col(1).tail<12>() = d.oZ[u].col(0).head<12>();  // X (0, S, 0) = shift of X (S, 0, 0) by one block
+    d.oZ[u].col(2).head<12>().setZero();
+    d.oZ[u].col(2).tail<6>() = 0.5 * d.oZ[u].col(0).head<6>();
+  }
+  for (int c = 0; c < n && !isConstantAxisJoint(L); ++c) {
     // oZ = X Sbar with Sbar's zero blocks skipped; oF = oW oZ with oZ's zero blocks skipped (fixed-size products).
     d.oZ[u].col(c) = C.apply(jt.Sbar.col(c));
     d.oZ[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
@@ -131,6 +154,12 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   }
   d.oS[u].resize(6, n);
   for (int c = 0; c < n; ++c) d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
+  if (isConstantAxisJoint(L)) {
+    const Eigen::Map<const Vector18d> z0(d.oZ[u].col(0).data()), z1(d.oZ[u].col(1).data()), z2(d.oZ[u].col(2).data());
+    d.oF[u].col(0).noalias() = d.oW[u] * z0;
+    d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z1.tail<12>();
+    d.oF[u].col(2).noalias() = d.oW[u].rightCols<6>() * z2.tail<6>();
+  }
   Matrix6x18d& rowOp = d.oG[u];
   rowOp = d.oW[u];
   bool frame_motion = true;

@@ -11,18 +11,20 @@ DgcData::DgcData(const Model& model)
 namespace {
 
 // bar(h) z = [F x z_w; F x z_v + n x z_w] (docs/theory.md §1), without forming the matrix.
-Vector6d applyBar(const Vector6d& h, const Vector6d& z) {
+CMTM_INLINE Vector6d applyBar(const Vector6d& h, const Vector6d& z) {
   const Vector3d F = linear(h), n = angular(h);
   return stack<double>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
 }
 
-// M_j^T z for the inertial-force operator of docs/theory.md §5.2, structured (no 6x18 matrix).
-Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const Vector6d& gB, const Vector6d& z) {
+// M_j^T z for the inertial-force operator of docs/theory.md §5.2, structured (no 6x18 matrix), with the momentum
+// h = M v of the light pass: A_a^T z = M z, A_v^T z = bar(h) z - M (v x z), A_x^T z = g_B x* (M z) (derivations.md).
+CMTM_INLINE Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const Vector6d& h,
+                                                const Vector3d& gB, const Vector6d& z) {
   const Vector6d Mz = in.apply<double>(z);
-  const Vector6d Avz = applyBar(in.apply<double>(C.v), z) - in.apply<double>(crossMotion<double>(C.v, z));
-  const Vector6d Axz = crossForce<double>(gB, Mz);
+  const Vector6d Avz = applyBar(h, z) - in.apply<double>(crossMotion<double>(C.v, z));
   Vector18d r;
-  r.segment<6>(0) = Axz - crossForce<double>(C.v, Avz) - crossForce<double>(C.a, Mz);
+  r.segment<6>(0) = -crossForce<double>(C.v, Avz) - crossForce<double>(C.a, Mz);
+  r.segment<3>(3) += gB.cross(linear(Mz));  // g_B = [gB; 0], so g_B x* Mz = [0; gB x (Mz)_lin]
   r.segment<6>(6) = Avz - crossForce<double>(C.v, Mz);
   r.segment<6>(12) = 2.0 * Mz;
   return r;
@@ -40,41 +42,56 @@ double dgcGradient(const Model& model, const State& state, const Cost& cost, Cmt
 void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& c, DgcData& ws) {
   CostSeeds& s = ws.seeds;
   const int N = model.numLinks(), nv = model.nv();
-  const bool forces = s.any_joint_force || s.any_wrench || s.g_tau.any();
+  const bool wrench = s.any_wrench || s.g_w.any();
+  const bool forces = s.any_joint_force || wrench || s.g_tau.any();
   const Vector3d g = model.gravity();
+  // Root to leaf: the seeds gamma_j (docs/theory.md §6), with the joint-force recursion eta_j = g^J_j + jX_lambda
+  // eta_lambda and the wrench seed X_j^-1 g^w folded into y_j. Zero seeds cost nothing but a test.
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
     const Cmtm& C = c.oXi[u];
-    if (L.nv) s.g_J[u] += c.jet[u].S * s.g_tau.segment(L.v_index, L.nv);  // torques act through g_J = S g_tau
-    // Root to leaf (docs/theory.md §6, 5.3): eta_j = g^J_j + jX_lambda eta_lambda; the wrench seed X_j^-1 g^w joins it.
-    if (forces) {
-      const Vector6d up = L.parent < 0 ? Vector6d::Zero() : c.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]);
-      ws.eta[u] = s.g_J[u] + up;
-    }
-    const Vector6d y = forces ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : Vector6d::Zero();
-    // gamma_j = L^-T [g^x; g^v; g^a] + M^T (g^f + y) + E0^T (bar(f_j) y - bar(fJ_j) g^J_j)
+    if (L.nv == 1)  // torques act through g^J = S g^tau
+      s.g_J[u] += c.jet[u].S.col(0) * s.g_tau[L.v_index];
+    else if (L.nv)
+      s.g_J[u] += c.jet[u].S * s.g_tau.segment(L.v_index, L.nv);
     Vector18d& G = ws.Gamma[u];
-    G.segment<6>(0) = s.g_x[u] - crossForce<double>(C.v, s.g_v[u]) - crossForce<double>(C.a, s.g_a[u]);
-    G.segment<6>(6) = s.g_v[u] - crossForce<double>(C.v, s.g_a[u]);
-    G.segment<6>(12) = 2.0 * s.g_a[u];
-    const Vector6d z = s.g_f[u] + y;
-    if (!z.isZero(0.0)) {
-      const Vector6d gB = bodyGravity<double>(C.T.R, g);
-      G += inertialOperatorTranspose(L.inertia, C, gB, z);
+    // gamma_j = L^-T [g^x; g^v; g^a] + M^T (g^f + y) + E0^T (bar(f_j) y - bar(fJ_j) g^J_j)
+    if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
+      G.segment<6>(0) = s.g_x[u] - crossForce<double>(C.v, s.g_v[u]) - crossForce<double>(C.a, s.g_a[u]);
+      G.segment<6>(6) = s.g_v[u] - crossForce<double>(C.v, s.g_a[u]);
+      G.segment<6>(12) = 2.0 * s.g_a[u];
+    } else {
+      G.setZero();
     }
-    if (forces) G.segment<6>(0) += applyBar(c.f[u], y) - applyBar(c.fJ[u], s.g_J[u]);
+    Vector6d z = s.g_f[u];
+    if (forces) {
+      ws.eta[u] = L.parent < 0 ? s.g_J[u]
+                               : Vector6d(s.g_J[u] + c.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]));
+      const Vector6d y = wrench ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : ws.eta[u];
+      z += y;
+      G.segment<6>(0) += applyBar(c.f[u], y) - applyBar(c.fJ[u], s.g_J[u]);
+    }
+    if (z.any()) G += inertialOperatorTranspose(L.inertia, C, c.h[u], Vector3d(C.T.R.transpose() * g), z);
   }
-  // Leaf to root (docs/theory.md §6): Gamma_j += (lambda X_c^-1)^T Gamma_c; then dh/dxi_j = Sbar_j^T Gamma_j (+ D_j^T g^tau_j).
+  // Leaf to root (docs/theory.md §6): Gamma_lambda += (liXi_j^-1)^T Gamma_j; dh/dxi_j = Sbar_j^T Gamma_j (+ D_j^T g^tau_j).
   for (int j = N - 1; j >= 0; --j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
-    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += c.liXi[u].inverse().applyTranspose(ws.Gamma[u]);
+    const Vector18d& G = ws.Gamma[u];
+    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += c.liXi[u].applyInverseTranspose(G);
     const int n = L.nv;
     if (n == 0) continue;
+    if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {  // Sbar = diag(S, S, S/2)
+      const Eigen::Map<const Vector6d> S(c.jet[u].S.data());
+      ws.gradient[L.v_index] = S.dot(G.segment<6>(0));
+      ws.gradient[nv + L.v_index] = S.dot(G.segment<6>(6));
+      ws.gradient[2 * nv + L.v_index] = 0.5 * S.dot(G.segment<6>(12));
+      continue;
+    }
     const JointJetMap& Sbar = c.jet[u].Sbar;
     for (int k = 0; k < 3; ++k)
-      ws.gradient.segment(k * nv + L.v_index, n).noalias() = Sbar.middleCols(k * n, n).transpose() * ws.Gamma[u];
+      ws.gradient.segment(k * nv + L.v_index, n).noalias() = Sbar.middleCols(k * n, n).transpose() * G;
     if (L.param == Parameterization::Coordinates && (L.type == JointType::Spherical || L.type == JointType::Free)) {
       computeTorqueCorrection(L, state.q.data() + L.q_index, c.fJ[u], ws.D);
       ws.gradient.segment(L.v_index, n).noalias() += ws.D.transpose() * s.g_tau.segment(L.v_index, n);

@@ -7,6 +7,22 @@ namespace cmtm {
 void computeJointJet(const Link& L, const double* q, const double* dq, const double* ddq, const JointMotion<double>& m,
                      JointJet& jet) {
   const int n = L.nv;
+  if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+    // Constant S, so Sdot = Sddot = 0 and Sbar = diag(S, S, S/2) in both parameterizations (docs/theory.md §3.2).
+    jet.S.resize(6, 1);
+    jet.S.setZero();
+    if (L.type == JointType::Revolute)
+      jet.S.block<3, 1>(3, 0) = L.axis;
+    else
+      jet.S.block<3, 1>(0, 0) = L.axis;
+    jet.Sd.setZero(6, 1);
+    jet.Sdd.setZero(6, 1);
+    jet.Sbar.setZero(18, 3);
+    jet.Sbar.block<6, 1>(0, 0) = jet.S;
+    jet.Sbar.block<6, 1>(6, 1) = jet.S;
+    jet.Sbar.block<6, 1>(12, 2) = 0.5 * jet.S;
+    return;
+  }
   jet.S.setZero(6, n);
   jet.Sd.setZero(6, n);
   jet.Sdd.setZero(6, n);

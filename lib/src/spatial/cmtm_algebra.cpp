@@ -75,6 +75,19 @@ Vector18d Cmtm::applyTranspose(const Vector18d& g) const {
   return r;
 }
 
+Vector18d Cmtm::applyInverseTranspose(const Vector18d& g) const {
+  const Vector6d g1 = g.segment<6>(6), g2 = g.segment<6>(12);
+  const Vector6d vg2 = crossForce<double>(v, g2);
+  const Vector6d c1 = g1 + vg2;
+  const Vector6d c0 = g.segment<6>(0) + crossForce<double>(v, g1) +
+                      0.5 * (crossForce<double>(a, g2) + crossForce<double>(v, vg2));
+  Vector18d r;
+  r.segment<6>(0) = T.actForce(c0);
+  r.segment<6>(6) = T.actForce(c1);
+  r.segment<6>(12) = T.actForce(g2);
+  return r;
+}
+
 Matrix6x18d Cmtm::rightMultiply(const Matrix6x18d& B) const {
   // Blocks of this CMTM: X0 = X, X1 = X[v x], X2 = 1/2 X([a x] + [v x]^2).
   const Matrix6d X0 = motionTransform(T), V = motionCrossMatrix(v);

@@ -37,6 +37,9 @@ struct Cmtm {
   Vector18d applyLastBlock(const Vector18d& u) const;
   // X^T g for a co-jet g (X^T is block upper triangular and not a CMTM).
   Vector18d applyTranspose(const Vector18d& g) const;
+  // (X^-1)^T g without forming the inverse: [X^*(g0 + v x* g1 + 1/2 (a x* g2 + v x* (v x* g2))); X^*(g1 + v x* g2);
+  // X^* g2] (docs/theory.md §2.2). The DGC backward pass applies it once per link.
+  Vector18d applyInverseTranspose(const Vector18d& g) const;
   // Right product B X for a 6x18 row operator B = [B0 B1 B2]: [B0 X0 + B1 X1 + B2 X2, B1 X0 + B2 X1, B2 X0].
   Matrix6x18d rightMultiply(const Matrix6x18d& B) const;
   // The dense 18x18 matrix (tests only).

@@ -38,10 +38,13 @@ CMTM_INLINE Mat3<S> skew(const Vec3<S>& w) {
 template <class S> CMTM_INLINE Vec3<S> linear(const Vec6<S>& v) { return v.template head<3>(); }
 template <class S> CMTM_INLINE Vec3<S> angular(const Vec6<S>& v) { return v.template tail<3>(); }
 
+// [top; bottom]. Written as two block assignments: Eigen's comma initializer is not inlined by GCC and showed in
+// the profile of every pass (docs/derivations.md, "Profile").
 template <class S>
 CMTM_INLINE Vec6<S> stack(const Vec3<S>& top, const Vec3<S>& bottom) {
   Vec6<S> r;
-  r << top, bottom;
+  r.template head<3>() = top;
+  r.template tail<3>() = bottom;
   return r;
 }
 
