@@ -2,4 +2,4 @@ add_executable(cmtm-benchmarks bench_main.cpp bench_reference_dynamics.cpp bench
 target_link_libraries(cmtm-benchmarks PRIVATE cmtm cmtm_warnings benchmark::benchmark)
 # Instruction-count profiles of one pass at a time (run under valgrind --tool=callgrind; docs/derivations.md).
 add_executable(cmtm-profile profile_passes.cpp)
-target_link_libraries(cmtm-profile PRIVATE cmtm cmtm_warnings)
+target_link_libraries(cmtm-profile PRIVATE cmtm_core cmtm_io cmtm_warnings)

@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
       cmtm::computeCmtmDerivatives(model, x, data);
       cmtm::torqueRowJacobian(model, data, first, row);
       checksum += row(0, 0);
+    } else if (part == "row-adjoint") {
+      cmtm::torqueRowAdjoint(model, x, first, data, dgc, row);
+      checksum += row(0, 0);
     } else if (part == "full") {
       cmtm::computeCmtmDerivatives(model, x, data);
       cmtm::torqueJacobian(model, data, full);

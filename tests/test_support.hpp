@@ -1,6 +1,8 @@
 // Shared helpers of the test suite: the models every property is checked on, and small numeric utilities.
 #pragma once
 
+#include <cctype>
+
 #include <string>
 #include <vector>
 
@@ -20,6 +22,14 @@ inline std::vector<std::string> allModelSpecs() {
 }
 
 // Max |a - b| / max(1, max |b|).
+// A GoogleTest parameter name for a model spec or path: its file name with every non-alphanumeric character as '_'.
+inline std::string paramName(const std::string& spec) {
+  std::string n = spec.substr(spec.find_last_of('/') + 1);
+  for (char& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return n;
+}
+
 inline double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
 }

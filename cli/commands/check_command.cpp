@@ -24,7 +24,8 @@ struct Band {
   const char* method;
   double min, max;
 };
-const Band kBands[] = {{3, "cmtm-row", 0.0, 1.35},     {4, "dgc", 0.0, 1.35},         {5, "dgc", 0.0, 1.35},
+const Band kBands[] = {{3, "cmtm-row", 0.0, 1.35},     {3, "cmtm-row-adjoint", 0.0, 1.35},
+                       {4, "dgc", 0.0, 1.35},         {5, "dgc", 0.0, 1.35},
                        {3, "suleiman-row", 1.6, 9.0}, {5, "jacobian-route", 1.2, 9.0}};
 
 nlohmann::json ratios(const ScaleResult& r) {
@@ -57,7 +58,7 @@ int runCheck(const CheckOptions& o) {
   }
   ScaleConfig sc;
   sc.sizes = {20, 40, 80, 160};
-  sc.methods = {"cmtm-row", "cmtm-full", "suleiman-row", "dgc", "jacobian-route"};
+  sc.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "suleiman-row", "dgc", "jacobian-route"};
   sc.repetitions = o.quick ? 5 : 7;
   sc.fit_on_min = true;
   sc.min_time = o.quick ? 0.01 : 0.05;

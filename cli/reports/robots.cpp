@@ -51,19 +51,20 @@ std::string robotsTable(const std::string& dir, const std::string& out, double m
   ensureDirectory(out);
   std::string md = fmt::format(
       "| robot | nv | our RNEA [us] | Pinocchio rnea [us] | CMTM full torque Jacobian [us] | Pinocchio "
-      "computeRNEADerivatives [us] | CMTM one row [us] | DGC all-torque gradient [us] | Pinocchio route to it [us] | "
-      "RNEA ours/pin | full ours/pin | pin full / CMTM row | pin route / DGC | max rel diff Jacobian | max rel diff "
-      "gradient |\n|{}\n", "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+      "computeRNEADerivatives [us] | CMTM row, §4 composites [us] | CMTM row, adjoint [us] | DGC all-torque gradient "
+      "[us] | Pinocchio route to it [us] | RNEA ours/pin | row/RNEA | DGC/RNEA | full ours/pin | pin route / DGC | "
+      "max rel diff Jacobian | max rel diff gradient |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::string csv =
-      "robot,nv,rnea_ns,pinocchio_rnea_ns,cmtm_full_ns,pinocchio_full_ns,cmtm_row_ns,dgc_ns,pinocchio_route_ns,"
-      "jacobian_max_rel_diff,gradient_max_rel_diff\n";
+      "robot,nv,rnea_ns,pinocchio_rnea_ns,cmtm_full_ns,pinocchio_full_ns,cmtm_row_ns,cmtm_row_adjoint_ns,dgc_ns,"
+      "pinocchio_route_ns,jacobian_max_rel_diff,gradient_max_rel_diff\n";
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
     c.figures = {3, 5};
     c.model = dir + "/" + r.path;
     c.floating_base = r.floating;
-    c.methods = {"cmtm-row", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
+    c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
     c.min_time = min_time;
     c.repetitions = repetitions;
     progress("robots: {}", r.name);
@@ -74,29 +75,33 @@ std::string robotsTable(const std::string& dir, const std::string& out, double m
       throw Error(std::string("robots: no result for ") + m + " on " + r.name);
     };
     const ScaleRow rnea = t(3, "rnea"), prnea = t(3, "pinocchio-rnea"), full = t(3, "cmtm-full"),
-                   pfull = t(3, "pinocchio-full"), row = t(3, "cmtm-row"), dgc = t(5, "dgc"),
-                   proute = t(5, "pinocchio-route");
-    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.2f} | {:.2f} "
-                      "| {:.2f} | {:.1e} | {:.1e} |\n",
+                   pfull = t(3, "pinocchio-full"), row = t(3, "cmtm-row"), adjoint = t(3, "cmtm-row-adjoint"),
+                   dgc = t(5, "dgc"), proute = t(5, "pinocchio-route");
+    // dgc's RNEA is figure 5's, measured in the same run as the rest.
+    const ScaleRow rnea5 = t(5, "rnea");
+    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | "
+                      "{:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1e} | {:.1e} |\n",
                       r.name, rnea.n, rnea.median_ns / 1e3, prnea.median_ns / 1e3, full.median_ns / 1e3,
-                      pfull.median_ns / 1e3, row.median_ns / 1e3, dgc.median_ns / 1e3, proute.median_ns / 1e3,
-                      rnea.median_ns / prnea.median_ns, full.median_ns / pfull.median_ns,
-                      pfull.median_ns / row.median_ns, proute.median_ns / dgc.median_ns, pfull.max_rel_err,
-                      proute.max_rel_err);
-    csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", r.name, rnea.n,
-                       rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns, dgc.median_ns,
-                       proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
+                      pfull.median_ns / 1e3, row.median_ns / 1e3, adjoint.median_ns / 1e3, dgc.median_ns / 1e3,
+                      proute.median_ns / 1e3, rnea.median_ns / prnea.median_ns, adjoint.median_ns / rnea.median_ns,
+                      dgc.median_ns / rnea5.median_ns, full.median_ns / pfull.median_ns,
+                      proute.median_ns / dgc.median_ns, pfull.max_rel_err, proute.max_rel_err);
+    csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", r.name, rnea.n,
+                       rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns,
+                       adjoint.median_ns, dgc.median_ns, proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
     rows.push_back({{"robot", r.name}, {"nv", rnea.n}, {"rnea_ns", rnea.median_ns},
                     {"pinocchio_rnea_ns", prnea.median_ns}, {"cmtm_full_ns", full.median_ns},
-                    {"pinocchio_full_ns", pfull.median_ns}, {"cmtm_row_ns", row.median_ns}, {"dgc_ns", dgc.median_ns},
-                    {"pinocchio_route_ns", proute.median_ns}, {"jacobian_max_rel_diff", pfull.max_rel_err},
-                    {"gradient_max_rel_diff", proute.max_rel_err}});
+                    {"pinocchio_full_ns", pfull.median_ns}, {"cmtm_row_ns", row.median_ns},
+                    {"cmtm_row_adjoint_ns", adjoint.median_ns}, {"dgc_ns", dgc.median_ns},
+                    {"rnea_fig5_ns", rnea5.median_ns}, {"pinocchio_route_ns", proute.median_ns},
+                    {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
   }
   progressDone();
   const std::string doc = fmt::format(
       "# Real robots: cmtm next to Pinocchio\n\n{}  \n`{}`\n\nCPU-time medians of {} repetitions (>= {} s each), "
       "each robot measured in one run. Free-floating robots use Pinocchio's free-flyer convention (tangent base). "
-      "The CMTM row is the first moving joint's torque row; the gradient is that of 1/2 |tau|^2. Max rel diff: "
+      "The CMTM row is the torque row of the first 1-DOF joint (the paper's composite-based §4 route and the "
+      "reverse-mode adjoint); the gradient is that of 1/2 |tau|^2. Ratios are of times measured in the same run. Max rel diff: "
       "Pinocchio vs CMTM (Jacobian row) and vs DGC (gradient).\n\n{}",
       buildInfoLine(), commandLine(), repetitions, min_time, md);
   writeOutput(out + "/robots.md", doc);

@@ -39,6 +39,10 @@ namespace {
 struct Bench {
   Bench(Model m, std::uint64_t state_seed)
       : model(std::move(m)), state(randomState(model, state_seed)), data(model), cmtm(model), dgc(model), route(model) {
+    // The row of Fig. 3 and the cost of Fig. 4 are those of one scalar torque: the first 1-DOF joint (the base
+    // joint of an arm, a hip or wheel joint of a floating robot); the first moving joint if there is none.
+    for (int i = 0; i < model.numLinks() && first < 0; ++i)
+      if (model.link(i).nv == 1) first = i;
     for (int i = 0; i < model.numLinks() && first < 0; ++i)
       if (model.link(i).nv > 0) first = i;
     if (first < 0) throw Error("model '" + model.name() + "' has no moving joint");
@@ -87,6 +91,12 @@ double cmtmRow(Bench& b) {
   return b.row(0, 0);
 }
 
+// One torque row by reverse mode: the light pass and one DGC reduction with the seed e_first.
+double cmtmRowAdjoint(Bench& b) {
+  torqueRowAdjoint(b.model, b.state, b.first, b.cmtm, b.dgc, b.row);
+  return b.row(0, 0);
+}
+
 double cmtmFull(Bench& b) {
   computeCmtmDerivatives(b.model, b.state, b.cmtm);
   torqueJacobian(b.model, b.cmtm, b.full);
@@ -120,6 +130,7 @@ TimedMethod timedMethod(int figure, const std::string& m) {
   TimedMethod f = nullptr;
   if (figure == 3) {
     if (m == "cmtm-row") f = cmtmRow;
+    if (m == "cmtm-row-adjoint") f = cmtmRowAdjoint;
     if (m == "cmtm-full") f = cmtmFull;
     if (m == "suleiman-row")
       f = [](Bench& b) {
@@ -200,7 +211,7 @@ double median(std::vector<double> v) {
 std::vector<std::string> figureMethods(int figure) {
   std::vector<std::string> m;
   if (figure == 3)
-    m = {"rnea", "cmtm-row", "cmtm-full", "suleiman-row", "autodiff-row", "fd-row"};
+    m = {"rnea", "cmtm-row", "cmtm-row-adjoint", "cmtm-full", "suleiman-row", "autodiff-row", "fd-row"};
   else
     m = {"rnea", "dgc", "jacobian-route", "autodiff-grad", "fd-grad"};
   if (havePinocchio() && figure == 3) m.insert(m.end(), {"pinocchio-rnea", "pinocchio-full"});
@@ -209,7 +220,7 @@ std::vector<std::string> figureMethods(int figure) {
 }
 
 int expectedOrder(int figure, const std::string& m) {
-  if (m == "rnea" || m == "cmtm-row" || m == "dgc" || m == "pinocchio-rnea") return 1;
+  if (m == "rnea" || m == "cmtm-row" || m == "cmtm-row-adjoint" || m == "dgc" || m == "pinocchio-rnea") return 1;
   if (m == "jacobian-route") return figure == 4 ? 1 : 2;
   return 2;
 }
@@ -477,7 +488,7 @@ ScaleConfig scaleConfig(const std::string& figure, const std::string& model, con
       for (const std::string& k : figureMethods(f)) known = known || k == m;
     if (!known)
       throw Error("--methods: unknown method '" + m +
-                  "' (rnea, cmtm-row, cmtm-full, suleiman-row, autodiff-row, fd-row, dgc, jacobian-route, "
+                  "' (rnea, cmtm-row, cmtm-row-adjoint, cmtm-full, suleiman-row, autodiff-row, fd-row, dgc, jacobian-route, "
                   "autodiff-grad, fd-grad)");
   }
   if (c.repetitions < 1) throw Error("--repetitions must be at least 1");

@@ -1,7 +1,8 @@
 // The scaling study of the paper's Figs. 3-5, measured with Google Benchmark used as a library: every method at
 // every N in one run on one machine, the error of each method against CMTM/DGC at each N, and log-log slopes.
 //   Fig. 3  Jacobian of the first joint's torque w.r.t. (q, dq, ddq):
-//           rnea (time unit), cmtm-row, cmtm-full, suleiman-row, autodiff-row, fd-row
+//           rnea (time unit), cmtm-row (the paper's composite-based §4 row), cmtm-row-adjoint (reverse mode: DGC
+//           with the seed e_first), cmtm-full, suleiman-row, autodiff-row, fd-row
 //   Fig. 4  gradient of 1/2 tau_1^2:  rnea, dgc, jacobian-route (one CMTM row), autodiff-grad, fd-grad
 //   Fig. 5  gradient of 1/2 |tau|^2: rnea, dgc, jacobian-route (full CMTM Jacobian), autodiff-grad, fd-grad
 #pragma once

@@ -86,12 +86,7 @@ INSTANTIATE_TEST_SUITE_P(Models, CmtmAgainstReferences,
                                            Case{fixture("serial_arm.urdf"), 108},
                                            Case{fixture("branching_tree.urdf"), 109},
                                            Case{fixture("floating_quadruped.urdf"), 110}),
-                         [](const auto& info) {
-                           std::string n = info.param.spec.substr(info.param.spec.find_last_of('/') + 1);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return test::paramName(info.param.spec); });
 
 // Negative controls: each pitfall of docs/theory.md §9, injected on purpose, must be caught by the autodiff comparison.
 struct Pitfall {

@@ -59,6 +59,7 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
     torqueRowJacobian(model, ws, model.numLinks() - 1, row);
     wrenchJacobian(model, ws, Eigen::Ref<Eigen::MatrixXd>(full.topRows(6)));
     dgcGradient(model, s, cost, ws, dgc);
+    torqueRowAdjoint(model, s, model.numLinks() - 1, ws, dgc, row);
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << spec;
   }

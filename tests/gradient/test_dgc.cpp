@@ -41,12 +41,7 @@ TEST_P(DgcAgainstReferences, EveryCostFamily) {
 INSTANTIATE_TEST_SUITE_P(Models, DgcAgainstReferences,
                          ::testing::Values("serial:7", "tree:12", "tree:12:tangent", "spherical:5", "spherical:5:tangent",
                                            "humanoid", "humanoid:tangent", fixture("serial_arm.urdf")),
-                         [](const auto& info) {
-                           std::string n = info.param.substr(info.param.find_last_of('/') + 1);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return test::paramName(info.param); });
 
 TEST(Dgc, NoAllocationPerEvaluation) {
   // Covered by test_no_allocation for the pass itself; here: repeated gradients give identical results.
@@ -105,12 +100,7 @@ TEST_P(SuleimanAgainstCmtm, FullJacobianAndRows) {
 INSTANTIATE_TEST_SUITE_P(Models, SuleimanAgainstCmtm,
                          ::testing::Values("serial:7", "serial:20", fixture("serial_arm.urdf"),
                                            fixture("branching_tree.urdf"), fixture("branching_tree.json")),
-                         [](const auto& info) {
-                           std::string n = info.param.substr(info.param.find_last_of('/') + 1);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return test::paramName(info.param); });
 
 TEST(Suleiman, RefusesSphericalAndFreeJoints) {
   for (const char* spec : {"spherical:3", "humanoid"}) {
@@ -122,4 +112,51 @@ TEST(Suleiman, RefusesSphericalAndFreeJoints) {
       EXPECT_NE(std::string(e.what()).find("supports revolute, prismatic and fixed joints only"), std::string::npos);
     }
   }
+}
+
+// The reverse-mode torque row (DGC with the seed e_r) against the composite-based row of paper §4 and against
+// autodiff, for every moving joint of models with every joint type and parameterization: 1-DOF joints, spherical
+// joints in both forms (3 rows, near zero angle too) and free bases in both forms.
+class TorqueRowAdjoint : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TorqueRowAdjoint, EqualsTheCompositeRowAndAutodiff) {
+  const Model model = loadModel(GetParam());
+  for (std::uint64_t seed : {501u, 502u}) {
+    State s = randomState(model, seed);
+    if (seed == 502u)  // rotation vectors near zero, where the right Jacobian switches to its series
+      for (const Link& L : model.links())
+        if (L.type == JointType::Spherical && L.param == Parameterization::Coordinates)
+          s.q.segment(L.q_index, 3) *= 1e-4;
+    CmtmData composite(model), adjoint(model);
+    DgcData dgc(model);
+    computeCmtmDerivatives(model, s, composite);
+    int rows_checked = 0;
+    for (int j = 0; j < model.numLinks(); ++j) {
+      const Link& L = model.link(j);
+      if (L.nv == 0) continue;
+      Eigen::MatrixXd a(L.nv, 3 * model.nv()), b(L.nv, 3 * model.nv());
+      torqueRowJacobian(model, composite, j, a);
+      torqueRowAdjoint(model, s, j, adjoint, dgc, b);
+      EXPECT_LT(relativeError(b, a), 1e-12) << GetParam() << " joint " << L.joint_name;
+      if (j % 3 == 0) {  // autodiff on a subset: it is the slow reference
+        const Quantity q = parseQuantity(model, "torque-row:" + L.joint_name);
+        EXPECT_LT(relativeError(b, autodiffJacobian(model, s, q).jacobian), 1e-9) << GetParam() << " " << L.joint_name;
+      }
+      rows_checked += L.nv;
+    }
+    EXPECT_EQ(rows_checked, model.nv());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, TorqueRowAdjoint,
+                         ::testing::Values("serial:9", "tree:14", "spherical:4", "spherical:4:tangent", "humanoid",
+                                           "humanoid:tangent", fixture("branching_tree.urdf")),
+                         [](const auto& info) { return test::paramName(info.param); });
+
+TEST(TorqueRowAdjoint, ChecksTheOutputSize) {
+  const Model model = loadModel("serial:4");
+  CmtmData data(model);
+  DgcData dgc(model);
+  Eigen::MatrixXd wrong(2, 3 * model.nv());
+  EXPECT_THROW(torqueRowAdjoint(model, randomState(model, 1), 1, data, dgc, wrong), Error);
 }

@@ -71,12 +71,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Robot{robot("icub_description/robots/icub.urdf"), true}, Robot{"serial:40", false},
                       Robot{"tree:30:tangent", false}, Robot{"humanoid:tangent", false},
                       Robot{"spherical:5:tangent", false}),
-    [](const auto& info) {
-      std::string n = info.param.spec.substr(info.param.spec.find_last_of('/') + 1);
-      for (char& ch : n)
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      return n;
-    });
+    [](const auto& info) { return test::paramName(info.param.spec); });
 
 TEST(PinocchioPeer, RefusesRotationVectorJoints) {
   EXPECT_THROW(peer::PinocchioPeer(loadModel("spherical:3")), Error);

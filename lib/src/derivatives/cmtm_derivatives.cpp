@@ -203,25 +203,51 @@ void torqueRowJacobian(const Model& model, const CmtmData& ws, int link, Eigen::
   out.block(0, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
 }
 
-// All rows: for every link j, its ancestors i give (j, i) = S_j^T G_j Z_i and (i, j) = s_i^T F_j.
+// All rows: for every link j, its ancestors i give (j, i) = s_j^T G_j Z_i and (i, j) = s_i^T F_j. One walk up the
+// path per joint; the common pair of two 1-DOF joints is written with fixed-size dot products straight into the
+// three column blocks (36 + 12 multiply-adds: the d/dddq entry of (i, j) is the mass-matrix entry already found
+// for (j, i), by symmetry).
 void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
   const int nv = model.nv();
+  using Vec18Map = Eigen::Map<const Vector18d>;
+  using Vec6Map = Eigen::Map<const Vector6d>;
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& Lj = model.link(j);
-    if (Lj.nv > 0) {
+    if (Lj.nv == 0) continue;
+    const int vj = Lj.v_index;
+    if (Lj.nv != 1) {  // multi-DOF joint: the general blocks
       for (int i = j; i >= 0; i = model.link(i).parent) {
         const Link& Li = model.link(i);
-        rowOperatorTimesJet(ws.oSG[u], ws.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, Lj.v_index, out);
+        rowOperatorTimesJet(ws.oSG[u], ws.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, vj, out);
+        if (i != j && Li.nv > 0) subspaceTimesForces(ws.oS[static_cast<size_t>(i)], ws.oF[u], nv, vj, Li.v_index, out);
       }
-      out.block(Lj.v_index, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
+      out.block(vj, vj, Lj.nv, Lj.nv) += ws.D[u];
+      continue;
     }
-    if (Lj.nv == 0) continue;
-    for (int i = Lj.parent; i >= 0; i = model.link(i).parent) {
+    const Vec18Map A(ws.oSG[u].data());
+    const Vec6Map Fq(ws.oF[u].data()), Fdq(ws.oF[u].data() + 6);
+    for (int i = j; i >= 0; i = model.link(i).parent) {
       const Link& Li = model.link(i);
-      if (Li.nv > 0) subspaceTimesForces(ws.oS[static_cast<size_t>(i)], ws.oF[u], nv, Lj.v_index, Li.v_index, out);
+      const size_t w = static_cast<size_t>(i);
+      if (Li.nv == 1) {
+        const double* z = ws.oZ[w].data();
+        const double m = A.tail<6>().dot(Vec6Map(z + 36 + 12));
+        out(vj, Li.v_index) = A.dot(Vec18Map(z));
+        out(vj, nv + Li.v_index) = A.tail<12>().dot(Eigen::Map<const Eigen::Matrix<double, 12, 1>>(z + 18 + 6));
+        out(vj, 2 * nv + Li.v_index) = m;
+        if (i != j) {
+          const Vec6Map s(ws.oS[w].data());
+          out(Li.v_index, vj) = s.dot(Fq);
+          out(Li.v_index, nv + vj) = s.dot(Fdq);
+          out(Li.v_index, 2 * nv + vj) = m;
+        }
+      } else if (Li.nv > 0) {
+        rowOperatorTimesJet(ws.oSG[u], ws.oZ[w], Li.nv, nv, Li.v_index, vj, out);
+        subspaceTimesForces(ws.oS[w], ws.oF[u], nv, vj, Li.v_index, out);
+      }
     }
   }
 }

@@ -5,6 +5,7 @@
 #include "cmtm/core/parse.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
 #include "cmtm/derivatives/suleiman.hpp"
+#include "cmtm/gradient/dgc.hpp"
 
 namespace cmtm {
 namespace {
@@ -99,8 +100,15 @@ std::vector<Quantity> allQuantities(const Model& model) {
 }
 
 JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data) {
-  computeCmtmDerivatives(model, state, data);
   JacobianResult r;
+  if (q.kind == QuantityKind::TorqueRow) {  // the faster route for one row: reverse mode over the light pass
+    DgcData dgc(model);
+    r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
+    torqueRowAdjoint(model, state, q.link, data, dgc, r.jacobian);
+    r.value = data.tau.segment(model.link(q.link).v_index, model.link(q.link).nv);
+    return r;
+  }
+  computeCmtmDerivatives(model, state, data);
   getQuantityJacobian(model, data, q, r);
   return r;
 }

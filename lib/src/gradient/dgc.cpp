@@ -1,5 +1,7 @@
 #include "cmtm/gradient/dgc.hpp"
 
+#include "cmtm/core/error.hpp"
+
 namespace cmtm {
 
 DgcData::DgcData(const Model& model)
@@ -37,6 +39,20 @@ double dgcGradient(const Model& model, const State& state, const Cost& cost, Cmt
   const double h = evaluateCost(model, cmtm, cost, dgc.seeds);
   dgcGradientFromSeeds(model, state, cmtm, dgc);
   return h;
+}
+
+void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData& cmtm, DgcData& dgc,
+                      Eigen::Ref<Eigen::MatrixXd> out) {
+  const Link& L = model.link(link);
+  if (out.rows() != L.nv || out.cols() != 3 * model.nv())
+    throw Error("torqueRowAdjoint: output must be " + std::to_string(L.nv) + " x " + std::to_string(3 * model.nv()));
+  computeCmtmDynamics(model, state, cmtm);
+  for (int r = 0; r < L.nv; ++r) {
+    dgc.seeds.clear();
+    dgc.seeds.g_tau[L.v_index + r] = 1.0;
+    dgcGradientFromSeeds(model, state, cmtm, dgc);
+    out.row(r) = dgc.gradient.transpose();
+  }
 }
 
 void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& c, DgcData& ws) {

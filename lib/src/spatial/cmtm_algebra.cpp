@@ -78,13 +78,23 @@ Vector18d Cmtm::applyTranspose(const Vector18d& g) const {
 Vector18d Cmtm::applyInverseTranspose(const Vector18d& g) const {
   const Vector6d g1 = g.segment<6>(6), g2 = g.segment<6>(12);
   const Vector6d vg2 = crossForce<double>(v, g2);
-  const Vector6d c1 = g1 + vg2;
+  // The three force transforms X^* c_k share R: one 3x3 by 3x6 product for the forces and moments of all three.
+  Eigen::Matrix<double, 3, 6> c;
   const Vector6d c0 = g.segment<6>(0) + crossForce<double>(v, g1) +
                       0.5 * (crossForce<double>(a, g2) + crossForce<double>(v, vg2));
+  const Vector6d c1 = g1 + vg2;
+  c.col(0) = linear(c0);
+  c.col(1) = linear(c1);
+  c.col(2) = linear(g2);
+  c.col(3) = angular(c0);
+  c.col(4) = angular(c1);
+  c.col(5) = angular(g2);
+  const Eigen::Matrix<double, 3, 6> Rc = T.R * c;
   Vector18d r;
-  r.segment<6>(0) = T.actForce(c0);
-  r.segment<6>(6) = T.actForce(c1);
-  r.segment<6>(12) = T.actForce(g2);
+  for (int k = 0; k < 3; ++k) {
+    r.segment<3>(6 * k) = Rc.col(k);
+    r.segment<3>(6 * k + 3) = T.p.cross(Vector3d(Rc.col(k))) + Rc.col(3 + k);
+  }
   return r;
 }
 

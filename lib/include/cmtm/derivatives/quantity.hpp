@@ -43,7 +43,8 @@ struct JacobianResult {
   Eigen::MatrixXd jacobian;  // rows x 3nv
 };
 
-// CMTM (docs/theory.md §5): one computeCmtmDerivatives pass into `data`, then getQuantityJacobian.
+// CMTM (docs/theory.md §5): one computeCmtmDerivatives pass into `data`, then getQuantityJacobian; a torque-row
+// quantity takes the faster reverse-mode route instead (torqueRowAdjoint, gradient/dgc.hpp: light pass only).
 JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data);
 // The quantity's value and Jacobian read out of `data` after computeCmtmDerivatives (no pass): the getter of
 // cmtm_derivatives.hpp for its kind. Resizes `out`.

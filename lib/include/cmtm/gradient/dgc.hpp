@@ -32,4 +32,11 @@ double dgcGradient(const Model& model, const State& state, const Cost& cost, Cmt
 // are folded into it as S g^tau). Fills dgc.eta, Gamma, gradient. No allocation.
 void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& cmtm, DgcData& dgc);
 
+// The torque rows of the joint of `link` by reverse mode (docs/theory.md §6 with the seed g^tau = e_r): the light
+// pass once, then one DGC reduction per torque of the joint (nv_j rows), O(N) in all and about two RNEA calls for a
+// 1-DOF joint, against a full Jacobian preparation for the composite-based torqueRowJacobian (paper §4).
+// Fills cmtm (light-pass members), dgc and `out` (nv_j x 3 nv, checked). No allocation.
+void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData& cmtm, DgcData& dgc,
+                      Eigen::Ref<Eigen::MatrixXd> out);
+
 }  // namespace cmtm
