@@ -24,7 +24,8 @@ TITLES = {
 }
 STYLE = {
     "rnea": ("black", "o", "RNEA (one call)"),
-    "cmtm-row": ("tab:blue", "s", "CMTM row"),
+    "cmtm-row": ("tab:blue", "s", "CMTM row (composites, paper §4)"),
+    "cmtm-row-adjoint": ("navy", "*", "CMTM row (reverse mode, DGC seed)"),
     "cmtm-full": ("tab:cyan", "^", "CMTM full Jacobian"),
     "suleiman-row": ("tab:red", "v", "Suleiman row"),
     "autodiff-row": ("tab:purple", "D", "autodiff (ceres::Jet)"),

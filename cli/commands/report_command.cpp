@@ -36,6 +36,66 @@ double worst(const nlohmann::json& v, const std::string& pair) {
   return w;
 }
 
+// The speed targets of the CMTM implementation (time ratios measured side by side in one run): which are met, with
+// the worst value over serial:N (N = 5...160) and the robots.
+std::string performanceTargets(const ScaleResult& r, const nlohmann::json& robots) {
+  struct Target {
+    std::string what;
+    double worst;
+    bool ok;
+    std::string where;
+  };
+  std::vector<Target> targets;
+  const auto add = [&](const std::string& what, bool at_most, double limit,
+                       const std::vector<std::pair<std::string, double>>& values) {
+    Target t{what, at_most ? -1e300 : 1e300, true, ""};
+    for (const auto& [where, v] : values) {
+      if ((at_most && v > t.worst) || (!at_most && v < t.worst)) {
+        t.worst = v;
+        t.where = where;
+      }
+    }
+    t.ok = values.empty() ? false : at_most ? t.worst <= limit : t.worst >= limit;
+    targets.push_back(t);
+  };
+  std::vector<std::pair<std::string, double>> row, dgc, full, rnea, route;
+  for (const ScaleRow& x : r.rows) {
+    const ScaleRow* base = findRow(r, x.figure, "rnea", x.n);
+    if (!base) continue;
+    if (x.figure == 3 && x.method == "cmtm-row-adjoint") {
+      const ScaleRow* composite = findRow(r, 3, "cmtm-row", x.n);
+      const double best = composite ? std::min(x.median_ns, composite->median_ns) : x.median_ns;
+      row.push_back({x.model, best / base->median_ns});
+    }
+    if (x.figure == 5 && x.method == "dgc") dgc.push_back({x.model, x.median_ns / base->median_ns});
+    const ScaleRow* pin = findRow(r, 3, "pinocchio-full", x.n);
+    if (x.figure == 3 && x.method == "cmtm-full" && pin && (x.n == 80 || x.n == 160))
+      full.push_back({x.model, x.median_ns / pin->median_ns});
+    const ScaleRow* prnea = findRow(r, 3, "pinocchio-rnea", x.n);
+    if (x.figure == 3 && x.method == "rnea" && prnea) rnea.push_back({x.model, x.median_ns / prnea->median_ns});
+  }
+  for (const auto& b : robots) {
+    const std::string name = b.at("robot");
+    const double rn = b.at("rnea_ns"), rn5 = b.at("rnea_fig5_ns");
+    row.push_back({name, std::min(b.at("cmtm_row_ns").get<double>(), b.at("cmtm_row_adjoint_ns").get<double>()) / rn});
+    dgc.push_back({name, b.at("dgc_ns").get<double>() / rn5});
+    full.push_back({name, b.at("cmtm_full_ns").get<double>() / b.at("pinocchio_full_ns").get<double>()});
+    rnea.push_back({name, rn / b.at("pinocchio_rnea_ns").get<double>()});
+    if (b.at("nv").get<int>() >= 18)
+      route.push_back({name, b.at("pinocchio_route_ns").get<double>() / b.at("dgc_ns").get<double>()});
+  }
+  add("fastest CMTM torque row / own RNEA <= 2.5", true, 2.5, row);
+  add("DGC all-torque gradient / own RNEA <= 2.5", true, 2.5, dgc);
+  add("CMTM full torque Jacobian / Pinocchio computeRNEADerivatives <= 1.0 (robots, serial:80, serial:160)", true, 1.0, full);
+  add("own RNEA / Pinocchio rnea <= 1.0", true, 1.0, rnea);
+  add("Pinocchio's route / DGC >= 2 (robots with nv >= 18)", false, 2.0, route);
+  std::string md = "\n## Speed targets\n\nTime ratios measured side by side in this run; worst case over serial:N "
+                   "(N = 5...160) and the robots above.\n\n| target | worst | where | met |\n|---|---|---|---|\n";
+  for (const Target& t : targets)
+    md += fmt::format("| {} | {:.2f} | {} | {} |\n", t.what, t.worst, t.where, t.ok ? "yes" : "**no**");
+  return md;
+}
+
 }  // namespace
 
 std::vector<std::string> reportModels(const std::string& fixtures) {
@@ -109,7 +169,9 @@ int runReport(const ReportOptions& o) {
                         "grows.\n", f.figure, f.method, f.slope);
   if (havePinocchio()) {
     md += "\n## Real robots next to Pinocchio (peer library)\n\nDetails and CSV/JSON in `robots/`.\n\n";
-    md += robotsTable(defaultRobotDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, 3);
+    const RobotsTable robots = robotsTable(defaultRobotDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, 3);
+    md += robots.markdown;
+    md += performanceTargets(r, robots.rows);
   } else {
     md += "\n## Real robots next to Pinocchio\n\nNot measured: this build has no Pinocchio peer "
           "(`scripts/setup.sh --peers`, then rebuild).\n";

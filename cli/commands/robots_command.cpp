@@ -15,7 +15,7 @@
 namespace cmtm::cli {
 
 int runRobots(const RobotsOptions& o) {
-  fmt::print("{}", robotsTable(o.dir, o.out, o.min_time, o.repetitions));
+  fmt::print("{}", robotsTable(o.dir, o.out, o.min_time, o.repetitions).markdown);
   return kExitSuccess;
 }
 

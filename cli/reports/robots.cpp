@@ -44,7 +44,7 @@ std::string defaultRobotDir() {
 }
 
 // Runs the table; returns its markdown (also written with CSV and JSON into `out`).
-std::string robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions) {
+RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions) {
   if (!havePinocchio()) throw Error("robots: this build has no Pinocchio peer (scripts/setup.sh --peers, rebuild)");
   if (dir.empty() || !std::filesystem::is_directory(dir))
     throw Error("robots: example-robot-data directory '" + dir + "' not found");
@@ -107,7 +107,7 @@ std::string robotsTable(const std::string& dir, const std::string& out, double m
   writeOutput(out + "/robots.md", doc);
   writeOutput(out + "/robots.csv", csv);
   writeOutput(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");
-  return md;
+  return RobotsTable{md, rows};
 }
 
 }  // namespace cmtm::cli
