@@ -1,6 +1,6 @@
 // A driver for instruction-count profiles of one pass at a time (valgrind --tool=callgrind counts instructions,
 // which repeat exactly on a shared machine, unlike times):
-//   cmtm-profile PART MODEL ITERATIONS
+//   cmtm-profile PART MODEL ITERATIONS [floating]
 // PART: rnea | dynamics (light CMTM pass) | derivatives (full pass) | row (full pass + one torque row) |
 //       row-adjoint | full (full pass + all rows) | dgc (all-torque cost) | dgc-one (first joint's torque cost).
 // Prints the checksum of the results so that nothing is optimized away. docs/derivations.md records the counts.
@@ -14,12 +14,14 @@
 #include "cmtm/io/model_source.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: cmtm-profile PART MODEL ITERATIONS\n");
+  if (argc != 4 && argc != 5) {
+    std::fprintf(stderr, "usage: cmtm-profile PART MODEL ITERATIONS [floating]\n");
     return 2;
   }
   const std::string part = argv[1];
-  const cmtm::Model model = cmtm::loadModel(argv[2]);
+  cmtm::ModelOptions options;
+  options.floating_base = argc == 5 && std::string(argv[4]) == "floating";
+  const cmtm::Model model = cmtm::loadModel(argv[2], options);
   const int iterations = std::atoi(argv[3]);
   const cmtm::State x = cmtm::randomState(model, 7);
   cmtm::RneaData<double> rnea(model);

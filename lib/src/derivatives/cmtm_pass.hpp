@@ -31,6 +31,20 @@ inline bool isConstantAxisJoint(const Link& L) {
   return L.type == JointType::Revolute || L.type == JointType::Prismatic;
 }
 
+// Spherical and free joints in the tangent parameterization: constant S (I or [0; I]), Sdot = Sddot = 0, and
+// Sbar = L(nu, nudot) blkdiag(S, S, S), which the light pass and DGC apply without forming it.
+inline bool isTangentJoint(const Link& L) {
+  return (L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Tangent;
+}
+
+// N3/N4 of docs/theory.md §9 (negative controls only): Sbar = diag(S, S, S/2) whatever the joint.
+inline void makeNaiveJointJet(int n, JointJet& jet) {
+  jet.Sbar.setZero(18, 3 * n);
+  jet.Sbar.block(0, 0, 6, n) = jet.S;
+  jet.Sbar.block(6, n, 6, n) = jet.S;
+  jet.Sbar.block(12, 2 * n, 6, n) = 0.5 * jet.S;
+}
+
 // Kinematics forward step of link j (§3.1, §7 FK): joint motion and jet, relative CMTM, chain product.
 template <class P>
 void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
@@ -45,18 +59,19 @@ void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& 
       S << 0, 0, 0, L.axis.x(), L.axis.y(), L.axis.z();
     else
       S << L.axis.x(), L.axis.y(), L.axis.z(), 0, 0, 0;
+  } else if (isTangentJoint(L)) {  // S alone; the jet map is formed by the preparation pass if it is needed
+    JointSubspace& S = d.jet[u].S;
+    if (L.type == JointType::Free) {
+      S.setIdentity(6, 6);
+    } else {
+      S.setZero(6, 3);
+      S.bottomRows<3>().setIdentity();
+    }
   } else {
     computeJointJet(L, q, dq, ddq, d.joint[u], d.jet[u]);
   }
-  if constexpr (P::enabled) {
-    if (pit.naive_joint_jet && !isConstantAxisJoint(L) && L.nv > 0) {  // N3/N4: diag(S, S, S/2) whatever the joint
-      const int n = L.nv;
-      d.jet[u].Sbar.setZero(18, 3 * n);
-      d.jet[u].Sbar.block(0, 0, 6, n) = d.jet[u].S;
-      d.jet[u].Sbar.block(6, n, 6, n) = d.jet[u].S;
-      d.jet[u].Sbar.block(12, 2 * n, 6, n) = 0.5 * d.jet[u].S;
-    }
-  }
+  if constexpr (P::enabled)
+    if (pit.naive_joint_jet && !isConstantAxisJoint(L) && !isTangentJoint(L) && L.nv > 0) makeNaiveJointJet(L.nv, d.jet[u]);
   d.liXi[u] = Cmtm{L.offset * d.joint[u].T, d.joint[u].nu, d.joint[u].nudot};
   d.oXi[u] = L.parent < 0 ? d.liXi[u] : d.oXi[static_cast<size_t>(L.parent)] * d.liXi[u];
 }
@@ -129,6 +144,11 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
   const Cmtm& C = d.oXi[u];
+  if (isTangentJoint(L)) {  // the jet map the light pass left out
+    computeJointJet(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, d.joint[u], d.jet[u]);
+    if constexpr (P::enabled)
+      if (pit.naive_joint_jet) makeNaiveJointJet(L.nv, d.jet[u]);
+  }
   const JointJet& jt = d.jet[u];
   const int n = L.nv;
   d.oZ[u].resize(18, 3 * n);

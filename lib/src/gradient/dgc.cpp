@@ -105,6 +105,20 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       ws.gradient[2 * nv + L.v_index] = 0.5 * S.dot(G.segment<6>(12));
       continue;
     }
+    if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Tangent) {
+      // Sbar^T Gamma = blkdiag(S, S, S)^T L(nu, nudot)^T Gamma with L^T Gamma = [G0 + nu x* G1 + 1/2 (nudot x* G2 +
+      // nu x* (nu x* G2)); G1 + 1/2 nu x* G2; 1/2 G2] (docs/theory.md §2.3, §3.2); S = I or [0; I].
+      const Vector6d &nu = c.joint[u].nu, &nudot = c.joint[u].nudot;
+      const Vector6d G1 = G.segment<6>(6), G2 = G.segment<6>(12);
+      const Vector6d nG2 = crossForce<double>(nu, G2);
+      const Vector6d b0 = G.segment<6>(0) + crossForce<double>(nu, G1) +
+                          0.5 * (crossForce<double>(nudot, G2) + crossForce<double>(nu, nG2));
+      const Vector6d b1 = G1 + 0.5 * nG2;
+      ws.gradient.segment(L.v_index, n) = b0.tail(n);
+      ws.gradient.segment(nv + L.v_index, n) = b1.tail(n);
+      ws.gradient.segment(2 * nv + L.v_index, n) = 0.5 * G2.tail(n);
+      continue;
+    }
     const JointJetMap& Sbar = c.jet[u].Sbar;
     for (int k = 0; k < 3; ++k)
       ws.gradient.segment(k * nv + L.v_index, n).noalias() = Sbar.middleCols(k * n, n).transpose() * G;
