@@ -121,7 +121,7 @@ TEST_P(PitfallIsDetected, WrongVariantDiffersFromAutodiff) {
 INSTANTIATE_TEST_SUITE_P(
     Spec9, PitfallIsDetected,
     ::testing::Values(
-        Pitfall{"N1_drop_joint_frame_motion", "serial:6", "joint-force:link3_joint",
+        Pitfall{"N1_drop_joint_frame_motion", "serial:6", "torque",
                 [](detail::PitfallInjection& x) { x.drop_joint_frame_motion = true; }},
         Pitfall{"N6_unprimed_composite", "tree:10", "wrench", [](detail::PitfallInjection& x) { x.unprimed_composite = true; }},
         Pitfall{"N7_drop_gravity_term", "serial:6", "joint-force:link3_joint",

@@ -16,12 +16,12 @@ CmtmData::CmtmData(const Model& model)
       fJ(joint.size()),
       tau(VectorXd::Zero(model.nv())),
       oW(joint.size()),
-      oG(joint.size()),
       oSG(joint.size()),
       oZ(joint.size()),
       oF(joint.size()),
       oS(joint.size()),
-      D(joint.size()) {}
+      D(joint.size()),
+      packed(joint.size()) {}
 
 namespace {
 
@@ -169,8 +169,10 @@ void jointForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen:
   out.setZero();
   const size_t u = static_cast<size_t>(link);
   const Pose3d& Tj = ws.oXi[u].T;
+  Matrix6x18d Gw = ws.oW[u];  // W_j + bar(X_j^* fJ_j) E0 on world jets
+  Gw.leftCols<6>() += forceBar(Tj.actForce(ws.fJ[u]));
   Matrix6x18d G;  // X_j^T (W_j + bar(X_j^* fJ_j) E0) = (I_j + bar(fJ_j) E0) X_j^-1
-  for (int c = 0; c < 18; ++c) G.col(c) = Tj.actForceInverse(ws.oG[u].col(c));
+  for (int c = 0; c < 18; ++c) G.col(c) = Tj.actForceInverse(Gw.col(c));
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
     block.noalias() = G.lazyProduct(ws.oZ[static_cast<size_t>(i)]);
@@ -227,19 +229,21 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
       out.block(vj, vj, Lj.nv, Lj.nv) += ws.D[u];
       continue;
     }
-    const Vec18Map A(ws.oSG[u].data());
-    const Vec6Map Fq(ws.oF[u].data()), Fdq(ws.oF[u].data() + 6);
+    const Eigen::Matrix<double, 54, 1>& pj = ws.packed[u];
+    const auto A = pj.segment<18>(18);
+    const auto Fq = pj.segment<6>(36), Fdq = pj.segment<6>(42);
     for (int i = j; i >= 0; i = model.link(i).parent) {
       const Link& Li = model.link(i);
       const size_t w = static_cast<size_t>(i);
       if (Li.nv == 1) {
-        const double* z = ws.oZ[w].data();
-        const double m = A.tail<6>().dot(Vec6Map(z + 36 + 12));
-        out(vj, Li.v_index) = A.dot(Vec18Map(z));
-        out(vj, nv + Li.v_index) = A.tail<12>().dot(Eigen::Map<const Eigen::Matrix<double, 12, 1>>(z + 18 + 6));
+        // oZ_i's columns are z, [0; z_0; z_1] and [0; 0; z_0 / 2] (cmtm_data.hpp), and oS_i = z_0.
+        const auto z = ws.packed[w].segment<18>(0);
+        const double m = 0.5 * A.tail<6>().dot(z.head<6>());
+        out(vj, Li.v_index) = A.dot(z);
+        out(vj, nv + Li.v_index) = A.tail<12>().dot(z.head<12>());
         out(vj, 2 * nv + Li.v_index) = m;
         if (i != j) {
-          const Vec6Map s(ws.oS[w].data());
+          const auto s = z.head<6>();
           out(Li.v_index, vj) = s.dot(Fq);
           out(Li.v_index, nv + vj) = s.dot(Fdq);
           out(Li.v_index, 2 * nv + vj) = m;

@@ -138,7 +138,7 @@ inline void compositeBackwardStep(const Model& model, int j, CmtmData& d) {
   if (p >= 0) d.oW[static_cast<size_t>(p)] += d.oW[static_cast<size_t>(j)];
 }
 
-// Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oG = oW + bar(X^* fJ) E0, oSG = oS^T oG, D.
+// Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oSG = oS^T (oW + bar(X^* fJ) E0), D.
 template <class P>
 void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
   const size_t u = static_cast<size_t>(j);
@@ -173,23 +173,38 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
     d.oF[u].col(2 * n + c).noalias() = d.oW[u].rightCols<6>() * Vector6d(d.oZ[u].col(2 * n + c).tail<6>());
   }
   d.oS[u].resize(6, n);
-  for (int c = 0; c < n; ++c) d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
+  if (isConstantAxisJoint(L))
+    d.oS[u] = d.oZ[u].col(0).head<6>();  // X S, the first block of X (S, 0, 0)
+  else
+    for (int c = 0; c < n; ++c) d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
   if (isConstantAxisJoint(L)) {
     const Eigen::Map<const Vector18d> z0(d.oZ[u].col(0).data()), z1(d.oZ[u].col(1).data()), z2(d.oZ[u].col(2).data());
     d.oF[u].col(0).noalias() = d.oW[u] * z0;
     d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z1.tail<12>();
     d.oF[u].col(2).noalias() = d.oW[u].rightCols<6>() * z2.tail<6>();
   }
-  Matrix6x18d& rowOp = d.oG[u];
-  rowOp = d.oW[u];
+  // Torque row operator oS^T (oW + bar(X^* fJ) E0), without forming the sum: since bar(h)^T = -bar(h),
+  // s^T bar(h) = -(bar(h) s)^T, which corrects the first block of oS^T oW.
+  d.oSG[u].resize(n, 18);
   bool frame_motion = true;
   if constexpr (P::enabled) frame_motion = !pit.drop_joint_frame_motion;  // N1
-  if (frame_motion) rowOp.leftCols<6>() += forceBar(C.T.actForce(d.fJ[u]));
-  d.oSG[u].resize(n, 18);
-  for (int r = 0; r < n; ++r) d.oSG[u].row(r).noalias() = Vector6d(d.oS[u].col(r)).transpose() * rowOp;
+  const Vector6d ofJ = C.T.actForce(d.fJ[u]);
+  for (int r = 0; r < n; ++r) {
+    const Vector6d s = d.oS[u].col(r);
+    d.oSG[u].row(r).noalias() = s.transpose() * d.oW[u];
+    if (frame_motion) d.oSG[u].row(r).head<6>() -= applyForceBar(ofJ, s).transpose();
+  }
   computeTorqueCorrection(L, x.q.data() + L.q_index, d.fJ[u], d.D[u]);
   if constexpr (P::enabled)
     if (pit.drop_torque_correction) d.D[u].setZero();  // N2
+  if (n == 1) {
+    Eigen::Matrix<double, 54, 1>& pk = d.packed[u];
+    pk.segment<18>(0) = d.oZ[u].col(0);
+    pk.segment<18>(18) = d.oSG[u].row(0).transpose();
+    pk.segment<6>(36) = d.oF[u].col(0);
+    pk.segment<6>(42) = d.oF[u].col(1);
+    pk.segment<6>(48) = d.oF[u].col(2);
+  }
 }
 
 // The light pass: kinematics root to leaf, inertial forces, joint forces and torques leaf to root.

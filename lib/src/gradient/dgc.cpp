@@ -12,18 +12,12 @@ DgcData::DgcData(const Model& model)
 
 namespace {
 
-// bar(h) z = [F x z_w; F x z_v + n x z_w] (docs/theory.md §1), without forming the matrix.
-CMTM_INLINE Vector6d applyBar(const Vector6d& h, const Vector6d& z) {
-  const Vector3d F = linear(h), n = angular(h);
-  return stack<double>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
-}
-
 // M_j^T z for the inertial-force operator of docs/theory.md §5.2, structured (no 6x18 matrix), with the momentum
 // h = M v of the light pass: A_a^T z = M z, A_v^T z = bar(h) z - M (v x z), A_x^T z = g_B x* (M z) (derivations.md).
 CMTM_INLINE Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const Vector6d& h,
                                                 const Vector3d& gB, const Vector6d& z) {
   const Vector6d Mz = in.apply<double>(z);
-  const Vector6d Avz = applyBar(h, z) - in.apply<double>(crossMotion<double>(C.v, z));
+  const Vector6d Avz = applyForceBar(h, z) - in.apply<double>(crossMotion<double>(C.v, z));
   Vector18d r;
   r.segment<6>(0) = -crossForce<double>(C.v, Avz) - crossForce<double>(C.a, Mz);
   r.segment<3>(3) += gB.cross(linear(Mz));  // g_B = [gB; 0], so g_B x* Mz = [0; gB x (Mz)_lin]
@@ -71,24 +65,31 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       s.g_J[u] += c.jet[u].S.col(0) * s.g_tau[L.v_index];
     else if (L.nv)
       s.g_J[u] += c.jet[u].S * s.g_tau.segment(L.v_index, L.nv);
+    // gamma_j = M^T (g^f + y) + E0^T (bar(f_j) y - bar(fJ_j) g^J_j) + L^-T [g^x; g^v; g^a], written straight into
+    // Gamma_j; terms whose seeds are zero are skipped.
     Vector18d& G = ws.Gamma[u];
-    // gamma_j = L^-T [g^x; g^v; g^a] + M^T (g^f + y) + E0^T (bar(f_j) y - bar(fJ_j) g^J_j)
-    if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
-      G.segment<6>(0) = s.g_x[u] - crossForce<double>(C.v, s.g_v[u]) - crossForce<double>(C.a, s.g_a[u]);
-      G.segment<6>(6) = s.g_v[u] - crossForce<double>(C.v, s.g_a[u]);
-      G.segment<6>(12) = 2.0 * s.g_a[u];
-    } else {
-      G.setZero();
-    }
     Vector6d z = s.g_f[u];
+    Vector6d frame_terms = Vector6d::Zero();  // E0^T (bar(f_j) y - bar(fJ_j) g^J_j)
     if (forces) {
       ws.eta[u] = L.parent < 0 ? s.g_J[u]
                                : Vector6d(s.g_J[u] + c.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]));
       const Vector6d y = wrench ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : ws.eta[u];
       z += y;
-      G.segment<6>(0) += applyBar(c.f[u], y) - applyBar(c.fJ[u], s.g_J[u]);
+      frame_terms = applyForceBar(c.f[u], y);
+      if (s.g_J[u].any()) frame_terms -= applyForceBar(c.fJ[u], s.g_J[u]);
     }
-    if (z.any()) G += inertialOperatorTranspose(L.inertia, C, c.h[u], Vector3d(C.T.R.transpose() * g), z);
+    if (z.any()) {
+      G = inertialOperatorTranspose(L.inertia, C, c.h[u], Vector3d(C.T.R.transpose() * g), z);
+      G.segment<6>(0) += frame_terms;
+    } else {
+      G.setZero();
+      G.segment<6>(0) = frame_terms;
+    }
+    if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
+      G.segment<6>(0) += s.g_x[u] - crossForce<double>(C.v, s.g_v[u]) - crossForce<double>(C.a, s.g_a[u]);
+      G.segment<6>(6) += s.g_v[u] - crossForce<double>(C.v, s.g_a[u]);
+      G.segment<6>(12) += 2.0 * s.g_a[u];
+    }
   }
   // Leaf to root (docs/theory.md §6): Gamma_lambda += (liXi_j^-1)^T Gamma_j; dh/dxi_j = Sbar_j^T Gamma_j (+ D_j^T g^tau_j).
   for (int j = N - 1; j >= 0; --j) {

@@ -33,12 +33,17 @@ struct CmtmData {
 
   // --- Filled by computeCmtmDerivatives (the Jacobian preparation, world-frame arrangement of §7) ---
   std::vector<Matrix6x18d> oW;    // composite operator on world jets: X_i^* I_i X_i^-1 = sum_{k in sub(i)} X_k^* M'_k X_k^-1 (§5.3, §7)
-  std::vector<Matrix6x18d> oG;    // oW_i + bar(X_i^* fJ_i) E0: X_i^T oG_i is the joint-force row operator (§5.3, §7)
-  std::vector<JointRowMap> oSG;   // oS_i^T oG_i (n_i x 18): torque row operator on world jets (§5.4, §7)
+  std::vector<JointRowMap> oSG;   // oS_i^T (oW_i + bar(X_i^* fJ_i) E0) (n_i x 18): torque row operator on world
+                                  // jets (§5.4, §7); the joint-force getter forms X_i^T (oW_i + bar(X_i^* fJ_i) E0)
   std::vector<JointJetMap> oZ;    // oXi_i Sbar_i (18 x 3 n_i): world jets of joint i's coordinates (§7)
   std::vector<JointForceMap> oF;  // oW_i oZ_i = X_i^* I_i Sbar_i (6 x 3 n_i): world force columns of joint i (§5.5)
   std::vector<JointSubspace> oS;  // X_i S_i (6 x n_i): world motion subspace of joint i (§7)
   std::vector<JointSquare> D;     // torque correction d(S_i(q)^T f)/dq_i at f = fJ_i (n_i x n_i) (§3.2)
+
+  // Packed copies for 1-DOF joints, contiguous so that the O(N^2) pair loop of torqueJacobian streams them:
+  // [z (18): oZ_i's delta-q column | a (18): oSG_i | F (18): oF_i]. oZ_i's other columns are shifts of z
+  // (dq: [0; z_0; z_1], ddq: [0; 0; z_0 / 2]) and oS_i = z_0. Unused for other joints.
+  std::vector<Eigen::Matrix<double, 54, 1>> packed;
 };
 
 }  // namespace cmtm

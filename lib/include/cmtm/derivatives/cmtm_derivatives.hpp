@@ -21,7 +21,7 @@ namespace cmtm {
 void computeCmtmDynamics(const Model& model, const State& state, CmtmData& data);
 
 // computeCmtmDynamics, then the Jacobian preparation (§7): per-link operators X_k^* M'_k X_k^-1 summed leaf to root
-// into the composites oW, and per joint oZ, oF, oS, oG, oSG and D. Fills every member of `data`.
+// into the composites oW, and per joint oZ, oF, oS, oSG, D and the packed 1-DOF copies. Fills every member of `data`.
 void computeCmtmDerivatives(const Model& model, const State& state, CmtmData& data);
 
 // CMTM of a named frame (link j with a constant offset c): oXi_j (c, 0, 0). Uses data.oXi.
@@ -39,8 +39,8 @@ void linkJacobian(const Model& model, const CmtmData& data, const Frame& frame, 
 void linkWorldJacobian(const Model& model, const CmtmData& data, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out);
 // Inertial force f_j, body frame (6 rows, §5.2): M_j X_j^-1 oZ_i on the ancestors i. Uses data.oXi, oZ.
 void inertialForceJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out);
-// Joint constraint force fJ_j, body frame j (6 rows, §5.3): X_j^T oG_j oZ_i on ancestors, X_j^T oF_i on
-// descendants. Uses data.oXi, oG, oZ, oF.
+// Joint constraint force fJ_j, body frame j (6 rows, §5.3): X_j^T (oW_j + bar(X_j^* fJ_j) E0) oZ_i on ancestors,
+// X_j^T oF_i on descendants. Uses data.oXi, fJ, oW, oZ, oF.
 void jointForceJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out);
 // The torque rows of the joint of `link` (nv_j rows, §5.4), O(N): oSG_j oZ_i on ancestors, oS_j^T oF_i on
 // descendants, plus D_j. Uses data.oSG, oZ, oS, oF, D.
