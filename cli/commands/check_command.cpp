@@ -1,6 +1,7 @@
 // cmtm-bench check: the regression gate CI runs. Re-runs validation and a quick scaling run, then fails (exit 1)
 // when an error exceeds its tolerance, a fitted slope leaves its band, or a method's time ratio to the in-run RNEA
-// worsens by more than 2x against the stored baseline. Gates use in-run ratios and slopes, never absolute times.
+// worsens by more than 1.5x (CMTM methods) or 2x (references) against the stored baseline. Gates use in-run ratios
+// and slopes, never absolute times.
 #include <fmt/core.h>
 #include <fstream>
 #include <memory>
@@ -87,9 +88,12 @@ int runCheck(const CheckOptions& o) {
       for (const auto& x : now)
         if (x.at("figure") == b.at("figure") && x.at("method") == b.at("method") && x.at("n") == b.at("n")) {
           const double rb = b.at("ratio").get<double>(), rx = x.at("ratio").get<double>();
-          lines.push_back({"ratio", fmt::format("fig{} {} n={}", x.at("figure").get<int>(),
-                                                x.at("method").get<std::string>(), x.at("n").get<int>()),
-                           fmt::format("{:.2f}x rnea", rx), fmt::format("<= 2 x {:.2f}", rb), rx <= 2.0 * rb});
+          // Our own CMTM methods are gated tighter (1.5x their baseline ratio, so that losing the speed-ups of
+          // docs/derivations.md fails); the references keep 2x.
+          const std::string method = x.at("method").get<std::string>();
+          const double band = method.rfind("cmtm-", 0) == 0 || method == "dgc" ? 1.5 : 2.0;
+          lines.push_back({"ratio", fmt::format("fig{} {} n={}", x.at("figure").get<int>(), method, x.at("n").get<int>()),
+                           fmt::format("{:.2f}x rnea", rx), fmt::format("<= {:g} x {:.2f}", band, rb), rx <= band * rb});
         }
   } else {
     lines.push_back({"ratio", o.baseline, "no baseline file", "-", true});
@@ -117,7 +121,7 @@ void registerCheckCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<CheckOptions>();
   CLI::App* cmd = app.add_subcommand(
       "check", "Regression gate: validation errors, slopes of CMTM row / DGC (<= 1.35) and Suleiman row (>= 1.6), "
-               "and time ratios to the in-run RNEA against a stored baseline (fail if > 2x worse); exit 1 on failure");
+               "and time ratios to the in-run RNEA against a stored baseline (fail if > 1.5x worse for CMTM methods, 2x for references); exit 1 on failure");
   cmd->add_option("--baseline", o->baseline, "baseline file of time ratios (missing: ratio gate skipped)")
       ->capture_default_str();
   cmd->add_option("--write-baseline", o->write_baseline, "write this run's ratios and slopes as a new baseline");
