@@ -32,8 +32,19 @@ void computeJointMotion(const Link& link, const double* q, const S* dq, const S*
     case JointType::Revolute: {
       const Vec3<S> s = link.axis.cast<S>();
       const S th = S(q[0]) + d(0);
-      const Mat3<S> K = skew<S>(s);
-      m.T.R = Mat3<S>::Identity() + sin(th) * K + (S(1) - cos(th)) * (K * K);
+      // Rodrigues for a unit axis, entry by entry: R = cos I + sin s^ + (1 - cos) s s^T.
+      const S c = cos(th), sn = sin(th), v = S(1) - c;
+      const S xs = s.x() * sn, ys = s.y() * sn, zs = s.z() * sn;
+      const S xv = s.x() * v, yv = s.y() * v, zv = s.z() * v;
+      m.T.R(0, 0) = s.x() * xv + c;
+      m.T.R(0, 1) = s.x() * yv - zs;
+      m.T.R(0, 2) = s.x() * zv + ys;
+      m.T.R(1, 0) = s.y() * xv + zs;
+      m.T.R(1, 1) = s.y() * yv + c;
+      m.T.R(1, 2) = s.y() * zv - xs;
+      m.T.R(2, 0) = s.z() * xv - ys;
+      m.T.R(2, 1) = s.z() * yv + xs;
+      m.T.R(2, 2) = s.z() * zv + c;
       m.T.p.setZero();
       m.nu = stack<S>(Vec3<S>::Zero(), s * dq[0]);
       m.nudot = stack<S>(Vec3<S>::Zero(), s * ddq[0]);
