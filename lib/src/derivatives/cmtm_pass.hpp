@@ -106,30 +106,50 @@ void linkOperatorStep(const Model& model, int j, CmtmData& d, const P& pit) {
   const RigidInertia& in = model.link(j).inertia;
   const Cmtm& C = d.oXi[u];
   const double m = in.mass;
-  const Vector3d c = C.T.R * in.com + C.T.p;  // world COM
-  const RigidInertia world_inertia{m, c, C.T.R * in.inertia_com * C.T.R.transpose()};
-  const Matrix6d Mw = world_inertia.matrix();
-  const Matrix3d Io = Mw.bottomRightCorner<3, 3>();  // rotational inertia about the world origin
+  const Matrix3d& R = C.T.R;
+  const Vector3d c = R * in.com + C.T.p;  // world COM
+  const Matrix3d Ch = skew<double>(c);
+  // Rotational inertia about the world origin, I_c + m (|c|^2 I - c c^T) (= I_c - m c^ c^).
+  Matrix3d Io = R * in.inertia_com * R.transpose();
+  Io.noalias() -= m * (c * c.transpose());
+  Io.diagonal().array() += m * c.squaredNorm();
   const Vector6d v = C.T.actMotion(C.v);
   const Vector3d nu = linear(v), w = angular(v);
-  const Matrix3d Nu = skew<double>(nu), Wh = skew<double>(w), Ch = skew<double>(c);
+  const Vector6d fw = C.T.actForce(d.f[u]);
+  const Vector3d hF = m * (nu + w.cross(c)), hn = m * c.cross(nu) + Io * w;  // M_w v
+  // Products of skew matrices by a^ b^ = b a^T - (a . b) I.
+  const auto skewProduct = [](const Vector3d& a, const Vector3d& b) {
+    Matrix3d ab = b * a.transpose();
+    ab.diagonal().array() -= a.dot(b);
+    return ab;
+  };
   Matrix6x18d& W = d.oW[u];
-  W.leftCols<6>() = -forceBar(C.T.actForce(d.f[u]));
-  bool gravity = true;
-  if constexpr (P::enabled) gravity = !pit.drop_gravity_term;                       // N7
-  if (gravity) {  // - M_w [g x], [g x] = [0 g^; 0 0]
-    const Matrix3d G = skew<double>(model.gravity());
-    W.block<3, 3>(0, 3) -= m * G;
-    W.block<3, 3>(3, 3) -= m * Ch * G;
+  // Block 0: -bar(f_w) - M_w [g x], with [g x] = [0 g^; 0 0].
+  bool gravity = true, primed = true;
+  if constexpr (P::enabled) {
+    gravity = !pit.drop_gravity_term;  // N7
+    primed = !pit.unprimed_composite;  // N6: M_k instead of M'_k
   }
-  if constexpr (P::enabled)
-    if (pit.unprimed_composite) W.leftCols<6>() += forceBar(C.T.actForce(d.f[u]));  // N6: M_k instead of M'_k
+  const Vector3d g = gravity ? model.gravity() : Vector3d::Zero();
+  const Matrix3d Fw = primed ? skew<double>(linear(fw)) : Matrix3d::Zero();
+  const Matrix3d Nw = primed ? skew<double>(angular(fw)) : Matrix3d::Zero();
+  W.block<3, 3>(0, 0).setZero();
+  W.block<3, 3>(0, 3) = -Fw - m * skew<double>(g);
+  W.block<3, 3>(3, 0) = -Fw;
+  W.block<3, 3>(3, 3) = -Nw - m * skewProduct(c, g);
+  // Block 1: [v x]* M_w - M_w [v x] - bar(h_v).
+  const Matrix3d HF = skew<double>(hF), Nu = skew<double>(nu), Wh = skew<double>(w);
   W.block<3, 3>(0, 6).setZero();
-  W.block<3, 3>(0, 9) = m * (skew<double>(Vector3d(c.cross(w))) - Nu);
-  W.block<3, 3>(3, 6) = m * (Nu + skew<double>(Vector3d(w.cross(c))));
-  W.block<3, 3>(3, 9) = -m * (Nu * Ch + Ch * Nu) + Wh * Io - Io * Wh;
-  W.middleCols<6>(6) -= forceBar(world_inertia.apply<double>(v));
-  W.rightCols<6>() = 2.0 * Mw;
+  W.block<3, 3>(0, 9) = m * (skew<double>(Vector3d(c.cross(w))) - Nu) - HF;
+  W.block<3, 3>(3, 6) = m * (Nu + skew<double>(Vector3d(w.cross(c)))) - HF;
+  W.block<3, 3>(3, 9) = -m * (skewProduct(nu, c) + skewProduct(c, nu)) - skew<double>(hn);
+  W.block<3, 3>(3, 9).noalias() += Wh * Io;
+  W.block<3, 3>(3, 9).noalias() -= Io * Wh;
+  // Block 2: 2 M_w = 2 [m I, -m c^; m c^, I_o].
+  W.block<3, 3>(0, 12) = 2.0 * m * Matrix3d::Identity();
+  W.block<3, 3>(0, 15) = -2.0 * m * Ch;
+  W.block<3, 3>(3, 12) = 2.0 * m * Ch;
+  W.block<3, 3>(3, 15) = 2.0 * Io;
 }
 
 // Composite backward step (§5.3 Eq. 42 in world coordinates): oW_lambda += oW_j, a plain sum.
@@ -194,7 +214,10 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
     d.oSG[u].row(r).noalias() = s.transpose() * d.oW[u];
     if (frame_motion) d.oSG[u].row(r).head<6>() -= applyForceBar(ofJ, s).transpose();
   }
-  computeTorqueCorrection(L, x.q.data() + L.q_index, d.fJ[u], d.D[u]);
+  if (L.param == Parameterization::Coordinates && (L.type == JointType::Spherical || L.type == JointType::Free))
+    computeTorqueCorrection(L, x.q.data() + L.q_index, d.fJ[u], d.D[u]);
+  else
+    d.D[u].setZero(n, n);  // S does not depend on q
   if constexpr (P::enabled)
     if (pit.drop_torque_correction) d.D[u].setZero();  // N2
   if (n == 1) {
