@@ -259,7 +259,8 @@ TEST(State, JsonRoundTripAndErrors) {
 // depth-first order is not assumed by either).
 TEST(Model, InSubtreeMatchesParentWalk) {
   for (const char* spec : {"tree:25", "humanoid", "serial:9", "fixtures/branching_tree.json"}) {
-    const std::string name = std::string(spec).rfind("fixtures/", 0) == 0 ? test::fixture(spec + 9) : spec;
+    const std::string s = spec, prefix = "fixtures/";
+    const std::string name = s.rfind(prefix, 0) == 0 ? test::fixture(s.substr(prefix.size())) : s;
     const Model model = loadModel(name);
     int in = 0;
     for (int j = 0; j < model.numLinks(); ++j)

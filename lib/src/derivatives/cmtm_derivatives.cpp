@@ -213,8 +213,6 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
   const int nv = model.nv();
-  using Vec18Map = Eigen::Map<const Vector18d>;
-  using Vec6Map = Eigen::Map<const Vector6d>;
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& Lj = model.link(j);
