@@ -2,7 +2,9 @@
 // JSON round trip, and determinism of seeded generators and states.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "cmtm/core/error.hpp"
@@ -272,4 +274,69 @@ TEST(Model, InSubtreeMatchesParentWalk) {
       }
     EXPECT_GT(in, model.numLinks()) << spec;  // some proper descendants exist
   }
+}
+
+namespace {
+// A URDF of `links` links: "l0" the root, then a chain (or, with `cycle`, joint "back" from the last link to l1).
+std::string chainUrdf(int links, bool cycle = false) {
+  const std::string inertial =
+      "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>";
+  std::string x = "<robot name=\"chain\">\n";
+  for (int i = 0; i < links; ++i) x += "<link name=\"l" + std::to_string(i) + "\">" + inertial + "</link>\n";
+  const auto joint = [](const std::string& name, int parent, int child) {
+    return "<joint name=\"" + name + "\" type=\"continuous\"><parent link=\"l" + std::to_string(parent) +
+           "\"/><child link=\"l" + std::to_string(child) + "\"/><axis xyz=\"0 0 1\"/></joint>\n";
+  };
+  for (int i = 1; i < links; ++i) x += joint("j" + std::to_string(i), i - 1, i);
+  if (cycle) x += joint("back", links - 1, 1);
+  return x + "</robot>\n";
+}
+}  // namespace
+
+// A cycle below a valid root crashed the loader by endless recursion (issue 16); now it is an error naming the
+// joint and the link.
+TEST(UrdfLoader, RejectsALinkReachedTwice) {
+  try {
+    parseUrdf(chainUrdf(4, true), "cycle.urdf");
+    FAIL() << "a cycle was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cycle.urdf"), std::string::npos) << m;
+    EXPECT_NE(m.find("reached a second time"), std::string::npos) << m;
+  }
+}
+
+// A long chain overflowed the call stack of the recursive loader; the iterative one keeps the order.
+TEST(UrdfLoader, LoadsALongChainWithoutRecursion) {
+  const Model model = parseUrdf(chainUrdf(20000), "chain.urdf");
+  ASSERT_EQ(model.numLinks(), 20000);
+  EXPECT_EQ(model.nv(), 19999);
+  for (int i = 1; i < model.numLinks(); i += 4999) {
+    EXPECT_EQ(model.link(i).name, "l" + std::to_string(i));
+    EXPECT_EQ(model.link(i).parent, i - 1);
+  }
+}
+
+// A huge but finite axis overflowed its norm and was stored as zero (the joint then had no torque, issue 16);
+// it is normalized through its largest component now. A non-finite axis is still an error.
+TEST(ModelBuilder, NormalizesAHugeAxisWithoutOverflow) {
+  LinkSpec base;
+  base.name = "base";
+  LinkSpec arm;
+  arm.name = "arm";
+  arm.parent = "base";
+  arm.type = JointType::Revolute;
+  arm.axis = Vector3d(1e200, 1e200, 0.0);
+  arm.inertia.mass = 1.0;
+  arm.inertia.inertia_com = Matrix3d::Identity();
+  ModelBuilder b("huge-axis");
+  b.addLink(base).addLink(arm);
+  const Model model = std::move(b).build();
+  EXPECT_NEAR(model.link(1).axis.x(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(model.link(1).axis.y(), std::sqrt(0.5), 1e-15);
+  EXPECT_EQ(model.link(1).axis.z(), 0.0);
+  arm.axis = Vector3d(std::numeric_limits<double>::infinity(), 0.0, 0.0);
+  ModelBuilder c("inf-axis");
+  c.addLink(base);
+  EXPECT_THROW(c.addLink(arm), Error);
 }

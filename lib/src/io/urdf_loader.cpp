@@ -4,6 +4,7 @@
 #include <console_bridge/console.h>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 #include <urdf_parser/urdf_parser.h>
 
 #include "cmtm/core/error.hpp"
@@ -62,17 +63,38 @@ struct Builder {
   std::vector<Body> bodies;
   std::vector<std::string>* warnings;
 
-  // Adds URDF link `link` whose frame is at `pose` in body `body` (or starts a new body when body < 0).
-  void visit(const urdf::Link& link, int body, const Pose3d& pose) {
-    for (const urdf::JointSharedPtr& jp : link.child_joints) {
-      const urdf::Joint& j = *jp;
+  // Adds the subtree below URDF link `root` (the first body) in depth-first order, children in file order, with an
+  // explicit stack (no recursion: a chain of any length cannot overflow the call stack). A link reached twice
+  // (a cycle, or a link that is the child of two joints) is an error, not an endless walk.
+  void build(const urdf::Link& root) {
+    struct Frame {
+      const urdf::Link* link;
+      int body;
+      Pose3d pose;  // of the link's frame in its body
+      size_t next;  // next child joint to visit
+    };
+    std::unordered_set<const urdf::Link*> seen{&root};
+    std::vector<Frame> stack{{&root, 0, Pose3d::identity(), 0}};
+    while (!stack.empty()) {
+      Frame& f = stack.back();
+      if (f.next == f.link->child_joints.size()) {
+        stack.pop_back();
+        continue;
+      }
+      const urdf::Joint& j = *f.link->child_joints[f.next++];
+      const urdf::Link& link = *f.link;
+      const int body = f.body;
+      const Pose3d pose = f.pose;  // copies: pushing onto the stack below invalidates f
       const urdf::LinkConstSharedPtr child = [&] {
         for (const urdf::LinkSharedPtr& c : link.child_links)
           if (c->name == j.child_link_name) return urdf::LinkConstSharedPtr(c);
         throw Error("joint '" + j.name + "': child link '" + j.child_link_name + "' not found");
       }();
-      const Pose3d origin = toPose(j.parent_to_joint_origin_transform);
       const std::string where = "joint '" + j.name + "'";
+      if (!seen.insert(child.get()).second)
+        throw Error(where + ": link '" + child->name + "' is reached a second time (the links form a cycle, or "
+                    "the link is the child of two joints)");
+      const Pose3d origin = toPose(j.parent_to_joint_origin_transform);
       if (!origin.p.allFinite() || !origin.R.allFinite()) throw Error(where + ": origin is not finite");
       if (j.mimic && warnings)
         warnings->push_back(where + " mimics '" + j.mimic->joint_name + "': loaded as an independent joint");
@@ -81,7 +103,7 @@ struct Builder {
         Body& b = bodies[static_cast<size_t>(body)];
         b.spec.inertia = combineInertia(b.spec.inertia, transformInertia(toInertia(*child), child_pose));
         b.frames.emplace_back(child->name, child_pose);
-        visit(*child, body, child_pose);
+        stack.push_back({child.get(), body, child_pose, 0});
         continue;
       }
       Body nb;
@@ -106,7 +128,7 @@ struct Builder {
         throw Error(where + ": axis is zero or not finite");
       nb.spec.inertia = toInertia(*child);
       bodies.push_back(nb);
-      visit(*child, static_cast<int>(bodies.size()) - 1, Pose3d::identity());
+      stack.push_back({child.get(), static_cast<int>(bodies.size()) - 1, Pose3d::identity(), 0});
     }
   }
 };
@@ -138,7 +160,7 @@ Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOpt
     base.spec.type = JointType::Fixed;
     base.spec.inertia = toInertia(*root);
     builder.bodies.push_back(base);
-    builder.visit(*root, 0, Pose3d::identity());
+    builder.build(*root);
 
     ModelBuilder b(urdf_model->getName().empty() ? source : urdf_model->getName());
     for (const Body& body : builder.bodies) {

@@ -64,15 +64,13 @@ double Model::totalMass() const {
 }
 
 int Model::findLink(const std::string& name) const {
-  for (int i = 0; i < numLinks(); ++i)
-    if (links_[static_cast<size_t>(i)].name == name) return i;
-  return -1;
+  const auto it = link_by_name_.find(name);
+  return it == link_by_name_.end() ? -1 : it->second;
 }
 
 int Model::findJoint(const std::string& name) const {
-  for (int i = 0; i < numLinks(); ++i)
-    if (links_[static_cast<size_t>(i)].joint_name == name) return i;
-  return findLink(name);
+  const auto it = joint_by_name_.find(name);
+  return it == joint_by_name_.end() ? findLink(name) : it->second;
 }
 
 Frame Model::frame(const std::string& name) const {
@@ -114,14 +112,12 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
   const std::string where = "link '" + spec.name + "'";
   if (spec.name.empty()) throw Error("link #" + std::to_string(model_.numLinks()) + ": empty name");
   if (model_.findLink(spec.name) >= 0) throw Error(where + ": duplicate link name");
-  for (const Frame& f : model_.frames_)
-    if (f.name == spec.name) throw Error(where + ": name already used by a frame");
+  if (model_.frame_names_.count(spec.name)) throw Error(where + ": name already used by a frame");
   Link link;
   link.name = spec.name;
   link.joint_name = spec.joint_name.empty() ? spec.name + "_joint" : spec.joint_name;
-  for (const Link& other : model_.links_)
-    if (other.joint_name == link.joint_name && other.type != JointType::Fixed && spec.type != JointType::Fixed)
-      throw Error(where + ": duplicate joint name '" + link.joint_name + "'");
+  if (spec.type != JointType::Fixed && model_.moving_joint_names_.count(link.joint_name))
+    throw Error(where + ": duplicate joint name '" + link.joint_name + "'");
   if (!spec.parent.empty()) {
     link.parent = model_.findLink(spec.parent);
     if (link.parent < 0) throw Error(where + ": parent '" + spec.parent + "' is not defined before it");
@@ -137,9 +133,12 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
   }
   link.offset = spec.offset;
   if (spec.type == JointType::Revolute || spec.type == JointType::Prismatic) {
-    if (!spec.axis.allFinite() || spec.axis.norm() < 1e-12)
+    // Normalized through its largest component, so that a huge but finite axis ([1e200, 1e200, 0]) does not
+    // overflow the norm and silently become zero.
+    const double scale = spec.axis.allFinite() ? spec.axis.cwiseAbs().maxCoeff() : 0.0;
+    if (!(scale > 0.0) || (spec.axis / scale).norm() * scale < 1e-12)
       throw Error(where + ": joint '" + link.joint_name + "' has a zero or non-finite axis");
-    link.axis = spec.axis.normalized();
+    link.axis = std::isfinite(spec.axis.squaredNorm()) ? spec.axis.normalized() : (spec.axis / scale).normalized();
   }
   link.inertia = spec.inertia;
   link.nq = jointNq(link.type, link.param);
@@ -149,6 +148,9 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
   model_.nq_ += link.nq;
   model_.nv_ += link.nv;
   const int index = model_.numLinks();
+  model_.link_by_name_.emplace(link.name, index);
+  model_.joint_by_name_.emplace(link.joint_name, index);  // keeps the first link of a shared (fixed) joint name
+  if (link.type != JointType::Fixed) model_.moving_joint_names_.insert(link.joint_name);
   if (link.parent >= 0)
     model_.links_[static_cast<size_t>(link.parent)].children.push_back(index);
   else
@@ -161,8 +163,7 @@ ModelBuilder& ModelBuilder::addFrame(const std::string& name, const std::string&
   const std::string where = "frame '" + name + "'";
   if (name.empty()) throw Error("frame with an empty name");
   if (model_.findLink(name) >= 0) throw Error(where + ": name already used by a link");
-  for (const Frame& f : model_.frames_)
-    if (f.name == name) throw Error(where + ": duplicate frame name");
+  if (model_.frame_names_.count(name)) throw Error(where + ": duplicate frame name");
   const int index = model_.findLink(link);
   if (index < 0) throw Error(where + ": unknown link '" + link + "'");
   try {
@@ -171,6 +172,7 @@ ModelBuilder& ModelBuilder::addFrame(const std::string& name, const std::string&
     rethrowWithContext(where, e);
   }
   model_.frames_.push_back(Frame{name, index, offset});
+  model_.frame_names_.insert(name);
   return *this;
 }
 

@@ -4,6 +4,8 @@
 
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "cmtm/spatial/spatial_algebra.hpp"
@@ -88,6 +90,9 @@ class Model {
   std::vector<Frame> frames_;
   std::vector<int> roots_;
   std::vector<int> tour_enter_, tour_exit_;  // depth-first tour times of each link, for inSubtree
+  // Name look-ups in O(1), kept by ModelBuilder (a linear search per added link made big models O(N^2)).
+  std::unordered_map<std::string, int> link_by_name_, joint_by_name_;  // joint: its first link in index order
+  std::unordered_set<std::string> frame_names_, moving_joint_names_;
   Vector3d gravity_ = Vector3d(0, 0, -9.81);
   int nq_ = 0, nv_ = 0;
 };
