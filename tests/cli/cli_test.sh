@@ -63,6 +63,8 @@ for bad in "$FIX"/bad/*.urdf "$FIX"/bad/*.json; do
     passed=$((passed + 1))
   fi
 done
+expect 2 "URDF cycle" -- "$BIN" info "$FIX/bad/cycle.urdf"
+contains "$TMP/err" "link 'a' is reached a second time" "the cycle is named (it was a crash)"
 expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
 expect 2 "unwritable output" -- "$BIN" info serial:3 --out "$TMP/no/such/dir/x.txt"
 

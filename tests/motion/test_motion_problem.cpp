@@ -132,4 +132,18 @@ TEST(Scenario, RejectsBadInputNamingTheField) {
   j = smallJson();
   j.erase("start");
   expectError(j, "missing field 'start'");
+  // Sizes that overflowed or never ended (issue 16): a wrapping integer ran with 6 control points, a tiny sample
+  // period overflowed the int sample count.
+  j = smallJson();
+  j["control_points"] = 4294967302ull;
+  expectError(j, "control_points: must be between 6 and 100000");
+  j = smallJson();
+  j["control_points"] = 18446744073709551615ull;
+  expectError(j, "control_points: integer out of range");
+  j = smallJson();
+  j["sample_period"] = 1e-12;
+  expectError(j, "sample_period:");
+  j = smallJson();
+  j["optimizer"] = {{"max_iterations", 4294967296ll}};
+  expectError(j, "optimizer.max_iterations: must be between 1 and");
 }

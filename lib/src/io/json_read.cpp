@@ -1,5 +1,8 @@
 #include "io/json_read.hpp"
 
+#include <cstdint>
+#include <limits>
+
 #include <cmath>
 #include <fstream>
 
@@ -27,7 +30,18 @@ double numberAtLeast(const json& j, const std::string& path, double min, bool st
 
 long integer(const json& j, const std::string& path) {
   if (!j.is_number_integer()) throw Error(path + ": expected an integer");
+  // A large unsigned number (above the range of long) would wrap on conversion.
+  if (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<long>::max()))
+    throw Error(path + ": integer out of range");
   return j.get<long>();
+}
+
+int integerIn(const json& j, const std::string& path, int lo, int hi) {
+  const long v = integer(j, path);
+  if (v < lo || v > hi)
+    throw Error(path + ": must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " +
+                std::to_string(v));
+  return static_cast<int>(v);
 }
 
 std::string string(const json& j, const std::string& path) {

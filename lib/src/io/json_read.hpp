@@ -15,6 +15,8 @@ double number(const nlohmann::json& j, const std::string& path);
 // A number >= `min` (or > `min` when `strict`).
 double numberAtLeast(const nlohmann::json& j, const std::string& path, double min, bool strict);
 long integer(const nlohmann::json& j, const std::string& path);
+// An integer in [lo, hi]: checked before any narrowing, so that 4294967302 is an error, not 6.
+int integerIn(const nlohmann::json& j, const std::string& path, int lo, int hi);
 std::string string(const nlohmann::json& j, const std::string& path);
 Vector3d vec3(const nlohmann::json& j, const std::string& path);
 VectorXd vector(const nlohmann::json& j, const std::string& path);

@@ -12,6 +12,12 @@
 namespace cmtm {
 namespace {
 
+// Bounds on the sizes a scenario may ask for (a typo such as a sample period of 1e-12 s must be an error, not a
+// run that never ends or an integer overflow).
+constexpr int kMaxSamples = 1000000;
+constexpr int kMaxControlPoints = 100000;
+constexpr int kMaxIterations = 10000000;
+
 using nlohmann::json;
 namespace jr = json_read;
 
@@ -102,13 +108,11 @@ void readPenalty(const json& j, const std::string& path, PenaltySettings& p) {
 void readOptimizer(const json& j, const std::string& path, OptimizerSettings& o) {
   jr::checkKeys(j, path, {"max_iterations", "iterations_per_round", "penalty_rounds", "geometry_first", "penalty_growth", "function_tolerance",
                           "gradient_tolerance"});
-  if (j.contains("max_iterations")) o.max_iterations = static_cast<int>(jr::integer(j.at("max_iterations"), path + ".max_iterations"));
-  if (o.max_iterations < 1) throw Error(path + ".max_iterations: must be >= 1");
+  if (j.contains("max_iterations"))
+    o.max_iterations = jr::integerIn(j.at("max_iterations"), path + ".max_iterations", 1, kMaxIterations);
   if (j.contains("iterations_per_round"))
-    o.iterations_per_round = static_cast<int>(jr::integer(j.at("iterations_per_round"), path + ".iterations_per_round"));
-  if (o.iterations_per_round < 1) throw Error(path + ".iterations_per_round: must be >= 1");
-  if (j.contains("penalty_rounds")) o.penalty_rounds = static_cast<int>(jr::integer(j.at("penalty_rounds"), path + ".penalty_rounds"));
-  if (o.penalty_rounds < 1) throw Error(path + ".penalty_rounds: must be >= 1");
+    o.iterations_per_round = jr::integerIn(j.at("iterations_per_round"), path + ".iterations_per_round", 1, kMaxIterations);
+  if (j.contains("penalty_rounds")) o.penalty_rounds = jr::integerIn(j.at("penalty_rounds"), path + ".penalty_rounds", 1, 1000);
   if (j.contains("penalty_growth")) o.penalty_growth = jr::numberAtLeast(j.at("penalty_growth"), path + ".penalty_growth", 1.0, false);
   if (j.contains("geometry_first")) {
     if (!j.at("geometry_first").is_boolean()) throw Error(path + ".geometry_first: expected true or false");
@@ -149,8 +153,16 @@ void readTiming(const json& j, Scenario& s) {
   if (j.contains("horizon")) s.horizon = positive(j, "horizon", "scenario");
   if (j.contains("sample_period")) s.sample_period = positive(j, "sample_period", "scenario");
   if (s.sample_period > s.horizon) throw Error("sample_period: longer than the horizon");
-  if (j.contains("control_points")) s.control_points = static_cast<int>(jr::integer(j.at("control_points"), "control_points"));
-  if (s.control_points < 6) throw Error("control_points: need at least 6 (3 held at the start, 3 at the end)");
+  // The sample count is an int, and every evaluation visits every sample: bound it before anything is sized.
+  if (s.horizon / s.sample_period > kMaxSamples)
+    throw Error("sample_period: " + std::to_string(s.horizon / s.sample_period) + " samples over the horizon; at most " +
+                std::to_string(kMaxSamples));
+  if (j.contains("control_points")) {
+    const json& cp = j.at("control_points");
+    if (cp.is_number_integer() && !cp.is_number_unsigned() && cp.get<long>() < 6)
+      throw Error("control_points: need at least 6 (3 held at the start, 3 at the end)");
+    s.control_points = jr::integerIn(cp, "control_points", 6, kMaxControlPoints);
+  }
   s.start = readConfiguration(jr::require(j, "start", "scenario"), "start", m);
   if (j.contains("via_points")) {
     const json& v = j.at("via_points");
