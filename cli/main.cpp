@@ -2,6 +2,11 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/version.hpp"
 #include "output/build_info.hpp"
@@ -39,6 +44,12 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: unexpected failure: {}\n", e.what());
+    return kExitUsage;
+  }
+  // Output lost to a full disk or a closed pipe is an error, not a success (`> /dev/full` used to exit 0).
+  std::cout.flush();
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
+    fmt::print(stderr, "error: writing to standard output failed: {}\n", std::strerror(errno));
     return kExitUsage;
   }
   return exit_code;

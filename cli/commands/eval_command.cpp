@@ -14,6 +14,7 @@
 #include "options/state_options.hpp"
 #include "cmtm/reference/finite_difference.hpp"
 #include "cmtm/reference/method.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 
@@ -53,12 +54,12 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
               "link-world:FRAME, wrench, zmp[:h]. d_q is w.r.t. the tangent variation for tangent joints.");
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
-  cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required();
+  cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required()->check(nonEmpty());
   cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet), suleiman (torque, torque-row; 1-DOF joints) or "
                   "pinocchio (torque, torque-row; when built with the peer)")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
-  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());
   cmd->callback([o, &exit_code] { exit_code = runEval(*o); });
 }
 

@@ -15,6 +15,7 @@
 #include "cmtm/reference/finite_difference.hpp"
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 
@@ -66,12 +67,12 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
               "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W.");
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
-  cmd->add_option("-c,--cost", o->cost, "cost specification, e.g. \"torque*0.01,zmp:0,0.05\"")->required();
+  cmd->add_option("-c,--cost", o->cost, "cost specification, e.g. \"torque*0.01,zmp:0,0.05\"")->required()->check(nonEmpty());
   cmd->add_option("--method", o->method,
                   "dgc (decomposed gradient, O(N)), jacobian (CMTM Jacobians times partials), fd, autodiff")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
-  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());
   cmd->callback([o, &exit_code] { exit_code = runGrad(*o); });
 }
 

@@ -7,6 +7,7 @@
 #include "output/exit_codes.hpp"
 #include "options/model_options.hpp"
 #include "output/output_file.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 namespace {
@@ -48,7 +49,7 @@ void registerInfoCommand(CLI::App& app, int& exit_code) {
                                              "and total mass of a model");
   addModelOptions(*cmd, opts->model, true, "--seed");
   cmd->add_flag("--json", opts->json, "write the equivalent JSON model with a summary (nq, nv, joint table)");
-  cmd->add_option("-o,--out", opts->out, "output file ('-' = standard output)")->capture_default_str();
+  cmd->add_option("-o,--out", opts->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());
   cmd->callback([opts, &exit_code] { exit_code = runInfo(*opts); });
 }
 

@@ -15,6 +15,7 @@
 #include "output/exit_codes.hpp"
 #include "output/json_matrix.hpp"
 #include "output/output_file.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 namespace {
@@ -278,7 +279,7 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
       "Trajectory optimization of a scenario (JSON, docs/scenario-format.md) by L-BFGS (Ceres) with penalty rounds; "
       "prints progress per iteration and a constraint summary. Exit code 0 if the result meets every constraint, "
       "1 if not, 2 on bad input.");
-  cmd->add_option("-s,--scenario", o->scenario, "scenario file, e.g. fixtures/scenarios/spherical-arm.json")->required();
+  cmd->add_option("-s,--scenario", o->scenario, "scenario file, e.g. fixtures/scenarios/spherical-arm.json")->required()->check(nonEmpty());
   cmd->add_option("--gradient", o->gradient, "dgc (decomposed gradient, O(N) per sample) or jacobian (CMTM Jacobians)")
       ->capture_default_str();
   cmd->add_option("--max-iterations", o->max_iterations, "L-BFGS iterations over all rounds (default: the scenario's)");

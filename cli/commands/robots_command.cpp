@@ -11,6 +11,7 @@
 #include "output/output_file.hpp"
 #include "output/progress.hpp"
 #include "reports/robots.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 
@@ -26,8 +27,12 @@ void registerRobotsCommand(CLI::App& app, int& exit_code) {
                                                "Pinocchio's rnea and computeRNEADerivatives (needs the peer)");
   cmd->add_option("--dir", o->dir, "example-robot-data robots directory")->capture_default_str();
   cmd->add_option("-o,--out", o->out, "output directory (robots.md, robots.csv, robots.json)")->capture_default_str();
-  cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition")->capture_default_str();
-  cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark")->capture_default_str();
+  cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition (at most 60)")
+      ->capture_default_str()
+      ->check(seconds(60));
+  cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->callback([o, &exit_code] { exit_code = runRobots(*o); });
 }
 

@@ -9,6 +9,7 @@
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
 #include "reports/scaling.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 
@@ -28,12 +29,14 @@ void registerScaleCommand(CLI::App& app, int& exit_code) {
                "and summary.md into --out");
   cmd->add_option("--figure", o->figure, "3, 4, 5 or all")->capture_default_str();
   cmd->add_option("-m,--model", o->model, "measure this model as a single point instead of serial:N");
-  cmd->add_option("--n", o->sizes, "sizes: a list 5,10,20 or A:B:xK (default 5:160:x2)");
+  cmd->add_option("--n", o->sizes, "sizes: a list 5,10,20 or A:B:xK (default 5:160:x2)")->check(nonEmpty());
   cmd->add_option("--methods", o->methods, "only these methods, comma-separated (rnea is always measured: it is the time unit)")
       ->delimiter(',');
   cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark (the median is reported)")
       ->capture_default_str();
-  cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition")->capture_default_str();
+  cmd->add_option("--min-time", o->min_time, "minimum seconds per repetition (at most 60)")
+      ->capture_default_str()
+      ->check(seconds(60));
   cmd->add_flag("--quick", o->quick, "short run: N = 10..160, 0.01 s per repetition");
   cmd->add_option("-o,--out", o->out, "output directory")->capture_default_str();
   cmd->callback([o, &exit_code] { exit_code = runScale(*o); });

@@ -9,6 +9,7 @@
 #include "options/model_options.hpp"
 #include "output/output_file.hpp"
 #include "reports/validation.hpp"
+#include "options/validators.hpp"
 
 namespace cmtm::cli {
 
@@ -29,17 +30,17 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
       "every cost family with the Jacobian route, autodiff and FD, on random states; exit 1 if CMTM/DGC "
       "differ from autodiff by > 1e-9, from FD by > 1e-5, or DGC from the Jacobian route by > 1e-12");
   addModelOptions(*cmd, o->model, false, "--model-seed");
-  cmd->add_option("--states", o->options.states, "number of random states")
+  cmd->add_option("--states", o->options.states, "number of random states (1 to 10000)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", o->options.seed, "seed of the first random state")->capture_default_str();
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--seed", o->options.seed, "seed of the first random state")->capture_default_str()->check(seedValue());
   cmd->add_option("--quantities", o->options.quantities,
                   "families (torque, torque-row, joint-force, inertial-force, link, link-world, wrench, zmp) or "
                   "single quantities (default: all)")
       ->delimiter(',');
   cmd->add_flag("!--no-gradients", o->options.gradients, "skip the DGC gradient checks");
-  cmd->add_option("--json", o->json_out, "write the results as JSON");
-  cmd->add_option("--csv", o->csv_out, "write the results as CSV");
+  cmd->add_option("--json", o->json_out, "write the results as JSON")->check(nonEmpty());
+  cmd->add_option("--csv", o->csv_out, "write the results as CSV")->check(nonEmpty());
   cmd->callback([o, &exit_code] { exit_code = runValidate(*o); });
 }
 

@@ -1,4 +1,5 @@
 #include "options/model_options.hpp"
+#include "options/validators.hpp"
 
 #include <fmt/core.h>
 
@@ -7,11 +8,13 @@ namespace cmtm::cli {
 void addModelOptions(CLI::App& app, ModelSelection& sel, bool positional, const std::string& seed_option) {
   const std::string help = std::string("robot model: ") + modelSpecHelp();
   if (positional)
-    app.add_option("model", sel.spec, help)->required();
+    app.add_option("model", sel.spec, help)->required()->check(nonEmpty());
   else
-    app.add_option("-m,--model", sel.spec, help)->required();
+    app.add_option("-m,--model", sel.spec, help)->required()->check(nonEmpty());
   app.add_flag("--floating-base", sel.options.floating_base, "add a free-floating base joint at the root");
-  app.add_option(seed_option, sel.options.seed, "seed of the random model generators")->capture_default_str();
+  app.add_option(seed_option, sel.options.seed, "seed of the random model generators")
+      ->capture_default_str()
+      ->check(seedValue());
 }
 
 Model loadSelectedModel(const ModelSelection& sel) {

@@ -14,6 +14,20 @@ void writeOutput(const std::string& path, const std::string& content) {
   if (path == "-") {
     std::cout << content;
     std::cout.flush();
+    if (!std::cout) throw Error("standard output: write failed");
+    return;
+  }
+  // A device or a pipe (/dev/stdout, /dev/full, a FIFO) is written in place: renaming a temporary file over it
+  // would replace the device. Regular files are written to a temporary name and renamed only when complete.
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    if (std::filesystem::is_directory(status)) throw Error(path + ": is a directory");
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw Error(path + ": cannot open for writing");
+    out << content;
+    out.flush();
+    if (!out) throw Error(path + ": write failed");
     return;
   }
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());

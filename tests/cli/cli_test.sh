@@ -66,6 +66,28 @@ done
 expect 2 "URDF cycle" -- "$BIN" info "$FIX/bad/cycle.urdf"
 contains "$TMP/err" "link 'a' is reached a second time" "the cycle is named (it was a crash)"
 expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
+# Inputs that used to crash, hang, wrap or end in "unexpected failure" (issue 16): exit 2 with a named cause.
+expect 2 "write error on a device" -- "$BIN" info serial:3 --out /dev/full
+contains "$TMP/err" "/dev/full: write failed" "the write error is named"
+if [ -c /dev/full ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: /dev/full is no longer a device"; fi
+"$BIN" info serial:3 >/dev/full 2>"$TMP/err"
+if [ $? -eq 2 ] && grep -q "standard output" "$TMP/err"; then passed=$((passed + 1)); else
+  failed=$((failed + 1)); echo "FAIL: a full standard output is not exit 2"; fi
+expect 2 "number overflow in a state" -- "$BIN" eval --model serial:1 --state "$FIX/bad/state_overflow.json" --quantity torque
+contains "$TMP/err" "state_overflow.json: malformed JSON" "the file is named"
+mkdir -p "$TMP/dir.json"
+expect 2 "a directory as a model" -- "$BIN" info "$TMP/dir.json"
+contains "$TMP/err" "is a directory" "directory named"
+expect 2 "a directory as a state" -- "$BIN" eval --model serial:2 --state "$TMP" --quantity torque
+contains "$TMP/err" "is a directory, expected a state file" "directory state named"
+expect 2 "validate --states 0" -- "$BIN" validate --model serial:2 --states 0
+contains "$TMP/err" "not in range 1 to 10000" "a short range message"
+expect 2 "scale --min-time inf" -- timeout 20 "$BIN" scale --min-time inf --n 5 --figure 3
+contains "$TMP/err" "--min-time: must be a number of seconds" "min-time named"
+expect 2 "negative seed" -- "$BIN" info serial:3 --seed -1
+contains "$TMP/err" "--seed: must be a non-negative integer" "seed named"
+expect 2 "empty --n" -- "$BIN" scale --n ''
+expect 2 "empty --state" -- "$BIN" eval --model serial:3 --state '' --quantity torque
 expect 2 "unwritable output" -- "$BIN" info serial:3 --out "$TMP/no/such/dir/x.txt"
 
 # eval: JSON with the documented keys, for every method; bad quantities and states are input errors.

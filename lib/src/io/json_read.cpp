@@ -1,6 +1,8 @@
 #include "io/json_read.hpp"
 
 #include <cstdint>
+#include <sstream>
+#include <filesystem>
 #include <limits>
 
 #include <cmath>
@@ -96,12 +98,22 @@ Pose3d origin(const json& j, const std::string& path) {
   return T;
 }
 
-json parseFile(const std::string& file, const std::string& what) {
-  std::ifstream in(file);
+std::string readTextFile(const std::string& file, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw Error(file + ": is a directory, expected a " + what + " file");
+  std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file + ": cannot open " + what + " file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(file + ": cannot read " + what + " file");
+  return text.str();
+}
+
+json parseFile(const std::string& file, const std::string& what) {
+  const std::string text = readTextFile(file, what);
   try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
+    return json::parse(text);
+  } catch (const json::exception& e) {  // syntax errors, and numbers such as 1e400 that overflow a double
     throw Error(file + ": malformed JSON: " + e.what());
   }
 }

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cmtm/core/error.hpp"
+#include "io/json_read.hpp"
 
 namespace cmtm {
 
@@ -39,15 +40,7 @@ State stateFromJson(const Model& model, const nlohmann::json& j, const std::stri
 }
 
 State loadState(const Model& model, const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open state file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(path + ": malformed JSON: " + e.what());
-  }
-  return stateFromJson(model, j, path);
+  return stateFromJson(model, json_read::parseFile(path, "state"), path);
 }
 
 }  // namespace cmtm

@@ -8,6 +8,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "cmtm/core/error.hpp"
+#include "io/json_read.hpp"
 #include "cmtm/spatial/so3.hpp"
 
 namespace cmtm {
@@ -180,11 +181,7 @@ Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOpt
 }
 
 Model loadUrdf(const std::string& path, const UrdfOptions& options, std::vector<std::string>* warnings) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open URDF file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseUrdf(ss.str(), path, options, warnings);
+  return parseUrdf(json_read::readTextFile(path, "URDF"), path, options, warnings);
 }
 
 }  // namespace cmtm
