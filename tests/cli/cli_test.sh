@@ -67,12 +67,16 @@ expect 2 "URDF cycle" -- "$BIN" info "$FIX/bad/cycle.urdf"
 contains "$TMP/err" "link 'a' is reached a second time" "the cycle is named (it was a crash)"
 expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
 # Inputs that used to crash, hang, wrap or end in "unexpected failure" (issue 16): exit 2 with a named cause.
-expect 2 "write error on a device" -- "$BIN" info serial:3 --out /dev/full
-contains "$TMP/err" "/dev/full: write failed" "the write error is named"
-if [ -c /dev/full ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: /dev/full is no longer a device"; fi
-"$BIN" info serial:3 >/dev/full 2>"$TMP/err"
-if [ $? -eq 2 ] && grep -q "standard output" "$TMP/err"; then passed=$((passed + 1)); else
-  failed=$((failed + 1)); echo "FAIL: a full standard output is not exit 2"; fi
+if [ -c /dev/full ]; then  # a full device: the write errors must reach the exit code
+  expect 2 "write error on a device" -- "$BIN" info serial:3 --out /dev/full
+  contains "$TMP/err" "/dev/full: write failed" "the write error is named"
+  if [ -c /dev/full ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: /dev/full is no longer a device"; fi
+  "$BIN" info serial:3 >/dev/full 2>"$TMP/err"
+  if [ $? -eq 2 ] && grep -q "standard output" "$TMP/err"; then passed=$((passed + 1)); else
+    failed=$((failed + 1)); echo "FAIL: a full standard output is not exit 2"; fi
+else
+  echo "note: no /dev/full character device here; write-error checks skipped"
+fi
 expect 2 "number overflow in a state" -- "$BIN" eval --model serial:1 --state "$FIX/bad/state_overflow.json" --quantity torque
 contains "$TMP/err" "state_overflow.json: malformed JSON" "the file is named"
 mkdir -p "$TMP/dir.json"
