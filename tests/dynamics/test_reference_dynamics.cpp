@@ -14,6 +14,9 @@
 #include "cmtm/io/urdf_loader.hpp"
 #include "test_support.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/reference/finite_difference.hpp"
 
 using namespace cmtm;
 using cmtm::test::fixture;
@@ -263,6 +266,30 @@ TEST(ReferenceDynamics, ZmpWithoutVerticalForceIsAnError) {
   fw[0] = 3.0;
   fw[2] = 1e-9;
   EXPECT_THROW(zmpOnPlane(fw, 0.0), Error);
+}
+
+// A robot falling at almost g has |F_z| far below its weight but far above 1e-6 N: the absolute threshold reported
+// a ZMP metres away (issue 16); the threshold relative to the weight makes it an error, on the CMTM and the
+// reference routes alike.
+TEST(ReferenceDynamics, ZmpThresholdIsRelativeToTheWeight) {
+  const Model model = loadModel("humanoid");  // free base in coordinates, first 6 DOF
+  const double weight = model.totalMass() * model.gravity().norm();
+  EXPECT_DOUBLE_EQ(zmpMinVerticalForce(model), 1e-3 * weight);
+  State x = neutralState(model);
+  x.ddq[2] = -9.81 * (1.0 - 1e-5);  // the whole robot accelerates down at 0.99999 g
+  RneaData<double> data(model);
+  inverseDynamics(model, x, data);
+  ASSERT_GT(std::abs(data.fw[2]), 1e-6);
+  ASSERT_LT(std::abs(data.fw[2]), 1e-3 * weight);
+  const Quantity zmp = parseQuantity(model, "zmp");
+  CmtmData cmtm(model);
+  EXPECT_THROW(cmtmJacobian(model, x, zmp, cmtm), Error);
+  EXPECT_THROW(finiteDifferenceJacobian(model, x, zmp), Error);
+  const Cost cost = parseCost(model, "zmp:0,0");
+  DgcData dgc(model);
+  EXPECT_THROW(dgcGradient(model, x, cost, cmtm, dgc), Error);
+  x.ddq[2] = 0.0;  // standing still: defined
+  EXPECT_NO_THROW(cmtmJacobian(model, x, zmp, cmtm));
 }
 
 TEST(ReferenceDynamics, WrongStateSizeIsAnError) {

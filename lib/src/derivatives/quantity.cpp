@@ -139,8 +139,8 @@ void getQuantityJacobian(const Model& model, const CmtmData& ws, const Quantity&
       wrenchJacobian(model, ws, r.jacobian);
       break;
     case QuantityKind::Zmp:
-      r.value = zmpOnPlane(ws.fw, q.zmp_height);
-      zmpJacobian(model, ws, q.zmp_height, r.jacobian);
+      r.value = zmpOnPlane(ws.fw, q.zmp_height, zmpMinVerticalForce(model));
+      zmpJacobian(model, ws, q.zmp_height, r.jacobian, zmpMinVerticalForce(model));
       break;
     case QuantityKind::Link:
     case QuantityKind::LinkWorld: {

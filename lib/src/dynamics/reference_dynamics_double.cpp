@@ -1,4 +1,5 @@
 // The double instantiation of the reference dynamics, and the ZMP.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -13,6 +14,10 @@ template void referenceInverseDynamics<double>(const Model&, const VectorXd&, co
                                                const VectorXd&, RneaData<double>&);
 template double kineticEnergy<double>(const Model&, const RneaData<double>&);
 template double potentialEnergy<double>(const Model&, const RneaData<double>&);
+
+double zmpMinVerticalForce(const Model& model) {
+  return std::max(1e-6, 1e-3 * model.totalMass() * model.gravity().norm());
+}
 
 Eigen::Vector2d zmpOnPlane(const Vector6d& fw, double h, double min_fz) {
   const double Fx = fw[0], Fy = fw[1], Fz = fw[2], nx = fw[3], ny = fw[4];

@@ -191,9 +191,10 @@ double evaluateCost(const Model& model, const CmtmData& ws, const Cost& cost, Co
         break;
       }
       case CostKind::Zmp: {
-        const Eigen::Vector2d e = zmpOnPlane(ws.fw, t.zmp_height) - t.zmp_target;
+        const double min_fz = zmpMinVerticalForce(model);
+        const Eigen::Vector2d e = zmpOnPlane(ws.fw, t.zmp_height, min_fz) - t.zmp_target;
         h += 0.5 * w * e.squaredNorm();
-        seeds.g_w += zmpPartial(ws.fw, t.zmp_height).transpose() * (w * e);
+        seeds.g_w += zmpPartial(ws.fw, t.zmp_height, min_fz).transpose() * (w * e);
         seeds.any_wrench = true;
         break;
       }

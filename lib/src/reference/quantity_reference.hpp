@@ -51,9 +51,10 @@ void referenceQuantityValue(const Model& model, const Quantity& q, const RneaDat
     }
     case QuantityKind::Zmp: {
       const S Fz = ws.fw[2];
-      if (!(std::abs(scalarPart(Fz)) >= 1e-6))
+      const double min_fz = zmpMinVerticalForce(model);
+      if (!(std::abs(scalarPart(Fz)) >= min_fz))
         throw Error("ZMP undefined: vertical force |Fz| = " + std::to_string(std::abs(scalarPart(Fz))) +
-                    " N is below the threshold 1e-06 N");
+                    " N is below the threshold " + std::to_string(min_fz) + " N");
       const S h = S(q.zmp_height);
       raw[0] = (h * ws.fw[0] - ws.fw[4]) / Fz;
       raw[1] = (ws.fw[3] + h * ws.fw[1]) / Fz;

@@ -47,6 +47,10 @@ S potentialEnergy(const Model& model, const RneaData<S>& ws);
 // when |F_z| < min_fz: the ZMP is undefined there, and dividing would return a silent wrong answer.
 Eigen::Vector2d zmpOnPlane(const Vector6d& fw, double h, double min_fz = 1e-6);
 
+// The smallest |F_z| for which the ZMP of `model` is defined: 0.1% of the robot's weight (m |g|), and at least 1e-6 N
+// (for models without gravity). An absolute 1e-6 N let a 40 kg robot report a ZMP 1.5e5 m away at |F_z| = 2e-6 N.
+double zmpMinVerticalForce(const Model& model);
+
 extern template struct RneaData<double>;
 extern template void referenceForwardKinematics<double>(const Model&, const VectorXd&, const VectorXd&,
                                                         const VectorXd&, const VectorXd&,
