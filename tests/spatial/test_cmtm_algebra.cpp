@@ -62,6 +62,8 @@ TEST(CmtmAlgebra, ProductInverseAndActionsMatchDenseMatrices) {
     const Vector18d u = random18(rng);
     EXPECT_LT(relativeError(A.apply(u), A.dense() * u), 1e-14);
     EXPECT_LT(relativeError(A.applyTranspose(u), A.dense().transpose() * u), 1e-14);
+    // (X^-1)^T without forming the inverse (the DGC backward step), against the dense inverse's transpose.
+    EXPECT_LT(relativeError(A.applyInverseTranspose(u), A.dense().inverse().transpose() * u), 1e-13);
     Vector18d lower = u, last = u;
     lower.head<6>().setZero();
     last.head<12>().setZero();

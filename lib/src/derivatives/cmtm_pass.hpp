@@ -26,17 +26,6 @@ struct PitfallInjection {
   bool drop_gravity_term = false;        // N7: forget -M [g_j x]
 };
 
-// Revolute and prismatic joints: 1 DOF with a constant motion subspace, the common case the passes specialize.
-inline bool isConstantAxisJoint(const Link& L) {
-  return L.type == JointType::Revolute || L.type == JointType::Prismatic;
-}
-
-// Spherical and free joints in the tangent parameterization: constant S (I or [0; I]), Sdot = Sddot = 0, and
-// Sbar = L(nu, nudot) blkdiag(S, S, S), which the light pass and DGC apply without forming it.
-inline bool isTangentJoint(const Link& L) {
-  return (L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Tangent;
-}
-
 // N3/N4 of docs/theory.md §9 (negative controls only): Sbar = diag(S, S, S/2) whatever the joint.
 inline void makeNaiveJointJet(int n, JointJet& jet) {
   jet.Sbar.setZero(18, 3 * n);
@@ -52,21 +41,10 @@ void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& 
   const Link& L = model.link(j);
   const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
   computeJointMotion<double>(L, q, dq, ddq, nullptr, d.joint[u]);
-  if (isConstantAxisJoint(L)) {  // S alone: the rest of the jet is implied (cmtm_data.hpp)
-    JointSubspace& S = d.jet[u].S;
-    S.resize(6, 1);
-    if (L.type == JointType::Revolute)
-      S << 0, 0, 0, L.axis.x(), L.axis.y(), L.axis.z();
-    else
-      S << L.axis.x(), L.axis.y(), L.axis.z(), 0, 0, 0;
-  } else if (isTangentJoint(L)) {  // S alone; the jet map is formed by the preparation pass if it is needed
-    JointSubspace& S = d.jet[u].S;
-    if (L.type == JointType::Free) {
-      S.setIdentity(6, 6);
-    } else {
-      S.setZero(6, 3);
-      S.bottomRows<3>().setIdentity();
-    }
+  if (isConstantAxisJoint(L) || isTangentJoint(L)) {
+    // S alone: the rest of a constant-axis jet is implied, a tangent jet map is formed by the preparation pass
+    // when it is needed (cmtm_data.hpp).
+    constantJointSubspace(L, d.jet[u].S);
   } else {
     computeJointJet(L, q, dq, ddq, d.joint[u], d.jet[u]);
   }
@@ -173,35 +151,32 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   const int n = L.nv;
   d.oZ[u].resize(18, 3 * n);
   d.oF[u].resize(6, 3 * n);
-  if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
-    Vector18d u0 = Vector18d::Zero();
-    u0.head<6>() = jt.S.col(0);
-    d.oZ[u].col(0) = C.apply(u0);
-    d.oZ[u].col(1).head<6>().setZero();
-    d.oZ[u].col(1).tail<12>() = d.oZ[u].col(0).head<12>();  // X (0, S, 0) = shift of X (S, 0, 0) by one block
-    d.oZ[u].col(2).head<12>().setZero();
-    d.oZ[u].col(2).tail<6>() = 0.5 * d.oZ[u].col(0).head<6>();
-  }
-  for (int c = 0; c < n && !isConstantAxisJoint(L); ++c) {
-    // oZ = X Sbar with Sbar's zero blocks skipped; oF = oW oZ with oZ's zero blocks skipped (fixed-size products).
-    d.oZ[u].col(c) = C.apply(jt.Sbar.col(c));
-    d.oZ[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
-    d.oZ[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
-    d.oF[u].col(c).noalias() = d.oW[u] * Vector18d(d.oZ[u].col(c));
-    d.oF[u].col(n + c).noalias() =
-        d.oW[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(d.oZ[u].col(n + c).tail<12>());
-    d.oF[u].col(2 * n + c).noalias() = d.oW[u].rightCols<6>() * Vector6d(d.oZ[u].col(2 * n + c).tail<6>());
-  }
   d.oS[u].resize(6, n);
-  if (isConstantAxisJoint(L))
-    d.oS[u] = d.oZ[u].col(0).head<6>();  // X S, the first block of X (S, 0, 0)
-  else
-    for (int c = 0; c < n; ++c) d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
   if (isConstantAxisJoint(L)) {
-    const Eigen::Map<const Vector18d> z0(d.oZ[u].col(0).data()), z1(d.oZ[u].col(1).data()), z2(d.oZ[u].col(2).data());
-    d.oF[u].col(0).noalias() = d.oW[u] * z0;
-    d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z1.tail<12>();
-    d.oF[u].col(2).noalias() = d.oW[u].rightCols<6>() * z2.tail<6>();
+    // Sbar = diag(S, S, S/2): oZ's columns are z = X (S, 0, 0), its shift [0; z_0; z_1] and [0; 0; z_0 / 2], and
+    // oS = X S = z_0.
+    Vector18d s0 = Vector18d::Zero();
+    s0.head<6>() = jt.S.col(0);
+    const Vector18d z = C.apply(s0);
+    d.oZ[u].col(0) = z;
+    d.oZ[u].col(1) << Vector6d::Zero(), z.head<12>();
+    d.oZ[u].col(2) << Vector6d::Zero(), Vector6d::Zero(), 0.5 * z.head<6>();
+    d.oS[u] = z.head<6>();
+    d.oF[u].col(0).noalias() = d.oW[u] * z;
+    d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z.head<12>();
+    d.oF[u].col(2).noalias() = 0.5 * (d.oW[u].rightCols<6>() * z.head<6>());
+  } else {
+    for (int c = 0; c < n; ++c) {
+      // oZ = X Sbar with Sbar's zero blocks skipped; oF = oW oZ with oZ's zero blocks skipped (fixed-size products).
+      d.oZ[u].col(c) = C.apply(jt.Sbar.col(c));
+      d.oZ[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
+      d.oZ[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
+      d.oF[u].col(c).noalias() = d.oW[u] * Vector18d(d.oZ[u].col(c));
+      d.oF[u].col(n + c).noalias() =
+          d.oW[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(d.oZ[u].col(n + c).tail<12>());
+      d.oF[u].col(2 * n + c).noalias() = d.oW[u].rightCols<6>() * Vector6d(d.oZ[u].col(2 * n + c).tail<6>());
+      d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
+    }
   }
   // Torque row operator oS^T (oW + bar(X^* fJ) E0), without forming the sum: since bar(h)^T = -bar(h),
   // s^T bar(h) = -(bar(h) s)^T, which corrects the first block of oS^T oW.
@@ -214,7 +189,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
     d.oSG[u].row(r).noalias() = s.transpose() * d.oW[u];
     if (frame_motion) d.oSG[u].row(r).head<6>() -= applyForceBar(ofJ, s).transpose();
   }
-  if (L.param == Parameterization::Coordinates && (L.type == JointType::Spherical || L.type == JointType::Free))
+  if (hasTorqueCorrection(L))
     computeTorqueCorrection(L, x.q.data() + L.q_index, d.fJ[u], d.D[u]);
   else
     d.D[u].setZero(n, n);  // S does not depend on q

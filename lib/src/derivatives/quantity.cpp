@@ -138,10 +138,12 @@ void getQuantityJacobian(const Model& model, const CmtmData& ws, const Quantity&
       r.value = ws.fw;
       wrenchJacobian(model, ws, r.jacobian);
       break;
-    case QuantityKind::Zmp:
-      r.value = zmpOnPlane(ws.fw, q.zmp_height, zmpMinVerticalForce(model));
-      zmpJacobian(model, ws, q.zmp_height, r.jacobian, zmpMinVerticalForce(model));
+    case QuantityKind::Zmp: {
+      const double min_fz = zmpMinVerticalForce(model);
+      r.value = zmpOnPlane(ws.fw, q.zmp_height, min_fz);
+      zmpJacobian(model, ws, q.zmp_height, r.jacobian, min_fz);
       break;
+    }
     case QuantityKind::Link:
     case QuantityKind::LinkWorld: {
       const Cmtm C = frameCmtm(ws, q.frame);

@@ -113,14 +113,14 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += c.liXi[u].applyInverseTranspose(G);
     const int n = L.nv;
     if (n == 0) continue;
-    if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {  // Sbar = diag(S, S, S/2)
+    if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
       const Eigen::Map<const Vector6d> S(c.jet[u].S.data());
       ws.gradient[L.v_index] = S.dot(G.segment<6>(0));
       ws.gradient[nv + L.v_index] = S.dot(G.segment<6>(6));
       ws.gradient[2 * nv + L.v_index] = 0.5 * S.dot(G.segment<6>(12));
       continue;
     }
-    if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Tangent) {
+    if (isTangentJoint(L)) {
       // Sbar^T Gamma = blkdiag(S, S, S)^T L(nu, nudot)^T Gamma with L^T Gamma = [G0 + nu x* G1 + 1/2 (nudot x* G2 +
       // nu x* (nu x* G2)); G1 + 1/2 nu x* G2; 1/2 G2] (docs/theory.md §2.3, §3.2); S = I or [0; I].
       const Vector6d &nu = c.joint[u].nu, &nudot = c.joint[u].nudot;
@@ -137,7 +137,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     const JointJetMap& Sbar = c.jet[u].Sbar;
     for (int k = 0; k < 3; ++k)
       ws.gradient.segment(k * nv + L.v_index, n).noalias() = Sbar.middleCols(k * n, n).transpose() * G;
-    if (L.param == Parameterization::Coordinates && (L.type == JointType::Spherical || L.type == JointType::Free)) {
+    if (hasTorqueCorrection(L)) {
       computeTorqueCorrection(L, state.q.data() + L.q_index, c.fJ[u], ws.D);
       ws.gradient.segment(L.v_index, n).noalias() += ws.D.transpose() * s.g_tau.segment(L.v_index, n);
     }

@@ -7,14 +7,9 @@ namespace cmtm {
 void computeJointJet(const Link& L, const double* q, const double* dq, const double* ddq, const JointMotion<double>& m,
                      JointJet& jet) {
   const int n = L.nv;
-  if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+  if (isConstantAxisJoint(L)) {
     // Constant S, so Sdot = Sddot = 0 and Sbar = diag(S, S, S/2) in both parameterizations (docs/theory.md §3.2).
-    jet.S.resize(6, 1);
-    jet.S.setZero();
-    if (L.type == JointType::Revolute)
-      jet.S.block<3, 1>(3, 0) = L.axis;
-    else
-      jet.S.block<3, 1>(0, 0) = L.axis;
+    constantJointSubspace(L, jet.S);
     jet.Sd.setZero(6, 1);
     jet.Sdd.setZero(6, 1);
     jet.Sbar.setZero(18, 3);

@@ -22,6 +22,38 @@ struct JointJet {
 void computeJointJet(const Link& link, const double* q, const double* dq, const double* ddq,
                      const JointMotion<double>& m, JointJet& jet);
 
+// Revolute and prismatic joints: one DOF, constant S, Sdot = Sddot = 0 and Sbar = diag(S, S, S/2).
+inline bool isConstantAxisJoint(const Link& L) {
+  return L.type == JointType::Revolute || L.type == JointType::Prismatic;
+}
+// Spherical and free joints in the tangent parameterization: constant S (I or [0; I]), Sdot = Sddot = 0 and
+// Sbar = L(nu, nudot) blkdiag(S, S, S) (docs/theory.md §3.2).
+inline bool isTangentJoint(const Link& L) {
+  return (L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Tangent;
+}
+// Spherical and free joints in rotation-vector coordinates: S depends on q, so the torque has a correction D.
+inline bool hasTorqueCorrection(const Link& L) {
+  return (L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Coordinates;
+}
+
+// S of a joint whose motion subspace does not depend on q (constant-axis and tangent joints), 6 x n. Inline: the
+// light pass calls it for every such link.
+inline void constantJointSubspace(const Link& L, JointSubspace& S) {
+  if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {  // [0; s] or [s; 0], written entry-wise
+    S.resize(6, 1);
+    const int axis_row = L.type == JointType::Revolute ? 3 : 0, zero_row = 3 - axis_row;
+    for (int k = 0; k < 3; ++k) {
+      S(axis_row + k, 0) = L.axis[k];
+      S(zero_row + k, 0) = 0.0;
+    }
+    return;
+  }
+  S.setZero(6, L.nv);
+  if (L.type == JointType::Spherical) S.bottomRows<3>().setIdentity();  // tangent: child-frame angular velocity
+  if (L.type == JointType::Free) S.setIdentity();                        // tangent: body twist
+}
+
+
 // D = d(S(q)^T f)/dq at fixed f (n x n): nonzero only for spherical and free joints in coordinates.
 void computeTorqueCorrection(const Link& link, const double* q, const Vector6d& f, JointSquare& D);
 
