@@ -7,6 +7,7 @@
 #include "commands/commands.hpp"
 #include "reports/peers.hpp"
 #include "output/exit_codes.hpp"
+#include "output/finite_result.hpp"
 #include "output/json_matrix.hpp"
 #include "output/model_state_json.hpp"
 #include "options/model_options.hpp"
@@ -32,6 +33,8 @@ int runEval(const EvalOptions& o) {
     r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o.fd_step)
                                            : evaluateJacobian(model, state, q, method);
   }
+  requireFinite(r.value, q.name + " value");
+  requireFinite(r.jacobian, q.name + " Jacobian");
   const int nv = model.nv();
   nlohmann::json j = modelStateJson(model, state);
   j["quantity"] = q.name;
@@ -58,7 +61,7 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet), suleiman (torque, torque-row; 1-DOF joints) or "
                   "pinocchio (torque, torque-row; when built with the peer)")
       ->capture_default_str();
-  cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
+  cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1]")->capture_default_str()->check(fdStep());
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());
   cmd->callback([o, &exit_code] { exit_code = runEval(*o); });
 }

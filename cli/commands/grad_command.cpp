@@ -7,6 +7,7 @@
 #include "cmtm/io/json_model.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
+#include "output/finite_result.hpp"
 #include "output/json_matrix.hpp"
 #include "output/model_state_json.hpp"
 #include "options/model_options.hpp"
@@ -46,6 +47,8 @@ int runGrad(const GradOptions& o) {
   const Cost cost = parseCost(model, o.cost);
   VectorXd grad;
   const double h = costGradient(model, state, cost, o.method, grad, o.fd_step);
+  requireFinite(h, "cost '" + cost.text + "' value");
+  requireFinite(grad, "gradient of cost '" + cost.text + "'");
   const int nv = model.nv();
   nlohmann::json j = modelStateJson(model, state);
   j["cost"] = cost.text;
@@ -71,7 +74,7 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--method", o->method,
                   "dgc (decomposed gradient, O(N)), jacobian (CMTM Jacobians times partials), fd, autodiff")
       ->capture_default_str();
-  cmd->add_option("--fd-step", o->fd_step, "finite-difference step")->capture_default_str();
+  cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1]")->capture_default_str()->check(fdStep());
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());
   cmd->callback([o, &exit_code] { exit_code = runGrad(*o); });
 }

@@ -141,7 +141,7 @@ void printSummary(const Scenario& s, const Run& run) {
 }
 
 void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, const nlohmann::json& summary) {
-  ensureDirectory(dir);
+  OutputBatch files;
   MotionProblem problem(s);
   const VectorXd& x = run.result.x;
   const std::vector<std::string> labels = coordinateLabels(s.model);
@@ -155,7 +155,7 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
     for (int i = 0; i < c.cols(); ++i) cp << fmt::format(",{:.17g}", c(k, i));
     cp << "\n";
   }
-  writeOutput(dir + "/control_points.csv", cp.str());
+  files.add(dir + "/control_points.csv", cp.str());
   const SampledTrajectory tr = problem.sampled(x.data());
   std::ostringstream t, links;
   t << "t";
@@ -177,15 +177,16 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
                            s.model.link(cap.link).name, cap.radius, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
     }
   }
-  writeOutput(dir + "/trajectory.csv", t.str());
-  writeOutput(dir + "/links.csv", links.str());
+  files.add(dir + "/trajectory.csv", t.str());
+  files.add(dir + "/links.csv", links.str());
   std::ostringstream it;
   it << "round,iteration,cost,gradient_norm,step_norm,time\n";
   for (const IterationLog& l : run.result.log)
     it << fmt::format("{},{},{:.10g},{:.6g},{:.6g},{:.6g}\n", l.round + 1, l.iteration, l.cost, l.gradient_norm,
                       l.step_norm, l.time);
-  writeOutput(dir + "/iterations.csv", it.str());
-  writeOutput(dir + "/summary.json", summary.dump(1) + "\n");
+  files.add(dir + "/iterations.csv", it.str());
+  files.add(dir + "/summary.json", summary.dump(1) + "\n");
+  files.commit();
 }
 
 }  // namespace

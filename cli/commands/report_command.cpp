@@ -110,7 +110,7 @@ std::vector<std::string> reportModels(const std::string& fixtures) {
 
 int runReport(const ReportOptions& o) {
   const std::string command_line = commandLine();
-  ensureDirectory(o.out + "/validation");
+  OutputBatch files;  // nothing of the report is moved into place unless all of it is complete
   std::string md = fmt::format("# cmtm-bench report\n\n{}  \n`{}`  \n{}\n\n", today(), command_line, buildInfoLine());
   md += "## Validation: every Jacobian and gradient against autodiff and finite differences\n\n";
   md += "Worst relative error (max |a - b| / max(1, |b|)) over every quantity and cost family of each model; "
@@ -127,8 +127,8 @@ int runReport(const ReportOptions& o) {
     std::string name = std::filesystem::path(spec).filename().string();
     for (char& ch : name)
       if (ch == ':' || ch == '.') ch = '_';
-    writeOutput(o.out + "/validation/" + name + ".json", v.json.dump(1) + "\n");
-    writeOutput(o.out + "/validation/" + name + ".csv", v.csv);
+    files.add(o.out + "/validation/" + name + ".json", v.json.dump(1) + "\n");
+    files.add(o.out + "/validation/" + name + ".csv", v.csv);
     const double sul = worst(v.json, "cmtm-suleiman");
     md += fmt::format("| `{}` | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} | {} |\n", spec, model.nv(),
                       worst(v.json, "cmtm-autodiff"), worst(v.json, "cmtm-fd"), worst(v.json, "dgc-jacobian"),
@@ -142,7 +142,7 @@ int runReport(const ReportOptions& o) {
     sc.min_time = 0.01;
   }
   const ScaleResult r = measureScaling(sc);
-  writeScaleOutputs(o.out, r, command_line);
+  writeScaleOutputs(files, o.out, r, command_line);
   md += fmt::format("\n## Scaling (serial:N from model seed {}, state seed {}; CPU time per evaluation, median of {} "
                     "repetitions of at least {} s, one run)\n\n", sc.model_seed, sc.state_seed, sc.repetitions, sc.min_time);
   md += "![Fig. 3](fig3.png) ![Fig. 4](fig4.png) ![Fig. 5](fig5.png)\n\n![errors](errors.png)\n\n";
@@ -169,14 +169,15 @@ int runReport(const ReportOptions& o) {
                         "grows.\n", f.figure, f.method, f.slope);
   if (havePinocchio()) {
     md += "\n## Real robots next to Pinocchio (peer library)\n\nDetails and CSV/JSON in `robots/`.\n\n";
-    const RobotsTable robots = robotsTable(defaultRobotDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, 3);
+    const RobotsTable robots = robotsTable(defaultRobotDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, 3, files);
     md += robots.markdown;
     md += performanceTargets(r, robots.rows);
   } else {
     md += "\n## Real robots next to Pinocchio\n\nNot measured: this build has no Pinocchio peer "
           "(`scripts/setup.sh --peers`, then rebuild).\n";
   }
-  writeOutput(o.out + "/report.md", md);
+  files.add(o.out + "/report.md", md);
+  files.commit();
   fmt::print("report written to {}/report.md\n", o.out);
   return all_passed ? kExitSuccess : kExitCheckFailed;
 }

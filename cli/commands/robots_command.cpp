@@ -16,7 +16,10 @@
 namespace cmtm::cli {
 
 int runRobots(const RobotsOptions& o) {
-  fmt::print("{}", robotsTable(o.dir, o.out, o.min_time, o.repetitions).markdown);
+  OutputBatch files;
+  const RobotsTable table = robotsTable(o.dir, o.out, o.min_time, o.repetitions, files);
+  files.commit();
+  fmt::print("{}", table.markdown);
   return kExitSuccess;
 }
 

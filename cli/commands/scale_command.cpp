@@ -17,7 +17,9 @@ int runScale(const ScaleOptions& o) {
   const ScaleConfig cfg = scaleConfig(o.figure, o.model, o.sizes, o.methods, o.repetitions, o.min_time, o.quick);
   const ScaleResult r = measureScaling(cfg);
   fmt::print("{}\n{}", buildInfoLine(), scaleTable(r));
-  writeScaleOutputs(o.out, r, commandLine());
+  OutputBatch files;
+  writeScaleOutputs(files, o.out, r, commandLine());
+  files.commit();
   return kExitSuccess;
 }
 

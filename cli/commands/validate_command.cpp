@@ -17,8 +17,10 @@ int runValidate(const ValidateOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const ValidationResult r = runValidation(model, o.options);
   fmt::print("{}", r.text);
-  if (!o.json_out.empty()) writeOutput(o.json_out, r.json.dump(1) + "\n");
-  if (!o.csv_out.empty()) writeOutput(o.csv_out, r.csv);
+  OutputBatch files;
+  if (!o.json_out.empty()) files.add(o.json_out, r.json.dump(1) + "\n");
+  if (!o.csv_out.empty()) files.add(o.csv_out, r.csv);
+  files.commit();
   return r.passed ? kExitSuccess : kExitCheckFailed;
 }
 

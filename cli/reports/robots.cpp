@@ -43,12 +43,12 @@ std::string defaultRobotDir() {
 #endif
 }
 
-// Runs the table; returns its markdown (also written with CSV and JSON into `out`).
-RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions) {
+// Runs the table; returns its markdown (also staged with CSV and JSON into `out`, in `files`).
+RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions,
+                        OutputBatch& files) {
   if (!havePinocchio()) throw Error("robots: this build has no Pinocchio peer (scripts/setup.sh --peers, rebuild)");
   if (dir.empty() || !std::filesystem::is_directory(dir))
     throw Error("robots: example-robot-data directory '" + dir + "' not found");
-  ensureDirectory(out);
   std::string md = fmt::format(
       "| robot | nv | our RNEA [us] | Pinocchio rnea [us] | CMTM full torque Jacobian [us] | Pinocchio "
       "computeRNEADerivatives [us] | CMTM row, §4 composites [us] | CMTM row, adjoint [us] | DGC all-torque gradient "
@@ -104,9 +104,9 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "reverse-mode adjoint); the gradient is that of 1/2 |tau|^2. Ratios are of times measured in the same run. Max rel diff: "
       "Pinocchio vs CMTM (Jacobian row) and vs DGC (gradient).\n\n{}",
       buildInfoLine(), commandLine(), repetitions, min_time, md);
-  writeOutput(out + "/robots.md", doc);
-  writeOutput(out + "/robots.csv", csv);
-  writeOutput(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");
+  files.add(out + "/robots.md", doc);
+  files.add(out + "/robots.csv", csv);
+  files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");
   return RobotsTable{md, rows};
 }
 

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "output/output_file.hpp"
+
 namespace cmtm::cli {
 
 struct RobotsTable {
@@ -13,7 +15,8 @@ struct RobotsTable {
 
 // Measures every robot of example-robot-data under `dir` (ours and Pinocchio's, side by side); writes robots.md,
 // robots.csv and robots.json into `out`.
-RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions);
+RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions,
+                        OutputBatch& files);
 // The example-robot-data directory found at configure time ("" if none).
 std::string defaultRobotDir();
 

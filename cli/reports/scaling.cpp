@@ -496,14 +496,13 @@ ScaleConfig scaleConfig(const std::string& figure, const std::string& model, con
   return c;
 }
 
-void writeScaleOutputs(const std::string& dir, const ScaleResult& r, const std::string& command_line) {
-  ensureDirectory(dir);
-  writeOutput(dir + "/scale.json", r.benchmark_json);
-  writeOutput(dir + "/scale.csv", scaleCsv(r));
+void writeScaleOutputs(OutputBatch& files, const std::string& dir, const ScaleResult& r, const std::string& command_line) {
+  files.add(dir + "/scale.json", r.benchmark_json);
+  files.add(dir + "/scale.csv", scaleCsv(r));
   const std::time_t now = std::time(nullptr);
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
-  writeOutput(dir + "/summary.md",
+  files.add(dir + "/summary.md",
               fmt::format("# cmtm-bench scale\n\n{}  \n`{}`  \n{}  \nmodel seed {}, state seed {}, {} repetitions of at "
                           "least {} s (CPU time, median)\n\n```\n{}\n```\n",
                           date, command_line, buildInfoLine(), r.model_seed, r.state_seed, r.repetitions, r.min_time,

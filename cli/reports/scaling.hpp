@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "output/output_file.hpp"
 #include "reports/peers.hpp"
 
 namespace cmtm::cli {
@@ -67,7 +68,7 @@ ScaleResult measureScaling(const ScaleConfig& config);
 ScaleConfig scaleConfig(const std::string& figure, const std::string& model, const std::string& sizes,
                         const std::vector<std::string>& methods, int repetitions, double min_time, bool quick);
 // Writes scale.json (Google Benchmark's JSON), scale.csv and summary.md into dir.
-void writeScaleOutputs(const std::string& dir, const ScaleResult& r, const std::string& command_line);
+void writeScaleOutputs(OutputBatch& files, const std::string& dir, const ScaleResult& r, const std::string& command_line);
 
 // Parses "5,10,20" or "A:B:xK" (geometric from A to B with factor K).
 std::vector<int> parseSizes(const std::string& text);

@@ -15,6 +15,7 @@
 #include "cmtm/reference/finite_difference.hpp"
 #include "commands/commands.hpp"
 #include "output/build_info.hpp"
+#include "output/finite_result.hpp"
 #include "output/progress.hpp"
 #include "reports/peers.hpp"
 
@@ -75,7 +76,10 @@ std::string costFamily(const Cost& c) {
   return "grad:" + t.substr(0, t.find(':'));
 }
 
+// A NaN would compare false against every tolerance and pass silently: a non-finite result is an input error.
 void accumulate(Agreement& g, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::string& name) {
+  requireFinite(a, name);
+  requireFinite(b, name);
   const double abs = (a - b).cwiseAbs().maxCoeff();
   const double rel = abs / std::max(1.0, b.cwiseAbs().maxCoeff());
   ++g.count;

@@ -92,7 +92,18 @@ expect 2 "negative seed" -- "$BIN" info serial:3 --seed -1
 contains "$TMP/err" "--seed: must be a non-negative integer" "seed named"
 expect 2 "empty --n" -- "$BIN" scale --n ''
 expect 2 "empty --state" -- "$BIN" eval --model serial:3 --state '' --quantity torque
-expect 2 "unwritable output" -- "$BIN" info serial:3 --out "$TMP/no/such/dir/x.txt"
+echo "a file" > "$TMP/plain"
+expect 2 "unwritable output (parent is a file)" -- "$BIN" info serial:3 --out "$TMP/plain/x.txt"
+expect 0 "missing output directories are created" -- "$BIN" info serial:3 --out "$TMP/new/dir/x.txt"
+contains "$TMP/new/dir/x.txt" "nv =" "written under the created directories"
+# Several files of one command are moved into place together: a failure on the second leaves neither.
+mkdir -p "$TMP/batch"
+expect 2 "validate: second output unwritable" -- "$BIN" validate --model serial:2 --states 1 --no-gradients \
+  --json "$TMP/batch/v.json" --csv "$TMP/batch"
+if [ -z "$(ls -A "$TMP/batch")" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: validate left $(ls "$TMP/batch")"; fi
+expect 2 "validate: outputs in a directory that cannot be made" -- "$BIN" validate --model serial:2 --states 1 \
+  --no-gradients --json "$TMP/batch/made/v.json" --csv "$TMP/plain/v.csv"
+if [ -z "$(ls -A "$TMP/batch")" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: validate left the directory it made"; fi
 
 # eval: JSON with the documented keys, for every method; bad quantities and states are input errors.
 for method in cmtm fd autodiff; do

@@ -1,5 +1,6 @@
 #include "cmtm/io/urdf_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <console_bridge/console.h>
 #include <fstream>
@@ -134,10 +135,55 @@ struct Builder {
   }
 };
 
+// The deepest element nesting of an XML text, scanned without building it: comments, CDATA, processing
+// instructions and declarations are skipped, quoted attribute values may contain '>'. tinyxml parses elements
+// recursively and overflows the stack on a few ten thousand nested elements; a URDF needs fewer than ten.
+size_t xmlNestingDepth(const std::string& xml) {
+  size_t depth = 0, deepest = 0;
+  const auto skipPast = [&xml](size_t from, const char* end) {
+    const size_t at = xml.find(end, from);
+    return at == std::string::npos ? xml.size() : at + std::char_traits<char>::length(end);
+  };
+  for (size_t i = xml.find('<'); i < xml.size(); i = xml.find('<', i)) {
+    if (xml.compare(i, 4, "<!--") == 0) {
+      i = skipPast(i + 4, "-->");
+    } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
+      i = skipPast(i + 9, "]]>");
+    } else if (xml.compare(i, 2, "<?") == 0) {
+      i = skipPast(i + 2, "?>");
+    } else if (xml.compare(i, 2, "<!") == 0) {
+      i = skipPast(i + 2, ">");
+    } else if (xml.compare(i, 2, "</") == 0) {
+      if (depth > 0) --depth;
+      i = skipPast(i + 2, ">");
+    } else {
+      char quote = 0;
+      size_t j = i + 1;
+      for (; j < xml.size(); ++j) {
+        const char c = xml[j];
+        if (quote) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+      }
+      if (j >= xml.size() || xml[j - 1] != '/') deepest = std::max(deepest, ++depth);
+      i = j + 1;
+    }
+  }
+  return deepest;
+}
+
 }  // namespace
 
 Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOptions& options,
                 std::vector<std::string>* warnings) {
+  constexpr size_t kMaxXmlDepth = 100;
+  if (const size_t depth = xmlNestingDepth(xml); depth > kMaxXmlDepth)
+    throw Error(source + ": invalid URDF: elements nested " + std::to_string(depth) + " deep (at most " +
+                std::to_string(kMaxXmlDepth) + " accepted; a URDF needs fewer than ten)");
   urdf::ModelInterfaceSharedPtr urdf_model;
   {
     CapturedLog log;
