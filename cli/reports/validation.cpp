@@ -124,6 +124,8 @@ void compareJacobians(const Model& model, const State& s, int k, const std::vect
       skipped.push_back(fmt::format("{} at state {}: {}", q.name, k, e.what()));
       continue;
     }
+    const char* const by[3] = {"CMTM", "autodiff", "finite differences"};
+    for (int m = 0; m < 3; ++m) requireFinite(r[m].jacobian, fmt::format("{} Jacobian by {} at state {}", q.name, by[m], k));
     const int ab[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     const Pair pairs[3] = {kCmtmAutodiff, kCmtmFd, kAutodiffFd};
     for (int p = 0; p < 3; ++p)
@@ -150,6 +152,7 @@ void compareGradients(const Model& model, const State& s, int k, AgreementTable&
       skipped.push_back(fmt::format("cost {} at state {}: {}", text, k, e.what()));
       continue;
     }
+    for (int m = 0; m < 4; ++m) requireFinite(g[m], fmt::format("gradient of {} by {} at state {}", text, kGradientMethods[m], k));
     const Pair pairs[3] = {kDgcJacobian, kDgcAutodiff, kDgcFd};
     for (int p = 0; p < 3; ++p) accumulate(table[{costFamily(cost), pairs[p]}], g[0], g[1 + p], text);
   }

@@ -52,19 +52,7 @@ if cmp -s "$TMP/arm.json" "$TMP/arm2.json"; then passed=$((passed + 1)); else fa
 expect 0 "floating base" -- "$BIN" info "$FIX/serial_arm.urdf" --floating-base
 contains "$TMP/out" "nv = 13" "floating base adds 6 DOF"
 
-# Bad inputs: exit 2, one clear error line naming the file, and no output file left behind.
-for bad in "$FIX"/bad/*.urdf "$FIX"/bad/*.json; do
-  case "$bad" in *state_*) continue ;; esac
-  expect 2 "bad input $bad" -- "$BIN" info "$bad" --json --out "$TMP/never.json"
-  contains "$TMP/err" "error: $bad" "error names $bad"
-  if [ -e "$TMP/never.json" ] || ls "$TMP"/never.json.tmp.* >/dev/null 2>&1; then
-    failed=$((failed + 1)); echo "FAIL: partial output left for $bad"
-  else
-    passed=$((passed + 1))
-  fi
-done
-expect 2 "URDF cycle" -- "$BIN" info "$FIX/bad/cycle.urdf"
-contains "$TMP/err" "link 'a' is reached a second time" "the cycle is named (it was a crash)"
+# Bad inputs by reader: the corpus fixtures/bad/cases.tsv (bad_input_test.sh). The few below check more than it can.
 expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
 # Inputs that used to crash, hang, wrap or end in "unexpected failure" (issue 16): exit 2 with a named cause.
 if [ -c /dev/full ]; then  # a full device: the write errors must reach the exit code

@@ -1,6 +1,7 @@
 #include "cmtm/core/parse.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace cmtm {
@@ -27,6 +28,12 @@ std::optional<long> parseInteger(const std::string& text) {
   }
   if (used != text.size()) return std::nullopt;
   return x;
+}
+
+std::string formatNumber(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return text;
 }
 
 }  // namespace cmtm

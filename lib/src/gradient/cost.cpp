@@ -98,6 +98,7 @@ Cost parseCost(const Model& model, const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
+    if (item.empty()) throw Error("cost '" + text + "': empty term (a leading comma or two commas in a row)");
     if (startsWithLetter(item) || pieces.empty())
       pieces.push_back(item);
     else

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/spatial/so3.hpp"
 
@@ -26,7 +27,7 @@ double number(const json& j, const std::string& path) {
 double numberAtLeast(const json& j, const std::string& path, double min, bool strict) {
   const double x = number(j, path);
   if (strict ? !(x > min) : !(x >= min))
-    throw Error(path + ": must be " + (strict ? "> " : ">= ") + std::to_string(min) + " (got " + std::to_string(x) + ")");
+    throw Error(path + ": must be " + (strict ? "> " : ">= ") + formatNumber(min) + " (got " + formatNumber(x) + ")");
   return x;
 }
 

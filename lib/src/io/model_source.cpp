@@ -1,5 +1,6 @@
 #include "cmtm/io/model_source.hpp"
 
+#include <filesystem>
 #include <sstream>
 
 #include "cmtm/core/error.hpp"
@@ -25,8 +26,10 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 int parseCount(const std::string& spec, const std::string& text) {
   const std::optional<long> n = parseInteger(text);
-  if (!n || *n < 1 || *n > 1000000)
-    throw Error("model '" + spec + "': '" + text + "' is not a positive number of links");
+  constexpr long kMaxLinks = 1000000;
+  if (!n || *n < 1) throw Error("model '" + spec + "': '" + text + "' is not a positive number of links");
+  if (*n > kMaxLinks)
+    throw Error("model '" + spec + "': " + text + " links; at most " + std::to_string(kMaxLinks) + " are generated");
   return static_cast<int>(*n);
 }
 
@@ -47,6 +50,9 @@ Model generate(const std::string& spec, std::uint64_t seed) {
   if (kind == "spherical") return makeSphericalArm(parseCount(spec, parts[1]), seed, param);
   if (kind == "tree") return makeRandomTree(parseCount(spec, parts[1]), seed, param);
   if (kind == "humanoid") return makeHumanoid(seed, param);
+  std::error_code ec;
+  if (std::filesystem::is_directory(spec, ec))
+    throw Error(spec + ": is a directory, expected " + std::string(modelSpecHelp()));
   throw Error("unknown model '" + spec + "': " + modelSpecHelp());
 }
 

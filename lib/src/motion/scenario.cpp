@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
 #include "io/json_read.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "cmtm/spatial/so3.hpp"
@@ -155,7 +156,7 @@ void readTiming(const json& j, Scenario& s) {
   if (s.sample_period > s.horizon) throw Error("sample_period: longer than the horizon");
   // The sample count is an int, and every evaluation visits every sample: bound it before anything is sized.
   if (s.horizon / s.sample_period > kMaxSamples)
-    throw Error("sample_period: " + std::to_string(s.horizon / s.sample_period) + " samples over the horizon; at most " +
+    throw Error("sample_period: " + formatNumber(s.horizon / s.sample_period) + " samples over the horizon; at most " +
                 std::to_string(kMaxSamples));
   if (j.contains("control_points")) {
     const json& cp = j.at("control_points");

@@ -116,7 +116,10 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
   Link link;
   link.name = spec.name;
   link.joint_name = spec.joint_name.empty() ? spec.name + "_joint" : spec.joint_name;
-  if (spec.type != JointType::Fixed && model_.moving_joint_names_.count(link.joint_name))
+  // Fixed joints may share a name (they are not addressable as joints); a moving joint's name must be unique,
+  // or torque:JOINT would silently pick one of them.
+  if (model_.joint_by_name_.count(link.joint_name) &&
+      (spec.type != JointType::Fixed || model_.moving_joint_names_.count(link.joint_name)))
     throw Error(where + ": duplicate joint name '" + link.joint_name + "'");
   if (!spec.parent.empty()) {
     link.parent = model_.findLink(spec.parent);

@@ -10,4 +10,7 @@ namespace cmtm {
 std::optional<double> parseDouble(const std::string& text);
 std::optional<long> parseInteger(const std::string& text);
 
+// A number for a message: 6 significant digits, no trailing zeros ("0.02", "1e+12", "-1"), unlike std::to_string.
+std::string formatNumber(double x);
+
 }  // namespace cmtm
