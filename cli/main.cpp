@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <new>
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/version.hpp"
@@ -41,6 +42,9 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const cmtm::Error& e) {
     fmt::print(stderr, "error: {}\n", e.what());
+    return kExitUsage;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "error: out of memory: the model or the requested output is too large for this machine\n");
     return kExitUsage;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: unexpected failure: {}\n", e.what());

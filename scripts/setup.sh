@@ -1,22 +1,27 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cmtm-bench needs to build and test. Idempotent: does nothing when all are present.
 #   --plots  also create the project-local Python venv (.venv) with matplotlib for scripts/plot_scaling.py
+#   --sanitizers  also install clang-14 and its sanitizer and libFuzzer runtimes (scripts/sanitize.sh)
 #   --peers  also install the peer library Pinocchio (C++ library from PyPI's `pin`) and example-robot-data
 #            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO=AUTO|ON|OFF)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_PLOTS=0
 WITH_PEERS=0
+WITH_SANITIZERS=0
 for arg in "$@"; do
   case "$arg" in
     --plots) WITH_PLOTS=1 ;;
     --peers) WITH_PEERS=1 ;;
+    --sanitizers) WITH_SANITIZERS=1 ;;
     *) echo "setup: unknown option $arg" >&2; exit 2 ;;
   esac
 done
 
 PACKAGES=(cmake g++ make libeigen3-dev liburdfdom-dev libceres-dev libbenchmark-dev
           nlohmann-json3-dev libgtest-dev libcli11-dev libfmt-dev)
+
+if [ "$WITH_SANITIZERS" -eq 1 ]; then PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14); fi
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, runs the whole test suite, then the regression gate (cmtm-bench check --quick
-# against results/baseline.json). This is what CI runs.
+# against results/baseline.json), then the sanitizer build and its fuzzing replay (scripts/sanitize.sh). This is
+# what CI runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # --peers: Pinocchio and example-robot-data into .venv; the build then requires them (CMTM_WITH_PINOCCHIO=ON), so a
@@ -15,3 +16,10 @@ echo "tests: $(( $(date +%s) - start )) s"
 start=$(date +%s)
 build/cli/cmtm-bench check --quick --baseline results/baseline.json
 echo "check: $(( $(date +%s) - start )) s"
+# The sanitizer build (clang, ASan + UBSan): the whole suite again, the fuzzing regressions and 10 s of fuzzing
+# per reader. SANITIZE=0 skips it (a quick local run); CI always runs it.
+if [ "${SANITIZE:-1}" != 0 ]; then
+  start=$(date +%s)
+  bash scripts/sanitize.sh
+  echo "sanitize: $(( $(date +%s) - start )) s in all"
+fi

@@ -24,7 +24,14 @@ cmtm_add_test(test_reference_jet reference/test_reference_jet.cpp)
 target_include_directories(test_reference_jet PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
 cmtm_add_test(test_cmtm_jacobians derivatives/test_cmtm_jacobians.cpp)
 cmtm_add_test(test_cmtm_algebra spatial/test_cmtm_algebra.cpp)
-cmtm_add_test(test_no_allocation derivatives/test_no_allocation.cpp)
+if(NOT CMTM_SANITIZE)
+  cmtm_add_test(test_no_allocation derivatives/test_no_allocation.cpp)
+else()
+  # It interposes malloc to count allocations, which AddressSanitizer owns: reported as skipped, with the reason.
+  add_test(NAME NoAllocation.skipped_under_sanitizers
+           COMMAND sh -c "echo 'test_no_allocation replaces malloc, which the sanitizer runtime owns; it runs in the normal build'; exit 77")
+  set_tests_properties(NoAllocation.skipped_under_sanitizers PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 cmtm_add_test(test_dgc gradient/test_dgc.cpp)
 
 # Agreement with the Pinocchio peer (only when it is built in); ctest -L peer runs these alone.
@@ -40,5 +47,7 @@ cmtm_add_test(test_geometry motion/test_geometry.cpp)
 cmtm_add_test(test_motion_problem motion/test_motion_problem.cpp)
 
 # find_package(cmtm) from an installed prefix, as an external project: cmtm::cmtm_core alone and cmtm::cmtm.
-add_test(NAME install.external_consumer
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+if(CMTM_BUILD_INSTALL_TEST)
+  add_test(NAME install.external_consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+endif()

@@ -1,7 +1,10 @@
 // cmtm-bench eval: one quantity and its Jacobians w.r.t. q, dq, ddq at one state by one method, as JSON.
+#include <fmt/core.h>
+
 #include <memory>
 
 #include "output/build_info.hpp"
+#include "cmtm/core/error.hpp"
 #include "cmtm/io/json_model.hpp"
 #include "cmtm/derivatives/quantity.hpp"
 #include "commands/commands.hpp"
@@ -23,6 +26,14 @@ int runEval(const EvalOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const State state = loadSelectedState(model, o.state);
   const Quantity q = parseQuantity(model, o.quantity);
+  // A Jacobian written as JSON text costs about 25 bytes an entry: beyond 1e8 entries it is no longer an answer
+  // anyone can read (serial:100000's torque Jacobian would be 3e10 entries, 240 GB in memory).
+  constexpr double kMaxEntries = 1e8;
+  const double entries = static_cast<double>(jacobianRows(model, q)) * 3.0 * model.nv();
+  if (entries > kMaxEntries)
+    throw Error(fmt::format("quantity '{}': its Jacobian has {:.3g} entries, more than the {:.0e} eval writes as JSON "
+                            "(a single row, torque-row:JOINT, or grad with a cost needs O(N))",
+                            q.name, entries, kMaxEntries));
   JacobianResult r;
   std::string method_name = o.method;
   if (o.method == "pinocchio") {

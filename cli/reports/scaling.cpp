@@ -229,7 +229,8 @@ std::vector<int> parseSizes(const std::string& text) {
   std::vector<int> out;
   const auto number = [&](const std::string& s) {
     const std::optional<long> v = parseInteger(s);
-    if (!v || *v < 1 || *v > 100000) throw Error("--n: '" + s + "' is not a positive integer");
+    if (!v || *v < 1) throw Error("--n: '" + s + "' is not a positive integer");
+    if (*v > 100000) throw Error("--n: " + s + " links; at most 100000 are measured");
     return static_cast<int>(*v);
   };
   if (text.find(':') != std::string::npos) {

@@ -110,13 +110,14 @@ std::string readTextFile(const std::string& file, const std::string& what) {
   return text.str();
 }
 
-json parseFile(const std::string& file, const std::string& what) {
-  const std::string text = readTextFile(file, what);
+json parseText(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
   } catch (const json::exception& e) {  // syntax errors, and numbers such as 1e400 that overflow a double
-    throw Error(file + ": malformed JSON: " + e.what());
+    throw Error(source + ": malformed JSON: " + e.what());
   }
 }
+
+json parseFile(const std::string& file, const std::string& what) { return parseText(readTextFile(file, what), file); }
 
 }  // namespace cmtm::json_read
