@@ -1,5 +1,6 @@
 # The cmtm library, in four targets by dependency (docs/architecture.md):
-#   cmtm_core       core, spatial, multibody, dynamics, derivatives, gradient   Eigen only
+#   cmtm_core       core, spatial, multibody, dynamics, derivatives, gradient,  Eigen only
+#                   identification
 #   cmtm_io         URDF, JSON models and states, model names                     + urdfdom (private), nlohmann-json
 #   cmtm_reference  finite differences and ceres::Jet autodiff of the reference   + Ceres (Jet)
 #   cmtm_motion     trajectories, geometry, scenarios, the L-BFGS driver           + Ceres (solver), cmtm_io
@@ -32,6 +33,7 @@ cmtm_library(cmtm_core
   src/gradient/cost.cpp
   src/gradient/dgc.cpp
   src/gradient/jacobian_route.cpp
+  src/identification/regressor.cpp
 )
 add_dependencies(cmtm_core cmtm_git_revision)
 target_include_directories(cmtm_core PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
