@@ -34,6 +34,8 @@ cmtm_library(cmtm_core
   src/gradient/dgc.cpp
   src/gradient/jacobian_route.cpp
   src/identification/regressor.cpp
+  src/identification/base_parameters.cpp
+  src/identification/excitation.cpp
 )
 add_dependencies(cmtm_core cmtm_git_revision)
 target_include_directories(cmtm_core PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)

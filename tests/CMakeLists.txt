@@ -46,6 +46,7 @@ cmtm_add_test(test_trajectory motion/test_trajectory.cpp)
 cmtm_add_test(test_geometry motion/test_geometry.cpp)
 cmtm_add_test(test_motion_problem motion/test_motion_problem.cpp)
 cmtm_add_test(test_regressor identification/test_regressor.cpp)
+cmtm_add_test(test_excitation identification/test_excitation.cpp)
 
 # find_package(cmtm) from an installed prefix, as an external project: cmtm::cmtm_core alone and cmtm::cmtm.
 if(CMTM_BUILD_INSTALL_TEST)

@@ -6,6 +6,7 @@
 #include "cmtm/core/random.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/identification/regressor.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "test_support.hpp"
@@ -83,9 +84,9 @@ TEST_P(Regressor, SeedGradientMatchesFiniteDifferencesAndJacobianRoute) {
   computeCmtmDerivatives(model, s, data);
   dgc.seeds.clear();
   const double h = addRegressorSeeds(model, data, W, dgc.seeds);
-  Eigen::MatrixXd link_jacobian(18, 3 * nv);
-  VectorXd by_jacobians(3 * nv);
-  linkSeedGradientByJacobians(model, data, dgc.seeds, link_jacobian, by_jacobians);
+  JacobianRouteData route(model);
+  route.seeds = dgc.seeds;
+  jacobianRouteFromSeeds(model, data, route);
   dgcGradientFromSeeds(model, s, data, dgc);
 
   RneaData<double> rnea(model);
@@ -106,7 +107,7 @@ TEST_P(Regressor, SeedGradientMatchesFiniteDifferencesAndJacobianRoute) {
     fd[c] = (value[0] - value[1]) / (2 * step);
   }
   EXPECT_LE(test::relativeError(dgc.gradient, fd), 1e-6);
-  EXPECT_LE(test::relativeError(dgc.gradient, by_jacobians), 1e-10);
+  EXPECT_LE(test::relativeError(dgc.gradient, route.gradient), 1e-10);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, Regressor,

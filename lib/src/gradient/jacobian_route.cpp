@@ -2,6 +2,8 @@
 
 namespace cmtm {
 
+const char* toString(GradientRoute route) { return route == GradientRoute::Dgc ? "dgc" : "jacobian"; }
+
 JacobianRouteData::JacobianRouteData(const Model& model)
     : seeds(model),
       torque_row(6, 3 * model.nv()),

@@ -1,7 +1,6 @@
 #include "cmtm/identification/regressor.hpp"
 
 #include "cmtm/core/error.hpp"
-#include "cmtm/derivatives/cmtm_derivatives.hpp"
 
 namespace cmtm {
 namespace {
@@ -111,18 +110,6 @@ double addRegressorSeeds(const Model& model, const CmtmData& data, const Eigen::
     seeds.g_a[j] += ga;
   }
   return h;
-}
-
-void linkSeedGradientByJacobians(const Model& model, const CmtmData& data, const CostSeeds& seeds,
-                                 Eigen::Ref<Eigen::MatrixXd> link_jacobian, Eigen::Ref<VectorXd> gradient) {
-  gradient.setZero();
-  Vector18d g;
-  for (int j = 0; j < model.numLinks(); ++j) {
-    g << seeds.g_x[j], seeds.g_v[j], seeds.g_a[j];
-    if (g.isZero(0.0)) continue;
-    linkJacobian(model, data, Frame{"", j, Pose3d::identity()}, link_jacobian);
-    gradient.noalias() += link_jacobian.transpose() * g;
-  }
 }
 
 }  // namespace cmtm

@@ -67,7 +67,6 @@ void SplineTrajectory::accumulateGradient(double t, const VectorXd& g, Eigen::Ma
         (B[k] * g.head(n_) + dB[k] * g.segment(n_, n_) + ddB[k] * g.tail(n_)).transpose();
 }
 
-const char* toString(GradientRoute route) { return route == GradientRoute::Dgc ? "dgc" : "jacobian"; }
 
 TrajectoryWorkspace::TrajectoryWorkspace(const Model& model)
     : cmtm(model), dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}

@@ -8,6 +8,10 @@
 
 namespace cmtm {
 
+// The two routes to a gradient everywhere they are compared: DGC, or CMTM Jacobians times partials.
+enum class GradientRoute { Dgc, Jacobian };
+const char* toString(GradientRoute route);
+
 // The data of the route: the seeds it reads, Jacobian buffers sized once (so repeated calls do not allocate) and
 // the gradient. The CMTM pass it reads lives in a CmtmData the caller holds.
 struct JacobianRouteData {

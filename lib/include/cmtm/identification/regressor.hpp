@@ -2,7 +2,7 @@
 // (paper §6.4; Ayusawa, Venture & Nakamura, IJRR 2014; docs/theory.md §10). The external wrench of the whole robot
 // is linear in the ten inertial parameters of every link, f_w = Y_B(q, dq, ddq) phi, and needs no joint torque.
 // Also: the DGC seeds of a scalar <W, Y_B> (W fixed), which make the gradient of any function of Y_B cost one DGC
-// pass per sample, and the same contraction by the Jacobian route (CMTM link Jacobians), for the comparison.
+// pass per sample (dgcGradientFromSeeds), or, through the same seeds, CMTM link Jacobians (jacobianRouteFromSeeds).
 #pragma once
 
 #include <Eigen/Core>
@@ -40,11 +40,5 @@ void baseRegressor(const Model& model, const RneaData<double>& data, Eigen::Ref<
 // g^x = sum_p bar(f_p) b_p - [g_j x]^T g^a. Uses data.oXi (light pass). Returns h. No allocation.
 double addRegressorSeeds(const Model& model, const CmtmData& data, const Eigen::Ref<const Eigen::MatrixXd>& W,
                          CostSeeds& seeds);
-
-// The "without DGC" route for link-jet seeds such as those of addRegressorSeeds: the gradient
-// sum_j [g^x_j; g^v_j; g^a_j]^T J_j with J_j the 18 x 3 nv link Jacobian of link j (linkJacobian, §5.1). Uses data after
-// computeCmtmDerivatives and seeds.g_x, g_v, g_a; `link_jacobian` is 18 x 3 nv scratch. Fills gradient (3 nv).
-void linkSeedGradientByJacobians(const Model& model, const CmtmData& data, const CostSeeds& seeds,
-                                 Eigen::Ref<Eigen::MatrixXd> link_jacobian, Eigen::Ref<VectorXd> gradient);
 
 }  // namespace cmtm

@@ -37,9 +37,6 @@ class SplineTrajectory {
   double h_;
 };
 
-enum class GradientRoute { Dgc, Jacobian };
-const char* toString(GradientRoute route);
-
 // Buffers of a trajectory evaluation: the CMTM pass of the current sample (shared by both routes), each route's
 // own data, and the sampled state.
 struct TrajectoryWorkspace {

@@ -1,0 +1,44 @@
+// The identifiable (base) parameters of the base-link regressor and the condition number of the reduced regressor
+// stacked over a trajectory's samples, with its gradient (paper §6.4; docs/theory.md §10).
+//
+// Reduction, once per model: Y_B stacked over random states, every column scaled by the inverse of its RMS value
+// (so that kilograms, kg m and kg m^2 compare), then a column-pivoted QR: the first r pivots are the independent
+// columns; the other columns are combinations of them, Y_2 = Y_1 beta, so Y_B phi = Y_1 (phi_1 + beta phi_2) and the
+// base parameters are phi_B = K phi = phi_1 + beta phi_2. The reduced regressor is Ybar = Y_1 diag(scale) (6 x r),
+// with Ybar (diag(scale)^-1 phi_B) = Y_B phi; columns, scale and K stay fixed during an optimization.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "cmtm/multibody/model.hpp"
+
+namespace cmtm {
+
+struct BaseParameters {
+  std::vector<int> columns;     // the r independent columns of Y_B (indices into the 10 N parameters), pivot order
+  VectorXd scale;               // r column scales: 1 / RMS of the column over the reduction's random states
+  Eigen::MatrixXd combination;  // K (r x 10 N): phi_B = K phi
+  int rank() const { return static_cast<int>(columns.size()); }
+};
+
+// Reduction from Y_B at `states` random states of `model` (seed `seed`); a column is independent when its pivot
+// exceeds `tolerance` times the largest (relative to the scaled columns).
+BaseParameters computeBaseParameters(const Model& model, int states = 60, std::uint64_t seed = 1, double tolerance = 1e-8);
+
+// Ybar = Y_B(:, columns) diag(scale): 6 x r from 6 x 10 N (also for several samples stacked: 6K rows).
+void reducedRegressor(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::Ref<Eigen::MatrixXd> Ybar);
+
+// d kappa / d Ybar (rows x r) carried back to Y_B's 10 N columns: column columns[i] gets scale[i] times column i,
+// the others zero (d kappa / d Y = d kappa / d Ybar P^T with P = E_1 diag(scale)).
+void expandReducedGradient(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& dYbar,
+                           Eigen::Ref<Eigen::MatrixXd> dY);
+
+// kappa = sigma_1 / sigma_r of a tall matrix A (rows >= cols), and, if `gradient` is not null, d kappa / d A =
+// (u_1 v_1^T - kappa u_r v_r^T) / sigma_r (simple extreme singular values; docs/theory.md §10). Also returns the
+// singular values if asked (for reports: near-ties of sigma_r make the gradient jump).
+double conditionNumber(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::MatrixXd* gradient = nullptr,
+                       VectorXd* singular_values = nullptr);
+
+}  // namespace cmtm

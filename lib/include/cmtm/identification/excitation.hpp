@@ -1,0 +1,35 @@
+// The excitation criterion of an identification trajectory (paper §6.4; docs/theory.md §10): the condition number
+// of the reduced base-link regressor stacked over the trajectory's samples, kappa = cond([Ybar(xi_1); ...; Ybar(xi_K)]),
+// and its gradient w.r.t. every sample's (q, dq, ddq). One SVD per evaluation, then per sample the weight
+// W_k = (d kappa / d Y)_k (6 x 10 N), which is a link-jet seed: one DGC pass per sample (GradientRoute::Dgc), or the
+// contraction with CMTM link Jacobians (GradientRoute::Jacobian, the paper's "without DGC").
+#pragma once
+
+#include <vector>
+
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/identification/base_parameters.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
+
+namespace cmtm {
+
+// Buffers of one evaluation over K samples, sized by the constructor (no allocation in excitationConditionNumber but
+// the SVD's own workspace).
+struct ExcitationData {
+  ExcitationData(const Model& model, const BaseParameters& base, int samples);
+  CmtmData cmtm;             // the CMTM pass of the sample being processed
+  DgcData dgc;               // its DGC passes (GradientRoute::Dgc)
+  JacobianRouteData route;   // or its Jacobian route (GradientRoute::Jacobian)
+  Eigen::MatrixXd Y;         // 6 K x 10 N: Y_B of every sample, stacked
+  Eigen::MatrixXd Ybar;      // 6 K x r: the reduced regressor
+  Eigen::MatrixXd dYbar;     // 6 K x r: d kappa / d Ybar
+  Eigen::MatrixXd W;         // 6 x 10 N: d kappa / d Y_B of one sample
+  VectorXd singular_values;  // of Ybar, descending
+};
+
+// kappa of the reduced regressor over `states`; if `gradients` is not null (3 nv x K, checked), its column k is
+// d kappa / d xi_k.
+double excitationConditionNumber(const Model& model, const BaseParameters& base, const std::vector<State>& states,
+                                 GradientRoute route, ExcitationData& data, Eigen::MatrixXd* gradients = nullptr);
+
+}  // namespace cmtm

@@ -1,0 +1,152 @@
+// Base parameters and the excitation criterion (docs/theory.md §10): the reduction keeps Y_B phi, a free rigid body
+// has all ten parameters identifiable, the condition-number gradient of a matrix is its FD, and the gradient of
+// kappa over a trajectory's samples by DGC matches central FD of the reference regressor and the Jacobian route.
+#include <gtest/gtest.h>
+
+#include "cmtm/core/random.hpp"
+#include "cmtm/identification/excitation.hpp"
+#include "cmtm/identification/regressor.hpp"
+#include "cmtm/io/model_source.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+
+namespace {
+
+Model floating(const std::string& spec) {
+  ModelOptions o;
+  o.floating_base = true;
+  return loadModel(spec, o);
+}
+
+// kappa from the reference RNEA's kinematics, sample `k` perturbed: the independent side of the FD check.
+double referenceKappa(const Model& model, const BaseParameters& base, const std::vector<State>& states, int k,
+                      const VectorXd& delta, const VectorXd& dq, const VectorXd& ddq) {
+  const int K = static_cast<int>(states.size());
+  RneaData<double> rnea(model);
+  Eigen::MatrixXd Y(6 * K, 10 * model.numLinks()), Ybar(6 * K, base.rank());
+  for (int i = 0; i < K; ++i) {
+    const State& s = states[static_cast<size_t>(i)];
+    if (i == k)
+      referenceInverseDynamics<double>(model, s.q, dq, ddq, delta, rnea);
+    else
+      referenceInverseDynamics<double>(model, s.q, s.dq, s.ddq, VectorXd(), rnea);
+    baseRegressor(model, rnea, Y.middleRows(6 * i, 6));
+  }
+  reducedRegressor(base, Y, Ybar);
+  return conditionNumber(Ybar);
+}
+
+}  // namespace
+
+TEST(BaseParameters, AFreeRigidBodyHasAllTen) {
+  ModelBuilder b("body");
+  LinkSpec body;
+  body.name = "body";
+  body.type = JointType::Free;
+  body.param = Parameterization::Tangent;
+  body.inertia.mass = 3.0;
+  body.inertia.com = Vector3d(0.1, 0.05, -0.02);
+  body.inertia.inertia_com << 0.2, 0.01, 0, 0.01, 0.3, 0.02, 0, 0.02, 0.25;
+  b.addLink(body);
+  const Model model = std::move(b).build();
+  const BaseParameters base = computeBaseParameters(model);
+  EXPECT_EQ(base.rank(), 10);
+  // Every parameter is its own base parameter: K is a permutation of the identity.
+  EXPECT_LE((base.combination * base.combination.transpose() - Eigen::MatrixXd::Identity(10, 10)).norm(), 1e-12);
+}
+
+TEST(BaseParameters, AFixedBaseLinkKeepsOnlyWhatGravityShows) {
+  // One link welded to the world: only its weight acts, F = -m g and n = (c x (-m g)): m and the two horizontal
+  // components of m c (gravity along z) are identifiable, the vertical one and the inertia are not.
+  const Model model = loadModel("serial:1");
+  ModelBuilder b("welded");
+  LinkSpec link;
+  link.name = "welded";
+  link.inertia = model.link(0).inertia;
+  b.addLink(link);
+  EXPECT_EQ(computeBaseParameters(std::move(b).build()).rank(), 3);
+}
+
+TEST(BaseParameters, ReductionKeepsTheWrenchAtNewStates) {
+  for (const char* spec : {"serial:5", "tree:8", "humanoid:tangent", "spherical:3"}) {
+    const Model model = spec == std::string("humanoid:tangent") ? loadModel(spec) : floating(spec);
+    const BaseParameters base = computeBaseParameters(model);
+    ASSERT_GT(base.rank(), 0) << spec;
+    const VectorXd phi = modelInertialParameters(model);
+    const VectorXd theta = base.scale.cwiseInverse().asDiagonal() * (base.combination * phi);  // Ybar theta = Y phi
+    CmtmData data(model);
+    Eigen::MatrixXd Y(6, 10 * model.numLinks()), Ybar(6, base.rank());
+    for (std::uint64_t seed = 1000; seed < 1005; ++seed) {
+      computeCmtmDynamics(model, randomState(model, seed), data);
+      baseRegressor(model, data, Y);
+      reducedRegressor(base, Y, Ybar);
+      EXPECT_LE(test::relativeError(Ybar * theta, Y * phi), 1e-9) << spec << " seed " << seed;
+      EXPECT_LE(test::relativeError(Y * phi, data.fw), 1e-10) << spec;
+    }
+    // The reduced regressor is well conditioned on new random states: the reduction kept independent columns only.
+    const int K = 60;
+    std::vector<State> states;
+    for (int k = 0; k < K; ++k) states.push_back(randomState(model, 5000 + static_cast<std::uint64_t>(k)));
+    ExcitationData ex(model, base, K);
+    const double kappa = excitationConditionNumber(model, base, states, GradientRoute::Dgc, ex);
+    EXPECT_LT(kappa, 1e6) << spec << " rank " << base.rank();
+  }
+}
+
+TEST(ConditionNumber, GradientIsTheFiniteDifference) {
+  Rng rng(3);
+  Eigen::MatrixXd A(12, 5);
+  for (int c = 0; c < 5; ++c)
+    for (int r = 0; r < 12; ++r) A(r, c) = rng.uniform(-1, 1);
+  Eigen::MatrixXd grad;
+  const double kappa = conditionNumber(A, &grad);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
+  EXPECT_NEAR(kappa, svd.singularValues()[0] / svd.singularValues()[4], 1e-12 * kappa);
+  Eigen::MatrixXd fd(12, 5);
+  const double h = 1e-6;
+  for (int c = 0; c < 5; ++c)
+    for (int r = 0; r < 12; ++r) {
+      Eigen::MatrixXd P = A, M = A;
+      P(r, c) += h;
+      M(r, c) -= h;
+      fd(r, c) = (conditionNumber(P) - conditionNumber(M)) / (2 * h);
+    }
+  EXPECT_LE(test::relativeError(grad, fd), 1e-7);
+}
+
+TEST(Excitation, GradientMatchesFiniteDifferencesAndTheJacobianRoute) {
+  for (const char* spec : {"serial:3", "spherical:2:tangent"}) {
+    const Model model = floating(spec);
+    const int nv = model.nv();
+    const BaseParameters base = computeBaseParameters(model);
+    const int K = (base.rank() + 5) / 6 + 3;  // 6 K rows > r: a tall stacked regressor
+    std::vector<State> states;
+    for (int k = 0; k < K; ++k) states.push_back(randomState(model, 77 + static_cast<std::uint64_t>(k)));
+    ExcitationData ex(model, base, K);
+    Eigen::MatrixXd by_dgc(3 * nv, K), by_jacobians(3 * nv, K);
+    const double kappa = excitationConditionNumber(model, base, states, GradientRoute::Dgc, ex, &by_dgc);
+    const double kappa_j = excitationConditionNumber(model, base, states, GradientRoute::Jacobian, ex, &by_jacobians);
+    EXPECT_DOUBLE_EQ(kappa, kappa_j);
+    EXPECT_NEAR(kappa, referenceKappa(model, base, states, -1, VectorXd(), VectorXd(), VectorXd()), 1e-9 * kappa);
+    Eigen::MatrixXd fd(3 * nv, K);
+    const double step = 1e-6;
+    VectorXd delta(nv), dq, ddq;
+    for (int k = 0; k < K; ++k)
+      for (int c = 0; c < 3 * nv; ++c) {
+        const int part = c / nv, i = c % nv;
+        double value[2];
+        for (int side = 0; side < 2; ++side) {
+          const State& s = states[static_cast<size_t>(k)];
+          delta.setZero();
+          dq = s.dq;
+          ddq = s.ddq;
+          (part == 0 ? delta : part == 1 ? dq : ddq)[i] += side == 0 ? step : -step;
+          value[side] = referenceKappa(model, base, states, k, delta, dq, ddq);
+        }
+        fd(c, k) = (value[0] - value[1]) / (2 * step);
+      }
+    EXPECT_LE(test::relativeError(by_dgc, fd) , 1e-6) << spec << " kappa " << kappa;
+    EXPECT_LE(test::relativeError(by_dgc, by_jacobians), 1e-10) << spec;
+  }
+}
