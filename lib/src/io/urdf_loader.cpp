@@ -135,6 +135,26 @@ struct Builder {
   }
 };
 
+// The offset of the first byte that breaks UTF-8 (a stray continuation byte, a truncated or overlong sequence, a
+// NUL), or npos. tinyxml trusts a lead byte's length: a 4-byte lead at the end of the text made it read past the
+// end of the buffer (found by fuzz_urdf; fixtures/fuzz/fuzz_urdf/).
+size_t firstInvalidUtf8(const std::string& text) {
+  const auto* s = reinterpret_cast<const unsigned char*>(text.data());
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = s[i];
+    if (c == 0) return i;
+    size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (len == 0 || (len == 2 && c < 0xC2) || (len == 4 && c > 0xF4) || i + len > n) return i;
+    for (size_t k = 1; k < len; ++k)
+      if ((s[i + k] >> 6) != 0x2) return i;
+    if (len == 3 && ((c == 0xE0 && s[i + 1] < 0xA0) || (c == 0xED && s[i + 1] >= 0xA0))) return i;  // overlong, surrogate
+    if (len == 4 && ((c == 0xF0 && s[i + 1] < 0x90) || (c == 0xF4 && s[i + 1] >= 0x90))) return i;  // overlong, > U+10FFFF
+    i += len;
+  }
+  return std::string::npos;
+}
+
 // The deepest element nesting of an XML text, scanned without building it: comments, CDATA, processing
 // instructions and declarations are skipped, quoted attribute values may contain '>'. tinyxml parses elements
 // recursively and overflows the stack on a few ten thousand nested elements; a URDF needs fewer than ten.
@@ -180,6 +200,9 @@ size_t xmlNestingDepth(const std::string& xml) {
 
 Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOptions& options,
                 std::vector<std::string>* warnings) {
+  if (const size_t at = firstInvalidUtf8(xml); at != std::string::npos)
+    throw Error(source + ": invalid URDF: not UTF-8 text (byte " + std::to_string(at) + " is " +
+                (xml[at] == '\0' ? std::string("a NUL") : "not part of a valid UTF-8 sequence") + ")");
   constexpr size_t kMaxXmlDepth = 100;
   if (const size_t depth = xmlNestingDepth(xml); depth > kMaxXmlDepth)
     throw Error(source + ": invalid URDF: elements nested " + std::to_string(depth) + " deep (at most " +
