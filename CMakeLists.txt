@@ -31,6 +31,7 @@ endif()
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 # urdfdom's config rejects a version argument: ask without one.
 find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)

@@ -46,11 +46,12 @@ for h in fuzz_urdf fuzz_model_json fuzz_state fuzz_cost fuzz_scenario fuzz_gener
   corpus="$WORK/corpus/$h"
   artifacts="$WORK/artifacts/$h"
   mkdir -p "$corpus" "$artifacts"
+  started=$(date +%s)
   "$bin" -max_total_time="$SECONDS_EACH" -timeout=20 -rss_limit_mb=4096 -max_len=16384 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "$corpus" "$seeds" >"$WORK/$h.fuzz.log" 2>&1
   rc=$?
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$WORK/$h.fuzz.log" | grep -o '[0-9]*$')
-  echo "fuzz: $h: ${runs:-?} executions in $SECONDS_EACH s, corpus $(ls "$corpus" | wc -l) inputs, exit $rc"
+  echo "fuzz: $h: ${runs:-?} executions in $(( $(date +%s) - started )) s (budget $SECONDS_EACH s), corpus $(ls "$corpus" | wc -l) inputs, exit $rc"
   if [ "$rc" -ne 0 ] || [ -n "$(ls -A "$artifacts")" ]; then
     mkdir -p "$regressions"
     cp "$artifacts"/* "$regressions"/ 2>/dev/null

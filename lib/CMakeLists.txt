@@ -19,6 +19,7 @@ cmtm_library(cmtm_core
   src/core/error.cpp
   src/core/parse.cpp
   src/core/random.cpp
+  src/core/thread_pool.cpp
   src/core/version.cpp
   src/spatial/so3.cpp
   src/spatial/cmtm_algebra.cpp
@@ -36,10 +37,11 @@ cmtm_library(cmtm_core
   src/identification/regressor.cpp
   src/identification/base_parameters.cpp
   src/identification/excitation.cpp
+  src/identification/least_squares.cpp
 )
 add_dependencies(cmtm_core cmtm_git_revision)
 target_include_directories(cmtm_core PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
-target_link_libraries(cmtm_core PUBLIC Eigen3::Eigen)
+target_link_libraries(cmtm_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 cmtm_library(cmtm_io
   src/io/json_read.cpp
@@ -67,6 +69,9 @@ cmtm_library(cmtm_motion
   src/motion/motion_problem.cpp
   src/motion/motion_optimizer.cpp
   src/motion/inverse_kinematics.cpp
+  src/motion/identification_scenario.cpp
+  src/motion/identification_problem.cpp
+  src/motion/identification_optimizer.cpp
 )
 target_link_libraries(cmtm_motion PUBLIC cmtm_core cmtm_io PRIVATE Ceres::ceres)
 

@@ -60,6 +60,17 @@ struct OptimizeOptions {
   bool quiet = false;
 };
 
+// cmtm-bench identify: the §6.4 excitation trajectory for inertial-parameter identification.
+struct IdentifyOptions {
+  std::string scenario;
+  std::string gradient = "dgc";
+  int max_iterations = -1;
+  int threads = 0;  // 0: one per core
+  std::string out;
+  bool compare = false;
+  bool quiet = false;
+};
+
 // cmtm-bench report: validation of every model, the scaling figures, the robots table, report.md.
 struct ReportOptions {
   std::string out = "results/latest";
@@ -101,6 +112,7 @@ int runEval(const EvalOptions& options);
 int runGrad(const GradOptions& options);
 int runInfo(const InfoOptions& options);
 int runOptimize(const OptimizeOptions& options);
+int runIdentify(const IdentifyOptions& options);
 int runReport(const ReportOptions& options);
 int runRobots(const RobotsOptions& options);
 int runScale(const ScaleOptions& options);
@@ -116,6 +128,7 @@ void registerReportCommand(CLI::App& app, int& exit_code);
 void registerCheckCommand(CLI::App& app, int& exit_code);
 void registerRobotsCommand(CLI::App& app, int& exit_code);
 void registerOptimizeCommand(CLI::App& app, int& exit_code);
+void registerIdentifyCommand(CLI::App& app, int& exit_code);
 // Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
                     VectorXd& gradient, double fd_step = 1e-6);

@@ -12,6 +12,7 @@
 #include "cmtm/core/error.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
 #include "commands/commands.hpp"
+#include "commands/motion_common.hpp"
 #include "output/exit_codes.hpp"
 #include "output/json_matrix.hpp"
 #include "output/output_file.hpp"
@@ -20,21 +21,6 @@
 namespace cmtm::cli {
 namespace {
 
-
-GradientRoute parseRoute(const std::string& s) {
-  if (s == "dgc") return GradientRoute::Dgc;
-  if (s == "jacobian") return GradientRoute::Jacobian;
-  throw Error("--gradient: unknown route '" + s + "' (expected dgc or jacobian)");
-}
-
-// Coordinate labels: "joint1.x" (rotation-vector component) for spherical joints, the joint name for 1-DOF ones.
-std::vector<std::string> coordinateLabels(const Model& m) {
-  std::vector<std::string> out;
-  const char* axes[] = {"x", "y", "z", "rx", "ry", "rz"};
-  for (const Link& L : m.links())
-    for (int k = 0; k < L.nv; ++k) out.push_back(L.nv == 1 ? L.joint_name : L.joint_name + "." + axes[k]);
-  return out;
-}
 
 struct Run {
   GradientRoute route;

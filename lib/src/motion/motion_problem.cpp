@@ -69,26 +69,11 @@ VectorXd MotionProblem::initialGuess() const {
   return x;
 }
 
-double MotionProblem::smoothness(const Eigen::MatrixXd& c, Eigen::MatrixXd* gradient) const {
-  const double h = spline_.horizon() / (K_ - 3), scale = w_.smoothness / (h * h * h);
-  double total = 0.0;
-  for (int k = 1; k + 1 < K_; ++k) {
-    const auto d = c.row(k + 1) - 2 * c.row(k) + c.row(k - 1);  // an expression: no temporary vector
-    total += 0.5 * scale * d.squaredNorm();
-    if (gradient) {
-      gradient->row(k + 1) += scale * d;
-      gradient->row(k) -= 2 * scale * d;
-      gradient->row(k - 1) += scale * d;
-    }
-  }
-  return total;
-}
-
 double MotionProblem::evaluate(const double* x, double* gradient, GradientRoute route) {
   fillControlPoints(x, control_);
   Eigen::MatrixXd* G = gradient ? &gradient_ : nullptr;
   double total = trajectoryCost(s_.model, spline_, control_, times_, *this, route, ws_, G);
-  total += smoothness(control_, G);
+  total += splineSmoothness(control_, spline_.horizon() / (K_ - 3), w_.smoothness, G);
   if (gradient) {
     Eigen::Map<Eigen::MatrixXd> out(gradient, n_, free_rows_);  // column r = free row r
     out = gradient_.middleRows(3, free_rows_).transpose();

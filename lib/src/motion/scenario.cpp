@@ -106,7 +106,9 @@ void readPenalty(const json& j, const std::string& path, PenaltySettings& p) {
   get("via_margin", p.via_margin, true);
 }
 
-void readOptimizer(const json& j, const std::string& path, OptimizerSettings& o) {
+}  // namespace
+
+void optimizerSettingsFromJson(const json& j, const std::string& path, OptimizerSettings& o) {
   jr::checkKeys(j, path, {"max_iterations", "iterations_per_round", "penalty_rounds", "geometry_first", "penalty_growth", "function_tolerance",
                           "gradient_tolerance"});
   if (j.contains("max_iterations"))
@@ -123,21 +125,25 @@ void readOptimizer(const json& j, const std::string& path, OptimizerSettings& o)
   if (j.contains("gradient_tolerance")) o.gradient_tolerance = positive(j, "gradient_tolerance", path);
 }
 
-}  // namespace
+Model loadScenarioModel(const std::string& model_spec, const std::string& base_directory) {
+  std::string spec = model_spec;
+  const std::string ext = std::filesystem::path(spec).extension().string();
+  const bool file = ext == ".urdf" || ext == ".xml" || ext == ".json";  // else a generator name ("humanoid")
+  if (file && std::filesystem::path(spec).is_relative())
+    spec = (std::filesystem::path(base_directory) / spec).string();
+  try {
+    return loadModel(spec);
+  } catch (const Error& e) {
+    rethrowWithContext("model", e);
+  }
+}
 
 namespace {
 
 // The robot, relative to the scenario file unless it is a generator name ("spherical:5"), and its end effector.
 void readRobot(const json& j, const std::string& base_directory, Scenario& s) {
   s.model_spec = jr::string(jr::require(j, "model", "scenario"), "model");
-  std::string spec = s.model_spec;
-  if (spec.find(':') == std::string::npos && std::filesystem::path(spec).is_relative())
-    spec = (std::filesystem::path(base_directory) / spec).string();
-  try {
-    s.model = loadModel(spec);
-  } catch (const Error& e) {
-    rethrowWithContext("model", e);
-  }
+  s.model = loadScenarioModel(s.model_spec, base_directory);
   if (s.model.nq() != s.model.nv())
     throw Error("model: '" + s.model.name() + "' has quaternion joints; trajectories spline rotation vectors (coordinates)");
   const std::string ee = jr::string(jr::require(j, "end_effector", "scenario"), "end_effector");
@@ -261,7 +267,7 @@ Scenario scenarioFromJson(const json& j, const std::string& source, const std::s
     readGeometry(j, s);
     if (j.contains("initial_guess")) readInitialGuess(j.at("initial_guess"), s);
     if (j.contains("penalty")) readPenalty(j.at("penalty"), "penalty", s.penalty);
-    if (j.contains("optimizer")) readOptimizer(j.at("optimizer"), "optimizer", s.optimizer);
+    if (j.contains("optimizer")) optimizerSettingsFromJson(j.at("optimizer"), "optimizer", s.optimizer);
     return s;
   } catch (const Error& e) {
     rethrowWithContext(source, e);

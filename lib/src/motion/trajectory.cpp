@@ -71,6 +71,21 @@ void SplineTrajectory::accumulateGradient(double t, const VectorXd& g, Eigen::Ma
 TrajectoryWorkspace::TrajectoryWorkspace(const Model& model)
     : cmtm(model), dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
 
+double splineSmoothness(const Eigen::MatrixXd& c, double knot_spacing, double weight, Eigen::MatrixXd* gradient) {
+  const double scale = weight / (knot_spacing * knot_spacing * knot_spacing);
+  double total = 0.0;
+  for (int k = 1; k + 1 < c.rows(); ++k) {
+    const auto d = c.row(k + 1) - 2 * c.row(k) + c.row(k - 1);  // an expression: no temporary vector
+    total += 0.5 * scale * d.squaredNorm();
+    if (gradient) {
+      gradient->row(k + 1) += scale * d;
+      gradient->row(k) -= 2 * scale * d;
+      gradient->row(k - 1) += scale * d;
+    }
+  }
+  return total;
+}
+
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
                       TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {

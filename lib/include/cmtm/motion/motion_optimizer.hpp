@@ -23,17 +23,21 @@ struct MotionOptimizerOptions {
   std::function<void(int round, const ConstraintReport&)> on_round;  // after each round (optional)
 };
 
-struct MotionOptimizerResult {
+// What every penalty-round optimization reports (this one and identification_optimizer.hpp's).
+struct OptimizerStats {
   VectorXd x;
   int iterations = 0, rounds = 0;
   double initial_cost = 0.0, final_cost = 0.0;
   double total_seconds = 0.0;
   double gradient_seconds = 0.0;  // inside evaluations that computed a gradient
   double cost_seconds = 0.0;      // inside evaluations of the cost alone (line search)
-  double geometry_seconds = 0.0;  // of both, in the clearance terms (shared by the two gradient routes)
   int gradient_evaluations = 0, cost_evaluations = 0;
   std::vector<std::string> ceres_reports;  // Ceres' BriefReport of each round
   std::vector<IterationLog> log;
+};
+
+struct MotionOptimizerResult : OptimizerStats {
+  double geometry_seconds = 0.0;  // of the evaluations, in the clearance terms (shared by the two gradient routes)
   ConstraintReport constraints;
   PenaltySettings final_weights;
 };

@@ -68,7 +68,6 @@ class MotionProblem : private SampleCost {
  private:
   double evaluate(int index, double t, const State& state, const CmtmData& ws, CostSeeds& seeds) override;
   void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
-  double smoothness(const Eigen::MatrixXd& control, Eigen::MatrixXd* gradient) const;
   double minDistance(const CmtmData& ws) const;
 
   const Scenario& s_;

@@ -82,6 +82,11 @@ struct Scenario {
 Scenario scenarioFromJson(const nlohmann::json& j, const std::string& source, const std::string& base_directory);
 Scenario loadScenario(const std::string& file);
 
+// Pieces shared with the identification scenario (identification_scenario.hpp): the "optimizer" object, and a
+// model name resolved against the scenario's directory unless it is a generator name. Errors name `path`.
+void optimizerSettingsFromJson(const nlohmann::json& j, const std::string& path, OptimizerSettings& settings);
+Model loadScenarioModel(const std::string& spec, const std::string& base_directory);
+
 // Resolved geometry (obstacles, link capsules) and constraints, for outputs and plots.
 nlohmann::json scenarioGeometryJson(const Scenario& scenario);
 

@@ -37,6 +37,10 @@ class SplineTrajectory {
   double h_;
 };
 
+// 1/2 w sum_k |c_{k+1} - 2 c_k + c_{k-1}|^2 / h^3 over the control points (about 1/2 w int |ddq|^2 dt); adds its
+// gradient (K x n) to `gradient` unless null.
+double splineSmoothness(const Eigen::MatrixXd& control, double knot_spacing, double weight, Eigen::MatrixXd* gradient);
+
 // Buffers of a trajectory evaluation: the CMTM pass of the current sample (shared by both routes), each route's
 // own data, and the sampled state.
 struct TrajectoryWorkspace {

@@ -1,0 +1,253 @@
+// cmtm-bench identify: the excitation trajectory of paper §6.4 (humanoid inertial-parameter identification on one
+// foot): L-BFGS on log kappa of the base-link regressor with DGC gradients (or the Jacobian route) under balance
+// penalties, then the checks an identification engineer would make: the constraints on a 4x finer grid with the
+// reference RNEA, a synthetic identification along the initial and the optimized motion, and the thread speed-up.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include <fmt/core.h>
+#include <glog/logging.h>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/identification/least_squares.hpp"
+#include "cmtm/motion/identification_optimizer.hpp"
+#include "commands/commands.hpp"
+#include "commands/motion_common.hpp"
+#include "options/validators.hpp"
+#include "output/build_info.hpp"
+#include "output/exit_codes.hpp"
+#include "output/output_file.hpp"
+
+namespace cmtm::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Run {
+  GradientRoute route;
+  IdentificationResult result;
+  std::vector<double> kappa;  // per logged iteration
+};
+
+Run runOnce(const IdentificationScenario& s, GradientRoute route, const VectorXd& x0, const IdentifyOptions& o) {
+  IdentificationProblem problem(s, o.threads);
+  Run run{route, {}, {}};
+  IdentificationOptimizerOptions opt;
+  opt.route = route;
+  opt.max_iterations = o.max_iterations;
+  opt.on_iteration = [&](const IterationLog& l) {
+    run.kappa.push_back(problem.lastKappa());
+    if (!o.quiet && (l.iteration % 10 == 0))
+      fmt::print("[{}] round {} iteration {:4d}  cost {:12.6g}  kappa {:10.4g}  |g| {:9.3g}  {:7.1f} s\n",
+                 toString(route), l.round + 1, l.iteration, l.cost, problem.lastKappa(), l.gradient_norm, l.time);
+  };
+  opt.on_round = [&](int round, const IdentificationReport& c) {
+    if (!o.quiet)
+      fmt::print("[{}] after round {}: kappa {:.4g}, foot {:.2e} m / {:.2e} rad, ZMP margin {:.4f} m, friction margin "
+                 "{:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g}/{:.3g}: {}\n",
+                 toString(route), round + 1, c.kappa, c.foot_position_error, c.foot_rotation_error, c.zmp_margin,
+                 c.friction_margin, c.normal_force_margin, c.swing_clearance, c.joint_limit_excess, c.velocity_excess,
+                 c.feasible() ? "feasible" : "not yet");
+  };
+  run.result = optimizeIdentification(problem, x0, opt);
+  return run;
+}
+
+nlohmann::json reportJson(const IdentificationReport& c) {
+  return {{"kappa", c.kappa},
+          {"grid_points", c.grid},
+          {"foot_position_error_m", c.foot_position_error},
+          {"foot_rotation_error_rad", c.foot_rotation_error},
+          {"zmp_margin_m", c.zmp_margin},
+          {"friction_margin_N", c.friction_margin},
+          {"normal_force_margin_N", c.normal_force_margin},
+          {"swing_clearance_room_m", c.swing_clearance},
+          {"joint_limit_excess", c.joint_limit_excess},
+          {"velocity_limit_excess", c.velocity_excess},
+          {"feasible", c.feasible()}};
+}
+
+nlohmann::json runJson(const Run& r) {
+  const IdentificationResult& x = r.result;
+  return {{"gradient", toString(r.route)},
+          {"iterations", x.iterations},
+          {"rounds", x.rounds},
+          {"cost", {x.initial_cost, x.final_cost}},
+          {"kappa", {x.initial.kappa, x.constraints.kappa}},
+          {"total_seconds", x.total_seconds},
+          {"gradient_seconds", x.gradient_seconds},
+          {"gradient_evaluations", x.gradient_evaluations},
+          {"cost_seconds", x.cost_seconds},
+          {"cost_evaluations", x.cost_evaluations},
+          {"ms_per_gradient", 1e3 * x.gradient_seconds / std::max(1, x.gradient_evaluations)},
+          {"ceres", x.ceres_reports}};
+}
+
+std::vector<State> statesAt(const IdentificationProblem& p, const VectorXd& x) {
+  const Eigen::MatrixXd c = p.controlPoints(x.data());
+  const SplineTrajectory spline(p.scenario().model.nv(), p.scenario().control_points,
+                                p.scenario().horizon / (p.scenario().control_points - 3));
+  std::vector<State> out;
+  for (double t : p.sampleTimes()) out.push_back(spline.sample(c, t));
+  return out;
+}
+
+// Median seconds of `reps` gradient evaluations with `threads` workers, and the gradient of the last.
+double timeEvaluations(const IdentificationScenario& s, const VectorXd& x, int threads, int reps, VectorXd& gradient) {
+  IdentificationProblem p(s, threads);
+  gradient.resize(p.numParameters());
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = Clock::now();
+    p.evaluate(x.data(), gradient.data(), GradientRoute::Dgc);
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int runIdentify(const IdentifyOptions& o) {
+  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  const IdentificationScenario s = loadIdentificationScenario(o.scenario);
+  const GradientRoute route = parseRoute(o.gradient);
+  if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
+  IdentificationProblem probe(s, o.threads);
+  const VectorXd x0 = probe.initialGuess();
+  fmt::print("scenario {}: model {} (nv = {}, {} links, {} inertial parameters, {} base parameters), {} samples, "
+             "{} control points x {} coordinates = {} variables, {} thread(s)\n",
+             s.name, s.model.name(), s.model.nv(), s.model.numLinks(), 10 * s.model.numLinks(), s.base.rank(),
+             s.numSamples(), s.control_points, s.model.nv(), probe.numParameters(), probe.threads());
+  std::vector<Run> runs;
+  runs.push_back(runOnce(s, route, x0, o));
+  if (o.compare) runs.push_back(runOnce(s, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, o));
+  const Run& main_run = runs.front();
+  const VectorXd& x = main_run.result.x;
+
+  // Checks on the result: the constraints on a 4x finer grid (reference RNEA); the synthetic identification.
+  const IdentificationReport initial_fine = probe.constraints(x0.data(), 4);
+  const IdentificationReport final_fine = probe.constraints(x.data(), 4);
+  const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, statesAt(probe, x0), 0.01, 1);
+  const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, statesAt(probe, x), 0.01, 1);
+  // Thread speed-up of a gradient evaluation, measured side by side; the gradients must be bitwise equal.
+  VectorXd g1, gN;
+  const int threads = probe.threads();
+  const double t1 = timeEvaluations(s, x, 1, 5, g1), tN = timeEvaluations(s, x, threads, 5, gN);
+  const bool bitwise = g1.size() == gN.size() && std::equal(g1.data(), g1.data() + g1.size(), gN.data());
+
+  fmt::print("\n== {} ({} gradients): {} ==\n", s.name, toString(main_run.route), final_fine.feasible() ? "FEASIBLE" : "NOT FEASIBLE");
+  fmt::print("kappa {:.4g} -> {:.4g} (paper, HRP-4: 124.2), {} iterations in {} round(s), {:.1f} s\n",
+             main_run.result.initial.kappa, final_fine.kappa, main_run.result.iterations, main_run.result.rounds,
+             main_run.result.total_seconds);
+  fmt::print("on a {}-point grid (reference RNEA): foot error {:.2e} m / {:.2e} rad, ZMP margin {:.4f} m, friction "
+             "margin {:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g} / {:.3g}\n",
+             final_fine.grid, final_fine.foot_position_error, final_fine.foot_rotation_error, final_fine.zmp_margin,
+             final_fine.friction_margin, final_fine.normal_force_margin, final_fine.swing_clearance,
+             final_fine.joint_limit_excess, final_fine.velocity_excess);
+  fmt::print("synthetic identification, 1% wrench noise: base-parameter error {:.3g} (initial motion) -> {:.3g} "
+             "(optimized), worst parameter {:.3g} -> {:.3g}\n",
+             id0.relative_error, id1.relative_error, id0.worst_parameter, id1.worst_parameter);
+  fmt::print("threads: one gradient evaluation {:.1f} ms with 1, {:.1f} ms with {} ({:.2f}x), gradients {}\n", 1e3 * t1,
+             1e3 * tN, threads, t1 / tN, bitwise ? "bitwise identical" : "DIFFER");
+
+  nlohmann::json summary{{"scenario", s.name},
+                         {"scenario_file", s.source},
+                         {"description", s.description},
+                         {"model", s.model.name()},
+                         {"nv", s.model.nv()},
+                         {"inertial_parameters", 10 * s.model.numLinks()},
+                         {"base_parameters", s.base.rank()},
+                         {"samples", s.numSamples()},
+                         {"variables", probe.numParameters()},
+                         {"regressor", "base-link (external wrench), log kappa"},
+                         {"run", runJson(main_run)},
+                         {"initial_check", reportJson(initial_fine)},
+                         {"final_check", reportJson(final_fine)},
+                         {"identification",
+                          {{"noise", 0.01},
+                           {"initial", {{"relative_error", id0.relative_error}, {"worst_parameter", id0.worst_parameter}, {"kappa", id0.kappa}}},
+                           {"optimized", {{"relative_error", id1.relative_error}, {"worst_parameter", id1.worst_parameter}, {"kappa", id1.kappa}}}}},
+                         {"threads", {{"count", threads}, {"ms_1", 1e3 * t1}, {"ms_n", 1e3 * tN}, {"speedup", t1 / tN}, {"bitwise_identical", bitwise}}},
+                         {"build", buildInfoJson()}};
+  if (o.compare) {
+    const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
+    const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
+    const auto per = [](const IdentificationResult& r) { return r.gradient_seconds / std::max(1, r.gradient_evaluations); };
+    fmt::print("compare: total {:.1f} s (dgc) vs {:.1f} s (jacobian) = {:.2f}x; per gradient {:.1f} ms vs {:.1f} ms = "
+               "{:.2f}x (paper: 12826 s / 2857 s = 4.5x)\n",
+               dgc.result.total_seconds, jac.result.total_seconds, jac.result.total_seconds / dgc.result.total_seconds,
+               1e3 * per(dgc.result), 1e3 * per(jac.result), per(jac.result) / per(dgc.result));
+    summary["compare"] = {{"dgc", runJson(dgc)},
+                          {"jacobian", runJson(jac)},
+                          {"total_time_ratio_jacobian_over_dgc", jac.result.total_seconds / dgc.result.total_seconds},
+                          {"per_gradient_ratio_jacobian_over_dgc", per(jac.result) / per(dgc.result)}};
+  }
+  if (!o.out.empty()) {
+    OutputBatch files;
+    const std::vector<std::string> labels = coordinateLabels(s.model);
+    const IdentificationTrajectory tr = probe.trajectory(x.data(), 1);
+    std::ostringstream t;
+    t << "t";
+    for (const char* p : {"q", "dq", "ddq"})
+      for (const auto& l : labels) t << "," << p << ":" << l;
+    t << ",Fx,Fy,Fz,nx,ny,nz,zmp_x,zmp_y,stance_x,stance_y,stance_z,swing_x,swing_y,swing_z\n";
+    for (size_t i = 0; i < tr.t.size(); ++i) {
+      const int r = static_cast<int>(i);
+      t << fmt::format("{:.6g}", tr.t[i]);
+      for (const Eigen::MatrixXd* m : {&tr.q, &tr.dq, &tr.ddq, &tr.wrench, &tr.zmp, &tr.stance, &tr.swing})
+        for (int k = 0; k < m->cols(); ++k) t << fmt::format(",{:.10g}", (*m)(r, k));
+      t << "\n";
+    }
+    files.add(o.out + "/trajectory.csv", t.str());
+    std::ostringstream it;
+    it << "gradient,round,iteration,cost,kappa,gradient_norm,time\n";
+    for (const Run& r : runs)
+      for (size_t k = 0; k < r.result.log.size(); ++k) {
+        const IterationLog& l = r.result.log[k];
+        it << fmt::format("{},{},{},{:.10g},{:.8g},{:.6g},{:.6g}\n", toString(r.route), l.round + 1, l.iteration, l.cost,
+                          k < r.kappa.size() ? r.kappa[k] : NAN, l.gradient_norm, l.time);
+      }
+    files.add(o.out + "/iterations.csv", it.str());
+    nlohmann::json geometry{{"stance_centre", {s.stance_pose.p.x(), s.stance_pose.p.y(), s.stance_pose.p.z()}},
+                            {"stance_x_axis", {s.stance_pose.R(0, 0), s.stance_pose.R(1, 0)}},
+                            {"zmp_box", {{"front", s.zmp_front}, {"back", s.zmp_back}, {"lateral", s.zmp_lateral}}},
+                            {"friction", s.friction},
+                            {"min_normal_force", s.min_normal_force},
+                            {"floor", s.floor_height}};
+    summary["geometry"] = geometry;
+    files.add(o.out + "/summary.json", summary.dump(1) + "\n");
+    files.commit();
+  }
+  return final_fine.feasible() && final_fine.kappa < main_run.result.initial.kappa ? kExitSuccess : kExitCheckFailed;
+}
+
+void registerIdentifyCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<IdentifyOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "identify",
+      "Excitation trajectory for inertial-parameter identification (paper §6.4; scenario format "
+      "'cmtm-identification', docs/scenario-format.md): minimizes log kappa of the base-link regressor on one foot "
+      "under balance penalties, then checks the constraints on a 4x finer grid and identifies the base parameters "
+      "from noisy synthetic wrenches. Exit code 0 if the result is feasible and better conditioned than the start, 1 "
+      "if not, 2 on bad input.");
+  cmd->add_option("-s,--scenario", o->scenario, "scenario file, e.g. fixtures/scenarios/humanoid-pe.json")->required()->check(nonEmpty());
+  cmd->add_option("--gradient", o->gradient, "dgc (decomposed gradient, one pass per sample) or jacobian (CMTM link Jacobians)")
+      ->capture_default_str();
+  cmd->add_option("--max-iterations", o->max_iterations, "L-BFGS iterations over all rounds (default: the scenario's)");
+  cmd->add_option("--threads", o->threads, "worker threads of the sample loop (0: one per core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, iterations.csv, summary.json (default: none)")
+      ->check(nonEmpty());
+  cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
+  cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
+  cmd->callback([o, &exit_code] { exit_code = runIdentify(*o); });
+}
+
+}  // namespace cmtm::cli

@@ -1,0 +1,44 @@
+// A fixed pool of worker threads for loops over independent samples (trajectory evaluations, docs/architecture.md).
+// parallelFor(n, body) calls body(i, worker) once for every i in [0, n), worker in [0, size()), and returns when all
+// are done; the caller's thread is worker 0. Indices are split into contiguous blocks, one per worker, so each
+// worker owns its workspace and the work of index i never depends on the thread count: a caller that reduces the
+// per-index results in index order gets bitwise the same answer with 1 or N threads.
+#pragma once
+
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace cmtm {
+
+class ThreadPool {
+ public:
+  // `threads` workers in all (>= 1; the caller's thread counts as one). 0 means std::thread::hardware_concurrency().
+  explicit ThreadPool(int threads = 0);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int size() const { return static_cast<int>(workers_.size()) + 1; }
+  // Runs body(i, worker) for i in [0, n). The first exception thrown by a body is rethrown here (after all stop).
+  void parallelFor(int n, const std::function<void(int index, int worker)>& body);
+
+ private:
+  void work(int worker);
+  void runBlock(int worker);
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
+  const std::function<void(int, int)>* body_ = nullptr;
+  int n_ = 0;
+  long generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+}  // namespace cmtm

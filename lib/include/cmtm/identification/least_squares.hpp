@@ -1,0 +1,26 @@
+// A synthetic identification, to judge an excitation trajectory as an identification engineer would (paper §6.4):
+// "measured" base wrenches from the reference RNEA along the trajectory plus Gaussian noise, the base parameters
+// by least squares on the reduced regressor, and their error against the truth.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cmtm/identification/base_parameters.hpp"
+#include "cmtm/multibody/state.hpp"
+
+namespace cmtm {
+
+struct SyntheticIdentification {
+  VectorXd truth;              // theta = diag(scale)^-1 K phi: the scaled base parameters of the model
+  VectorXd estimate;           // least-squares theta from the noisy wrenches
+  double relative_error = 0;   // |estimate - truth| / |truth|
+  double worst_parameter = 0;  // max_i |estimate_i - truth_i| / max(|truth_i|, 1e-3 |truth|)
+  double kappa = 0;            // of the stacked reduced regressor
+};
+
+// Noise: per wrench axis, Gaussian with standard deviation `noise` times the RMS of that axis over the states.
+SyntheticIdentification syntheticIdentification(const Model& model, const BaseParameters& base,
+                                                const std::vector<State>& states, double noise, std::uint64_t seed);
+
+}  // namespace cmtm

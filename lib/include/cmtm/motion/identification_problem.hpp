@@ -1,0 +1,95 @@
+// The excitation-trajectory problem of an identification scenario (paper §6.4; docs/theory.md §10): decision
+// variables are the interior B-spline control points (the first three and the last three are held at the posture,
+// so the motion starts and ends at rest there), and the cost is
+//   condition   w_k log kappa([Ybar(xi_1); ...; Ybar(xi_K)])            (one SVD, then a link-jet seed per sample)
+//   smoothness  as in §6.3
+//   foot        1/2 w_f sum_t (|p_s - p*|^2 + ||R_s - R*||_F^2)           (stance sole pose equality)
+//   clearance   1/2 w_c sum_t max(0, floor + c + m_c - z_sw)^2            (swing sole above the floor)
+//   zmp         1/2 w_z sum_t (excess of the ZMP over the box shrunk by m_z, per axis)^2
+//   friction    1/2 w_mu sum_t (max(0, |F_x| - mu' F_z)^2 + max(0, |F_y| - mu' F_z)^2 + max(0, F_min - F_z)^2)
+//   limits      1/2 w_q sum_t sum_i (excess of q_i over [lo, hi])^2 + 1/2 w_v (excess of |dq_i| over its limit)^2
+// where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
+// mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route); samples are
+// evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "cmtm/core/thread_pool.hpp"
+#include "cmtm/identification/excitation.hpp"
+#include "cmtm/motion/identification_scenario.hpp"
+#include "cmtm/motion/trajectory.hpp"
+
+namespace cmtm {
+
+// The hard constraints along a trajectory, recomputed with the reference RNEA (not the CMTM pass).
+struct IdentificationReport {
+  double kappa = 0.0;                    // of the optimization samples
+  double foot_position_error = 0.0;      // max |p_s - p*| [m]
+  double foot_rotation_error = 0.0;      // max angle of R*^T R_s [rad]
+  double swing_clearance = 0.0;          // min (z_sw - floor - required clearance) [m]
+  double zmp_margin = 0.0;               // min distance of the ZMP inside its box (negative: outside) [m]
+  double friction_margin = 0.0;          // min (mu F_z - max(|F_x|, |F_y|)) [N]
+  double normal_force_margin = 0.0;      // min (F_z - F_min) [N]
+  double joint_limit_excess = 0.0;       // max excess over the position limits
+  double velocity_excess = 0.0;          // max excess over the velocity limits
+  int grid = 0;                          // time points checked
+  // Tolerances of the equality: 1 mm and 1e-3 rad; every inequality must hold (margins >= 0, excesses 0).
+  bool footOk() const { return foot_position_error <= 1e-3 && foot_rotation_error <= 1e-3; }
+  bool balanceOk() const { return zmp_margin >= 0 && friction_margin >= 0 && normal_force_margin >= 0; }
+  bool limitsOk() const { return joint_limit_excess <= 0 && velocity_excess <= 0 && swing_clearance >= 0; }
+  bool feasible() const { return footOk() && balanceOk() && limitsOk(); }
+};
+
+// The trajectory at times t: coordinates, the contact wrench (world frame) and the ZMP.
+struct IdentificationTrajectory {
+  std::vector<double> t;
+  Eigen::MatrixXd q, dq, ddq;      // times x nv
+  Eigen::MatrixXd wrench;          // times x 6: [F; n about the world origin]
+  Eigen::MatrixXd zmp;             // times x 2
+  Eigen::MatrixXd stance, swing;   // times x 3: sole positions
+};
+
+class IdentificationProblem {
+ public:
+  // `threads`: workers of the sample loop (0: one per core).
+  IdentificationProblem(const IdentificationScenario& scenario, int threads = 0);
+  ~IdentificationProblem();  // out of line: Worker is private to the implementation
+  const IdentificationScenario& scenario() const { return s_; }
+  int numParameters() const { return free_rows_ * n_; }
+  int threads() const { return pool_.size(); }
+  const std::vector<double>& sampleTimes() const { return times_; }
+
+  Eigen::MatrixXd controlPoints(const double* x) const;
+  // The posture everywhere plus smooth random offsets of the joints (amplitude and seed from the scenario).
+  VectorXd initialGuess() const;
+
+  // Cost at x; its gradient (numParameters) into `gradient` unless null.
+  double evaluate(const double* x, double* gradient, GradientRoute route);
+  // kappa of the last evaluation.
+  double lastKappa() const { return kappa_; }
+  IdentificationWeights& weights() { return w_; }
+
+  // Hard constraints on the samples refined `refine` times (reference RNEA), kappa on the optimization samples.
+  IdentificationReport constraints(const double* x, int refine = 4);
+  IdentificationTrajectory trajectory(const double* x, int refine = 1);
+
+ private:
+  struct Worker;
+  double samplePenalty(const CmtmData& data, const State& state, CostSeeds* seeds, double* direct) const;
+  void fillControlPoints(const double* x, Eigen::MatrixXd& c) const;
+
+  const IdentificationScenario& s_;
+  IdentificationWeights w_;
+  SplineTrajectory spline_;
+  int n_, K_, free_rows_, samples_;
+  std::vector<double> times_;
+  ThreadPool pool_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  Eigen::MatrixXd control_, Y_, Ybar_, dYbar_, G_, spline_gradient_;
+  VectorXd penalty_;  // per sample
+  double kappa_ = 0.0;
+};
+
+}  // namespace cmtm

@@ -1,0 +1,61 @@
+// An excitation-trajectory scenario for humanoid inertial-parameter identification (paper §6.4;
+// docs/scenario-format.md, "Identification scenarios"): a floating-base robot standing on one foot moves so that
+// the base-link regressor stacked over the samples is as well conditioned as possible, while the stance foot stays
+// flat and fixed, the ZMP stays in a box around the stance-foot centre, the contact force stays in a linearized
+// friction cone and the swing foot above the floor, within joint position and velocity limits. The motion starts
+// and ends at rest in the standing posture.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cmtm/identification/base_parameters.hpp"
+#include "cmtm/motion/scenario.hpp"
+
+namespace cmtm {
+
+// Weights of the cost and the squared-hinge penalties (each 1/2 w sum over samples of the violation squared).
+struct IdentificationWeights {
+  double condition = 1.0;     // on log(kappa) of the stacked reduced regressor
+  double smoothness = 1e-6;   // spline smoothness (as in §6.3)
+  double foot = 1e4;          // stance-foot pose equality: |p - p*|^2 + ||R - R*||_F^2 per sample
+  double clearance = 1e4;     // swing sole height above the floor plus the clearance
+  double zmp = 1e4;           // ZMP outside its box [m]
+  double friction = 1e-2;     // |F_x| - mu F_z, |F_y| - mu F_z, F_min - F_z [N]
+  double joint_limit = 1e3;   // position outside [lo, hi] [rad or m]
+  double velocity_limit = 1e2;  // |dq| above the limit
+  // Safety margins on the hinges, so that a penalty solution meets the hard constraints: the ZMP box is shrunk by
+  // zmp_margin (m), the friction coefficient scaled by (1 - friction_margin), the clearance raised by clearance_margin.
+  double zmp_margin = 0.002, friction_margin = 0.05, clearance_margin = 0.005;
+};
+
+struct IdentificationScenario {
+  std::string name, description, source, model_spec;
+  Model model;                  // floating base, coordinate parameterization (splined rotation vectors)
+  Frame stance, swing;          // sole frames of the two feet
+  VectorXd posture;             // the standing posture (nq): start and end at rest
+  Pose3d stance_pose;           // world pose of the stance sole in the posture (what the foot must keep)
+  double floor_height = 0.0;    // world z of the floor: the stance sole's height in the posture
+  double horizon = 10.0, sample_period = 0.025;
+  int control_points = 24;
+  double zmp_front = 0.04, zmp_back = 0.04, zmp_lateral = 0.01;  // box around the stance sole centre [m]
+  double friction = 0.5, min_normal_force = 50.0;                  // mu; F_z >= min [N]
+  double swing_clearance = 0.02;                                   // swing sole at least this above the floor [m]
+  VectorXd q_min, q_max, dq_max;  // per coordinate (nv); infinite on the floating base
+  int base_states = 60;           // random states of the base-parameter reduction
+  std::uint64_t base_seed = 1;
+  double guess_amplitude = 0.1;   // initial guess: the posture plus smooth random joint offsets of this size
+  std::uint64_t guess_seed = 1;
+  IdentificationWeights weights;
+  OptimizerSettings optimizer;
+  BaseParameters base;            // computed when the scenario is read
+  int numSamples() const;
+};
+
+IdentificationScenario identificationScenarioFromJson(const nlohmann::json& j, const std::string& source,
+                                                      const std::string& base_directory);
+IdentificationScenario loadIdentificationScenario(const std::string& file);
+
+}  // namespace cmtm

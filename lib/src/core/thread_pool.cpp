@@ -1,0 +1,70 @@
+#include "cmtm/core/thread_pool.hpp"
+
+#include <algorithm>
+
+#include "cmtm/core/error.hpp"
+
+namespace cmtm {
+
+ThreadPool::ThreadPool(int threads) {
+  if (threads < 0) throw Error("threads: must be >= 0 (0: one per core)");
+  if (threads == 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { work(w); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  start_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+void ThreadPool::runBlock(int worker) {
+  // Contiguous blocks: worker w takes [w n / size, (w + 1) n / size).
+  const long first = static_cast<long>(worker) * n_ / size(), last = static_cast<long>(worker + 1) * n_ / size();
+  try {
+    for (long i = first; i < last; ++i) (*body_)(static_cast<int>(i), worker);
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
+}
+
+void ThreadPool::work(int worker) {
+  long seen = 0;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+    }
+    runBlock(worker);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+}
+
+void ThreadPool::parallelFor(int n, const std::function<void(int, int)>& body) {
+  if (n <= 0) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    body_ = &body;
+    n_ = n;
+    error_ = nullptr;
+    pending_ = static_cast<int>(workers_.size());
+    ++generation_;
+  }
+  start_.notify_all();
+  runBlock(0);
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_.wait(lock, [&] { return pending_ == 0; });
+  body_ = nullptr;
+  if (error_) std::rethrow_exception(error_);
+}
+
+}  // namespace cmtm

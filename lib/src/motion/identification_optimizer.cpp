@@ -1,0 +1,42 @@
+#include "cmtm/motion/identification_optimizer.hpp"
+
+#include <algorithm>
+
+#include "cmtm/core/error.hpp"
+#include "motion/ceres_glue.hpp"
+
+namespace cmtm {
+
+IdentificationResult optimizeIdentification(IdentificationProblem& problem, const VectorXd& x0,
+                                            const IdentificationOptimizerOptions& options) {
+  if (x0.size() != problem.numParameters())
+    throw Error("optimizer: initial guess has " + std::to_string(x0.size()) + " values, expected " +
+                std::to_string(problem.numParameters()));
+  const OptimizerSettings& settings = problem.scenario().optimizer;
+  const int budget = options.max_iterations > 0 ? options.max_iterations : settings.max_iterations;
+  IdentificationResult r;
+  r.x = x0;
+  const auto start = detail::Clock::now();
+  r.initial = problem.constraints(r.x.data(), 1);
+  r.initial_cost = problem.evaluate(r.x.data(), nullptr, options.route);
+  for (int round = 0; round < settings.penalty_rounds && r.iterations < budget; ++round) {
+    const int iterations = std::min(settings.iterations_per_round, budget - r.iterations);
+    r.iterations += detail::solveRound(problem, options.route, settings, iterations, round, start, options.on_iteration,
+                                       r.x.data(), r);
+    r.rounds = round + 1;
+    r.constraints = problem.constraints(r.x.data(), 1);
+    if (options.on_round) options.on_round(round, r.constraints);
+    if (r.constraints.feasible()) break;
+    IdentificationWeights& w = problem.weights();
+    const double g = settings.penalty_growth;
+    if (!r.constraints.footOk()) w.foot *= g;
+    if (!r.constraints.balanceOk()) w.zmp *= g, w.friction *= g;
+    if (!r.constraints.limitsOk()) w.joint_limit *= g, w.velocity_limit *= g, w.clearance *= g;
+  }
+  r.final_cost = problem.evaluate(r.x.data(), nullptr, options.route);
+  r.total_seconds = detail::seconds(start, detail::Clock::now());
+  r.final_weights = problem.weights();
+  return r;
+}
+
+}  // namespace cmtm

@@ -1,0 +1,289 @@
+#include "cmtm/motion/identification_problem.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/random.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
+#include "cmtm/identification/regressor.hpp"
+#include "cmtm/spatial/so3.hpp"
+
+namespace cmtm {
+namespace {
+
+// vee of the skew part: (B - B^T)^vee / 2.
+Vector3d veeSkew(const Matrix3d& B) {
+  return 0.5 * Vector3d(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));
+}
+
+double hinge(double x) { return x > 0.0 ? x : 0.0; }
+
+}  // namespace
+
+// The buffers of one worker thread.
+struct IdentificationProblem::Worker {
+  explicit Worker(const Model& model)
+      : cmtm(model), dgc(model), route(model), W(6, 10 * model.numLinks()), direct(3 * model.nv()), g(3 * model.nv()) {
+    state.q.resize(model.nq());
+    state.dq.resize(model.nv());
+    state.ddq.resize(model.nv());
+  }
+  CmtmData cmtm;
+  DgcData dgc;
+  JacobianRouteData route;
+  State state;
+  Eigen::MatrixXd W;  // the regressor weight of the current sample
+  VectorXd direct;    // partials w.r.t. (q, dq, ddq) that need no pass (joint limits)
+  VectorXd g;
+};
+
+IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, int threads)
+    : s_(s),
+      w_(s.weights),
+      spline_(s.model.nv(), s.control_points, s.horizon / (s.control_points - 3)),
+      n_(s.model.nv()),
+      K_(s.control_points),
+      free_rows_(s.control_points - 6),
+      samples_(s.numSamples()),
+      pool_(threads) {
+  if (free_rows_ < 2) throw Error(s.source + ": control_points: need at least 8");
+  for (int k = 0; k < samples_; ++k) times_.push_back(s.horizon * k / (samples_ - 1));
+  for (int w = 0; w < pool_.size(); ++w) workers_.push_back(std::make_unique<Worker>(s.model));
+  control_.resize(K_, n_);
+  Y_.resize(6 * samples_, 10 * s.model.numLinks());
+  Ybar_.resize(6 * samples_, s.base.rank());
+  dYbar_.resize(6 * samples_, s.base.rank());
+  G_.resize(3 * n_, samples_);
+  spline_gradient_.resize(K_, n_);
+  penalty_.resize(samples_);
+  if (6 * samples_ < s.base.rank())
+    throw Error(s.source + ": " + std::to_string(samples_) + " samples give fewer rows than the " +
+                std::to_string(s.base.rank()) + " base parameters");
+}
+
+IdentificationProblem::~IdentificationProblem() = default;
+
+void IdentificationProblem::fillControlPoints(const double* x, Eigen::MatrixXd& c) const {
+  for (int k = 0; k < 3; ++k) c.row(k) = s_.posture.transpose();
+  for (int r = 0; r < free_rows_; ++r) c.row(3 + r) = Eigen::Map<const Eigen::RowVectorXd>(x + r * n_, n_);
+  for (int k = K_ - 3; k < K_; ++k) c.row(k) = s_.posture.transpose();
+}
+
+Eigen::MatrixXd IdentificationProblem::controlPoints(const double* x) const {
+  Eigen::MatrixXd c(K_, n_);
+  fillControlPoints(x, c);
+  return c;
+}
+
+VectorXd IdentificationProblem::initialGuess() const {
+  // Every coordinate moves, the stance leg and the floating base included (a link that never moves shows only its
+  // weight, and the regressor would be rank deficient); the base by a tenth of the amplitude, in metres and
+  // radians. The stance foot is dragged off its place: the foot penalty brings it back in the first iterations.
+  Rng rng(s_.guess_seed);
+  VectorXd x(numParameters());
+  for (int r = 0; r < free_rows_; ++r)
+    for (int i = 0; i < n_; ++i)
+      x[r * n_ + i] = s_.posture[i] + (i < 6 ? 0.1 : 1.0) * s_.guess_amplitude * rng.uniform(-1.0, 1.0);
+  // Keep the offsets inside the joint limits.
+  for (int r = 0; r < free_rows_; ++r)
+    for (int i = 0; i < n_; ++i) x[r * n_ + i] = std::min(std::max(x[r * n_ + i], s_.q_min[i]), s_.q_max[i]);
+  return x;
+}
+
+double IdentificationProblem::samplePenalty(const CmtmData& data, const State& state, CostSeeds* seeds,
+                                            double* direct) const {
+  const IdentificationWeights& w = w_;
+  double h = 0.0;
+  // Stance sole: pose equality.
+  {
+    const int j = s_.stance.link;
+    const Cmtm C = frameCmtm(data, s_.stance);
+    const Vector3d e = C.T.p - s_.stance_pose.p;
+    const Matrix3d dR = C.T.R - s_.stance_pose.R;
+    h += 0.5 * w.foot * (e.squaredNorm() + dR.squaredNorm());
+    if (seeds) {
+      // Position: the point seed on link j; orientation: -2 w vee(R^T R*) in the sole frame (docs/theory.md §6),
+      // carried to link j's frame by the sole's fixed rotation.
+      seeds->g_x[j] += pointPositionSeed(data.oXi[j].T.R, s_.stance.offset.p, w.foot * e);
+      seeds->g_x[j].tail<3>() += s_.stance.offset.R * (-2.0 * w.foot * veeSkew(C.T.R.transpose() * s_.stance_pose.R));
+    }
+  }
+  // Swing sole above the floor.
+  {
+    const int j = s_.swing.link;
+    const Cmtm C = frameCmtm(data, s_.swing);
+    const double v = hinge(s_.floor_height + s_.swing_clearance + w.clearance_margin - C.T.p.z());
+    h += 0.5 * w.clearance * v * v;
+    if (seeds && v > 0)
+      seeds->g_x[j] += pointPositionSeed(data.oXi[j].T.R, s_.swing.offset.p, Vector3d(0, 0, -w.clearance * v));
+  }
+  // Contact wrench: friction cone, normal force, ZMP box.
+  {
+    const Vector6d& fw = data.fw;
+    const double mu = (1.0 - w.friction_margin) * s_.friction;
+    Vector6d gw = Vector6d::Zero();
+    for (int a = 0; a < 2; ++a) {
+      const double v = hinge(std::abs(fw[a]) - mu * fw[2]);
+      h += 0.5 * w.friction * v * v;
+      gw[a] += w.friction * v * (fw[a] >= 0 ? 1.0 : -1.0);
+      gw[2] -= w.friction * v * mu;
+    }
+    const double vn = hinge(s_.min_normal_force - fw[2]);
+    h += 0.5 * w.friction * vn * vn;
+    gw[2] -= w.friction * vn;
+    if (fw[2] > 0.5 * s_.min_normal_force) {  // the ZMP exists only with a clear normal force
+      const double floor = s_.floor_height;
+      const Eigen::Vector2d p((floor * fw[0] - fw[4]) / fw[2], (fw[3] + floor * fw[1]) / fw[2]);
+      const Eigen::Vector2d d = p - s_.stance_pose.p.head<2>();
+      const Eigen::Vector2d ax = s_.stance_pose.R.col(0).head<2>(), ay = s_.stance_pose.R.col(1).head<2>();
+      const double ux = ax.dot(d), uy = ay.dot(d), m = w.zmp_margin;
+      const double front = hinge(ux - (s_.zmp_front - m)), back = hinge(-ux - (s_.zmp_back - m));
+      const double side = hinge(std::abs(uy) - (s_.zmp_lateral - m));
+      h += 0.5 * w.zmp * (front * front + back * back + side * side);
+      const Eigen::Vector2d gp = w.zmp * ((front - back) * ax + side * (uy >= 0 ? 1.0 : -1.0) * ay);
+      if (seeds && gp.squaredNorm() > 0) gw += zmpPartial(fw, floor, 1e-9).transpose() * gp;
+    }
+    if (seeds && gw.squaredNorm() > 0) {
+      seeds->g_w += gw;
+      seeds->any_wrench = true;
+    }
+  }
+  // Joint position and velocity limits: partials of (q, dq) directly.
+  for (int i = 0; i < n_; ++i) {
+    const double up = hinge(state.q[i] - s_.q_max[i]), down = hinge(s_.q_min[i] - state.q[i]);
+    const double fast = hinge(std::abs(state.dq[i]) - s_.dq_max[i]);
+    h += 0.5 * w.joint_limit * (up * up + down * down) + 0.5 * w.velocity_limit * fast * fast;
+    if (direct) {
+      direct[i] += w.joint_limit * (up - down);
+      direct[n_ + i] += w.velocity_limit * fast * (state.dq[i] >= 0 ? 1.0 : -1.0);
+    }
+  }
+  return h;
+}
+
+double IdentificationProblem::evaluate(const double* x, double* gradient, GradientRoute route) {
+  const Model& m = s_.model;
+  fillControlPoints(x, control_);
+  // Pass 1, per sample: the regressor rows and the penalties.
+  pool_.parallelFor(samples_, [&](int k, int worker) {
+    Worker& W = *workers_[static_cast<size_t>(worker)];
+    spline_.sample(control_, times_[static_cast<size_t>(k)], W.state);
+    computeCmtmDynamics(m, W.state, W.cmtm);
+    baseRegressor(m, W.cmtm, Y_.middleRows(6 * k, 6));
+    penalty_[k] = samplePenalty(W.cmtm, W.state, nullptr, nullptr);
+  });
+  reducedRegressor(s_.base, Y_, Ybar_);
+  try {
+    kappa_ = conditionNumber(Ybar_, gradient ? &dYbar_ : nullptr);
+  } catch (const Error&) {  // rank deficient on these samples: an invalid point for the line search, not an error
+    kappa_ = std::numeric_limits<double>::infinity();
+    return kappa_;
+  }
+  double total = w_.condition * std::log(kappa_);
+  for (int k = 0; k < samples_; ++k) total += penalty_[k];  // in sample order, whatever the threads
+  const double knot = s_.horizon / (K_ - 3);
+  if (!gradient) return total + splineSmoothness(control_, knot, w_.smoothness, nullptr);
+  // Pass 2, per sample: d(w log kappa)/dY_k as a link-jet seed, plus the penalties' seeds; one DGC pass (or the
+  // Jacobian route) gives the sample's gradient w.r.t. (q, dq, ddq).
+  const double scale = w_.condition / kappa_;
+  pool_.parallelFor(samples_, [&](int k, int worker) {
+    Worker& W = *workers_[static_cast<size_t>(worker)];
+    spline_.sample(control_, times_[static_cast<size_t>(k)], W.state);
+    const bool dgc = route == GradientRoute::Dgc;
+    if (dgc)
+      computeCmtmDynamics(m, W.state, W.cmtm);
+    else
+      computeCmtmDerivatives(m, W.state, W.cmtm);
+    CostSeeds& seeds = dgc ? W.dgc.seeds : W.route.seeds;
+    seeds.clear();
+    expandReducedGradient(s_.base, dYbar_.middleRows(6 * k, 6), W.W);
+    W.W *= scale;
+    addRegressorSeeds(m, W.cmtm, W.W, seeds);
+    W.direct.setZero();
+    samplePenalty(W.cmtm, W.state, &seeds, W.direct.data());
+    if (dgc) {
+      dgcGradientFromSeeds(m, W.state, W.cmtm, W.dgc);
+      G_.col(k) = W.dgc.gradient + W.direct;
+    } else {
+      jacobianRouteFromSeeds(m, W.cmtm, W.route);
+      G_.col(k) = W.route.gradient + W.direct;
+    }
+  });
+  spline_gradient_.setZero();
+  VectorXd& g = workers_[0]->g;
+  for (int k = 0; k < samples_; ++k) {  // reduced in sample order: bitwise independent of the thread count
+    g = G_.col(k);
+    spline_.accumulateGradient(times_[static_cast<size_t>(k)], g, spline_gradient_);
+  }
+  total += splineSmoothness(control_, knot, w_.smoothness, &spline_gradient_);
+  Eigen::Map<Eigen::MatrixXd>(gradient, n_, free_rows_) = spline_gradient_.middleRows(3, free_rows_).transpose();
+  return total;
+}
+
+IdentificationTrajectory IdentificationProblem::trajectory(const double* x, int refine) {
+  const Model& m = s_.model;
+  const Eigen::MatrixXd c = controlPoints(x);
+  const int T = refine * (samples_ - 1) + 1;
+  IdentificationTrajectory out;
+  out.q.resize(T, n_), out.dq.resize(T, n_), out.ddq.resize(T, n_);
+  out.wrench.resize(T, 6), out.zmp.resize(T, 2), out.stance.resize(T, 3), out.swing.resize(T, 3);
+  RneaData<double> rnea(m);
+  State st;
+  for (int i = 0; i < T; ++i) {
+    const double t = s_.horizon * i / (T - 1);
+    out.t.push_back(t);
+    st = spline_.sample(c, t);
+    referenceInverseDynamics<double>(m, st.q, st.dq, st.ddq, VectorXd(), rnea);
+    out.q.row(i) = st.q.transpose(), out.dq.row(i) = st.dq.transpose(), out.ddq.row(i) = st.ddq.transpose();
+    const Vector6d& fw = rnea.fw;
+    out.wrench.row(i) = fw.transpose();
+    const double floor = s_.floor_height;
+    out.zmp.row(i) << (floor * fw[0] - fw[4]) / fw[2], (fw[3] + floor * fw[1]) / fw[2];
+    out.stance.row(i) = (rnea.oMi[s_.stance.link] * s_.stance.offset).p.transpose();
+    out.swing.row(i) = (rnea.oMi[s_.swing.link] * s_.swing.offset).p.transpose();
+  }
+  return out;
+}
+
+IdentificationReport IdentificationProblem::constraints(const double* x, int refine) {
+  IdentificationReport r;
+  evaluate(x, nullptr, GradientRoute::Dgc);
+  r.kappa = kappa_;
+  const Model& m = s_.model;
+  const Eigen::MatrixXd c = controlPoints(x);
+  const int T = refine * (samples_ - 1) + 1;
+  r.grid = T;
+  const double inf = std::numeric_limits<double>::infinity();
+  r.swing_clearance = r.zmp_margin = r.friction_margin = r.normal_force_margin = inf;
+  RneaData<double> rnea(m);
+  State st;
+  const Eigen::Vector2d ax = s_.stance_pose.R.col(0).head<2>(), ay = s_.stance_pose.R.col(1).head<2>();
+  for (int i = 0; i < T; ++i) {
+    st = spline_.sample(c, s_.horizon * i / (T - 1));
+    referenceInverseDynamics<double>(m, st.q, st.dq, st.ddq, VectorXd(), rnea);
+    const Pose3d stance = rnea.oMi[s_.stance.link] * s_.stance.offset;
+    const Pose3d swing = rnea.oMi[s_.swing.link] * s_.swing.offset;
+    r.foot_position_error = std::max(r.foot_position_error, (stance.p - s_.stance_pose.p).norm());
+    r.foot_rotation_error = std::max(r.foot_rotation_error, logSO3(s_.stance_pose.R.transpose() * stance.R).norm());
+    r.swing_clearance = std::min(r.swing_clearance, swing.p.z() - s_.floor_height - s_.swing_clearance);
+    const Vector6d& fw = rnea.fw;
+    r.normal_force_margin = std::min(r.normal_force_margin, fw[2] - s_.min_normal_force);
+    r.friction_margin = std::min(r.friction_margin, s_.friction * fw[2] - std::max(std::abs(fw[0]), std::abs(fw[1])));
+    const double floor = s_.floor_height;
+    const Eigen::Vector2d p((floor * fw[0] - fw[4]) / fw[2], (fw[3] + floor * fw[1]) / fw[2]);
+    const Eigen::Vector2d d = p - s_.stance_pose.p.head<2>();
+    const double ux = ax.dot(d), uy = ay.dot(d);
+    const double margin = fw[2] > 0 ? std::min({s_.zmp_front - ux, s_.zmp_back + ux, s_.zmp_lateral - std::abs(uy)}) : -inf;
+    r.zmp_margin = std::min(r.zmp_margin, margin);
+    for (int k = 0; k < n_; ++k) {
+      r.joint_limit_excess = std::max({r.joint_limit_excess, st.q[k] - s_.q_max[k], s_.q_min[k] - st.q[k]});
+      r.velocity_excess = std::max(r.velocity_excess, std::abs(st.dq[k]) - s_.dq_max[k]);
+    }
+  }
+  return r;
+}
+
+}  // namespace cmtm
