@@ -45,6 +45,7 @@ endif()
 cmtm_add_test(test_trajectory motion/test_trajectory.cpp)
 cmtm_add_test(test_geometry motion/test_geometry.cpp)
 cmtm_add_test(test_motion_problem motion/test_motion_problem.cpp)
+cmtm_add_test(test_identification_problem motion/test_identification_problem.cpp)
 cmtm_add_test(test_regressor identification/test_regressor.cpp)
 cmtm_add_test(test_excitation identification/test_excitation.cpp)
 

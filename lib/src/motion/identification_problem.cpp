@@ -79,17 +79,27 @@ Eigen::MatrixXd IdentificationProblem::controlPoints(const double* x) const {
 }
 
 VectorXd IdentificationProblem::initialGuess() const {
-  // Every coordinate moves, the stance leg and the floating base included (a link that never moves shows only its
-  // weight, and the regressor would be rank deficient); the base by a tenth of the amplitude, in metres and
-  // radians. The stance foot is dragged off its place: the foot penalty brings it back in the first iterations.
+  // Every joint moves by a random offset at every free control point (a link that never moves shows only its
+  // weight, and the regressor would be rank deficient); the floating base is then placed so that the stance sole
+  // is exactly where it belongs at each control point: with X the sole pose at zero base coordinates (the root's
+  // offset T_off included), T_J = T_off^-1 S* X^-1 T_off. Between control points the spline keeps it close.
+  const Model& m = s_.model;
   Rng rng(s_.guess_seed);
+  RneaData<double> rnea(m);
+  const VectorXd zero = VectorXd::Zero(n_);
+  const Pose3d& T_off = m.link(0).offset;
   VectorXd x(numParameters());
-  for (int r = 0; r < free_rows_; ++r)
-    for (int i = 0; i < n_; ++i)
-      x[r * n_ + i] = s_.posture[i] + (i < 6 ? 0.1 : 1.0) * s_.guess_amplitude * rng.uniform(-1.0, 1.0);
-  // Keep the offsets inside the joint limits.
-  for (int r = 0; r < free_rows_; ++r)
-    for (int i = 0; i < n_; ++i) x[r * n_ + i] = std::min(std::max(x[r * n_ + i], s_.q_min[i]), s_.q_max[i]);
+  for (int r = 0; r < free_rows_; ++r) {
+    VectorXd q = s_.posture;
+    for (int i = 6; i < n_; ++i) q[i] = std::min(std::max(q[i] + s_.guess_amplitude * rng.uniform(-1.0, 1.0), s_.q_min[i]), s_.q_max[i]);
+    q.head<6>().setZero();
+    referenceForwardKinematics<double>(m, q, zero, zero, VectorXd(), rnea);
+    const Pose3d X = rnea.oMi[s_.stance.link] * s_.stance.offset;
+    const Pose3d T_J = T_off.inverse() * s_.stance_pose * X.inverse() * T_off;
+    q.head<3>() = T_J.p;
+    q.segment<3>(3) = logSO3(T_J.R);
+    x.segment(r * n_, n_) = q;
+  }
   return x;
 }
 

@@ -1,0 +1,119 @@
+// The §6.4 excitation problem (docs/theory.md §10): its gradient w.r.t. the control points by DGC matches central
+// finite differences of its cost and the Jacobian route, threads change nothing (bitwise), the scenario reader names
+// bad fields, and the synthetic identification recovers the parameters exactly without noise.
+#include <gtest/gtest.h>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/identification/least_squares.hpp"
+#include "cmtm/motion/identification_problem.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+
+namespace {
+
+nlohmann::json smallScenario() {
+  return nlohmann::json::parse(R"({
+    "format": "cmtm-identification", "version": 1, "name": "small-pe", "model": "humanoid",
+    "stance_foot": "l_sole", "swing_foot": "r_sole",
+    "posture": {"joints": {"r_thigh_joint": -0.6, "r_shank_joint": 1.2, "r_ankle_joint": -0.6},
+                "balance": {"roll": ["l_hip_roll_joint", "l_foot_joint"], "pitch": ["l_thigh_joint", "l_ankle_joint"]}},
+    "horizon": 2.0, "sample_period": 0.02, "control_points": 12,
+    "joint_limits": {"default": [-2.0, 2.0]}, "velocity_limit": 2.0,
+    "initial_guess": {"amplitude": 0.3, "seed": 3},
+    "penalty": {"condition": 10.0}
+  })");
+}
+
+IdentificationScenario load(const nlohmann::json& j) { return identificationScenarioFromJson(j, "small-pe.json", "."); }
+
+}  // namespace
+
+TEST(IdentificationScenario, PostureBalancedOnTheStanceSole) {
+  const IdentificationScenario s = load(smallScenario());
+  EXPECT_NEAR(s.floor_height, 0.0, 1e-12);
+  EXPECT_EQ(s.numSamples(), 101);
+  // The posture puts the centre of mass above the stance sole: the static ZMP is the sole centre.
+  IdentificationProblem p(s, 1);
+  VectorXd x(p.numParameters());
+  for (int r = 0; r < p.numParameters() / s.model.nv(); ++r) x.segment(r * s.model.nv(), s.model.nv()) = s.posture;
+  const IdentificationTrajectory tr = p.trajectory(x.data());
+  EXPECT_LE((tr.zmp.row(0).transpose() - s.stance_pose.p.head<2>()).norm(), 1e-9);
+  EXPECT_GT(tr.swing(0, 2), s.floor_height + s.swing_clearance);
+}
+
+TEST(IdentificationProblem, GradientMatchesFiniteDifferencesAndTheJacobianRoute) {
+  const IdentificationScenario s = load(smallScenario());
+  IdentificationProblem p(s, 1);
+  const VectorXd x = p.initialGuess();
+  const int n = p.numParameters();
+  VectorXd by_dgc(n), by_jacobians(n);
+  const double h = p.evaluate(x.data(), by_dgc.data(), GradientRoute::Dgc);
+  EXPECT_DOUBLE_EQ(h, p.evaluate(x.data(), by_jacobians.data(), GradientRoute::Jacobian));
+  EXPECT_TRUE(std::isfinite(h));
+  EXPECT_LE(test::relativeError(by_dgc, by_jacobians), 1e-10);
+  // Central FD on every third variable (35 coordinates x 6 free control points = 210; 3 and 35 are coprime, so every
+  // coordinate is visited at two control points).
+  VectorXd xp = x, xm = x;
+  const double step = 1e-6;
+  double worst = 0.0;
+  for (int i = 0; i < n; i += 3) {
+    xp[i] = x[i] + step;
+    xm[i] = x[i] - step;
+    const double fd = (p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - p.evaluate(xm.data(), nullptr, GradientRoute::Dgc)) / (2 * step);
+    worst = std::max(worst, std::abs(fd - by_dgc[i]));
+    xp[i] = xm[i] = x[i];
+  }
+  EXPECT_LE(worst / by_dgc.cwiseAbs().maxCoeff(), 1e-6) << "cost " << h << ", kappa " << p.lastKappa();
+}
+
+TEST(IdentificationProblem, ThreadsGiveBitwiseTheSameCostAndGradient) {
+  const IdentificationScenario s = load(smallScenario());
+  IdentificationProblem one(s, 1), three(s, 3);
+  const VectorXd x = one.initialGuess();
+  VectorXd g1(one.numParameters()), g3(three.numParameters());
+  const double h1 = one.evaluate(x.data(), g1.data(), GradientRoute::Dgc);
+  const double h3 = three.evaluate(x.data(), g3.data(), GradientRoute::Dgc);
+  EXPECT_EQ(h1, h3);
+  EXPECT_TRUE(std::equal(g1.data(), g1.data() + g1.size(), g3.data()));
+}
+
+TEST(IdentificationScenario, BadFieldsAreNamed) {
+  const auto expectError = [](nlohmann::json j, const std::string& fragment) {
+    try {
+      load(j);
+      ADD_FAILURE() << "accepted; expected an error with '" << fragment << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  nlohmann::json j = smallScenario();
+  j["stance_foot"] = "l_hand_sole";
+  expectError(j, "stance_foot: no link or frame named 'l_hand_sole'");
+  j = smallScenario();
+  j["model"] = "serial:4";
+  expectError(j, "has no floating base");
+  j = smallScenario();
+  j["posture"]["joints"]["elbow"] = 0.3;
+  expectError(j, "posture.joints.elbow: no 1-DOF joint named 'elbow'");
+  j = smallScenario();
+  j["regressor"] = "whole-body";
+  expectError(j, "regressor: only \"base\"");
+  j = smallScenario();
+  j["joint_limits"]["default"] = {1.0, -1.0};
+  expectError(j, "joint_limits.default: lower must be below upper");
+  j = smallScenario();
+  j["zmp_box"] = {{"front", -0.01}};
+  expectError(j, "zmp_box.front: must be > 0");
+}
+
+TEST(SyntheticIdentification, ExactWithoutNoiseAndDegradesWithIt) {
+  const IdentificationScenario s = load(smallScenario());
+  std::vector<State> states;
+  for (std::uint64_t k = 0; k < 80; ++k) states.push_back(randomState(s.model, 100 + k));
+  const SyntheticIdentification clean = syntheticIdentification(s.model, s.base, states, 0.0, 1);
+  EXPECT_LE(clean.relative_error, 1e-8);
+  const SyntheticIdentification noisy = syntheticIdentification(s.model, s.base, states, 0.01, 1);
+  EXPECT_GT(noisy.relative_error, 10 * clean.relative_error);
+  EXPECT_EQ(noisy.relative_error, syntheticIdentification(s.model, s.base, states, 0.01, 1).relative_error);
+}
