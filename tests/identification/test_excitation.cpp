@@ -115,6 +115,23 @@ TEST(ConditionNumber, GradientIsTheFiniteDifference) {
   EXPECT_LE(test::relativeError(grad, fd), 1e-7);
 }
 
+TEST(ConditionNumber, TheQrRouteAgreesWithTheSvd) {
+  Rng rng(4);
+  Eigen::MatrixXd A(300, 40);
+  ConditionWorkspace ws;
+  for (int c = 0; c < A.cols(); ++c)
+    for (int r = 0; r < A.rows(); ++r) A(r, c) = rng.uniform(-1, 1) * (1.0 + c);  // kappa of a few hundred
+  Eigen::MatrixXd grad;
+  const double kappa = conditionNumber(A, &grad);
+  ExtremeSingularPairs sv;
+  EXPECT_NEAR(conditionNumberByQr(A, ws, sv), kappa, 1e-12 * kappa);
+  const Eigen::MatrixXd by_qr = (A * sv.v_max * sv.v_max.transpose() / sv.sigma_max -
+                                 kappa * A * sv.v_min * sv.v_min.transpose() / sv.sigma_min) / sv.sigma_min;
+  EXPECT_LE(test::relativeError(by_qr, grad), 1e-9);
+  A.col(3) = 2.0 * A.col(7);  // rank deficient
+  EXPECT_TRUE(std::isinf(conditionNumberByQr(A, ws, sv)));
+}
+
 TEST(Excitation, GradientMatchesFiniteDifferencesAndTheJacobianRoute) {
   for (const char* spec : {"serial:3", "spherical:2:tangent"}) {
     const Model model = floating(spec);

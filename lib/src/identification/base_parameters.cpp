@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <limits>
 #include <cmath>
 
 #include "cmtm/core/error.hpp"
@@ -74,6 +75,21 @@ double conditionNumber(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Matrix
                  kappa * svd.matrixU().col(r) * svd.matrixV().col(r).transpose()) / s[r];
   if (singular_values) *singular_values = s;
   return kappa;
+}
+
+double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& ws, ExtremeSingularPairs& pairs) {
+  if (A.cols() < 1 || A.rows() < A.cols()) throw Error("condition number: need a tall matrix with at least one column");
+  const Eigen::Index r = A.cols();
+  ws.qr.compute(A);
+  ws.R = ws.qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+  ws.svd.compute(ws.R, Eigen::ComputeFullV);
+  const VectorXd& s = ws.svd.singularValues();  // descending
+  if (!(s[r - 1] > std::numeric_limits<double>::epsilon() * s[0])) return std::numeric_limits<double>::infinity();
+  pairs.sigma_max = s[0];
+  pairs.sigma_min = s[r - 1];
+  pairs.v_max = ws.svd.matrixV().col(0);
+  pairs.v_min = ws.svd.matrixV().col(r - 1);
+  return s[0] / s[r - 1];
 }
 
 }  // namespace cmtm

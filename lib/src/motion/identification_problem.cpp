@@ -25,8 +25,9 @@ double hinge(double x) { return x > 0.0 ? x : 0.0; }
 
 // The buffers of one worker thread.
 struct IdentificationProblem::Worker {
-  explicit Worker(const Model& model)
-      : cmtm(model), dgc(model), route(model), W(6, 10 * model.numLinks()), direct(3 * model.nv()), g(3 * model.nv()) {
+  Worker(const Model& model, int base_rank)
+      : cmtm(model), dgc(model), route(model), W(6, 10 * model.numLinks()), dYbar(6, base_rank), direct(3 * model.nv()),
+        g(3 * model.nv()) {
     state.q.resize(model.nq());
     state.dq.resize(model.nv());
     state.ddq.resize(model.nv());
@@ -35,7 +36,8 @@ struct IdentificationProblem::Worker {
   DgcData dgc;
   JacobianRouteData route;
   State state;
-  Eigen::MatrixXd W;  // the regressor weight of the current sample
+  Eigen::MatrixXd W;      // the regressor weight of the current sample (6 x 10 N)
+  Eigen::MatrixXd dYbar;  // its rows of d kappa / d Ybar (6 x r)
   VectorXd direct;    // partials w.r.t. (q, dq, ddq) that need no pass (joint limits)
   VectorXd g;
 };
@@ -51,11 +53,10 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
       pool_(threads) {
   if (free_rows_ < 2) throw Error(s.source + ": control_points: need at least 8");
   for (int k = 0; k < samples_; ++k) times_.push_back(s.horizon * k / (samples_ - 1));
-  for (int w = 0; w < pool_.size(); ++w) workers_.push_back(std::make_unique<Worker>(s.model));
+  for (int w = 0; w < pool_.size(); ++w) workers_.push_back(std::make_unique<Worker>(s.model, s.base.rank()));
   control_.resize(K_, n_);
   Y_.resize(6 * samples_, 10 * s.model.numLinks());
   Ybar_.resize(6 * samples_, s.base.rank());
-  dYbar_.resize(6 * samples_, s.base.rank());
   G_.resize(3 * n_, samples_);
   spline_gradient_.resize(K_, n_);
   penalty_.resize(samples_);
@@ -186,12 +187,8 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
     penalty_[k] = samplePenalty(W.cmtm, W.state, nullptr, nullptr);
   });
   reducedRegressor(s_.base, Y_, Ybar_);
-  try {
-    kappa_ = conditionNumber(Ybar_, gradient ? &dYbar_ : nullptr);
-  } catch (const Error&) {  // rank deficient on these samples: an invalid point for the line search, not an error
-    kappa_ = std::numeric_limits<double>::infinity();
-    return kappa_;
-  }
+  kappa_ = conditionNumberByQr(Ybar_, condition_, pairs_);
+  if (!std::isfinite(kappa_)) return kappa_;  // rank deficient on these samples: an invalid point for the line search
   double total = w_.condition * std::log(kappa_);
   for (int k = 0; k < samples_; ++k) total += penalty_[k];  // in sample order, whatever the threads
   const double knot = s_.horizon / (K_ - 3);
@@ -209,7 +206,12 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
       computeCmtmDerivatives(m, W.state, W.cmtm);
     CostSeeds& seeds = dgc ? W.dgc.seeds : W.route.seeds;
     seeds.clear();
-    expandReducedGradient(s_.base, dYbar_.middleRows(6 * k, 6), W.W);
+    // This sample's rows of d kappa / d Ybar = (Ybar v1 v1^T / s1 - kappa Ybar vr vr^T / sr) / sr, scaled by w / kappa.
+    const auto Yk = Ybar_.middleRows(6 * k, 6);
+    const ExtremeSingularPairs& sv = pairs_;
+    W.dYbar.noalias() = (Yk * sv.v_max) * (sv.v_max.transpose() / (sv.sigma_max * sv.sigma_min));
+    W.dYbar.noalias() -= (Yk * sv.v_min) * (sv.v_min.transpose() * (kappa_ / (sv.sigma_min * sv.sigma_min)));
+    expandReducedGradient(s_.base, W.dYbar, W.W);
     W.W *= scale;
     addRegressorSeeds(m, W.cmtm, W.W, seeds);
     W.direct.setZero();

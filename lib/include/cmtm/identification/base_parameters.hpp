@@ -9,6 +9,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/QR>
+#include <Eigen/SVD>
 #include <cstdint>
 #include <vector>
 
@@ -40,5 +42,24 @@ void expandReducedGradient(const BaseParameters& base, const Eigen::Ref<const Ei
 // singular values if asked (for reports: near-ties of sigma_r make the gradient jump).
 double conditionNumber(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::MatrixXd* gradient = nullptr,
                        VectorXd* singular_values = nullptr);
+
+// The same kappa through a Householder QR of A and an SVD of its r x r factor R (the same singular values and right
+// singular vectors): 25 ms against 79 ms for the SVD of a 2406 x 189 A, at the SVD's precision (the Gram matrix
+// A^T A would be faster still but loses eps kappa^2: 4e-3 at kappa = 4e6, seen in the tests). Also the right
+// singular vectors of the extreme singular values: with u_i = A v_i / sigma_i the gradient above is
+// (A v_1 v_1^T / sigma_1 - kappa A v_r v_r^T / sigma_r) / sigma_r, row by row, so a sample's rows need only its own
+// rows of A. Returns +inf if A is rank deficient to working precision. The workspace keeps the factorizations'
+// storage between calls of the same size.
+struct ExtremeSingularPairs {
+  double sigma_max = 0, sigma_min = 0;
+  VectorXd v_max, v_min;
+};
+struct ConditionWorkspace {
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
+  Eigen::MatrixXd R;
+  Eigen::BDCSVD<Eigen::MatrixXd> svd;
+};
+double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& workspace,
+                           ExtremeSingularPairs& pairs);
 
 }  // namespace cmtm

@@ -1,14 +1,14 @@
 // The excitation-trajectory problem of an identification scenario (paper §6.4; docs/theory.md §10): decision
 // variables are the interior B-spline control points (the first three and the last three are held at the posture,
 // so the motion starts and ends at rest there), and the cost is
-//   condition   w_k log kappa([Ybar(xi_1); ...; Ybar(xi_K)])            (one SVD, then a link-jet seed per sample)
+//   condition   w_k log kappa([Ybar(xi_1); ...; Ybar(xi_K)])            (one QR and r x r SVD, a seed per sample)
 //   smoothness  as in §6.3
 //   foot        1/2 w_f sum_t (|p_s - p*|^2 + ||R_s - R*||_F^2)           (stance sole pose equality)
 //   clearance   1/2 w_c sum_t max(0, floor + c + m_c - z_sw)^2            (swing sole above the floor)
 //   zmp         1/2 w_z sum_t (excess of the ZMP over the box shrunk by m_z, per axis)^2
 //   friction    1/2 w_mu sum_t (max(0, |F_x| - mu' F_z)^2 + max(0, |F_y| - mu' F_z)^2 + max(0, F_min - F_z)^2)
 //   limits      1/2 w_q sum_t sum_i (excess of q_i over [lo, hi])^2 + 1/2 w_v (excess of |dq_i| over its limit)^2
-// where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
+// (kappa by conditionNumberByQr) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
 // mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route); samples are
 // evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
 #pragma once
@@ -87,7 +87,9 @@ class IdentificationProblem {
   std::vector<double> times_;
   ThreadPool pool_;
   std::vector<std::unique_ptr<Worker>> workers_;
-  Eigen::MatrixXd control_, Y_, Ybar_, dYbar_, G_, spline_gradient_;
+  Eigen::MatrixXd control_, Y_, Ybar_, G_, spline_gradient_;
+  ConditionWorkspace condition_;
+  ExtremeSingularPairs pairs_;  // of Ybar: kappa and its gradient (conditionNumberByQr)
   VectorXd penalty_;  // per sample
   double kappa_ = 0.0;
 };
