@@ -205,6 +205,16 @@ int runIdentify(const IdentifyOptions& o) {
       t << "\n";
     }
     files.add(o.out + "/trajectory.csv", t.str());
+    std::ostringstream links;  // link origins at every 20th sample, for the stick-figure snapshots
+    links << "t,link,parent,x,y,z\n";
+    for (size_t i = 0; i < tr.t.size(); i += 20)
+      for (int j = 0; j < s.model.numLinks(); ++j) {
+        const int parent = s.model.link(j).parent;
+        links << fmt::format("{:.6g},{},{},{:.8g},{:.8g},{:.8g}\n", tr.t[i], s.model.link(j).name,
+                             parent < 0 ? "" : s.model.link(parent).name, tr.links(static_cast<int>(i), 3 * j),
+                             tr.links(static_cast<int>(i), 3 * j + 1), tr.links(static_cast<int>(i), 3 * j + 2));
+      }
+    files.add(o.out + "/links.csv", links.str());
     std::ostringstream it;
     it << "gradient,round,iteration,cost,kappa,gradient_norm,time\n";
     for (const Run& r : runs)
@@ -243,7 +253,7 @@ void registerIdentifyCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads", o->threads, "worker threads of the sample loop (0: one per core)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
-  cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, iterations.csv, summary.json (default: none)")
+  cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, links.csv, iterations.csv, summary.json (default: none)")
       ->check(nonEmpty());
   cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");

@@ -242,6 +242,7 @@ IdentificationTrajectory IdentificationProblem::trajectory(const double* x, int 
   IdentificationTrajectory out;
   out.q.resize(T, n_), out.dq.resize(T, n_), out.ddq.resize(T, n_);
   out.wrench.resize(T, 6), out.zmp.resize(T, 2), out.stance.resize(T, 3), out.swing.resize(T, 3);
+  out.links.resize(T, 3 * m.numLinks());
   RneaData<double> rnea(m);
   State st;
   for (int i = 0; i < T; ++i) {
@@ -256,6 +257,7 @@ IdentificationTrajectory IdentificationProblem::trajectory(const double* x, int 
     out.zmp.row(i) << (floor * fw[0] - fw[4]) / fw[2], (fw[3] + floor * fw[1]) / fw[2];
     out.stance.row(i) = (rnea.oMi[s_.stance.link] * s_.stance.offset).p.transpose();
     out.swing.row(i) = (rnea.oMi[s_.swing.link] * s_.swing.offset).p.transpose();
+    for (int j = 0; j < m.numLinks(); ++j) out.links.block<1, 3>(i, 3 * j) = rnea.oMi[j].p.transpose();
   }
   return out;
 }

@@ -177,12 +177,14 @@ int IdentificationScenario::numSamples() const { return static_cast<int>(std::lr
 IdentificationScenario identificationScenarioFromJson(const json& j, const std::string& source,
                                                       const std::string& base_directory) {
   try {
+    // The format first: a motion scenario given to `identify` should say so, not list its unknown fields.
+    if (!j.is_object()) throw Error("scenario: expected a JSON object");
+    if (jr::require(j, "format", "scenario") != "cmtm-identification") throw Error("format: expected \"cmtm-identification\"");
     jr::checkKeys(j, "scenario",
                   {"format", "version", "name", "description", "model", "stance_foot", "swing_foot", "posture",
                    "horizon", "sample_period", "control_points", "zmp_box", "friction", "min_normal_force",
                    "swing_clearance", "joint_limits", "velocity_limit", "regressor", "base_parameters",
                    "initial_guess", "penalty", "optimizer"});
-    if (jr::require(j, "format", "scenario") != "cmtm-identification") throw Error("format: expected \"cmtm-identification\"");
     if (j.contains("version") && j.at("version") != 1) throw Error("version: only version 1 is supported");
     IdentificationScenario s;
     s.source = source;

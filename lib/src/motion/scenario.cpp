@@ -251,6 +251,9 @@ void readInitialGuess(const json& g, Scenario& s) {
 
 Scenario scenarioFromJson(const json& j, const std::string& source, const std::string& base_directory) {
   try {
+    if (j.is_object() && j.contains("format") && j.at("format") != "cmtm-scenario")
+      throw Error("format: expected \"cmtm-scenario\"" +
+                  std::string(j.at("format") == "cmtm-identification" ? " (an identification scenario: cmtm-bench identify)" : ""));
     jr::checkKeys(j, "scenario", {"format", "version", "name", "description", "model", "end_effector", "horizon",
                                   "sample_period", "control_points", "start", "via_points", "target",
                                   "torque_limits", "link_radius", "clearance", "obstacles", "initial_guess",

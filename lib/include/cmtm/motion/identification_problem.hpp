@@ -49,6 +49,7 @@ struct IdentificationTrajectory {
   Eigen::MatrixXd wrench;          // times x 6: [F; n about the world origin]
   Eigen::MatrixXd zmp;             // times x 2
   Eigen::MatrixXd stance, swing;   // times x 3: sole positions
+  Eigen::MatrixXd links;           // times x 3 N: world origins of the links (for stick figures)
 };
 
 class IdentificationProblem {
