@@ -128,6 +128,16 @@ TEST(ConditionNumber, TheQrRouteAgreesWithTheSvd) {
   const Eigen::MatrixXd by_qr = (A * sv.v_max * sv.v_max.transpose() / sv.sigma_max -
                                  kappa * A * sv.v_min * sv.v_min.transpose() / sv.sigma_min) / sv.sigma_min;
   EXPECT_LE(test::relativeError(by_qr, grad), 1e-9);
+  // The tall-skinny QR over row blocks gives the same kappa and singular vectors (up to sign).
+  for (int blocks : {1, 2, 3}) {
+    ConditionWorkspace bw;
+    ExtremeSingularPairs bs;
+    prepareBlocks(blocks, 40, bw);
+    for (int b = 0; b < blocks; ++b) factorBlock(A.middleRows(b * 300 / blocks, (b + 1) * 300 / blocks - b * 300 / blocks), b, bw);
+    EXPECT_NEAR(conditionNumberOfBlocks(bw, bs), kappa, 1e-12 * kappa) << blocks << " blocks";
+    EXPECT_NEAR(std::abs(bs.v_min.dot(sv.v_min)), 1.0, 1e-12);
+    EXPECT_NEAR(std::abs(bs.v_max.dot(sv.v_max)), 1.0, 1e-12);
+  }
   A.col(3) = 2.0 * A.col(7);  // rank deficient
   EXPECT_TRUE(std::isinf(conditionNumberByQr(A, ws, sv)));
 }

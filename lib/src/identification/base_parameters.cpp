@@ -77,11 +77,11 @@ double conditionNumber(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Matrix
   return kappa;
 }
 
-double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& ws, ExtremeSingularPairs& pairs) {
-  if (A.cols() < 1 || A.rows() < A.cols()) throw Error("condition number: need a tall matrix with at least one column");
-  const Eigen::Index r = A.cols();
-  ws.qr.compute(A);
-  ws.R = ws.qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+namespace {
+
+// kappa and the extreme right singular vectors from an upper-triangular R (r x r) with A's singular values.
+double conditionNumberOfR(ConditionWorkspace& ws, ExtremeSingularPairs& pairs) {
+  const Eigen::Index r = ws.R.cols();
   ws.svd.compute(ws.R, Eigen::ComputeFullV);
   const VectorXd& s = ws.svd.singularValues();  // descending
   if (!(s[r - 1] > std::numeric_limits<double>::epsilon() * s[0])) return std::numeric_limits<double>::infinity();
@@ -90,6 +90,40 @@ double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, Condition
   pairs.v_max = ws.svd.matrixV().col(0);
   pairs.v_min = ws.svd.matrixV().col(r - 1);
   return s[0] / s[r - 1];
+}
+
+}  // namespace
+
+double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& ws, ExtremeSingularPairs& pairs) {
+  if (A.cols() < 1 || A.rows() < A.cols()) throw Error("condition number: need a tall matrix with at least one column");
+  ws.qr.compute(A);
+  ws.R = ws.qr.matrixQR().topRows(A.cols()).triangularView<Eigen::Upper>();
+  return conditionNumberOfR(ws, pairs);
+}
+
+void prepareBlocks(int blocks, int columns, ConditionWorkspace& ws) {
+  if (blocks < 1 || columns < 1) throw Error("condition number: need at least one block and one column");
+  ws.block_qr.resize(static_cast<size_t>(blocks));
+  ws.stacked.resize(static_cast<Eigen::Index>(blocks) * columns, columns);
+}
+
+void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, ConditionWorkspace& ws) {
+  const Eigen::Index r = ws.stacked.cols();
+  if (block.cols() != r || block.rows() < r) throw Error("condition number: a row block must be tall and r wide");
+  Eigen::HouseholderQR<Eigen::MatrixXd>& qr = ws.block_qr[static_cast<size_t>(b)];
+  qr.compute(block);
+  ws.stacked.middleRows(b * r, r) = qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+}
+
+double conditionNumberOfBlocks(ConditionWorkspace& ws, ExtremeSingularPairs& pairs) {
+  const Eigen::Index r = ws.stacked.cols();
+  if (ws.block_qr.size() == 1) {
+    ws.R = ws.stacked;
+  } else {
+    ws.qr.compute(ws.stacked);
+    ws.R = ws.qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
+  }
+  return conditionNumberOfR(ws, pairs);
 }
 
 }  // namespace cmtm

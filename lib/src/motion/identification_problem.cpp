@@ -60,6 +60,9 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
   G_.resize(3 * n_, samples_);
   spline_gradient_.resize(K_, n_);
   penalty_.resize(samples_);
+  // Two row blocks when each has at least r rows (the split, and so every rounding, is fixed by the problem size).
+  qr_blocks_ = 6 * (samples_ / 2) >= 2 * s.base.rank() ? 2 : 1;
+  prepareBlocks(qr_blocks_, s.base.rank(), condition_);
   if (6 * samples_ < s.base.rank())
     throw Error(s.source + ": " + std::to_string(samples_) + " samples give fewer rows than the " +
                 std::to_string(s.base.rank()) + " base parameters");
@@ -108,18 +111,24 @@ double IdentificationProblem::samplePenalty(const CmtmData& data, const State& s
                                             double* direct) const {
   const IdentificationWeights& w = w_;
   double h = 0.0;
-  // Stance sole: pose equality.
+  // Stance sole: fixed to within its tolerances (hinges on the position error and on ||R - R*||_F).
   {
     const int j = s_.stance.link;
     const Cmtm C = frameCmtm(data, s_.stance);
     const Vector3d e = C.T.p - s_.stance_pose.p;
-    const Matrix3d dR = C.T.R - s_.stance_pose.R;
-    h += 0.5 * w.foot * (e.squaredNorm() + dR.squaredNorm());
+    const double d = (C.T.R - s_.stance_pose.R).norm(), ne = e.norm();
+    const double a = (1.0 - w.foot_margin) * s_.foot_position_tolerance;
+    const double b = std::sqrt(2.0) * (1.0 - w.foot_margin) * s_.foot_rotation_tolerance;
+    const double vp = hinge(ne - a), vr = hinge(d - b);
+    h += 0.5 * w.foot * (vp * vp + vr * vr);
     if (seeds) {
-      // Position: the point seed on link j; orientation: -2 w vee(R^T R*) in the sole frame (docs/theory.md §6),
-      // carried to link j's frame by the sole's fixed rotation.
-      seeds->g_x[j] += pointPositionSeed(data.oXi[j].T.R, s_.stance.offset.p, w.foot * e);
-      seeds->g_x[j].tail<3>() += s_.stance.offset.R * (-2.0 * w.foot * veeSkew(C.T.R.transpose() * s_.stance_pose.R));
+      // Position: the point seed on link j, partial w vp e / |e|; orientation: d(1/2 ||R - R*||^2) is
+      // -2 vee(R^T R*) in the sole frame (docs/theory.md §6), times w vr / d, carried to link j's frame by the sole's
+      // fixed rotation.
+      if (vp > 0) seeds->g_x[j] += pointPositionSeed(data.oXi[j].T.R, s_.stance.offset.p, (w.foot * vp / ne) * e);
+      if (vr > 0)
+        seeds->g_x[j].tail<3>() +=
+            s_.stance.offset.R * ((-2.0 * w.foot * vr / d) * veeSkew(C.T.R.transpose() * s_.stance_pose.R));
     }
   }
   // Swing sole above the floor.
@@ -186,8 +195,15 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
     baseRegressor(m, W.cmtm, Y_.middleRows(6 * k, 6));
     penalty_[k] = samplePenalty(W.cmtm, W.state, nullptr, nullptr);
   });
-  reducedRegressor(s_.base, Y_, Ybar_);
-  kappa_ = conditionNumberByQr(Ybar_, condition_, pairs_);
+  // kappa by a tall-skinny QR: the row blocks of Ybar factored in parallel, then one QR of their stacked R factors.
+  pool_.parallelFor(qr_blocks_, [&](int b, int) {
+    const int first = b * samples_ / qr_blocks_, last = (b + 1) * samples_ / qr_blocks_;
+    auto rows = Ybar_.middleRows(6 * first, 6 * (last - first));
+    for (int i = 0; i < s_.base.rank(); ++i)
+      rows.col(i) = Y_.block(6 * first, s_.base.columns[static_cast<size_t>(i)], rows.rows(), 1) * s_.base.scale[i];
+    factorBlock(rows, b, condition_);
+  });
+  kappa_ = conditionNumberOfBlocks(condition_, pairs_);
   if (!std::isfinite(kappa_)) return kappa_;  // rank deficient on these samples: an invalid point for the line search
   double total = w_.condition * std::log(kappa_);
   for (int k = 0; k < samples_; ++k) total += penalty_[k];  // in sample order, whatever the threads
@@ -270,6 +286,8 @@ IdentificationReport IdentificationProblem::constraints(const double* x, int ref
   const Eigen::MatrixXd c = controlPoints(x);
   const int T = refine * (samples_ - 1) + 1;
   r.grid = T;
+  r.foot_position_tolerance = s_.foot_position_tolerance;
+  r.foot_rotation_tolerance = s_.foot_rotation_tolerance;
   const double inf = std::numeric_limits<double>::infinity();
   r.swing_clearance = r.zmp_margin = r.friction_margin = r.normal_force_margin = inf;
   RneaData<double> rnea(m);

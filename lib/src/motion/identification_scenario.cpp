@@ -152,7 +152,7 @@ void readLimits(const json& j, IdentificationScenario& s) {
 
 void readWeights(const json& j, IdentificationWeights& w) {
   jr::checkKeys(j, "penalty", {"condition", "smoothness", "foot", "clearance", "zmp", "friction", "joint_limit",
-                               "velocity_limit", "zmp_margin", "friction_margin", "clearance_margin"});
+                               "velocity_limit", "zmp_margin", "friction_margin", "clearance_margin", "foot_margin"});
   const auto get = [&](const char* key, double& v) {
     if (j.contains(key)) v = nonNegative(j, key, "penalty");
   };
@@ -167,6 +167,8 @@ void readWeights(const json& j, IdentificationWeights& w) {
   get("zmp_margin", w.zmp_margin);
   get("friction_margin", w.friction_margin);
   get("clearance_margin", w.clearance_margin);
+  get("foot_margin", w.foot_margin);
+  if (w.foot_margin >= 1.0) throw Error("penalty.foot_margin: must be below 1");
   if (w.friction_margin >= 1.0) throw Error("penalty.friction_margin: must be below 1");
 }
 
@@ -183,7 +185,7 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     jr::checkKeys(j, "scenario",
                   {"format", "version", "name", "description", "model", "stance_foot", "swing_foot", "posture",
                    "horizon", "sample_period", "control_points", "zmp_box", "friction", "min_normal_force",
-                   "swing_clearance", "joint_limits", "velocity_limit", "regressor", "base_parameters",
+                   "swing_clearance", "foot_tolerance", "joint_limits", "velocity_limit", "regressor", "base_parameters",
                    "initial_guess", "penalty", "optimizer"});
     if (j.contains("version") && j.at("version") != 1) throw Error("version: only version 1 is supported");
     IdentificationScenario s;
@@ -219,6 +221,12 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     if (j.contains("friction")) s.friction = positive(j, "friction", "scenario");
     if (j.contains("min_normal_force")) s.min_normal_force = positive(j, "min_normal_force", "scenario");
     if (j.contains("swing_clearance")) s.swing_clearance = nonNegative(j, "swing_clearance", "scenario");
+    if (j.contains("foot_tolerance")) {
+      const json& f = j.at("foot_tolerance");
+      jr::checkKeys(f, "foot_tolerance", {"position", "rotation"});
+      if (f.contains("position")) s.foot_position_tolerance = positive(f, "position", "foot_tolerance");
+      if (f.contains("rotation")) s.foot_rotation_tolerance = positive(f, "rotation", "foot_tolerance");
+    }
     readPosture(j.contains("posture") ? j.at("posture") : json::object(), s);
     readLimits(j, s);
     s.stance_pose = framePose(m, s.posture, s.stance);

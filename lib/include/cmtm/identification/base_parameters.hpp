@@ -58,8 +58,18 @@ struct ConditionWorkspace {
   Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   Eigen::MatrixXd R;
   Eigen::BDCSVD<Eigen::MatrixXd> svd;
+  std::vector<Eigen::HouseholderQR<Eigen::MatrixXd>> block_qr;  // tall-skinny QR: one per row block
+  Eigen::MatrixXd stacked;                                       // [R_1; ...; R_B]
 };
 double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& workspace,
                            ExtremeSingularPairs& pairs);
+
+// The same as a tall-skinny QR over row blocks A = [A_1; ...; A_B] (each with at least as many rows as columns):
+// [R_1; ...; R_B] has A's singular values and right singular vectors, so the blocks can be factored in parallel.
+// prepareBlocks(B, r) once (serially), factorBlock for every b (distinct b may run on different threads), then
+// conditionNumberOfBlocks. The block count, not the thread count, fixes every rounding: fix it per problem size.
+void prepareBlocks(int blocks, int columns, ConditionWorkspace& workspace);
+void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, ConditionWorkspace& workspace);
+double conditionNumberOfBlocks(ConditionWorkspace& workspace, ExtremeSingularPairs& pairs);
 
 }  // namespace cmtm

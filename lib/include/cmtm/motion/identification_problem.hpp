@@ -3,12 +3,13 @@
 // so the motion starts and ends at rest there), and the cost is
 //   condition   w_k log kappa([Ybar(xi_1); ...; Ybar(xi_K)])            (one QR and r x r SVD, a seed per sample)
 //   smoothness  as in §6.3
-//   foot        1/2 w_f sum_t (|p_s - p*|^2 + ||R_s - R*||_F^2)           (stance sole pose equality)
+//   foot        1/2 w_f sum_t (max(0, |p_s - p*| - a)^2 + max(0, ||R_s - R*||_F - b)^2)   (stance sole fixed to
+//               within its tolerances; a, b are the tolerances shrunk by the margin)
 //   clearance   1/2 w_c sum_t max(0, floor + c + m_c - z_sw)^2            (swing sole above the floor)
 //   zmp         1/2 w_z sum_t (excess of the ZMP over the box shrunk by m_z, per axis)^2
 //   friction    1/2 w_mu sum_t (max(0, |F_x| - mu' F_z)^2 + max(0, |F_y| - mu' F_z)^2 + max(0, F_min - F_z)^2)
 //   limits      1/2 w_q sum_t sum_i (excess of q_i over [lo, hi])^2 + 1/2 w_v (excess of |dq_i| over its limit)^2
-// (kappa by conditionNumberByQr) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
+// (kappa by a tall-skinny QR over two row blocks, conditionNumberOfBlocks) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
 // mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route); samples are
 // evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
 #pragma once
@@ -35,8 +36,9 @@ struct IdentificationReport {
   double joint_limit_excess = 0.0;       // max excess over the position limits
   double velocity_excess = 0.0;          // max excess over the velocity limits
   int grid = 0;                          // time points checked
-  // Tolerances of the equality: 1 mm and 1e-3 rad; every inequality must hold (margins >= 0, excesses 0).
-  bool footOk() const { return foot_position_error <= 1e-3 && foot_rotation_error <= 1e-3; }
+  double foot_position_tolerance = 1e-3, foot_rotation_tolerance = 1e-3;  // the scenario's
+  // The stance sole within its tolerances; every inequality holds (margins >= 0, excesses 0).
+  bool footOk() const { return foot_position_error <= foot_position_tolerance && foot_rotation_error <= foot_rotation_tolerance; }
   bool balanceOk() const { return zmp_margin >= 0 && friction_margin >= 0 && normal_force_margin >= 0; }
   bool limitsOk() const { return joint_limit_excess <= 0 && velocity_excess <= 0 && swing_clearance >= 0; }
   bool feasible() const { return footOk() && balanceOk() && limitsOk(); }
@@ -90,6 +92,7 @@ class IdentificationProblem {
   std::vector<std::unique_ptr<Worker>> workers_;
   Eigen::MatrixXd control_, Y_, Ybar_, G_, spline_gradient_;
   ConditionWorkspace condition_;
+  int qr_blocks_ = 1;             // row blocks of the tall-skinny QR
   ExtremeSingularPairs pairs_;  // of Ybar: kappa and its gradient (conditionNumberByQr)
   VectorXd penalty_;  // per sample
   double kappa_ = 0.0;

@@ -20,7 +20,7 @@ namespace cmtm {
 struct IdentificationWeights {
   double condition = 1.0;     // on log(kappa) of the stacked reduced regressor
   double smoothness = 1e-6;   // spline smoothness (as in §6.3)
-  double foot = 1e4;          // stance-foot pose equality: |p - p*|^2 + ||R - R*||_F^2 per sample
+  double foot = 1e4;          // stance-foot pose: (|p - p*| - a)^2 + (||R - R*||_F - b)^2 beyond the tolerances
   double clearance = 1e4;     // swing sole height above the floor plus the clearance
   double zmp = 1e4;           // ZMP outside its box [m]
   double friction = 1e-2;     // |F_x| - mu F_z, |F_y| - mu F_z, F_min - F_z [N]
@@ -28,7 +28,9 @@ struct IdentificationWeights {
   double velocity_limit = 1e2;  // |dq| above the limit
   // Safety margins on the hinges, so that a penalty solution meets the hard constraints: the ZMP box is shrunk by
   // zmp_margin (m), the friction coefficient scaled by (1 - friction_margin), the clearance raised by clearance_margin.
-  double zmp_margin = 0.002, friction_margin = 0.05, clearance_margin = 0.005;
+  // The stance-foot hinges start at (1 - foot_margin) times the tolerances: a = (1 - m) tol_p, b = sqrt(2) (1 - m) tol_R
+  // (||R - R*||_F = 2 sqrt(2) sin(theta / 2), about sqrt(2) theta).
+  double zmp_margin = 0.002, friction_margin = 0.05, clearance_margin = 0.005, foot_margin = 0.3;
 };
 
 struct IdentificationScenario {
@@ -43,6 +45,7 @@ struct IdentificationScenario {
   double zmp_front = 0.04, zmp_back = 0.04, zmp_lateral = 0.01;  // box around the stance sole centre [m]
   double friction = 0.5, min_normal_force = 50.0;                  // mu; F_z >= min [N]
   double swing_clearance = 0.02;                                   // swing sole at least this above the floor [m]
+  double foot_position_tolerance = 1e-3, foot_rotation_tolerance = 1e-3;  // the stance sole's "fixed" [m], [rad]
   VectorXd q_min, q_max, dq_max;  // per coordinate (nv); infinite on the floating base
   int base_states = 60;           // random states of the base-parameter reduction
   std::uint64_t base_seed = 1;
