@@ -1,5 +1,7 @@
-// libFuzzer harness: the scenario reader (its model, geometry, timing and optimizer fields), relative paths resolved
-// against fixtures/scenarios/, then the motion problem built from it and its initial guess.
+// libFuzzer harness: both scenario readers on the same text, relative paths resolved against fixtures/scenarios/:
+// the motion scenario (its model, geometry, timing and optimizer fields, then the motion problem and its initial
+// guess) and the identification scenario (feet, posture and balance, limits, then the base-parameter reduction).
+#include "cmtm/motion/identification_scenario.hpp"
 #include "cmtm/motion/motion_problem.hpp"
 #include "cmtm/motion/scenario.hpp"
 #include "harness.hpp"
@@ -7,10 +9,13 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text = cmtm::fuzz::text(data, size);
-  return cmtm::fuzz::guarded([&] {
-    const cmtm::Scenario s =
-        cmtm::scenarioFromJson(cmtm::json_read::parseText(text, "fuzz.json"), "fuzz.json", CMTM_FIXTURES_DIR "/scenarios");
+  const char* const dir = CMTM_FIXTURES_DIR "/scenarios";
+  cmtm::fuzz::guarded([&] {
+    const cmtm::Scenario s = cmtm::scenarioFromJson(cmtm::json_read::parseText(text, "fuzz.json"), "fuzz.json", dir);
     cmtm::MotionProblem problem(s);
     problem.initialGuess();
+  });
+  return cmtm::fuzz::guarded([&] {
+    cmtm::identificationScenarioFromJson(cmtm::json_read::parseText(text, "fuzz.json"), "fuzz.json", dir);
   });
 }

@@ -20,7 +20,8 @@ seed_dir() {
     fuzz_model_json) cp fixtures/*.json fixtures/scenarios/*.model.json fixtures/bad/model_*.json "$dir"/
                      for f in fixtures/bad/*.json; do case "$f" in *state_* | *scenario_*) ;; *) cp "$f" "$dir"/ ;; esac; done ;;
     fuzz_state) cp fixtures/states/*.json fixtures/bad/state_*.json "$dir"/ ;;
-    fuzz_scenario) cp fixtures/scenarios/small-arm.json fixtures/scenarios/spherical-arm.json fixtures/bad/scenario_*.json "$dir"/ ;;
+    fuzz_scenario) cp fixtures/scenarios/small-arm.json fixtures/scenarios/spherical-arm.json fixtures/scenarios/humanoid-pe.json \
+                     fixtures/bad/scenario_*.json fixtures/bad/identification_*.json "$dir"/ ;;
     fuzz_cost | fuzz_generator)
       local k=0
       while IFS= read -r line; do k=$((k + 1)); printf '%s' "$line" >"$dir/seed$k"; done <"fuzz/seeds/${h#fuzz_}.txt" ;;
