@@ -9,6 +9,7 @@
 
 #include <ceres/ceres.h>
 
+#include "cmtm/core/error.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
 
@@ -55,6 +56,14 @@ class ProgressCallback : public ceres::IterationCallback {
   int round_;
   Clock::time_point start_;
 };
+
+// Checks the initial guess's size and returns the iteration budget over all rounds (options' or the scenario's).
+inline int iterationBudget(Eigen::Index guess_size, int parameters, int max_iterations, const OptimizerSettings& s) {
+  if (guess_size != parameters)
+    throw Error("optimizer: initial guess has " + std::to_string(guess_size) + " values, expected " +
+                std::to_string(parameters));
+  return max_iterations > 0 ? max_iterations : s.max_iterations;
+}
 
 // One penalty round: L-BFGS from x for at most `iterations`; updates x, the stats and their log. Returns the
 // iterations made.

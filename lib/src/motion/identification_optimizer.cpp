@@ -9,11 +9,8 @@ namespace cmtm {
 
 IdentificationResult optimizeIdentification(IdentificationProblem& problem, const VectorXd& x0,
                                             const IdentificationOptimizerOptions& options) {
-  if (x0.size() != problem.numParameters())
-    throw Error("optimizer: initial guess has " + std::to_string(x0.size()) + " values, expected " +
-                std::to_string(problem.numParameters()));
   const OptimizerSettings& settings = problem.scenario().optimizer;
-  const int budget = options.max_iterations > 0 ? options.max_iterations : settings.max_iterations;
+  const int budget = detail::iterationBudget(x0.size(), problem.numParameters(), options.max_iterations, settings);
   IdentificationResult r;
   r.x = x0;
   const auto start = detail::Clock::now();

@@ -153,21 +153,15 @@ void readLimits(const json& j, IdentificationScenario& s) {
 void readWeights(const json& j, IdentificationWeights& w) {
   jr::checkKeys(j, "penalty", {"condition", "smoothness", "foot", "clearance", "zmp", "friction", "joint_limit",
                                "velocity_limit", "zmp_margin", "friction_margin", "clearance_margin", "foot_margin"});
-  const auto get = [&](const char* key, double& v) {
-    if (j.contains(key)) v = nonNegative(j, key, "penalty");
-  };
-  get("condition", w.condition);
-  get("smoothness", w.smoothness);
-  get("foot", w.foot);
-  get("clearance", w.clearance);
-  get("zmp", w.zmp);
-  get("friction", w.friction);
-  get("joint_limit", w.joint_limit);
-  get("velocity_limit", w.velocity_limit);
-  get("zmp_margin", w.zmp_margin);
-  get("friction_margin", w.friction_margin);
-  get("clearance_margin", w.clearance_margin);
-  get("foot_margin", w.foot_margin);
+  const std::pair<const char*, double IdentificationWeights::*> fields[] = {
+      {"condition", &IdentificationWeights::condition},         {"smoothness", &IdentificationWeights::smoothness},
+      {"foot", &IdentificationWeights::foot},                   {"clearance", &IdentificationWeights::clearance},
+      {"zmp", &IdentificationWeights::zmp},                     {"friction", &IdentificationWeights::friction},
+      {"joint_limit", &IdentificationWeights::joint_limit},     {"velocity_limit", &IdentificationWeights::velocity_limit},
+      {"zmp_margin", &IdentificationWeights::zmp_margin},       {"friction_margin", &IdentificationWeights::friction_margin},
+      {"clearance_margin", &IdentificationWeights::clearance_margin}, {"foot_margin", &IdentificationWeights::foot_margin}};
+  for (const auto& [key, member] : fields)
+    if (j.contains(key)) w.*member = nonNegative(j, key, "penalty");
   if (w.foot_margin >= 1.0) throw Error("penalty.foot_margin: must be below 1");
   if (w.friction_margin >= 1.0) throw Error("penalty.friction_margin: must be below 1");
 }

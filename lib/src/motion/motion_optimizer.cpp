@@ -11,11 +11,8 @@ using detail::Clock;
 using detail::seconds;
 
 MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0, const MotionOptimizerOptions& options) {
-  if (x0.size() != problem.numParameters())
-    throw Error("optimizer: initial guess has " + std::to_string(x0.size()) + " values, expected " +
-                std::to_string(problem.numParameters()));
   const OptimizerSettings& settings = problem.scenario().optimizer;
-  const int budget = options.max_iterations > 0 ? options.max_iterations : settings.max_iterations;
+  const int budget = detail::iterationBudget(x0.size(), problem.numParameters(), options.max_iterations, settings);
   MotionOptimizerResult r;
   r.x = x0;
   const auto start = Clock::now();
