@@ -55,6 +55,7 @@ struct OptimizeOptions {
   std::string scenario;
   std::string gradient = "dgc";
   int max_iterations = -1;
+  int threads = 0;  // 0: one per core
   std::string out;
   bool compare = false;
   bool quiet = false;

@@ -24,8 +24,6 @@
 namespace cmtm::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 struct Run {
   GradientRoute route;
   IdentificationResult result;
@@ -95,20 +93,6 @@ std::vector<State> statesAt(const IdentificationProblem& p, const VectorXd& x) {
   return out;
 }
 
-// Median seconds of `reps` gradient evaluations with `threads` workers, and the gradient of the last.
-double timeEvaluations(const IdentificationScenario& s, const VectorXd& x, int threads, int reps, VectorXd& gradient) {
-  IdentificationProblem p(s, threads);
-  gradient.resize(p.numParameters());
-  std::vector<double> t;
-  for (int r = 0; r < reps; ++r) {
-    const auto t0 = Clock::now();
-    p.evaluate(x.data(), gradient.data(), GradientRoute::Dgc);
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
 }  // namespace
 
 int runIdentify(const IdentifyOptions& o) {
@@ -136,10 +120,10 @@ int runIdentify(const IdentifyOptions& o) {
   const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, statesAt(probe, x0), 0.01, 1);
   const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, statesAt(probe, x), 0.01, 1);
   // Thread speed-up of a gradient evaluation, measured side by side; the gradients must be bitwise equal.
-  VectorXd g1, gN;
-  const int threads = probe.threads();
-  const double t1 = timeEvaluations(s, x, 1, 5, g1), tN = timeEvaluations(s, x, threads, 5, gN);
-  const bool bitwise = g1.size() == gN.size() && std::equal(g1.data(), g1.data() + g1.size(), gN.data());
+  const ThreadTiming tt = timeThreads<IdentificationProblem>(s, o.threads, x);
+  const int threads = tt.threads;
+  const double t1 = tt.seconds_1, tN = tt.seconds_n;
+  const bool bitwise = tt.bitwise;
 
   fmt::print("\n== {} ({} gradients): {} ==\n", s.name, toString(main_run.route), final_fine.feasible() ? "FEASIBLE" : "NOT FEASIBLE");
   fmt::print("kappa {:.4g} -> {:.4g} (paper, HRP-4: 124.2), {} iterations in {} round(s), {:.1f} s\n",

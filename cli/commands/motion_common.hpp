@@ -2,8 +2,12 @@
 // CSV columns.
 #pragma once
 
+#include <algorithm>
+#include <chrono>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
@@ -26,6 +30,34 @@ inline std::vector<std::string> coordinateLabels(const Model& m) {
     for (int k = 0; k < L.nv; ++k)
       out.push_back(L.nv == 1 ? L.joint_name : L.joint_name + "." + axes[k]);
   return out;
+}
+
+// The thread speed-up of a trajectory problem, measured side by side: median seconds of `reps` DGC gradient
+// evaluations at x with 1 thread and with `threads`, and whether the two gradients are bitwise equal.
+struct ThreadTiming {
+  int threads = 1;
+  double seconds_1 = 0, seconds_n = 0;
+  bool bitwise = false;
+};
+template <class Problem, class Scenario>
+ThreadTiming timeThreads(const Scenario& scenario, int threads, const VectorXd& x, int reps = 5) {
+  ThreadTiming t;
+  VectorXd g[2];
+  for (int k = 0; k < 2; ++k) {
+    Problem p(scenario, k == 0 ? 1 : threads);
+    if (k == 1) t.threads = p.threads();
+    g[k].resize(p.numParameters());
+    std::vector<double> s;
+    for (int r = 0; r < reps; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      p.evaluate(x.data(), g[k].data(), GradientRoute::Dgc);
+      s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(s.begin(), s.end());
+    (k == 0 ? t.seconds_1 : t.seconds_n) = s[s.size() / 2];
+  }
+  t.bitwise = g[0].size() == g[1].size() && std::equal(g[0].data(), g[0].data() + g[0].size(), g[1].data());
+  return t;
 }
 
 }  // namespace cmtm::cli

@@ -28,7 +28,7 @@ struct Run {
 };
 
 Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, const OptimizeOptions& o) {
-  MotionProblem problem(scenario);
+  MotionProblem problem(scenario, o.threads);
   MotionOptimizerOptions mo;
   mo.route = route;
   mo.max_iterations = o.max_iterations;
@@ -185,14 +185,14 @@ int runOptimize(const OptimizeOptions& o) {
   const Scenario scenario = loadScenario(o.scenario);
   const GradientRoute route = parseRoute(o.gradient);
   if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
-  MotionProblem probe(scenario);
+  MotionProblem probe(scenario, o.threads);
   const VectorXd x0 = probe.initialGuess();
   const ConstraintReport initial = probe.constraints(x0.data());
   fmt::print("scenario {}: model {} (nv = {}), {} control points x {} coordinates = {} variables, {} samples, "
-             "{} obstacles\n",
+             "{} obstacles, {} thread(s)\n",
              scenario.name, scenario.model.name(), scenario.model.nv(), scenario.control_points, scenario.model.nv(),
              probe.numParameters(), probe.sampleTimes().size(),
-             scenario.obstacles.size());
+             scenario.obstacles.size(), probe.threads());
   fmt::print("initial guess ({}): max torque / limit {:.2f}, min clearance {:.4f} m, max via error {:.4f} m\n",
              scenario.initial_guess_kind == Scenario::InitialGuess::Ik     ? "position IK at the via points, joint-space interpolation"
              : scenario.initial_guess_kind == Scenario::InitialGuess::Rest ? "rest at the start"
@@ -204,6 +204,10 @@ int runOptimize(const OptimizeOptions& o) {
   if (o.compare)
     runs.push_back(runOnce(scenario, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, o));
   for (const Run& r : runs) printSummary(scenario, r);
+  const ThreadTiming tt = timeThreads<MotionProblem>(scenario, o.threads, runs.front().result.x);
+  fmt::print("threads: one gradient evaluation {:.1f} ms with 1, {:.1f} ms with {} ({:.2f}x), gradients {}\n",
+             1e3 * tt.seconds_1, 1e3 * tt.seconds_n, tt.threads, tt.seconds_1 / tt.seconds_n,
+             tt.bitwise ? "bitwise identical" : "DIFFER");
   nlohmann::json summary{{"scenario", scenario.name},
                          {"scenario_file", scenario.source},
                          {"description", scenario.description},
@@ -218,6 +222,8 @@ int runOptimize(const OptimizeOptions& o) {
                          {"horizon", scenario.horizon},
                          {"geometry", scenarioGeometryJson(scenario)},
                          {"run", runJson(scenario, runs.front())},
+                         {"threads", {{"count", tt.threads}, {"ms_1", 1e3 * tt.seconds_1}, {"ms_n", 1e3 * tt.seconds_n},
+                                      {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
                          {"build", buildInfoJson()}};
   if (o.compare) {
     const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
@@ -272,6 +278,10 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-iterations", o->max_iterations, "L-BFGS iterations over all rounds (default: the scenario's)");
   cmd->add_option("-o,--out", o->out, "directory for control_points.csv, trajectory.csv, links.csv, iterations.csv, "
                                       "summary.json (default: none)");
+  cmd->add_option("--threads", o->threads, "worker threads of the sample loop (0: one per core; results are bitwise "
+                                           "the same for any count)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
   cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] { exit_code = runOptimize(*o); });

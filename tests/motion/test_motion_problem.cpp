@@ -47,6 +47,19 @@ TEST(MotionProblem, GradientMatchesFiniteDifferencesWithEveryPenaltyActive) {
   EXPECT_LT(test::relativeError(g_dgc, fd), 1e-6);
 }
 
+TEST(MotionProblem, ThreadsGiveBitwiseTheSerialCostAndGradient) {
+  const Scenario s = smallScenario();
+  MotionProblem one(s, 1), three(s, 3);
+  const VectorXd x = one.initialGuess();
+  for (GradientRoute route : {GradientRoute::Dgc, GradientRoute::Jacobian}) {
+    VectorXd g1(one.numParameters()), g3(three.numParameters());
+    const double h1 = one.evaluate(x.data(), g1.data(), route), h3 = three.evaluate(x.data(), g3.data(), route);
+    EXPECT_EQ(h1, h3);
+    EXPECT_TRUE(std::equal(g1.data(), g1.data() + g1.size(), g3.data())) << toString(route);
+  }
+  EXPECT_EQ(three.threads(), 3);
+}
+
 TEST(MotionProblem, StartsAndEndsAtRest) {
   const Scenario s = smallScenario();
   MotionProblem p(s);

@@ -25,7 +25,7 @@ void ThreadPool::runBlock(int worker) {
   // Contiguous blocks: worker w takes [w n / size, (w + 1) n / size).
   const long first = static_cast<long>(worker) * n_ / size(), last = static_cast<long>(worker + 1) * n_ / size();
   try {
-    for (long i = first; i < last; ++i) (*body_)(static_cast<int>(i), worker);
+    for (long i = first; i < last; ++i) invoke_(body_, static_cast<int>(i), worker);
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!error_) error_ = std::current_exception();
@@ -49,11 +49,16 @@ void ThreadPool::work(int worker) {
   }
 }
 
-void ThreadPool::parallelFor(int n, const std::function<void(int, int)>& body) {
+void ThreadPool::run(int n, Invoke invoke, void* body) {
   if (n <= 0) return;
+  if (workers_.empty()) {  // one thread: no locking, no waking
+    for (int i = 0; i < n; ++i) invoke(body, i, 0);
+    return;
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    body_ = &body;
+    invoke_ = invoke;
+    body_ = body;
     n_ = n;
     error_ = nullptr;
     pending_ = static_cast<int>(workers_.size());

@@ -41,7 +41,10 @@ BaseParameters computeBaseParameters(const Model& model, int states, std::uint64
   }
   // beta_s = R11^-1 R12 in scaled columns; beta = diag(1/rms_1)^-1 ... i.e. Y_2 = Y_1 diag(inv_1) beta_s diag(rms_2).
   const Eigen::MatrixXd R = qr.matrixR().topRows(r).template triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd beta_s = R.leftCols(r).triangularView<Eigen::Upper>().solve(R.rightCols(p - r));
+  // (Only when some columns depend on others: a triangular solve with an empty right-hand side makes Eigen bind a
+  // reference to null data, which UBSan reports; found by the sanitizer build on a free body, rank 10 of 10.)
+  const Eigen::MatrixXd beta_s = r < p ? Eigen::MatrixXd(R.leftCols(r).triangularView<Eigen::Upper>().solve(R.rightCols(p - r)))
+                                       : Eigen::MatrixXd(r, 0);
   base.combination = Eigen::MatrixXd::Zero(r, p);
   for (int i = 0; i < r; ++i) base.combination(i, pivots[i]) = 1.0;
   for (int j = 0; j < p - r; ++j) {

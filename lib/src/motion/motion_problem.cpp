@@ -10,14 +10,15 @@
 
 namespace cmtm {
 
-MotionProblem::MotionProblem(const Scenario& scenario)
+MotionProblem::MotionProblem(const Scenario& scenario, int threads)
     : s_(scenario),
       spline_(scenario.model.nv(), scenario.control_points, scenario.horizon / (scenario.control_points - 3)),
       n_(scenario.model.nv()),
       K_(scenario.control_points),
       free_rows_(scenario.control_points - 5),
       w_(scenario.penalty),
-      ws_(scenario.model),
+      ws_(scenario.model, threads, static_cast<int>(std::lround(scenario.horizon / scenario.sample_period)) + 1 +
+                                       static_cast<int>(scenario.numWaypoints())),
       control_(K_, n_),
       gradient_(K_, n_) {
   const int count = static_cast<int>(std::lround(s_.horizon / s_.sample_period));
@@ -120,7 +121,7 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmData& 
             pointPositionSeed(T.R, c.a, dh_dd * d.grad_a) + pointPositionSeed(T.R, c.b, dh_dd * d.grad_b);
       }
   }
-  geometry_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  geometry_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
   return h;
 }
 
@@ -140,12 +141,13 @@ ConstraintReport MotionProblem::constraints(const double* x) {
   ConstraintReport r;
   r.max_abs_torque = VectorXd::Zero(n_);
   r.min_clearance = r.min_clearance_fine = std::numeric_limits<double>::infinity();
-  CmtmData& ws = ws_.cmtm;
+  TrajectoryWorkspace& w0 = *ws_.workers[0];
+  CmtmData& ws = w0.cmtm;
   const int fine = 4 * (running_ - 1);
   for (int i = 0; i <= fine; ++i) {
     const double t = s_.horizon * i / fine;
-    spline_.sample(c, t, ws_.state);
-    computeCmtmDynamics(s_.model, ws_.state, ws);
+    spline_.sample(c, t, w0.state);
+    computeCmtmDynamics(s_.model, w0.state, ws);
     const double d = minDistance(ws);
     r.min_clearance_fine = std::min(r.min_clearance_fine, d);
     if (i % 4) continue;
@@ -157,8 +159,8 @@ ConstraintReport MotionProblem::constraints(const double* x) {
   r.clearance_ok = r.min_clearance >= s_.clearance;
   for (size_t v = 0; v < s_.numWaypoints(); ++v) {
     const ViaPoint& via = s_.waypoint(v);
-    spline_.sample(c, via.time, ws_.state);
-    computeCmtmDynamics(s_.model, ws_.state, ws);
+    spline_.sample(c, via.time, w0.state);
+    computeCmtmDynamics(s_.model, w0.state, ws);
     r.via_error.push_back((frameCmtm(ws, s_.end_effector).T.p - via.position).norm());
     if (r.via_error.back() > via.tolerance) r.via_ok = false;
   }
@@ -172,15 +174,16 @@ SampledTrajectory MotionProblem::sampled(const double* x) {
   out.q.resize(S, n_), out.dq.resize(S, n_), out.ddq.resize(S, n_), out.tau.resize(S, n_);
   out.end_effector.resize(S, 3);
   out.min_distance.resize(S);
-  CmtmData& ws = ws_.cmtm;
+  TrajectoryWorkspace& w0 = *ws_.workers[0];
+  CmtmData& ws = w0.cmtm;
   for (int i = 0; i < S; ++i) {
     const double t = times_[static_cast<size_t>(i)];
-    spline_.sample(c, t, ws_.state);
-    computeCmtmDynamics(s_.model, ws_.state, ws);
+    spline_.sample(c, t, w0.state);
+    computeCmtmDynamics(s_.model, w0.state, ws);
     out.t.push_back(t);
-    out.q.row(i) = ws_.state.q.transpose();
-    out.dq.row(i) = ws_.state.dq.transpose();
-    out.ddq.row(i) = ws_.state.ddq.transpose();
+    out.q.row(i) = w0.state.q.transpose();
+    out.dq.row(i) = w0.state.dq.transpose();
+    out.ddq.row(i) = w0.state.ddq.transpose();
     out.tau.row(i) = ws.tau.transpose();
     out.end_effector.row(i) = frameCmtm(ws, s_.end_effector).T.p.transpose();
     out.min_distance[i] = minDistance(ws);

@@ -86,37 +86,84 @@ double splineSmoothness(const Eigen::MatrixXd& c, double knot_spacing, double we
   return total;
 }
 
-double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
-                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
-                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+namespace {
+
+void checkTrajectory(const Model& model, const SplineTrajectory& spline) {
   if (model.nq() != model.nv())
     throw Error("trajectory: model '" + model.name() + "' has quaternion joints; spline rotation vectors (:coord)");
   if (spline.coordinates() != model.nv()) throw Error("trajectory: spline and model sizes differ");
+}
+
+// One sample: the CMTM pass (light for DGC or without a gradient, full for the Jacobian route), the cost and its
+// seeds, and with `gradient` its partials w.r.t. (q, dq, ddq), returned (in ws.dgc or ws.route).
+const VectorXd* sampleStep(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control, double t,
+                           int index, SampleCost& cost, GradientRoute route, bool gradient, TrajectoryWorkspace& ws,
+                           double& value) {
+  spline.sample(control, t, ws.state);
+  const bool dgc = !gradient || route == GradientRoute::Dgc;
+  CmtmData& c = ws.cmtm;
+  CostSeeds& seeds = dgc ? ws.dgc.seeds : ws.route.seeds;
+  if (dgc)
+    computeCmtmDynamics(model, ws.state, c);
+  else
+    computeCmtmDerivatives(model, ws.state, c);
+  seeds.clear();
+  value = cost.evaluate(index, t, ws.state, c, seeds);
+  if (!gradient) return nullptr;
+  if (dgc) {
+    dgcGradientFromSeeds(model, ws.state, c, ws.dgc);
+    return &ws.dgc.gradient;
+  }
+  jacobianRouteFromSeeds(model, c, ws.route);
+  return &ws.route.gradient;
+}
+
+}  // namespace
+
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+  checkTrajectory(model, spline);
   if (gradient) {
     gradient->resize(spline.controlPoints(), model.nv());
     gradient->setZero();
   }
   double total = 0.0;
   for (size_t i = 0; i < times.size(); ++i) {
-    const double t = times[i];
-    spline.sample(control, t, ws.state);
-    const bool dgc = !gradient || route == GradientRoute::Dgc;
-    CmtmData& c = ws.cmtm;
-    CostSeeds& seeds = dgc ? ws.dgc.seeds : ws.route.seeds;
-    if (dgc)
-      computeCmtmDynamics(model, ws.state, c);
-    else
-      computeCmtmDerivatives(model, ws.state, c);
-    seeds.clear();
-    total += cost.evaluate(static_cast<int>(i), t, ws.state, c, seeds);
+    double value = 0.0;
+    const VectorXd* g = sampleStep(model, spline, control, times[i], static_cast<int>(i), cost, route, gradient, ws, value);
+    total += value;
+    if (g) spline.accumulateGradient(times[i], *g, *gradient);
+  }
+  return total;
+}
+
+ParallelTrajectoryWorkspace::ParallelTrajectoryWorkspace(const Model& model, int threads, int samples)
+    : pool(threads), values(samples), partials(3 * model.nv(), samples), g(3 * model.nv()) {
+  for (int w = 0; w < pool.size(); ++w) workers.push_back(std::make_unique<TrajectoryWorkspace>(model));
+}
+
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      ParallelTrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+  checkTrajectory(model, spline);
+  const int samples = static_cast<int>(times.size());
+  if (ws.values.size() != samples) throw Error("trajectory: workspace sized for another sample count");
+  ws.pool.parallelFor(samples, [&](int i, int worker) {
+    const VectorXd* g = sampleStep(model, spline, control, times[static_cast<size_t>(i)], i, cost, route, gradient,
+                                   *ws.workers[static_cast<size_t>(worker)], ws.values[i]);
+    if (g) ws.partials.col(i) = *g;
+  });
+  double total = 0.0;
+  if (gradient) {
+    gradient->resize(spline.controlPoints(), model.nv());
+    gradient->setZero();
+  }
+  for (int i = 0; i < samples; ++i) {  // in sample order, as the serial loop
+    total += ws.values[i];
     if (!gradient) continue;
-    if (dgc) {
-      dgcGradientFromSeeds(model, ws.state, c, ws.dgc);
-      spline.accumulateGradient(t, ws.dgc.gradient, *gradient);
-    } else {
-      jacobianRouteFromSeeds(model, c, ws.route);
-      spline.accumulateGradient(t, ws.route.gradient, *gradient);
-    }
+    ws.g = ws.partials.col(i);
+    spline.accumulateGradient(times[static_cast<size_t>(i)], ws.g, *gradient);
   }
   return total;
 }

@@ -7,7 +7,7 @@
 
 #include <condition_variable>
 #include <exception>
-#include <functional>
+#include <type_traits>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -24,16 +24,24 @@ class ThreadPool {
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
   // Runs body(i, worker) for i in [0, n). The first exception thrown by a body is rethrown here (after all stop).
-  void parallelFor(int n, const std::function<void(int index, int worker)>& body);
+  // The body is called through a plain pointer, not copied into a std::function: nothing is allocated per call.
+  template <class Body>
+  void parallelFor(int n, Body&& body) {
+    using B = std::remove_reference_t<Body>;
+    run(n, [](void* b, int i, int w) { (*static_cast<B*>(b))(i, w); }, const_cast<void*>(static_cast<const void*>(&body)));
+  }
 
  private:
+  using Invoke = void (*)(void* body, int index, int worker);
+  void run(int n, Invoke invoke, void* body);
   void work(int worker);
   void runBlock(int worker);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_, done_;
-  const std::function<void(int, int)>* body_ = nullptr;
+  Invoke invoke_ = nullptr;
+  void* body_ = nullptr;
   int n_ = 0;
   long generation_ = 0;
   int pending_ = 0;

@@ -12,6 +12,7 @@
 // rule (trajectory.hpp), by DGC or by the Jacobian route.
 #pragma once
 
+#include <atomic>
 #include <vector>
 
 #include "cmtm/motion/scenario.hpp"
@@ -42,7 +43,9 @@ struct SampledTrajectory {
 
 class MotionProblem : private SampleCost {
  public:
-  explicit MotionProblem(const Scenario& scenario);
+  // `threads`: workers of the sample loop (0: one per core); 1 and N give bitwise the same cost and gradient.
+  explicit MotionProblem(const Scenario& scenario, int threads = 1);
+  int threads() const { return ws_.pool.size(); }
   const Scenario& scenario() const { return s_; }
   const SplineTrajectory& spline() const { return spline_; }
   const std::vector<double>& sampleTimes() const { return times_; }
@@ -56,8 +59,8 @@ class MotionProblem : private SampleCost {
   double evaluate(const double* x, double* gradient, GradientRoute route);
 
   // Seconds spent in the clearance terms (distances and their seeds) since construction: the part of an
-  // evaluation that is the same for both gradient routes.
-  double geometrySeconds() const { return geometry_seconds_; }
+  // evaluation that is the same for both gradient routes. CPU seconds summed over the threads.
+  double geometrySeconds() const { return 1e-9 * static_cast<double>(geometry_ns_.load()); }
 
   // Current penalty weights (the optimizer raises those of violated constraints between rounds).
   PenaltySettings& weights() { return w_; }
@@ -76,8 +79,8 @@ class MotionProblem : private SampleCost {
   std::vector<double> times_;  // running samples, then one time per via point and the target
   int running_ = 0;
   PenaltySettings w_;
-  double geometry_seconds_ = 0.0;
-  TrajectoryWorkspace ws_;
+  std::atomic<long long> geometry_ns_{0};  // the samples' threads add to it
+  ParallelTrajectoryWorkspace ws_;
   Eigen::MatrixXd control_, gradient_;
 };
 

@@ -6,7 +6,10 @@
 // the paper; models with quaternion (tangent) joints are rejected.
 #pragma once
 
+#include <memory>
 #include <vector>
+
+#include "cmtm/core/thread_pool.hpp"
 
 #include "cmtm/gradient/cost.hpp"
 #include "cmtm/gradient/dgc.hpp"
@@ -53,6 +56,7 @@ struct TrajectoryWorkspace {
 
 // A per-sample cost that writes its own seeds: called after the CMTM pass at sample `index` (time `t`), it returns
 // h and fills `seeds` (cleared before the call). `ws` holds the kinematics, forces and torques at the sample.
+// With a ParallelTrajectoryWorkspace it is called from several threads at once: it may only read shared state.
 struct SampleCost {
   virtual ~SampleCost() = default;
   virtual double evaluate(int index, double t, const State& state, const CmtmData& ws, CostSeeds& seeds) = 0;
@@ -64,6 +68,21 @@ struct SampleCost {
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
                       TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+// Workspaces of trajectoryCost on a thread pool: one TrajectoryWorkspace per worker, and the per-sample values and
+// partials, reduced in sample order on the calling thread, so that 1 and N threads give bitwise the cost and
+// gradient of the serial trajectoryCost.
+struct ParallelTrajectoryWorkspace {
+  ParallelTrajectoryWorkspace(const Model& model, int threads, int samples);
+  ThreadPool pool;
+  std::vector<std::unique_ptr<TrajectoryWorkspace>> workers;  // one per pool worker
+  VectorXd values;           // per sample
+  Eigen::MatrixXd partials;  // 3 nv x samples: [dh/dq | dh/ddq | dh/dddq] of each sample
+  VectorXd g;                // scratch of the reduction
+};
+double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
+                      const std::vector<double>& times, SampleCost& cost, GradientRoute route,
+                      ParallelTrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+
 // The same cost (cost.hpp) at every sample.
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, const Cost& cost, GradientRoute route,
