@@ -177,7 +177,7 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     if (!j.is_object()) throw Error("scenario: expected a JSON object");
     if (jr::require(j, "format", "scenario") != "cmtm-identification") throw Error("format: expected \"cmtm-identification\"");
     jr::checkKeys(j, "scenario",
-                  {"format", "version", "name", "description", "model", "stance_foot", "swing_foot", "posture",
+                  {"format", "version", "name", "description", "model", "floating_base", "stance_foot", "swing_foot", "posture",
                    "horizon", "sample_period", "control_points", "zmp_box", "friction", "min_normal_force",
                    "swing_clearance", "foot_tolerance", "joint_limits", "velocity_limit", "regressor", "base_parameters",
                    "initial_guess", "penalty", "optimizer"});
@@ -188,6 +188,10 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     if (j.contains("description")) s.description = jr::string(j.at("description"), "description");
     s.model_spec = jr::string(jr::require(j, "model", "scenario"), "model");
     s.model = loadScenarioModel(s.model_spec, base_directory);
+    if (j.contains("floating_base")) {  // a fixed-base model file (a URDF) gets a free root in coordinates
+      if (!j.at("floating_base").is_boolean()) throw Error("floating_base: expected true or false");
+      if (j.at("floating_base").get<bool>()) s.model = withFloatingBase(s.model, Parameterization::Coordinates);
+    }
     const Model& m = s.model;
     if (m.nq() != m.nv()) throw Error("model: '" + m.name() + "' has quaternion joints; trajectories spline rotation vectors");
     if (m.link(0).type != JointType::Free) throw Error("model: '" + m.name() + "' has no floating base (a free root joint)");

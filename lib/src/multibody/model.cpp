@@ -238,7 +238,7 @@ LinkSpec linkSpec(const Model& model, int index) {
   return s;
 }
 
-Model withFloatingBase(const Model& model) {
+Model withFloatingBase(const Model& model, Parameterization param) {
   for (int r : model.roots())
     if (model.link(r).type == JointType::Free)
       throw Error("model '" + model.name() + "' is already free-floating (link '" + model.link(r).name + "')");
@@ -251,14 +251,14 @@ Model withFloatingBase(const Model& model) {
     s.name = base = "floating_base";
     s.joint_name = "root_joint";
     s.type = JointType::Free;
-    s.param = Parameterization::Tangent;
+    s.param = param;
     b.addLink(s);
   }
   for (int i = 0; i < model.numLinks(); ++i) {
     LinkSpec s = linkSpec(model, i);
     if (s.parent.empty() && convert_root) {
       s.type = JointType::Free;
-      s.param = Parameterization::Tangent;
+      s.param = param;
       s.joint_name = "root_joint";
     } else if (s.parent.empty()) {
       s.parent = base;

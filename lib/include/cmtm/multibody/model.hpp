@@ -143,8 +143,9 @@ RigidInertia combineInertia(const RigidInertia& a, const RigidInertia& b);
 // The LinkSpec that reproduces link `index` of `model` (used to rebuild or re-export a model).
 LinkSpec linkSpec(const Model& model, int index);
 
-// The model with a free (tangent, Pinocchio free-flyer convention) joint at the root: a fixed root joint becomes
+// The model with a free joint at the root (tangent by default, Pinocchio's free-flyer convention; coordinates for
+// splined trajectories): a fixed root joint becomes
 // free; otherwise a massless link "floating_base" is inserted above the roots. Throws if already free-floating.
-Model withFloatingBase(const Model& model);
+Model withFloatingBase(const Model& model, Parameterization param = Parameterization::Tangent);
 
 }  // namespace cmtm
