@@ -20,5 +20,9 @@ build/cli/cmtm-bench optimize --scenario fixtures/scenarios/spherical-arm.json -
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --compare --quiet \
   --out "$OUT/identification" || status=$?
 .venv/bin/python scripts/plot_identification.py "$OUT/identification"
+# The same on Talos (example-robot-data, installed with the peers), DGC only.
+build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --quiet --out "$OUT/identification-talos" \
+  || status=$?
+.venv/bin/python scripts/plot_identification.py "$OUT/identification-talos"
 echo "open $OUT/report.md"
 exit $status
