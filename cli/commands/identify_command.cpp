@@ -86,10 +86,8 @@ nlohmann::json runJson(const Run& r) {
 
 std::vector<State> statesAt(const IdentificationProblem& p, const VectorXd& x) {
   const Eigen::MatrixXd c = p.controlPoints(x.data());
-  const SplineTrajectory spline(p.scenario().model.nv(), p.scenario().control_points,
-                                p.scenario().horizon / (p.scenario().control_points - 3));
   std::vector<State> out;
-  for (double t : p.sampleTimes()) out.push_back(spline.sample(c, t));
+  for (double t : p.sampleTimes()) out.push_back(p.spline().sample(c, t));
   return out;
 }
 

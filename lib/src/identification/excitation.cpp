@@ -1,5 +1,7 @@
 #include "cmtm/identification/excitation.hpp"
 
+#include <cmath>
+
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/identification/regressor.hpp"
@@ -12,8 +14,18 @@ ExcitationData::ExcitationData(const Model& model, const BaseParameters& base, i
       route(model),
       Y(6 * samples, 10 * model.numLinks()),
       Ybar(6 * samples, base.rank()),
-      dYbar(6 * samples, base.rank()),
+      dYbar(6, base.rank()),
       W(6, 10 * model.numLinks()) {}
+
+void conditionSampleWeight(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& Ybar_k,
+                           const ExtremeSingularPairs& pairs, double scale, Eigen::MatrixXd& dYbar_k,
+                           Eigen::Ref<Eigen::MatrixXd> W) {
+  const double s1 = pairs.sigma_max, sr = pairs.sigma_min, kappa = s1 / sr;
+  const Eigen::Matrix<double, 6, 1> u1 = Ybar_k * pairs.v_max, ur = Ybar_k * pairs.v_min;  // fixed size: no heap
+  dYbar_k.noalias() = u1 * ((scale / (s1 * sr)) * pairs.v_max.transpose());
+  dYbar_k.noalias() -= ur * ((scale * kappa / (sr * sr)) * pairs.v_min.transpose());
+  expandReducedGradient(base, dYbar_k, W);
+}
 
 double excitationConditionNumber(const Model& model, const BaseParameters& base, const std::vector<State>& states,
                                  GradientRoute route, ExcitationData& data, Eigen::MatrixXd* gradients) {
@@ -27,12 +39,11 @@ double excitationConditionNumber(const Model& model, const BaseParameters& base,
     baseRegressor(model, data.cmtm, data.Y.middleRows(6 * k, 6));
   }
   reducedRegressor(base, data.Y, data.Ybar);
-  Eigen::MatrixXd* dYbar = want_gradient ? &data.dYbar : nullptr;
-  const double kappa = conditionNumber(data.Ybar, dYbar, &data.singular_values);
-  if (!want_gradient) return kappa;
+  const double kappa = conditionNumberByQr(data.Ybar, data.condition, data.pairs);
+  if (!want_gradient || !std::isfinite(kappa)) return kappa;
   for (int k = 0; k < K; ++k) {
     const State& s = states[static_cast<size_t>(k)];
-    expandReducedGradient(base, data.dYbar.middleRows(6 * k, 6), data.W);
+    conditionSampleWeight(base, data.Ybar.middleRows(6 * k, 6), data.pairs, 1.0, data.dYbar, data.W);
     if (route == GradientRoute::Dgc) {
       computeCmtmDynamics(model, s, data.cmtm);
       data.dgc.seeds.clear();

@@ -199,8 +199,7 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
   pool_.parallelFor(qr_blocks_, [&](int b, int) {
     const int first = b * samples_ / qr_blocks_, last = (b + 1) * samples_ / qr_blocks_;
     auto rows = Ybar_.middleRows(6 * first, 6 * (last - first));
-    for (int i = 0; i < s_.base.rank(); ++i)
-      rows.col(i) = Y_.block(6 * first, s_.base.columns[static_cast<size_t>(i)], rows.rows(), 1) * s_.base.scale[i];
+    reducedRegressor(s_.base, Y_.middleRows(6 * first, 6 * (last - first)), rows);
     factorBlock(rows, b, condition_);
   });
   kappa_ = conditionNumberOfBlocks(condition_, pairs_);
@@ -222,13 +221,7 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
       computeCmtmDerivatives(m, W.state, W.cmtm);
     CostSeeds& seeds = dgc ? W.dgc.seeds : W.route.seeds;
     seeds.clear();
-    // This sample's rows of d kappa / d Ybar = (Ybar v1 v1^T / s1 - kappa Ybar vr vr^T / sr) / sr, scaled by w / kappa.
-    const auto Yk = Ybar_.middleRows(6 * k, 6);
-    const ExtremeSingularPairs& sv = pairs_;
-    W.dYbar.noalias() = (Yk * sv.v_max) * (sv.v_max.transpose() / (sv.sigma_max * sv.sigma_min));
-    W.dYbar.noalias() -= (Yk * sv.v_min) * (sv.v_min.transpose() * (kappa_ / (sv.sigma_min * sv.sigma_min)));
-    expandReducedGradient(s_.base, W.dYbar, W.W);
-    W.W *= scale;
+    conditionSampleWeight(s_.base, Ybar_.middleRows(6 * k, 6), pairs_, scale, W.dYbar, W.W);  // d(w log kappa)/dY_k
     addRegressorSeeds(m, W.cmtm, W.W, seeds);
     W.direct.setZero();
     samplePenalty(W.cmtm, W.state, &seeds, W.direct.data());

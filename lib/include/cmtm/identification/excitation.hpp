@@ -14,7 +14,7 @@
 namespace cmtm {
 
 // Buffers of one evaluation over K samples, sized by the constructor (no allocation in excitationConditionNumber but
-// the SVD's own workspace).
+// the factorizations' own workspace).
 struct ExcitationData {
   ExcitationData(const Model& model, const BaseParameters& base, int samples);
   CmtmData cmtm;             // the CMTM pass of the sample being processed
@@ -22,13 +22,22 @@ struct ExcitationData {
   JacobianRouteData route;   // or its Jacobian route (GradientRoute::Jacobian)
   Eigen::MatrixXd Y;         // 6 K x 10 N: Y_B of every sample, stacked
   Eigen::MatrixXd Ybar;      // 6 K x r: the reduced regressor
-  Eigen::MatrixXd dYbar;     // 6 K x r: d kappa / d Ybar
+  ConditionWorkspace condition;  // kappa's QR and SVD
+  ExtremeSingularPairs pairs;    // of Ybar
+  Eigen::MatrixXd dYbar;     // 6 x r: d kappa / d Ybar of one sample
   Eigen::MatrixXd W;         // 6 x 10 N: d kappa / d Y_B of one sample
-  VectorXd singular_values;  // of Ybar, descending
 };
 
-// kappa of the reduced regressor over `states`; if `gradients` is not null (3 nv x K, checked), its column k is
-// d kappa / d xi_k.
+// Sample k's regressor weight W_k = scale (d kappa / d Ybar)_k carried to Y_B's columns, from its rows Ybar_k of the
+// reduced regressor and the extreme singular pairs of the stack (docs/theory.md §10):
+// (d kappa / d Ybar)_k = (Ybar_k v_1 v_1^T / sigma_1 - kappa Ybar_k v_r v_r^T / sigma_r) / sigma_r. W_k is then a
+// link-jet seed (addRegressorSeeds). dYbar_k is 6 x r scratch. No allocation.
+void conditionSampleWeight(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& Ybar_k,
+                           const ExtremeSingularPairs& pairs, double scale, Eigen::MatrixXd& dYbar_k,
+                           Eigen::Ref<Eigen::MatrixXd> W);
+
+// kappa of the reduced regressor over `states` (+inf if it is rank deficient there, the gradient then untouched); if
+// `gradients` is not null (3 nv x K, checked), its column k is d kappa / d xi_k.
 double excitationConditionNumber(const Model& model, const BaseParameters& base, const std::vector<State>& states,
                                  GradientRoute route, ExcitationData& data, Eigen::MatrixXd* gradients = nullptr);
 

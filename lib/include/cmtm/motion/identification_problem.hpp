@@ -63,6 +63,7 @@ class IdentificationProblem {
   int numParameters() const { return free_rows_ * n_; }
   int threads() const { return pool_.size(); }
   const std::vector<double>& sampleTimes() const { return times_; }
+  const SplineTrajectory& spline() const { return spline_; }
 
   Eigen::MatrixXd controlPoints(const double* x) const;
   // The posture everywhere plus smooth random offsets of the joints (amplitude and seed from the scenario).
