@@ -24,6 +24,16 @@
 namespace cmtm::cli {
 namespace {
 
+// "torque margin 3.2 N m (l_ankle_joint), self-collision margin 0.012 m (l_shank/r_shank)" for the constraints the
+// scenario has, else "".
+std::string extraMargins(const IdentificationReport& c) {
+  std::string out;
+  if (std::isfinite(c.torque_margin)) out += fmt::format(", torque margin {:.2f} N m ({})", c.torque_margin, c.torque_worst_joint);
+  if (std::isfinite(c.collision_margin))
+    out += fmt::format(", self-collision margin {:.4f} m ({})", c.collision_margin, c.collision_worst_pair);
+  return out;
+}
+
 struct Run {
   GradientRoute route;
   IdentificationResult result;
@@ -45,17 +55,17 @@ Run runOnce(const IdentificationScenario& s, GradientRoute route, const VectorXd
   opt.on_round = [&](int round, const IdentificationReport& c) {
     if (!o.quiet)
       fmt::print("[{}] after round {}: kappa {:.4g}, foot {:.2e} m / {:.2e} rad, ZMP margin {:.4f} m, friction margin "
-                 "{:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g}/{:.3g}: {}\n",
+                 "{:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g}/{:.3g}{}: {}\n",
                  toString(route), round + 1, c.kappa, c.foot_position_error, c.foot_rotation_error, c.zmp_margin,
                  c.friction_margin, c.normal_force_margin, c.swing_clearance, c.joint_limit_excess, c.velocity_excess,
-                 c.feasible() ? "feasible" : "not yet");
+                 extraMargins(c), c.feasible() ? "feasible" : "not yet");
   };
   run.result = optimizeIdentification(problem, x0, opt);
   return run;
 }
 
 nlohmann::json reportJson(const IdentificationReport& c) {
-  return {{"kappa", c.kappa},
+  nlohmann::json j{{"kappa", c.kappa},
           {"grid_points", c.grid},
           {"foot_position_error_m", c.foot_position_error},
           {"foot_rotation_error_rad", c.foot_rotation_error},
@@ -66,7 +76,13 @@ nlohmann::json reportJson(const IdentificationReport& c) {
           {"joint_limit_excess", c.joint_limit_excess},
           {"velocity_limit_excess", c.velocity_excess},
           {"feasible", c.feasible()}};
+  // Only the constraints the scenario has (an unconstrained margin is +inf, which JSON cannot hold).
+  if (std::isfinite(c.torque_margin)) j["torque_margin_Nm"] = c.torque_margin, j["torque_worst_joint"] = c.torque_worst_joint;
+  if (std::isfinite(c.collision_margin))
+    j["self_collision_margin_m"] = c.collision_margin, j["self_collision_worst_pair"] = c.collision_worst_pair;
+  return j;
 }
+
 
 nlohmann::json runJson(const Run& r) {
   const IdentificationResult& x = r.result;
@@ -128,10 +144,10 @@ int runIdentify(const IdentifyOptions& o) {
              main_run.result.initial.kappa, final_fine.kappa, main_run.result.iterations, main_run.result.rounds,
              main_run.result.total_seconds);
   fmt::print("on a {}-point grid (reference RNEA): foot error {:.2e} m / {:.2e} rad, ZMP margin {:.4f} m, friction "
-             "margin {:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g} / {:.3g}\n",
+             "margin {:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g} / {:.3g}{}\n",
              final_fine.grid, final_fine.foot_position_error, final_fine.foot_rotation_error, final_fine.zmp_margin,
              final_fine.friction_margin, final_fine.normal_force_margin, final_fine.swing_clearance,
-             final_fine.joint_limit_excess, final_fine.velocity_excess);
+             final_fine.joint_limit_excess, final_fine.velocity_excess, extraMargins(final_fine));
   fmt::print("synthetic identification, 1% wrench noise: base-parameter error {:.3g} (initial motion) -> {:.3g} "
              "(optimized), worst parameter {:.3g} -> {:.3g}\n",
              id0.relative_error, id1.relative_error, id0.worst_parameter, id1.worst_parameter);
@@ -178,13 +194,13 @@ int runIdentify(const IdentifyOptions& o) {
     t << "t";
     for (const char* p : {"q", "dq", "ddq"})
       for (const auto& l : labels) t << "," << p << ":" << l;
-    t << ",Fx,Fy,Fz,nx,ny,nz,zmp_x,zmp_y,stance_x,stance_y,stance_z,swing_x,swing_y,swing_z\n";
+    t << ",Fx,Fy,Fz,nx,ny,nz,zmp_x,zmp_y,stance_x,stance_y,stance_z,swing_x,swing_y,swing_z,torque_ratio_max\n";
     for (size_t i = 0; i < tr.t.size(); ++i) {
       const int r = static_cast<int>(i);
       t << fmt::format("{:.6g}", tr.t[i]);
       for (const Eigen::MatrixXd* m : {&tr.q, &tr.dq, &tr.ddq, &tr.wrench, &tr.zmp, &tr.stance, &tr.swing})
         for (int k = 0; k < m->cols(); ++k) t << fmt::format(",{:.10g}", (*m)(r, k));
-      t << "\n";
+      t << fmt::format(",{:.6g}\n", tr.torque_ratio.row(r).maxCoeff());
     }
     files.add(o.out + "/trajectory.csv", t.str());
     std::ostringstream links;  // link origins at every 20th sample, for the stick-figure snapshots

@@ -3,7 +3,9 @@
 // penetrating configurations of every shape kind.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "cmtm/motion/geometry.hpp"
 #include "cmtm/core/random.hpp"
@@ -138,4 +140,40 @@ TEST(CapsuleDistance, TouchingAndDeepPenetration) {
   const Shape C = capsule(Vector3d(-0.5, 0, 0), Vector3d(0.5, 0.1, 0), 0.2);
   expectGradientMatchesFd(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C, "capsule deep");
   EXPECT_LT(capsuleDistance(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C).distance, -0.15);
+}
+
+// The closed-form capsule pair: against a brute-force scan of both segments (a grid in s with the exact closest
+// point on the other segment, from pointDistance of a zero-radius capsule), and its four end-point gradients
+// against central differences; crossing, skew, parallel, collinear and point-like segments.
+TEST(CapsulePairDistance, MatchesBruteForceAndFiniteDifferences) {
+  Rng rng(13);
+  std::vector<std::array<Vector3d, 4>> cases;
+  for (int trial = 0; trial < 60; ++trial)
+    cases.push_back({rng.vector3(-1, 1), rng.vector3(-1, 1), rng.vector3(-1, 1), rng.vector3(-1, 1)});
+  const Vector3d u = Vector3d(0.3, -0.2, 0.9).normalized();
+  cases.push_back({Vector3d::Zero(), u, Vector3d(0.1, 0.2, 0.0), Vector3d(0.1, 0.2, 0.0) + 0.5 * u});   // parallel
+  cases.push_back({Vector3d::Zero(), u, 1.5 * u, 2.5 * u});                                                // collinear
+  cases.push_back({Vector3d(0.2, 0.1, 0.3), Vector3d(0.2, 0.1, 0.3), Vector3d(-1, 0, 0), Vector3d(1, 0, 0)});  // a point
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const auto& [a1, b1, a2, b2] = cases[c];
+    const double r1 = 0.04, r2 = 0.07;
+    const CapsulePairDistance d = capsulePairDistance(a1, b1, r1, a2, b2, r2);
+    double slow = 1e300;
+    Vector3d n;
+    for (int i = 0; i <= 20000; ++i)
+      slow = std::min(slow, pointDistance(capsule(a2, b2, 0.0), a1 + (i / 20000.0) * (b1 - a1), n) - r1 - r2);
+    EXPECT_LE(d.distance, slow + 1e-12) << c;
+    EXPECT_NEAR(d.distance, slow, 1e-7) << c;
+    const Vector3d* ends[4] = {&a1, &b1, &a2, &b2};
+    const Vector3d* grads[4] = {&d.grad_a1, &d.grad_b1, &d.grad_a2, &d.grad_b2};
+    if (c >= cases.size() - 3) continue;  // non-unique closest points: the value is checked, not the gradient
+    for (int e = 0; e < 4; ++e)
+      for (int k = 0; k < 3; ++k) {
+        std::array<Vector3d, 4> p = {a1, b1, a2, b2}, m = p;
+        p[static_cast<size_t>(e)][k] += 1e-6, m[static_cast<size_t>(e)][k] -= 1e-6;
+        const double fd = (capsulePairDistance(p[0], p[1], r1, p[2], p[3], r2).distance -
+                           capsulePairDistance(m[0], m[1], r1, m[2], m[3], r2).distance) / 2e-6;
+        EXPECT_NEAR((*grads[e])[k], fd, 1e-6) << c << " end " << e << "[" << k << "] of " << *ends[e];
+      }
+  }
 }

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/spatial/so3.hpp"
 #include "cmtm/identification/least_squares.hpp"
 #include "cmtm/motion/identification_problem.hpp"
 #include "test_support.hpp"
@@ -67,6 +69,83 @@ TEST(IdentificationProblem, GradientMatchesFiniteDifferencesAndTheJacobianRoute)
   EXPECT_LE(worst / by_dgc.cwiseAbs().maxCoeff(), 1e-6) << "cost " << h << ", kappa " << p.lastKappa();
 }
 
+// The small scenario with torque limits and a leg self-collision clearance tight enough to be violated at the
+// initial guess, so that both terms and their seeds are active.
+nlohmann::json constrainedScenario() {
+  nlohmann::json j = smallScenario();
+  j["torque_limits"] = {{"default", 3.0}, {"joints", {{"l_ankle_joint", 1.0}}}};
+  j["self_collision"] = {{"radius", 0.05}, {"clearance", 0.15},
+                         {"groups", {{"l_thigh", "l_shank", "l_foot"}, {"r_thigh", "r_shank", "r_foot"}}}};
+  j["penalty"]["torque_limit"] = 1.0;
+  j["penalty"]["self_collision"] = 1e3;
+  return j;
+}
+
+TEST(IdentificationProblem, TorqueAndSelfCollisionGradientsMatchFiniteDifferences) {
+  const IdentificationScenario plain = load(smallScenario()), s = load(constrainedScenario());
+  ASSERT_EQ(s.collision_pairs.size(), 9u);
+  IdentificationProblem p(s, 1), q(plain, 1);
+  const VectorXd x = p.initialGuess();
+  const IdentificationReport r = p.constraints(x.data(), 1);
+  ASSERT_LT(r.torque_margin, 0.0) << "the torque term must be active";
+  ASSERT_LT(r.collision_margin, 0.0) << "the self-collision term must be active";
+  const int n = p.numParameters();
+  VectorXd g(n), g_plain(n), by_jacobians(n);
+  const double h = p.evaluate(x.data(), g.data(), GradientRoute::Dgc);
+  ASSERT_GT(h - q.evaluate(x.data(), g_plain.data(), GradientRoute::Dgc), 1.0);
+  p.evaluate(x.data(), by_jacobians.data(), GradientRoute::Jacobian);
+  EXPECT_LE(test::relativeError(g, by_jacobians), 1e-10);
+  // FD of the new terms alone (the difference of the two problems), so the kappa term does not mask them.
+  const VectorXd d = g - g_plain;
+  VectorXd xp = x, xm = x;
+  const double step = 1e-6;
+  double worst = 0.0;
+  for (int i = 0; i < n; i += 3) {
+    xp[i] = x[i] + step, xm[i] = x[i] - step;
+    const double fd = ((p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - q.evaluate(xp.data(), nullptr, GradientRoute::Dgc)) -
+                       (p.evaluate(xm.data(), nullptr, GradientRoute::Dgc) - q.evaluate(xm.data(), nullptr, GradientRoute::Dgc))) /
+                      (2 * step);
+    worst = std::max(worst, std::abs(fd - d[i]));
+    xp[i] = xm[i] = x[i];
+  }
+  EXPECT_LE(worst / d.cwiseAbs().maxCoeff(), 1e-6);
+}
+
+// The torques under the contact against an independent formula: tau - J_c^T F_w, with J_c the stance sole's world
+// Jacobian (velocity of the point at the world origin, angular velocity) by central differences of the reference
+// forward kinematics. The floating base's rows of tau - J_c^T F_w vanish: the foot carries the whole wrench.
+TEST(IdentificationProblem, ContactTorquesEqualRneaLessTheSoleJacobianTransposeWrench) {
+  nlohmann::json j = smallScenario();
+  j["torque_limits"] = {{"default", 1.0}};  // torque_ratio is then |tau_c|
+  const IdentificationScenario s = load(j);
+  IdentificationProblem p(s, 1);
+  const IdentificationTrajectory tr = p.trajectory(p.initialGuess().data());
+  const Model& m = s.model;
+  RneaData<double> rnea(m);
+  for (int k : {7, 40, 83}) {
+    const VectorXd q = tr.q.row(k).transpose(), dq = tr.dq.row(k).transpose(), ddq = tr.ddq.row(k).transpose();
+    referenceInverseDynamics<double>(m, q, dq, ddq, VectorXd(), rnea);
+    const VectorXd tau = rnea.tau;
+    const Vector6d fw = rnea.fw;
+    Eigen::MatrixXd J(6, m.nv());
+    const auto sole = [&](const VectorXd& qq) {
+      referenceForwardKinematics<double>(m, qq, dq, ddq, VectorXd(), rnea);
+      return rnea.oMi[s.stance.link] * s.stance.offset;
+    };
+    for (int c = 0; c < m.nv(); ++c) {
+      VectorXd qp = q, qm = q;
+      qp[c] += 1e-6, qm[c] -= 1e-6;
+      const Pose3d Tp = sole(qp), Tm = sole(qm), T = sole(q);
+      const Vector3d w = logSO3(Tp.R * Tm.R.transpose()) / 2e-6, v = (Tp.p - Tm.p) / 2e-6;
+      J.col(c) << v - w.cross(T.p), w;
+    }
+    const VectorXd expected = tau - J.transpose() * fw;
+    EXPECT_LE(expected.head<6>().norm(), 1e-6 * fw.norm()) << "sample " << k;
+    for (const Link& L : m.links())  // the 1-DOF joints (limits on multi-DOF joints are not offered)
+      if (L.nv == 1) EXPECT_NEAR(tr.torque_ratio(k, L.v_index), std::abs(expected[L.v_index]), 1e-6 * fw.norm()) << L.joint_name;
+  }
+}
+
 TEST(IdentificationProblem, ThreadsGiveBitwiseTheSameCostAndGradient) {
   const IdentificationScenario s = load(smallScenario());
   IdentificationProblem one(s, 1), three(s, 3);
@@ -102,6 +181,15 @@ TEST(IdentificationScenario, BadFieldsAreNamed) {
   j = smallScenario();
   j["joint_limits"]["default"] = {1.0, -1.0};
   expectError(j, "joint_limits.default: lower must be below upper");
+  j = constrainedScenario();
+  j["self_collision"]["groups"][1][0] = "r_knee";
+  expectError(j, "self_collision.groups[1]: no link named 'r_knee'");
+  j = constrainedScenario();
+  j["self_collision"]["groups"][1][0] = "l_thigh";
+  expectError(j, "self_collision.groups: link 'l_thigh' is in both groups");
+  j = constrainedScenario();
+  j["torque_limits"]["default"] = "urdf";
+  expectError(j, "torque_limits.default: expected a number or \"model\"");
   j = smallScenario();
   j["zmp_box"] = {{"front", -0.01}};
   expectError(j, "zmp_box.front: must be > 0");

@@ -340,3 +340,30 @@ TEST(ModelBuilder, NormalizesAHugeAxisWithoutOverflow) {
   c.addLink(base);
   EXPECT_THROW(c.addLink(arm), Error);
 }
+
+// <limit> of the URDF reaches the model (position range, velocity, effort; none for a continuous joint), survives
+// the JSON round trip and withFloatingBase, and the builder rejects limits that make no sense.
+TEST(UrdfLoader, JointLimitsReachTheModelAndTheJson) {
+  const Model arm = loadUrdf(fixture("serial_arm.urdf"));
+  const Link& j4 = arm.link(arm.findJoint("j4"));
+  EXPECT_EQ(j4.limits.lower, -3.0);
+  EXPECT_EQ(j4.limits.upper, 0.1);
+  EXPECT_EQ(j4.limits.velocity, 2.5);
+  EXPECT_EQ(j4.limits.effort, 60.0);
+  const Model back = modelFromJson(nlohmann::json::parse(modelToJson(arm).dump()), "roundtrip");
+  const Link& b4 = back.link(back.findJoint("j4"));
+  EXPECT_EQ(b4.limits.lower, -3.0);
+  EXPECT_EQ(b4.limits.effort, 60.0);
+  const Model floating = withFloatingBase(arm, Parameterization::Coordinates);
+  EXPECT_EQ(floating.link(floating.findJoint("j4")).limits.upper, 0.1);
+  EXPECT_FALSE(loadModel("serial:3").link(1).limits.any());  // generators give none
+  LinkSpec spec;
+  spec.name = "a";
+  spec.type = JointType::Revolute;
+  spec.limits.lower = 1.0, spec.limits.upper = -1.0;
+  EXPECT_THROW(ModelBuilder().addLink(spec), Error);
+  spec.limits.lower = -1.0, spec.limits.effort = 0.0;
+  EXPECT_THROW(ModelBuilder().addLink(spec), Error);
+  spec.type = JointType::Spherical, spec.limits.effort = 10.0;
+  EXPECT_THROW(ModelBuilder().addLink(spec), Error);
+}

@@ -43,7 +43,7 @@ LinkSpec readLink(const json& j, const std::string& path) {
   if (j.contains("parent") && !j.at("parent").is_null()) s.parent = json_read::string(j.at("parent"), path + ".parent");
   const json& jt = require(j, "joint", path);
   const std::string jp = path + ".joint";
-  checkKeys(jt, jp, {"name", "type", "parameterization", "axis", "origin"});
+  checkKeys(jt, jp, {"name", "type", "parameterization", "axis", "limits", "origin"});
   if (jt.contains("name")) s.joint_name = json_read::string(jt.at("name"), jp + ".name");
   const std::string type = json_read::string(require(jt, "type", jp), jp + ".type");
   const auto t = parseJointType(type);
@@ -66,6 +66,20 @@ LinkSpec readLink(const json& j, const std::string& path) {
   } else if (jt.contains("axis")) {
     throw Error(jp + ".axis: a " + type + " joint has no axis");
   }
+  if (jt.contains("limits")) {
+    const json& l = jt.at("limits");
+    const std::string lp = jp + ".limits";
+    if (!axial) throw Error(lp + ": a " + type + " joint has no limits");
+    checkKeys(l, lp, {"lower", "upper", "velocity", "effort"});
+    if (l.contains("lower") != l.contains("upper")) throw Error(lp + ": give both lower and upper, or neither");
+    if (l.contains("lower")) {
+      s.limits.lower = json_read::number(l.at("lower"), lp + ".lower");
+      s.limits.upper = json_read::number(l.at("upper"), lp + ".upper");
+      if (!(s.limits.lower <= s.limits.upper)) throw Error(lp + ": lower must not exceed upper");
+    }
+    if (l.contains("velocity")) s.limits.velocity = json_read::numberAtLeast(l.at("velocity"), lp + ".velocity", 0.0, true);
+    if (l.contains("effort")) s.limits.effort = json_read::numberAtLeast(l.at("effort"), lp + ".effort", 0.0, true);
+  }
   if (jt.contains("origin")) s.offset = json_read::origin(jt.at("origin"), jp + ".origin");
   if (j.contains("inertial")) s.inertia = readInertial(j.at("inertial"), path + ".inertial");
   return s;
@@ -79,6 +93,13 @@ json modelToJson(const Model& model) {
     json joint{{"name", L.joint_name}, {"type", toString(L.type)}, {"origin", toJson(L.offset)}};
     if (L.type == JointType::Revolute || L.type == JointType::Prismatic) joint["axis"] = toJson(L.axis);
     if (L.type == JointType::Spherical || L.type == JointType::Free) joint["parameterization"] = toString(L.param);
+    if (L.limits.any()) {  // only the finite ones
+      json limits = json::object();
+      if (std::isfinite(L.limits.lower) && std::isfinite(L.limits.upper)) limits["lower"] = L.limits.lower, limits["upper"] = L.limits.upper;
+      if (std::isfinite(L.limits.velocity)) limits["velocity"] = L.limits.velocity;
+      if (std::isfinite(L.limits.effort)) limits["effort"] = L.limits.effort;
+      joint["limits"] = limits;
+    }
     json link{{"name", L.name},
               {"parent", L.parent >= 0 ? json(model.link(L.parent).name) : json(nullptr)},
               {"joint", joint}};

@@ -128,6 +128,14 @@ struct Builder {
       if ((nb.spec.type == JointType::Revolute || nb.spec.type == JointType::Prismatic) &&
           (!nb.spec.axis.allFinite() || nb.spec.axis.norm() < 1e-12))
         throw Error(where + ": axis is zero or not finite");
+      if (j.limits && (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS ||
+                       j.type == urdf::Joint::PRISMATIC)) {
+        // A continuous joint has no position range; 0 for a velocity or an effort means "not given" in practice.
+        const urdf::JointLimits& l = *j.limits;
+        if (j.type != urdf::Joint::CONTINUOUS && l.lower < l.upper) nb.spec.limits.lower = l.lower, nb.spec.limits.upper = l.upper;
+        if (l.velocity != 0.0) nb.spec.limits.velocity = l.velocity;
+        if (l.effort != 0.0) nb.spec.limits.effort = l.effort;
+      }
       nb.spec.inertia = toInertia(*child);
       bodies.push_back(nb);
       stack.push_back({child.get(), static_cast<int>(bodies.size()) - 1, Pose3d::identity(), 0});

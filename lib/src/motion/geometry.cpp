@@ -134,4 +134,46 @@ CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double rad
   return r;
 }
 
+
+CapsulePairDistance capsulePairDistance(const Vector3d& a1, const Vector3d& b1, double r1, const Vector3d& a2,
+                                        const Vector3d& b2, double r2) {
+  // Minimize |a1 + s d1 - a2 - t d2|^2 over [0, 1]^2: s from t in closed form, t from s, clamped; the standard
+  // case analysis (a point segment, parallel segments, then the unconstrained minimizer clamped twice).
+  const Vector3d d1 = b1 - a1, d2 = b2 - a2, w = a1 - a2;
+  const double A = d1.squaredNorm(), E = d2.squaredNorm(), F = d2.dot(w);
+  const double eps = 1e-24;
+  const auto clamp01 = [](double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); };
+  double s = 0.0, t = 0.0;
+  if (A <= eps && E <= eps) {
+    s = t = 0.0;
+  } else if (A <= eps) {
+    t = clamp01(F / E);
+  } else {
+    const double C = d1.dot(w);
+    if (E <= eps) {
+      s = clamp01(-C / A);
+    } else {
+      const double B = d1.dot(d2), den = A * E - B * B;
+      s = den > eps * A * E ? clamp01((B * F - C * E) / den) : 0.0;
+      t = (B * s + F) / E;
+      if (t < 0.0) {
+        t = 0.0, s = clamp01(-C / A);
+      } else if (t > 1.0) {
+        t = 1.0, s = clamp01((B - C) / A);
+      }
+    }
+  }
+  CapsulePairDistance r;
+  r.s = s, r.t = t;
+  const Vector3d gap = (a1 + s * d1) - (a2 + t * d2);
+  const double len = gap.norm();
+  r.distance = len - r1 - r2;
+  if (len > 1e-300) {
+    const Vector3d n = gap / len;
+    r.grad_a1 = (1.0 - s) * n, r.grad_b1 = s * n;
+    r.grad_a2 = -(1.0 - t) * n, r.grad_b2 = -t * n;
+  }
+  return r;
+}
+
 }  // namespace cmtm

@@ -9,6 +9,7 @@
 #include "cmtm/dynamics/reference_dynamics.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/identification/regressor.hpp"
+#include "cmtm/motion/geometry.hpp"
 #include "cmtm/spatial/so3.hpp"
 
 namespace cmtm {
@@ -20,6 +21,17 @@ Vector3d veeSkew(const Matrix3d& B) {
 }
 
 double hinge(double x) { return x > 0.0 ? x : 0.0; }
+
+// The joint torque with the stance sole in contact: the floating-base RNEA puts the whole external wrench F_w on the
+// base, so a joint between the base and the sole carries S^T of it less (in its own frame, X_i^T F_w).
+double contactTorque(const Vector6d& S, bool carries_contact, const Pose3d& oMi, double tau, const Vector6d& fw) {
+  return carries_contact ? tau - S.dot(oMi.actForceInverse(fw)) : tau;
+}
+
+// The pair distance of two link capsules whose links have world poses Ta, Tb.
+CapsulePairDistance linkCapsuleDistance(const LinkCapsule& a, const Pose3d& Ta, const LinkCapsule& b, const Pose3d& Tb) {
+  return capsulePairDistance(Ta.R * a.a + Ta.p, Ta.R * a.b + Ta.p, a.radius, Tb.R * b.a + Tb.p, Tb.R * b.b + Tb.p, b.radius);
+}
 
 }  // namespace
 
@@ -54,6 +66,12 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
   if (free_rows_ < 2) throw Error(s.source + ": control_points: need at least 8");
   for (int k = 0; k < samples_; ++k) times_.push_back(s.horizon * k / (samples_ - 1));
   for (int w = 0; w < pool_.size(); ++w) workers_.push_back(std::make_unique<Worker>(s.model, s.base.rank()));
+  for (int i = 0; i < s.model.numLinks(); ++i) {
+    const Link& L = s.model.link(i);
+    if (L.nv != 1 || !std::isfinite(s.tau_max[L.v_index])) continue;
+    const Vector6d S = L.type == JointType::Prismatic ? stack<double>(L.axis, Vector3d::Zero()) : stack<double>(Vector3d::Zero(), L.axis);
+    limited_.push_back({i, L.v_index, S, s.model.inSubtree(s.stance.link, i), s.tau_max[L.v_index]});
+  }
   control_.resize(K_, n_);
   Y_.resize(6 * samples_, 10 * s.model.numLinks());
   Ybar_.resize(6 * samples_, s.base.rank());
@@ -171,6 +189,36 @@ double IdentificationProblem::samplePenalty(const CmtmData& data, const State& s
       seeds->any_wrench = true;
     }
   }
+  // Joint torques under the contact. d tau_c = d tau - S^T X_i^T d F_w - (F_w's part through the pose of link i):
+  // with X_i -> X_i (I + [delta x]) that last term is (X_i^T F_w)^T [S x] delta, the link-pose seed -(S x* f_i).
+  for (const LimitedJoint& J : limited_) {
+    const Pose3d& T = data.oXi[J.link].T;
+    const double tau = contactTorque(J.S, J.carries_contact, T, data.tau[J.v], data.fw);
+    const double v = hinge(std::abs(tau) - (1.0 - w.torque_margin) * J.limit);
+    if (v <= 0) continue;
+    h += 0.5 * w.torque_limit * v * v;
+    if (!seeds) continue;
+    const double g = w.torque_limit * v * (tau >= 0 ? 1.0 : -1.0);
+    seeds->g_tau[J.v] += g;
+    if (J.carries_contact) {
+      seeds->g_w -= g * T.actMotion(J.S);
+      seeds->any_wrench = true;
+      seeds->g_x[J.link] -= g * crossForce<double>(J.S, T.actForceInverse(data.fw));
+    }
+  }
+  // Self-collision of the two link groups: the capsule end points are points fixed in their links.
+  for (const auto& [ia, ib] : s_.collision_pairs) {
+    const LinkCapsule &a = s_.collision_capsules[static_cast<size_t>(ia)], &b = s_.collision_capsules[static_cast<size_t>(ib)];
+    const Pose3d &Ta = data.oXi[a.link].T, &Tb = data.oXi[b.link].T;
+    const CapsulePairDistance d = linkCapsuleDistance(a, Ta, b, Tb);
+    const double v = hinge(s_.collision_clearance + w.collision_margin - d.distance);
+    if (v <= 0) continue;
+    h += 0.5 * w.self_collision * v * v;
+    if (!seeds) continue;
+    const double g = -w.self_collision * v;  // d h / d distance
+    seeds->g_x[a.link] += pointPositionSeed(Ta.R, a.a, g * d.grad_a1) + pointPositionSeed(Ta.R, a.b, g * d.grad_b1);
+    seeds->g_x[b.link] += pointPositionSeed(Tb.R, b.a, g * d.grad_a2) + pointPositionSeed(Tb.R, b.b, g * d.grad_b2);
+  }
   // Joint position and velocity limits: partials of (q, dq) directly.
   for (int i = 0; i < n_; ++i) {
     const double up = hinge(state.q[i] - s_.q_max[i]), down = hinge(s_.q_min[i] - state.q[i]);
@@ -252,6 +300,7 @@ IdentificationTrajectory IdentificationProblem::trajectory(const double* x, int 
   out.q.resize(T, n_), out.dq.resize(T, n_), out.ddq.resize(T, n_);
   out.wrench.resize(T, 6), out.zmp.resize(T, 2), out.stance.resize(T, 3), out.swing.resize(T, 3);
   out.links.resize(T, 3 * m.numLinks());
+  out.torque_ratio = Eigen::MatrixXd::Zero(T, n_);
   RneaData<double> rnea(m);
   State st;
   for (int i = 0; i < T; ++i) {
@@ -267,6 +316,8 @@ IdentificationTrajectory IdentificationProblem::trajectory(const double* x, int 
     out.stance.row(i) = (rnea.oMi[s_.stance.link] * s_.stance.offset).p.transpose();
     out.swing.row(i) = (rnea.oMi[s_.swing.link] * s_.swing.offset).p.transpose();
     for (int j = 0; j < m.numLinks(); ++j) out.links.block<1, 3>(i, 3 * j) = rnea.oMi[j].p.transpose();
+    for (const LimitedJoint& J : limited_)
+      out.torque_ratio(i, J.v) = std::abs(contactTorque(J.S, J.carries_contact, rnea.oMi[J.link], rnea.tau[J.v], fw)) / J.limit;
   }
   return out;
 }
@@ -283,6 +334,7 @@ IdentificationReport IdentificationProblem::constraints(const double* x, int ref
   r.foot_rotation_tolerance = s_.foot_rotation_tolerance;
   const double inf = std::numeric_limits<double>::infinity();
   r.swing_clearance = r.zmp_margin = r.friction_margin = r.normal_force_margin = inf;
+  r.torque_margin = r.collision_margin = inf;
   RneaData<double> rnea(m);
   State st;
   const Eigen::Vector2d ax = s_.stance_pose.R.col(0).head<2>(), ay = s_.stance_pose.R.col(1).head<2>();
@@ -303,6 +355,15 @@ IdentificationReport IdentificationProblem::constraints(const double* x, int ref
     const double ux = ax.dot(d), uy = ay.dot(d);
     const double margin = fw[2] > 0 ? std::min({s_.zmp_front - ux, s_.zmp_back + ux, s_.zmp_lateral - std::abs(uy)}) : -inf;
     r.zmp_margin = std::min(r.zmp_margin, margin);
+    for (const LimitedJoint& J : limited_) {
+      const double margin = J.limit - std::abs(contactTorque(J.S, J.carries_contact, rnea.oMi[J.link], rnea.tau[J.v], fw));
+      if (margin < r.torque_margin) r.torque_margin = margin, r.torque_worst_joint = m.link(J.link).joint_name;
+    }
+    for (const auto& [ia, ib] : s_.collision_pairs) {
+      const LinkCapsule &a = s_.collision_capsules[static_cast<size_t>(ia)], &b = s_.collision_capsules[static_cast<size_t>(ib)];
+      const double margin = linkCapsuleDistance(a, rnea.oMi[a.link], b, rnea.oMi[b.link]).distance - s_.collision_clearance;
+      if (margin < r.collision_margin) r.collision_margin = margin, r.collision_worst_pair = m.link(a.link).name + "/" + m.link(b.link).name;
+    }
     for (int k = 0; k < n_; ++k) {
       r.joint_limit_excess = std::max({r.joint_limit_excess, st.q[k] - s_.q_max[k], s_.q_min[k] - st.q[k]});
       r.velocity_excess = std::max(r.velocity_excess, std::abs(st.dq[k]) - s_.dq_max[k]);

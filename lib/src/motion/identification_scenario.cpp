@@ -127,10 +127,15 @@ void readLimits(const json& j, IdentificationScenario& s) {
     for (const Link& L : m.links())
       if (L.type == JointType::Revolute || L.type == JointType::Prismatic) f(L.v_index);
   };
+  const auto isModel = [](const json& v) { return v.is_string() && v.get<std::string>() == "model"; };
   if (j.contains("joint_limits")) {
     const json& jl = j.at("joint_limits");
     jr::checkKeys(jl, "joint_limits", {"default", "joints"});
-    if (jl.contains("default")) {
+    if (jl.contains("default") && isModel(jl.at("default"))) {  // the model file's <limit lower upper>
+      for (const Link& L : m.links())
+        if (L.nv == 1) s.q_min[L.v_index] = L.limits.lower, s.q_max[L.v_index] = L.limits.upper;
+    } else if (jl.contains("default")) {
+      if (jl.at("default").is_string()) throw Error("joint_limits.default: expected [lower, upper] or \"model\"");
       const auto [lo, hi] = range(jl.at("default"), "joint_limits.default");
       forEachJoint([&, lo = lo, hi = hi](int i) { s.q_min[i] = lo, s.q_max[i] = hi; });
     }
@@ -141,29 +146,76 @@ void readLimits(const json& j, IdentificationScenario& s) {
         std::tie(s.q_min[i], s.q_max[i]) = range(it.value(), p);
       }
   }
-  if (j.contains("velocity_limit")) {
+  if (j.contains("velocity_limit") && isModel(j.at("velocity_limit"))) {
+    for (const Link& L : m.links())
+      if (L.nv == 1) s.dq_max[L.v_index] = L.limits.velocity;
+  } else if (j.contains("velocity_limit")) {
+    if (j.at("velocity_limit").is_string()) throw Error("velocity_limit: expected a number or \"model\"");
     const double v = jr::numberAtLeast(j.at("velocity_limit"), "velocity_limit", 0.0, true);
     forEachJoint([&](int i) { s.dq_max[i] = v; });
   }
+  s.tau_max = torqueLimitsFromJson(j, m);
+  for (const Link& L : m.links())
+    if (L.nv != 1) s.tau_max.segment(L.v_index, L.nv).setConstant(std::numeric_limits<double>::infinity());
   for (int i = 0; i < m.nv(); ++i)
     if (s.posture[i] < s.q_min[i] || s.posture[i] > s.q_max[i])
       throw Error("joint_limits: the posture is outside the limits at coordinate " + std::to_string(i));
 }
 
+// "self_collision": {"radius": r, "groups": [[links], [links]], "clearance": c}: the capsules of each named link
+// (capsulesFromModel), every one of the first group against every one of the second.
+void readSelfCollision(const json& j, IdentificationScenario& s) {
+  const std::string path = "self_collision";
+  jr::checkKeys(j, path, {"radius", "groups", "clearance"});
+  const double radius = positive(j, "radius", path);
+  if (j.contains("clearance")) s.collision_clearance = nonNegative(j, "clearance", path);
+  const json& groups = jr::require(j, "groups", path);
+  if (!groups.is_array() || groups.size() != 2) throw Error(path + ".groups: expected two lists of link names");
+  const std::vector<LinkCapsule> all = capsulesFromModel(s.model, radius);
+  std::vector<int> members[2];
+  for (int g = 0; g < 2; ++g) {
+    const std::string gp = path + ".groups[" + std::to_string(g) + "]";
+    if (!groups[g].is_array() || groups[g].empty()) throw Error(gp + ": expected a non-empty list of link names");
+    for (const json& name : groups[g]) {
+      const std::string link_name = jr::string(name, gp);
+      const int link = s.model.findLink(link_name);
+      if (link < 0) throw Error(gp + ": no link named '" + link_name + "' in model '" + s.model.name() + "'");
+      bool any = false;
+      for (const LinkCapsule& c : all)
+        if (c.link == link) {
+          members[g].push_back(static_cast<int>(s.collision_capsules.size()));
+          s.collision_capsules.push_back(c);
+          any = true;
+        }
+      if (!any) throw Error(gp + ": link '" + link_name + "' has no segment to a child link or frame");
+    }
+  }
+  for (int a : members[0])
+    for (int b : members[1]) {
+      if (s.collision_capsules[a].link == s.collision_capsules[b].link)
+        throw Error(path + ".groups: link '" + s.model.link(s.collision_capsules[a].link).name + "' is in both groups");
+      s.collision_pairs.emplace_back(a, b);
+    }
+}
+
 void readWeights(const json& j, IdentificationWeights& w) {
   jr::checkKeys(j, "penalty", {"condition", "smoothness", "foot", "clearance", "zmp", "friction", "joint_limit",
-                               "velocity_limit", "zmp_margin", "friction_margin", "clearance_margin", "foot_margin"});
+                               "velocity_limit", "torque_limit", "self_collision", "zmp_margin", "friction_margin",
+                               "clearance_margin", "foot_margin", "torque_margin", "collision_margin"});
   const std::pair<const char*, double IdentificationWeights::*> fields[] = {
       {"condition", &IdentificationWeights::condition},         {"smoothness", &IdentificationWeights::smoothness},
       {"foot", &IdentificationWeights::foot},                   {"clearance", &IdentificationWeights::clearance},
       {"zmp", &IdentificationWeights::zmp},                     {"friction", &IdentificationWeights::friction},
       {"joint_limit", &IdentificationWeights::joint_limit},     {"velocity_limit", &IdentificationWeights::velocity_limit},
       {"zmp_margin", &IdentificationWeights::zmp_margin},       {"friction_margin", &IdentificationWeights::friction_margin},
-      {"clearance_margin", &IdentificationWeights::clearance_margin}, {"foot_margin", &IdentificationWeights::foot_margin}};
+      {"clearance_margin", &IdentificationWeights::clearance_margin}, {"foot_margin", &IdentificationWeights::foot_margin},
+      {"torque_limit", &IdentificationWeights::torque_limit},   {"self_collision", &IdentificationWeights::self_collision},
+      {"torque_margin", &IdentificationWeights::torque_margin}, {"collision_margin", &IdentificationWeights::collision_margin}};
   for (const auto& [key, member] : fields)
     if (j.contains(key)) w.*member = nonNegative(j, key, "penalty");
   if (w.foot_margin >= 1.0) throw Error("penalty.foot_margin: must be below 1");
   if (w.friction_margin >= 1.0) throw Error("penalty.friction_margin: must be below 1");
+  if (w.torque_margin >= 1.0) throw Error("penalty.torque_margin: must be below 1");
 }
 
 }  // namespace
@@ -179,7 +231,8 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     jr::checkKeys(j, "scenario",
                   {"format", "version", "name", "description", "model", "floating_base", "stance_foot", "swing_foot", "posture",
                    "horizon", "sample_period", "control_points", "zmp_box", "friction", "min_normal_force",
-                   "swing_clearance", "foot_tolerance", "joint_limits", "velocity_limit", "regressor", "base_parameters",
+                   "swing_clearance", "foot_tolerance", "joint_limits", "velocity_limit", "torque_limits",
+                   "self_collision", "regressor", "base_parameters",
                    "initial_guess", "penalty", "optimizer"});
     if (j.contains("version") && j.at("version") != 1) throw Error("version: only version 1 is supported");
     IdentificationScenario s;
@@ -227,6 +280,7 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     }
     readPosture(j.contains("posture") ? j.at("posture") : json::object(), s);
     readLimits(j, s);
+    if (j.contains("self_collision")) readSelfCollision(j.at("self_collision"), s);
     s.stance_pose = framePose(m, s.posture, s.stance);
     s.floor_height = s.stance_pose.p.z();
     if (j.contains("base_parameters")) {

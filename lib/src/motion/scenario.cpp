@@ -72,22 +72,6 @@ VectorXd readConfiguration(const json& j, const std::string& path, const Model& 
   return q;
 }
 
-// One capsule per parent-child segment of every link (and per extra frame of a leaf link), radius r.
-std::vector<LinkCapsule> capsulesFromModel(const Model& model, double r) {
-  std::vector<LinkCapsule> out;
-  for (int j = 0; j < model.numLinks(); ++j) {
-    const Link& L = model.link(j);
-    std::vector<Vector3d> ends;
-    for (int c : L.children) ends.push_back(model.link(c).offset.p);
-    if (L.children.empty())
-      for (const Frame& f : model.frames())
-        if (f.link == j) ends.push_back(f.offset.p);
-    for (const Vector3d& e : ends)
-      if (e.norm() > 1e-9) out.push_back(LinkCapsule{j, Vector3d::Zero(), e, r});
-  }
-  return out;
-}
-
 void readPenalty(const json& j, const std::string& path, PenaltySettings& p) {
   jr::checkKeys(j, path, {"effort", "smoothness", "torque_limit", "clearance", "via", "torque_margin",
                           "clearance_margin", "via_margin"});
@@ -185,27 +169,51 @@ void readTiming(const json& j, Scenario& s) {
   s.target.time = s.horizon;
 }
 
-// Per-coordinate torque limits: a default and per-joint overrides (infinite when absent).
-void readTorqueLimits(const json& j, Scenario& s) {
-  const Model& m = s.model;
-  s.torque_limit = VectorXd::Constant(m.nv(), std::numeric_limits<double>::infinity());
-  if (!j.contains("torque_limits")) return;
+}  // namespace
+
+std::vector<LinkCapsule> capsulesFromModel(const Model& model, double r) {
+  std::vector<LinkCapsule> out;
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    std::vector<Vector3d> ends;
+    for (int c : L.children) ends.push_back(model.link(c).offset.p);
+    if (L.children.empty())
+      for (const Frame& f : model.frames())
+        if (f.link == j) ends.push_back(f.offset.p);
+    for (const Vector3d& e : ends)
+      if (e.norm() > 1e-9) out.push_back(LinkCapsule{j, Vector3d::Zero(), e, r});
+  }
+  return out;
+}
+
+VectorXd torqueLimitsFromJson(const json& j, const Model& m) {
+  VectorXd limit = VectorXd::Constant(m.nv(), std::numeric_limits<double>::infinity());
+  if (!j.contains("torque_limits")) return limit;
   const json& tl = j.at("torque_limits");
   jr::checkKeys(tl, "torque_limits", {"default", "joints"});
-  if (tl.contains("default"))
-    s.torque_limit.setConstant(jr::numberAtLeast(tl.at("default"), "torque_limits.default", 0.0, true));
-  if (!tl.contains("joints")) return;
+  if (tl.contains("default")) {
+    const json& d = tl.at("default");
+    if (d.is_string() && d.get<std::string>() == "model") {  // the efforts of the model file (URDF <limit effort>)
+      for (const Link& L : m.links())
+        if (L.nv == 1) limit[L.v_index] = L.limits.effort;
+    } else if (d.is_string()) {
+      throw Error("torque_limits.default: expected a number or \"model\" (the model file's effort limits)");
+    } else {
+      limit.setConstant(jr::numberAtLeast(d, "torque_limits.default", 0.0, true));
+    }
+  }
+  if (!tl.contains("joints")) return limit;
   if (!tl.at("joints").is_object()) throw Error("torque_limits.joints: expected an object {joint: limit}");
   for (const auto& item : tl.at("joints").items()) {
     const std::string path = "torque_limits.joints." + item.key();
-    int link = -1;
-    for (int i = 0; i < m.numLinks(); ++i)
-      if (m.link(i).joint_name == item.key() && m.link(i).nv > 0) link = i;
-    if (link < 0) throw Error(path + ": no moving joint with this name");
-    s.torque_limit.segment(m.link(link).v_index, m.link(link).nv)
-        .setConstant(jr::numberAtLeast(item.value(), path, 0.0, true));
+    const int link = m.findJoint(item.key());
+    if (link < 0 || m.link(link).nv == 0) throw Error(path + ": no moving joint with this name");
+    limit.segment(m.link(link).v_index, m.link(link).nv).setConstant(jr::numberAtLeast(item.value(), path, 0.0, true));
   }
+  return limit;
 }
+
+namespace {
 
 // Link capsules, the clearance margin and the obstacles.
 void readGeometry(const json& j, Scenario& s) {
@@ -266,7 +274,7 @@ Scenario scenarioFromJson(const json& j, const std::string& source, const std::s
     if (j.contains("description")) s.description = jr::string(j.at("description"), "description");
     readRobot(j, base_directory, s);
     readTiming(j, s);
-    readTorqueLimits(j, s);
+    s.torque_limit = torqueLimitsFromJson(j, s.model);
     readGeometry(j, s);
     if (j.contains("initial_guess")) readInitialGuess(j.at("initial_guess"), s);
     if (j.contains("penalty")) readPenalty(j.at("penalty"), "penalty", s.penalty);

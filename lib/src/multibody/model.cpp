@@ -108,6 +108,11 @@ ModelBuilder& ModelBuilder::setGravity(const Vector3d& g) {
   return *this;
 }
 
+bool JointLimits::any() const {
+  return !(lower == -std::numeric_limits<double>::infinity() && upper == std::numeric_limits<double>::infinity() &&
+           velocity == std::numeric_limits<double>::infinity() && effort == std::numeric_limits<double>::infinity());
+}
+
 ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
   const std::string where = "link '" + spec.name + "'";
   if (spec.name.empty()) throw Error("link #" + std::to_string(model_.numLinks()) + ": empty name");
@@ -142,6 +147,17 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
     if (!(scale > 0.0) || (spec.axis / scale).norm() * scale < 1e-12)
       throw Error(where + ": joint '" + link.joint_name + "' has a zero or non-finite axis");
     link.axis = std::isfinite(spec.axis.squaredNorm()) ? spec.axis.normalized() : (spec.axis / scale).normalized();
+  }
+  if (spec.limits.any()) {
+    const JointLimits& l = spec.limits;
+    const double inf = std::numeric_limits<double>::infinity();
+    if (spec.type != JointType::Revolute && spec.type != JointType::Prismatic)
+      throw Error(where + ": joint '" + link.joint_name + "': only revolute and prismatic joints have limits");
+    if (std::isnan(l.lower) || std::isnan(l.upper) || !(l.lower <= l.upper) || l.lower == inf || l.upper == -inf)
+      throw Error(where + ": joint '" + link.joint_name + "': limits need lower <= upper");
+    if (!(l.velocity > 0) || !(l.effort > 0))
+      throw Error(where + ": joint '" + link.joint_name + "': velocity and effort limits must be positive");
+    link.limits = l;
   }
   link.inertia = spec.inertia;
   link.nq = jointNq(link.type, link.param);
@@ -234,6 +250,7 @@ LinkSpec linkSpec(const Model& model, int index) {
   s.param = L.param;
   s.offset = L.offset;
   s.axis = L.axis;
+  s.limits = L.limits;
   s.inertia = L.inertia;
   return s;
 }

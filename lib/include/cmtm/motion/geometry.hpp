@@ -47,4 +47,17 @@ CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double rad
 // A cheap lower bound of capsuleDistance(...).distance from the shape's bounding sphere, to skip far pairs.
 double capsuleDistanceLowerBound(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape);
 
+// Signed distance between two capsules {a1 + s (b1 - a1)} (+) r1 and {a2 + t (b2 - a2)} (+) r2: |c1 - c2| - r1 - r2
+// at the closest points c1, c2 of the segments, found in closed form (the clamped minimizer of a convex quadratic
+// in (s, t)); for parallel segments, one of the closest pairs (s = 0 unless clamped). Gradients by the envelope
+// theorem with n = (c1 - c2) / |c1 - c2|: dd/da1 = (1 - s) n, dd/db1 = s n, dd/da2 = -(1 - t) n, dd/db2 = -t n.
+// Segments that touch have no normal: the gradient is zero there (a measure-zero set for the optimizer).
+struct CapsulePairDistance {
+  double distance = 0.0;
+  double s = 0.0, t = 0.0;
+  Vector3d grad_a1 = Vector3d::Zero(), grad_b1 = Vector3d::Zero(), grad_a2 = Vector3d::Zero(), grad_b2 = Vector3d::Zero();
+};
+CapsulePairDistance capsulePairDistance(const Vector3d& a1, const Vector3d& b1, double r1, const Vector3d& a2,
+                                        const Vector3d& b2, double r2);
+
 }  // namespace cmtm

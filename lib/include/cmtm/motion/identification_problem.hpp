@@ -9,12 +9,17 @@
 //   zmp         1/2 w_z sum_t (excess of the ZMP over the box shrunk by m_z, per axis)^2
 //   friction    1/2 w_mu sum_t (max(0, |F_x| - mu' F_z)^2 + max(0, |F_y| - mu' F_z)^2 + max(0, F_min - F_z)^2)
 //   limits      1/2 w_q sum_t sum_i (excess of q_i over [lo, hi])^2 + 1/2 w_v (excess of |dq_i| over its limit)^2
+//   torques     1/2 w_tau sum_t sum_i max(0, |tau_c,i| - (1 - m_tau) tau_max,i)^2, tau_c the joint torques with the
+//               stance sole carrying the contact wrench: tau_c,i = tau_i - S_i^T (X_i^T F_w) for the joints between
+//               the base and the stance sole, tau_i elsewhere (docs/theory.md §10.4)
+//   collision   1/2 w_sc sum_t sum_pairs max(0, c + m_sc - d(capsule_a, capsule_b))^2   (the two link groups)
 // (kappa by a tall-skinny QR over two row blocks, conditionNumberOfBlocks) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
 // mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route); samples are
 // evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "cmtm/core/thread_pool.hpp"
@@ -35,12 +40,18 @@ struct IdentificationReport {
   double normal_force_margin = 0.0;      // min (F_z - F_min) [N]
   double joint_limit_excess = 0.0;       // max excess over the position limits
   double velocity_excess = 0.0;          // max excess over the velocity limits
+  double torque_margin = 0.0;            // min (tau_max - |tau_c|) over the limited joints [N m] (+inf: none)
+  std::string torque_worst_joint;        // where that minimum is
+  double collision_margin = 0.0;         // min (capsule distance - clearance) over the pairs [m] (+inf: none)
+  std::string collision_worst_pair;      // "link_a/link_b" of that minimum
   int grid = 0;                          // time points checked
   double foot_position_tolerance = 1e-3, foot_rotation_tolerance = 1e-3;  // the scenario's
   // The stance sole within its tolerances; every inequality holds (margins >= 0, excesses 0).
   bool footOk() const { return foot_position_error <= foot_position_tolerance && foot_rotation_error <= foot_rotation_tolerance; }
   bool balanceOk() const { return zmp_margin >= 0 && friction_margin >= 0 && normal_force_margin >= 0; }
-  bool limitsOk() const { return joint_limit_excess <= 0 && velocity_excess <= 0 && swing_clearance >= 0; }
+  bool limitsOk() const {
+    return joint_limit_excess <= 0 && velocity_excess <= 0 && swing_clearance >= 0 && torque_margin >= 0 && collision_margin >= 0;
+  }
   bool feasible() const { return footOk() && balanceOk() && limitsOk(); }
 };
 
@@ -52,6 +63,7 @@ struct IdentificationTrajectory {
   Eigen::MatrixXd zmp;             // times x 2
   Eigen::MatrixXd stance, swing;   // times x 3: sole positions
   Eigen::MatrixXd links;           // times x 3 N: world origins of the links (for stick figures)
+  Eigen::MatrixXd torque_ratio;    // times x nv: |tau_c| / tau_max (0 where unlimited)
 };
 
 class IdentificationProblem {
@@ -81,6 +93,15 @@ class IdentificationProblem {
 
  private:
   struct Worker;
+  // A 1-DOF joint with a torque limit: its link, coordinate, motion subspace S (child frame) and whether the stance
+  // sole is in its subtree (then the contact wrench passes through it).
+  struct LimitedJoint {
+    int link, v;
+    Vector6d S;
+    bool carries_contact;
+    double limit;
+  };
+  std::vector<LimitedJoint> limited_;
   double samplePenalty(const CmtmData& data, const State& state, CostSeeds* seeds, double* direct) const;
   void fillControlPoints(const double* x, Eigen::MatrixXd& c) const;
 

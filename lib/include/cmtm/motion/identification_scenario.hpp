@@ -3,7 +3,8 @@
 // the base-link regressor stacked over the samples is as well conditioned as possible, while the stance foot stays
 // flat and fixed, the ZMP stays in a box around the stance-foot centre, the contact force stays in a linearized
 // friction cone and the swing foot above the floor, within joint position and velocity limits. The motion starts
-// and ends at rest in the standing posture.
+// and ends at rest in the standing posture; optionally within joint torque limits under the contact and without
+// self-collisions between two groups of links (the legs).
 #pragma once
 
 #include <string>
@@ -26,11 +27,14 @@ struct IdentificationWeights {
   double friction = 1e-2;     // |F_x| - mu F_z, |F_y| - mu F_z, F_min - F_z [N]
   double joint_limit = 1e3;   // position outside [lo, hi] [rad or m]
   double velocity_limit = 1e2;  // |dq| above the limit
+  double torque_limit = 1e-2;   // |tau_c| above (1 - torque_margin) times its limit [N m or N]
+  double self_collision = 1e4;  // capsule pair distance below clearance + collision_margin [m]
   // Safety margins on the hinges, so that a penalty solution meets the hard constraints: the ZMP box is shrunk by
   // zmp_margin (m), the friction coefficient scaled by (1 - friction_margin), the clearance raised by clearance_margin.
   // The stance-foot hinges start at (1 - foot_margin) times the tolerances: a = (1 - m) tol_p, b = sqrt(2) (1 - m) tol_R
   // (||R - R*||_F = 2 sqrt(2) sin(theta / 2), about sqrt(2) theta).
   double zmp_margin = 0.002, friction_margin = 0.05, clearance_margin = 0.005, foot_margin = 0.3;
+  double torque_margin = 0.05, collision_margin = 0.005;
 };
 
 struct IdentificationScenario {
@@ -47,6 +51,14 @@ struct IdentificationScenario {
   double swing_clearance = 0.02;                                   // swing sole at least this above the floor [m]
   double foot_position_tolerance = 1e-3, foot_rotation_tolerance = 1e-3;  // the stance sole's "fixed" [m], [rad]
   VectorXd q_min, q_max, dq_max;  // per coordinate (nv); infinite on the floating base
+  // Joint torques with the stance foot in contact (docs/theory.md §10.4): |tau_c,i| <= tau_max[i] for 1-DOF joints
+  // (infinite: unlimited; always infinite on the floating base and on multi-DOF joints).
+  VectorXd tau_max;
+  // Self-collision: capsules of the links of two groups (capsulesFromModel), every capsule of one group against
+  // every capsule of the other at least `collision_clearance` apart.
+  std::vector<LinkCapsule> collision_capsules;
+  std::vector<std::pair<int, int>> collision_pairs;  // indices into collision_capsules
+  double collision_clearance = 0.0;                  // [m]
   int base_states = 60;           // random states of the base-parameter reduction
   std::uint64_t base_seed = 1;
   double guess_amplitude = 0.1;   // initial guess: the posture plus smooth random joint offsets of this size

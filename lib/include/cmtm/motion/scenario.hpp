@@ -86,6 +86,12 @@ Scenario loadScenario(const std::string& file);
 // model name resolved against the scenario's directory unless it is a generator name. Errors name `path`.
 void optimizerSettingsFromJson(const nlohmann::json& j, const std::string& path, OptimizerSettings& settings);
 Model loadScenarioModel(const std::string& spec, const std::string& base_directory);
+// A scenario's "torque_limits": {"default": number or "model" (the model file's effort limits), "joints": {name:
+// limit}}, per velocity coordinate; infinite where nothing is given.
+VectorXd torqueLimitsFromJson(const nlohmann::json& scenario, const Model& model);
+// One capsule of radius r per parent-child segment of every link (from its origin to the child joint's origin), and
+// per frame of a leaf link; segments shorter than 1e-9 m are skipped.
+std::vector<LinkCapsule> capsulesFromModel(const Model& model, double r);
 
 // Resolved geometry (obstacles, link capsules) and constraints, for outputs and plots.
 nlohmann::json scenarioGeometryJson(const Scenario& scenario);

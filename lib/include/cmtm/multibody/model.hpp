@@ -2,6 +2,7 @@
 // parent (docs/theory.md §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmData, ...).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -31,6 +32,16 @@ std::optional<Parameterization> parseParameterization(const std::string& name);
 int jointNq(JointType type, Parameterization param);
 int jointNv(JointType type);
 
+// Limits of a 1-DOF joint as its URDF gives them (<limit lower upper velocity effort>); infinite when absent, and
+// always infinite for fixed, spherical and free joints. Read by scenarios that ask for the model's limits.
+struct JointLimits {
+  double lower = -std::numeric_limits<double>::infinity();   // position [rad or m]
+  double upper = std::numeric_limits<double>::infinity();
+  double velocity = std::numeric_limits<double>::infinity();  // |dq| [rad/s or m/s]
+  double effort = std::numeric_limits<double>::infinity();    // |tau| [N m or N]
+  bool any() const;  // some limit is finite
+};
+
 struct Link {
   std::string name;
   int parent = -1;  // -1: attached to the world
@@ -41,6 +52,7 @@ struct Link {
   Parameterization param = Parameterization::Coordinates;
   Pose3d offset;                  // constant T_off from the parent frame to the joint frame
   Vector3d axis = Vector3d::UnitZ();  // unit axis of a revolute or prismatic joint (child frame)
+  JointLimits limits;                 // of a revolute or prismatic joint
 
   RigidInertia inertia;  // mass, COM and rotational inertia about the COM, in the link frame
 
@@ -106,6 +118,7 @@ struct LinkSpec {
   Parameterization param = Parameterization::Coordinates;
   Pose3d offset;
   Vector3d axis = Vector3d::UnitZ();
+  JointLimits limits;  // only for revolute and prismatic joints; lower <= upper, velocity and effort > 0
   RigidInertia inertia;
 };
 
