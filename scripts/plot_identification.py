@@ -4,7 +4,8 @@
 Usage: plot_identification.py DIR   (reads DIR/summary.json, trajectory.csv, links.csv, iterations.csv)
 
 Writes DIR/zmp.png (the ZMP path inside its box around the stance sole, seen from above), DIR/contact.png (the
-contact force with its friction bounds and the normal-force minimum over time), DIR/convergence.png (kappa and the
+contact force with its friction bounds and the normal-force minimum over time, and the joint torques under the
+contact as a fraction of their limits when the scenario has some), DIR/convergence.png (kappa and the
 cost per L-BFGS iteration, penalty rounds marked) and DIR/snapshots.png (stick figures at several instants).
 """
 import csv
@@ -57,17 +58,26 @@ def plot_contact(d, summary, rows):
     g = summary["geometry"]
     t = column(rows, "t")
     fz = column(rows, "Fz")
-    fig, ax = plt.subplots(figsize=(8, 4))
+    limited = "torque_ratio_max" in rows[0] and max(column(rows, "torque_ratio_max")) > 0
+    fig, axes = plt.subplots(2 if limited else 1, 1, figsize=(8, 6.5 if limited else 4), sharex=True, squeeze=False)
+    ax = axes[0][0]
     ax.plot(t, fz, label="F_z")
     ax.plot(t, np.abs(column(rows, "Fx")), label="|F_x|")
     ax.plot(t, np.abs(column(rows, "Fy")), label="|F_y|")
     ax.plot(t, g["friction"] * fz, "k--", lw=0.8, label="mu F_z (friction bound)")
     ax.axhline(g["min_normal_force"], color="r", lw=0.8, ls=":", label="F_min")
     ax.set_yscale("symlog", linthresh=1.0)
-    ax.set_xlabel("t [s]")
     ax.set_ylabel("contact force [N]")
     ax.set_title("contact force on the stance foot (= total external force)")
     ax.legend(fontsize=8, ncol=3)
+    if limited:  # the joint torques under the contact, as a fraction of their limits
+        tx = axes[1][0]
+        tx.plot(t, column(rows, "torque_ratio_max"), label="max over joints of |tau_c| / tau_max")
+        tx.axhline(1.0, color="r", lw=0.8, ls=":", label="limit")
+        tx.set_ylim(0, 1.1)
+        tx.set_ylabel("torque / limit")
+        tx.legend(fontsize=8)
+    axes[-1][0].set_xlabel("t [s]")
     fig.tight_layout()
     fig.savefig(os.path.join(d, "contact.png"), dpi=120)
     plt.close(fig)

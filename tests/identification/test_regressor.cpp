@@ -9,6 +9,7 @@
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/identification/regressor.hpp"
 #include "cmtm/io/model_source.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
 #include "test_support.hpp"
 
 using namespace cmtm;
@@ -29,6 +30,20 @@ double referenceContraction(const Model& model, const State& s, const VectorXd& 
   referenceInverseDynamics<double>(model, s.q, dq, ddq, delta, rnea);
   baseRegressor(model, rnea, Y);
   return (W.array() * Y.array()).sum();
+}
+
+// h(xi (+) delta) = <WB, Y_B> + <Wt, Y_tau> from the reference RNEA's kinematics. Coordinate spherical and free
+// joints move additively, so S_i(q) is taken at q + delta there (other joints have a constant S).
+double referenceWholeBodyContraction(const Model& model, const State& s, const VectorXd& delta, const VectorXd& dq,
+                                     const VectorXd& ddq, const Eigen::MatrixXd& WB, const Eigen::MatrixXd& Wt,
+                                     RneaData<double>& rnea, Eigen::MatrixXd& Y, Eigen::MatrixXd& Yt) {
+  const double hb = referenceContraction(model, s, delta, dq, ddq, WB, rnea, Y);
+  VectorXd q = s.q;
+  if (delta.size() > 0)
+    for (const Link& L : model.links())
+      if (hasTorqueCorrection(L)) q.segment(L.q_index, L.nq) += delta.segment(L.v_index, L.nv);
+  torqueRegressor(model, rnea, q, Y, Yt);
+  return hb + (Wt.array() * Yt.array()).sum();
 }
 
 class Regressor : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
@@ -108,6 +123,78 @@ TEST_P(Regressor, SeedGradientMatchesFiniteDifferencesAndJacobianRoute) {
   }
   EXPECT_LE(test::relativeError(dgc.gradient, fd), 1e-6);
   EXPECT_LE(test::relativeError(dgc.gradient, route.gradient), 1e-10);
+}
+
+// The whole-body regressor's torque rows: Y_tau phi = the reference RNEA's joint torques (all but a free root's).
+TEST_P(Regressor, TorqueRowsTimesParametersAreTheReferenceTorques) {
+  const Model model = loadVariant(std::get<0>(GetParam()), std::get<1>(GetParam()));
+  const int n = model.numLinks(), rows = torqueRegressorRows(model);
+  const int first = (model.link(0).type == JointType::Free) ? model.link(0).nv : 0;
+  ASSERT_EQ(rows, model.nv() - first);
+  CmtmData data(model);
+  RneaData<double> rnea(model);
+  Eigen::MatrixXd Y(6, 10 * n), Yt(rows, 10 * n), Yref(6, 10 * n), Ytref(rows, 10 * n);
+  const VectorXd phi = modelInertialParameters(model);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const State s = randomState(model, seed);
+    computeCmtmDynamics(model, s, data);
+    baseRegressor(model, data, Y);
+    torqueRegressor(model, data, Y, Yt);
+    referenceInverseDynamics<double>(model, s.q, s.dq, s.ddq, VectorXd(), rnea);
+    baseRegressor(model, rnea, Yref);
+    torqueRegressor(model, rnea, s.q, Yref, Ytref);
+    EXPECT_LE(test::relativeError(Yt * phi, rnea.tau.tail(rows)), 1e-10) << "seed " << seed;
+    EXPECT_LE(test::relativeError(Yt, Ytref), 1e-12) << "seed " << seed;
+  }
+}
+
+// d/dxi (<WB, Y_B> + <Wt, Y_tau>) by one DGC pass (the torque rows' seeds folded into WB, pose seeds and direct q
+// partials) against central FD of the reference regressors and the Jacobian route.
+TEST_P(Regressor, WholeBodySeedGradientMatchesFiniteDifferencesAndJacobianRoute) {
+  const Model model = loadVariant(std::get<0>(GetParam()), std::get<1>(GetParam()));
+  const int n = model.numLinks(), nv = model.nv(), rows = torqueRegressorRows(model);
+  Rng rng(12);
+  Eigen::MatrixXd W0(6, 10 * n), Wt(rows, 10 * n);
+  for (int c = 0; c < 10 * n; ++c) {
+    for (int r = 0; r < 6; ++r) W0(r, c) = rng.uniform(-1.0, 1.0);
+    for (int r = 0; r < rows; ++r) Wt(r, c) = rng.uniform(-1.0, 1.0);
+  }
+  const State s = randomState(model, 6);
+  CmtmData data(model);
+  DgcData dgc(model);
+  computeCmtmDerivatives(model, s, data);
+  Eigen::MatrixXd Y(6, 10 * n), Yt(rows, 10 * n), WB = W0;
+  baseRegressor(model, data, Y);
+  dgc.seeds.clear();
+  VectorXd direct = VectorXd::Zero(3 * nv);
+  const double ht = addTorqueRegressorSeeds(model, data, Y, Wt, s.q.data(), WB, dgc.seeds, direct.data());
+  const double hb = addRegressorSeeds(model, data, WB, dgc.seeds) - (WB - W0).cwiseProduct(Y).sum();
+  JacobianRouteData route(model);
+  route.seeds = dgc.seeds;
+  jacobianRouteFromSeeds(model, data, route);
+  dgcGradientFromSeeds(model, s, data, dgc);
+  const VectorXd by_dgc = dgc.gradient + direct, by_route = route.gradient + direct;
+
+  RneaData<double> rnea(model);
+  Eigen::MatrixXd Yr(6, 10 * n), Ytr(rows, 10 * n);
+  const double h = referenceWholeBodyContraction(model, s, VectorXd(), s.dq, s.ddq, W0, Wt, rnea, Yr, Ytr);
+  EXPECT_NEAR(hb + ht, h, 1e-10 * std::max(1.0, std::abs(h)));
+  VectorXd fd(3 * nv), delta(nv), dq, ddq;
+  const double step = 1e-6;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    double value[2];
+    for (int side = 0; side < 2; ++side) {
+      delta.setZero();
+      dq = s.dq;
+      ddq = s.ddq;
+      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += side == 0 ? step : -step;
+      value[side] = referenceWholeBodyContraction(model, s, delta, dq, ddq, W0, Wt, rnea, Yr, Ytr);
+    }
+    fd[c] = (value[0] - value[1]) / (2 * step);
+  }
+  EXPECT_LE(test::relativeError(by_dgc, fd), 1e-6);
+  EXPECT_LE(test::relativeError(by_dgc, by_route), 1e-10);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, Regressor,

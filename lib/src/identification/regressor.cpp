@@ -1,6 +1,7 @@
 #include "cmtm/identification/regressor.hpp"
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
 
 namespace cmtm {
 namespace {
@@ -39,6 +40,31 @@ void fillRegressor(const Model& model, PoseAt&& at, Eigen::Ref<Eigen::MatrixXd> 
     const auto [T, v, a] = at(j);
     const LinkRegressor A = inertialForceRegressor(v, a - bodyGravity<double>(T.R, model.gravity()));
     for (int p = 0; p < 10; ++p) Y.col(10 * j + p) = T.actForce(A.col(p));
+  }
+}
+
+
+// A free root joint has no torque rows: its "torques" are the base wrench, already Y_B's rows.
+bool hasTorqueRows(const Link& L) { return L.nv > 0 && !(L.parent < 0 && L.type == JointType::Free); }
+
+// Y_tau from the link poses and motion subspaces (child frame) `at(i)` -> (pose, S).
+template <class SubspaceAt>
+void fillTorqueRegressor(const Model& model, SubspaceAt&& at, const Eigen::Ref<const Eigen::MatrixXd>& YB,
+                         Eigen::Ref<Eigen::MatrixXd> Yt) {
+  if (YB.rows() != 6 || YB.cols() != 10 * model.numLinks() || Yt.rows() != torqueRegressorRows(model) ||
+      Yt.cols() != YB.cols())
+    throw Error("torqueRegressor: Y_B must be 6 x 10 N and Y_tau " + std::to_string(torqueRegressorRows(model)) + " x 10 N");
+  Yt.setZero();
+  int row = 0;
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const Link& L = model.link(i);
+    if (!hasTorqueRows(L)) continue;
+    const auto [T, S] = at(i);
+    for (int k = 0; k < L.nv; ++k, ++row) {
+      const Vector6d s = T.actMotion(S.col(k));
+      for (int j = 0; j < model.numLinks(); ++j)
+        if (model.inSubtree(j, i)) Yt.row(row).segment<10>(10 * j) = s.transpose() * YB.block<6, 10>(0, 10 * j);
+    }
   }
 }
 
@@ -108,6 +134,72 @@ double addRegressorSeeds(const Model& model, const CmtmData& data, const Eigen::
     seeds.g_x[j] += gx;
     seeds.g_v[j] += gv;
     seeds.g_a[j] += ga;
+  }
+  return h;
+}
+
+
+int torqueRegressorRows(const Model& model) {
+  int rows = 0;
+  for (const Link& L : model.links())
+    if (hasTorqueRows(L)) rows += L.nv;
+  return rows;
+}
+
+void torqueRegressor(const Model& model, const CmtmData& data, const Eigen::Ref<const Eigen::MatrixXd>& YB,
+                     Eigen::Ref<Eigen::MatrixXd> Yt) {
+  fillTorqueRegressor(model, [&](int i) { return std::tie(data.oXi[i].T, data.jet[i].S); }, YB, Yt);
+}
+
+void torqueRegressor(const Model& model, const RneaData<double>& data, const VectorXd& q,
+                     const Eigen::Ref<const Eigen::MatrixXd>& YB, Eigen::Ref<Eigen::MatrixXd> Yt) {
+  JointJet jet;
+  const VectorXd zero = VectorXd::Zero(model.nv());
+  fillTorqueRegressor(
+      model,
+      [&](int i) {
+        const Link& L = model.link(i);
+        computeJointJet(L, q.data() + L.q_index, zero.data() + L.v_index, zero.data() + L.v_index, data.joint[i], jet);
+        return std::make_tuple(data.oMi[i], jet.S);
+      },
+      YB, Yt);
+}
+
+double addTorqueRegressorSeeds(const Model& model, const CmtmData& data, const Eigen::Ref<const Eigen::MatrixXd>& YB,
+                               const Eigen::Ref<const Eigen::MatrixXd>& Wt, const double* q,
+                               Eigen::Ref<Eigen::MatrixXd> WB, CostSeeds& seeds, double* direct_q) {
+  const int cols = 10 * model.numLinks();
+  if (YB.rows() != 6 || YB.cols() != cols || WB.rows() != 6 || WB.cols() != cols ||
+      Wt.rows() != torqueRegressorRows(model) || Wt.cols() != cols)
+    throw Error("addTorqueRegressorSeeds: Y_B and W_B must be 6 x 10 N and W_tau " +
+                std::to_string(torqueRegressorRows(model)) + " x 10 N");
+  double h = 0.0;
+  int row = 0;
+  JointSquare D;
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const Link& L = model.link(i);
+    if (!hasTorqueRows(L)) continue;
+    const Pose3d& T = data.oXi[i].T;
+    const JointSubspace& S = data.jet[i].S;
+    for (int k = 0; k < L.nv; ++k, ++row) {
+      const Vector6d s = T.actMotion(S.col(k));  // X_i S_i e_k, world frame
+      Vector6d c = Vector6d::Zero();              // sum over sub(i) of B_j Wt_ik,j (a world wrench)
+      for (int j = 0; j < model.numLinks(); ++j) {
+        if (!model.inSubtree(j, i)) continue;
+        const auto w = Wt.row(row).segment<10>(10 * j);
+        c.noalias() += YB.block<6, 10>(0, 10 * j) * w.transpose();
+        WB.block<6, 10>(0, 10 * j).noalias() += s * w;
+      }
+      h += s.dot(c);
+      // d(c^T X_i S_i e_k) with X_i -> X_i (I + [dx x]): -(X_i^T c)^T [S e_k x] dx, i.e. the pose seed
+      // (S e_k) x* (X_i^T c); and, when S depends on q, the row k of d(S^T (X_i^T c))/dq.
+      const Vector6d cb = T.actForceInverse(c);
+      seeds.g_x[i] += crossForce<double>(S.col(k), cb);
+      if (hasTorqueCorrection(L)) {
+        computeTorqueCorrection(L, q + L.q_index, cb, D);
+        for (int m = 0; m < L.nv; ++m) direct_q[L.v_index + m] += D(k, m);
+      }
+    }
   }
   return h;
 }

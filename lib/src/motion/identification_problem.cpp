@@ -221,8 +221,8 @@ double IdentificationProblem::samplePenalty(const CmtmData& data, const State& s
   }
   // Joint position and velocity limits: partials of (q, dq) directly.
   for (int i = 0; i < n_; ++i) {
-    const double up = hinge(state.q[i] - s_.q_max[i]), down = hinge(s_.q_min[i] - state.q[i]);
-    const double fast = hinge(std::abs(state.dq[i]) - s_.dq_max[i]);
+    const double up = hinge(state.q[i] - (s_.q_max[i] - w.limit_margin)), down = hinge(s_.q_min[i] + w.limit_margin - state.q[i]);
+    const double fast = hinge(std::abs(state.dq[i]) - (1.0 - w.velocity_margin) * s_.dq_max[i]);
     h += 0.5 * w.joint_limit * (up * up + down * down) + 0.5 * w.velocity_limit * fast * fast;
     if (direct) {
       direct[i] += w.joint_limit * (up - down);

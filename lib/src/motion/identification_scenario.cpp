@@ -7,6 +7,7 @@
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/motion/geometry.hpp"
 #include "io/json_read.hpp"
 
 namespace cmtm {
@@ -190,10 +191,22 @@ void readSelfCollision(const json& j, IdentificationScenario& s) {
       if (!any) throw Error(gp + ": link '" + link_name + "' has no segment to a child link or frame");
     }
   }
+  // The motion starts and ends in the posture, which the optimizer cannot move: it must be collision free.
+  RneaData<double> data(s.model);
+  const VectorXd zero = VectorXd::Zero(s.model.nv());
+  referenceForwardKinematics<double>(s.model, s.posture, zero, zero, VectorXd(), data);
   for (int a : members[0])
     for (int b : members[1]) {
-      if (s.collision_capsules[a].link == s.collision_capsules[b].link)
-        throw Error(path + ".groups: link '" + s.model.link(s.collision_capsules[a].link).name + "' is in both groups");
+      const LinkCapsule &A = s.collision_capsules[static_cast<size_t>(a)], &B = s.collision_capsules[static_cast<size_t>(b)];
+      const std::string pair = s.model.link(A.link).name + "/" + s.model.link(B.link).name;
+      if (A.link == B.link) throw Error(path + ".groups: link '" + s.model.link(A.link).name + "' is in both groups");
+      const Pose3d &Ta = data.oMi[A.link], &Tb = data.oMi[B.link];
+      const double d = capsulePairDistance(Ta.R * A.a + Ta.p, Ta.R * A.b + Ta.p, A.radius, Tb.R * B.a + Tb.p,
+                                           Tb.R * B.b + Tb.p, B.radius).distance;
+      if (d < s.collision_clearance)
+        throw Error(path + ": in the posture, the capsules of " + pair + " are " + formatNumber(d) +
+                    " m apart, less than the clearance " + formatNumber(s.collision_clearance) +
+                    " m (the motion starts and ends there: change the posture or the radius)");
       s.collision_pairs.emplace_back(a, b);
     }
 }
@@ -201,7 +214,8 @@ void readSelfCollision(const json& j, IdentificationScenario& s) {
 void readWeights(const json& j, IdentificationWeights& w) {
   jr::checkKeys(j, "penalty", {"condition", "smoothness", "foot", "clearance", "zmp", "friction", "joint_limit",
                                "velocity_limit", "torque_limit", "self_collision", "zmp_margin", "friction_margin",
-                               "clearance_margin", "foot_margin", "torque_margin", "collision_margin"});
+                               "clearance_margin", "foot_margin", "torque_margin", "collision_margin", "limit_margin",
+                               "velocity_margin"});
   const std::pair<const char*, double IdentificationWeights::*> fields[] = {
       {"condition", &IdentificationWeights::condition},         {"smoothness", &IdentificationWeights::smoothness},
       {"foot", &IdentificationWeights::foot},                   {"clearance", &IdentificationWeights::clearance},
@@ -210,12 +224,14 @@ void readWeights(const json& j, IdentificationWeights& w) {
       {"zmp_margin", &IdentificationWeights::zmp_margin},       {"friction_margin", &IdentificationWeights::friction_margin},
       {"clearance_margin", &IdentificationWeights::clearance_margin}, {"foot_margin", &IdentificationWeights::foot_margin},
       {"torque_limit", &IdentificationWeights::torque_limit},   {"self_collision", &IdentificationWeights::self_collision},
-      {"torque_margin", &IdentificationWeights::torque_margin}, {"collision_margin", &IdentificationWeights::collision_margin}};
+      {"torque_margin", &IdentificationWeights::torque_margin}, {"collision_margin", &IdentificationWeights::collision_margin},
+      {"limit_margin", &IdentificationWeights::limit_margin},   {"velocity_margin", &IdentificationWeights::velocity_margin}};
   for (const auto& [key, member] : fields)
     if (j.contains(key)) w.*member = nonNegative(j, key, "penalty");
   if (w.foot_margin >= 1.0) throw Error("penalty.foot_margin: must be below 1");
   if (w.friction_margin >= 1.0) throw Error("penalty.friction_margin: must be below 1");
   if (w.torque_margin >= 1.0) throw Error("penalty.torque_margin: must be below 1");
+  if (w.velocity_margin >= 1.0) throw Error("penalty.velocity_margin: must be below 1");
 }
 
 }  // namespace

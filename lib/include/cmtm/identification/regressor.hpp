@@ -41,4 +41,26 @@ void baseRegressor(const Model& model, const RneaData<double>& data, Eigen::Ref<
 double addRegressorSeeds(const Model& model, const CmtmData& data, const Eigen::Ref<const Eigen::MatrixXd>& W,
                          CostSeeds& seeds);
 
+// --- The whole-body regressor: the base rows above plus one row per joint-torque coordinate (docs/theory.md §10) ---
+// Rows of joint i, coordinate k (every moving joint but a free root, in v order): block j of the row is
+// (X_i S_i e_k)^T B_j for j in sub(i), B_j = X_j^* A_j the block j of Y_B, and 0 elsewhere, so that
+// Y_tau phi = tau of the floating-base RNEA (the joint torques with the whole external wrench on the base).
+// The number of torque rows: nv less a free root's 6.
+int torqueRegressorRows(const Model& model);
+// Y_tau (torqueRegressorRows x 10 N) from Y_B of the same state (uses data.oXi and data.jet of the light pass).
+void torqueRegressor(const Model& model, const CmtmData& data, const Eigen::Ref<const Eigen::MatrixXd>& YB,
+                     Eigen::Ref<Eigen::MatrixXd> Yt);
+// The same from the reference RNEA's kinematics at `state` (S_i(q) from the joint jet).
+void torqueRegressor(const Model& model, const RneaData<double>& data, const VectorXd& q,
+                     const Eigen::Ref<const Eigen::MatrixXd>& YB, Eigen::Ref<Eigen::MatrixXd> Yt);
+
+// h = <Wt, Y_tau(xi)> for a fixed Wt (torqueRegressorRows x 10 N), split so that one DGC pass takes it: the part with
+// X_i S_i held fixed is a weight on Y_B, added to WB (6 x 10 N; give WB to addRegressorSeeds afterwards); the part
+// through X_i S_i is a link-pose seed of link i, +(S_i e_k) x* (X_i^T c_ik) with c_ik = sum_j B_j Wt_ik,j, and for
+// joints whose S depends on q (spherical and free in coordinates) a direct partial w.r.t. q, d(S^T c)/dq, added to
+// direct_q (nv). Returns h. No allocation.
+double addTorqueRegressorSeeds(const Model& model, const CmtmData& data, const Eigen::Ref<const Eigen::MatrixXd>& YB,
+                               const Eigen::Ref<const Eigen::MatrixXd>& Wt, const double* q,
+                               Eigen::Ref<Eigen::MatrixXd> WB, CostSeeds& seeds, double* direct_q);
+
 }  // namespace cmtm

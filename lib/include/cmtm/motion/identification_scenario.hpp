@@ -35,6 +35,8 @@ struct IdentificationWeights {
   // (||R - R*||_F = 2 sqrt(2) sin(theta / 2), about sqrt(2) theta).
   double zmp_margin = 0.002, friction_margin = 0.05, clearance_margin = 0.005, foot_margin = 0.3;
   double torque_margin = 0.05, collision_margin = 0.005;
+  // Position limits: the hinges start limit_margin inside [lo, hi]; velocity: at (1 - velocity_margin) of the limit.
+  double limit_margin = 0.005, velocity_margin = 0.05;
 };
 
 struct IdentificationScenario {
