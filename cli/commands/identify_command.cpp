@@ -131,8 +131,8 @@ int runIdentify(const IdentifyOptions& o) {
   // Checks on the result: the constraints on a 4x finer grid (reference RNEA); the synthetic identification.
   const IdentificationReport initial_fine = probe.constraints(x0.data(), 4);
   const IdentificationReport final_fine = probe.constraints(x.data(), 4);
-  const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, statesAt(probe, x0), 0.01, 1);
-  const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, statesAt(probe, x), 0.01, 1);
+  const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, statesAt(probe, x0), 0.01, 1, s.whole_body);
+  const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, statesAt(probe, x), 0.01, 1, s.whole_body);
   // Thread speed-up of a gradient evaluation, measured side by side; the gradients must be bitwise equal.
   const ThreadTiming tt = timeThreads<IdentificationProblem>(s, o.threads, x);
   const int threads = tt.threads;
@@ -163,7 +163,8 @@ int runIdentify(const IdentifyOptions& o) {
                          {"base_parameters", s.base.rank()},
                          {"samples", s.numSamples()},
                          {"variables", probe.numParameters()},
-                         {"regressor", "base-link (external wrench), log kappa"},
+                         {"regressor", s.whole_body ? "whole-body (external wrench and joint torques), log kappa"
+                                                       : "base-link (external wrench), log kappa"},
                          {"run", runJson(main_run)},
                          {"initial_check", reportJson(initial_fine)},
                          {"final_check", reportJson(final_fine)},

@@ -74,10 +74,11 @@ TEST(IdentificationProblem, GradientMatchesFiniteDifferencesAndTheJacobianRoute)
 nlohmann::json constrainedScenario() {
   nlohmann::json j = smallScenario();
   j["torque_limits"] = {{"default", 3.0}, {"joints", {{"l_ankle_joint", 1.0}}}};
-  j["self_collision"] = {{"radius", 0.05}, {"clearance", 0.15},
+  j["self_collision"] = {{"radius", 0.03}, {"clearance", 0.0},
                          {"groups", {{"l_thigh", "l_shank", "l_foot"}, {"r_thigh", "r_shank", "r_foot"}}}};
   j["penalty"]["torque_limit"] = 1.0;
   j["penalty"]["self_collision"] = 1e3;
+  j["penalty"]["collision_margin"] = 0.1;  // the hinge starts 10 cm apart: active in the posture already
   return j;
 }
 
@@ -88,7 +89,7 @@ TEST(IdentificationProblem, TorqueAndSelfCollisionGradientsMatchFiniteDifference
   const VectorXd x = p.initialGuess();
   const IdentificationReport r = p.constraints(x.data(), 1);
   ASSERT_LT(r.torque_margin, 0.0) << "the torque term must be active";
-  ASSERT_LT(r.collision_margin, 0.0) << "the self-collision term must be active";
+  ASSERT_LT(r.collision_margin, 0.1) << "the self-collision term must be active";
   const int n = p.numParameters();
   VectorXd g(n), g_plain(n), by_jacobians(n);
   const double h = p.evaluate(x.data(), g.data(), GradientRoute::Dgc);
@@ -146,6 +147,36 @@ TEST(IdentificationProblem, ContactTorquesEqualRneaLessTheSoleJacobianTransposeW
   }
 }
 
+// The whole-body regressor ([Y_B; Y_tau] per sample): gradient against FD and the Jacobian route, threads bitwise,
+// and a stack with more rows than the base-link one.
+TEST(IdentificationProblem, WholeBodyRegressorGradientMatchesFiniteDifferences) {
+  nlohmann::json j = smallScenario();
+  j["regressor"] = "whole_body";
+  const IdentificationScenario s = load(j), base_only = load(smallScenario());
+  ASSERT_TRUE(s.whole_body);
+  IdentificationProblem p(s, 1), p3(s, 3), b(base_only, 1);
+  const VectorXd x = p.initialGuess();
+  const int n = p.numParameters();
+  VectorXd by_dgc(n), by_jacobians(n), by_three(n), base_gradient(n);
+  const double h = p.evaluate(x.data(), by_dgc.data(), GradientRoute::Dgc);
+  b.evaluate(x.data(), base_gradient.data(), GradientRoute::Dgc);
+  EXPECT_NE(p.lastKappa(), b.lastKappa());  // other rows, another conditioning
+  EXPECT_DOUBLE_EQ(h, p.evaluate(x.data(), by_jacobians.data(), GradientRoute::Jacobian));
+  EXPECT_LE(test::relativeError(by_dgc, by_jacobians), 1e-10);
+  EXPECT_EQ(h, p3.evaluate(x.data(), by_three.data(), GradientRoute::Dgc));
+  EXPECT_TRUE(std::equal(by_dgc.data(), by_dgc.data() + n, by_three.data()));
+  VectorXd xp = x, xm = x;
+  const double step = 1e-6;
+  double worst = 0.0;
+  for (int i = 1; i < n; i += 3) {
+    xp[i] = x[i] + step, xm[i] = x[i] - step;
+    const double fd = (p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - p.evaluate(xm.data(), nullptr, GradientRoute::Dgc)) / (2 * step);
+    worst = std::max(worst, std::abs(fd - by_dgc[i]));
+    xp[i] = xm[i] = x[i];
+  }
+  EXPECT_LE(worst / by_dgc.cwiseAbs().maxCoeff(), 1e-6) << "kappa " << p.lastKappa();
+}
+
 TEST(IdentificationProblem, ThreadsGiveBitwiseTheSameCostAndGradient) {
   const IdentificationScenario s = load(smallScenario());
   IdentificationProblem one(s, 1), three(s, 3);
@@ -177,7 +208,7 @@ TEST(IdentificationScenario, BadFieldsAreNamed) {
   expectError(j, "posture.joints.elbow: no 1-DOF joint named 'elbow'");
   j = smallScenario();
   j["regressor"] = "whole-body";
-  expectError(j, "regressor: only \"base\"");
+  expectError(j, "regressor: unknown 'whole-body' (expected \"base\"");
   j = smallScenario();
   j["joint_limits"]["default"] = {1.0, -1.0};
   expectError(j, "joint_limits.default: lower must be below upper");
@@ -204,4 +235,9 @@ TEST(SyntheticIdentification, ExactWithoutNoiseAndDegradesWithIt) {
   const SyntheticIdentification noisy = syntheticIdentification(s.model, s.base, states, 0.01, 1);
   EXPECT_GT(noisy.relative_error, 10 * clean.relative_error);
   EXPECT_EQ(noisy.relative_error, syntheticIdentification(s.model, s.base, states, 0.01, 1).relative_error);
+  // With the joint torques measured too (whole-body rows): exact without noise, and the extra rows help.
+  const SyntheticIdentification whole_clean = syntheticIdentification(s.model, s.base, states, 0.0, 1, true);
+  EXPECT_LE(whole_clean.relative_error, 1e-8);
+  const SyntheticIdentification whole_noisy = syntheticIdentification(s.model, s.base, states, 0.01, 1, true);
+  EXPECT_LT(whole_noisy.relative_error, noisy.relative_error);
 }

@@ -21,7 +21,11 @@ void conditionSampleWeight(const BaseParameters& base, const Eigen::Ref<const Ei
                            const ExtremeSingularPairs& pairs, double scale, Eigen::MatrixXd& dYbar_k,
                            Eigen::Ref<Eigen::MatrixXd> W) {
   const double s1 = pairs.sigma_max, sr = pairs.sigma_min, kappa = s1 / sr;
-  const Eigen::Matrix<double, 6, 1> u1 = Ybar_k * pairs.v_max, ur = Ybar_k * pairs.v_min;  // fixed size: no heap
+  // u = Ybar_k v on the stack (a sample has 6 rows, or 6 + the joint torques of the whole-body regressor): no heap.
+  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSampleRows, 1>;
+  if (Ybar_k.rows() > kMaxSampleRows)
+    throw Error("conditionSampleWeight: at most " + std::to_string(kMaxSampleRows) + " regressor rows per sample");
+  const Column u1 = Ybar_k * pairs.v_max, ur = Ybar_k * pairs.v_min;
   dYbar_k.noalias() = u1 * ((scale / (s1 * sr)) * pairs.v_max.transpose());
   dYbar_k.noalias() -= ur * ((scale * kappa / (sr * sr)) * pairs.v_min.transpose());
   expandReducedGradient(base, dYbar_k, W);

@@ -11,28 +11,35 @@
 namespace cmtm {
 
 SyntheticIdentification syntheticIdentification(const Model& model, const BaseParameters& base,
-                                                const std::vector<State>& states, double noise, std::uint64_t seed) {
+                                                const std::vector<State>& states, double noise, std::uint64_t seed,
+                                                bool whole_body) {
   const int K = static_cast<int>(states.size());
-  if (6 * K < base.rank()) throw Error("synthetic identification: fewer wrench rows than base parameters");
+  const int nt = whole_body ? torqueRegressorRows(model) : 0, rows = 6 + nt;
+  if (rows * K < base.rank()) throw Error("synthetic identification: fewer measured rows than base parameters");
   RneaData<double> rnea(model);
-  Eigen::MatrixXd Y(6 * K, 10 * model.numLinks()), Ybar(6 * K, base.rank());
-  VectorXd wrench(6 * K);
+  Eigen::MatrixXd Y(rows * K, 10 * model.numLinks()), Ybar(rows * K, base.rank());
+  VectorXd clean(rows * K);
   for (int k = 0; k < K; ++k) {
     const State& s = states[static_cast<size_t>(k)];
     referenceInverseDynamics<double>(model, s.q, s.dq, s.ddq, VectorXd(), rnea);
-    baseRegressor(model, rnea, Y.middleRows(6 * k, 6));
-    wrench.segment<6>(6 * k) = rnea.fw;
+    baseRegressor(model, rnea, Y.middleRows(rows * k, 6));
+    clean.segment<6>(rows * k) = rnea.fw;
+    if (whole_body) {
+      torqueRegressor(model, rnea, s.q, Y.middleRows(rows * k, 6), Y.middleRows(rows * k + 6, nt));
+      clean.segment(rows * k + 6, nt) = rnea.tau.tail(nt);
+    }
   }
   reducedRegressor(base, Y, Ybar);
-  // Per-axis noise level from the clean wrenches; std::mt19937_64 + normal_distribution: reproducible per seed.
-  Eigen::Matrix<double, 6, 1> rms = Eigen::Matrix<double, 6, 1>::Zero();
-  for (int k = 0; k < K; ++k) rms += wrench.segment<6>(6 * k).cwiseAbs2();
+  // Per-row noise level (each wrench axis, each torque) from the clean values; std::mt19937_64 +
+  // normal_distribution: reproducible per seed.
+  VectorXd rms = VectorXd::Zero(rows);
+  for (int k = 0; k < K; ++k) rms += clean.segment(rows * k, rows).cwiseAbs2();
   rms = (rms / K).cwiseSqrt();
   std::mt19937_64 engine(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
-  VectorXd measured = wrench;
+  VectorXd measured = clean;
   for (int k = 0; k < K; ++k)
-    for (int a = 0; a < 6; ++a) measured[6 * k + a] += noise * rms[a] * gauss(engine);
+    for (int a = 0; a < rows; ++a) measured[rows * k + a] += noise * rms[a] * gauss(engine);
   SyntheticIdentification r;
   r.truth = base.scale.cwiseInverse().asDiagonal() * (base.combination * modelInertialParameters(model));
   r.estimate = Ybar.colPivHouseholderQr().solve(measured);

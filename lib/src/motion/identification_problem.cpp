@@ -37,9 +37,9 @@ CapsulePairDistance linkCapsuleDistance(const LinkCapsule& a, const Pose3d& Ta, 
 
 // The buffers of one worker thread.
 struct IdentificationProblem::Worker {
-  Worker(const Model& model, int base_rank)
-      : cmtm(model), dgc(model), route(model), W(6, 10 * model.numLinks()), dYbar(6, base_rank), direct(3 * model.nv()),
-        g(3 * model.nv()) {
+  Worker(const Model& model, int base_rank, int rows)
+      : cmtm(model), dgc(model), route(model), W(rows, 10 * model.numLinks()), WB(6, 10 * model.numLinks()),
+        dYbar(rows, base_rank), direct(3 * model.nv()), g(3 * model.nv()) {
     state.q.resize(model.nq());
     state.dq.resize(model.nv());
     state.ddq.resize(model.nv());
@@ -48,8 +48,9 @@ struct IdentificationProblem::Worker {
   DgcData dgc;
   JacobianRouteData route;
   State state;
-  Eigen::MatrixXd W;      // the regressor weight of the current sample (6 x 10 N)
-  Eigen::MatrixXd dYbar;  // its rows of d kappa / d Ybar (6 x r)
+  Eigen::MatrixXd W;      // the regressor weight of the current sample (rows x 10 N: Y_B's, then Y_tau's)
+  Eigen::MatrixXd WB;     // the whole-body weight folded onto Y_B (6 x 10 N)
+  Eigen::MatrixXd dYbar;  // its rows of d kappa / d Ybar (rows x r)
   VectorXd direct;    // partials w.r.t. (q, dq, ddq) that need no pass (joint limits)
   VectorXd g;
 };
@@ -62,10 +63,12 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
       K_(s.control_points),
       free_rows_(s.control_points - 6),
       samples_(s.numSamples()),
+      torque_rows_(s.whole_body ? torqueRegressorRows(s.model) : 0),
+      rows_(6 + torque_rows_),
       pool_(threads) {
   if (free_rows_ < 2) throw Error(s.source + ": control_points: need at least 8");
   for (int k = 0; k < samples_; ++k) times_.push_back(s.horizon * k / (samples_ - 1));
-  for (int w = 0; w < pool_.size(); ++w) workers_.push_back(std::make_unique<Worker>(s.model, s.base.rank()));
+  for (int w = 0; w < pool_.size(); ++w) workers_.push_back(std::make_unique<Worker>(s.model, s.base.rank(), rows_));
   for (int i = 0; i < s.model.numLinks(); ++i) {
     const Link& L = s.model.link(i);
     if (L.nv != 1 || !std::isfinite(s.tau_max[L.v_index])) continue;
@@ -73,15 +76,15 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
     limited_.push_back({i, L.v_index, S, s.model.inSubtree(s.stance.link, i), s.tau_max[L.v_index]});
   }
   control_.resize(K_, n_);
-  Y_.resize(6 * samples_, 10 * s.model.numLinks());
-  Ybar_.resize(6 * samples_, s.base.rank());
+  Y_.resize(rows_ * samples_, 10 * s.model.numLinks());
+  Ybar_.resize(rows_ * samples_, s.base.rank());
   G_.resize(3 * n_, samples_);
   spline_gradient_.resize(K_, n_);
   penalty_.resize(samples_);
   // Two row blocks when each has at least r rows (the split, and so every rounding, is fixed by the problem size).
-  qr_blocks_ = 6 * (samples_ / 2) >= 2 * s.base.rank() ? 2 : 1;
+  qr_blocks_ = rows_ * (samples_ / 2) >= 2 * s.base.rank() ? 2 : 1;
   prepareBlocks(qr_blocks_, s.base.rank(), condition_);
-  if (6 * samples_ < s.base.rank())
+  if (rows_ * samples_ < s.base.rank())
     throw Error(s.source + ": " + std::to_string(samples_) + " samples give fewer rows than the " +
                 std::to_string(s.base.rank()) + " base parameters");
 }
@@ -240,14 +243,15 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
     Worker& W = *workers_[static_cast<size_t>(worker)];
     spline_.sample(control_, times_[static_cast<size_t>(k)], W.state);
     computeCmtmDynamics(m, W.state, W.cmtm);
-    baseRegressor(m, W.cmtm, Y_.middleRows(6 * k, 6));
+    baseRegressor(m, W.cmtm, Y_.middleRows(rows_ * k, 6));
+    if (torque_rows_ > 0) torqueRegressor(m, W.cmtm, Y_.middleRows(rows_ * k, 6), Y_.middleRows(rows_ * k + 6, torque_rows_));
     penalty_[k] = samplePenalty(W.cmtm, W.state, nullptr, nullptr);
   });
   // kappa by a tall-skinny QR: the row blocks of Ybar factored in parallel, then one QR of their stacked R factors.
   pool_.parallelFor(qr_blocks_, [&](int b, int) {
     const int first = b * samples_ / qr_blocks_, last = (b + 1) * samples_ / qr_blocks_;
-    auto rows = Ybar_.middleRows(6 * first, 6 * (last - first));
-    reducedRegressor(s_.base, Y_.middleRows(6 * first, 6 * (last - first)), rows);
+    auto rows = Ybar_.middleRows(rows_ * first, rows_ * (last - first));
+    reducedRegressor(s_.base, Y_.middleRows(rows_ * first, rows_ * (last - first)), rows);
     factorBlock(rows, b, condition_);
   });
   kappa_ = conditionNumberOfBlocks(condition_, pairs_);
@@ -269,9 +273,16 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
       computeCmtmDerivatives(m, W.state, W.cmtm);
     CostSeeds& seeds = dgc ? W.dgc.seeds : W.route.seeds;
     seeds.clear();
-    conditionSampleWeight(s_.base, Ybar_.middleRows(6 * k, 6), pairs_, scale, W.dYbar, W.W);  // d(w log kappa)/dY_k
-    addRegressorSeeds(m, W.cmtm, W.W, seeds);
+    conditionSampleWeight(s_.base, Ybar_.middleRows(rows_ * k, rows_), pairs_, scale, W.dYbar, W.W);  // d(w log kappa)/dY_k
     W.direct.setZero();
+    if (torque_rows_ > 0) {  // the torque rows' weight: partly onto Y_B's columns, partly pose seeds and q partials
+      W.WB = W.W.topRows<6>();
+      addTorqueRegressorSeeds(m, W.cmtm, Y_.middleRows(rows_ * k, 6), W.W.bottomRows(torque_rows_), W.state.q.data(), W.WB,
+                              seeds, W.direct.data());
+      addRegressorSeeds(m, W.cmtm, W.WB, seeds);
+    } else {
+      addRegressorSeeds(m, W.cmtm, W.W, seeds);
+    }
     samplePenalty(W.cmtm, W.state, &seeds, W.direct.data());
     if (dgc) {
       dgcGradientFromSeeds(m, W.state, W.cmtm, W.dgc);

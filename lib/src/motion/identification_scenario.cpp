@@ -271,8 +271,13 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
         rethrowWithContext(key, e);
       }
     }
-    if (j.contains("regressor") && jr::string(j.at("regressor"), "regressor") != "base")
-      throw Error("regressor: only \"base\" (the base-link regressor, no joint torques) is implemented");
+    if (j.contains("regressor")) {
+      const std::string r = jr::string(j.at("regressor"), "regressor");
+      if (r != "base" && r != "whole_body")
+        throw Error("regressor: unknown '" + r + "' (expected \"base\": the base-link regressor, wrench rows only, or "
+                    "\"whole_body\": wrench and joint-torque rows)");
+      s.whole_body = r == "whole_body";
+    }
     if (j.contains("horizon")) s.horizon = positive(j, "horizon", "scenario");
     if (j.contains("sample_period")) s.sample_period = positive(j, "sample_period", "scenario");
     if (s.horizon / s.sample_period > kMaxSamples)

@@ -31,7 +31,9 @@ struct ExcitationData {
 // Sample k's regressor weight W_k = scale (d kappa / d Ybar)_k carried to Y_B's columns, from its rows Ybar_k of the
 // reduced regressor and the extreme singular pairs of the stack (docs/theory.md §10):
 // (d kappa / d Ybar)_k = (Ybar_k v_1 v_1^T / sigma_1 - kappa Ybar_k v_r v_r^T / sigma_r) / sigma_r. W_k is then a
-// link-jet seed (addRegressorSeeds). dYbar_k is 6 x r scratch. No allocation.
+// link-jet seed (addRegressorSeeds). A sample has 6 rows (base-link regressor) or 6 + the joint-torque rows
+// (whole-body), at most kMaxSampleRows; dYbar_k is rows x r scratch and W rows x 10 N. No allocation.
+constexpr int kMaxSampleRows = 256;
 void conditionSampleWeight(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& Ybar_k,
                            const ExtremeSingularPairs& pairs, double scale, Eigen::MatrixXd& dYbar_k,
                            Eigen::Ref<Eigen::MatrixXd> W);

@@ -1,5 +1,5 @@
 // A synthetic identification, to judge an excitation trajectory as an identification engineer would (paper §6.4):
-// "measured" base wrenches from the reference RNEA along the trajectory plus Gaussian noise, the base parameters
+// "measured" base wrenches (and, for the whole-body regressor, joint torques) from the reference RNEA along the trajectory plus Gaussian noise, the base parameters
 // by least squares on the reduced regressor, and their error against the truth.
 #pragma once
 
@@ -19,8 +19,10 @@ struct SyntheticIdentification {
   double kappa = 0;            // of the stacked reduced regressor
 };
 
-// Noise: per wrench axis, Gaussian with standard deviation `noise` times the RMS of that axis over the states.
+// Noise: per wrench axis (and per joint torque), Gaussian with standard deviation `noise` times the RMS of that row
+// over the states. `whole_body`: the joint torques are measured too (the whole-body regressor, rows [Y_B; Y_tau]).
 SyntheticIdentification syntheticIdentification(const Model& model, const BaseParameters& base,
-                                                const std::vector<State>& states, double noise, std::uint64_t seed);
+                                                const std::vector<State>& states, double noise, std::uint64_t seed,
+                                                bool whole_body = false);
 
 }  // namespace cmtm

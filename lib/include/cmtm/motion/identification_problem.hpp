@@ -2,6 +2,7 @@
 // variables are the interior B-spline control points (the first three and the last three are held at the posture,
 // so the motion starts and ends at rest there), and the cost is
 //   condition   w_k log kappa([Ybar(xi_1); ...; Ybar(xi_K)])            (one QR and r x r SVD, a seed per sample)
+//               with a sample's rows Y_B (base-link regressor) or [Y_B; Y_tau] (whole-body, the scenario's choice)
 //   smoothness  as in §6.3
 //   foot        1/2 w_f sum_t (max(0, |p_s - p*| - a)^2 + max(0, ||R_s - R*||_F - b)^2)   (stance sole fixed to
 //               within its tolerances; a, b are the tolerances shrunk by the margin)
@@ -109,6 +110,8 @@ class IdentificationProblem {
   IdentificationWeights w_;
   SplineTrajectory spline_;
   int n_, K_, free_rows_, samples_;
+  int torque_rows_;  // joint-torque rows per sample (whole-body regressor), else 0
+  int rows_;         // regressor rows per sample: 6 + torque_rows_
   std::vector<double> times_;
   ThreadPool pool_;
   std::vector<std::unique_ptr<Worker>> workers_;

@@ -61,6 +61,9 @@ struct IdentificationScenario {
   std::vector<LinkCapsule> collision_capsules;
   std::vector<std::pair<int, int>> collision_pairs;  // indices into collision_capsules
   double collision_clearance = 0.0;                  // [m]
+  // "regressor": "base" (the base-link regressor, rows Y_B: needs only the contact wrench) or "whole_body" ([Y_B;
+  // Y_tau]: the joint torques are measured too, docs/theory.md §10).
+  bool whole_body = false;
   int base_states = 60;           // random states of the base-parameter reduction
   std::uint64_t base_seed = 1;
   double guess_amplitude = 0.1;   // initial guess: the posture plus smooth random joint offsets of this size
