@@ -1,4 +1,6 @@
-add_executable(cmtm-benchmarks bench_main.cpp bench_reference_dynamics.cpp bench_cmtm.cpp bench_dgc.cpp bench_micro.cpp)
+add_executable(cmtm-benchmarks bench_main.cpp bench_reference_dynamics.cpp bench_cmtm.cpp bench_dgc.cpp bench_micro.cpp
+                               bench_identification.cpp)
+target_compile_definitions(cmtm-benchmarks PRIVATE CMTM_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/fixtures")
 target_link_libraries(cmtm-benchmarks PRIVATE cmtm cmtm_warnings benchmark::benchmark)
 # Instruction-count profiles of one pass at a time (run under valgrind --tool=callgrind; docs/derivations.md).
 add_executable(cmtm-profile profile_passes.cpp)

@@ -65,6 +65,7 @@ struct OptimizeOptions {
 struct IdentifyOptions {
   std::string scenario;
   std::string gradient = "dgc";
+  std::string regressor;  // empty: the scenario's; "base" or "whole_body"
   int max_iterations = -1;
   int threads = 0;  // 0: one per core
   std::string out;

@@ -113,7 +113,8 @@ int runIdentify(const IdentifyOptions& o) {
   if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = google::GLOG_ERROR;
-  const IdentificationScenario s = loadIdentificationScenario(o.scenario);
+  IdentificationScenario s = loadIdentificationScenario(o.scenario);
+  if (!o.regressor.empty()) s.whole_body = o.regressor == "whole_body";
   const GradientRoute route = parseRoute(o.gradient);
   if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
   IdentificationProblem probe(s, o.threads);
@@ -254,6 +255,8 @@ void registerIdentifyCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0, 256));
   cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, links.csv, iterations.csv, summary.json (default: none)")
       ->check(nonEmpty());
+  cmd->add_option("--regressor", o->regressor, "base (wrench rows only) or whole_body (wrench and joint-torque rows); default: the scenario's")
+      ->check(CLI::IsMember({"base", "whole_body"}));
   cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] { exit_code = runIdentify(*o); });

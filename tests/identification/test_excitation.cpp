@@ -142,6 +142,39 @@ TEST(ConditionNumber, TheQrRouteAgreesWithTheSvd) {
   EXPECT_TRUE(std::isinf(conditionNumberByQr(A, ws, sv)));
 }
 
+// The extreme singular pairs (bidiagonalization, Golub-Kahan bisection, inverse iteration) against a full SVD on
+// matrices with prescribed singular values: kappa from 10 to 1e8, the two smallest 1 % apart, and the largest two
+// tied (sigma_max is still exact; its vector is not unique, so only the value is compared there).
+TEST(ConditionNumber, ExtremePairsMatchAFullSvdUpToKappa1e8) {
+  Rng rng(8);
+  const int m = 250, r = 60;
+  const auto orthonormal = [&](int rows, int cols) {
+    Eigen::MatrixXd G(rows, cols);
+    for (int c = 0; c < cols; ++c)
+      for (int i = 0; i < rows; ++i) G(i, c) = rng.uniform(-1, 1);
+    return Eigen::MatrixXd(Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ() * Eigen::MatrixXd::Identity(rows, cols));
+  };
+  for (double kappa : {10.0, 1e4, 1e6, 1e8}) {
+    for (bool tie : {false, true}) {
+      VectorXd sigma(r);
+      for (int i = 0; i < r; ++i) sigma[i] = std::pow(kappa, -static_cast<double>(i) / (r - 1));  // 1 ... 1/kappa
+      sigma[r - 2] = 1.01 * sigma[r - 1];
+      if (tie) sigma[1] = sigma[0];
+      const Eigen::MatrixXd A = orthonormal(m, r) * sigma.asDiagonal() * orthonormal(r, r).transpose();
+      Eigen::BDCSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinV);
+      ConditionWorkspace ws;
+      ExtremeSingularPairs p;
+      const double k = conditionNumberByQr(A, ws, p);
+      EXPECT_NEAR(k / kappa, 1.0, 1e-14 * kappa) << kappa;  // A itself is exact only to eps kappa
+      EXPECT_NEAR(p.sigma_max, svd.singularValues()[0], 1e-14);
+      EXPECT_NEAR(p.sigma_min / svd.singularValues()[r - 1], 1.0, 1e-14 * kappa);
+      EXPECT_NEAR(std::abs(p.v_min.dot(svd.matrixV().col(r - 1))), 1.0, 1e-12 * kappa) << kappa;
+      if (!tie) EXPECT_NEAR(std::abs(p.v_max.dot(svd.matrixV().col(0))), 1.0, 1e-12) << kappa;
+      EXPECT_NEAR((A * p.v_min).norm() / p.sigma_min, 1.0, 1e-14 * kappa);
+    }
+  }
+}
+
 TEST(Excitation, GradientMatchesFiniteDifferencesAndTheJacobianRoute) {
   for (const char* spec : {"serial:3", "spherical:2:tangent"}) {
     const Model model = floating(spec);

@@ -82,17 +82,119 @@ double conditionNumber(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Matrix
 
 namespace {
 
-// kappa and the extreme right singular vectors from an upper-triangular R (r x r) with A's singular values.
+// Eigenvalues of a symmetric tridiagonal T with zero diagonal and off-diagonal b (size m - 1) below x: the Sturm
+// count, from the signs of the pivots of T - x I (a zero pivot is nudged to a tiny negative, as in LAPACK's dstebz).
+int sturmCountBelow(const VectorXd& b, double x, double tiny) {
+  int count = 0;
+  double q = -x;
+  for (Eigen::Index i = 0;; ++i) {
+    if (std::abs(q) < tiny) q = -tiny;
+    if (q < 0) ++count;
+    if (i == b.size()) break;
+    q = -x - b[i] * b[i] / q;
+  }
+  return count;
+}
+
+// The eigenvalue of T (as above) whose Sturm count crosses `k` (the k-th smallest, 1-based), by bisection on [lo, hi]
+// to the last bit.
+double bisectEigenvalue(const VectorXd& b, int k, double lo, double hi, double tiny) {
+  for (int it = 0; it < 200 && hi - lo > 2 * std::numeric_limits<double>::epsilon() * std::abs(hi); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (sturmCountBelow(b, mid, tiny) >= k ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// An eigenvector of T (as above) for its eigenvalue lambda: two steps of inverse iteration, solving (T - lambda I) z =
+// z_prev by Gaussian elimination with partial pivoting on the tridiagonal (a zero pivot becomes `tiny`).
+void tridiagonalEigenvector(const VectorXd& b, double lambda, double tiny, ConditionWorkspace& ws, VectorXd& z) {
+  const Eigen::Index m = b.size() + 1;
+  VectorXd &d = ws.tri_d, &du = ws.tri_du, &du2 = ws.tri_du2, &dl = ws.tri_dl;
+  std::vector<char>& swapped = ws.tri_swapped;
+  d.setConstant(m, -lambda);
+  du.resize(m), du2.setZero(m), dl.resize(m), swapped.assign(static_cast<size_t>(m), 0);
+  du.head(m - 1) = b, dl.head(m - 1) = b;
+  for (Eigen::Index i = 0; i + 1 < m; ++i) {  // LU: U has two superdiagonals after row swaps
+    if (std::abs(d[i]) >= std::abs(dl[i])) {
+      if (std::abs(d[i]) < tiny) d[i] = tiny;
+      const double f = dl[i] / d[i];
+      dl[i] = f;
+      d[i + 1] -= f * du[i];
+    } else {  // swap rows i and i + 1
+      const double f = d[i] / dl[i];
+      d[i] = dl[i];
+      dl[i] = f;
+      const double t = du[i];
+      du[i] = d[i + 1];
+      d[i + 1] = t - f * d[i + 1];
+      if (i + 2 < m) {
+        du2[i] = du[i + 1];
+        du[i + 1] = -f * du[i + 1];
+      }
+      swapped[static_cast<size_t>(i)] = 1;
+    }
+  }
+  if (std::abs(d[m - 1]) < tiny) d[m - 1] = tiny;
+  z.resize(m);
+  for (Eigen::Index i = 0; i < m; ++i) z[i] = 1.0 + 0.5 * std::sin(1.7 * static_cast<double>(i) + 0.3);  // fixed start
+  for (int step = 0; step < 2; ++step) {
+    for (Eigen::Index i = 0; i + 1 < m; ++i) {  // L y = P z
+      if (swapped[static_cast<size_t>(i)]) std::swap(z[i], z[i + 1]);
+      z[i + 1] -= dl[i] * z[i];
+    }
+    for (Eigen::Index i = m - 1; i >= 0; --i) {  // U x = y
+      double t = z[i];
+      if (i + 1 < m) t -= du[i] * z[i + 1];
+      if (i + 2 < m) t -= du2[i] * z[i + 2];
+      z[i] = t / d[i];
+    }
+    z.normalize();
+  }
+}
+
+// kappa and the extreme right singular vectors of an upper-triangular R (r x r) with A's singular values: the
+// Householder bidiagonalization R = U B V^T, then B's extreme singular values by bisection on its Golub-Kahan form
+// (T = P [0 B^T; B 0] P^T, tridiagonal with zero diagonal and off-diagonal d_1, e_1, d_2, ..., d_r, eigenvalues
+// +-sigma_i, eigenvector [v_1, u_1, v_2, u_2, ...] / sqrt 2), their vectors by inverse iteration on T, and v = V v_B.
+// Only the two pairs the gradient needs: 1.8 ms against 7.7 ms for a full SVD of a 189 x 189 R (bench_identification).
 double conditionNumberOfR(ConditionWorkspace& ws, ExtremeSingularPairs& pairs) {
   const Eigen::Index r = ws.R.cols();
-  ws.svd.compute(ws.R, Eigen::ComputeFullV);
-  const VectorXd& s = ws.svd.singularValues();  // descending
-  if (!(s[r - 1] > std::numeric_limits<double>::epsilon() * s[0])) return std::numeric_limits<double>::infinity();
-  pairs.sigma_max = s[0];
-  pairs.sigma_min = s[r - 1];
-  pairs.v_max = ws.svd.matrixV().col(0);
-  pairs.v_min = ws.svd.matrixV().col(r - 1);
-  return s[0] / s[r - 1];
+  if (ws.bidiagonal && ws.bidiagonal->bidiagonal().cols() == r)
+    ws.bidiagonal->compute(ws.R);
+  else
+    ws.bidiagonal.emplace(ws.R);  // constructing from R sizes the band storage, then computes
+  // The band storage of B (one superdiagonal): entry (i, j) is coeffs(1 + i - j, j).
+  const auto& C = ws.bidiagonal->bidiagonal().coeffs();
+  VectorXd& b = ws.golub_kahan;
+  b.resize(2 * r - 1);
+  for (Eigen::Index i = 0; i < r; ++i) {
+    b[2 * i] = C(1, i);                         // d_i = B(i, i)
+    if (i + 1 < r) b[2 * i + 1] = C(0, i + 1);  // e_i = B(i, i + 1)
+  }
+  double bound = 0.0;  // Gershgorin: every |eigenvalue| of T is below the largest row sum
+  for (Eigen::Index i = 0; i < 2 * r; ++i)
+    bound = std::max(bound, (i > 0 ? std::abs(b[i - 1]) : 0.0) + (i < 2 * r - 1 ? std::abs(b[i]) : 0.0));
+  if (!(bound > 0.0) || !std::isfinite(bound)) return std::numeric_limits<double>::infinity();
+  const double tiny = std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon() + 1e-300 * bound;
+  const int m = static_cast<int>(2 * r);
+  const double sigma_max = bisectEigenvalue(b, m, 0.0, bound, tiny);  // the largest of the 2 r eigenvalues
+  // sigma_min: the smallest positive eigenvalue, the (r + 1)-th; below eps sigma_max R is rank deficient.
+  const double floor = std::numeric_limits<double>::epsilon() * sigma_max;
+  if (sturmCountBelow(b, floor, tiny) > r) return std::numeric_limits<double>::infinity();
+  const double sigma_min = bisectEigenvalue(b, static_cast<int>(r) + 1, floor, bound, tiny);
+  pairs.sigma_max = sigma_max;
+  pairs.sigma_min = sigma_min;
+  for (int which = 0; which < 2; ++which) {
+    tridiagonalEigenvector(b, which == 0 ? sigma_max : sigma_min, std::numeric_limits<double>::epsilon() * bound, ws, ws.tri_z);
+    VectorXd& v = which == 0 ? pairs.v_max : pairs.v_min;
+    v.resize(r);
+    for (Eigen::Index i = 0; i < r; ++i) v[i] = ws.tri_z[2 * i];
+    v.normalize();
+    v = ws.bidiagonal->householderV() * v;
+  }
+  return sigma_max / sigma_min;
 }
 
 }  // namespace

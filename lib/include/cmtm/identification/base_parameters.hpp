@@ -12,6 +12,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "cmtm/multibody/model.hpp"
@@ -57,7 +58,12 @@ struct ExtremeSingularPairs {
 struct ConditionWorkspace {
   Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   Eigen::MatrixXd R;
-  Eigen::BDCSVD<Eigen::MatrixXd> svd;
+  // The extreme singular pairs of R: its bidiagonalization (Eigen's, an internal class of Eigen 3.4), the Golub-Kahan
+  // off-diagonal, and the tridiagonal LU scratch of the inverse iteration.
+  // Engaged at the first use: Eigen 3.4's default constructor sizes its band storage -1 and throws bad_alloc.
+  std::optional<Eigen::internal::UpperBidiagonalization<Eigen::MatrixXd>> bidiagonal;
+  VectorXd golub_kahan, tri_d, tri_du, tri_du2, tri_dl, tri_z;
+  std::vector<char> tri_swapped;
   std::vector<Eigen::HouseholderQR<Eigen::MatrixXd>> block_qr;  // tall-skinny QR: one per row block
   Eigen::MatrixXd stacked;                                       // [R_1; ...; R_B]
 };
