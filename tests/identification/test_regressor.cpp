@@ -46,6 +46,27 @@ double referenceWholeBodyContraction(const Model& model, const State& s, const V
   return hb + (Wt.array() * Yt.array()).sum();
 }
 
+// Central differences (step 1e-6) of h(delta, dq, ddq) w.r.t. [q (+) delta | dq | ddq] at the state s.
+template <class H>
+VectorXd centralDifferences(const State& s, H&& h) {
+  const int nv = static_cast<int>(s.dq.size());
+  VectorXd fd(3 * nv), delta(nv), dq, ddq;
+  const double step = 1e-6;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    double value[2];
+    for (int side = 0; side < 2; ++side) {
+      delta.setZero();
+      dq = s.dq;
+      ddq = s.ddq;
+      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += side == 0 ? step : -step;
+      value[side] = h(delta, dq, ddq);
+    }
+    fd[c] = (value[0] - value[1]) / (2 * step);
+  }
+  return fd;
+}
+
 class Regressor : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
 }  // namespace
@@ -88,7 +109,7 @@ TEST_P(Regressor, TimesParametersIsTheReferenceWrench) {
 
 TEST_P(Regressor, SeedGradientMatchesFiniteDifferencesAndJacobianRoute) {
   const Model model = loadVariant(std::get<0>(GetParam()), std::get<1>(GetParam()));
-  const int n = model.numLinks(), nv = model.nv();
+  const int n = model.numLinks();
   Rng rng(11);
   Eigen::MatrixXd W(6, 10 * n);
   for (int c = 0; c < W.cols(); ++c)
@@ -107,20 +128,9 @@ TEST_P(Regressor, SeedGradientMatchesFiniteDifferencesAndJacobianRoute) {
   RneaData<double> rnea(model);
   Eigen::MatrixXd Y(6, 10 * n);
   EXPECT_NEAR(h, referenceContraction(model, s, VectorXd(), s.dq, s.ddq, W, rnea, Y), 1e-10 * std::max(1.0, std::abs(h)));
-  VectorXd fd(3 * nv), delta(nv), dq, ddq;
-  const double step = 1e-6;
-  for (int c = 0; c < 3 * nv; ++c) {
-    const int part = c / nv, k = c % nv;
-    double value[2];
-    for (int side = 0; side < 2; ++side) {
-      delta.setZero();
-      dq = s.dq;
-      ddq = s.ddq;
-      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += side == 0 ? step : -step;
-      value[side] = referenceContraction(model, s, delta, dq, ddq, W, rnea, Y);
-    }
-    fd[c] = (value[0] - value[1]) / (2 * step);
-  }
+  const VectorXd fd = centralDifferences(s, [&](const VectorXd& delta, const VectorXd& dq, const VectorXd& ddq) {
+    return referenceContraction(model, s, delta, dq, ddq, W, rnea, Y);
+  });
   EXPECT_LE(test::relativeError(dgc.gradient, fd), 1e-6);
   EXPECT_LE(test::relativeError(dgc.gradient, route.gradient), 1e-10);
 }
@@ -179,20 +189,9 @@ TEST_P(Regressor, WholeBodySeedGradientMatchesFiniteDifferencesAndJacobianRoute)
   Eigen::MatrixXd Yr(6, 10 * n), Ytr(rows, 10 * n);
   const double h = referenceWholeBodyContraction(model, s, VectorXd(), s.dq, s.ddq, W0, Wt, rnea, Yr, Ytr);
   EXPECT_NEAR(hb + ht, h, 1e-10 * std::max(1.0, std::abs(h)));
-  VectorXd fd(3 * nv), delta(nv), dq, ddq;
-  const double step = 1e-6;
-  for (int c = 0; c < 3 * nv; ++c) {
-    const int part = c / nv, k = c % nv;
-    double value[2];
-    for (int side = 0; side < 2; ++side) {
-      delta.setZero();
-      dq = s.dq;
-      ddq = s.ddq;
-      (part == 0 ? delta : part == 1 ? dq : ddq)[k] += side == 0 ? step : -step;
-      value[side] = referenceWholeBodyContraction(model, s, delta, dq, ddq, W0, Wt, rnea, Yr, Ytr);
-    }
-    fd[c] = (value[0] - value[1]) / (2 * step);
-  }
+  const VectorXd fd = centralDifferences(s, [&](const VectorXd& delta, const VectorXd& dq, const VectorXd& ddq) {
+    return referenceWholeBodyContraction(model, s, delta, dq, ddq, W0, Wt, rnea, Yr, Ytr);
+  });
   EXPECT_LE(test::relativeError(by_dgc, fd), 1e-6);
   EXPECT_LE(test::relativeError(by_dgc, by_route), 1e-10);
 }
