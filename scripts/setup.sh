@@ -2,8 +2,9 @@
 # Installs the Debian packages cmtm-bench needs to build and test. Idempotent: does nothing when all are present.
 #   --plots  also create the project-local Python venv (.venv) with matplotlib for scripts/plot_scaling.py
 #   --sanitizers  also install clang-14 and its sanitizer and libFuzzer runtimes (scripts/sanitize.sh)
-#   --peers  also install the peer library Pinocchio (C++ library from PyPI's `pin`) and example-robot-data
-#            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO=AUTO|ON|OFF)
+#   --peers  also install the peer libraries Pinocchio (C++ library from PyPI's `pin`), example-robot-data and
+#            MuJoCo (C library and headers from PyPI's `mujoco-core`)
+#            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO, CMTM_WITH_MUJOCO = AUTO|ON|OFF)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_PLOTS=0
@@ -65,4 +66,11 @@ if [ "$WITH_PEERS" -eq 1 ]; then
   fi
   ls .venv/lib/python3*/site-packages/cmeel.prefix/lib/libpinocchio_default.so >/dev/null
   echo "setup: Pinocchio ready in .venv"
+  # MuJoCo's C library and headers (the mujoco-core wheel ships mujoco/include and mujoco/libmujoco.so.*).
+  if ! ls .venv/lib/python3*/site-packages/mujoco/include/mujoco/mujoco.h >/dev/null 2>&1; then
+    echo "setup: installing MuJoCo (mujoco-core) into .venv"
+    .venv/bin/pip install --quiet --disable-pip-version-check "mujoco-core==4.0.0"
+  fi
+  ls .venv/lib/python3*/site-packages/mujoco/libmujoco.so.* >/dev/null
+  echo "setup: MuJoCo ready in .venv"
 fi

@@ -1,0 +1,57 @@
+// MuJoCo (Todorov, Erez & Tassa, IROS 2012) as a peer library, behind a header free of MuJoCo types so that only
+// mujoco_peer.cpp includes MuJoCo. The MuJoCo model is built with its model-editing API (mjSpec) from our Model,
+// body by body: the same placements, axes and inertias, no geoms, no contacts, no springs, dampers or armature, so
+// that mj_inverse is the plain inverse dynamics. Joints are mapped by name, and states and forces are converted:
+//   - MuJoCo quaternions are [w, x, y, z] (ours [x, y, z, w]);
+//   - a ball joint's velocity is the body-frame angular velocity (our tangent spherical joint's; a coordinate
+//     spherical joint's is J_r(phi) dphi), its force the body torque n, and our torque is S^T [0; n];
+//   - a free joint's qpos is the body's world pose, its qvel [world linear velocity of the body origin; body angular
+//     velocity] = [R nu; omega] of our body twist, its qacc [R (nudot + omega x nu); omegadot], its force
+//     [world force; body torque], and our torque is S^T [R^T F; n].
+// mjd_inverseFD differentiates in MuJoCo's tangent coordinates, which equal ours for hinge, slide and tangent ball
+// joints; a free joint's linear part is world-frame in MuJoCo and body-frame here, so its rows and columns (and those
+// of coordinate spherical and free joints) are left out of the derivative comparison (comparableCoordinates).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cmtm/multibody/model.hpp"
+#include "cmtm/multibody/state.hpp"
+
+namespace cmtm::peer {
+
+// MuJoCo's version string ("4.0.0").
+std::string mujocoVersion();
+
+class MujocoPeer {
+ public:
+  // Throws cmtm::Error with MuJoCo's compiler message if it refuses the model (a free joint below the root, a
+  // moving body without mass, an inertia that breaks the triangle inequality).
+  explicit MujocoPeer(const Model& model);
+  ~MujocoPeer();
+  MujocoPeer(const MujocoPeer&) = delete;
+  MujocoPeer& operator=(const MujocoPeer&) = delete;
+
+  // mj_inverse: the joint torques (nv) in our coordinates.
+  const VectorXd& inverse(const State& state);
+  // Our velocity coordinates that mjd_inverseFD's derivatives describe in our sense (all but free joints and
+  // coordinate spherical joints), in our order.
+  const std::vector<int>& comparableCoordinates() const { return comparable_; }
+  // mjd_inverseFD with step eps: [dtau/dq | dtau/ddq | dtau/dddq] restricted to comparableCoordinates (rows and
+  // columns; c x 3c). Forward differences (MuJoCo's), or centred: the mean of MuJoCo's steps +eps and -eps.
+  void inverseDerivativesFD(const State& state, double eps, bool centred, Eigen::Ref<Eigen::MatrixXd> out);
+
+  // Timing helpers without conversions: prepare() sets MuJoCo's state once, then each call is MuJoCo's own work.
+  void prepare(const State& state);
+  double timedInverse();
+  double timedInverseFD(double eps);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<int> comparable_;
+};
+
+}  // namespace cmtm::peer

@@ -1,0 +1,81 @@
+// Agreement with MuJoCo (peer library): mj_inverse equals our RNEA on every joint type and parameterization, with
+// and without a floating base (which checks each convention the adapter converts), and mjd_inverseFD's derivatives
+// approach our analytic torque Jacobian, centred closer than forward. Runs under the ctest label `peer`.
+#include <gtest/gtest.h>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "mujoco_peer.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+using cmtm::test::relativeError;
+
+namespace {
+
+struct Case {
+  std::string spec;
+  bool floating;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> c = {{"serial:8", false},        {"serial:5", true},          {"serial:5:tangent", true},
+                         {"spherical:4", false},     {"spherical:4:tangent", false}, {"tree:12", false},
+                         {"tree:12:tangent", true},  {"humanoid", false},         {"humanoid:tangent", false},
+                         {test::fixture("branching_tree.urdf"), false}, {test::fixture("floating_quadruped.urdf"), false}};
+#ifdef CMTM_EXAMPLE_ROBOT_DATA
+  c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/ur_description/urdf/ur5_robot.urdf", false});
+  c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/solo_description/robots/solo12.urdf", true});
+  c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/talos_data/robots/talos_full_v2.urdf", true});
+#endif
+  return c;
+}
+
+Model load(const Case& c) {
+  ModelOptions o;
+  o.floating_base = c.floating;
+  return loadModel(c.spec, o);
+}
+
+}  // namespace
+
+class MujocoAgreement : public ::testing::TestWithParam<Case> {};
+
+TEST_P(MujocoAgreement, InverseDynamicsEqualsOurRnea) {
+  const Model model = load(GetParam());
+  peer::MujocoPeer mj(model);
+  RneaData<double> rnea(model);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const State s = randomState(model, seed);
+    const VectorXd ours = inverseDynamics(model, s, rnea);
+    EXPECT_LT(relativeError(mj.inverse(s), ours), 1e-9) << "seed " << seed;
+  }
+}
+
+TEST_P(MujocoAgreement, FiniteDifferencesApproachOurTorqueJacobian) {
+  const Model model = load(GetParam());
+  peer::MujocoPeer mj(model);
+  const std::vector<int>& c = mj.comparableCoordinates();
+  if (c.empty()) GTEST_SKIP() << "no coordinate in MuJoCo's tangent convention";
+  const int n = static_cast<int>(c.size()), nv = model.nv();
+  const State s = randomState(model, 4);
+  CmtmData data(model);
+  computeCmtmDerivatives(model, s, data);
+  Eigen::MatrixXd full(nv, 3 * nv), ours(n, 3 * n), forward(n, 3 * n), centred(n, 3 * n);
+  torqueJacobian(model, data, full);
+  for (int p = 0; p < 3; ++p)
+    for (int col = 0; col < n; ++col)
+      for (int row = 0; row < n; ++row) ours(row, p * n + col) = full(c[row], p * nv + c[col]);
+  mj.inverseDerivativesFD(s, 1e-6, false, forward);
+  mj.inverseDerivativesFD(s, 1e-6, true, centred);
+  const double e_forward = relativeError(forward, ours), e_centred = relativeError(centred, ours);
+  EXPECT_LT(e_forward, 1e-4);
+  EXPECT_LT(e_centred, 1e-6);
+  EXPECT_LT(e_centred, e_forward);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, MujocoAgreement, ::testing::ValuesIn(cases()),
+                         [](const auto& info) {
+                           return test::paramName(info.param.spec) + (info.param.floating ? "_floating" : "");
+                         });
