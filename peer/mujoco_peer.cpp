@@ -218,4 +218,27 @@ double MujocoPeer::timedInverseFD(double eps) {
   return I.DfDq(0, 0);
 }
 
+JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, double eps, bool centred) {
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    throw Error("method mujoco-fd computes the quantities torque and torque-row only, not '" + q.name + "'");
+  MujocoPeer mj(model);
+  if (static_cast<int>(mj.comparableCoordinates().size()) != model.nv())
+    throw Error("method mujoco-fd: model '" + model.name() +
+                "' has a free or a rotation-vector spherical joint, whose MuJoCo coordinates differ from ours (use a "
+                "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
+  Eigen::MatrixXd full(model.nv(), 3 * model.nv());
+  mj.inverseDerivativesFD(state, eps, centred, full);  // all coordinates, in our order
+  const VectorXd tau = mj.inverse(state);
+  JacobianResult r;
+  if (q.kind == QuantityKind::Torque) {
+    r.value = tau;
+    r.jacobian = full;
+  } else {
+    const Link& L = model.link(q.link);
+    r.value = tau.segment(L.v_index, L.nv);
+    r.jacobian = full.middleRows(L.v_index, L.nv);
+  }
+  return r;
+}
+
 }  // namespace cmtm::peer

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cmtm/derivatives/quantity.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/multibody/state.hpp"
 
@@ -53,5 +54,10 @@ class MujocoPeer {
   std::unique_ptr<Impl> impl_;
   std::vector<int> comparable_;
 };
+
+// mjd_inverseFD for the torque and torque-row quantities, in our joint order and column layout (the `mujoco-fd`
+// methods of eval: step eps, forward or centred). Throws cmtm::Error for other quantities and for models with
+// coordinates outside MuJoCo's conventions (a free joint, rotation-vector spherical joints).
+JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, double eps, bool centred);
 
 }  // namespace cmtm::peer

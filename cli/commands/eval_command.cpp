@@ -38,8 +38,16 @@ int runEval(const EvalOptions& o) {
   std::string method_name = o.method;
   if (o.method == "pinocchio") {
     r = pinocchioJacobian(model, state, q);
+  } else if (isMujocoMethod(o.method)) {
+    r = mujocoJacobian(model, state, q, o.method);
   } else {
-    const Method method = parseMethod(o.method);
+    Method method;
+    try {
+      method = parseMethod(o.method);
+    } catch (const Error&) {
+      throw Error("unknown method '" + o.method +
+                  "' (expected cmtm, fd, autodiff, suleiman, pinocchio, mujoco-fd, mujoco-fd-centred or mujoco-fd-tuned)");
+    }
     method_name = toString(method);
     r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o.fd_step)
                                            : evaluateJacobian(model, state, q, method);
@@ -70,7 +78,9 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
   addStateOptions(*cmd, o->state);
   cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required()->check(nonEmpty());
   cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet), suleiman (torque, torque-row; 1-DOF joints) or "
-                  "pinocchio (torque, torque-row; when built with the peer)")
+                  "pinocchio (torque, torque-row; when built with the peer), mujoco-fd / mujoco-fd-centred / mujoco-fd-tuned "
+                  "(MuJoCo's mjd_inverseFD, forward with step 1e-6, centred 1e-6, forward 1.5e-8; torque, torque-row; "
+                  "fixed-base models with 1-DOF or tangent spherical joints)")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1]")->capture_default_str()->check(fdStep());
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());

@@ -4,6 +4,9 @@
 #ifdef CMTM_HAVE_PINOCCHIO
 #include "pinocchio_peer.hpp"
 #endif
+#ifdef CMTM_HAVE_MUJOCO
+#include "mujoco_peer.hpp"
+#endif
 
 namespace cmtm::cli {
 
@@ -15,6 +18,22 @@ bool havePinocchio() {
 #endif
 }
 
+bool haveMujoco() {
+#ifdef CMTM_HAVE_MUJOCO
+  return true;
+#else
+  return false;
+#endif
+}
+
+std::string mujocoVersionString() {
+#ifdef CMTM_HAVE_MUJOCO
+  return peer::mujocoVersion();
+#else
+  return "";
+#endif
+}
+
 JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q) {
 #ifdef CMTM_HAVE_PINOCCHIO
   return peer::pinocchioJacobian(model, state, q);
@@ -23,6 +42,21 @@ JacobianResult pinocchioJacobian(const Model& model, const State& state, const Q
   (void)state;
   (void)q;
   throw Error("method pinocchio: this build has no Pinocchio peer (scripts/setup.sh --peers, then rebuild)");
+#endif
+}
+
+bool isMujocoMethod(const std::string& name) {
+  return name == "mujoco-fd" || name == "mujoco-fd-centred" || name == "mujoco-fd-tuned";
+}
+
+JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, const std::string& method) {
+#ifdef CMTM_HAVE_MUJOCO
+  return peer::mujocoJacobian(model, state, q, method == "mujoco-fd-tuned" ? 1.5e-8 : 1e-6, method == "mujoco-fd-centred");
+#else
+  (void)model;
+  (void)state;
+  (void)q;
+  throw Error("method " + method + ": this build has no MuJoCo peer (scripts/setup.sh --peers, then rebuild)");
 #endif
 }
 

@@ -58,6 +58,11 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
   std::string csv =
       "robot,nv,rnea_ns,pinocchio_rnea_ns,cmtm_full_ns,pinocchio_full_ns,cmtm_row_ns,cmtm_row_adjoint_ns,dgc_ns,"
       "pinocchio_route_ns,jacobian_max_rel_diff,gradient_max_rel_diff\n";
+  std::string mj_md = fmt::format(
+      "| robot | nv | our RNEA [us] | MuJoCo mj_inverse [us] | CMTM full torque Jacobian [us] | mjd_inverseFD, "
+      "forward [us] | centred [us] | forward FD / CMTM | max rel diff, forward 1e-6 | centred 1e-6 | forward 1.5e-8 | "
+      "CMTM vs Pinocchio |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|");
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
@@ -65,6 +70,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     c.model = dir + "/" + r.path;
     c.floating_base = r.floating;
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
+    if (haveMujoco()) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
     c.min_time = min_time;
     c.repetitions = repetitions;
     progress("robots: {}", r.name);
@@ -89,12 +95,37 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", r.name, rnea.n,
                        rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns,
                        adjoint.median_ns, dgc.median_ns, proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
+    nlohmann::json mujoco = nullptr;
+    if (haveMujoco()) {
+      const auto has = [&](const char* m) {
+        for (const ScaleRow& x : s.rows)
+          if (x.figure == 3 && x.method == m) return true;
+        return false;
+      };
+      if (has("mujoco-fd")) {
+        const ScaleRow mrnea = t(3, "mujoco-rnea"), fd = t(3, "mujoco-fd"), centred = t(3, "mujoco-fd-centred"),
+                       tuned = t(3, "mujoco-fd-tuned");
+        mj_md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1e} | {:.1e} | {:.1e} | "
+                             "{:.1e} |\n",
+                             r.name, rnea.n, rnea.median_ns / 1e3, mrnea.median_ns / 1e3, full.median_ns / 1e3,
+                             fd.median_ns / 1e3, centred.median_ns / 1e3, fd.median_ns / full.median_ns,
+                             fd.max_rel_err, centred.max_rel_err, tuned.max_rel_err, pfull.max_rel_err);
+        mujoco = {{"mujoco_rnea_ns", mrnea.median_ns},      {"mujoco_fd_ns", fd.median_ns},
+                  {"mujoco_fd_centred_ns", centred.median_ns}, {"mujoco_fd_tuned_ns", tuned.median_ns},
+                  {"mujoco_rnea_max_rel_diff", mrnea.max_rel_err}, {"mujoco_fd_max_rel_diff", fd.max_rel_err},
+                  {"mujoco_fd_centred_max_rel_diff", centred.max_rel_err},
+                  {"mujoco_fd_tuned_max_rel_diff", tuned.max_rel_err}};
+      } else {
+        mj_md += fmt::format("| {} | {} | MuJoCo refused the model | | | | | | | | | |\n", r.name, rnea.n);
+      }
+    }
     rows.push_back({{"robot", r.name}, {"nv", rnea.n}, {"rnea_ns", rnea.median_ns},
                     {"pinocchio_rnea_ns", prnea.median_ns}, {"cmtm_full_ns", full.median_ns},
                     {"pinocchio_full_ns", pfull.median_ns}, {"cmtm_row_ns", row.median_ns},
                     {"cmtm_row_adjoint_ns", adjoint.median_ns}, {"dgc_ns", dgc.median_ns},
                     {"rnea_fig5_ns", rnea5.median_ns}, {"pinocchio_route_ns", proute.median_ns},
                     {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
+    if (!mujoco.is_null()) rows.back()["mujoco"] = mujoco;
   }
   progressDone();
   const std::string doc = fmt::format(
@@ -103,7 +134,18 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "The CMTM row is the torque row of the first 1-DOF joint (the paper's composite-based §4 route and the "
       "reverse-mode adjoint); the gradient is that of 1/2 |tau|^2. Ratios are of times measured in the same run. Max rel diff: "
       "Pinocchio vs CMTM (Jacobian row) and vs DGC (gradient).\n\n{}",
-      buildInfoLine(), commandLine(), repetitions, min_time, md);
+      buildInfoLine(), commandLine(), repetitions, min_time, md) +
+      (haveMujoco() ? fmt::format(
+                          "\n## MuJoCo {} next to CMTM\n\nMuJoCo's derivatives of inverse dynamics are finite differences "
+                          "(mjd_inverseFD: one mj_inverse per perturbed coordinate, forward differences; centred is the "
+                          "mean of its steps +eps and -eps, twice the cost). Max rel diff: against CMTM's analytic torque "
+                          "Jacobian (which agrees with Pinocchio to the last column) over the coordinates whose conventions "
+                          "agree: all of a fixed-base robot; a floating robot's joints without the 6 base coordinates "
+                          "(MuJoCo's free joint uses the world-frame linear velocity). Steps: 1e-6 (MuJoCo's tests) and "
+                          "1.5e-8 (sqrt of machine epsilon). Same compiler flags for our code; MuJoCo is the PyPI wheel's "
+                          "prebuilt library.\n\n{}",
+                          mujocoVersionString(), mj_md)
+                    : std::string());
   files.add(out + "/robots.md", doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");

@@ -31,6 +31,9 @@
 #ifdef CMTM_HAVE_PINOCCHIO
 #include "pinocchio_peer.hpp"
 #endif
+#ifdef CMTM_HAVE_MUJOCO
+#include "mujoco_peer.hpp"
+#endif
 
 namespace cmtm::cli {
 namespace {
@@ -62,6 +65,16 @@ struct Bench {
     } catch (const Error&) {
     }
 #endif
+#ifdef CMTM_HAVE_MUJOCO
+    try {
+      mujoco = std::make_unique<peer::MujocoPeer>(model);
+      mujoco->prepare(state);
+      const int c = static_cast<int>(mujoco->comparableCoordinates().size());
+      mujoco_block.resize(c, 3 * c);
+    } catch (const Error& e) {
+      mujoco_refused = e.what();
+    }
+#endif
   }
   Model model;
   State state;
@@ -73,6 +86,11 @@ struct Bench {
 #ifdef CMTM_HAVE_PINOCCHIO
   std::unique_ptr<peer::PinocchioPeer> pinocchio;
 #endif
+#ifdef CMTM_HAVE_MUJOCO
+  std::unique_ptr<peer::MujocoPeer> mujoco;
+#endif
+  std::string mujoco_refused;    // MuJoCo's reason when it refuses the model
+  Eigen::MatrixXd mujoco_block;  // mjd_inverseFD on the coordinates whose conventions agree (c x 3c)
   int first = -1;
   Quantity row_quantity;
   Cost cost_one, cost_all;
@@ -84,6 +102,10 @@ struct Bench {
 // b.dgc.gradient, b.route.gradient) and returns one entry so that the work cannot be optimized away. Resolved
 // from (figure, name) once, before registration, so the timed loop makes no string comparison.
 using TimedMethod = double (*)(Bench&);
+
+// mjd_inverseFD's steps: 1e-6, the value of MuJoCo's own tests and examples (the C API has no default), and the
+// forward-difference optimum sqrt(machine epsilon) for quantities of order one.
+[[maybe_unused]] constexpr double kMujocoStep = 1e-6, kMujocoTunedStep = 1.5e-8;
 
 double cmtmRow(Bench& b) {
   computeCmtmDerivatives(b.model, b.state, b.cmtm);
@@ -127,6 +149,13 @@ TimedMethod timedMethod(int figure, const std::string& m) {
   if (m == "pinocchio-full") return [](Bench& b) { return b.pinocchio->timedRneaDerivatives(); };
   if (m == "pinocchio-route") return [](Bench& b) { return b.pinocchio->timedAllTorqueCostGradient(); };
 #endif
+#ifdef CMTM_HAVE_MUJOCO
+  if (m == "mujoco-rnea") return [](Bench& b) { return b.mujoco->timedInverse(); };
+  if (m == "mujoco-fd") return [](Bench& b) { return b.mujoco->timedInverseFD(kMujocoStep); };
+  if (m == "mujoco-fd-centred")
+    return [](Bench& b) { return b.mujoco->timedInverseFD(kMujocoStep) + b.mujoco->timedInverseFD(-kMujocoStep); };
+  if (m == "mujoco-fd-tuned") return [](Bench& b) { return b.mujoco->timedInverseFD(kMujocoTunedStep); };
+#endif
   TimedMethod f = nullptr;
   if (figure == 3) {
     if (m == "cmtm-row") f = cmtmRow;
@@ -165,6 +194,14 @@ Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
   if (m == "pinocchio-route") {
     b.pinocchio->allTorqueCostGradient(b.state, b.grad);
     return b.grad;
+  }
+#endif
+#ifdef CMTM_HAVE_MUJOCO
+  if (m == "mujoco-rnea") return b.mujoco->inverse(b.state);
+  if (m.rfind("mujoco-fd", 0) == 0) {  // the block of coordinates whose conventions agree
+    b.mujoco->inverseDerivativesFD(b.state, m == "mujoco-fd-tuned" ? kMujocoTunedStep : kMujocoStep,
+                                   m == "mujoco-fd-centred", b.mujoco_block);
+    return b.mujoco_block;
   }
 #endif
   timedMethod(figure, m)(b);
@@ -216,11 +253,14 @@ std::vector<std::string> figureMethods(int figure) {
     m = {"rnea", "dgc", "jacobian-route", "autodiff-grad", "fd-grad"};
   if (havePinocchio() && figure == 3) m.insert(m.end(), {"pinocchio-rnea", "pinocchio-full"});
   if (havePinocchio() && figure == 5) m.push_back("pinocchio-route");
+  if (haveMujoco() && figure == 3) m.insert(m.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
   return m;
 }
 
 int expectedOrder(int figure, const std::string& m) {
-  if (m == "rnea" || m == "cmtm-row" || m == "cmtm-row-adjoint" || m == "dgc" || m == "pinocchio-rnea") return 1;
+  if (m == "rnea" || m == "cmtm-row" || m == "cmtm-row-adjoint" || m == "dgc" || m == "pinocchio-rnea" ||
+      m == "mujoco-rnea")
+    return 1;
   if (m == "jacobian-route") return figure == 4 ? 1 : 2;
   return 2;
 }
@@ -259,6 +299,27 @@ struct Entry {
   double max_rel_err = -1;
 };
 
+// CMTM's full torque Jacobian (nv x 3 nv) at the bench's state.
+Eigen::MatrixXd evaluateFullJacobian(Bench& b) {
+  cmtmFull(b);
+  return b.full;
+}
+
+// Rows and columns of `full` (nv x 3 nv) on MuJoCo's comparable coordinates (c x 3c); empty without the peer.
+Eigen::MatrixXd comparableBlock([[maybe_unused]] const Bench& b, [[maybe_unused]] const Eigen::MatrixXd& full) {
+#ifdef CMTM_HAVE_MUJOCO
+  const std::vector<int>& c = b.mujoco->comparableCoordinates();
+  const int n = static_cast<int>(c.size()), nv = b.model.nv();
+  Eigen::MatrixXd out(n, 3 * n);
+  for (int p = 0; p < 3; ++p)
+    for (int col = 0; col < n; ++col)
+      for (int row = 0; row < n; ++row) out(row, p * n + col) = full(c[static_cast<size_t>(row)], p * nv + c[static_cast<size_t>(col)]);
+  return out;
+#else
+  return Eigen::MatrixXd();
+#endif
+}
+
 // Step 1: a bench per model size and an entry per (figure, method), each checked against the figure's reference
 // method outside timing; methods that cannot run on a model are skipped with a note.
 std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::string>& notes) {
@@ -284,9 +345,22 @@ std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::strin
           continue;
         }
 #endif
+#ifdef CMTM_HAVE_MUJOCO
+        if (m.rfind("mujoco-", 0) == 0 && !bench->mujoco) {
+          notes.push_back(m + " skipped on " + bench->model.name() + ": " + bench->mujoco_refused);
+          continue;
+        }
+#endif
         Entry e{fig, m, timedMethod(fig, m), bench};
         const std::string reference_method = fig == 3 ? "cmtm-row" : "dgc";
-        if (m != "rnea" && m != "pinocchio-rnea" && m != reference_method) {
+        if (m == "mujoco-rnea") {
+          const Eigen::MatrixXd value = evaluate(*bench, fig, "rnea"), mine = evaluate(*bench, fig, m);
+          e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
+        } else if (m.rfind("mujoco-fd", 0) == 0) {  // against CMTM's full Jacobian on MuJoCo's comparable block
+          const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
+          const Eigen::MatrixXd value = comparableBlock(*bench, evaluateFullJacobian(*bench));
+          e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
+        } else if (m != "rnea" && m != "pinocchio-rnea" && m != reference_method) {
           const Eigen::MatrixXd value = evaluate(*bench, fig, reference_method);
           const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
           e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
