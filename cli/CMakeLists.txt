@@ -11,6 +11,7 @@ add_executable(cmtm-bench
   commands/check_command.cpp
   commands/robots_command.cpp
   commands/optimize_command.cpp
+  commands/simulate_command.cpp
   commands/identify_command.cpp
   options/model_options.cpp
   options/state_options.cpp

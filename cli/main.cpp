@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   registerCheckCommand(app, exit_code);
   registerRobotsCommand(app, exit_code);
   registerOptimizeCommand(app, exit_code);
+  registerSimulateCommand(app, exit_code);
   registerIdentifyCommand(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -2,7 +2,11 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/multibody/joint_jet.hpp"
@@ -17,6 +21,31 @@ void toMujocoQuaternion(const Matrix3d& R, double* wxyz) {
   wxyz[0] = q[3], wxyz[1] = q[0], wxyz[2] = q[1], wxyz[3] = q[2];
 }
 
+// A shape as a MuJoCo geom of body b (its frame is the shape's frame), colliding per contype/conaffinity.
+void addGeom(mjsBody* b, const Shape& shape, int contype, int conaffinity) {
+  mjsGeom* g = mjs_addGeom(b, nullptr);
+  g->contype = contype;
+  g->conaffinity = conaffinity;
+  g->mass = 0;  // inertias come from the model (inertiafromgeom is off); a geom adds none
+  switch (shape.kind) {
+    case ShapeKind::Sphere:
+      g->type = mjGEOM_SPHERE;
+      g->size[0] = shape.radius;
+      for (int k = 0; k < 3; ++k) g->pos[k] = shape.center[k];
+      break;
+    case ShapeKind::Capsule:
+      g->type = mjGEOM_CAPSULE;
+      g->size[0] = shape.radius;
+      for (int k = 0; k < 3; ++k) g->fromto[k] = shape.a[k], g->fromto[3 + k] = shape.b[k];
+      break;
+    case ShapeKind::Box:
+      g->type = mjGEOM_BOX;
+      for (int k = 0; k < 3; ++k) g->size[k] = shape.half_extents[k], g->pos[k] = shape.center[k];
+      toMujocoQuaternion(shape.rotation, g->quat);
+      break;
+  }
+}
+
 }  // namespace
 
 std::string mujocoVersion() { return mj_versionString(); }
@@ -28,6 +57,8 @@ struct MujocoPeer::Impl {
   std::vector<int> qpos_adr, dof_adr;     // per our link (-1: no moving joint)
   std::vector<int> comparable_dof;        // MuJoCo's dof of each comparable coordinate
   std::vector<Pose3d> static_parent;      // of a free joint's link: the world pose of its (welded) parent
+  std::vector<int> sites;                 // MuJoCo site ids of the tracked frames
+  VectorXd plan_qpos, error, qfrc;        // simulation scratch
   std::vector<JointMotion<double>> motion;  // per link, of the last converted state
   VectorXd tau;
   Eigen::MatrixXd DfDq, DfDv, DfDa, plus_q, plus_v, plus_a;  // MuJoCo's transposed nv x nv outputs
@@ -71,6 +102,51 @@ struct MujocoPeer::Impl {
     }
   }
 
+  // Our torques as MuJoCo generalized forces at the joint maps of the last setState (the inverse of toOurTorques).
+  void toMujocoForces(const VectorXd& tau, VectorXd& f) const {
+    f.resize(m->nv);
+    for (int i = 0; i < model.numLinks(); ++i) {
+      const Link& L = model.link(i);
+      const int adr = dof_adr[static_cast<size_t>(i)];
+      const JointMotion<double>& jm = motion[static_cast<size_t>(i)];
+      if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+        f[adr] = tau[L.v_index];
+      } else if (L.type == JointType::Spherical) {  // tau = J_r^T n (coordinates), n (tangent)
+        const Vector3d t = tau.segment<3>(L.v_index);
+        f.segment<3>(adr) = L.param == Parameterization::Tangent ? t : Vector3d(jm.Jr.transpose().fullPivLu().solve(t));
+      } else if (L.type == JointType::Free) {
+        if (L.param != Parameterization::Tangent) throw Error("mujoco: forces on a free joint in coordinates are not supported");
+        const Matrix3d R = static_parent[static_cast<size_t>(i)].R * L.offset.R * jm.T.R;
+        f.segment<3>(adr) = R * tau.segment<3>(L.v_index);
+        f.segment<3>(adr + 3) = tau.segment<3>(L.v_index + 3);
+      }
+    }
+  }
+
+  // MuJoCo's qacc (its dofs) as our ddq, at the joint maps of the last setState.
+  void toOurAcceleration(const double* qacc, const State& s, VectorXd& ddq) const {
+    ddq.resize(model.nv());
+    for (int i = 0; i < model.numLinks(); ++i) {
+      const Link& L = model.link(i);
+      const int adr = dof_adr[static_cast<size_t>(i)];
+      const JointMotion<double>& jm = motion[static_cast<size_t>(i)];
+      if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+        ddq[L.v_index] = qacc[adr];
+      } else if (L.type == JointType::Spherical) {  // omegadot = J_r phidd + Jrdot phid
+        const Vector3d wd(qacc[adr], qacc[adr + 1], qacc[adr + 2]);
+        ddq.segment<3>(L.v_index) = L.param == Parameterization::Tangent
+                                        ? wd
+                                        : Vector3d(jm.Jr.fullPivLu().solve(wd - jm.Jrdot * s.dq.segment<3>(L.v_index)));
+      } else if (L.type == JointType::Free) {
+        if (L.param != Parameterization::Tangent) throw Error("mujoco: free joints in coordinates are not supported here");
+        const Matrix3d R = static_parent[static_cast<size_t>(i)].R * L.offset.R * jm.T.R;
+        const Vector3d nu = jm.nu.head<3>(), w = jm.nu.tail<3>();
+        ddq.segment<3>(L.v_index) = R.transpose() * Vector3d(qacc[adr], qacc[adr + 1], qacc[adr + 2]) - w.cross(nu);
+        ddq.segment<3>(L.v_index + 3) = Vector3d(qacc[adr + 3], qacc[adr + 4], qacc[adr + 5]);
+      }
+    }
+  }
+
   // MuJoCo's generalized forces `f` (its dof order) as our torques.
   void toOurTorques(const double* f, VectorXd& out) const {
     for (int i = 0; i < model.numLinks(); ++i) {
@@ -90,7 +166,8 @@ struct MujocoPeer::Impl {
   }
 };
 
-MujocoPeer::MujocoPeer(const Model& model) : impl_(std::make_unique<Impl>(model)) {
+MujocoPeer::MujocoPeer(const Model& model, const SimulationGeometry* simulation)
+    : impl_(std::make_unique<Impl>(model)), applied_(VectorXd::Zero(model.nv())) {
   mjSpec* spec = mj_makeSpec();
   if (!spec) throw Error("mujoco: mj_makeSpec failed");
   spec->compiler.alignfree = 0;       // a free joint's qpos is the body origin's pose, not the COM's
@@ -99,7 +176,13 @@ MujocoPeer::MujocoPeer(const Model& model) : impl_(std::make_unique<Impl>(model)
   spec->compiler.balanceinertia = 0;
   spec->compiler.autolimits = 0;
   for (int k = 0; k < 3; ++k) spec->option.gravity[k] = model.gravity()[k];
-  spec->option.disableflags |= mjDSBL_CONTACT | mjDSBL_CONSTRAINT | mjDSBL_SPRING | mjDSBL_DAMPER;
+  spec->option.disableflags |= mjDSBL_SPRING | mjDSBL_DAMPER;
+  if (simulation) {  // contacts between link shapes (contype 1) and world shapes (conaffinity 1) only
+    spec->option.timestep = simulation->timestep;
+    spec->option.integrator = mjINT_RK4;
+  } else {
+    spec->option.disableflags |= mjDSBL_CONTACT | mjDSBL_CONSTRAINT;
+  }
   // MuJoCo refuses moving bodies without mass or inertia (our massless links, e.g. the base that a floating_base
   // option adds): it bounds them to 1e-12 kg and 1e-12 kg m^2, far below the round-off of any comparison here.
   spec->compiler.boundmass = 1e-12;
@@ -150,11 +233,23 @@ MujocoPeer::MujocoPeer(const Model& model) : impl_(std::make_unique<Impl>(model)
     for (int k = 0; k < 3; ++k) j->axis[k] = L.axis[k], j->pos[k] = 0.0;
     j->armature = 0.0;
   }
+  if (simulation) {
+    for (const auto& [link, shape] : simulation->link_shapes) addGeom(bodies.at(static_cast<size_t>(link)), shape, 1, 0);
+    for (const Shape& shape : simulation->world_shapes) addGeom(world, shape, 0, 1);
+    for (const Frame& f : simulation->tracked) {
+      mjsSite* site = mjs_addSite(bodies.at(static_cast<size_t>(f.link)), nullptr);
+      for (int k = 0; k < 3; ++k) site->pos[k] = f.offset.p[k];
+      mjs_setName(site->element, ("cmtm_tracked_" + std::to_string(&f - simulation->tracked.data())).c_str());
+    }
+  }
   impl_->m = mj_compile(spec, nullptr);
   const std::string message = impl_->m ? "" : mjs_getError(spec);
   mj_deleteSpec(spec);
   if (!impl_->m) throw Error("mujoco: model '" + model.name() + "' refused: " + message);
   impl_->d = mj_makeData(impl_->m);
+  if (simulation)  // compiled site ids follow the body tree: look them up by name
+    for (size_t k = 0; k < simulation->tracked.size(); ++k)
+      impl_->sites.push_back(mj_name2id(impl_->m, mjOBJ_SITE, ("cmtm_tracked_" + std::to_string(k)).c_str()));
   impl_->qpos_adr.assign(static_cast<size_t>(model.numLinks()), -1);
   impl_->dof_adr.assign(static_cast<size_t>(model.numLinks()), -1);
   for (int i = 0; i < model.numLinks(); ++i) {
@@ -216,6 +311,111 @@ double MujocoPeer::timedInverseFD(double eps) {
   Impl& I = *impl_;
   mjd_inverseFD(I.m, I.d, eps, 0, I.DfDq.data(), I.DfDv.data(), I.DfDa.data(), nullptr, nullptr, nullptr, nullptr);
   return I.DfDq(0, 0);
+}
+
+void MujocoPeer::simReset(const State& state) {
+  Impl& I = *impl_;
+  mj_resetData(I.m, I.d);
+  I.setState(state);
+  mju_zero(I.d->qacc, I.m->nv);
+  mj_forward(I.m, I.d);
+  I.plan_qpos.resize(I.m->nq), I.error.resize(I.m->nv), I.qfrc.resize(I.m->nv);
+}
+
+void MujocoPeer::simStep(const State& plan, const State& at, const VectorXd& tau_ff, double kp, double kd) {
+  Impl& I = *impl_;
+  const int nq = I.m->nq, nv = I.m->nv;
+  // The plan in MuJoCo's coordinates, without disturbing the simulated state.
+  const VectorXd qpos = Eigen::Map<const VectorXd>(I.d->qpos, nq), qvel = Eigen::Map<const VectorXd>(I.d->qvel, nv);
+  I.setState(plan);
+  I.plan_qpos = Eigen::Map<const VectorXd>(I.d->qpos, nq);
+  const VectorXd plan_qvel = Eigen::Map<const VectorXd>(I.d->qvel, nv);
+  I.setState(at);  // the feed-forward as MuJoCo forces with the joint maps of its own state (kept for applied_)
+  I.toMujocoForces(tau_ff, I.qfrc);
+  Eigen::Map<VectorXd>(I.d->qpos, nq) = qpos;
+  Eigen::Map<VectorXd>(I.d->qvel, nv) = qvel;
+  // q and -q are the same rotation: the plan's quaternions join the simulated ones' hemisphere (ours have w >= 0,
+  // MuJoCo's integrate continuously), or a 270-degree sweep would look like an error of 2 pi.
+  for (int i = 0; i < I.model.numLinks(); ++i) {
+    const Link& L = I.model.link(i);
+    if (L.type != JointType::Spherical && L.type != JointType::Free) continue;
+    const int adr = I.qpos_adr[static_cast<size_t>(i)] + (L.type == JointType::Free ? 3 : 0);
+    if (I.plan_qpos.segment<4>(adr).dot(qpos.segment<4>(adr)) < 0) I.plan_qpos.segment<4>(adr) *= -1.0;
+  }
+  mj_differentiatePos(I.m, I.error.data(), 1.0, qpos.data(), I.plan_qpos.data());  // plan (-) q, tangent
+  tracking_error_ = I.error.norm();
+  // The PD in acceleration units, scaled by MuJoCo's mass matrix at the simulated state (one gain for links of any
+  // size: a light wrist and the base joint get the same bandwidth).
+  mj_forward(I.m, I.d);
+  const VectorXd pd_acceleration = kp * I.error + kd * (plan_qvel - qvel);
+  VectorXd pd(nv);
+  mj_mulM(I.m, I.d, pd.data(), pd_acceleration.data());
+  I.qfrc += pd;
+  Eigen::Map<VectorXd>(I.d->qfrc_applied, nv) = I.qfrc;
+  I.toOurTorques(I.qfrc.data(), applied_);
+  mj_step(I.m, I.d);
+}
+
+VectorXd MujocoPeer::forwardAcceleration(const State& state, const VectorXd& tau) {
+  Impl& I = *impl_;
+  I.setState(state);
+  I.toMujocoForces(tau, I.qfrc);
+  Eigen::Map<VectorXd>(I.d->qfrc_applied, I.m->nv) = I.qfrc;
+  mj_forward(I.m, I.d);
+  VectorXd ddq;
+  I.toOurAcceleration(I.d->qacc, state, ddq);
+  mju_zero(I.d->qfrc_applied, I.m->nv);
+  return ddq;
+}
+
+VectorXd MujocoPeer::simConfiguration(const VectorXd& near) const {
+  const Impl& I = *impl_;
+  VectorXd q(I.model.nq());
+  for (int i = 0; i < I.model.numLinks(); ++i) {
+    const Link& L = I.model.link(i);
+    if (L.type == JointType::Fixed) continue;
+    const double* qpos = I.d->qpos + I.qpos_adr[static_cast<size_t>(i)];
+    const auto rotation = [](const double* wxyz) {
+      return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized().toRotationMatrix();
+    };
+    if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+      q[L.q_index] = qpos[0];
+      continue;
+    }
+    const bool ball = L.type == JointType::Spherical;
+    Pose3d T{rotation(qpos + (ball ? 0 : 3)), ball ? Vector3d::Zero() : Vector3d(qpos[0], qpos[1], qpos[2])};
+    if (!ball) T = (I.static_parent[static_cast<size_t>(i)] * L.offset).inverse() * T;  // back to the joint's motion
+    const int r = ball ? 0 : 3;  // where the rotation starts in our q
+    if (!ball) q.segment<3>(L.q_index) = T.p;
+    if (L.param == Parameterization::Tangent) {
+      q.segment<4>(L.q_index + r) = rotationToQuaternion(T.R);
+    } else {
+      Vector3d phi = logSO3(T.R);
+      const double angle = phi.norm();
+      if (near.size() == q.size() && angle > 1e-9) {  // phi + 2 pi k phi / |phi|, the k nearest to the reference
+        const Vector3d u = phi / angle;
+        const double k = std::round((u.dot(near.segment<3>(L.q_index + r)) - angle) / (2 * M_PI));
+        phi += 2 * M_PI * k * u;
+      }
+      q.segment<3>(L.q_index + r) = phi;
+    }
+  }
+  return q;
+}
+
+double MujocoPeer::simTime() const { return impl_->d->time; }
+
+int MujocoPeer::simContacts() const { return impl_->d->ncon; }
+
+double MujocoPeer::simPenetration() const {
+  double deepest = 0.0;
+  for (int c = 0; c < impl_->d->ncon; ++c) deepest = std::max(deepest, -impl_->d->contact[c].dist);
+  return deepest;
+}
+
+Vector3d MujocoPeer::simFramePosition(int k) const {
+  const double* p = impl_->d->site_xpos + 3 * impl_->sites.at(static_cast<size_t>(k));
+  return Vector3d(p[0], p[1], p[2]);
 }
 
 JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, double eps, bool centred) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/motion/geometry.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/multibody/state.hpp"
 
@@ -26,11 +27,20 @@ namespace cmtm::peer {
 // MuJoCo's version string ("4.0.0").
 std::string mujocoVersion();
 
+// What a simulation adds to the dynamics-only model: collision shapes on links (colliding with the world's shapes
+// only, not with each other), static world shapes, a frame to track, and the integrator step (MuJoCo's RK4).
+struct SimulationGeometry {
+  std::vector<std::pair<int, Shape>> link_shapes;  // (link, shape in the link frame)
+  std::vector<Shape> world_shapes;                 // obstacles, world frame
+  std::vector<Frame> tracked;                      // frames whose world positions simFramePosition reports
+  double timestep = 1e-3;                          // [s]
+};
+
 class MujocoPeer {
  public:
   // Throws cmtm::Error with MuJoCo's compiler message if it refuses the model (a free joint below the root, a
   // moving body without mass, an inertia that breaks the triangle inequality).
-  explicit MujocoPeer(const Model& model);
+  explicit MujocoPeer(const Model& model, const SimulationGeometry* simulation = nullptr);
   ~MujocoPeer();
   MujocoPeer(const MujocoPeer&) = delete;
   MujocoPeer& operator=(const MujocoPeer&) = delete;
@@ -49,10 +59,39 @@ class MujocoPeer {
   double timedInverse();
   double timedInverseFD(double eps);
 
+  // MuJoCo's forward dynamics (mj_forward with tau applied) at (q, dq): ddq in our coordinates. With tau = our RNEA at
+  // a state, it returns that state's ddq: the check of the force conversion the simulation uses.
+  VectorXd forwardAcceleration(const State& state, const VectorXd& tau);
+
+  // --- Simulation (needs the SimulationGeometry; contacts between link and world shapes, RK4) ---
+  // Starts at our state's (q, dq), time 0.
+  void simReset(const State& state);
+  // One step under the feed-forward torques tau_ff (held over the step) plus a PD on
+  // the error to the planned state `plan` in MuJoCo's tangent coordinates, scaled by the mass matrix:
+  // qfrc = ff + M(q) (kp (plan (-) q) + kd (dq_plan - dq)), kp [1/s^2], kd [1/s] (0, 0: feed-forward only).
+  // Spherical joints in coordinates: the ball torque n with J_r^T n = tau.
+  // tau_ff are our torques at the state `at` (the step's midpoint), converted with its joint maps.
+  void simStep(const State& plan, const State& at, const VectorXd& tau_ff, double kp, double kd);
+  double simTime() const;
+  // The forces applied in the last step, in our coordinates (with the joint maps of the feed-forward's state).
+  const VectorXd& simAppliedTorques() const { return applied_; }
+  // |plan (-) q| (tangent coordinates) at the start of the last step.
+  double simTrackingError() const { return tracking_error_; }
+  // Contacts after the last step, and the deepest penetration among them [m] (0 without contact).
+  int simContacts() const;
+  double simPenetration() const;
+  // The simulated configuration in our coordinates (nq). A rotation vector is defined up to turns of 2 pi along its
+  // axis: the one closest to `near` (e.g. the plan; empty: |phi| <= pi) is returned, so that paths do not jump.
+  VectorXd simConfiguration(const VectorXd& near = VectorXd()) const;
+  // World position of tracked frame k after the last step.
+  Vector3d simFramePosition(int k) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::vector<int> comparable_;
+  VectorXd applied_;
+  double tracking_error_ = 0.0;
 };
 
 // mjd_inverseFD for the torque and torque-row quantities, in our joint order and column layout (the `mujoco-fd`

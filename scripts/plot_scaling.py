@@ -37,6 +37,10 @@ STYLE = {
     "pinocchio-rnea": ("tab:olive", "o", "Pinocchio rnea"),
     "pinocchio-full": ("tab:green", "P", "Pinocchio computeRNEADerivatives"),
     "pinocchio-route": ("tab:green", "P", "Pinocchio derivatives + transpose"),
+    "mujoco-rnea": ("tab:brown", "o", "MuJoCo mj_inverse"),
+    "mujoco-fd": ("tab:brown", "X", "MuJoCo mjd_inverseFD (forward, 1e-6)"),
+    "mujoco-fd-centred": ("sienna", "X", "MuJoCo mjd_inverseFD (centred, 1e-6)"),
+    "mujoco-fd-tuned": ("peru", "X", "MuJoCo mjd_inverseFD (forward, 1.5e-8)"),
 }
 
 

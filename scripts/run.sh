@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing (Debian packages, the plotting venv), builds, then `cmtm-bench report`:
 # validation of every built-in model and fixture, the scaling figures of the paper (Figs. 3-5), report.md and
-# the plots, then the §6.3 trajectory optimization (results/optimization/) and the §6.4 identification trajectory
-# (results/identification/), all in results/ (override with OUT=dir).
+# the plots, then the §6.3 trajectory optimization (results/optimization/) and its MuJoCo simulation check
+# (results/simulation/arm/), and the §6.4 identification trajectory (results/identification/), all in results/
+# (override with OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-results}
@@ -16,6 +17,10 @@ build/cli/cmtm-bench report --out "$OUT" "$@" || status=$?
 build/cli/cmtm-bench optimize --scenario fixtures/scenarios/spherical-arm.json --compare --quiet \
   --out "$OUT/optimization" || status=$?
 .venv/bin/python scripts/plot_optimization.py "$OUT/optimization"
+# The simulation check: the optimized arm motion played in MuJoCo (feed-forward of our torques plus a light PD).
+build/cli/cmtm-bench simulate --scenario fixtures/scenarios/spherical-arm.json \
+  --control-points "$OUT/optimization/control_points.csv" --out "$OUT/simulation/arm" || status=$?
+.venv/bin/python scripts/plot_simulation.py "$OUT/simulation/arm"
 # The paper's §6.4 experiment: the one-leg excitation trajectory for humanoid identification, both gradient routes.
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --compare --quiet \
   --out "$OUT/identification" || status=$?

@@ -50,6 +50,12 @@ struct InfoOptions {
   std::string out = "-";
 };
 
+// cmtm-bench simulate: an optimized motion played in MuJoCo (the simulation check).
+struct SimulateOptions {
+  std::string scenario, control_points, out;
+  double kp = 400.0, kd = 40.0, timestep = 1e-3;  // PD in acceleration units: 20 rad/s, critically damped
+};
+
 // cmtm-bench optimize: trajectory optimization of a scenario (paper §6.3).
 struct OptimizeOptions {
   std::string scenario;
@@ -130,6 +136,7 @@ void registerReportCommand(CLI::App& app, int& exit_code);
 void registerCheckCommand(CLI::App& app, int& exit_code);
 void registerRobotsCommand(CLI::App& app, int& exit_code);
 void registerOptimizeCommand(CLI::App& app, int& exit_code);
+void registerSimulateCommand(CLI::App& app, int& exit_code);
 void registerIdentifyCommand(CLI::App& app, int& exit_code);
 // Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
 double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,

@@ -162,6 +162,16 @@ for f in summary.json trajectory.csv links.csv control_points.csv iterations.csv
 done
 contains "$TMP/opt/trajectory.csv" "t,q:link1_joint.x" "trajectory csv header"
 contains "$TMP/opt/summary.json" '"feasible": true' "optimize summary json"
+# simulate: the optimized small-arm motion played in MuJoCo (when the build has the peer) has no contacts (exit 0).
+if "$BIN" simulate -s "$FIX/scenarios/small-arm.json" -c "$TMP/opt/control_points.csv" --out "$TMP/sim" > "$TMP/out" 2> "$TMP/err"; then
+  passed=$((passed + 1))
+  contains "$TMP/sim/summary.json" '"steps_with_contacts": 0' "simulate: no contacts with feed-forward + PD"
+  contains "$TMP/sim/tracking.csv" "t,tracking_pd,tracking_ff" "simulate: tracking csv header"
+elif grep -q "no MuJoCo peer" "$TMP/err"; then
+  echo "skip: simulate (this build has no MuJoCo peer)"
+else
+  failed=$((failed + 1)); echo "FAIL: simulate small-arm"; cat "$TMP/err"
+fi
 expect 1 "optimize progress (5 iterations: not yet feasible)" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --max-iterations 5
 contains "$TMP/out" "[dgc]     1     5" "per-iteration progress line"
 expect 0 "optimize compare" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --compare --gradient jacobian

@@ -23,7 +23,8 @@ std::vector<Case> cases() {
   std::vector<Case> c = {{"serial:8", false},        {"serial:5", true},          {"serial:5:tangent", true},
                          {"spherical:4", false},     {"spherical:4:tangent", false}, {"tree:12", false},
                          {"tree:12:tangent", true},  {"humanoid", false},         {"humanoid:tangent", false},
-                         {test::fixture("branching_tree.urdf"), false}, {test::fixture("floating_quadruped.urdf"), false}};
+                         {test::fixture("branching_tree.urdf"), false}, {test::fixture("floating_quadruped.urdf"), false},
+                         {test::fixture("scenarios/spherical-arm.model.json"), false}};
 #ifdef CMTM_EXAMPLE_ROBOT_DATA
   c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/ur_description/urdf/ur5_robot.urdf", false});
   c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/solo_description/robots/solo12.urdf", true});
@@ -50,6 +51,19 @@ TEST_P(MujocoAgreement, InverseDynamicsEqualsOurRnea) {
     const State s = randomState(model, seed);
     const VectorXd ours = inverseDynamics(model, s, rnea);
     EXPECT_LT(relativeError(mj.inverse(s), ours), 1e-9) << "seed " << seed;
+  }
+}
+
+// The other direction, which the simulation uses: our RNEA torques applied in MuJoCo's forward dynamics give back
+// the state's accelerations.
+TEST_P(MujocoAgreement, ForwardDynamicsUnderOurTorquesGivesTheAccelerations) {
+  const Model model = load(GetParam());
+  peer::MujocoPeer mj(model);
+  RneaData<double> rnea(model);
+  for (std::uint64_t seed : {5u, 6u}) {
+    const State s = randomState(model, seed);
+    const VectorXd tau = inverseDynamics(model, s, rnea);
+    EXPECT_LT(relativeError(mj.forwardAcceleration(s, tau), s.ddq), 1e-8) << "seed " << seed;
   }
 }
 
