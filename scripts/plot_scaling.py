@@ -38,9 +38,9 @@ STYLE = {
     "pinocchio-full": ("tab:green", "P", "Pinocchio computeRNEADerivatives"),
     "pinocchio-route": ("tab:green", "P", "Pinocchio derivatives + transpose"),
     "mujoco-rnea": ("tab:brown", "o", "MuJoCo mj_inverse"),
-    "mujoco-fd": ("tab:brown", "X", "MuJoCo mjd_inverseFD (forward, 1e-6)"),
-    "mujoco-fd-centred": ("sienna", "X", "MuJoCo mjd_inverseFD (centred, 1e-6)"),
-    "mujoco-fd-tuned": ("peru", "X", "MuJoCo mjd_inverseFD (forward, 1.5e-8)"),
+    "mujoco-fd": ("tab:brown", "X", "MuJoCo mjd_inverseFD, all rows (forward, 1e-6)"),
+    "mujoco-fd-centred": ("sienna", "X", "MuJoCo mjd_inverseFD, all rows (centred, 1e-6)"),
+    "mujoco-fd-tuned": ("peru", "X", "MuJoCo mjd_inverseFD, all rows (forward, 1.5e-8)"),
 }
 
 
