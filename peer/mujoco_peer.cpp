@@ -59,6 +59,7 @@ struct MujocoPeer::Impl {
   std::vector<Pose3d> static_parent;      // of a free joint's link: the world pose of its (welded) parent
   std::vector<int> sites;                 // MuJoCo site ids of the tracked frames
   VectorXd plan_qpos, error, qfrc;        // simulation scratch
+  VectorXd gradient;                      // of timedAllTorqueCostGradient
   std::vector<JointMotion<double>> motion;  // per link, of the last converted state
   VectorXd tau;
   Eigen::MatrixXd DfDq, DfDv, DfDa, plus_q, plus_v, plus_a;  // MuJoCo's transposed nv x nv outputs
@@ -311,6 +312,29 @@ double MujocoPeer::timedInverseFD(double eps) {
   Impl& I = *impl_;
   mjd_inverseFD(I.m, I.d, eps, 0, I.DfDq.data(), I.DfDv.data(), I.DfDa.data(), nullptr, nullptr, nullptr, nullptr);
   return I.DfDq(0, 0);
+}
+
+double MujocoPeer::timedAllTorqueCostGradient(double eps) {
+  Impl& I = *impl_;
+  const int nv = I.m->nv;
+  mj_inverse(I.m, I.d);
+  const Eigen::Map<const VectorXd> tau(I.d->qfrc_inverse, nv);
+  const VectorXd t = tau;  // mjd_inverseFD overwrites qfrc_inverse while it perturbs
+  mjd_inverseFD(I.m, I.d, eps, 0, I.DfDq.data(), I.DfDv.data(), I.DfDa.data(), nullptr, nullptr, nullptr, nullptr);
+  // Column-major DfDx(j, i) = d f_j / d x_i: the gradient's block is DfDx^T t.
+  I.gradient.resize(3 * nv);
+  I.gradient.segment(0, nv).noalias() = I.DfDq.transpose() * t;
+  I.gradient.segment(nv, nv).noalias() = I.DfDv.transpose() * t;
+  I.gradient.segment(2 * nv, nv).noalias() = I.DfDa.transpose() * t;
+  return I.gradient[0];
+}
+
+void MujocoPeer::allTorqueCostGradient(const State& state, double eps, VectorXd& gradient) {
+  const int nv = impl_->model.nv();
+  if (static_cast<int>(comparable_.size()) != nv) throw Error("mujoco: the gradient route needs every coordinate in MuJoCo's conventions");
+  Eigen::MatrixXd J(nv, 3 * nv);
+  inverseDerivativesFD(state, eps, false, J);
+  gradient = J.transpose() * inverse(state);
 }
 
 void MujocoPeer::simReset(const State& state) {

@@ -58,6 +58,11 @@ class MujocoPeer {
   void prepare(const State& state);
   double timedInverse();
   double timedInverseFD(double eps);
+  // The route a MuJoCo user has to the gradient of 1/2 |tau|^2: mj_inverse, mjd_inverseFD (forward, step eps), then
+  // [dtau/dq dtau/ddq dtau/dddq]^T tau (timed without conversions; the state set by prepare()).
+  double timedAllTorqueCostGradient(double eps);
+  // The same gradient in our order ([q | dq | ddq], 3 nv); every coordinate must be comparable.
+  void allTorqueCostGradient(const State& state, double eps, VectorXd& gradient);
 
   // MuJoCo's forward dynamics (mj_forward with tau applied) at (q, dq): ddq in our coordinates. With tau = our RNEA at
   // a state, it returns that state's ddq: the check of the force conversion the simulation uses.

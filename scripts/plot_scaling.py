@@ -41,6 +41,7 @@ STYLE = {
     "mujoco-fd": ("tab:brown", "X", "MuJoCo mjd_inverseFD, all rows (forward, 1e-6)"),
     "mujoco-fd-centred": ("sienna", "X", "MuJoCo mjd_inverseFD, all rows (centred, 1e-6)"),
     "mujoco-fd-tuned": ("peru", "X", "MuJoCo mjd_inverseFD, all rows (forward, 1.5e-8)"),
+    "mujoco-fd-route": ("tab:brown", "X", "MuJoCo mjd_inverseFD + transpose"),
 }
 
 

@@ -155,6 +155,7 @@ TimedMethod timedMethod(int figure, const std::string& m) {
   if (m == "mujoco-fd-centred")
     return [](Bench& b) { return b.mujoco->timedInverseFD(kMujocoStep) + b.mujoco->timedInverseFD(-kMujocoStep); };
   if (m == "mujoco-fd-tuned") return [](Bench& b) { return b.mujoco->timedInverseFD(kMujocoTunedStep); };
+  if (m == "mujoco-fd-route") return [](Bench& b) { return b.mujoco->timedAllTorqueCostGradient(kMujocoStep); };
 #endif
   TimedMethod f = nullptr;
   if (figure == 3) {
@@ -198,6 +199,10 @@ Eigen::MatrixXd evaluate(Bench& b, int figure, const std::string& m) {
 #endif
 #ifdef CMTM_HAVE_MUJOCO
   if (m == "mujoco-rnea") return b.mujoco->inverse(b.state);
+  if (m == "mujoco-fd-route") {
+    b.mujoco->allTorqueCostGradient(b.state, kMujocoStep, b.grad);
+    return b.grad;
+  }
   if (m.rfind("mujoco-fd", 0) == 0) {  // the block of coordinates whose conventions agree
     b.mujoco->inverseDerivativesFD(b.state, m == "mujoco-fd-tuned" ? kMujocoTunedStep : kMujocoStep,
                                    m == "mujoco-fd-centred", b.mujoco_block);
@@ -254,6 +259,7 @@ std::vector<std::string> figureMethods(int figure) {
   if (havePinocchio() && figure == 3) m.insert(m.end(), {"pinocchio-rnea", "pinocchio-full"});
   if (havePinocchio() && figure == 5) m.push_back("pinocchio-route");
   if (haveMujoco() && figure == 3) m.insert(m.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
+  if (haveMujoco() && figure == 5) m.push_back("mujoco-fd-route");
   return m;
 }
 
@@ -350,13 +356,17 @@ std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::strin
           notes.push_back(m + " skipped on " + bench->model.name() + ": " + bench->mujoco_refused);
           continue;
         }
+        if (m == "mujoco-fd-route" && static_cast<int>(bench->mujoco->comparableCoordinates().size()) != bench->model.nv()) {
+          notes.push_back(m + " skipped on " + bench->model.name() + ": a free joint (MuJoCo's gradient is in other coordinates)");
+          continue;
+        }
 #endif
         Entry e{fig, m, timedMethod(fig, m), bench};
         const std::string reference_method = fig == 3 ? "cmtm-row" : "dgc";
         if (m == "mujoco-rnea") {
           const Eigen::MatrixXd value = evaluate(*bench, fig, "rnea"), mine = evaluate(*bench, fig, m);
           e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
-        } else if (m.rfind("mujoco-fd", 0) == 0) {  // against CMTM's full Jacobian on MuJoCo's comparable block
+        } else if (m.rfind("mujoco-fd", 0) == 0 && m != "mujoco-fd-route") {  // against CMTM's full Jacobian on MuJoCo's comparable block
           const Eigen::MatrixXd mine = evaluate(*bench, fig, m);
           const Eigen::MatrixXd value = comparableBlock(*bench, evaluateFullJacobian(*bench));
           e.max_rel_err = (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());

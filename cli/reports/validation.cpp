@@ -23,7 +23,7 @@ namespace cmtm::cli {
 namespace {
 
 // The comparison pairs, in table order. A negative tolerance means "reported, not checked" (two references).
-enum Pair { kCmtmAutodiff, kCmtmFd, kAutodiffFd, kDgcJacobian, kDgcAutodiff, kDgcFd, kCmtmSuleiman, kCmtmPinocchio, kPairs };
+enum Pair { kCmtmAutodiff, kCmtmFd, kAutodiffFd, kDgcJacobian, kDgcAutodiff, kDgcFd, kCmtmSuleiman, kCmtmPinocchio, kCmtmMujoco, kPairs };
 
 struct PairSpec {
   const char* name;
@@ -38,7 +38,9 @@ std::array<PairSpec, kPairs> pairTable(const ValidationOptions& o) {
            {"dgc-autodiff", o.tol_autodiff},
            {"dgc-fd", o.tol_fd},
            {"cmtm-suleiman", 1e-12},
-           {"cmtm-pinocchio", 1e-9}}};
+           {"cmtm-pinocchio", 1e-9},
+           // MuJoCo's own forward differences (mjd_inverseFD, step 1e-6) err by about 1e-6 of the largest entry
+           {"cmtm-mujoco-fd", 1e-5}}};
 }
 
 struct Agreement {
@@ -94,6 +96,7 @@ void accumulate(Agreement& g, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b
 struct Participants {
   bool suleiman = false;   // the baseline: 1-DOF joints only
   bool pinocchio = false;  // the peer: tangent spherical/free joints only
+  bool mujoco = false;     // the peer: models whose coordinates MuJoCo shares (no free or rotation-vector joints)
 };
 
 Participants participants(const Model& model) {
@@ -107,6 +110,16 @@ Participants participants(const Model& model) {
   for (const Link& L : model.links())
     if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param != Parameterization::Tangent)
       p.pinocchio = false;
+  p.mujoco = haveMujoco();
+  for (const Link& L : model.links())
+    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent)) p.mujoco = false;
+  if (p.mujoco) {
+    try {  // MuJoCo also refuses inertias that break the triangle inequality (some random generators make them)
+      mujocoJacobian(model, randomState(model, 1), parseQuantity(model, "torque"), "mujoco-fd");
+    } catch (const Error&) {
+      p.mujoco = false;
+    }
+  }
   return p;
 }
 
@@ -133,6 +146,9 @@ void compareJacobians(const Model& model, const State& s, int k, const std::vect
     const bool torque = q.kind == QuantityKind::Torque || q.kind == QuantityKind::TorqueRow;
     if (with.pinocchio && torque)
       accumulate(table[{familyName(q.kind), kCmtmPinocchio}], r[0].jacobian, pinocchioJacobian(model, s, q).jacobian,
+                 q.name);
+    if (with.mujoco && torque)
+      accumulate(table[{familyName(q.kind), kCmtmMujoco}], r[0].jacobian, mujocoJacobian(model, s, q, "mujoco-fd").jacobian,
                  q.name);
     if (with.suleiman && torque)
       accumulate(table[{familyName(q.kind), kCmtmSuleiman}], r[0].jacobian, suleimanJacobian(model, s, q).jacobian,
