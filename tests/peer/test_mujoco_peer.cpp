@@ -60,6 +60,15 @@ TEST_P(MujocoAgreement, ForwardDynamicsUnderOurTorquesGivesTheAccelerations) {
   const Model model = load(GetParam());
   peer::MujocoPeer mj(model);
   RneaData<double> rnea(model);
+  for (const Link& L : model.links()) {
+    if (L.type == JointType::Free && L.param == Parameterization::Coordinates) {  // not offered: said so
+      EXPECT_THROW(mj.forwardAcceleration(randomState(model, 5), VectorXd::Zero(model.nv())), Error);
+      return;
+    }
+    if (L.nv > 0 && L.inertia.mass == 0.0)
+      GTEST_SKIP() << "massless moving link '" << L.name << "': MuJoCo bounds it to 1e-12 kg, and its forward dynamics "
+                   << "are then as ill-conditioned as that";
+  }
   for (std::uint64_t seed : {5u, 6u}) {
     const State s = randomState(model, seed);
     const VectorXd tau = inverseDynamics(model, s, rnea);
