@@ -22,8 +22,9 @@ void toMujocoQuaternion(const Matrix3d& R, double* wxyz) {
 }
 
 // A shape as a MuJoCo geom of body b (its frame is the shape's frame), colliding per contype/conaffinity.
-void addGeom(mjsBody* b, const Shape& shape, int contype, int conaffinity) {
+void addGeom(mjsBody* b, const Shape& shape, int contype, int conaffinity, double friction) {
   mjsGeom* g = mjs_addGeom(b, nullptr);
+  g->friction[0] = friction;
   g->contype = contype;
   g->conaffinity = conaffinity;
   g->mass = 0;  // inertias come from the model (inertiafromgeom is off); a geom adds none
@@ -60,6 +61,8 @@ struct MujocoPeer::Impl {
   std::vector<int> sites;                 // MuJoCo site ids of the tracked frames
   VectorXd plan_qpos, error, qfrc;        // simulation scratch
   VectorXd gradient;                      // of timedAllTorqueCostGradient
+  bool actuated_base = true;              // see SimulationGeometry
+  std::vector<int> body_id;               // MuJoCo body of each link (simulation only)
   std::vector<JointMotion<double>> motion;  // per link, of the last converted state
   VectorXd tau;
   Eigen::MatrixXd DfDq, DfDv, DfDa, plus_q, plus_v, plus_a;  // MuJoCo's transposed nv x nv outputs
@@ -116,6 +119,10 @@ struct MujocoPeer::Impl {
         const Vector3d t = tau.segment<3>(L.v_index);
         f.segment<3>(adr) = L.param == Parameterization::Tangent ? t : Vector3d(jm.Jr.transpose().fullPivLu().solve(t));
       } else if (L.type == JointType::Free) {
+        if (!actuated_base && L.parent < 0) {  // an unactuated floating base
+          f.segment<6>(adr).setZero();
+          continue;
+        }
         if (L.param != Parameterization::Tangent) throw Error("mujoco: forces on a free joint in coordinates are not supported");
         const Matrix3d R = static_parent[static_cast<size_t>(i)].R * L.offset.R * jm.T.R;
         f.segment<3>(adr) = R * tau.segment<3>(L.v_index);
@@ -235,8 +242,18 @@ MujocoPeer::MujocoPeer(const Model& model, const SimulationGeometry* simulation)
     j->armature = 0.0;
   }
   if (simulation) {
-    for (const auto& [link, shape] : simulation->link_shapes) addGeom(bodies.at(static_cast<size_t>(link)), shape, 1, 0);
-    for (const Shape& shape : simulation->world_shapes) addGeom(world, shape, 0, 1);
+    const double mu = simulation->friction;
+    for (const auto& [link, shape] : simulation->link_shapes) addGeom(bodies.at(static_cast<size_t>(link)), shape, 1, 0, mu);
+    for (const Shape& shape : simulation->world_shapes) addGeom(world, shape, 0, 1, mu);
+    if (simulation->floor) {
+      mjsGeom* plane = mjs_addGeom(world, nullptr);
+      plane->type = mjGEOM_PLANE;
+      plane->size[0] = plane->size[1] = 0.0, plane->size[2] = 1.0;  // infinite
+      plane->pos[2] = simulation->floor_height;
+      plane->contype = 0, plane->conaffinity = 1, plane->friction[0] = mu;
+    }
+    impl_->actuated_base = simulation->actuated_base;
+    for (int i = 0; i < model.numLinks(); ++i) mjs_setName(bodies[static_cast<size_t>(i)]->element, ("cmtm_link_" + std::to_string(i)).c_str());
     for (const Frame& f : simulation->tracked) {
       mjsSite* site = mjs_addSite(bodies.at(static_cast<size_t>(f.link)), nullptr);
       for (int k = 0; k < 3; ++k) site->pos[k] = f.offset.p[k];
@@ -248,9 +265,12 @@ MujocoPeer::MujocoPeer(const Model& model, const SimulationGeometry* simulation)
   mj_deleteSpec(spec);
   if (!impl_->m) throw Error("mujoco: model '" + model.name() + "' refused: " + message);
   impl_->d = mj_makeData(impl_->m);
-  if (simulation)  // compiled site ids follow the body tree: look them up by name
+  if (simulation) {  // compiled ids follow the body tree: look them up by name
     for (size_t k = 0; k < simulation->tracked.size(); ++k)
       impl_->sites.push_back(mj_name2id(impl_->m, mjOBJ_SITE, ("cmtm_tracked_" + std::to_string(k)).c_str()));
+    for (int i = 0; i < model.numLinks(); ++i)
+      impl_->body_id.push_back(mj_name2id(impl_->m, mjOBJ_BODY, ("cmtm_link_" + std::to_string(i)).c_str()));
+  }
   impl_->qpos_adr.assign(static_cast<size_t>(model.numLinks()), -1);
   impl_->dof_adr.assign(static_cast<size_t>(model.numLinks()), -1);
   for (int i = 0; i < model.numLinks(); ++i) {
@@ -373,7 +393,24 @@ void MujocoPeer::simStep(const State& plan, const State& at, const VectorXd& tau
   mj_forward(I.m, I.d);
   const VectorXd pd_acceleration = kp * I.error + kd * (plan_qvel - qvel);
   VectorXd pd(nv);
-  mj_mulM(I.m, I.d, pd.data(), pd_acceleration.data());
+  if (I.actuated_base) {
+    mj_mulM(I.m, I.d, pd.data(), pd_acceleration.data());
+  } else {  // joint by joint (the diagonal of M), and nothing on an unactuated free root. (The full M (kp e + kd edot)
+            // with the root's rows dropped was tried: its joint rows push against the base's error through the
+            // contact and the humanoid fell within 0.4 s.)
+    VectorXd unit = VectorXd::Zero(nv), column(nv);
+    for (int i = 0; i < nv; ++i) {  // M_ii by M e_i (MuJoCo's sparse layout stays MuJoCo's business)
+      unit[i] = 1.0;
+      mj_mulM(I.m, I.d, column.data(), unit.data());
+      unit[i] = 0.0;
+      pd[i] = column[i] * pd_acceleration[i];
+    }
+    for (int i = 0; i < I.model.numLinks(); ++i) {
+      const Link& L = I.model.link(i);
+      if (L.type == JointType::Free && L.parent < 0)
+        for (int k = 0; k < 6; ++k) pd[I.dof_adr[static_cast<size_t>(i)] + k] = I.qfrc[I.dof_adr[static_cast<size_t>(i)] + k] = 0.0;
+    }
+  }
   I.qfrc += pd;
   Eigen::Map<VectorXd>(I.d->qfrc_applied, nv) = I.qfrc;
   I.toOurTorques(I.qfrc.data(), applied_);
@@ -437,14 +474,30 @@ double MujocoPeer::simPenetration() const {
   return deepest;
 }
 
+ContactSummary MujocoPeer::simContactsOf(int link) const {
+  const Impl& I = *impl_;
+  ContactSummary out;
+  const int body = I.body_id.at(static_cast<size_t>(link));
+  for (int c = 0; c < I.d->ncon; ++c) {
+    const mjContact& con = I.d->contact[c];
+    if (I.m->geom_bodyid[con.geom[0]] != body && I.m->geom_bodyid[con.geom[1]] != body) continue;
+    double f[6];
+    mj_contactForce(I.m, I.d, c, f);  // contact frame: the normal first
+    ++out.contacts;
+    out.normal_force += f[0];
+    out.center_of_pressure += f[0] * Vector3d(con.pos[0], con.pos[1], con.pos[2]);
+  }
+  if (out.normal_force > 0) out.center_of_pressure /= out.normal_force;
+  return out;
+}
+
 Vector3d MujocoPeer::simFramePosition(int k) const {
   const double* p = impl_->d->site_xpos + 3 * impl_->sites.at(static_cast<size_t>(k));
   return Vector3d(p[0], p[1], p[2]);
 }
 
 JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, double eps, bool centred) {
-  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
-    throw Error("method mujoco-fd computes the quantities torque and torque-row only, not '" + q.name + "'");
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "mujoco-fd");
   MujocoPeer mj(model);
   if (static_cast<int>(mj.comparableCoordinates().size()) != model.nv())
     throw Error("method mujoco-fd: model '" + model.name() +
@@ -452,17 +505,7 @@ JacobianResult mujocoJacobian(const Model& model, const State& state, const Quan
                 "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
   Eigen::MatrixXd full(model.nv(), 3 * model.nv());
   mj.inverseDerivativesFD(state, eps, centred, full);  // all coordinates, in our order
-  const VectorXd tau = mj.inverse(state);
-  JacobianResult r;
-  if (q.kind == QuantityKind::Torque) {
-    r.value = tau;
-    r.jacobian = full;
-  } else {
-    const Link& L = model.link(q.link);
-    r.value = tau.segment(L.v_index, L.nv);
-    r.jacobian = full.middleRows(L.v_index, L.nv);
-  }
-  return r;
+  return torqueQuantity(model, q, mj.inverse(state), full, "mujoco-fd");
 }
 
 }  // namespace cmtm::peer

@@ -34,6 +34,19 @@ struct SimulationGeometry {
   std::vector<Shape> world_shapes;                 // obstacles, world frame
   std::vector<Frame> tracked;                      // frames whose world positions simFramePosition reports
   double timestep = 1e-3;                          // [s]
+  double friction = 1.0;                           // sliding friction of every geom (a pair takes the larger)
+  bool floor = false;                              // a floor plane at floor_height (z up), for the link shapes
+  double floor_height = 0.0;
+  bool actuated_base = true;  // false: a free root gets no force at all (a floating robot standing on its feet);
+                              // the PD then scales by the diagonal of the mass matrix, joint by joint
+};
+
+// Contacts of one link's shapes after a step: their count, the total normal force [N] and its centre of pressure
+// (world frame; the mean of the contact points weighted by their normal forces).
+struct ContactSummary {
+  int contacts = 0;
+  double normal_force = 0.0;
+  Vector3d center_of_pressure = Vector3d::Zero();
 };
 
 class MujocoPeer {
@@ -88,6 +101,7 @@ class MujocoPeer {
   // The simulated configuration in our coordinates (nq). A rotation vector is defined up to turns of 2 pi along its
   // axis: the one closest to `near` (e.g. the plan; empty: |phi| <= pi) is returned, so that paths do not jump.
   VectorXd simConfiguration(const VectorXd& near = VectorXd()) const;
+  ContactSummary simContactsOf(int link) const;
   // World position of tracked frame k after the last step.
   Vector3d simFramePosition(int k) const;
 

@@ -186,22 +186,11 @@ void PinocchioPeer::rneaDerivatives(const State& s, Eigen::Ref<Eigen::MatrixXd> 
 }
 
 JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q) {
-  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
-    throw Error("method pinocchio computes the quantities torque and torque-row only, not '" + q.name + "'");
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "pinocchio");
   PinocchioPeer pin(model);
-  JacobianResult r;
   Eigen::MatrixXd full(model.nv(), 3 * model.nv());
   pin.rneaDerivatives(state, full);
-  const VectorXd tau = pin.rnea(state);
-  if (q.kind == QuantityKind::Torque) {
-    r.value = tau;
-    r.jacobian = full;
-  } else {
-    const Link& L = model.link(q.link);
-    r.value = tau.segment(L.v_index, L.nv);
-    r.jacobian = full.middleRows(L.v_index, L.nv);
-  }
-  return r;
+  return torqueQuantity(model, q, pin.rnea(state), full, "pinocchio");
 }
 
 }  // namespace cmtm::peer

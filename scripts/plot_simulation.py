@@ -3,8 +3,10 @@
 
 Usage: plot_simulation.py DIR   (reads DIR/summary.json and DIR/tracking.csv)
 
-Writes DIR/paths.png (planned and simulated joint coordinates, with feed-forward plus PD and with the feed-forward
-alone) and DIR/tracking.png (tracking error and end-effector error over time, log scale; contacts marked).
+Motion scenarios (the §6.3 arm): DIR/paths.png (planned and simulated joint coordinates, with feed-forward plus PD
+and with the feed-forward alone) and DIR/tracking.png (tracking error and end-effector error over time, log scale;
+contacts marked). Identification scenarios (the §6.4 humanoid on one foot): DIR/cop.png (the stance foot's centre of
+pressure in MuJoCo against the planned ZMP over time, the base's tilt error, and the fall, if any).
 """
 import csv
 import json
@@ -15,6 +17,34 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+
+def plot_balance(d, summary, rows, t):
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fall = summary.get("fall_time_s")
+    end = fall + 0.5 if fall is not None else t[-1]
+    on = [i for i, r in enumerate(rows) if float(r["normal_force"]) > 0 and t[i] <= end]
+    for ax, axis in zip(axes[:2], "xy"):
+        ax.plot(t, [100 * float(r["zmp_" + axis]) for r in rows], "k-", lw=2, alpha=0.4, label="planned ZMP")
+        ax.plot([t[i] for i in on], [100 * float(rows[i]["cop_" + axis]) for i in on], "tab:blue", lw=1,
+                label="centre of pressure in MuJoCo (stance foot)")
+        ax.set_ylabel(f"{axis} [cm] (world)")
+        ax.legend(fontsize=8)
+    axes[2].semilogy(t, [max(float(r["base_tilt_error"]), 1e-6) for r in rows], "tab:red", label="base tilt error [rad]")
+    axes[2].semilogy(t, [max(float(r["stance_slip"]), 1e-6) for r in rows], "tab:green", label="stance-foot slip [m]")
+    axes[2].set_xlabel("t [s]")
+    axes[2].legend(fontsize=8)
+    fall = summary.get("fall_time_s")
+    for ax in axes:
+        if fall is not None:  # after the fall the foot tumbles: show half a second of it
+            ax.axvline(fall, color="r", ls=":", lw=1)
+            ax.set_xlim(0, min(t[-1], fall + 0.5))
+    title = f"{summary['scenario']} in MuJoCo {summary['mujoco']}: " + (
+        "stays up" if summary["stays_up"] else f"falls at t = {fall:.2f} s (red line)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "cop.png"), dpi=110)
+    plt.close(fig)
 
 
 def main():
@@ -28,6 +58,10 @@ def main():
     if not rows:
         sys.exit(f"plot_simulation: {d}/tracking.csv has no rows")
     t = [float(r["t"]) for r in rows]
+    if "cop_x" in rows[0]:
+        plot_balance(d, summary, rows, t)
+        print(f"plots written to {d}")
+        return
     coords = [k[len("plan:"):] for k in rows[0] if k.startswith("plan:")]
     # The six coordinates that move most in the plan.
     span = {c: max(float(r["plan:" + c]) for r in rows) - min(float(r["plan:" + c]) for r in rows) for c in coords}

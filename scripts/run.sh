@@ -25,6 +25,10 @@ build/cli/cmtm-bench simulate --scenario fixtures/scenarios/spherical-arm.json \
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --compare --quiet \
   --out "$OUT/identification" || status=$?
 .venv/bin/python scripts/plot_identification.py "$OUT/identification"
+# The same motion in MuJoCo on a floor (exit 1 if the robot falls: reported, not a failure of the main job).
+build/cli/cmtm-bench simulate --scenario fixtures/scenarios/humanoid-pe.json \
+  --control-points "$OUT/identification/control_points.csv" --out "$OUT/simulation/humanoid" || true
+.venv/bin/python scripts/plot_simulation.py "$OUT/simulation/humanoid"
 # The same on Talos (example-robot-data, installed with the peers), DGC only.
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --quiet --out "$OUT/identification-talos" \
   || status=$?

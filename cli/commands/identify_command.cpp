@@ -205,6 +205,7 @@ int runIdentify(const IdentifyOptions& o) {
       t << fmt::format(",{:.6g}\n", tr.torque_ratio.row(r).maxCoeff());
     }
     files.add(o.out + "/trajectory.csv", t.str());
+    files.add(o.out + "/control_points.csv", controlPointsCsv(s.model, probe.controlPoints(x.data())));  // for simulate
     std::ostringstream links;  // link origins at every 20th sample, for the stick-figure snapshots
     links << "t,link,parent,x,y,z\n";
     for (size_t i = 0; i < tr.t.size(); i += 20)
@@ -253,7 +254,7 @@ void registerIdentifyCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads", o->threads, "worker threads of the sample loop (0: one per core)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
-  cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, links.csv, iterations.csv, summary.json (default: none)")
+  cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, control_points.csv, links.csv, iterations.csv, summary.json (default: none)")
       ->check(nonEmpty());
   cmd->add_option("--regressor", o->regressor, "base (wrench rows only) or whole_body (wrench and joint-torque rows); default: the scenario's")
       ->check(CLI::IsMember({"base", "whole_body"}));

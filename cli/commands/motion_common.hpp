@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <sstream>
+
+#include <fmt/format.h>
 #include <string>
 #include <vector>
 
@@ -23,6 +26,10 @@ inline GradientRoute parseRoute(const std::string& s) {
 
 // Coordinate labels: the joint name for 1-DOF joints; "joint.x", ".y", ".z" for the rotation-vector components of
 // a spherical joint; "joint.x" ... ".rz" for a free joint (position, then rotation vector).
+// control_points.csv: a header "k,<coordinate labels>", then one row per B-spline control point, exact to the bit
+// (what optimize and identify write, and simulate reads).
+inline std::string controlPointsCsv(const Model& m, const Eigen::MatrixXd& control);
+
 inline std::vector<std::string> coordinateLabels(const Model& m) {
   std::vector<std::string> out;
   const char* axes[] = {"x", "y", "z", "rx", "ry", "rz"};
@@ -30,6 +37,19 @@ inline std::vector<std::string> coordinateLabels(const Model& m) {
     for (int k = 0; k < L.nv; ++k)
       out.push_back(L.nv == 1 ? L.joint_name : L.joint_name + "." + axes[k]);
   return out;
+}
+
+inline std::string controlPointsCsv(const Model& m, const Eigen::MatrixXd& control) {
+  std::ostringstream cp;
+  cp << "k";
+  for (const std::string& l : coordinateLabels(m)) cp << "," << l;
+  cp << "\n";
+  for (int k = 0; k < control.rows(); ++k) {
+    cp << k;
+    for (int i = 0; i < control.cols(); ++i) cp << fmt::format(",{:.17g}", control(k, i));
+    cp << "\n";
+  }
+  return cp.str();
 }
 
 // The thread speed-up of a trajectory problem, measured side by side: median seconds of `reps` DGC gradient

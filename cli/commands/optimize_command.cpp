@@ -131,17 +131,7 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
   MotionProblem problem(s);
   const VectorXd& x = run.result.x;
   const std::vector<std::string> labels = coordinateLabels(s.model);
-  std::ostringstream cp;
-  cp << "k";
-  for (const auto& l : labels) cp << "," << l;
-  cp << "\n";
-  const Eigen::MatrixXd c = problem.controlPoints(x.data());
-  for (int k = 0; k < c.rows(); ++k) {
-    cp << k;
-    for (int i = 0; i < c.cols(); ++i) cp << fmt::format(",{:.17g}", c(k, i));
-    cp << "\n";
-  }
-  files.add(dir + "/control_points.csv", cp.str());
+  files.add(dir + "/control_points.csv", controlPointsCsv(s.model, problem.controlPoints(x.data())));
   const SampledTrajectory tr = problem.sampled(x.data());
   std::ostringstream t, links;
   t << "t";

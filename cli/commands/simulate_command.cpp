@@ -13,7 +13,9 @@
 #include "cmtm/core/parse.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/motion/identification_problem.hpp"
 #include "cmtm/motion/scenario.hpp"
+#include "cmtm/spatial/so3.hpp"
 #include "cmtm/motion/trajectory.hpp"
 #include "commands/commands.hpp"
 #include "commands/motion_common.hpp"
@@ -133,7 +135,130 @@ nlohmann::json runJson(const SimRun& r, const Model& m) {
 }
 #endif
 
+#ifdef CMTM_HAVE_MUJOCO
+// The §6.4 one-leg motion on a floor: box feet under the soles (half sizes foot_half, 1 cm thick, the friction of the
+// scenario), no force on the floating base, our joint torques under the contact (tau_c) at each step's midpoint as
+// feed-forward plus a joint-by-joint PD. Reports whether the robot stays up, the stance-foot slip, and the centre of
+// pressure of the stance foot's contacts against the planned ZMP.
+int simulateIdentification(const SimulateOptions& o, const IdentificationScenario& s, const Eigen::MatrixXd& c) {
+  const Model& m = s.model;
+  const SplineTrajectory spline(m.nv(), s.control_points, s.horizon / (s.control_points - 3));
+  peer::SimulationGeometry g;
+  for (const Frame* sole : {&s.stance, &s.swing}) {
+    Shape box;
+    box.kind = ShapeKind::Box;
+    box.rotation = sole->offset.R;
+    box.half_extents = Vector3d(o.foot_half_length, o.foot_half_width, 0.005);
+    box.center = sole->offset.p + sole->offset.R * Vector3d(0, 0, 0.005);  // its bottom face on the sole plane
+    g.link_shapes.emplace_back(sole->link, box);
+  }
+  g.tracked = {s.stance, s.swing};
+  g.floor = true;
+  g.floor_height = s.floor_height;
+  g.friction = s.friction;
+  g.actuated_base = false;
+  g.timestep = o.timestep;
+  peer::MujocoPeer mj(m, &g);
+  const int steps = static_cast<int>(std::lround(s.horizon / o.timestep));
+  RneaData<double> rnea(m);
+  State plan = spline.sample(c, 0.0), mid = plan;
+  mj.simReset(plan);
+  const Vector3d stance0 = mj.simFramePosition(0);
+  std::ostringstream t;
+  t << "t,base_height_error,base_tilt_error,stance_slip,normal_force,cop_x,cop_y,zmp_x,zmp_y,swing_contacts,tracking\n";
+  double worst_slip = 0, worst_cop = 0, worst_height = 0, worst_tilt = 0, fall_time = -1;
+  double steady_cop = 0, drift_time = -1;  // CoP error while the base is within 0.05 rad of the plan, and when it leaves
+  int swing_contact_steps = 0, lost_contact_steps = 0;
+  for (int k = 0; k <= steps; ++k) {
+    const double time = std::min(k * o.timestep, s.horizon);
+    spline.sample(c, std::min(time + 0.5 * o.timestep, s.horizon), mid);
+    referenceInverseDynamics<double>(m, mid.q, mid.dq, mid.ddq, VectorXd(), rnea);
+    const VectorXd tau = contactJointTorques(m, s.stance.link, rnea);
+    spline.sample(c, time, plan);
+    referenceInverseDynamics<double>(m, plan.q, plan.dq, plan.ddq, VectorXd(), rnea);
+    const Vector6d& fw = rnea.fw;
+    const Eigen::Vector2d zmp((s.floor_height * fw[0] - fw[4]) / fw[2], (fw[3] + s.floor_height * fw[1]) / fw[2]);
+    const Pose3d base_plan = rnea.oMi[0];
+    // The simulated base pose: our forward kinematics of the simulated configuration.
+    const VectorXd q = mj.simConfiguration(plan.q);
+    referenceForwardKinematics<double>(m, q, VectorXd::Zero(m.nv()), VectorXd::Zero(m.nv()), VectorXd(), rnea);
+    const Pose3d base = rnea.oMi[0];
+    const double height_error = base.p.z() - base_plan.p.z();
+    const double tilt = logSO3(base_plan.R.transpose() * base.R).norm();
+    const Vector3d stance = mj.simFramePosition(0);
+    const double slip = (stance - stance0).head<2>().norm();
+    const peer::ContactSummary foot = mj.simContactsOf(s.stance.link), other = mj.simContactsOf(s.swing.link);
+    if (k < steps) mj.simStep(plan, mid, tau, o.kp, o.kd);
+    if (fall_time < 0 && (height_error < -0.1 || tilt > 0.5)) fall_time = time;
+    if (drift_time < 0 && tilt > 0.05) drift_time = time;
+    const bool settled = time >= 0.05;  // the soft contact settles under the robot's weight in the first 50 ms
+    if (drift_time < 0 && settled && foot.normal_force > 0)
+      steady_cop = std::max(steady_cop, (foot.center_of_pressure.head<2>() - zmp).norm());
+    if (fall_time < 0) {  // the statistics of the motion while the robot is up
+      worst_slip = std::max(worst_slip, slip);
+      worst_height = std::max(worst_height, std::abs(height_error));
+      worst_tilt = std::max(worst_tilt, tilt);
+      if (time >= 0.05 && foot.normal_force > 0) worst_cop = std::max(worst_cop, (foot.center_of_pressure.head<2>() - zmp).norm());
+      if (other.contacts > 0) ++swing_contact_steps;
+      if (foot.contacts == 0) ++lost_contact_steps;
+    }
+    if (k % 10 == 0)
+      t << fmt::format("{:.6g},{:.6e},{:.6e},{:.6e},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{},{:.6e}\n", time, height_error, tilt,
+                       slip, foot.normal_force, foot.center_of_pressure.x(), foot.center_of_pressure.y(), zmp.x(),
+                       zmp.y(), other.contacts, mj.simTrackingError());
+  }
+  const bool up = fall_time < 0;
+  fmt::print("MuJoCo {} plays '{}' ({} s on the {} foot; box feet {:g} x {:g} m, mu {:g}; RK4 at {} s; PD {:g}, {:g}):\n",
+             peer::mujocoVersion(), s.name, s.horizon, m.link(s.stance.link).name, 2 * o.foot_half_length,
+             2 * o.foot_half_width, s.friction, o.timestep, o.kp, o.kd);
+  if (up)
+    fmt::print("stays up for the whole horizon: base within {:.2e} m and {:.2e} rad of the plan, stance foot slips {:.2e} m, "
+               "its centre of pressure within {:.2e} m of the planned ZMP, {} step(s) with the swing foot on the floor, {} "
+               "without the stance foot\n",
+               worst_height, worst_tilt, worst_slip, worst_cop, swing_contact_steps, lost_contact_steps);
+  else
+    fmt::print("FALLS at t = {:.3f} s (base more than 0.1 m low or 0.5 rad off the plan); until then: slip {:.2e} m, centre of "
+               "pressure within {:.2e} m of the planned ZMP\n",
+               fall_time, worst_slip, worst_cop);
+  fmt::print("the base stays within 0.05 rad of the plan until t = {:.3f} s, and the centre of pressure within {:.2e} m of the "
+             "planned ZMP until then (after 50 ms of contact settling)\n",
+             drift_time < 0 ? s.horizon : drift_time, steady_cop);
+  if (!o.out.empty()) {
+    OutputBatch files;
+    nlohmann::json summary{{"scenario", s.name}, {"scenario_file", s.source}, {"control_points", o.control_points},
+                           {"mujoco", peer::mujocoVersion()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
+                           {"kp", o.kp}, {"kd", o.kd}, {"foot_box_m", {2 * o.foot_half_length, 2 * o.foot_half_width, 0.01}},
+                           {"friction", s.friction}, {"stays_up", up}, {"fall_time_s", up ? nlohmann::json(nullptr) : nlohmann::json(fall_time)},
+                           {"max_base_height_error_m", worst_height}, {"max_base_tilt_error_rad", worst_tilt},
+                           {"max_stance_slip_m", worst_slip}, {"max_cop_to_planned_zmp_m", worst_cop},
+                           {"steps_with_swing_foot_contact", swing_contact_steps},
+                           {"steps_without_stance_contact", lost_contact_steps},
+                           {"base_within_0_05_rad_until_s", drift_time < 0 ? s.horizon : drift_time},
+                           {"max_cop_to_planned_zmp_until_then_m", steady_cop}, {"build", buildInfoJson()}};
+    if (up) summary.erase("fall_time_s");
+    files.add(o.out + "/summary.json", summary.dump(1) + "\n");
+    files.add(o.out + "/tracking.csv", t.str());
+    files.commit();
+    fmt::print("wrote {}/summary.json, tracking.csv\n", o.out);
+  }
+  return up ? kExitSuccess : kExitCheckFailed;
+}
+#endif
+
 int runSimulate(const SimulateOptions& o) {
+  // Which kind of scenario: a peek at its format (a file that does not parse goes to the motion reader, whose
+  // error says why).
+  std::ifstream peek(o.scenario);
+  const nlohmann::json head = nlohmann::json::parse(peek, nullptr, false);
+  if (!head.is_discarded() && head.is_object() && head.contains("format") && head.at("format") == "cmtm-identification") {
+    const IdentificationScenario s = loadIdentificationScenario(o.scenario);
+    const Eigen::MatrixXd c = readControlPoints(o.control_points, s.model, s.control_points);
+#ifndef CMTM_HAVE_MUJOCO
+    throw Error("simulate: this build has no MuJoCo peer (scripts/setup.sh --peers, then rebuild)");
+#else
+    return simulateIdentification(o, s, c);
+#endif
+  }
   const Scenario s = loadScenario(o.scenario);  // the inputs first: their errors are the same in every build
   const Model& m = s.model;
   const Eigen::MatrixXd c = readControlPoints(o.control_points, m, s.control_points);
@@ -204,15 +329,21 @@ void registerSimulateCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
-      "Play an optimized motion of a scenario (paper §6.3) in MuJoCo: the link capsules and obstacles as geoms, our "
-      "planned torques as feed-forward plus a light PD on the planned trajectory, and the feed-forward alone; reports "
-      "tracking error, torques against their limits and contacts with obstacles. Exit code 0 without contacts, 1 "
-      "with, 2 on bad input (needs the MuJoCo peer).");
+      "Play an optimized motion in MuJoCo (needs the peer). A motion scenario (paper §6.3): the link capsules and "
+      "obstacles as geoms, our planned torques as feed-forward plus a light PD, and the feed-forward alone; reports "
+      "tracking error, torques against their limits and contacts with obstacles (exit 0 without contacts, 1 with). An "
+      "identification scenario (§6.4): a floor and box feet, our joint torques under the contact plus a PD, nothing on "
+      "the floating base; reports whether the robot stays up, the stance-foot slip and the centre of pressure against "
+      "the planned ZMP (exit 0 if it stays up, 1 if it falls). 2 on bad input.");
   cmd->add_option("-s,--scenario", o->scenario, "motion scenario, e.g. fixtures/scenarios/spherical-arm.json")->required()->check(nonEmpty());
   cmd->add_option("-c,--control-points", o->control_points, "control_points.csv written by optimize --out")->required()->check(nonEmpty());
   cmd->add_option("--kp", o->kp, "PD stiffness, in acceleration units (scaled by the mass matrix) [1/s^2]")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--kd", o->kd, "PD damping, in acceleration units [1/s]")->capture_default_str()->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--timestep", o->timestep, "integrator step [s], in [1e-5, 0.01]")->capture_default_str()->check(CLI::Range(1e-5, 0.01));
+  cmd->add_option("--foot-size", o->foot_half_length, "identification scenarios: half length of the box feet [m] (half width: --foot-width)")
+      ->capture_default_str()->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--foot-width", o->foot_half_width, "identification scenarios: half width of the box feet [m]")
+      ->capture_default_str()->check(CLI::Range(0.01, 1.0));
   cmd->add_option("-o,--out", o->out, "directory for summary.json and tracking.csv (default: none)");
   cmd->callback([o, &exit_code] { exit_code = runSimulate(*o); });
 }

@@ -142,8 +142,11 @@ TEST(IdentificationProblem, ContactTorquesEqualRneaLessTheSoleJacobianTransposeW
     }
     const VectorXd expected = tau - J.transpose() * fw;
     EXPECT_LE(expected.head<6>().norm(), 1e-6 * fw.norm()) << "sample " << k;
-    for (const Link& L : m.links())  // the 1-DOF joints (limits on multi-DOF joints are not offered)
-      if (L.nv == 1) EXPECT_NEAR(tr.torque_ratio(k, L.v_index), std::abs(expected[L.v_index]), 1e-6 * fw.norm()) << L.joint_name;
+    for (const Link& L : m.links()) {  // the 1-DOF joints (limits on multi-DOF joints are not offered)
+      if (L.nv == 1) {
+        EXPECT_NEAR(tr.torque_ratio(k, L.v_index), std::abs(expected[L.v_index]), 1e-6 * fw.norm()) << L.joint_name;
+      }
+    }
   }
 }
 

@@ -99,6 +99,22 @@ std::vector<Quantity> allQuantities(const Model& model) {
   return out;
 }
 
+JacobianResult torqueQuantity(const Model& model, const Quantity& q, const VectorXd& tau, const Eigen::MatrixXd& full,
+                              const std::string& method) {
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    throw Error("method " + method + " computes the quantities torque and torque-row only, not '" + q.name + "'");
+  JacobianResult r;
+  if (q.kind == QuantityKind::Torque) {
+    r.value = tau;
+    r.jacobian = full;
+  } else {
+    const Link& L = model.link(q.link);
+    r.value = tau.segment(L.v_index, L.nv);
+    r.jacobian = full.middleRows(L.v_index, L.nv);
+  }
+  return r;
+}
+
 JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data) {
   JacobianResult r;
   if (q.kind == QuantityKind::TorqueRow) {  // the faster route for one row: reverse mode over the light pass

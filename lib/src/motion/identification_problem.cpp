@@ -35,6 +35,22 @@ CapsulePairDistance linkCapsuleDistance(const LinkCapsule& a, const Pose3d& Ta, 
 
 }  // namespace
 
+VectorXd contactJointTorques(const Model& model, int stance_link, const RneaData<double>& data) {
+  VectorXd tau = data.tau;
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const Link& L = model.link(i);
+    if (L.nv == 0 || !model.inSubtree(stance_link, i)) continue;
+    if (L.type == JointType::Free && L.parent < 0) {
+      tau.segment(L.v_index, L.nv).setZero();
+      continue;
+    }
+    if (L.nv != 1) throw Error("contact torques: joint '" + L.joint_name + "' on the stance leg has several degrees of freedom");
+    const Vector6d S = L.type == JointType::Prismatic ? stack<double>(L.axis, Vector3d::Zero()) : stack<double>(Vector3d::Zero(), L.axis);
+    tau[L.v_index] = contactTorque(S, true, data.oMi[i], data.tau[L.v_index], data.fw);
+  }
+  return tau;
+}
+
 // The buffers of one worker thread.
 struct IdentificationProblem::Worker {
   Worker(const Model& model, int base_rank, int rows)

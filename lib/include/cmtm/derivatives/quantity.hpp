@@ -46,6 +46,10 @@ struct JacobianResult {
 // CMTM (docs/theory.md §5): one computeCmtmDerivatives pass into `data`, then getQuantityJacobian; a torque-row
 // quantity takes the faster reverse-mode route instead (torqueRowAdjoint, gradient/dgc.hpp: light pass only).
 JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data);
+// A torque or torque-row quantity's value and Jacobian out of all torques `tau` (nv) and their full Jacobian
+// (nv x 3 nv): the peers compute those two and let this pick (throws for other quantities, naming `method`).
+JacobianResult torqueQuantity(const Model& model, const Quantity& q, const VectorXd& tau, const Eigen::MatrixXd& full,
+                              const std::string& method);
 // The quantity's value and Jacobian read out of `data` after computeCmtmDerivatives (no pass): the getter of
 // cmtm_derivatives.hpp for its kind. Resizes `out`.
 void getQuantityJacobian(const Model& model, const CmtmData& data, const Quantity& q, JacobianResult& out);

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "cmtm/core/thread_pool.hpp"
+#include "cmtm/dynamics/reference_dynamics.hpp"
 #include "cmtm/identification/excitation.hpp"
 #include "cmtm/motion/identification_scenario.hpp"
 #include "cmtm/motion/trajectory.hpp"
@@ -66,6 +67,12 @@ struct IdentificationTrajectory {
   Eigen::MatrixXd links;           // times x 3 N: world origins of the links (for stick figures)
   Eigen::MatrixXd torque_ratio;    // times x nv: |tau_c| / tau_max (0 where unlimited)
 };
+
+// The joint torques with the sole of `stance_link` carrying the whole external wrench (docs/theory.md §10), from
+// the reference RNEA's data at a state: tau - S^T X^T f_w on the 1-DOF joints between the base and the sole, tau
+// elsewhere, and 0 on a free root (the contact, not the root, carries the robot). Throws for a multi-DOF joint on
+// that path.
+VectorXd contactJointTorques(const Model& model, int stance_link, const RneaData<double>& data);
 
 class IdentificationProblem {
  public:
