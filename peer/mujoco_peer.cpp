@@ -464,6 +464,37 @@ VectorXd MujocoPeer::simConfiguration(const VectorXd& near) const {
   return q;
 }
 
+State MujocoPeer::simState(const VectorXd& near) const {
+  const Impl& I = *impl_;
+  State st;
+  st.q = simConfiguration(near);
+  st.dq.resize(I.model.nv());
+  st.ddq = VectorXd::Zero(I.model.nv());
+  JointMotion<double> jm;
+  const VectorXd zero = VectorXd::Zero(I.model.nv());
+  for (int i = 0; i < I.model.numLinks(); ++i) {
+    const Link& L = I.model.link(i);
+    if (L.type == JointType::Fixed) continue;
+    const double* qvel = I.d->qvel + I.dof_adr[static_cast<size_t>(i)];
+    if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+      st.dq[L.v_index] = qvel[0];
+      continue;
+    }
+    computeJointMotion<double>(L, st.q.data() + L.q_index, zero.data(), zero.data(), nullptr, jm);  // T_J, J_r
+    const bool ball = L.type == JointType::Spherical;
+    const Vector3d w(qvel[ball ? 0 : 3], qvel[ball ? 1 : 4], qvel[ball ? 2 : 5]);
+    const int r = ball ? 0 : 3;  // where the rotation rates start in our dq
+    st.dq.segment<3>(L.v_index + r) = L.param == Parameterization::Tangent ? w : Vector3d(jm.Jr.fullPivLu().solve(w));
+    if (!ball) {  // MuJoCo: world velocity of the origin; ours: body frame (tangent) or the joint position's rate
+      const Pose3d P = I.static_parent[static_cast<size_t>(i)] * L.offset;
+      const Vector3d v(qvel[0], qvel[1], qvel[2]);
+      st.dq.segment<3>(L.v_index) =
+          L.param == Parameterization::Tangent ? Vector3d((P.R * jm.T.R).transpose() * v) : Vector3d(P.R.transpose() * v);
+    }
+  }
+  return st;
+}
+
 double MujocoPeer::simTime() const { return impl_->d->time; }
 
 int MujocoPeer::simContacts() const { return impl_->d->ncon; }

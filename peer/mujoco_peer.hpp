@@ -102,6 +102,8 @@ class MujocoPeer {
   // axis: the one closest to `near` (e.g. the plan; empty: |phi| <= pi) is returned, so that paths do not jump.
   VectorXd simConfiguration(const VectorXd& near = VectorXd()) const;
   ContactSummary simContactsOf(int link) const;
+  // The simulated state in our coordinates: q as simConfiguration(near), dq converted from MuJoCo's qvel (ddq 0).
+  State simState(const VectorXd& near = VectorXd()) const;
   // World position of tracked frame k after the last step.
   Vector3d simFramePosition(int k) const;
 

@@ -25,7 +25,8 @@ build/cli/cmtm-bench simulate --scenario fixtures/scenarios/spherical-arm.json \
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --compare --quiet \
   --out "$OUT/identification" || status=$?
 .venv/bin/python scripts/plot_identification.py "$OUT/identification"
-# The same motion in MuJoCo on a floor (exit 1 if the robot falls: reported, not a failure of the main job).
+# The same motion in MuJoCo on a floor (exit 1 if the robot falls: reported in its summary, not a failure of the
+# main job).
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/humanoid-pe.json \
   --control-points "$OUT/identification/control_points.csv" --out "$OUT/simulation/humanoid" || true
 .venv/bin/python scripts/plot_simulation.py "$OUT/simulation/humanoid"
@@ -33,5 +34,8 @@ build/cli/cmtm-bench simulate --scenario fixtures/scenarios/humanoid-pe.json \
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --quiet --out "$OUT/identification-talos" \
   || status=$?
 .venv/bin/python scripts/plot_identification.py "$OUT/identification-talos"
+build/cli/cmtm-bench simulate --scenario fixtures/scenarios/talos-pe.json \
+  --control-points "$OUT/identification-talos/control_points.csv" --out "$OUT/simulation/talos" || true
+.venv/bin/python scripts/plot_simulation.py "$OUT/simulation/talos"
 echo "open $OUT/report.md"
 exit $status

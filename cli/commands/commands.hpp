@@ -55,6 +55,7 @@ struct SimulateOptions {
   std::string scenario, control_points, out;
   double kp = 400.0, kd = 40.0, timestep = 1e-3;  // PD in acceleration units: 20 rad/s, critically damped
   double foot_half_length = 0.1, foot_half_width = 0.05;  // box feet of an identification scenario [m]
+  std::string controller = "computed-torque";               // identification scenarios: or joint-pd
 };
 
 // cmtm-bench optimize: trajectory optimization of a scenario (paper §6.3).

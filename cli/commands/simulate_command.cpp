@@ -159,6 +159,7 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
   g.actuated_base = false;
   g.timestep = o.timestep;
   peer::MujocoPeer mj(m, &g);
+  const bool computed_torque = o.controller == "computed-torque";
   const int steps = static_cast<int>(std::lround(s.horizon / o.timestep));
   RneaData<double> rnea(m);
   State plan = spline.sample(c, 0.0), mid = plan;
@@ -172,9 +173,21 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
   for (int k = 0; k <= steps; ++k) {
     const double time = std::min(k * o.timestep, s.horizon);
     spline.sample(c, std::min(time + 0.5 * o.timestep, s.horizon), mid);
-    referenceInverseDynamics<double>(m, mid.q, mid.dq, mid.ddq, VectorXd(), rnea);
-    const VectorXd tau = contactJointTorques(m, s.stance.link, rnea);
     spline.sample(c, time, plan);
+    VectorXd tau;
+    State at = mid;  // the state whose joint maps convert tau
+    if (computed_torque) {
+      // Computed torque under the contact: the accelerations the plan wants from where the robot is, base included
+      // (a_des = ddq + kp (q_plan - q) + kd (dq_plan - dq)), and the joint torques that produce them when the stance
+      // foot carries the whole wrench (our inverse dynamics, then tau_c). The floating base is steered through the
+      // contact: this is what balances the robot.
+      at = mj.simState(plan.q);
+      at.ddq = mid.ddq + o.kp * (plan.q - at.q) + o.kd * (plan.dq - at.dq);
+      referenceInverseDynamics<double>(m, at.q, at.dq, at.ddq, VectorXd(), rnea);
+    } else {
+      referenceInverseDynamics<double>(m, mid.q, mid.dq, mid.ddq, VectorXd(), rnea);
+    }
+    tau = contactJointTorques(m, s.stance.link, rnea);
     referenceInverseDynamics<double>(m, plan.q, plan.dq, plan.ddq, VectorXd(), rnea);
     const Vector6d& fw = rnea.fw;
     const Eigen::Vector2d zmp((s.floor_height * fw[0] - fw[4]) / fw[2], (fw[3] + s.floor_height * fw[1]) / fw[2]);
@@ -188,7 +201,7 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
     const Vector3d stance = mj.simFramePosition(0);
     const double slip = (stance - stance0).head<2>().norm();
     const peer::ContactSummary foot = mj.simContactsOf(s.stance.link), other = mj.simContactsOf(s.swing.link);
-    if (k < steps) mj.simStep(plan, mid, tau, o.kp, o.kd);
+    if (k < steps) mj.simStep(plan, at, tau, computed_torque ? 0.0 : o.kp, computed_torque ? 0.0 : o.kd);
     if (fall_time < 0 && (height_error < -0.1 || tilt > 0.5)) fall_time = time;
     if (drift_time < 0 && tilt > 0.05) drift_time = time;
     const bool settled = time >= 0.05;  // the soft contact settles under the robot's weight in the first 50 ms
@@ -208,9 +221,10 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
                        zmp.y(), other.contacts, mj.simTrackingError());
   }
   const bool up = fall_time < 0;
-  fmt::print("MuJoCo {} plays '{}' ({} s on the {} foot; box feet {:g} x {:g} m, mu {:g}; RK4 at {} s; PD {:g}, {:g}):\n",
+  fmt::print("MuJoCo {} plays '{}' ({} s on the {} foot; box feet {:g} x {:g} m, mu {:g}; RK4 at {} s; {} with gains {:g}, "
+             "{:g}):\n",
              peer::mujocoVersion(), s.name, s.horizon, m.link(s.stance.link).name, 2 * o.foot_half_length,
-             2 * o.foot_half_width, s.friction, o.timestep, o.kp, o.kd);
+             2 * o.foot_half_width, s.friction, o.timestep, o.controller, o.kp, o.kd);
   if (up)
     fmt::print("stays up for the whole horizon: base within {:.2e} m and {:.2e} rad of the plan, stance foot slips {:.2e} m, "
                "its centre of pressure within {:.2e} m of the planned ZMP, {} step(s) with the swing foot on the floor, {} "
@@ -227,7 +241,7 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
     OutputBatch files;
     nlohmann::json summary{{"scenario", s.name}, {"scenario_file", s.source}, {"control_points", o.control_points},
                            {"mujoco", peer::mujocoVersion()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
-                           {"kp", o.kp}, {"kd", o.kd}, {"foot_box_m", {2 * o.foot_half_length, 2 * o.foot_half_width, 0.01}},
+                           {"controller", o.controller}, {"kp", o.kp}, {"kd", o.kd}, {"foot_box_m", {2 * o.foot_half_length, 2 * o.foot_half_width, 0.01}},
                            {"friction", s.friction}, {"stays_up", up}, {"fall_time_s", up ? nlohmann::json(nullptr) : nlohmann::json(fall_time)},
                            {"max_base_height_error_m", worst_height}, {"max_base_tilt_error_rad", worst_tilt},
                            {"max_stance_slip_m", worst_slip}, {"max_cop_to_planned_zmp_m", worst_cop},
@@ -344,6 +358,10 @@ void registerSimulateCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str()->check(CLI::Range(0.01, 1.0));
   cmd->add_option("--foot-width", o->foot_half_width, "identification scenarios: half width of the box feet [m]")
       ->capture_default_str()->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--controller", o->controller,
+                  "identification scenarios: computed-torque (the plan's accelerations corrected by the PD, base included, "
+                  "through our inverse dynamics under the contact) or joint-pd (our planned torques plus a joint PD)")
+      ->capture_default_str()->check(CLI::IsMember({"computed-torque", "joint-pd"}));
   cmd->add_option("-o,--out", o->out, "directory for summary.json and tracking.csv (default: none)");
   cmd->callback([o, &exit_code] { exit_code = runSimulate(*o); });
 }
