@@ -172,6 +172,18 @@ elif grep -q "no MuJoCo peer" "$TMP/err"; then
 else
   failed=$((failed + 1)); echo "FAIL: simulate small-arm"; cat "$TMP/err"
 fi
+# ... and the committed humanoid identification motion stays up on one foot (exit 0; joint-pd alone falls: exit 1).
+if "$BIN" simulate -s "$FIX/scenarios/humanoid-pe.json" -c "$FIX/../results/identification/control_points.csv" \
+     --out "$TMP/hsim" > "$TMP/out" 2> "$TMP/err"; then
+  passed=$((passed + 1))
+  contains "$TMP/hsim/summary.json" '"stays_up": true' "simulate: the humanoid stays up"
+  expect 1 "simulate: joint PD alone falls" -- "$BIN" simulate -s "$FIX/scenarios/humanoid-pe.json" \
+    -c "$FIX/../results/identification/control_points.csv" --controller joint-pd
+elif grep -q "no MuJoCo peer" "$TMP/err"; then
+  echo "skip: simulate humanoid (this build has no MuJoCo peer)"
+else
+  failed=$((failed + 1)); echo "FAIL: simulate humanoid-pe"; cat "$TMP/out" "$TMP/err"
+fi
 expect 1 "optimize progress (5 iterations: not yet feasible)" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --max-iterations 5
 contains "$TMP/out" "[dgc]     1     5" "per-iteration progress line"
 expect 0 "optimize compare" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --compare --gradient jacobian
