@@ -73,4 +73,9 @@ if [ "$WITH_PEERS" -eq 1 ]; then
   fi
   ls .venv/lib/python3*/site-packages/mujoco/libmujoco.so.* >/dev/null
   echo "setup: MuJoCo ready in .venv"
+  # The Python module's build and test tools (scripts/test.sh builds it with CMTM_PYTHON=ON and runs its pytest).
+  if ! .venv/bin/python -c "import pybind11, pytest" >/dev/null 2>&1; then
+    echo "setup: installing pybind11 and pytest into .venv"
+    .venv/bin/pip install --quiet --disable-pip-version-check "pybind11==3.1.0" "pytest>=7,<9"
+  fi
 fi

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 # CMTM_WITH_MUJOCO=ON), so a failed peer install fails CI loudly instead of skipping the peer tests.
 bash scripts/setup.sh --peers
 start=$(date +%s)
-bash scripts/build.sh -DCMTM_WITH_PINOCCHIO=ON -DCMTM_WITH_MUJOCO=ON
+bash scripts/build.sh -DCMTM_WITH_PINOCCHIO=ON -DCMTM_WITH_MUJOCO=ON -DCMTM_PYTHON=ON -DPython_EXECUTABLE="$PWD/.venv/bin/python"
 echo "build: $(( $(date +%s) - start )) s"
 start=$(date +%s)
 (cd build && ctest --output-on-failure -j "$(nproc)")
