@@ -50,6 +50,13 @@ bool isMujocoMethod(const std::string& name) {
 }
 
 JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, const std::string& method) {
+  // What the request is checked first, so that the same input gives the same error with and without the peer.
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "mujoco-fd");
+  for (const Link& L : model.links())
+    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent))
+      throw Error("method mujoco-fd: model '" + model.name() +
+                  "' has a free or a rotation-vector spherical joint, whose MuJoCo coordinates differ from ours (use a "
+                  "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
 #ifdef CMTM_HAVE_MUJOCO
   return peer::mujocoJacobian(model, state, q, method == "mujoco-fd-tuned" ? 1.5e-8 : 1e-6, method == "mujoco-fd-centred");
 #else
