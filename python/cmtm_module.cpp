@@ -76,6 +76,25 @@ class Workspace {
     torqueRowJacobian(*model_, data_, link, out);
     return out;
   }
+  // Any quantity of eval by its name ("link:l_sole", "zmp:0.05", ...): (value, Jacobian rows x 3 nv).
+  py::tuple quantity(const std::string& name) const {
+    require();
+    Quantity q;
+    try {
+      q = parseQuantity(*model_, name);
+    } catch (const Error& e) {
+      throw py::value_error(e.what());
+    }
+    JacobianResult r;
+    try {
+      getQuantityJacobian(*model_, data_, q, r);
+    } catch (const Error& e) {
+      throw py::value_error(e.what());
+    }
+    return py::make_tuple(r.value, r.jacobian);
+  }
+  Eigen::MatrixXd jacobianOf(const std::string& name) const { return quantity(name)[1].cast<Eigen::MatrixXd>(); }
+
   py::tuple dgcGradient(const Cost& cost, const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& dq,
                         const Eigen::Ref<const VectorXd>& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
@@ -155,6 +174,21 @@ PYBIND11_MODULE(_cmtm, mod) {
       .def("tau", &Workspace::tau, "joint torques (nv) of the last compute_derivatives")
       .def("torque_jacobian", &Workspace::torqueJacobian, "d tau / d[q, dq, ddq]: an nv x 3 nv array")
       .def("torque_row", &Workspace::torqueRow, py::arg("joint"), "the rows of one joint's torque: n_j x 3 nv")
+      .def("quantity", &Workspace::quantity, py::arg("name"),
+           "(value, Jacobian) of any quantity of cmtm-bench eval by name: torque, torque-row:JOINT, joint-force:JOINT, "
+           "inertial-force:LINK, link:FRAME, link-world:FRAME, wrench, zmp[:h]")
+      .def("link_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link:" + f); }, py::arg("frame"),
+           "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
+      .def("link_world_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link-world:" + f); },
+           py::arg("frame"), "the same in world-frame components: 18 x 3 nv")
+      .def("inertial_force_jacobian", [](const Workspace& w, const std::string& l) { return w.jacobianOf("inertial-force:" + l); },
+           py::arg("link"), "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
+      .def("joint_force_jacobian", [](const Workspace& w, const std::string& j) { return w.jacobianOf("joint-force:" + j); },
+           py::arg("joint"), "a joint's constraint force, child frame: 6 x 3 nv")
+      .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); },
+           "the external wrench (world frame, moment about the origin): 6 x 3 nv")
+      .def("zmp_jacobian", [](const Workspace& w, double h) { return w.jacobianOf("zmp:" + formatNumber(h)); }, py::arg("h") = 0.0,
+           "the ZMP on the floor z = h: 2 x 3 nv")
       .def("dgc_gradient", &Workspace::dgcGradient, py::arg("cost"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
            "DGC: (value, d/dq, d/ddq, d/dddq) of the cost at (q, dq, ddq), in O(N) without forming Jacobians.");
 }

@@ -43,6 +43,27 @@ def test_torque_jacobian_equals_eval_bitwise(spec, tmp_path):
     assert np.array_equal(ws.tau(), np.array(e["value"]))
 
 
+@pytest.mark.parametrize("quantity,getter", [
+    ("link:l_sole", lambda ws: ws.link_jacobian("l_sole")),
+    ("link-world:r_hand", lambda ws: ws.link_world_jacobian("r_hand")),
+    ("inertial-force:l_shank", lambda ws: ws.inertial_force_jacobian("l_shank")),
+    ("joint-force:r_thigh_joint", lambda ws: ws.joint_force_jacobian("r_thigh_joint")),
+    ("wrench", lambda ws: ws.wrench_jacobian()),
+    ("zmp:0.05", lambda ws: ws.zmp_jacobian(0.05)),
+])
+def test_every_getter_equals_eval_bitwise(quantity, getter, tmp_path):
+    model = cmtm.generate("humanoid")
+    q, dq, ddq = cmtm.random_state(model, 3)
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(q, dq, ddq)
+    out = tmp_path / "eval.json"
+    subprocess.run([BIN, "eval", "--model", "humanoid", "--seed", "3", "--quantity", quantity, "--out", str(out)], check=True)
+    e = json.loads(out.read_text())
+    J = np.hstack([np.array(e["d_q"]), np.array(e["d_dq"]), np.array(e["d_ddq"])])
+    assert np.array_equal(getter(ws), J)
+    assert np.array_equal(ws.quantity(quantity)[0], np.array(e["value"]))
+
+
 @pytest.mark.parametrize("spec", ["serial:5", "tree:8", "humanoid"])
 def test_torque_jacobian_matches_finite_differences(spec):
     model = cmtm.generate(spec)
@@ -112,6 +133,8 @@ def test_bad_input_raises_value_error_naming_the_argument():
     ws.compute_derivatives(q, dq, ddq)
     with pytest.raises(ValueError, match="no moving joint named 'elbow'"):
         ws.torque_row("elbow")
+    with pytest.raises(ValueError, match="no link or frame named .nowhere."):
+        ws.link_jacobian("nowhere")
     with pytest.raises(ValueError, match="torqe"):
         cmtm.Cost.parse(model, "torqe")
     with pytest.raises(ValueError):
