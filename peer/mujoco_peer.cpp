@@ -59,7 +59,8 @@ struct MujocoPeer::Impl {
   std::vector<int> comparable_dof;        // MuJoCo's dof of each comparable coordinate
   std::vector<Pose3d> static_parent;      // of a free joint's link: the world pose of its (welded) parent
   std::vector<int> sites;                 // MuJoCo site ids of the tracked frames
-  VectorXd plan_qpos, error, qfrc;        // simulation scratch
+  // Simulation scratch, sized by simReset (no allocation per step).
+  VectorXd plan_qpos, error, qfrc, sim_qpos, sim_qvel, plan_qvel, pd_acceleration, pd, unit, column;
   VectorXd gradient;                      // of timedAllTorqueCostGradient
   bool actuated_base = true;              // see SimulationGeometry
   std::vector<int> body_id;               // MuJoCo body of each link (simulation only)
@@ -71,6 +72,11 @@ struct MujocoPeer::Impl {
   ~Impl() {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
+  }
+
+  // World rotation of a free joint's link (its parent is the world or welded to it) at joint motion jm.
+  Matrix3d freeBodyRotation(int i, const JointMotion<double>& jm) const {
+    return static_parent[static_cast<size_t>(i)].R * model.link(i).offset.R * jm.T.R;
   }
 
   // Our state into d->qpos, qvel, qacc (see the header for the conventions).
@@ -124,7 +130,7 @@ struct MujocoPeer::Impl {
           continue;
         }
         if (L.param != Parameterization::Tangent) throw Error("mujoco: forces on a free joint in coordinates are not supported");
-        const Matrix3d R = static_parent[static_cast<size_t>(i)].R * L.offset.R * jm.T.R;
+        const Matrix3d R = freeBodyRotation(i, jm);
         f.segment<3>(adr) = R * tau.segment<3>(L.v_index);
         f.segment<3>(adr + 3) = tau.segment<3>(L.v_index + 3);
       }
@@ -147,7 +153,7 @@ struct MujocoPeer::Impl {
                                         : Vector3d(jm.Jr.fullPivLu().solve(wd - jm.Jrdot * s.dq.segment<3>(L.v_index)));
       } else if (L.type == JointType::Free) {
         if (L.param != Parameterization::Tangent) throw Error("mujoco: free joints in coordinates are not supported here");
-        const Matrix3d R = static_parent[static_cast<size_t>(i)].R * L.offset.R * jm.T.R;
+        const Matrix3d R = freeBodyRotation(i, jm);
         const Vector3d nu = jm.nu.head<3>(), w = jm.nu.tail<3>();
         ddq.segment<3>(L.v_index) = R.transpose() * Vector3d(qacc[adr], qacc[adr + 1], qacc[adr + 2]) - w.cross(nu);
         ddq.segment<3>(L.v_index + 3) = Vector3d(qacc[adr + 3], qacc[adr + 4], qacc[adr + 5]);
@@ -166,7 +172,7 @@ struct MujocoPeer::Impl {
       } else if (L.type == JointType::Spherical) {
         projectJointForce<double>(L, jm, stack<double>(Vector3d::Zero(), Vector3d(f[adr], f[adr + 1], f[adr + 2])), out.data() + L.v_index);
       } else if (L.type == JointType::Free) {
-        const Matrix3d R = static_parent[static_cast<size_t>(i)].R * L.offset.R * jm.T.R;
+        const Matrix3d R = freeBodyRotation(i, jm);
         const Vector3d F = R.transpose() * Vector3d(f[adr], f[adr + 1], f[adr + 2]);
         projectJointForce<double>(L, jm, stack<double>(F, Vector3d(f[adr + 3], f[adr + 4], f[adr + 5])), out.data() + L.v_index);
       }
@@ -363,17 +369,20 @@ void MujocoPeer::simReset(const State& state) {
   I.setState(state);
   mju_zero(I.d->qacc, I.m->nv);
   mj_forward(I.m, I.d);
-  I.plan_qpos.resize(I.m->nq), I.error.resize(I.m->nv), I.qfrc.resize(I.m->nv);
+  for (VectorXd* v : {&I.plan_qpos, &I.sim_qpos}) v->resize(I.m->nq);
+  for (VectorXd* v : {&I.error, &I.qfrc, &I.sim_qvel, &I.plan_qvel, &I.pd_acceleration, &I.pd, &I.column}) v->resize(I.m->nv);
+  I.unit = VectorXd::Zero(I.m->nv);
 }
 
 void MujocoPeer::simStep(const State& plan, const State& at, const VectorXd& tau_ff, double kp, double kd) {
   Impl& I = *impl_;
   const int nq = I.m->nq, nv = I.m->nv;
   // The plan in MuJoCo's coordinates, without disturbing the simulated state.
-  const VectorXd qpos = Eigen::Map<const VectorXd>(I.d->qpos, nq), qvel = Eigen::Map<const VectorXd>(I.d->qvel, nv);
+  const VectorXd& qpos = I.sim_qpos = Eigen::Map<const VectorXd>(I.d->qpos, nq);
+  const VectorXd& qvel = I.sim_qvel = Eigen::Map<const VectorXd>(I.d->qvel, nv);
   I.setState(plan);
   I.plan_qpos = Eigen::Map<const VectorXd>(I.d->qpos, nq);
-  const VectorXd plan_qvel = Eigen::Map<const VectorXd>(I.d->qvel, nv);
+  I.plan_qvel = Eigen::Map<const VectorXd>(I.d->qvel, nv);
   I.setState(at);  // the feed-forward as MuJoCo forces with the joint maps of its own state (kept for applied_)
   I.toMujocoForces(tau_ff, I.qfrc);
   Eigen::Map<VectorXd>(I.d->qpos, nq) = qpos;
@@ -391,24 +400,22 @@ void MujocoPeer::simStep(const State& plan, const State& at, const VectorXd& tau
   // The PD in acceleration units, scaled by MuJoCo's mass matrix at the simulated state (one gain for links of any
   // size: a light wrist and the base joint get the same bandwidth).
   mj_forward(I.m, I.d);
-  const VectorXd pd_acceleration = kp * I.error + kd * (plan_qvel - qvel);
-  VectorXd pd(nv);
+  I.pd_acceleration = kp * I.error + kd * (I.plan_qvel - qvel);
+  VectorXd& pd = I.pd;
   if (I.actuated_base) {
-    mj_mulM(I.m, I.d, pd.data(), pd_acceleration.data());
+    mj_mulM(I.m, I.d, pd.data(), I.pd_acceleration.data());
   } else {  // joint by joint (the diagonal of M), and nothing on an unactuated free root. (The full M (kp e + kd edot)
             // with the root's rows dropped was tried: its joint rows push against the base's error through the
             // contact and the humanoid fell within 0.4 s.)
-    VectorXd unit = VectorXd::Zero(nv), column(nv);
     for (int i = 0; i < nv; ++i) {  // M_ii by M e_i (MuJoCo's sparse layout stays MuJoCo's business)
-      unit[i] = 1.0;
-      mj_mulM(I.m, I.d, column.data(), unit.data());
-      unit[i] = 0.0;
-      pd[i] = column[i] * pd_acceleration[i];
+      I.unit[i] = 1.0;
+      mj_mulM(I.m, I.d, I.column.data(), I.unit.data());
+      I.unit[i] = 0.0;
+      pd[i] = I.column[i] * I.pd_acceleration[i];
     }
-    for (int i = 0; i < I.model.numLinks(); ++i) {
+    for (int i = 0; i < I.model.numLinks(); ++i) {  // (toMujocoForces left the root's feed-forward at zero)
       const Link& L = I.model.link(i);
-      if (L.type == JointType::Free && L.parent < 0)
-        for (int k = 0; k < 6; ++k) pd[I.dof_adr[static_cast<size_t>(i)] + k] = I.qfrc[I.dof_adr[static_cast<size_t>(i)] + k] = 0.0;
+      if (L.type == JointType::Free && L.parent < 0) pd.segment<6>(I.dof_adr[static_cast<size_t>(i)]).setZero();
     }
   }
   I.qfrc += pd;

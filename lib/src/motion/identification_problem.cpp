@@ -10,6 +10,7 @@
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/identification/regressor.hpp"
 #include "cmtm/motion/geometry.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
 #include "cmtm/spatial/so3.hpp"
 
 namespace cmtm {
@@ -21,6 +22,13 @@ Vector3d veeSkew(const Matrix3d& B) {
 }
 
 double hinge(double x) { return x > 0.0 ? x : 0.0; }
+
+// S of a 1-DOF joint in its child frame ([0; axis] or [axis; 0]).
+Vector6d oneDofSubspace(const Link& L) {
+  JointSubspace S;
+  constantJointSubspace(L, S);
+  return S.col(0);
+}
 
 // The joint torque with the stance sole in contact: the floating-base RNEA puts the whole external wrench F_w on the
 // base, so a joint between the base and the sole carries S^T of it less (in its own frame, X_i^T F_w).
@@ -45,8 +53,7 @@ VectorXd contactJointTorques(const Model& model, int stance_link, const RneaData
       continue;
     }
     if (L.nv != 1) throw Error("contact torques: joint '" + L.joint_name + "' on the stance leg has several degrees of freedom");
-    const Vector6d S = L.type == JointType::Prismatic ? stack<double>(L.axis, Vector3d::Zero()) : stack<double>(Vector3d::Zero(), L.axis);
-    tau[L.v_index] = contactTorque(S, true, data.oMi[i], data.tau[L.v_index], data.fw);
+    tau[L.v_index] = contactTorque(oneDofSubspace(L), true, data.oMi[i], data.tau[L.v_index], data.fw);
   }
   return tau;
 }
@@ -88,8 +95,7 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
   for (int i = 0; i < s.model.numLinks(); ++i) {
     const Link& L = s.model.link(i);
     if (L.nv != 1 || !std::isfinite(s.tau_max[L.v_index])) continue;
-    const Vector6d S = L.type == JointType::Prismatic ? stack<double>(L.axis, Vector3d::Zero()) : stack<double>(Vector3d::Zero(), L.axis);
-    limited_.push_back({i, L.v_index, S, s.model.inSubtree(s.stance.link, i), s.tau_max[L.v_index]});
+    limited_.push_back({i, L.v_index, oneDofSubspace(L), s.model.inSubtree(s.stance.link, i), s.tau_max[L.v_index]});
   }
   control_.resize(K_, n_);
   Y_.resize(rows_ * samples_, 10 * s.model.numLinks());
