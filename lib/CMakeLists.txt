@@ -25,6 +25,7 @@ cmtm_library(cmtm_core
   src/spatial/cmtm_algebra.cpp
   src/multibody/model.cpp
   src/multibody/state.cpp
+  src/multibody/tangent_state.cpp
   src/multibody/generators.cpp
   src/multibody/joint_jet.cpp
   src/dynamics/reference_dynamics_double.cpp

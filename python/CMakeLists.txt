@@ -8,10 +8,13 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_cmtm cmtm_module.cpp)
 target_link_libraries(_cmtm PRIVATE cmtm)
 set_target_properties(_cmtm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cmtm)
-file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/cmtm/__init__.py DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cmtm)
+set(CMTM_PYTHON_FILES cmtm/__init__.py cmtm/__init__.pyi cmtm/pinocchio.py)
+foreach(f ${CMTM_PYTHON_FILES})  # copied at configure time; an edit re-runs the configuration
+  configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/${f} COPYONLY)
+endforeach()
 if(SKBUILD)  # the wheel holds only the package (install.components = ["python"] in pyproject.toml)
   install(TARGETS _cmtm DESTINATION cmtm COMPONENT python)
-  install(FILES cmtm/__init__.py cmtm/__init__.pyi DESTINATION cmtm COMPONENT python)
+  install(FILES ${CMTM_PYTHON_FILES} DESTINATION cmtm COMPONENT python)
 endif()
 
 # The pytest suite as a ctest (label python): the module from this build tree, cmtm-bench for the bitwise checks.

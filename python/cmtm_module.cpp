@@ -1,10 +1,14 @@
-// The Python module `cmtm._cmtm` (pybind11): the library's models, states, CMTM derivatives and DGC gradients with
-// numpy arrays in and out. Inputs are checked (sizes, finiteness) and errors are ValueError naming the argument;
-// the long calls release the GIL. docs in python/cmtm/__init__.pyi.
+// The Python module `cmtm._cmtm` (pybind11): the library's models, states, CMTM derivatives, DGC gradients, their
+// references (finite differences, autodiff, the Jacobian route, Suleiman), the tangent (Pinocchio) state conventions
+// and the §6.3 motion optimization, with numpy arrays in and out. Inputs are checked (sizes, finiteness); every
+// cmtm::Error becomes a ValueError with the library's message; the calls that compute release the GIL.
+// Documentation: the docstrings here and python/cmtm/__init__.pyi.
 #include <pybind11/eigen.h>
+#include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -16,43 +20,48 @@ using namespace cmtm;
 
 namespace {
 
+using VectorRef = Eigen::Ref<const VectorXd>;
+
 // A vector argument of the expected size, finite, or ValueError naming it.
-void checkVector(const Eigen::Ref<const VectorXd>& v, Eigen::Index size, const char* name) {
+void checkVector(const VectorRef& v, Eigen::Index size, const char* name) {
   if (v.size() != size)
     throw py::value_error(std::string(name) + ": expected " + std::to_string(size) + " entries, got " + std::to_string(v.size()));
   if (!v.allFinite()) throw py::value_error(std::string(name) + ": has a NaN or an infinite entry");
 }
 
-State makeState(const Model& m, const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& dq,
-                const Eigen::Ref<const VectorXd>& ddq) {
+State makeState(const Model& m, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
   checkVector(q, m.nq(), "q");
   checkVector(dq, m.nv(), "dq");
   checkVector(ddq, m.nv(), "ddq");
   State s;
   s.q = q, s.dq = dq, s.ddq = ddq;
+  validateState(m, s);  // quaternion norms
   return s;
 }
 
-// A Model behind a shared pointer, so that workspaces keep theirs alive.
+// Models and motion scenarios behind shared pointers, so that workspaces and problems keep theirs alive.
 using ModelPtr = std::shared_ptr<Model>;
+using ScenarioPtr = std::shared_ptr<Scenario>;
 
 ModelPtr loadAs(const std::string& spec, bool floating_base, std::uint64_t seed) {
   ModelOptions o;
   o.floating_base = floating_base;
   o.seed = seed;
-  try {
-    return std::make_shared<Model>(loadModel(spec, o));
-  } catch (const Error& e) {
-    throw py::value_error(e.what());
-  }
+  return std::make_shared<Model>(loadModel(spec, o));
+}
+
+// (value, d/dq, d/ddq, d/dddq) of a gradient vector [dh/dq | dh/ddq | dh/dddq].
+py::tuple gradientTuple(double value, const VectorXd& g, int nv) {
+  return py::make_tuple(value, VectorXd(g.head(nv)), VectorXd(g.segment(nv, nv)), VectorXd(g.tail(nv)));
 }
 
 // CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters.
 class Workspace {
  public:
   explicit Workspace(ModelPtr model) : model_(std::move(model)), data_(*model_), cmtm_(*model_), dgc_(*model_) {}
-  void computeDerivatives(const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& dq,
-                          const Eigen::Ref<const VectorXd>& ddq) {
+  const Model& model() const { return *model_; }
+
+  void computeDerivatives(const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
     py::gil_scoped_release release;
     computeCmtmDerivatives(*model_, s, data_);
@@ -62,6 +71,7 @@ class Workspace {
     require();
     return data_.tau;
   }
+  // The getters below run without the GIL (callers hold a py::gil_scoped_release).
   Eigen::MatrixXd torqueJacobian() const {
     require();
     Eigen::MatrixXd out(model_->nv(), 3 * model_->nv());
@@ -71,124 +81,355 @@ class Workspace {
   Eigen::MatrixXd torqueRow(const std::string& joint) const {
     require();
     const int link = model_->findJoint(joint);
-    if (link < 0 || model_->link(link).nv == 0) throw py::value_error("joint: no moving joint named '" + joint + "'");
+    if (link < 0 || model_->link(link).nv == 0) throw Error("joint: no moving joint named '" + joint + "'");
     Eigen::MatrixXd out(model_->link(link).nv, 3 * model_->nv());
     torqueRowJacobian(*model_, data_, link, out);
     return out;
   }
-  // Any quantity of eval by its name ("link:l_sole", "zmp:0.05", ...): (value, Jacobian rows x 3 nv).
-  py::tuple quantity(const std::string& name) const {
+  // Any quantity of eval by its name ("link:l_sole", "zmp:0.05", ...): value and Jacobian (rows x 3 nv).
+  JacobianResult quantity(const std::string& name) const {
     require();
-    Quantity q;
-    try {
-      q = parseQuantity(*model_, name);
-    } catch (const Error& e) {
-      throw py::value_error(e.what());
-    }
+    const Quantity q = parseQuantity(*model_, name);
     JacobianResult r;
-    try {
-      getQuantityJacobian(*model_, data_, q, r);
-    } catch (const Error& e) {
-      throw py::value_error(e.what());
-    }
-    return py::make_tuple(r.value, r.jacobian);
+    getQuantityJacobian(*model_, data_, q, r);
+    return r;
   }
-  Eigen::MatrixXd jacobianOf(const std::string& name) const { return quantity(name)[1].cast<Eigen::MatrixXd>(); }
+  Eigen::MatrixXd jacobianOf(const std::string& name) const { return quantity(name).jacobian; }
+  // World pose (R, p), body-frame velocity and acceleration (linear first) of a link or frame.
+  Cmtm frameMotion(const std::string& name) const {
+    require();
+    const Frame f = model_->frame(name);
+    Cmtm offset;
+    offset.T = f.offset;
+    return data_.oXi[static_cast<size_t>(f.link)] * offset;
+  }
 
-  py::tuple dgcGradient(const Cost& cost, const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& dq,
-                        const Eigen::Ref<const VectorXd>& ddq) {
+  py::tuple dgcGradient(const Cost& cost, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
     double value = 0.0;
     {
       py::gil_scoped_release release;
       value = cmtm::dgcGradient(*model_, s, cost, cmtm_, dgc_);
     }
-    const int nv = model_->nv();
-    return py::make_tuple(value, VectorXd(dgc_.gradient.head(nv)), VectorXd(dgc_.gradient.segment(nv, nv)),
-                          VectorXd(dgc_.gradient.tail(nv)));
+    return gradientTuple(value, dgc_.gradient, model_->nv());
+  }
+  py::tuple jacobianRouteGradient(const Cost& cost, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
+    const State s = makeState(*model_, q, dq, ddq);
+    if (!route_) route_ = std::make_unique<JacobianRouteData>(*model_);
+    double value = 0.0;
+    {
+      py::gil_scoped_release release;
+      value = cmtm::jacobianRouteGradient(*model_, s, cost, cmtm_, *route_);
+    }
+    return gradientTuple(value, route_->gradient, model_->nv());
+  }
+
+  // Mean seconds of `repetitions` C++ calls doing what the Python getter `what` does (the output matrix allocated
+  // and filled), for the call-overhead measurement (bench/python_overhead.py).
+  double timeCpp(const std::string& what, int repetitions) const {
+    require();
+    if (repetitions < 1) throw py::value_error("repetitions: must be >= 1");
+    if (what != "torque_jacobian" && what != "tau") throw py::value_error("what: expected torque_jacobian or tau");
+    py::gil_scoped_release release;
+    volatile double sink = 0.0;  // keeps the loop
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int r = 0; r < repetitions; ++r) sink = sink + (what == "tau" ? tau()[0] : torqueJacobian()(0, 0));
+    const auto t1 = std::chrono::steady_clock::now();
+    return std::chrono::duration<double>(t1 - t0).count() / repetitions;
   }
 
  private:
   void require() const {
-    if (!computed_) throw py::value_error("call compute_derivatives(q, dq, ddq) first");
+    if (!computed_) throw Error("call compute_derivatives(q, dq, ddq) first");
   }
   ModelPtr model_;
   CmtmData data_, cmtm_;
   DgcData dgc_;
+  std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
   bool computed_ = false;
 };
+
+py::dict jointDict(const Link& L, int tangent_q_index) {
+  py::dict j;
+  j["name"] = L.joint_name, j["link"] = L.name, j["type"] = toString(L.type);
+  j["parameterization"] = toString(L.param);
+  j["q_index"] = L.q_index, j["nq"] = L.nq, j["v_index"] = L.v_index, j["nv"] = L.nv;
+  j["tangent_q_index"] = tangent_q_index;
+  j["tangent_nq"] = L.type == JointType::Spherical ? 4 : L.type == JointType::Free ? 7 : L.nq;
+  return j;
+}
+
+// The §6.3 motion optimization of a scenario, as arrays.
+py::dict optimizeMotionPy(const ScenarioPtr& scenario, const std::string& route_name, int threads, int max_iterations,
+                          const std::function<void(int, int, double, double)>& progress) {
+  GradientRoute route;
+  if (route_name == "dgc") route = GradientRoute::Dgc;
+  else if (route_name == "jacobian") route = GradientRoute::Jacobian;
+  else throw py::value_error("route: expected dgc or jacobian, got '" + route_name + "'");
+  if (threads < 0) throw py::value_error("threads: must be >= 0 (0: one per core)");
+  if (max_iterations == 0 || max_iterations < -1) throw py::value_error("max_iterations: must be >= 1 (or -1: the scenario's)");
+  MotionOptimizerResult result;
+  SampledTrajectory samples;
+  ConstraintReport initial;
+  Eigen::MatrixXd control;
+  VectorXd x0;
+  {
+    py::gil_scoped_release release;
+    MotionProblem problem(*scenario, threads);
+    x0 = problem.initialGuess();
+    initial = problem.constraints(x0.data());
+    MotionOptimizerOptions o;
+    o.route = route;
+    o.max_iterations = max_iterations;
+    if (progress)
+      o.on_iteration = [&progress](const IterationLog& l) {
+        py::gil_scoped_acquire acquire;
+        progress(l.round + 1, l.iteration, l.cost, l.gradient_norm);
+      };
+    result = optimizeMotion(problem, x0, o);
+    samples = problem.sampled(result.x.data());
+    control = problem.controlPoints(result.x.data());
+  }
+  const auto constraints = [](const ConstraintReport& c) {
+    py::dict d;
+    d["feasible"] = c.feasible(), d["torque_ok"] = c.torque_ok, d["clearance_ok"] = c.clearance_ok, d["via_ok"] = c.via_ok;
+    d["max_abs_torque"] = c.max_abs_torque, d["torque_violation"] = c.torque_violation;
+    d["min_clearance"] = c.min_clearance, d["min_clearance_fine"] = c.min_clearance_fine;
+    d["via_error"] = c.via_error;
+    return d;
+  };
+  py::dict out;
+  out["x"] = result.x, out["x0"] = x0, out["control_points"] = control;
+  out["t"] = samples.t, out["q"] = samples.q, out["dq"] = samples.dq, out["ddq"] = samples.ddq, out["tau"] = samples.tau;
+  out["end_effector"] = samples.end_effector, out["min_distance"] = samples.min_distance;
+  out["iterations"] = result.iterations, out["rounds"] = result.rounds;
+  out["initial_cost"] = result.initial_cost, out["final_cost"] = result.final_cost;
+  out["seconds"] = result.total_seconds, out["gradient_seconds"] = result.gradient_seconds;
+  out["gradient_evaluations"] = result.gradient_evaluations;
+  out["constraints"] = constraints(result.constraints), out["initial_constraints"] = constraints(initial);
+  return out;
+}
 
 }  // namespace
 
 PYBIND11_MODULE(_cmtm, mod) {
   mod.doc() = "CMTM: analytical derivatives of robot kinematics and dynamics (Ayusawa & Yoshida, IJRR 2018).";
-  py::class_<Model, ModelPtr>(mod, "Model")
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Error& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+  mod.attr("__version__") = version();
+  mod.def(
+      "build_info",
+      [] {
+        py::dict d;
+        d["version"] = version(), d["git_revision"] = gitRevision(), d["compiler"] = compilerDescription();
+        d["build_type"] = buildType();
+        return d;
+      },
+      "The library's version, git revision, compiler and flags, and build type (as every report records them).");
+
+  py::class_<Model, ModelPtr>(mod, "Model", "An immutable robot model: links, joints, inertias, frames.")
       .def_static("from_urdf", [](const std::string& path, bool floating_base) { return loadAs(path, floating_base, 1); },
                   py::arg("path"), py::arg("floating_base") = false,
-                  "Load a URDF file (fixed joints merged, their links kept as frames).")
+                  "Load a URDF file (fixed joints merged, their links kept as frames). floating_base adds a free joint "
+                  "'root_joint' at the root (quaternion, body-frame velocity: Pinocchio's free flyer).")
       .def_static("from_json", [](const std::string& path, bool floating_base) { return loadAs(path, floating_base, 1); },
                   py::arg("path"), py::arg("floating_base") = false, "Load a cmtm-model JSON file (docs/model-format.md).")
-      .def_property_readonly("name", [](const Model& m) { return m.name(); })
+      .def_property_readonly("name", [](const Model& m) { return m.name(); }, "the model's name")
       .def_property_readonly("nq", [](const Model& m) { return m.nq(); }, "size of the configuration q")
       .def_property_readonly("nv", [](const Model& m) { return m.nv(); }, "size of the velocities dq and ddq")
+      .def_property_readonly("tangent_nq", [](const Model& m) { return tangentNq(m); },
+                             "size of q in the tangent conventions (quaternions for spherical and free joints)")
       .def_property_readonly(
           "joints",
           [](const Model& m) {
             py::list out;
-            for (const Link& L : m.links()) {
-              if (L.type == JointType::Fixed) continue;
-              py::dict j;
-              j["name"] = L.joint_name, j["link"] = L.name, j["type"] = toString(L.type);
-              j["parameterization"] = toString(L.param);
-              j["q_index"] = L.q_index, j["nq"] = L.nq, j["v_index"] = L.v_index, j["nv"] = L.nv;
-              out.append(j);
-            }
+            const std::vector<int> qt = tangentQIndices(m);
+            for (int i = 0; i < m.numLinks(); ++i)
+              if (m.link(i).type != JointType::Fixed) out.append(jointDict(m.link(i), qt[static_cast<size_t>(i)]));
             return out;
           },
-          "the moving joints in order: name, link, type, parameterization, q_index, nq, v_index, nv")
+          "the moving joints in order, as dicts: name, link, type, parameterization, q_index, nq, v_index, nv, "
+          "tangent_q_index, tangent_nq")
+      .def_property_readonly(
+          "frames",
+          [](const Model& m) {
+            py::list out;
+            for (const Link& L : m.links()) out.append(L.name);
+            for (const Frame& f : m.frames()) out.append(f.name);
+            return out;
+          },
+          "names of the links, then of the extra frames (what link_jacobian and link_pose accept)")
       .def("to_json", [](const Model& m) { return modelToJson(m).dump(1); }, "the model as cmtm-model JSON text");
   mod.def("generate", [](const std::string& spec, std::uint64_t seed, bool floating_base) { return loadAs(spec, floating_base, seed); },
           py::arg("spec"), py::arg("seed") = 1, py::arg("floating_base") = false,
-          "A built-in model: serial:N, spherical:N, humanoid, tree:N (append :tangent for quaternion joints).");
+          "A built-in model: serial:N, spherical:N, humanoid, tree:N (append :tangent for quaternion joints), or any "
+          "name cmtm-bench --model accepts (a URDF or JSON path too).");
   mod.def(
       "random_state",
       [](const Model& m, std::uint64_t seed) {
         const State s = randomState(m, seed);
         return py::make_tuple(s.q, s.dq, s.ddq);
       },
-      py::arg("model"), py::arg("seed"), "A reproducible random state (q, dq, ddq) of the model.");
-  py::class_<Cost>(mod, "Cost").def_static(
-      "parse",
-      [](const Model& m, const std::string& text) {
-        try {
-          return parseCost(m, text);
-        } catch (const Error& e) {
-          throw py::value_error(e.what());
-        }
+      py::arg("model"), py::arg("seed"),
+      "A reproducible random state (q, dq, ddq): angles in [-pi, pi], rotation vectors |phi| < 3, unit quaternions, "
+      "dq and ddq in [-1, 1] (the same numbers as cmtm-bench --seed).");
+
+  // Tangent (Pinocchio) conventions: the model's joint order (cmtm.pinocchio maps to Pinocchio's order by name).
+  mod.def(
+      "to_tangent_state",
+      [](const Model& m, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
+        const TangentState t = toTangentState(m, makeState(m, q, dq, ddq));
+        return py::make_tuple(t.q, t.v, t.a);
       },
-      py::arg("model"), py::arg("text"), "A scalar cost such as 'torque*0.01,zmp:0,0.05*10' (docs/theory.md §6).");
-  py::class_<Workspace>(mod, "Workspace")
+      py::arg("model"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
+      "The state in the tangent conventions (q_t with quaternions [x, y, z, w], v = S dq and a = S ddq + Sdot dq, "
+      "the child-frame joint motions, linear first): Pinocchio's, in our joint order.");
+  mod.def(
+      "from_tangent_state",
+      [](const Model& m, const VectorRef& q, const VectorRef& v, const VectorRef& a) {
+        const State s = fromTangentState(m, TangentState{q, v, a});
+        return py::make_tuple(s.q, s.dq, s.ddq);
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"),
+      "The inverse of to_tangent_state (rotation vectors with |phi| <= pi).");
+  mod.def(
+      "to_tangent_torque", [](const Model& m, const VectorRef& q, const VectorRef& tau) { return toTangentTorque(m, q, tau); },
+      py::arg("model"), py::arg("q"), py::arg("tau"), "Our joint torques as the tangent conventions' forces f = S^-T tau.");
+  mod.def(
+      "from_tangent_torque", [](const Model& m, const VectorRef& q, const VectorRef& f) { return fromTangentTorque(m, q, f); },
+      py::arg("model"), py::arg("q"), py::arg("f"), "tau = S^T f: the inverse of to_tangent_torque.");
+
+  py::class_<Cost>(mod, "Cost", "A scalar cost of torques, link motions, forces and the ZMP (docs/theory.md §6).")
+      .def_static("parse", &parseCost, py::arg("model"), py::arg("text"),
+                  "A cost such as 'torque*0.01,zmp:0,0.05*10': terms separated by commas, each QUANTITY[:args][*weight].");
+
+  mod.def(
+      "reference_jacobian",
+      [](const Model& m, const std::string& name, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq,
+         const std::string& method, double step) {
+        const State s = makeState(m, q, dq, ddq);
+        const Quantity quantity = parseQuantity(m, name);
+        const Method meth = parseMethod(method);
+        if (!(step > 0.0) || !std::isfinite(step)) throw py::value_error("step: must be a finite number > 0");
+        JacobianResult r;
+        {
+          py::gil_scoped_release release;
+          r = meth == Method::FiniteDifference ? finiteDifferenceJacobian(m, s, quantity, step) : evaluateJacobian(m, s, quantity, meth);
+        }
+        return py::make_tuple(r.value, r.jacobian);
+      },
+      py::arg("model"), py::arg("quantity"), py::arg("q"), py::arg("dq"), py::arg("ddq"), py::arg("method") = "fd",
+      py::arg("step") = 1e-6,
+      "(value, Jacobian) of a quantity of eval by another method: 'fd' (central differences of the reference "
+      "dynamics, step `step`), 'autodiff' (ceres::Jet), 'suleiman' (differentiated Newton-Euler) or 'cmtm'.");
+  mod.def(
+      "reference_gradient",
+      [](const Model& m, const Cost& cost, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq,
+         const std::string& method, double step) {
+        const State s = makeState(m, q, dq, ddq);
+        if (method != "fd" && method != "autodiff") throw py::value_error("method: expected fd or autodiff, got '" + method + "'");
+        if (!(step > 0.0) || !std::isfinite(step)) throw py::value_error("step: must be a finite number > 0");
+        VectorXd g;
+        double value = 0.0;
+        {
+          py::gil_scoped_release release;
+          value = method == "fd" ? finiteDifferenceGradient(m, s, cost, g, step) : autodiffGradient(m, s, cost, g);
+        }
+        return gradientTuple(value, g, m.nv());
+      },
+      py::arg("model"), py::arg("cost"), py::arg("q"), py::arg("dq"), py::arg("ddq"), py::arg("method") = "fd",
+      py::arg("step") = 1e-6,
+      "(value, d/dq, d/ddq, d/dddq) of the cost by 'fd' (central differences) or 'autodiff' (ceres::Jet).");
+
+  const auto released = py::call_guard<py::gil_scoped_release>();
+  py::class_<Workspace>(mod, "Workspace", "CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters.")
       .def(py::init<ModelPtr>(), py::arg("model"))
+      .def_property_readonly("model", [](const Workspace& w) { return w.model().name(); }, "the model's name")
       .def("compute_derivatives", &Workspace::computeDerivatives, py::arg("q"), py::arg("dq"), py::arg("ddq"),
-           "The CMTM pass at (q, dq, ddq): fills what the getters read.")
+           "The CMTM pass at (q, dq, ddq): fills what the getters read. O(N).")
       .def("tau", &Workspace::tau, "joint torques (nv) of the last compute_derivatives")
-      .def("torque_jacobian", &Workspace::torqueJacobian, "d tau / d[q, dq, ddq]: an nv x 3 nv array")
-      .def("torque_row", &Workspace::torqueRow, py::arg("joint"), "the rows of one joint's torque: n_j x 3 nv")
-      .def("quantity", &Workspace::quantity, py::arg("name"),
-           "(value, Jacobian) of any quantity of cmtm-bench eval by name: torque, torque-row:JOINT, joint-force:JOINT, "
-           "inertial-force:LINK, link:FRAME, link-world:FRAME, wrench, zmp[:h]")
+      .def("torque_jacobian", &Workspace::torqueJacobian, released, "d tau / d[q, dq, ddq]: an nv x 3 nv array. O(N^2).")
+      .def("torque_row", &Workspace::torqueRow, py::arg("joint"), released, "the rows of one joint's torque: n_j x 3 nv")
+      .def(
+          "quantity",
+          [](const Workspace& w, const std::string& name) {
+            JacobianResult r;
+            {
+              py::gil_scoped_release release;
+              r = w.quantity(name);
+            }
+            return py::make_tuple(r.value, r.jacobian);
+          },
+          py::arg("name"),
+          "(value, Jacobian) of any quantity of cmtm-bench eval by name: torque, torque-row:JOINT, joint-force:JOINT, "
+          "inertial-force:LINK, link:FRAME, link-world:FRAME, wrench, zmp[:h]")
       .def("link_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link:" + f); }, py::arg("frame"),
-           "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
+           released, "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
       .def("link_world_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link-world:" + f); },
-           py::arg("frame"), "the same in world-frame components: 18 x 3 nv")
+           py::arg("frame"), released, "the same in world-frame components: 18 x 3 nv")
       .def("inertial_force_jacobian", [](const Workspace& w, const std::string& l) { return w.jacobianOf("inertial-force:" + l); },
-           py::arg("link"), "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
+           py::arg("link"), released, "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
       .def("joint_force_jacobian", [](const Workspace& w, const std::string& j) { return w.jacobianOf("joint-force:" + j); },
-           py::arg("joint"), "a joint's constraint force, child frame: 6 x 3 nv")
-      .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); },
+           py::arg("joint"), released, "a joint's constraint force, child frame: 6 x 3 nv")
+      .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); }, released,
            "the external wrench (world frame, moment about the origin): 6 x 3 nv")
       .def("zmp_jacobian", [](const Workspace& w, double h) { return w.jacobianOf("zmp:" + formatNumber(h)); }, py::arg("h") = 0.0,
-           "the ZMP on the floor z = h: 2 x 3 nv")
+           released, "the ZMP on the floor z = h: 2 x 3 nv")
+      .def(
+          "link_pose",
+          [](const Workspace& w, const std::string& f) {
+            const Cmtm X = w.frameMotion(f);
+            return py::make_tuple(Matrix3d(X.T.R), Vector3d(X.T.p));
+          },
+          py::arg("frame"), "(R, p): the world pose of a link or frame at the last compute_derivatives")
+      .def(
+          "link_velocity",
+          [](const Workspace& w, const std::string& f) {
+            const Cmtm X = w.frameMotion(f);
+            return py::make_tuple(Vector6d(X.v), Vector6d(X.a));
+          },
+          py::arg("frame"), "(v, a): body-frame velocity and acceleration of a link or frame, linear first (6 each)")
       .def("dgc_gradient", &Workspace::dgcGradient, py::arg("cost"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
-           "DGC: (value, d/dq, d/ddq, d/dddq) of the cost at (q, dq, ddq), in O(N) without forming Jacobians.");
+           "DGC: (value, d/dq, d/ddq, d/dddq) of the cost at (q, dq, ddq), in O(N) without forming Jacobians.")
+      .def("jacobian_route_gradient", &Workspace::jacobianRouteGradient, py::arg("cost"), py::arg("q"), py::arg("dq"),
+           py::arg("ddq"), "The same gradient by the Jacobian route (CMTM Jacobians times the cost's partials).")
+      .def("_time_cpp", &Workspace::timeCpp, py::arg("what"), py::arg("repetitions"),
+           "mean seconds of the C++ call behind a getter ('torque_jacobian' or 'tau'), for bench/python_overhead.py");
+
+  py::class_<Scenario, ScenarioPtr>(mod, "MotionScenario", "A §6.3 motion-optimization scenario (docs/scenario-format.md).")
+      .def_static("load", [](const std::string& path) { return std::make_shared<Scenario>(loadScenario(path)); },
+                  py::arg("path"), "Load a cmtm-scenario JSON file (its model path relative to the file).")
+      .def_static(
+          "from_json",
+          [](const std::string& text, const std::string& base_directory) {
+            nlohmann::json j;
+            try {
+              j = nlohmann::json::parse(text);
+            } catch (const nlohmann::json::exception& e) {
+              throw py::value_error(std::string("scenario: not valid JSON: ") + e.what());
+            }
+            return std::make_shared<Scenario>(scenarioFromJson(j, "<python>", base_directory));
+          },
+          py::arg("text"), py::arg("base_directory") = ".",
+          "A scenario from JSON text (edit a loaded file's dict and json.dumps it to script variations); relative "
+          "model paths resolve against base_directory.")
+      .def_property_readonly("name", [](const Scenario& s) { return s.name; })
+      .def_property_readonly("model", [](const Scenario& s) { return std::make_shared<Model>(s.model); }, "the robot")
+      .def_property_readonly("horizon", [](const Scenario& s) { return s.horizon; }, "seconds")
+      .def_property_readonly("control_points", [](const Scenario& s) { return s.control_points; })
+      .def_property_readonly("torque_limit", [](const Scenario& s) { return s.torque_limit; }, "per velocity coordinate")
+      .def_property_readonly("start", [](const Scenario& s) { return s.start; }, "the configuration at t = 0");
+  mod.def("optimize_motion", &optimizeMotionPy, py::arg("scenario"), py::arg("route") = "dgc", py::arg("threads") = 1,
+          py::arg("max_iterations") = -1, py::arg("progress") = nullptr,
+          "Optimize the scenario's motion (L-BFGS in penalty rounds, as cmtm-bench optimize) with 'dgc' or "
+          "'jacobian' gradients; progress(round, iteration, cost, gradient_norm) is called per iteration. Returns a "
+          "dict: x, x0, control_points (K x nv), the samples t, q, dq, ddq, tau (samples x nv), end_effector, "
+          "min_distance, iterations, rounds, initial_cost, final_cost, seconds, gradient_seconds, "
+          "gradient_evaluations, constraints and initial_constraints (feasible, max_abs_torque, min_clearance, "
+          "via_error, ...).");
 }

@@ -78,4 +78,16 @@ if [ "$WITH_PEERS" -eq 1 ]; then
     echo "setup: installing pybind11 and pytest into .venv"
     .venv/bin/pip install --quiet --disable-pip-version-check "pybind11==3.1.0" "pytest>=7,<9"
   fi
+  if ! .venv/bin/python -c "import scikit_build_core" >/dev/null 2>&1; then
+    .venv/bin/pip install --quiet --disable-pip-version-check "scikit-build-core>=0.9,<2"
+  fi
+  # The Python module itself (`import cmtm` in .venv), as `pip install .` would, but without build isolation and
+  # with a kept build directory: a re-run rebuilds only what changed (about 10 s when nothing did).
+  echo "setup: installing the Python module cmtm into .venv (build/pip)"
+  start=$(date +%s)
+  CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" .venv/bin/pip install --quiet --disable-pip-version-check \
+    --no-build-isolation --no-deps -C build-dir=build/pip . >build/pip-install.log 2>&1 ||
+    { mkdir -p build; cat build/pip-install.log >&2; echo "setup: pip install . failed" >&2; exit 1; }
+  .venv/bin/python -c "import cmtm" >/dev/null
+  echo "setup: cmtm $(.venv/bin/python -c 'import cmtm; print(cmtm.__version__)') ready in .venv ($(( $(date +%s) - start )) s)"
 fi

@@ -14,6 +14,7 @@ endfunction()
 cmtm_add_test(test_so3 spatial/test_so3.cpp)
 cmtm_add_test(test_reference_dynamics dynamics/test_reference_dynamics.cpp)
 cmtm_add_test(test_model_io multibody/test_model_io.cpp)
+cmtm_add_test(test_tangent_state multibody/test_tangent_state.cpp)
 
 # End-to-end checks of the command line (exit codes, errors, outputs).
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})

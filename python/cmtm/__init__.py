@@ -6,7 +6,13 @@
     ws = cmtm.Workspace(model)
     ws.compute_derivatives(q, dq, ddq)
     J = ws.torque_jacobian()          # nv x 3 nv: d tau / d[q, dq, ddq]
-"""
-from ._cmtm import Cost, Model, Workspace, generate, random_state
 
-__all__ = ["Cost", "Model", "Workspace", "generate", "random_state"]
+cmtm.pinocchio converts states and torques to and from a Pinocchio model's vectors.
+"""
+from ._cmtm import (Cost, Model, MotionScenario, Workspace, __version__, build_info, from_tangent_state,
+                    from_tangent_torque, generate, optimize_motion, random_state, reference_gradient,
+                    reference_jacobian, to_tangent_state, to_tangent_torque)
+
+__all__ = ["Cost", "Model", "MotionScenario", "Workspace", "__version__", "build_info", "from_tangent_state",
+           "from_tangent_torque", "generate", "optimize_motion", "random_state", "reference_gradient",
+           "reference_jacobian", "to_tangent_state", "to_tangent_torque"]

@@ -1,13 +1,17 @@
 """The Python module against the command line (bitwise), against finite differences computed here, and against
 Pinocchio's Python module; bad input raises ValueError naming the argument."""
+import glob
 import json
 import os
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
 
 import cmtm
+import cmtm.pinocchio
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.environ.get("CMTM_BENCH", os.path.join(ROOT, "build", "cli", "cmtm-bench"))
@@ -99,25 +103,209 @@ def test_dgc_gradient_matches_finite_differences_of_its_cost():
     assert np.abs(g - np.array(fd)).max() <= 1e-6 * max(1.0, np.abs(g).max())
 
 
+def robot_path(relative):
+    """A URDF of example-robot-data in .venv (installed with the peers), or skip."""
+    found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",
+                                   "example-robot-data", "robots", relative))
+    if not found:
+        pytest.skip("example-robot-data not installed")
+    return found[0]
+
+
+def pinocchio_torque_jacobian(pin, pmodel, pdata, q, v, a):
+    pin.computeRNEADerivatives(pmodel, pdata, q, v, a)
+    M = np.triu(pdata.M) + np.triu(pdata.M, 1).T  # Pinocchio fills M's upper triangle
+    return pdata.tau.copy(), np.hstack([pdata.dtau_dq, pdata.dtau_dv, M])
+
+
 def test_torque_jacobian_matches_pinocchio():
     pin = pytest.importorskip("pinocchio")
-
-    path = os.path.join(ROOT, ".venv", "lib", "python3.11", "site-packages", "cmeel.prefix", "share",  # the peers
-                        "example-robot-data", "robots", "ur_description", "urdf", "ur5_robot.urdf")
-    if not os.path.exists(path):
-        pytest.skip("example-robot-data not installed")
+    path = robot_path("ur_description/urdf/ur5_robot.urdf")
     model = cmtm.Model.from_urdf(path)
     pmodel = pin.buildModelFromUrdf(path)
-    pdata = pmodel.createData()
     q, dq, ddq = cmtm.random_state(model, 6)
     # Both order the joints of this serial arm root to tip; check the names to be sure.
     assert [j["name"] for j in model.joints] == list(pmodel.names)[1:]
-    pin.computeRNEADerivatives(pmodel, pdata, q, dq, ddq)
+    _, theirs = pinocchio_torque_jacobian(pin, pmodel, pmodel.createData(), q, dq, ddq)
     ws = cmtm.Workspace(model)
     ws.compute_derivatives(q, dq, ddq)
-    theirs = np.hstack([pdata.dtau_dq, pdata.dtau_dv, pdata.M])
-    theirs[:, 2 * model.nv:] = np.triu(pdata.M) + np.triu(pdata.M, 1).T  # Pinocchio fills M's upper triangle
     assert np.abs(ws.torque_jacobian() - theirs).max() <= 1e-9 * max(1.0, np.abs(theirs).max())
+
+
+# Floating robots of example-robot-data as Pinocchio loads them (free flyer, its own joint order; pr2 has URDF
+# continuous joints, which Pinocchio stores as (cos, sin)), through cmtm.pinocchio's map.
+@pytest.mark.parametrize("relative", ["talos_data/robots/talos_full_v2.urdf", "solo_description/robots/solo12.urdf",
+                                      "pr2_description/urdf/pr2.urdf"])
+def test_floating_robots_match_pinocchio_through_the_map(relative):
+    pin = pytest.importorskip("pinocchio")
+    path = robot_path(relative)
+    model = cmtm.Model.from_urdf(path, floating_base=True)
+    pmodel = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+    pdata = pmodel.createData()
+    pm = cmtm.pinocchio.PinocchioMap(model, pmodel)
+    ws = cmtm.Workspace(model)
+    for seed in (2, 3):
+        q, dq, ddq = cmtm.random_state(model, seed)
+        qp, vp, ap = pm.state_to_pinocchio(q, dq, ddq)
+        tau, theirs = pinocchio_torque_jacobian(pin, pmodel, pdata, qp, vp, ap)
+        ws.compute_derivatives(q, dq, ddq)
+        assert np.abs(pm.torque_to_pinocchio(q, ws.tau()) - tau).max() <= 1e-9 * max(1.0, np.abs(tau).max())
+        J = pm.torque_jacobian_to_pinocchio(ws.torque_jacobian())
+        assert np.abs(J - theirs).max() <= 1e-9 * max(1.0, np.abs(theirs).max())
+        back = pm.state_from_pinocchio(qp, vp, ap)
+        for mine, again in zip((q, dq, ddq), back):
+            assert np.abs(mine - again).max() <= 1e-12
+        assert np.allclose(pm.torque_from_pinocchio(q, tau), ws.tau(), rtol=0, atol=1e-9 * max(1.0, np.abs(tau).max()))
+        assert np.allclose(pm.configuration_to_pinocchio(q), qp, rtol=0, atol=0)
+
+
+def test_rotation_vector_states_convert_to_the_quaternion_conventions():
+    # The same humanoid with rotation-vector joints and with quaternion joints: the quaternion model's torques at the
+    # converted state are the generalized forces f = S^-T tau of ours.
+    coordinates, tangent = cmtm.generate("humanoid"), cmtm.generate("humanoid:tangent")
+    assert coordinates.tangent_nq == tangent.nq
+    q, dq, ddq = cmtm.random_state(coordinates, 8)
+    qt, v, a = cmtm.to_tangent_state(coordinates, q, dq, ddq)
+    wc, wt = cmtm.Workspace(coordinates), cmtm.Workspace(tangent)
+    wc.compute_derivatives(q, dq, ddq)
+    wt.compute_derivatives(qt, v, a)
+    f = cmtm.to_tangent_torque(coordinates, q, wc.tau())
+    assert np.abs(f - wt.tau()).max() <= 1e-10 * max(1.0, np.abs(f).max())
+    assert np.abs(cmtm.from_tangent_torque(coordinates, q, wt.tau()) - wc.tau()).max() <= 1e-9
+    for mine, back in zip((q, dq, ddq), cmtm.from_tangent_state(coordinates, qt, v, a)):
+        assert np.abs(mine - back).max() <= 1e-10
+
+
+def test_pinocchio_map_refuses_another_robot():
+    pin = pytest.importorskip("pinocchio")
+    model = cmtm.Model.from_urdf(robot_path("ur_description/urdf/ur5_robot.urdf"))
+    pmodel = pin.buildModelFromUrdf(robot_path("ur_description/urdf/ur5_robot.urdf"))
+    with pytest.raises(ValueError, match="nv = 6"):
+        cmtm.pinocchio.PinocchioMap(cmtm.generate("serial:3"), pmodel)
+    with pytest.raises(ValueError, match="no joint named 'link1_joint'.*shoulder_pan_joint"):
+        cmtm.pinocchio.PinocchioMap(cmtm.generate("serial:6"), pmodel)
+    pm = cmtm.pinocchio.PinocchioMap(model, pmodel)
+    with pytest.raises(ValueError, match="v: expected 6 entries"):
+        pm.state_from_pinocchio(np.zeros(6), np.zeros(5), np.zeros(6))
+
+
+@pytest.mark.parametrize("spec,method,tolerance", [("humanoid", "fd", 1e-6), ("humanoid", "autodiff", 1e-11),
+                                                  ("serial:7", "suleiman", 1e-11), ("humanoid", "cmtm", 1e-14)])
+def test_reference_jacobians_agree_with_the_workspace(spec, method, tolerance):
+    model = cmtm.generate(spec)  # Suleiman's method has revolute and prismatic joints only
+    q, dq, ddq = cmtm.random_state(model, 9)
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(q, dq, ddq)
+    names = ["torque", "torque-row:" + model.joints[-1]["name"]]
+    if method != "suleiman":  # it computes torques only
+        names += ["link:" + model.frames[-1], "zmp:0.05"]
+    for name in names:
+        value, J = cmtm.reference_jacobian(model, name, q, dq, ddq, method=method)
+        mine_value, mine = ws.quantity(name)
+        assert np.abs(J - mine).max() <= tolerance * max(1.0, np.abs(mine).max()), name
+        assert np.abs(value - mine_value).max() <= 1e-9 * max(1.0, np.abs(mine_value).max()), name
+
+
+def test_gradient_routes_and_references_agree():
+    model = cmtm.generate("humanoid")
+    q, dq, ddq = cmtm.random_state(model, 10)
+    cost = cmtm.Cost.parse(model, "torque*0.01,zmp:0,0.05*10,position:r_hand:0.1,0.2,0.3*2")
+    ws = cmtm.Workspace(model)
+    dgc = ws.dgc_gradient(cost, q, dq, ddq)
+    scale = max(1.0, max(np.abs(g).max() for g in dgc[1:]))
+    for other, tolerance in ((ws.jacobian_route_gradient(cost, q, dq, ddq), 1e-11),
+                             (cmtm.reference_gradient(model, cost, q, dq, ddq, method="autodiff"), 1e-11),
+                             (cmtm.reference_gradient(model, cost, q, dq, ddq, method="fd"), 1e-6)):
+        assert abs(other[0] - dgc[0]) <= 1e-12 * max(1.0, abs(dgc[0]))
+        for a, b in zip(dgc[1:], other[1:]):
+            assert np.abs(a - b).max() <= tolerance * scale
+    with pytest.raises(ValueError, match="expected fd or autodiff"):
+        cmtm.reference_gradient(model, cost, q, dq, ddq, method="cmtm")
+    with pytest.raises(ValueError, match="fd, autodiff|valid|expected"):
+        cmtm.reference_jacobian(model, "torque", q, dq, ddq, method="symbolic")
+    with pytest.raises(ValueError, match="step"):
+        cmtm.reference_jacobian(model, "torque", q, dq, ddq, step=-1.0)
+
+
+def test_link_pose_and_velocity_are_the_values_of_the_link_quantities():
+    model = cmtm.generate("humanoid")
+    q, dq, ddq = cmtm.random_state(model, 11)
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(q, dq, ddq)
+    for frame in ("l_sole", "pelvis", "r_hand"):
+        R, p = ws.link_pose(frame)
+        v, a = ws.link_velocity(frame)
+        value = ws.quantity("link:" + frame)[0]  # [p, R row-major, v, a], body-frame motion
+        assert np.allclose(np.concatenate([p, R.ravel(), v, a]), value, rtol=0, atol=1e-14)
+        assert np.allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert "l_sole" in model.frames
+
+
+def test_motion_optimization_equals_the_command_line(tmp_path):
+    scenario_path = os.path.join(ROOT, "fixtures", "scenarios", "small-arm.json")
+    out = tmp_path / "cli"
+    run = subprocess.run([BIN, "optimize", "--scenario", scenario_path, "--max-iterations", "20", "--quiet", "--out",
+                          str(out)], capture_output=True, text=True)
+    assert run.returncode in (0, 1), run.stderr  # 1: the constraints are not met yet after 20 iterations
+    cli = np.loadtxt(out / "control_points.csv", delimiter=",", skiprows=1)[:, 1:]
+    scenario = cmtm.MotionScenario.load(scenario_path)
+    seen = []
+    result = cmtm.optimize_motion(scenario, max_iterations=20, progress=lambda *row: seen.append(row))
+    assert np.array_equal(result["control_points"], cli)
+    assert 0 < result["iterations"] <= 20 and seen and max(row[1] for row in seen) <= 20
+    n = len(result["t"])
+    assert result["q"].shape == (n, scenario.model.nv) and result["tau"].shape == (n, scenario.model.nv)
+    run = json.loads((out / "summary.json").read_text())["run"]
+    for key in ("iterations", "initial_cost", "final_cost", "gradient_evaluations"):
+        assert result[key] == run[key], key
+    assert result["constraints"]["feasible"] == run["feasible"]
+    assert result["constraints"]["min_clearance"] == run["min_clearance"]
+    # A variation scripted in Python: the same scenario with a shorter horizon, from its JSON.
+    text = json.loads(open(scenario_path).read())
+    text["horizon"] = 0.8 * text["horizon"]
+    shorter = cmtm.MotionScenario.from_json(json.dumps(text), os.path.dirname(scenario_path))
+    assert abs(shorter.horizon - 0.8 * scenario.horizon) < 1e-15
+    assert cmtm.optimize_motion(shorter, route="jacobian", max_iterations=3)["iterations"] <= 3
+    with pytest.raises(ValueError, match="route: expected dgc or jacobian"):
+        cmtm.optimize_motion(scenario, route="newton")
+    with pytest.raises(ValueError, match="horizon"):
+        cmtm.MotionScenario.from_json(json.dumps(dict(text, horizon=-1.0)), os.path.dirname(scenario_path))
+
+
+def test_long_calls_release_the_gil():
+    # A counting thread keeps counting while the main thread is inside a long library call that released the GIL;
+    # with the GIL held it stalls for the whole call (the interpreter cannot switch threads inside C++). The control:
+    # building a model (cmtm.generate) holds the GIL, and the count must stall there, or the test could not fail.
+    big, mid, small = cmtm.generate("serial:1800"), cmtm.generate("serial:400"), cmtm.generate("serial:250")
+    ws = cmtm.Workspace(big)
+    ws.compute_derivatives(*cmtm.random_state(big, 1))
+    count, stop = [0], threading.Event()
+
+    def counter():
+        while not stop.is_set():
+            count[0] += 1
+
+    def share_while(call):
+        """The counter's progress during the call, as a fraction of its progress in the same time while idle."""
+        before, start = count[0], time.perf_counter()
+        call()
+        seconds, counted = time.perf_counter() - start, count[0] - before
+        before = count[0]
+        time.sleep(seconds)
+        return counted / max(1, count[0] - before)
+
+    thread = threading.Thread(target=counter)
+    thread.start()
+    try:
+        time.sleep(0.05)
+        assert share_while(lambda: cmtm.generate("serial:100000")) < 0.2  # the control: the GIL is held
+        assert share_while(lambda: ws.torque_jacobian()) > 0.3
+        assert share_while(lambda: cmtm.reference_jacobian(mid, "torque", *cmtm.random_state(mid, 2), method="fd")) > 0.3
+        cost = cmtm.Cost.parse(small, "torque")
+        assert share_while(lambda: cmtm.reference_gradient(small, cost, *cmtm.random_state(small, 2), method="autodiff")) > 0.3
+    finally:
+        stop.set()
+        thread.join()
 
 
 def test_bad_input_raises_value_error_naming_the_argument():

@@ -15,6 +15,7 @@
 #include "cmtm/multibody/joint_model.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/multibody/state.hpp"
+#include "cmtm/multibody/tangent_state.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
