@@ -8,7 +8,7 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_cmtm cmtm_module.cpp)
 target_link_libraries(_cmtm PRIVATE cmtm)
 set_target_properties(_cmtm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cmtm)
-set(CMTM_PYTHON_FILES cmtm/__init__.py cmtm/__init__.pyi cmtm/pinocchio.py)
+set(CMTM_PYTHON_FILES cmtm/__init__.py cmtm/__init__.pyi cmtm/pinocchio.py cmtm/py.typed)
 foreach(f ${CMTM_PYTHON_FILES})  # copied at configure time; an edit re-runs the configuration
   configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/${f} COPYONLY)
 endforeach()
@@ -22,4 +22,8 @@ if(CMTM_BUILD_TESTS AND NOT SKBUILD)
   add_test(NAME python.pytest COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python.pytest PROPERTIES LABELS python
                        ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};CMTM_BENCH=$<TARGET_FILE:cmtm-bench>")
+  # The package scripts/setup.sh installed into the interpreter's environment (pip install .), from outside the tree.
+  add_test(NAME python.installed COMMAND ${Python_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_installed.py
+           $<TARGET_FILE:cmtm-bench>)
+  set_tests_properties(python.installed PROPERTIES LABELS python WORKING_DIRECTORY /)
 endif()

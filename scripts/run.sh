@@ -37,5 +37,7 @@ build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --quie
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/talos-pe.json \
   --control-points "$OUT/identification-talos/control_points.csv" --out "$OUT/simulation/talos" || true
 .venv/bin/python scripts/plot_simulation.py "$OUT/simulation/talos"
+# The Python module's call overhead (the package setup.sh installed into .venv) against the same C++ work, on Talos.
+.venv/bin/python bench/python_overhead.py --out "$OUT/python" || status=$?
 echo "open $OUT/report.md"
 exit $status

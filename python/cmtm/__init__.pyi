@@ -1,46 +1,148 @@
-"""Type stubs of cmtm (the pybind11 module cmtm._cmtm). Arrays are float64 numpy arrays; q has model.nq entries,
-dq and ddq model.nv; Jacobian columns are [d/dq | d/ddq | d/dddq] (3 nv), d/dq w.r.t. the tangent variation for
-quaternion (":tangent") joints."""
-from typing import Any, Dict, List, Tuple
+"""Type stubs of cmtm (the pybind11 module cmtm._cmtm).
+
+Conventions: arrays are float64 numpy arrays; q has model.nq entries, dq and ddq model.nv, in the model's joint
+order (model.joints gives each joint's slices). Rotation-vector ("coordinate") spherical and free joints have q = phi
+(free: [p; phi]) and dq = d(phi)/dt (free: [dp/dt in the parent frame; d(phi)/dt]); quaternion (":tangent") joints
+have q = [qx, qy, qz, qw] (free: [p; quaternion]) and the child-frame velocity (linear first). Jacobians have 3 nv
+columns [d/dq | d/ddq | d/dddq], d/dq w.r.t. the tangent variation q exp(delta) for quaternion joints. 6-vectors are
+linear first; body-frame quantities are in the link's frame. cmtm.pinocchio converts to Pinocchio's vectors.
+Errors (bad sizes, NaN, unknown names, bad files) raise ValueError with a message naming the argument or field.
+"""
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
 
 Array = npt.NDArray[np.float64]
+Gradient = Tuple[float, Array, Array, Array]  # (value, d/dq, d/ddq, d/dddq)
+
+__version__: str
+
+def build_info() -> Dict[str, str]:
+    """version, git_revision, compiler (with flags) and build_type of the library."""
 
 class Model:
+    """An immutable robot model."""
     @staticmethod
-    def from_urdf(path: str, floating_base: bool = False) -> "Model": ...
+    def from_urdf(path: str, floating_base: bool = False) -> "Model":
+        """A URDF file; fixed joints merged (their links kept as frames); floating_base adds the free joint
+        'root_joint' (quaternion, body-frame velocity: Pinocchio's free flyer)."""
     @staticmethod
-    def from_json(path: str, floating_base: bool = False) -> "Model": ...
+    def from_json(path: str, floating_base: bool = False) -> "Model":
+        """A cmtm-model JSON file (docs/model-format.md)."""
     @property
     def name(self) -> str: ...
     @property
-    def nq(self) -> int: ...
+    def nq(self) -> int:
+        """size of q"""
     @property
-    def nv(self) -> int: ...
+    def nv(self) -> int:
+        """size of dq and ddq"""
     @property
-    def joints(self) -> List[Dict[str, Any]]: ...
-    def to_json(self) -> str: ...
+    def tangent_nq(self) -> int:
+        """size of q in the tangent conventions (4 per spherical joint, 7 per free joint)"""
+    @property
+    def joints(self) -> List[Dict[str, Any]]:
+        """moving joints in order: name, link, type, parameterization, q_index, nq, v_index, nv, tangent_q_index,
+        tangent_nq"""
+    @property
+    def frames(self) -> List[str]:
+        """link names, then extra frames: what link_jacobian and link_pose accept"""
+    def to_json(self) -> str:
+        """the model as cmtm-model JSON text"""
 
-def generate(spec: str, seed: int = 1, floating_base: bool = False) -> Model: ...
-def random_state(model: Model, seed: int) -> Tuple[Array, Array, Array]: ...
+def generate(spec: str, seed: int = 1, floating_base: bool = False) -> Model:
+    """serial:N, spherical:N, humanoid, tree:N (append :tangent for quaternion joints), or a URDF/JSON path."""
+
+def random_state(model: Model, seed: int) -> Tuple[Array, Array, Array]:
+    """(q, dq, ddq), reproducible; the numbers of cmtm-bench --seed."""
+
+def to_tangent_state(model: Model, q: Array, dq: Array, ddq: Array) -> Tuple[Array, Array, Array]:
+    """(q_t, v, a): quaternions, v = S dq, a = S ddq + Sdot dq (child-frame joint motions), our joint order."""
+
+def from_tangent_state(model: Model, q: Array, v: Array, a: Array) -> Tuple[Array, Array, Array]:
+    """the inverse of to_tangent_state (rotation vectors with |phi| <= pi)"""
+
+def to_tangent_torque(model: Model, q: Array, tau: Array) -> Array:
+    """f = S(q)^-T tau: our torques as the tangent conventions' generalized forces"""
+
+def from_tangent_torque(model: Model, q: Array, f: Array) -> Array:
+    """tau = S(q)^T f"""
 
 class Cost:
+    """A scalar cost of torques, link motions, forces and the ZMP (docs/theory.md §6)."""
     @staticmethod
-    def parse(model: Model, text: str) -> "Cost": ...
+    def parse(model: Model, text: str) -> "Cost":
+        """e.g. 'torque*0.01,zmp:0,0.05*10,position:r_hand:0.1,0.2,0.3*2'"""
+
+def reference_jacobian(model: Model, quantity: str, q: Array, dq: Array, ddq: Array, method: str = "fd",
+                       step: float = 1e-6) -> Tuple[Array, Array]:
+    """(value, Jacobian) of an eval quantity by 'fd' (central differences), 'autodiff' (ceres::Jet), 'suleiman'
+    (torques of revolute/prismatic models) or 'cmtm'."""
+
+def reference_gradient(model: Model, cost: Cost, q: Array, dq: Array, ddq: Array, method: str = "fd",
+                       step: float = 1e-6) -> Gradient:
+    """the cost's gradient by 'fd' or 'autodiff'"""
 
 class Workspace:
+    """CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters (each a new array)."""
     def __init__(self, model: Model) -> None: ...
-    def compute_derivatives(self, q: Array, dq: Array, ddq: Array) -> None: ...
-    def tau(self) -> Array: ...
-    def torque_jacobian(self) -> Array: ...
-    def torque_row(self, joint: str) -> Array: ...
-    def quantity(self, name: str) -> Tuple[Array, Array]: ...
-    def link_jacobian(self, frame: str) -> Array: ...
-    def link_world_jacobian(self, frame: str) -> Array: ...
-    def inertial_force_jacobian(self, link: str) -> Array: ...
-    def joint_force_jacobian(self, joint: str) -> Array: ...
-    def wrench_jacobian(self) -> Array: ...
-    def zmp_jacobian(self, h: float = 0.0) -> Array: ...
-    def dgc_gradient(self, cost: Cost, q: Array, dq: Array, ddq: Array) -> Tuple[float, Array, Array, Array]: ...
+    @property
+    def model(self) -> str: ...
+    def compute_derivatives(self, q: Array, dq: Array, ddq: Array) -> None:
+        """the CMTM pass, O(N); releases the GIL"""
+    def tau(self) -> Array:
+        """joint torques (nv)"""
+    def torque_jacobian(self) -> Array:
+        """nv x 3 nv, O(N^2)"""
+    def torque_row(self, joint: str) -> Array:
+        """n_j x 3 nv"""
+    def quantity(self, name: str) -> Tuple[Array, Array]:
+        """(value, Jacobian) of torque, torque-row:J, joint-force:J, inertial-force:L, link:F, link-world:F, wrench,
+        zmp[:h]; a link value is [p, R row-major, v, a]"""
+    def link_jacobian(self, frame: str) -> Array:
+        """18 x 3 nv: body-frame pose variation, velocity, acceleration"""
+    def link_world_jacobian(self, frame: str) -> Array:
+        """18 x 3 nv, world-frame components"""
+    def inertial_force_jacobian(self, link: str) -> Array:
+        """6 x 3 nv, body frame, gravity included"""
+    def joint_force_jacobian(self, joint: str) -> Array:
+        """6 x 3 nv, child frame"""
+    def wrench_jacobian(self) -> Array:
+        """6 x 3 nv: external wrench, world frame, moment about the origin"""
+    def zmp_jacobian(self, h: float = 0.0) -> Array:
+        """2 x 3 nv: ZMP on the floor z = h"""
+    def link_pose(self, frame: str) -> Tuple[Array, Array]:
+        """(R 3x3, p 3): world pose"""
+    def link_velocity(self, frame: str) -> Tuple[Array, Array]:
+        """(v, a): body-frame velocity and acceleration, linear first"""
+    def dgc_gradient(self, cost: Cost, q: Array, dq: Array, ddq: Array) -> Gradient:
+        """DGC, O(N), no Jacobian formed"""
+    def jacobian_route_gradient(self, cost: Cost, q: Array, dq: Array, ddq: Array) -> Gradient:
+        """the same gradient through CMTM Jacobians times the cost's partials"""
+    def _time_cpp(self, what: str, repetitions: int) -> float: ...
+
+class MotionScenario:
+    """A §6.3 motion-optimization scenario (docs/scenario-format.md)."""
+    @staticmethod
+    def load(path: str) -> "MotionScenario": ...
+    @staticmethod
+    def from_json(text: str, base_directory: str = ".") -> "MotionScenario": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def model(self) -> Model: ...
+    @property
+    def horizon(self) -> float: ...
+    @property
+    def control_points(self) -> int: ...
+    @property
+    def torque_limit(self) -> Array: ...
+    @property
+    def start(self) -> Array: ...
+
+def optimize_motion(scenario: MotionScenario, route: str = "dgc", threads: int = 1, max_iterations: int = -1,
+                    progress: Optional[Callable[[int, int, float, float], None]] = None) -> Dict[str, Any]:
+    """L-BFGS in penalty rounds (as cmtm-bench optimize); returns x, x0, control_points, t, q, dq, ddq, tau,
+    end_effector, min_distance, iterations, rounds, initial_cost, final_cost, seconds, gradient_seconds,
+    gradient_evaluations, constraints, initial_constraints."""

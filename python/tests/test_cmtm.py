@@ -339,3 +339,17 @@ def test_example_runs(tmp_path):
     assert run.returncode == 0, run.stderr
     assert "cost" in run.stdout
     assert (tmp_path / "python_scaling.png").stat().st_size > 0
+
+
+def test_motion_example_runs(tmp_path):
+    pytest.importorskip("matplotlib")
+    example = os.path.join(ROOT, "examples", "python", "motion_variations.py")
+    scenario = os.path.join(ROOT, "fixtures", "scenarios", "small-arm.json")
+    run = subprocess.run([os.sys.executable, example, scenario, str(tmp_path), "--max-iterations", "30"],
+                         capture_output=True, text=True, env=dict(os.environ))
+    assert run.returncode == 0, run.stderr
+    assert len([line for line in run.stdout.splitlines() if line.strip().startswith(("0.", "1."))]) == 3
+    assert (tmp_path / "motion_variations.png").stat().st_size > 0
+    bad = subprocess.run([os.sys.executable, example, str(tmp_path / "missing.json"), str(tmp_path)],
+                         capture_output=True, text=True, env=dict(os.environ))
+    assert bad.returncode == 2 and "missing.json" in bad.stderr

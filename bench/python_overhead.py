@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Call overhead of the Python module: ws.torque_jacobian() and ws.tau() from Python against the same C++ work timed
+inside the library (Workspace._time_cpp: the output allocated and filled, no Python in the loop), side by side in
+interleaved rounds on one robot. Writes OUT/overhead.json (with machine, compiler, flags and git revision) and prints
+a table. Default robot: Talos of example-robot-data with a floating base (as in cmtm-bench robots)."""
+import argparse
+import glob
+import json
+import os
+import platform
+import statistics
+import sys
+import timeit
+
+import numpy as np
+
+import cmtm
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def default_robot():
+    found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",
+                                   "example-robot-data", "robots", "talos_data", "robots", "talos_full_v2.urdf"))
+    return found[0] if found else None
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        return platform.processor()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robot", help="URDF path (default: Talos from example-robot-data in .venv)")
+    parser.add_argument("--fixed-base", action="store_true", help="no floating base")
+    parser.add_argument("--rounds", type=int, default=15, help="interleaved rounds (default 15); the median is reported")
+    parser.add_argument("--min-time", type=float, default=0.05, help="seconds per measurement (default 0.05)")
+    parser.add_argument("--out", help="directory for overhead.json (default: print only)")
+    args = parser.parse_args()
+    if args.rounds < 1 or not args.min_time > 0:
+        parser.error("--rounds must be >= 1 and --min-time > 0")
+    robot = args.robot or default_robot()
+    if robot is None:
+        print("python_overhead: no --robot given and example-robot-data is not in .venv (scripts/setup.sh --peers)",
+              file=sys.stderr)
+        return 2
+    try:
+        model = cmtm.Model.from_urdf(robot, floating_base=not args.fixed_base)
+    except ValueError as e:
+        print(f"python_overhead: {e}", file=sys.stderr)
+        return 2
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(*cmtm.random_state(model, 1))
+    calls = {"torque_jacobian": ws.torque_jacobian, "tau": ws.tau}
+    rows = {}
+    for name, call in calls.items():
+        number = max(1, int(args.min_time / max(1e-7, timeit.timeit(call, number=20) / 20)))
+        py, cpp = [], []
+        for _ in range(args.rounds):  # interleaved, so that a noisy moment hits both sides
+            py.append(timeit.timeit(call, number=number) / number)
+            cpp.append(ws._time_cpp(name, number))
+        overhead = [p - c for p, c in zip(py, cpp)]
+        rows[name] = {"calls_per_measurement": number, "python_us": 1e6 * statistics.median(py),
+                      "cpp_us": 1e6 * statistics.median(cpp), "overhead_us": 1e6 * statistics.median(overhead),
+                      "overhead_us_min": 1e6 * min(overhead), "overhead_us_max": 1e6 * max(overhead)}
+    shape = ws.torque_jacobian().shape
+    report = {
+        "robot": os.path.basename(robot), "floating_base": not args.fixed_base, "nv": model.nv,
+        "torque_jacobian_shape": list(shape), "rounds": args.rounds, "calls": rows,
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
+        "python": sys.version.split()[0], "numpy": np.__version__, "build": cmtm.build_info(),
+    }
+    print(f"{os.path.basename(robot)} (nv = {model.nv}), median of {args.rounds} interleaved rounds:")
+    print(f"{'call':>16} {'Python [us]':>12} {'C++ [us]':>10} {'overhead [us]':>14}")
+    for name, r in rows.items():
+        print(f"{name:>16} {r['python_us']:12.2f} {r['cpp_us']:10.2f} {r['overhead_us']:14.2f}")
+    if args.out:
+        os.makedirs(args.out, exist_ok=True)
+        path = os.path.join(args.out, "overhead.json")
+        with open(path + ".tmp", "w") as f:
+            json.dump(report, f, indent=1)
+        os.replace(path + ".tmp", path)
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
