@@ -25,11 +25,17 @@ void checkSize(const VectorXd& x, Eigen::Index n, const char* name) {
   if (!x.allFinite()) throw Error(std::string(name) + ": has a NaN or an infinite entry");
 }
 
-// J_r(phi) of a coordinate joint at q (the joint's rotation vector), and R = exp(phi).
-void rotationVectorMaps(const Link& L, const VectorXd& q, Matrix3d& R, Matrix3d& Jr) {
-  const Vector3d phi = q.segment<3>(L.q_index + (L.type == JointType::Free ? 3 : 0));
-  R = expSO3<double>(phi);
-  Jr = rightJacobian<double>(phi);
+// Calls visit(link, R = exp(phi), J_r(phi), r) for every rotation-vector joint at configuration q, r being the offset
+// of the rotation in the joint's q and dq (3 for a free joint, whose first three are the position).
+template <class Visit>
+void forEachRotationVectorJoint(const Model& model, const VectorXd& q, Visit&& visit) {
+  checkSize(q, model.nq(), "q");
+  for (const Link& L : model.links()) {
+    if (!coordinateRotation(L)) continue;
+    const int r = L.type == JointType::Free ? 3 : 0;
+    const Vector3d phi = q.segment<3>(L.q_index + r);
+    visit(L, Matrix3d(expSO3<double>(phi)), Matrix3d(rightJacobian<double>(phi)), r);
+  }
 }
 
 }  // namespace
@@ -124,32 +130,22 @@ State fromTangentState(const Model& model, const TangentState& t) {
 }
 
 VectorXd toTangentTorque(const Model& model, const VectorXd& q, const VectorXd& tau) {
-  checkSize(q, model.nq(), "q");
   checkSize(tau, model.nv(), "tau");
   VectorXd f = tau;
-  for (const Link& L : model.links()) {
-    if (!coordinateRotation(L)) continue;
-    Matrix3d R, Jr;
-    rotationVectorMaps(L, q, R, Jr);
-    const int r = L.type == JointType::Free ? 3 : 0;
+  forEachRotationVectorJoint(model, q, [&](const Link& L, const Matrix3d& R, const Matrix3d& Jr, int r) {
     f.segment<3>(L.v_index + r) = Jr.transpose().fullPivLu().solve(Vector3d(tau.segment<3>(L.v_index + r)));  // tau = J_r^T n
     if (r) f.segment<3>(L.v_index) = R.transpose() * tau.segment<3>(L.v_index);                               // tau = R F
-  }
+  });
   return f;
 }
 
 VectorXd fromTangentTorque(const Model& model, const VectorXd& q, const VectorXd& f) {
-  checkSize(q, model.nq(), "q");
   checkSize(f, model.nv(), "f");
   VectorXd tau = f;
-  for (const Link& L : model.links()) {
-    if (!coordinateRotation(L)) continue;
-    Matrix3d R, Jr;
-    rotationVectorMaps(L, q, R, Jr);
-    const int r = L.type == JointType::Free ? 3 : 0;
+  forEachRotationVectorJoint(model, q, [&](const Link& L, const Matrix3d& R, const Matrix3d& Jr, int r) {
     tau.segment<3>(L.v_index + r) = Jr.transpose() * f.segment<3>(L.v_index + r);
     if (r) tau.segment<3>(L.v_index) = R * f.segment<3>(L.v_index);
-  }
+  });
   return tau;
 }
 
