@@ -20,21 +20,34 @@ using namespace cmtm;
 
 namespace {
 
-using VectorRef = Eigen::Ref<const VectorXd>;
-
-// A vector argument of the expected size, finite, or ValueError naming it.
-void checkVector(const VectorRef& v, Eigen::Index size, const char* name) {
-  if (v.size() != size)
-    throw py::value_error(std::string(name) + ": expected " + std::to_string(size) + " entries, got " + std::to_string(v.size()));
-  if (!v.allFinite()) throw py::value_error(std::string(name) + ": has a NaN or an infinite entry");
+// A vector argument: a 1-D array (or sequence) of real numbers, converted to float64 (exact for integers and float32),
+// with `size` entries unless size < 0 (then the library checks it), finite; else ValueError naming it. Complex,
+// boolean, string and object arrays are refused rather than cast (a cast would drop the imaginary part silently).
+VectorXd vectorArg(const py::object& obj, const char* name, Eigen::Index size = -1) {
+  const std::string n(name);
+  py::array a = py::array::ensure(obj);
+  if (!a) {
+    PyErr_Clear();
+    throw py::value_error(n + ": expected a 1-D array of numbers");
+  }
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::value_error(n + ": expected real numbers, got an array of dtype " + py::str(a.dtype()).cast<std::string>());
+  if (a.ndim() != 1) {
+    std::string shape;
+    for (py::ssize_t k = 0; k < a.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(a.shape(k));
+    throw py::value_error(n + ": expected a 1-D array, got shape (" + shape + (a.ndim() == 1 ? ",)" : ")"));
+  }
+  const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (size >= 0 && d.size() != size)
+    throw py::value_error(n + ": expected " + std::to_string(size) + " entries, got " + std::to_string(d.size()));
+  VectorXd v = Eigen::Map<const VectorXd>(d.data(), d.size());
+  if (!v.allFinite()) throw py::value_error(n + ": has a NaN or an infinite entry");
+  return v;
 }
 
-State makeState(const Model& m, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
-  checkVector(q, m.nq(), "q");
-  checkVector(dq, m.nv(), "dq");
-  checkVector(ddq, m.nv(), "ddq");
-  State s;
-  s.q = q, s.dq = dq, s.ddq = ddq;
+State makeState(const Model& m, const py::object& q, const py::object& dq, const py::object& ddq) {
+  State s{vectorArg(q, "q", m.nq()), vectorArg(dq, "dq", m.nv()), vectorArg(ddq, "ddq", m.nv())};
   validateState(m, s);  // quaternion norms
   return s;
 }
@@ -61,7 +74,7 @@ class Workspace {
   explicit Workspace(ModelPtr model) : model_(std::move(model)), data_(*model_), cmtm_(*model_), dgc_(*model_) {}
   const Model& model() const { return *model_; }
 
-  void computeDerivatives(const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
+  void computeDerivatives(const py::object& q, const py::object& dq, const py::object& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
     py::gil_scoped_release release;
     computeCmtmDerivatives(*model_, s, data_);
@@ -104,7 +117,7 @@ class Workspace {
     return data_.oXi[static_cast<size_t>(f.link)] * offset;
   }
 
-  py::tuple dgcGradient(const Cost& cost, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
+  py::tuple dgcGradient(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
     double value = 0.0;
     {
@@ -113,7 +126,7 @@ class Workspace {
     }
     return gradientTuple(value, dgc_.gradient, model_->nv());
   }
-  py::tuple jacobianRouteGradient(const Cost& cost, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
+  py::tuple jacobianRouteGradient(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
     if (!route_) route_ = std::make_unique<JacobianRouteData>(*model_);
     double value = 0.0;
@@ -282,7 +295,7 @@ PYBIND11_MODULE(_cmtm, mod) {
   // Tangent (Pinocchio) conventions: the model's joint order (cmtm.pinocchio maps to Pinocchio's order by name).
   mod.def(
       "to_tangent_state",
-      [](const Model& m, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq) {
+      [](const Model& m, const py::object& q, const py::object& dq, const py::object& ddq) {
         const TangentState t = toTangentState(m, makeState(m, q, dq, ddq));
         return py::make_tuple(t.q, t.v, t.a);
       },
@@ -291,17 +304,21 @@ PYBIND11_MODULE(_cmtm, mod) {
       "the child-frame joint motions, linear first): Pinocchio's, in our joint order.");
   mod.def(
       "from_tangent_state",
-      [](const Model& m, const VectorRef& q, const VectorRef& v, const VectorRef& a) {
-        const State s = fromTangentState(m, TangentState{q, v, a});
+      [](const Model& m, const py::object& q, const py::object& v, const py::object& a) {
+        const State s = fromTangentState(m, TangentState{vectorArg(q, "q"), vectorArg(v, "v"), vectorArg(a, "a")});
         return py::make_tuple(s.q, s.dq, s.ddq);
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"),
       "The inverse of to_tangent_state (rotation vectors with |phi| <= pi).");
   mod.def(
-      "to_tangent_torque", [](const Model& m, const VectorRef& q, const VectorRef& tau) { return toTangentTorque(m, q, tau); },
+      "to_tangent_torque", [](const Model& m, const py::object& q, const py::object& tau) {
+        return toTangentTorque(m, vectorArg(q, "q"), vectorArg(tau, "tau"));
+      },
       py::arg("model"), py::arg("q"), py::arg("tau"), "Our joint torques as the tangent conventions' forces f = S^-T tau.");
   mod.def(
-      "from_tangent_torque", [](const Model& m, const VectorRef& q, const VectorRef& f) { return fromTangentTorque(m, q, f); },
+      "from_tangent_torque", [](const Model& m, const py::object& q, const py::object& f) {
+        return fromTangentTorque(m, vectorArg(q, "q"), vectorArg(f, "f"));
+      },
       py::arg("model"), py::arg("q"), py::arg("f"), "tau = S^T f: the inverse of to_tangent_torque.");
 
   py::class_<Cost>(mod, "Cost", "A scalar cost of torques, link motions, forces and the ZMP (docs/theory.md §6).")
@@ -310,7 +327,7 @@ PYBIND11_MODULE(_cmtm, mod) {
 
   mod.def(
       "reference_jacobian",
-      [](const Model& m, const std::string& name, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq,
+      [](const Model& m, const std::string& name, const py::object& q, const py::object& dq, const py::object& ddq,
          const std::string& method, double step) {
         const State s = makeState(m, q, dq, ddq);
         const Quantity quantity = parseQuantity(m, name);
@@ -329,7 +346,7 @@ PYBIND11_MODULE(_cmtm, mod) {
       "dynamics, step `step`), 'autodiff' (ceres::Jet), 'suleiman' (differentiated Newton-Euler) or 'cmtm'.");
   mod.def(
       "reference_gradient",
-      [](const Model& m, const Cost& cost, const VectorRef& q, const VectorRef& dq, const VectorRef& ddq,
+      [](const Model& m, const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq,
          const std::string& method, double step) {
         const State s = makeState(m, q, dq, ddq);
         if (method != "fd" && method != "autodiff") throw py::value_error("method: expected fd or autodiff, got '" + method + "'");

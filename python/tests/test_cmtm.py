@@ -316,6 +316,20 @@ def test_bad_input_raises_value_error_naming_the_argument():
         ws.compute_derivatives(q[:2], dq, ddq)
     with pytest.raises(ValueError, match="ddq: has a NaN"):
         ws.compute_derivatives(q, dq, np.array([0.0, np.nan, 0.0]))
+    with pytest.raises(ValueError, match="dq: expected real numbers, got an array of dtype complex128"):
+        ws.compute_derivatives(q, dq + 1j, ddq)  # never cast silently to its real part
+    with pytest.raises(ValueError, match="q: expected a 1-D array, got shape \\(1, 3\\)"):
+        ws.compute_derivatives(q[None, :], dq, ddq)
+    for not_numbers in (None, "abc", ["a", "b", "c"], np.array([True, False, True])):
+        with pytest.raises(ValueError, match="q: expected real numbers"):
+            ws.compute_derivatives(not_numbers, dq, ddq)
+    ws.compute_derivatives([float(x) for x in q], dq.astype(np.float32).astype(np.float64), ddq[::1])  # sequences work
+    ws.compute_derivatives(np.arange(9.0)[::3], dq, ddq)  # strided views are read correctly
+    strided = cmtm.Workspace(model)
+    strided.compute_derivatives(np.array([0.0, 3.0, 6.0]), dq, ddq)
+    assert np.array_equal(strided.tau(), ws.tau())
+    with pytest.raises(ValueError, match="tau: expected 3 entries"):
+        cmtm.to_tangent_torque(model, q, np.zeros(4))
     with pytest.raises(ValueError, match="compute_derivatives"):
         cmtm.Workspace(model).torque_jacobian()
     ws.compute_derivatives(q, dq, ddq)
