@@ -85,9 +85,10 @@ if [ "$WITH_PEERS" -eq 1 ]; then
   # with a kept build directory: a re-run rebuilds only what changed (about 10 s when nothing did).
   echo "setup: installing the Python module cmtm into .venv (build/pip)"
   start=$(date +%s)
+  mkdir -p build
   CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" .venv/bin/pip install --quiet --disable-pip-version-check \
     --no-build-isolation --no-deps -C build-dir=build/pip . >build/pip-install.log 2>&1 ||
-    { mkdir -p build; cat build/pip-install.log >&2; echo "setup: pip install . failed" >&2; exit 1; }
+    { cat build/pip-install.log >&2; echo "setup: pip install . failed" >&2; exit 1; }
   .venv/bin/python -c "import cmtm" >/dev/null
   echo "setup: cmtm $(.venv/bin/python -c 'import cmtm; print(cmtm.__version__)') ready in .venv ($(( $(date +%s) - start )) s)"
 fi
