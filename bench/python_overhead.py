@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Call overhead of the Python module: ws.torque_jacobian() and ws.tau() from Python against the same C++ work timed
+"""Call overhead of the Python module: ws.compute_derivatives(q, dq, ddq), ws.torque_jacobian() and ws.tau() from Python against the same C++ work timed
 inside the library (Workspace._time_cpp: the output allocated and filled, no Python in the loop), side by side in
 interleaved rounds on one robot. Writes OUT/overhead.json (with machine, compiler, flags and git revision) and prints
 a table. Default robot: Talos of example-robot-data with a floating base (as in cmtm-bench robots)."""
@@ -54,8 +54,10 @@ def main():
         print(f"python_overhead: {e}", file=sys.stderr)
         return 2
     ws = cmtm.Workspace(model)
-    ws.compute_derivatives(*cmtm.random_state(model, 1))
-    calls = {"torque_jacobian": ws.torque_jacobian, "tau": ws.tau}
+    state = cmtm.random_state(model, 1)
+    ws.compute_derivatives(*state)
+    calls = {"compute_derivatives": lambda: ws.compute_derivatives(*state), "torque_jacobian": ws.torque_jacobian,
+             "tau": ws.tau}
     rows = {}
     for name, call in calls.items():
         number = max(1, int(args.min_time / max(1e-7, timeit.timeit(call, number=20) / 20)))
@@ -75,9 +77,9 @@ def main():
         "python": sys.version.split()[0], "numpy": np.__version__, "build": cmtm.build_info(),
     }
     print(f"{os.path.basename(robot)} (nv = {model.nv}), median of {args.rounds} interleaved rounds:")
-    print(f"{'call':>16} {'Python [us]':>12} {'C++ [us]':>10} {'overhead [us]':>14}")
+    print(f"{'call':>20} {'Python [us]':>12} {'C++ [us]':>10} {'overhead [us]':>14}")
     for name, r in rows.items():
-        print(f"{name:>16} {r['python_us']:12.2f} {r['cpp_us']:10.2f} {r['overhead_us']:14.2f}")
+        print(f"{name:>20} {r['python_us']:12.2f} {r['cpp_us']:10.2f} {r['overhead_us']:14.2f}")
     if args.out:
         os.makedirs(args.out, exist_ok=True)
         path = os.path.join(args.out, "overhead.json")

@@ -78,6 +78,7 @@ class Workspace {
     const State s = makeState(*model_, q, dq, ddq);
     py::gil_scoped_release release;
     computeCmtmDerivatives(*model_, s, data_);
+    state_ = s;
     computed_ = true;
   }
   VectorXd tau() const {
@@ -142,11 +143,21 @@ class Workspace {
   double timeCpp(const std::string& what, int repetitions) const {
     require();
     if (repetitions < 1) throw py::value_error("repetitions: must be >= 1");
-    if (what != "torque_jacobian" && what != "tau") throw py::value_error("what: expected torque_jacobian or tau");
+    if (what != "torque_jacobian" && what != "tau" && what != "compute_derivatives")
+      throw py::value_error("what: expected compute_derivatives, torque_jacobian or tau");
     py::gil_scoped_release release;
     volatile double sink = 0.0;  // keeps the loop
+    CmtmData scratch(*model_);
     const auto t0 = std::chrono::steady_clock::now();
-    for (int r = 0; r < repetitions; ++r) sink = sink + (what == "tau" ? tau()[0] : torqueJacobian()(0, 0));
+    for (int r = 0; r < repetitions; ++r) {
+      if (what == "compute_derivatives") {  // the State copied as the binding does, then the pass
+        const State s = state_;
+        computeCmtmDerivatives(*model_, s, scratch);
+        sink = sink + scratch.tau[0];
+      } else {
+        sink = sink + (what == "tau" ? tau()[0] : torqueJacobian()(0, 0));
+      }
+    }
     const auto t1 = std::chrono::steady_clock::now();
     return std::chrono::duration<double>(t1 - t0).count() / repetitions;
   }
@@ -159,6 +170,7 @@ class Workspace {
   CmtmData data_, cmtm_;
   DgcData dgc_;
   std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
+  State state_;  // of the last compute_derivatives (for timeCpp)
   bool computed_ = false;
 };
 
@@ -416,7 +428,7 @@ PYBIND11_MODULE(_cmtm, mod) {
       .def("jacobian_route_gradient", &Workspace::jacobianRouteGradient, py::arg("cost"), py::arg("q"), py::arg("dq"),
            py::arg("ddq"), "The same gradient by the Jacobian route (CMTM Jacobians times the cost's partials).")
       .def("_time_cpp", &Workspace::timeCpp, py::arg("what"), py::arg("repetitions"),
-           "mean seconds of the C++ call behind a getter ('torque_jacobian' or 'tau'), for bench/python_overhead.py");
+           "mean seconds of the C++ work behind 'compute_derivatives', 'torque_jacobian' or 'tau', for bench/python_overhead.py");
 
   py::class_<Scenario, ScenarioPtr>(mod, "MotionScenario", "A §6.3 motion-optimization scenario (docs/scenario-format.md).")
       .def_static("load", [](const std::string& path) { return std::make_shared<Scenario>(loadScenario(path)); },
@@ -435,10 +447,11 @@ PYBIND11_MODULE(_cmtm, mod) {
           py::arg("text"), py::arg("base_directory") = ".",
           "A scenario from JSON text (edit a loaded file's dict and json.dumps it to script variations); relative "
           "model paths resolve against base_directory.")
-      .def_property_readonly("name", [](const Scenario& s) { return s.name; })
+      .def_property_readonly("name", [](const Scenario& s) { return s.name; }, "the scenario's name")
       .def_property_readonly("model", [](const Scenario& s) { return std::make_shared<Model>(s.model); }, "the robot")
       .def_property_readonly("horizon", [](const Scenario& s) { return s.horizon; }, "seconds")
-      .def_property_readonly("control_points", [](const Scenario& s) { return s.control_points; })
+      .def_property_readonly("control_points", [](const Scenario& s) { return s.control_points; },
+                             "number of B-spline control points")
       .def_property_readonly("torque_limit", [](const Scenario& s) { return s.torque_limit; }, "per velocity coordinate")
       .def_property_readonly("start", [](const Scenario& s) { return s.start; }, "the configuration at t = 0");
   mod.def("optimize_motion", &optimizeMotionPy, py::arg("scenario"), py::arg("route") = "dgc", py::arg("threads") = 1,
