@@ -46,6 +46,22 @@ void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, in
     out(row0, 2 * nv + v_index) = a.tail<6>().dot(z2.tail<6>());
     return;
   }
+  if (rows == 1 && n == 6) {  // a 1-DOF row against a 6-DOF (free) joint: fixed-size row-vector products
+    const Eigen::Map<const Eigen::Matrix<double, 1, 18>> a(A.data());
+    const Eigen::Map<const Eigen::Matrix<double, 18, 18>> z(Z.data());
+    out.row(row0).segment<6>(v_index).noalias() = a * z.leftCols<6>();
+    out.row(row0).segment<6>(nv + v_index).noalias() = a.tail<12>() * z.block<12, 6>(6, 6);
+    out.row(row0).segment<6>(2 * nv + v_index).noalias() = a.tail<6>() * z.block<6, 6>(12, 12);
+    return;
+  }
+  if (rows == 6 && n == 1) {  // a 6-DOF row block against a 1-DOF joint
+    const Eigen::Map<const Eigen::Matrix<double, 6, 18>> a(A.data());
+    const Eigen::Map<const Eigen::Matrix<double, 18, 1>> z0(Z.data()), z1(Z.data() + 18), z2(Z.data() + 36);
+    out.col(v_index).segment<6>(row0).noalias() = a * z0;
+    out.col(nv + v_index).segment<6>(row0).noalias() = a.rightCols<12>() * z1.tail<12>();
+    out.col(2 * nv + v_index).segment<6>(row0).noalias() = a.rightCols<6>() * z2.tail<6>();
+    return;
+  }
   for (int k = 0; k < 3; ++k) {
     const int m0 = 6 * k;
     for (int c = 0; c < n; ++c) {

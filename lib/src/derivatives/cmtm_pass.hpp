@@ -155,9 +155,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   if (isConstantAxisJoint(L)) {
     // Sbar = diag(S, S, S/2): oZ's columns are z = X (S, 0, 0), its shift [0; z_0; z_1] and [0; 0; z_0 / 2], and
     // oS = X S = z_0.
-    Vector18d s0 = Vector18d::Zero();
-    s0.head<6>() = jt.S.col(0);
-    const Vector18d z = C.apply(s0);
+    const Vector18d z = C.applyFirstBlock(jt.S.col(0));
     d.oZ[u].col(0) = z;
     d.oZ[u].col(1) << Vector6d::Zero(), z.head<12>();
     d.oZ[u].col(2) << Vector6d::Zero(), Vector6d::Zero(), 0.5 * z.head<6>();

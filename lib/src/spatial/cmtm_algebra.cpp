@@ -57,6 +57,25 @@ Vector18d Cmtm::applyLowerBlocks(const Vector18d& u) const {
   return r;
 }
 
+Vector18d Cmtm::applyFirstBlock(const Vector6d& s) const {
+  const Vector6d vs = crossMotion<double>(v, s);
+  const Vector6d c2 = 0.5 * (crossMotion<double>(a, s) + crossMotion<double>(v, vs));
+  Eigen::Matrix<double, 3, 6> c;  // linear parts of s, v x s, c2, then their angular parts
+  c.col(0) = linear(s);
+  c.col(1) = linear(vs);
+  c.col(2) = linear(c2);
+  c.col(3) = angular(s);
+  c.col(4) = angular(vs);
+  c.col(5) = angular(c2);
+  const Eigen::Matrix<double, 3, 6> Rc = T.R * c;
+  Vector18d r;
+  for (int k = 0; k < 3; ++k) {
+    r.segment<3>(6 * k) = Rc.col(k) + T.p.cross(Vector3d(Rc.col(3 + k)));
+    r.segment<3>(6 * k + 3) = Rc.col(3 + k);
+  }
+  return r;
+}
+
 Vector18d Cmtm::applyLastBlock(const Vector18d& u) const {
   Vector18d r = Vector18d::Zero();
   r.segment<6>(12) = T.actMotion(Vector6d(u.segment<6>(12)));

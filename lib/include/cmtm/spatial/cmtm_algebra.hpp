@@ -39,6 +39,9 @@ struct Cmtm {
   Vector18d apply(const Vector18d& u) const;
   // X u for a jet whose first block is zero (u0 = 0), and for one with only the last block (u0 = u1 = 0).
   Vector18d applyLowerBlocks(const Vector18d& u) const;
+  // X [s; 0; 0] = [X s; X (v x s); X (a x s + v x (v x s)) / 2] for a motion s: the world jet of a constant-axis
+  // joint's coordinate (the three motion transforms share one 3x3 by 3x6 product with R).
+  Vector18d applyFirstBlock(const Vector6d& s) const;
   Vector18d applyLastBlock(const Vector18d& u) const;
   // X^T g for a co-jet g (X^T is block upper triangular and not a CMTM).
   Vector18d applyTranspose(const Vector18d& g) const;
