@@ -54,6 +54,14 @@ void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, in
     out.row(row0).segment<6>(2 * nv + v_index).noalias() = a.tail<6>() * z.block<6, 6>(12, 12);
     return;
   }
+  if (rows == 6 && n == 6) {  // a free joint's rows against its own columns (or another 6-DOF joint's)
+    const Eigen::Map<const Eigen::Matrix<double, 6, 18>> a(A.data());
+    const Eigen::Map<const Eigen::Matrix<double, 18, 18>> z(Z.data());
+    out.block<6, 6>(row0, v_index).noalias() = a * z.leftCols<6>();
+    out.block<6, 6>(row0, nv + v_index).noalias() = a.rightCols<12>() * z.block<12, 6>(6, 6);
+    out.block<6, 6>(row0, 2 * nv + v_index).noalias() = a.rightCols<6>() * z.block<6, 6>(12, 12);
+    return;
+  }
   if (rows == 6 && n == 1) {  // a 6-DOF row block against a 1-DOF joint
     const Eigen::Map<const Eigen::Matrix<double, 6, 18>> a(A.data());
     const Eigen::Map<const Eigen::Matrix<double, 18, 1>> z0(Z.data()), z1(Z.data() + 18), z2(Z.data() + 36);
