@@ -169,7 +169,9 @@ TEST(ConditionNumber, ExtremePairsMatchAFullSvdUpToKappa1e8) {
       EXPECT_NEAR(p.sigma_max, svd.singularValues()[0], 1e-14);
       EXPECT_NEAR(p.sigma_min / svd.singularValues()[r - 1], 1.0, 1e-14 * kappa);
       EXPECT_NEAR(std::abs(p.v_min.dot(svd.matrixV().col(r - 1))), 1.0, 1e-12 * kappa) << kappa;
-      if (!tie) EXPECT_NEAR(std::abs(p.v_max.dot(svd.matrixV().col(0))), 1.0, 1e-12) << kappa;
+      if (!tie) {
+        EXPECT_NEAR(std::abs(p.v_max.dot(svd.matrixV().col(0))), 1.0, 1e-12) << kappa;
+      }
       EXPECT_NEAR((A * p.v_min).norm() / p.sigma_min, 1.0, 1e-14 * kappa);
     }
   }
