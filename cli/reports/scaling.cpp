@@ -392,7 +392,11 @@ std::string timeEntries(std::vector<Entry>& entries, const ScaleConfig& cfg, Cap
   if (fd < 0) throw Error("scale: cannot create a temporary file");
   ::close(fd);
   const std::string gb_out = tmpl;
-  std::vector<std::string> args = {"cmtm-bench", "--benchmark_out=" + gb_out, "--benchmark_out_format=json"};
+  // Random interleaving spreads each benchmark's repetitions over the whole run, so that a burst of load on a shared
+  // machine lands on one repetition of several methods instead of every repetition of one (whose median it would
+  // then move); the ratios of methods measured in the same run stay like for like.
+  std::vector<std::string> args = {"cmtm-bench", "--benchmark_out=" + gb_out, "--benchmark_out_format=json",
+                                   "--benchmark_enable_random_interleaving=true"};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   int argc = static_cast<int>(argv.size());
