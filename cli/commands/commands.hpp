@@ -93,7 +93,7 @@ struct RobotsOptions {
   std::string dir;
   std::string out = "results/robots";
   double min_time = 0.05;
-  int repetitions = 3;
+  int repetitions = 5;  // interleaved at random: the median of five survives two repetitions hit by a load burst
 };
 
 // cmtm-bench scale: the paper's Figs. 3-5 measured with Google Benchmark.
