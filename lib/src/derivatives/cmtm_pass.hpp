@@ -156,9 +156,12 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
     // Sbar = diag(S, S, S/2): oZ's columns are z = X (S, 0, 0), its shift [0; z_0; z_1] and [0; 0; z_0 / 2], and
     // oS = X S = z_0.
     const Vector18d z = C.applyFirstBlock(jt.S.col(0));
+    // (segment assignments: GCC does not inline Eigen's comma initializer here)
     d.oZ[u].col(0) = z;
-    d.oZ[u].col(1) << Vector6d::Zero(), z.head<12>();
-    d.oZ[u].col(2) << Vector6d::Zero(), Vector6d::Zero(), 0.5 * z.head<6>();
+    d.oZ[u].col(1).head<6>().setZero();
+    d.oZ[u].col(1).tail<12>() = z.head<12>();
+    d.oZ[u].col(2).head<12>().setZero();
+    d.oZ[u].col(2).tail<6>() = 0.5 * z.head<6>();
     d.oS[u] = z.head<6>();
     d.oF[u].col(0).noalias() = d.oW[u] * z;
     d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z.head<12>();

@@ -63,10 +63,17 @@ void computeJointJet(const Link& L, const double* q, const double* dq, const dou
   jet.Sbar.block(12, 2 * n, 6, n) = 0.5 * jet.S;
   if (tangent) {
     // Sbar = L(nu, nudot) blkdiag(S, S, S), docs/theory.md §3.2.
+    // Coefficient-based products: these are at most 6x6, where Eigen's general (GEMM) kernel costs more than it saves.
     const Matrix6d V = motionCrossMatrix(m.nu);
-    const JointSubspace VS = V * jet.S;
+    if (L.type == JointType::Free) {  // S = I: the blocks are V's own
+      jet.Sbar.block<6, 6>(6, 0) = -V;
+      jet.Sbar.block<6, 6>(12, 0) = 0.5 * (V.lazyProduct(V) - motionCrossMatrix(m.nudot));
+      jet.Sbar.block<6, 6>(12, 6) = -0.5 * V;
+      return;
+    }
+    const JointSubspace VS = V.lazyProduct(jet.S);
     jet.Sbar.block(6, 0, 6, n) = -VS;
-    jet.Sbar.block(12, 0, 6, n) = 0.5 * (-motionCrossMatrix(m.nudot) * jet.S + V * VS);
+    jet.Sbar.block(12, 0, 6, n) = 0.5 * (-motionCrossMatrix(m.nudot).lazyProduct(jet.S) + V.lazyProduct(VS));
     jet.Sbar.block(12, n, 6, n) = -0.5 * VS;
   } else {
     // Sbar = [S 0 0; Sd S 0; Sdd/2 Sd S/2], docs/theory.md §3.2.
