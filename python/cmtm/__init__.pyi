@@ -146,3 +146,28 @@ def optimize_motion(scenario: MotionScenario, route: str = "dgc", threads: int =
     """L-BFGS in penalty rounds (as cmtm-bench optimize); returns x, x0, control_points, t, q, dq, ddq, tau,
     end_effector, min_distance, iterations, rounds, initial_cost, final_cost, seconds, gradient_seconds,
     gradient_evaluations, constraints, initial_constraints."""
+
+class IdentificationScenario:
+    """A §6.4 excitation-trajectory scenario (cmtm-identification, docs/scenario-format.md)."""
+    @staticmethod
+    def load(path: str) -> "IdentificationScenario": ...
+    @staticmethod
+    def from_json(text: str, base_directory: str = ".") -> "IdentificationScenario": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def model(self) -> Model: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def base_parameters(self) -> int: ...
+    whole_body: bool
+    """the regressor: the base link's (False) or the whole body's (True)"""
+
+def optimize_identification(scenario: IdentificationScenario, route: str = "dgc", threads: int = 0,
+                            max_iterations: int = -1,
+                            progress: Optional[Callable[[int, int, float, float, float], None]] = None) -> Dict[str, Any]:
+    """L-BFGS on log kappa in penalty rounds (as cmtm-bench identify); progress(round, iteration, cost, kappa,
+    gradient_norm). Returns x, x0, control_points, t, q, dq, ddq, wrench, zmp, stance, swing, torque_ratio,
+    iterations, rounds, initial_cost, final_cost, initial_kappa, kappa, seconds, gradient_seconds,
+    gradient_evaluations, constraints, check (4x finer grid), identification, identification_initial."""

@@ -367,3 +367,32 @@ def test_motion_example_runs(tmp_path):
     bad = subprocess.run([os.sys.executable, example, str(tmp_path / "missing.json"), str(tmp_path)],
                          capture_output=True, text=True, env=dict(os.environ))
     assert bad.returncode == 2 and "missing.json" in bad.stderr
+
+
+def test_identification_equals_the_command_line(tmp_path):
+    scenario_path = os.path.join(ROOT, "fixtures", "scenarios", "humanoid-pe.json")
+    out = tmp_path / "cli"
+    run = subprocess.run([BIN, "identify", "--scenario", scenario_path, "--max-iterations", "3", "--quiet", "--out",
+                          str(out)], capture_output=True, text=True)
+    assert run.returncode in (0, 1), run.stderr  # 1: not feasible yet after 3 iterations
+    summary = json.loads((out / "summary.json").read_text())
+    scenario = cmtm.IdentificationScenario.load(scenario_path)
+    assert (scenario.samples, scenario.base_parameters) == (summary["samples"], summary["base_parameters"])
+    seen = []
+    result = cmtm.optimize_identification(scenario, threads=1, max_iterations=3, progress=lambda *row: seen.append(row))
+    assert result["iterations"] == summary["run"]["iterations"] == 3
+    assert [result["initial_kappa"], result["kappa"]] == summary["run"]["kappa"]
+    assert [result["initial_cost"], result["final_cost"]] == summary["run"]["cost"]
+    assert result["check"]["kappa"] == summary["final_check"]["kappa"]
+    assert result["identification"]["relative_error"] == summary["identification"]["optimized"]["relative_error"]
+    # The final cost is the last iterate's, under the weights it was optimized with (not raised after the last round).
+    assert result["final_cost"] == seen[-1][2]
+    assert result["q"].shape == (len(result["t"]), scenario.model.nv) and result["zmp"].shape == (len(result["t"]), 2)
+    # The whole-body regressor, scripted: more rows, the same base parameters.
+    text = json.loads(open(scenario_path).read())
+    whole = cmtm.IdentificationScenario.from_json(json.dumps(dict(text, regressor="whole_body")), os.path.dirname(scenario_path))
+    assert whole.whole_body and whole.base_parameters == scenario.base_parameters
+    with pytest.raises(ValueError, match="route: expected dgc or jacobian"):
+        cmtm.optimize_identification(scenario, route="adam")
+    with pytest.raises(ValueError, match="regressor"):
+        cmtm.IdentificationScenario.from_json(json.dumps(dict(text, regressor="full")), os.path.dirname(scenario_path))

@@ -23,7 +23,8 @@ IdentificationResult optimizeIdentification(IdentificationProblem& problem, cons
     r.rounds = round + 1;
     r.constraints = problem.constraints(r.x.data(), 1);
     if (options.on_round) options.on_round(round, r.constraints);
-    if (r.constraints.feasible()) break;
+    // Weights are raised only for a round that follows: final_cost and final_weights are those of the last solve.
+    if (r.constraints.feasible() || round + 1 >= settings.penalty_rounds || r.iterations >= budget) break;
     IdentificationWeights& w = problem.weights();
     const double g = settings.penalty_growth;
     if (!r.constraints.footOk()) w.foot *= g;

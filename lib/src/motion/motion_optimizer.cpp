@@ -27,7 +27,8 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
     r.rounds = round + 1;
     r.constraints = problem.constraints(r.x.data());
     if (options.on_round) options.on_round(round, r.constraints);
-    if (r.constraints.feasible()) break;
+    // Weights are raised only for a round that follows: final_cost and final_weights are those of the last solve.
+    if (r.constraints.feasible() || round + 1 >= settings.penalty_rounds || r.iterations >= budget) break;
     PenaltySettings& w = problem.weights();
     if (w.torque_limit == 0.0)
       w.torque_limit = torque_weight;  // after the geometry-first round
