@@ -37,6 +37,20 @@ Cmtm Cmtm::operator*(const Cmtm& o) const {
 
 Cmtm Cmtm::inverse() const { return Cmtm{T.inverse(), -T.actMotion(v), -T.actMotion(a)}; }
 
+namespace {
+// Three 6-vectors as one 3x6 block [linear parts | angular parts], so that one product with R rotates all six.
+Eigen::Matrix<double, 3, 6> splitParts(const Vector6d& c0, const Vector6d& c1, const Vector6d& c2) {
+  Eigen::Matrix<double, 3, 6> c;
+  c.col(0) = linear(c0);
+  c.col(1) = linear(c1);
+  c.col(2) = linear(c2);
+  c.col(3) = angular(c0);
+  c.col(4) = angular(c1);
+  c.col(5) = angular(c2);
+  return c;
+}
+}  // namespace
+
 Vector18d Cmtm::apply(const Vector18d& u) const {
   const Vector6d u0 = u.segment<6>(0), u1 = u.segment<6>(6), u2 = u.segment<6>(12);
   const Vector6d vu0 = crossMotion<double>(v, u0);
@@ -60,14 +74,7 @@ Vector18d Cmtm::applyLowerBlocks(const Vector18d& u) const {
 Vector18d Cmtm::applyFirstBlock(const Vector6d& s) const {
   const Vector6d vs = crossMotion<double>(v, s);
   const Vector6d c2 = 0.5 * (crossMotion<double>(a, s) + crossMotion<double>(v, vs));
-  Eigen::Matrix<double, 3, 6> c;  // linear parts of s, v x s, c2, then their angular parts
-  c.col(0) = linear(s);
-  c.col(1) = linear(vs);
-  c.col(2) = linear(c2);
-  c.col(3) = angular(s);
-  c.col(4) = angular(vs);
-  c.col(5) = angular(c2);
-  const Eigen::Matrix<double, 3, 6> Rc = T.R * c;
+  const Eigen::Matrix<double, 3, 6> Rc = T.R * splitParts(s, vs, c2);
   Vector18d r;
   for (int k = 0; k < 3; ++k) {
     r.segment<3>(6 * k) = Rc.col(k) + T.p.cross(Vector3d(Rc.col(3 + k)));
@@ -98,17 +105,10 @@ Vector18d Cmtm::applyInverseTranspose(const Vector18d& g) const {
   const Vector6d g1 = g.segment<6>(6), g2 = g.segment<6>(12);
   const Vector6d vg2 = crossForce<double>(v, g2);
   // The three force transforms X^* c_k share R: one 3x3 by 3x6 product for the forces and moments of all three.
-  Eigen::Matrix<double, 3, 6> c;
   const Vector6d c0 = g.segment<6>(0) + crossForce<double>(v, g1) +
                       0.5 * (crossForce<double>(a, g2) + crossForce<double>(v, vg2));
   const Vector6d c1 = g1 + vg2;
-  c.col(0) = linear(c0);
-  c.col(1) = linear(c1);
-  c.col(2) = linear(g2);
-  c.col(3) = angular(c0);
-  c.col(4) = angular(c1);
-  c.col(5) = angular(g2);
-  const Eigen::Matrix<double, 3, 6> Rc = T.R * c;
+  const Eigen::Matrix<double, 3, 6> Rc = T.R * splitParts(c0, c1, g2);
   Vector18d r;
   for (int k = 0; k < 3; ++k) {
     r.segment<3>(6 * k) = Rc.col(k);
