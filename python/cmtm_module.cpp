@@ -184,15 +184,19 @@ py::dict jointDict(const Link& L, int tangent_q_index) {
   return j;
 }
 
+// The arguments both optimizers take, checked; the gradient route by name.
+GradientRoute optimizerArguments(const std::string& route, int threads, int max_iterations) {
+  if (threads < 0) throw py::value_error("threads: must be >= 0 (0: one per core)");
+  if (max_iterations == 0 || max_iterations < -1) throw py::value_error("max_iterations: must be >= 1 (or -1: the scenario's)");
+  if (route == "dgc") return GradientRoute::Dgc;
+  if (route == "jacobian") return GradientRoute::Jacobian;
+  throw py::value_error("route: expected dgc or jacobian, got '" + route + "'");
+}
+
 // The §6.3 motion optimization of a scenario, as arrays.
 py::dict optimizeMotionPy(const ScenarioPtr& scenario, const std::string& route_name, int threads, int max_iterations,
                           const std::function<void(int, int, double, double)>& progress) {
-  GradientRoute route;
-  if (route_name == "dgc") route = GradientRoute::Dgc;
-  else if (route_name == "jacobian") route = GradientRoute::Jacobian;
-  else throw py::value_error("route: expected dgc or jacobian, got '" + route_name + "'");
-  if (threads < 0) throw py::value_error("threads: must be >= 0 (0: one per core)");
-  if (max_iterations == 0 || max_iterations < -1) throw py::value_error("max_iterations: must be >= 1 (or -1: the scenario's)");
+  const GradientRoute route = optimizerArguments(route_name, threads, max_iterations);
   MotionOptimizerResult result;
   SampledTrajectory samples;
   ConstraintReport initial;
@@ -260,12 +264,7 @@ py::dict identificationReportDict(const IdentificationReport& c) {
 // The §6.4 excitation-trajectory optimization of a scenario, as arrays.
 py::dict optimizeIdentificationPy(const IdentificationScenarioPtr& scenario, const std::string& route_name, int threads,
                                   int max_iterations, const std::function<void(int, int, double, double, double)>& progress) {
-  GradientRoute route;
-  if (route_name == "dgc") route = GradientRoute::Dgc;
-  else if (route_name == "jacobian") route = GradientRoute::Jacobian;
-  else throw py::value_error("route: expected dgc or jacobian, got '" + route_name + "'");
-  if (threads < 0) throw py::value_error("threads: must be >= 0 (0: one per core)");
-  if (max_iterations == 0 || max_iterations < -1) throw py::value_error("max_iterations: must be >= 1 (or -1: the scenario's)");
+  const GradientRoute route = optimizerArguments(route_name, threads, max_iterations);
   IdentificationResult result;
   IdentificationReport check;
   IdentificationTrajectory tr;
