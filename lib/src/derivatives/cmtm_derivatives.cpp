@@ -95,6 +95,12 @@ inline void subspaceTimesForces(const JointSubspace& sw, const JointForceMap& F,
     out(row0, 2 * nv + v_index) = sc.dot(f2);
     return;
   }
+  if (n == 1 && sw.cols() == 6) {  // a free joint's rows against a 1-DOF joint's columns: fixed-size products
+    const Eigen::Map<const Matrix6d> s(sw.data());
+    for (int k = 0; k < 3; ++k)
+      out.col(k * nv + v_index).segment<6>(row0).noalias() = s.transpose() * Eigen::Map<const Vector6d>(F.data() + 6 * k);
+    return;
+  }
   for (Eigen::Index col = 0; col < F.cols(); ++col) {
     const Eigen::Index k = col / n, c = col % n;
     const double* f = F.data() + col * 6;

@@ -142,7 +142,12 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
   const Cmtm& C = d.oXi[u];
-  if (isTangentJoint(L)) {  // the jet map the light pass left out
+  // A root free joint in tangent coordinates moves the body itself (nu = v, nudot = a), so its world jets
+  // X L(nu, nudot) blkdiag(I, I, I) have the closed form [X0 0 0; 0 X0 0; 0 X0 [v x]/2 X0/2] (docs/theory.md §7):
+  // neither its jet map nor 18 jet products are needed.
+  bool root_free = L.type == JointType::Free && L.param == Parameterization::Tangent && L.parent < 0;
+  if constexpr (P::enabled) root_free = root_free && !pit.naive_joint_jet;
+  if (isTangentJoint(L) && !root_free) {  // the jet map the light pass left out
     computeJointJet(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, d.joint[u], d.jet[u]);
     if constexpr (P::enabled)
       if (pit.naive_joint_jet) makeNaiveJointJet(L.nv, d.jet[u]);
@@ -166,6 +171,22 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
     d.oF[u].col(0).noalias() = d.oW[u] * z;
     d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z.head<12>();
     d.oF[u].col(2).noalias() = 0.5 * (d.oW[u].rightCols<6>() * z.head<6>());
+  } else if (root_free) {
+    const Matrix6d X0 = motionTransform(C.T);
+    const Matrix6d X0V = 0.5 * X0 * motionCrossMatrix(C.v);
+    Eigen::Map<Eigen::Matrix<double, 18, 18>> Z(d.oZ[u].data());
+    Z.setZero();
+    Z.block<6, 6>(0, 0) = X0;
+    Z.block<6, 6>(6, 6) = X0;
+    Z.block<6, 6>(12, 6) = X0V;
+    Z.block<6, 6>(12, 12) = 0.5 * X0;
+    Eigen::Map<Matrix6d>(d.oS[u].data()) = X0;
+    const Matrix6x18d& W = d.oW[u];
+    Eigen::Map<Eigen::Matrix<double, 6, 18>> F(d.oF[u].data());
+    F.leftCols<6>().noalias() = W.leftCols<6>() * X0;
+    F.middleCols<6>(6).noalias() = W.middleCols<6>(6) * X0;
+    F.middleCols<6>(6).noalias() += W.rightCols<6>() * X0V;
+    F.rightCols<6>().noalias() = W.rightCols<6>() * (0.5 * X0);
   } else {
     for (int c = 0; c < n; ++c) {
       // oZ = X Sbar with Sbar's zero blocks skipped; oF = oW oZ with oZ's zero blocks skipped (fixed-size products).

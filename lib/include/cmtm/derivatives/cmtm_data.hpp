@@ -23,6 +23,7 @@ struct CmtmData {
   std::vector<JointJet> jet;               // S_i, Sdot_i, Sddot_i and the joint jet map Sbar_i (18 x 3 n_i) (§3.2);
                                            // revolute/prismatic: S_i only (Sdot = Sddot = 0, Sbar = diag(S, S, S/2));
                                            // tangent spherical/free: S_i only here, the jet by the derivatives pass
+                                           // (a root free joint's never: its world jets oZ have a closed form, §7)
   std::vector<Cmtm> liXi;                  // CMTM of link i in its parent: (T_off,i T_J,i, nu_i, nudot_i) (§3.1)
   std::vector<Cmtm> oXi;                   // CMTM of link i in the world: (T_i, v_i, a_i), oXi[lambda(i)] liXi[i] (§3.1)
   std::vector<Vector6d> h;                 // momentum, frame i: M_i v_i (kept for DGC's inertial-force seeds, §6)
