@@ -137,6 +137,7 @@ int runReport(const ReportOptions& o) {
     fmt::print("validate {:<40} {}\n", spec, v.passed ? "PASS" : "FAIL");
   }
   ScaleConfig sc;
+  sc.repetitions = 5;  // interleaved at random, as the robots table: the median survives two repetitions hit by load
   if (o.quick) {
     sc.sizes = {10, 20, 40, 80, 160};
     sc.min_time = 0.01;
