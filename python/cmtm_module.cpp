@@ -180,7 +180,7 @@ py::dict jointDict(const Link& L, int tangent_q_index) {
   j["parameterization"] = toString(L.param);
   j["q_index"] = L.q_index, j["nq"] = L.nq, j["v_index"] = L.v_index, j["nv"] = L.nv;
   j["tangent_q_index"] = tangent_q_index;
-  j["tangent_nq"] = L.type == JointType::Spherical ? 4 : L.type == JointType::Free ? 7 : L.nq;
+  j["tangent_nq"] = tangentJointNq(L);
   return j;
 }
 
@@ -288,15 +288,9 @@ py::dict optimizeIdentificationPy(const IdentificationScenarioPtr& scenario, con
     tr = problem.trajectory(result.x.data(), 1);
     control = problem.controlPoints(result.x.data());
     // The synthetic identification (1 % noise, seed 1) on the optimization samples, as cmtm-bench identify reports it.
-    const auto states = [&](const VectorXd& x) {
-      const Eigen::MatrixXd c = problem.controlPoints(x.data());
-      std::vector<State> out;
-      for (double t : problem.sampleTimes()) out.push_back(problem.spline().sample(c, t));
-      return out;
-    };
     const IdentificationScenario& s = *scenario;
-    id0 = syntheticIdentification(s.model, s.base, states(x0), 0.01, 1, s.whole_body);
-    id1 = syntheticIdentification(s.model, s.base, states(result.x), 0.01, 1, s.whole_body);
+    id0 = syntheticIdentification(s.model, s.base, problem.sampleStates(x0.data()), 0.01, 1, s.whole_body);
+    id1 = syntheticIdentification(s.model, s.base, problem.sampleStates(result.x.data()), 0.01, 1, s.whole_body);
   }
   py::dict out;
   out["x"] = result.x, out["x0"] = x0, out["control_points"] = control;

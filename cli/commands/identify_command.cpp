@@ -100,13 +100,6 @@ nlohmann::json runJson(const Run& r) {
           {"ceres", x.ceres_reports}};
 }
 
-std::vector<State> statesAt(const IdentificationProblem& p, const VectorXd& x) {
-  const Eigen::MatrixXd c = p.controlPoints(x.data());
-  std::vector<State> out;
-  for (double t : p.sampleTimes()) out.push_back(p.spline().sample(c, t));
-  return out;
-}
-
 }  // namespace
 
 int runIdentify(const IdentifyOptions& o) {
@@ -132,8 +125,8 @@ int runIdentify(const IdentifyOptions& o) {
   // Checks on the result: the constraints on a 4x finer grid (reference RNEA); the synthetic identification.
   const IdentificationReport initial_fine = probe.constraints(x0.data(), 4);
   const IdentificationReport final_fine = probe.constraints(x.data(), 4);
-  const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, statesAt(probe, x0), 0.01, 1, s.whole_body);
-  const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, statesAt(probe, x), 0.01, 1, s.whole_body);
+  const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, probe.sampleStates(x0.data()), 0.01, 1, s.whole_body);
+  const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, probe.sampleStates(x.data()), 0.01, 1, s.whole_body);
   // Thread speed-up of a gradient evaluation, measured side by side; the gradients must be bitwise equal.
   const ThreadTiming tt = timeThreads<IdentificationProblem>(s, o.threads, x);
   const int threads = tt.threads;

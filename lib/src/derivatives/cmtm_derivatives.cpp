@@ -32,6 +32,17 @@ void scatter(Eigen::Ref<Eigen::MatrixXd> out, int row, const Model& model, const
   for (int k = 0; k < 3; ++k) out.block(row, k * nv + Li.v_index, rows, n) = block.middleCols(k * n, n);
 }
 
+// rowOperatorTimesJet for R rows against an N-DOF joint, with fixed sizes: the delta-q, delta-dq and delta-ddq column
+// blocks read Z's rows from 0, 6 and 12 (its structural zeros above).
+template <int R, int N>
+void fixedRowOperatorTimesJet(const double* A, const double* Z, int nv, int v_index, int row0, Eigen::Ref<Eigen::MatrixXd> out) {
+  const Eigen::Map<const Eigen::Matrix<double, R, 18>> a(A);
+  const Eigen::Map<const Eigen::Matrix<double, 18, 3 * N>> z(Z);
+  out.block<R, N>(row0, v_index).noalias() = a * z.template leftCols<N>();
+  out.block<R, N>(row0, nv + v_index).noalias() = a.template rightCols<12>() * z.template block<12, N>(6, N);
+  out.block<R, N>(row0, 2 * nv + v_index).noalias() = a.template rightCols<6>() * z.template block<6, N>(12, 2 * N);
+}
+
 // out(row0 + r, joint i's columns) = A * Z_i for a row operator A (rows x 18) and the world jet Z_i (18 x 3 n_i),
 // skipping Z's structural zeros: its delta-dq columns vanish in the first 6 rows, its delta-ddq columns in the
 // first 12 (docs/theory.md §7). This is the inner loop of the torque Jacobian: about 36 multiply-adds per 1-DOF pair.
@@ -46,30 +57,11 @@ void rowOperatorTimesJet(const RowOp& A, const JointJetMap& Z, int n, int nv, in
     out(row0, 2 * nv + v_index) = a.tail<6>().dot(z2.tail<6>());
     return;
   }
-  if (rows == 1 && n == 6) {  // a 1-DOF row against a 6-DOF (free) joint: fixed-size row-vector products
-    const Eigen::Map<const Eigen::Matrix<double, 1, 18>> a(A.data());
-    const Eigen::Map<const Eigen::Matrix<double, 18, 18>> z(Z.data());
-    out.row(row0).segment<6>(v_index).noalias() = a * z.leftCols<6>();
-    out.row(row0).segment<6>(nv + v_index).noalias() = a.tail<12>() * z.block<12, 6>(6, 6);
-    out.row(row0).segment<6>(2 * nv + v_index).noalias() = a.tail<6>() * z.block<6, 6>(12, 12);
-    return;
-  }
-  if (rows == 6 && n == 6) {  // a free joint's rows against its own columns (or another 6-DOF joint's)
-    const Eigen::Map<const Eigen::Matrix<double, 6, 18>> a(A.data());
-    const Eigen::Map<const Eigen::Matrix<double, 18, 18>> z(Z.data());
-    out.block<6, 6>(row0, v_index).noalias() = a * z.leftCols<6>();
-    out.block<6, 6>(row0, nv + v_index).noalias() = a.rightCols<12>() * z.block<12, 6>(6, 6);
-    out.block<6, 6>(row0, 2 * nv + v_index).noalias() = a.rightCols<6>() * z.block<6, 6>(12, 12);
-    return;
-  }
-  if (rows == 6 && n == 1) {  // a 6-DOF row block against a 1-DOF joint
-    const Eigen::Map<const Eigen::Matrix<double, 6, 18>> a(A.data());
-    const Eigen::Map<const Eigen::Matrix<double, 18, 1>> z0(Z.data()), z1(Z.data() + 18), z2(Z.data() + 36);
-    out.col(v_index).segment<6>(row0).noalias() = a * z0;
-    out.col(nv + v_index).segment<6>(row0).noalias() = a.rightCols<12>() * z1.tail<12>();
-    out.col(2 * nv + v_index).segment<6>(row0).noalias() = a.rightCols<6>() * z2.tail<6>();
-    return;
-  }
+  // The pairs with a free joint (a 1-DOF row against its columns, its rows against 1-DOF or its own columns):
+  // fixed-size block products.
+  if (rows == 1 && n == 6) return fixedRowOperatorTimesJet<1, 6>(A.data(), Z.data(), nv, v_index, row0, out);
+  if (rows == 6 && n == 6) return fixedRowOperatorTimesJet<6, 6>(A.data(), Z.data(), nv, v_index, row0, out);
+  if (rows == 6 && n == 1) return fixedRowOperatorTimesJet<6, 1>(A.data(), Z.data(), nv, v_index, row0, out);
   for (int k = 0; k < 3; ++k) {
     const int m0 = 6 * k;
     for (int c = 0; c < n; ++c) {

@@ -125,6 +125,14 @@ Eigen::MatrixXd IdentificationProblem::controlPoints(const double* x) const {
   return c;
 }
 
+std::vector<State> IdentificationProblem::sampleStates(const double* x) const {
+  const Eigen::MatrixXd c = controlPoints(x);
+  std::vector<State> out;
+  out.reserve(times_.size());
+  for (double t : times_) out.push_back(spline_.sample(c, t));
+  return out;
+}
+
 VectorXd IdentificationProblem::initialGuess() const {
   // Every joint moves by a random offset at every free control point (a link that never moves shows only its
   // weight, and the regressor would be rank deficient); the floating base is then placed so that the stance sole

@@ -13,12 +13,6 @@ bool coordinateRotation(const Link& L) {
   return (L.type == JointType::Spherical || L.type == JointType::Free) && L.param == Parameterization::Coordinates;
 }
 
-int tangentJointNq(const Link& L) {
-  if (L.type == JointType::Spherical) return 4;
-  if (L.type == JointType::Free) return 7;
-  return L.nq;
-}
-
 void checkSize(const VectorXd& x, Eigen::Index n, const char* name) {
   if (x.size() != n)
     throw Error(std::string(name) + ": expected " + std::to_string(n) + " entries, got " + std::to_string(x.size()));
@@ -39,6 +33,12 @@ void forEachRotationVectorJoint(const Model& model, const VectorXd& q, Visit&& v
 }
 
 }  // namespace
+
+int tangentJointNq(const Link& L) {
+  if (L.type == JointType::Spherical) return 4;
+  if (L.type == JointType::Free) return 7;
+  return L.nq;
+}
 
 int tangentNq(const Model& model) {
   int n = 0;
@@ -61,25 +61,22 @@ TangentState toTangentState(const Model& model, const State& s) {
   const std::vector<int> qt = tangentQIndices(model);
   TangentState t;
   t.q.resize(tangentNq(model));
-  t.v.resize(model.nv());
-  t.a.resize(model.nv());
+  t.v = s.dq;  // the velocity layout is the same; rotation-vector joints are overwritten below
+  t.a = s.ddq;
   for (int i = 0; i < model.numLinks(); ++i) {
     const Link& L = model.link(i);
     if (L.type == JointType::Fixed) continue;
     const int at = qt[static_cast<size_t>(i)];
     if (!coordinateRotation(L)) {
       t.q.segment(at, L.nq) = s.q.segment(L.q_index, L.nq);
-      t.v.segment(L.v_index, L.nv) = s.dq.segment(L.v_index, L.nv);
-      t.a.segment(L.v_index, L.nv) = s.ddq.segment(L.v_index, L.nv);
       continue;
     }
     JointMotion<double> m;
     computeJointMotion<double>(L, s.q.data() + L.q_index, s.dq.data() + L.v_index, s.ddq.data() + L.v_index, nullptr, m);
     if (L.type == JointType::Free) t.q.segment<3>(at) = m.T.p;
     t.q.segment<4>(at + (L.type == JointType::Free ? 3 : 0)) = rotationToQuaternion(m.T.R);
-    const int off = L.type == JointType::Free ? 0 : 3;  // a spherical joint's nu is [0; w]
-    t.v.segment(L.v_index, L.nv) = m.nu.tail(6 - off);
-    t.a.segment(L.v_index, L.nv) = m.nudot.tail(6 - off);
+    t.v.segment(L.v_index, L.nv) = m.nu.tail(L.nv);  // a spherical joint's nu is [0; w]
+    t.a.segment(L.v_index, L.nv) = m.nudot.tail(L.nv);
   }
   return t;
 }
@@ -91,8 +88,8 @@ State fromTangentState(const Model& model, const TangentState& t) {
   const std::vector<int> qt = tangentQIndices(model);
   State s;
   s.q.resize(model.nq());
-  s.dq.resize(model.nv());
-  s.ddq.resize(model.nv());
+  s.dq = t.v;  // the velocity layout is the same; rotation-vector joints are overwritten below
+  s.ddq = t.a;
   for (int i = 0; i < model.numLinks(); ++i) {
     const Link& L = model.link(i);
     if (L.type == JointType::Fixed) continue;
@@ -105,8 +102,6 @@ State fromTangentState(const Model& model, const TangentState& t) {
     }
     if (!coordinateRotation(L)) {
       s.q.segment(L.q_index, L.nq) = t.q.segment(at, L.nq);
-      s.dq.segment(L.v_index, L.nv) = t.v.segment(L.v_index, L.nv);
-      s.ddq.segment(L.v_index, L.nv) = t.a.segment(L.v_index, L.nv);
       continue;
     }
     const int r = free ? 3 : 0;  // offset of the rotation in q, dq and ddq

@@ -88,6 +88,8 @@ class IdentificationProblem {
   Eigen::MatrixXd controlPoints(const double* x) const;
   // The posture everywhere plus smooth random offsets of the joints (amplitude and seed from the scenario).
   VectorXd initialGuess() const;
+  // The states (q, dq, ddq) of the trajectory x at the optimization samples (what the regressor stacks).
+  std::vector<State> sampleStates(const double* x) const;
 
   // Cost at x; its gradient (numParameters) into `gradient` unless null.
   double evaluate(const double* x, double* gradient, GradientRoute route);

@@ -16,7 +16,9 @@ struct TangentState {
   VectorXd a;  // nudot_i = S_i ddq_i + Sdot_i dq_i per joint (nv)
 };
 
-// Size of the tangent configuration vector; the q index of link i's joint in it (-1 for a fixed joint).
+// Entries of one joint's configuration in the tangent conventions (4 spherical, 7 free, else its nq); their total;
+// the q index of link i's joint in that vector (-1 for a fixed joint).
+int tangentJointNq(const Link& link);
 int tangentNq(const Model& model);
 std::vector<int> tangentQIndices(const Model& model);
 
