@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   registerOptimizeCommand(app, exit_code);
   registerSimulateCommand(app, exit_code);
   registerIdentifyCommand(app, exit_code);
+  registerMethodsCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -302,7 +302,7 @@ MujocoPeer::MujocoPeer(const Model& model, const SimulationGeometry* simulation)
 
 MujocoPeer::~MujocoPeer() = default;
 
-const VectorXd& MujocoPeer::inverse(const State& state) {
+const VectorXd& MujocoPeer::rnea(const State& state) {
   impl_->setState(state);
   mj_inverse(impl_->m, impl_->d);
   impl_->toOurTorques(impl_->d->qfrc_inverse, impl_->tau);
@@ -325,6 +325,10 @@ void MujocoPeer::inverseDerivativesFD(const State& state, double eps, bool centr
   for (int p = 0; p < 3; ++p)
     for (int col = 0; col < c; ++col)
       for (int row = 0; row < c; ++row) out(row, p * c + col) = (*parts[p])(dof[static_cast<size_t>(row)], dof[static_cast<size_t>(col)]);
+}
+
+void MujocoPeer::torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) {
+  inverseDerivativesFD(state, 1e-6, false, out);
 }
 
 void MujocoPeer::prepare(const State& state) { impl_->setState(state); }
@@ -360,7 +364,7 @@ void MujocoPeer::allTorqueCostGradient(const State& state, double eps, VectorXd&
   if (static_cast<int>(comparable_.size()) != nv) throw Error("mujoco: the gradient route needs every coordinate in MuJoCo's conventions");
   Eigen::MatrixXd J(nv, 3 * nv);
   inverseDerivativesFD(state, eps, false, J);
-  gradient = J.transpose() * inverse(state);
+  gradient = J.transpose() * rnea(state);
 }
 
 void MujocoPeer::simReset(const State& state) {
@@ -543,7 +547,12 @@ JacobianResult mujocoJacobian(const Model& model, const State& state, const Quan
                 "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
   Eigen::MatrixXd full(model.nv(), 3 * model.nv());
   mj.inverseDerivativesFD(state, eps, centred, full);  // all coordinates, in our order
-  return torqueQuantity(model, q, mj.inverse(state), full, "mujoco-fd");
+  return torqueQuantity(model, q, mj.rnea(state), full, "mujoco-fd");
+}
+
+PeerInfo mujocoPeerInfo() {
+  return {"mujoco", mj_versionString(),
+          [](const Model& model) -> std::unique_ptr<Peer> { return std::make_unique<MujocoPeer>(model); }};
 }
 
 }  // namespace cmtm::peer

@@ -19,8 +19,7 @@
 
 #include "cmtm/derivatives/quantity.hpp"
 #include "cmtm/motion/geometry.hpp"
-#include "cmtm/multibody/model.hpp"
-#include "cmtm/multibody/state.hpp"
+#include "peer.hpp"
 
 namespace cmtm::peer {
 
@@ -49,26 +48,28 @@ struct ContactSummary {
   Vector3d center_of_pressure = Vector3d::Zero();
 };
 
-class MujocoPeer {
+class MujocoPeer : public Peer {
  public:
   // Throws cmtm::Error with MuJoCo's compiler message if it refuses the model (a free joint below the root, a
   // moving body without mass, an inertia that breaks the triangle inequality).
   explicit MujocoPeer(const Model& model, const SimulationGeometry* simulation = nullptr);
-  ~MujocoPeer();
+  ~MujocoPeer() override;
   MujocoPeer(const MujocoPeer&) = delete;
   MujocoPeer& operator=(const MujocoPeer&) = delete;
 
   // mj_inverse: the joint torques (nv) in our coordinates.
-  const VectorXd& inverse(const State& state);
+  const VectorXd& rnea(const State& state) override;
   // Our velocity coordinates that mjd_inverseFD's derivatives describe in our sense (all but free joints and
   // coordinate spherical joints), in our order.
-  const std::vector<int>& comparableCoordinates() const { return comparable_; }
+  const std::vector<int>& comparableCoordinates() const override { return comparable_; }
+  // inverseDerivativesFD with MuJoCo's usual step, 1e-6, forward.
+  void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) override;
   // mjd_inverseFD with step eps: [dtau/dq | dtau/ddq | dtau/dddq] restricted to comparableCoordinates (rows and
   // columns; c x 3c). Forward differences (MuJoCo's), or centred: the mean of MuJoCo's steps +eps and -eps.
   void inverseDerivativesFD(const State& state, double eps, bool centred, Eigen::Ref<Eigen::MatrixXd> out);
 
   // Timing helpers without conversions: prepare() sets MuJoCo's state once, then each call is MuJoCo's own work.
-  void prepare(const State& state);
+  void prepare(const State& state) override;
   double timedInverse();
   double timedInverseFD(double eps);
   // The route a MuJoCo user has to the gradient of 1/2 |tau|^2: mj_inverse, mjd_inverseFD (forward, step eps), then
@@ -114,6 +115,9 @@ class MujocoPeer {
   VectorXd applied_;
   double tracking_error_ = 0.0;
 };
+
+// The registry's view of the peer: its name, version and loader (derivatives only, no simulation geometry).
+PeerInfo mujocoPeerInfo();
 
 // mjd_inverseFD for the torque and torque-row quantities, in our joint order and column layout (the `mujoco-fd`
 // methods of eval: step eps, forward or centred). Throws cmtm::Error for other quantities and for models with

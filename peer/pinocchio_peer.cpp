@@ -91,6 +91,7 @@ PinocchioPeer::PinocchioPeer(const Model& m) : impl_(std::make_unique<Impl>()) {
   p.q.setZero(p.model.nq);
   p.v.setZero(p.model.nv);
   p.a.setZero(p.model.nv);
+  for (int k = 0; k < m.nv(); ++k) all_coordinates_.push_back(k);
 }
 
 PinocchioPeer::~PinocchioPeer() = default;
@@ -169,7 +170,7 @@ const VectorXd& PinocchioPeer::rnea(const State& s) {
   return p.tau;
 }
 
-void PinocchioPeer::rneaDerivatives(const State& s, Eigen::Ref<Eigen::MatrixXd> out) {
+void PinocchioPeer::torqueDerivatives(const State& s, Eigen::Ref<Eigen::MatrixXd> out) {
   Impl& p = *impl_;
   prepare(s);
   pinocchio::computeRNEADerivatives(p.model, *p.data, p.q, p.v, p.a);
@@ -189,8 +190,14 @@ JacobianResult pinocchioJacobian(const Model& model, const State& state, const Q
   if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "pinocchio");
   PinocchioPeer pin(model);
   Eigen::MatrixXd full(model.nv(), 3 * model.nv());
-  pin.rneaDerivatives(state, full);
+  pin.torqueDerivatives(state, full);
   return torqueQuantity(model, q, pin.rnea(state), full, "pinocchio");
+}
+
+PeerInfo pinocchioPeerInfo() {
+  return {"pinocchio", PINOCCHIO_VERSION, [](const Model& model) -> std::unique_ptr<Peer> {
+            return std::make_unique<PinocchioPeer>(model);
+          }};
 }
 
 }  // namespace cmtm::peer

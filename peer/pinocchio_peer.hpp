@@ -8,27 +8,28 @@
 #include <memory>
 
 #include "cmtm/derivatives/quantity.hpp"
-#include "cmtm/multibody/model.hpp"
-#include "cmtm/multibody/state.hpp"
+#include "peer.hpp"
 
 namespace cmtm::peer {
 
-class PinocchioPeer {
+class PinocchioPeer : public Peer {
  public:
   explicit PinocchioPeer(const Model& model);  // throws cmtm::Error for coordinate spherical/free joints
-  ~PinocchioPeer();
+  ~PinocchioPeer() override;
   PinocchioPeer(const PinocchioPeer&) = delete;
   PinocchioPeer& operator=(const PinocchioPeer&) = delete;
 
+  // Every coordinate: Pinocchio's tangent conventions are ours.
+  const std::vector<int>& comparableCoordinates() const override { return all_coordinates_; }
   // Pinocchio's rnea, in our joint order.
-  const VectorXd& rnea(const State& state);
+  const VectorXd& rnea(const State& state) override;
   // computeRNEADerivatives: [dtau/dq | dtau/ddq | dtau/dddq] (nv x 3nv) in our joint order and column layout.
-  void rneaDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out);
+  void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) override;
   // Body velocity and acceleration Jacobians of a moving link (Pinocchio's LOCAL frame of the joint carrying it,
   // which is our link frame): rows [dv (6); da (6)], columns [q | dq | ddq] (12 x 3nv), our order.
   void linkMotionDerivatives(const State& state, const std::string& joint_name, Eigen::Ref<Eigen::MatrixXd> out);
   // Timing helpers without any conversion (state already in Pinocchio's order, set by prepare()).
-  void prepare(const State& state);
+  void prepare(const State& state) override;
   double timedRnea();
   double timedRneaDerivatives();
   // Pinocchio's route to the gradient of 1/2 |tau|^2: computeRNEADerivatives, then [dtau/dq dtau/dv M]^T tau.
@@ -39,7 +40,11 @@ class PinocchioPeer {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  std::vector<int> all_coordinates_;
 };
+
+// The registry's view of the peer: its name, version and loader.
+PeerInfo pinocchioPeerInfo();
 
 // Pinocchio's computeRNEADerivatives for the torque and torque-row quantities, in our joint order and column
 // layout (the `pinocchio` method of eval and validate). Throws cmtm::Error for other quantities.

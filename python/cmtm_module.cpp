@@ -143,19 +143,31 @@ class Workspace {
   double timeCpp(const std::string& what, int repetitions) const {
     require();
     if (repetitions < 1) throw py::value_error("repetitions: must be >= 1");
-    if (what != "torque_jacobian" && what != "tau" && what != "compute_derivatives")
+    // The getter resolved once, before the timed loop (which then makes no string comparison).
+    enum class Getter { ComputeDerivatives, TorqueJacobian, Tau };
+    Getter getter;
+    if (what == "compute_derivatives")
+      getter = Getter::ComputeDerivatives;
+    else if (what == "torque_jacobian")
+      getter = Getter::TorqueJacobian;
+    else if (what == "tau")
+      getter = Getter::Tau;
+    else
       throw py::value_error("what: expected compute_derivatives, torque_jacobian or tau");
     py::gil_scoped_release release;
     volatile double sink = 0.0;  // keeps the loop
     CmtmData scratch(*model_);
     const auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < repetitions; ++r) {
-      if (what == "compute_derivatives") {  // the State copied as the binding does, then the pass
-        const State s = state_;
-        computeCmtmDerivatives(*model_, s, scratch);
-        sink = sink + scratch.tau[0];
-      } else {
-        sink = sink + (what == "tau" ? tau()[0] : torqueJacobian()(0, 0));
+      switch (getter) {
+        case Getter::ComputeDerivatives: {  // the State copied as the binding does, then the pass
+          const State s = state_;
+          computeCmtmDerivatives(*model_, s, scratch);
+          sink = sink + scratch.tau[0];
+          break;
+        }
+        case Getter::TorqueJacobian: sink = sink + torqueJacobian()(0, 0); break;
+        case Getter::Tau: sink = sink + tau()[0]; break;
       }
     }
     const auto t1 = std::chrono::steady_clock::now();

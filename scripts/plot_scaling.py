@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Draws the paper's scaling figures from a `cmtm-bench scale` or `report` run.
 
-Usage: plot_scaling.py DIR   (reads DIR/scale.csv, writes DIR/fig3.png, fig4.png, fig5.png and errors.png)
+Usage: plot_scaling.py DIR   (reads DIR/scale.csv and DIR/methods.json, writes DIR/fig3.png, fig4.png, fig5.png and
+                              errors.png)
 
 One log-log figure per paper figure: time per evaluation against the number of joints N, one line per method with
 its fitted slope in the legend, and dashed O(N) and O(N^2) reference lines. errors.png shows each method's maximum
-relative error against CMTM (Fig. 3) or DGC (Figs. 4-5).
+relative error against CMTM (Fig. 3) or DGC (Figs. 4-5). Labels, colours, markers and the legend order are the
+method registry's, as the run wrote them into methods.json (`cmtm-bench methods --json` shows the whole registry).
 """
 import csv
+import json
 import math
 import os
 import sys
@@ -22,27 +25,17 @@ TITLES = {
     4: "Fig. 4: gradient of a cost on one joint's torque",
     5: "Fig. 5: gradient of a cost on all N torques",
 }
-STYLE = {
-    "rnea": ("black", "o", "RNEA (one call)"),
-    "cmtm-row": ("tab:blue", "s", "CMTM row (composites, paper §4)"),
-    "cmtm-row-adjoint": ("navy", "*", "CMTM row (reverse mode, DGC seed)"),
-    "cmtm-full": ("tab:cyan", "^", "CMTM full Jacobian"),
-    "suleiman-row": ("tab:red", "v", "Suleiman row"),
-    "autodiff-row": ("tab:purple", "D", "autodiff (ceres::Jet)"),
-    "fd-row": ("tab:gray", "x", "finite differences"),
-    "dgc": ("tab:blue", "s", "with DGC"),
-    "jacobian-route": ("tab:orange", "^", "without DGC (Jacobian)"),
-    "autodiff-grad": ("tab:purple", "D", "autodiff (ceres::Jet)"),
-    "fd-grad": ("tab:gray", "x", "finite differences"),
-    "pinocchio-rnea": ("tab:olive", "o", "Pinocchio rnea"),
-    "pinocchio-full": ("tab:green", "P", "Pinocchio computeRNEADerivatives"),
-    "pinocchio-route": ("tab:green", "P", "Pinocchio derivatives + transpose"),
-    "mujoco-rnea": ("tab:brown", "o", "MuJoCo mj_inverse"),
-    "mujoco-fd": ("tab:brown", "X", "MuJoCo mjd_inverseFD, all rows (forward, 1e-6)"),
-    "mujoco-fd-centred": ("sienna", "X", "MuJoCo mjd_inverseFD, all rows (centred, 1e-6)"),
-    "mujoco-fd-tuned": ("peru", "X", "MuJoCo mjd_inverseFD, all rows (forward, 1.5e-8)"),
-    "mujoco-fd-route": ("tab:brown", "X", "MuJoCo mjd_inverseFD + transpose"),
-}
+
+
+def read_styles(directory):
+    """The measured methods' labels and styles, in display order, from the methods.json the run wrote."""
+    path = os.path.join(directory, "methods.json")
+    try:
+        with open(path) as f:
+            methods = json.load(f)["methods"]
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"plot_scaling: cannot read the method styles in {path}: {e}")
+    return {m["name"]: (m["color"], m["marker"], m["label"]) for m in methods}
 
 
 def slope(ns, ts):
@@ -64,6 +57,8 @@ def main():
         sys.exit(f"plot_scaling: cannot read {path}: {e}")
     if not rows:
         sys.exit(f"plot_scaling: {path} has no rows")
+    styles = read_styles(directory)
+    display_order = list(styles)
     series = {}
     for r in rows:
         key = (int(r["figure"]), r["method"])
@@ -72,12 +67,12 @@ def main():
     for figure in sorted({k[0] for k in series}):
         fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=110)
         nmin, nmax, tref = None, None, None
-        for (fno, method), pts in sorted(series.items(), key=lambda kv: list(STYLE).index(kv[0][1])):
+        for (fno, method), pts in sorted(series.items(), key=lambda kv: display_order.index(kv[0][1]) if kv[0][1] in display_order else len(display_order)):
             if fno != figure or len(pts) < 2:
                 continue
             pts.sort()
             ns, ts = [p[0] for p in pts], [p[1] for p in pts]
-            color, marker, label = STYLE.get(method, ("tab:green", ".", method))
+            color, marker, label = styles.get(method, ("tab:green", ".", method))
             ax.loglog(ns, ts, marker=marker, color=color, label=f"{label}  (slope {slope(ns, ts):.2f})")
             nmin, nmax = ns[0], ns[-1]
             if method == "rnea":
@@ -102,7 +97,7 @@ def main():
         pts = sorted(p for p in pts if p[2] is not None)
         if not pts:
             continue
-        color, marker, label = STYLE.get(method, ("tab:green", ".", method))
+        color, marker, label = styles.get(method, ("tab:green", ".", method))
         ax.semilogy([p[0] for p in pts], [max(p[2], 1e-17) for p in pts], marker=marker, color=color,
                     label=f"Fig. {figure}: {label}")
     ax.set_xscale("log")

@@ -55,6 +55,12 @@ if(TARGET cmtm_mujoco)
   target_compile_definitions(test_mujoco_peer PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
   gtest_discover_tests(test_mujoco_peer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
 endif()
+# The docs say what the code does: docs/theory.md sections that exist, no issue numbers, includes that follow the
+# layer table of docs/architecture.md (scripts/check_docs.py); and the checker catches each planted defect.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME docs.check COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_docs.py ${CMAKE_SOURCE_DIR})
+add_test(NAME docs.check_catches_planted_defects COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs_test.sh ${CMAKE_SOURCE_DIR} ${Python3_EXECUTABLE})
+
 cmtm_add_test(test_trajectory motion/test_trajectory.cpp)
 cmtm_add_test(test_geometry motion/test_geometry.cpp)
 cmtm_add_test(test_motion_problem motion/test_motion_problem.cpp)

@@ -12,6 +12,7 @@
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
+#include "registration.hpp"
 #include "reports/scaling.hpp"
 #include "reports/validation.hpp"
 
@@ -67,9 +68,11 @@ int runCheck(const CheckOptions& o) {
   sc.fit_max_n = 160;
   const ScaleResult r = measureScaling(sc);
   for (const ScaleRow& x : r.rows)
-    if (x.max_rel_err >= 0)
+    if (x.max_rel_err >= 0) {
+      const double tolerance = methods::toleranceValue(methods::methodRegistry().get(x.method, methods::isTimed, "check").tolerance);
       lines.push_back({"agreement", fmt::format("fig{} {} n={}", x.figure, x.method, x.n),
-                       fmt::format("{:.1e}", x.max_rel_err), "<= 1e-9", x.max_rel_err <= 1e-9});
+                       fmt::format("{:.1e}", x.max_rel_err), fmt::format("<= {:.0e}", tolerance), x.max_rel_err <= tolerance});
+    }
   for (const Band& b : kBands)
     for (const SlopeFit& f : r.fits)
       if (f.figure == b.figure && f.method == b.method)
@@ -88,10 +91,11 @@ int runCheck(const CheckOptions& o) {
       for (const auto& x : now)
         if (x.at("figure") == b.at("figure") && x.at("method") == b.at("method") && x.at("n") == b.at("n")) {
           const double rb = b.at("ratio").get<double>(), rx = x.at("ratio").get<double>();
-          // Our own CMTM methods are gated tighter (1.5x their baseline ratio, so that losing the speed-ups of
-          // docs/derivations.md fails); the references keep 2x.
+          // Our own methods are gated tighter (1.5x their baseline ratio, so that losing the speed-ups of
+          // docs/derivations.md fails); the references and peers keep 2x.
           const std::string method = x.at("method").get<std::string>();
-          const double band = method.rfind("cmtm-", 0) == 0 || method == "dgc" ? 1.5 : 2.0;
+          const methods::BenchMethod* m = methods::methodRegistry().find(method);
+          const double band = m && m->provider == "cmtm" ? 1.5 : 2.0;
           lines.push_back({"ratio", fmt::format("fig{} {} n={}", x.at("figure").get<int>(), method, x.at("n").get<int>()),
                            fmt::format("{:.2f}x rnea", rx), fmt::format("<= {:g} x {:.2f}", band, rb), rx <= band * rb});
         }

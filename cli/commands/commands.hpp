@@ -140,9 +140,7 @@ void registerRobotsCommand(CLI::App& app, int& exit_code);
 void registerOptimizeCommand(CLI::App& app, int& exit_code);
 void registerSimulateCommand(CLI::App& app, int& exit_code);
 void registerIdentifyCommand(CLI::App& app, int& exit_code);
-// Gradient of `cost` by method dgc, jacobian, fd or autodiff (shared by grad and validate).
-double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
-                    VectorXd& gradient, double fd_step = 1e-6);
+void registerMethodsCommand(CLI::App& app, int& exit_code);
 
 
 }  // namespace cmtm::cli

@@ -8,7 +8,6 @@
 #include "cmtm/io/json_model.hpp"
 #include "cmtm/derivatives/quantity.hpp"
 #include "commands/commands.hpp"
-#include "reports/peers.hpp"
 #include "output/exit_codes.hpp"
 #include "output/finite_result.hpp"
 #include "output/json_matrix.hpp"
@@ -16,9 +15,8 @@
 #include "options/model_options.hpp"
 #include "output/output_file.hpp"
 #include "options/state_options.hpp"
-#include "cmtm/reference/finite_difference.hpp"
-#include "cmtm/reference/method.hpp"
 #include "options/validators.hpp"
+#include "registration.hpp"
 
 namespace cmtm::cli {
 
@@ -34,30 +32,14 @@ int runEval(const EvalOptions& o) {
     throw Error(fmt::format("quantity '{}': its Jacobian has {:.3g} entries, more than the {:.0e} eval writes as JSON "
                             "(a single row, torque-row:JOINT, or grad with a cost needs O(N))",
                             q.name, entries, kMaxEntries));
-  JacobianResult r;
-  std::string method_name = o.method;
-  if (o.method == "pinocchio") {
-    r = pinocchioJacobian(model, state, q);
-  } else if (isMujocoMethod(o.method)) {
-    r = mujocoJacobian(model, state, q, o.method);
-  } else {
-    Method method;
-    try {
-      method = parseMethod(o.method);
-    } catch (const Error&) {
-      throw Error("unknown method '" + o.method +
-                  "' (expected cmtm, fd, autodiff, suleiman, pinocchio, mujoco-fd, mujoco-fd-centred or mujoco-fd-tuned)");
-    }
-    method_name = toString(method);
-    r = method == Method::FiniteDifference ? finiteDifferenceJacobian(model, state, q, o.fd_step)
-                                           : evaluateJacobian(model, state, q, method);
-  }
+  const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesJacobians, "--method");
+  const JacobianResult r = method.jacobian(model, state, q, o.fd_step);
   requireFinite(r.value, q.name + " value");
   requireFinite(r.jacobian, q.name + " Jacobian");
   const int nv = model.nv();
   nlohmann::json j = modelStateJson(model, state);
   j["quantity"] = q.name;
-  j["method"] = method_name;
+  j["method"] = method.name;
   j["rows"] = rowLabels(model, q);
   j["value"] = vectorJson(r.value);
   j["d_q"] = matrixJson(r.jacobian.leftCols(nv));
@@ -77,10 +59,9 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
   cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required()->check(nonEmpty());
-  cmd->add_option("--method", o->method, "cmtm, fd (central differences), autodiff (ceres::Jet), suleiman (torque, torque-row; 1-DOF joints) or "
-                  "pinocchio (torque, torque-row; when built with the peer), mujoco-fd / mujoco-fd-centred / mujoco-fd-tuned "
-                  "(MuJoCo's mjd_inverseFD, forward with step 1e-6, centred 1e-6, forward 1.5e-8; torque, torque-row; "
-                  "fixed-base models with 1-DOF or tangent spherical joints)")
+  cmd->add_option("--method", o->method,
+                  "one of: " + methods::methodRegistry().names(methods::givesJacobians) +
+                      " (cmtm-bench methods says what each computes)")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1]")->capture_default_str()->check(fdStep());
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());

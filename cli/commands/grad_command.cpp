@@ -2,7 +2,6 @@
 #include <memory>
 
 #include "output/build_info.hpp"
-#include "cmtm/gradient/dgc.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/io/json_model.hpp"
 #include "commands/commands.hpp"
@@ -13,46 +12,24 @@
 #include "options/model_options.hpp"
 #include "output/output_file.hpp"
 #include "options/state_options.hpp"
-#include "cmtm/reference/finite_difference.hpp"
-#include "cmtm/reference/autodiff.hpp"
-#include "cmtm/gradient/jacobian_route.hpp"
 #include "options/validators.hpp"
+#include "registration.hpp"
 
 namespace cmtm::cli {
-
-double costGradient(const Model& model, const State& state, const Cost& cost, const std::string& method,
-                    VectorXd& gradient, double fd_step) {
-  if (method == "dgc") {
-    CmtmData cmtm(model);
-    DgcData ws(model);
-    const double h = dgcGradient(model, state, cost, cmtm, ws);
-    gradient = ws.gradient;
-    return h;
-  }
-  if (method == "jacobian") {
-    CmtmData cmtm(model);
-    JacobianRouteData ws(model);
-    const double h = jacobianRouteGradient(model, state, cost, cmtm, ws);
-    gradient = ws.gradient;
-    return h;
-  }
-  if (method == "fd") return finiteDifferenceGradient(model, state, cost, gradient, fd_step);
-  if (method == "autodiff") return autodiffGradient(model, state, cost, gradient);
-  throw Error("unknown gradient method '" + method + "' (expected dgc, jacobian, fd or autodiff)");
-}
 
 int runGrad(const GradOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const State state = loadSelectedState(model, o.state);
   const Cost cost = parseCost(model, o.cost);
+  const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesGradients, "--method");
   VectorXd grad;
-  const double h = costGradient(model, state, cost, o.method, grad, o.fd_step);
+  const double h = method.gradient(model, state, cost, grad, o.fd_step);
   requireFinite(h, "cost '" + cost.text + "' value");
   requireFinite(grad, "gradient of cost '" + cost.text + "'");
   const int nv = model.nv();
   nlohmann::json j = modelStateJson(model, state);
   j["cost"] = cost.text;
-  j["method"] = o.method;
+  j["method"] = method.name;
   j["value"] = h;
   j["grad_q"] = vectorJson(grad.head(nv));
   j["grad_dq"] = vectorJson(grad.segment(nv, nv));
@@ -72,7 +49,8 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
   addStateOptions(*cmd, o->state);
   cmd->add_option("-c,--cost", o->cost, "cost specification, e.g. \"torque*0.01,zmp:0,0.05\"")->required()->check(nonEmpty());
   cmd->add_option("--method", o->method,
-                  "dgc (decomposed gradient, O(N)), jacobian (CMTM Jacobians times partials), fd, autodiff")
+                  "one of: " + methods::methodRegistry().names(methods::givesGradients) +
+                      " (dgc: the decomposed gradient, O(N); cmtm-bench methods says what each computes)")
       ->capture_default_str();
   cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1]")->capture_default_str()->check(fdStep());
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());

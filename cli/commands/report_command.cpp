@@ -12,6 +12,7 @@
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
 #include "output/progress.hpp"
+#include "registration.hpp"
 #include "reports/robots.hpp"
 #include "reports/scaling.hpp"
 #include "reports/validation.hpp"
@@ -168,7 +169,7 @@ int runReport(const ReportOptions& o) {
       md += fmt::format("- Fig. {} {}: fitted slope {:.2f} over this N range, below the O(N^2) it is: its O(N) "
                         "preparation (the CMTM pass) still dominates at small N; the slope rises toward 2 as N "
                         "grows.\n", f.figure, f.method, f.slope);
-  if (havePinocchio()) {
+  if (methods::methodRegistry().hasPeer("pinocchio")) {
     md += "\n## Real robots next to Pinocchio (peer library)\n\nDetails and CSV/JSON in `robots/`.\n\n";
     const RobotsTable robots = robotsTable(defaultRobotDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, RobotsOptions().repetitions, files);
     md += robots.markdown;

@@ -1,4 +1,4 @@
-// cmtm-bench simulate: plays an optimized §6.3 motion in MuJoCo (issue 14's simulation check). The arm's link
+// cmtm-bench simulate: plays an optimized §6.3 motion in MuJoCo (the independent check that the motion holds up in another simulator). The arm's link
 // capsules and the scenario's obstacles become MuJoCo geoms (contacts between links and obstacles only); our planned
 // torques (the reference RNEA along the optimized B-spline) are applied as feed-forward with a light PD on the
 // planned trajectory, and once with the feed-forward alone, to show how much of the motion our torques explain.
@@ -23,7 +23,6 @@
 #include "output/build_info.hpp"
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
-#include "reports/peers.hpp"
 #ifdef CMTM_HAVE_MUJOCO
 #include "mujoco_peer.hpp"
 #endif

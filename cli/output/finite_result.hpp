@@ -1,5 +1,5 @@
 // Results that overflowed double precision (huge but finite inputs: velocities of 1e200, masses near 1e308, cost
-// weights of 1e308) are an input error naming the quantity, not JSON nulls with exit 0 (issue 16).
+// weights of 1e308) are an input error naming the quantity, not JSON nulls with exit 0 (the first hostile-input round).
 #pragma once
 
 #include <Eigen/Core>

@@ -9,6 +9,7 @@
 #include "output/build_info.hpp"
 #include "output/output_file.hpp"
 #include "output/progress.hpp"
+#include "registration.hpp"
 #include "reports/scaling.hpp"
 
 namespace cmtm::cli {
@@ -46,7 +47,9 @@ std::string defaultRobotDir() {
 // Runs the table; returns its markdown (also staged with CSV and JSON into `out`, in `files`).
 RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions,
                         OutputBatch& files) {
-  if (!havePinocchio()) throw Error("robots: this build has no Pinocchio peer (scripts/setup.sh --peers, rebuild)");
+  const methods::MethodRegistry& registry = methods::methodRegistry();
+  if (!registry.hasPeer("pinocchio")) throw Error("robots: this build has no Pinocchio peer (scripts/setup.sh --peers, rebuild)");
+  const int mj = registry.peerIndex("mujoco");
   if (dir.empty() || !std::filesystem::is_directory(dir))
     throw Error("robots: example-robot-data directory '" + dir + "' not found");
   std::string md = fmt::format(
@@ -70,7 +73,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     c.model = dir + "/" + r.path;
     c.floating_base = r.floating;
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
-    if (haveMujoco()) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
+    if (mj >= 0) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
     c.min_time = min_time;
     c.repetitions = repetitions;
     progress("robots: {}", r.name);
@@ -96,7 +99,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                        rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns,
                        adjoint.median_ns, dgc.median_ns, proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
     nlohmann::json mujoco = nullptr;
-    if (haveMujoco()) {
+    if (mj >= 0) {
       const auto has = [&](const char* m) {
         for (const ScaleRow& x : s.rows)
           if (x.figure == 3 && x.method == m) return true;
@@ -135,7 +138,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "reverse-mode adjoint); the gradient is that of 1/2 |tau|^2. Ratios are of times measured in the same run. Max rel diff: "
       "Pinocchio vs CMTM (Jacobian row) and vs DGC (gradient).\n\n{}",
       buildInfoLine(), commandLine(), repetitions, min_time, md) +
-      (haveMujoco() ? fmt::format(
+      (mj >= 0 ? fmt::format(
                           "\n## MuJoCo {} next to CMTM\n\nMuJoCo's derivatives of inverse dynamics are finite differences "
                           "(mjd_inverseFD: one mj_inverse per perturbed coordinate, forward differences; centred is the "
                           "mean of its steps +eps and -eps, twice the cost). Max rel diff: against CMTM's analytic torque "
@@ -144,7 +147,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                           "(MuJoCo's free joint uses the world-frame linear velocity). Steps: 1e-6 (MuJoCo's tests) and "
                           "1.5e-8 (sqrt of machine epsilon). Same compiler flags for our code; MuJoCo is the PyPI wheel's "
                           "prebuilt library.\n\n{}",
-                          mujocoVersionString(), mj_md)
+                          registry.peers()[static_cast<size_t>(mj)].version, mj_md)
                     : std::string());
   files.add(out + "/robots.md", doc);
   files.add(out + "/robots.csv", csv);

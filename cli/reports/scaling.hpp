@@ -1,10 +1,10 @@
-// The scaling study of the paper's Figs. 3-5, measured with Google Benchmark used as a library: every method at
-// every N in one run on one machine, the error of each method against CMTM/DGC at each N, and log-log slopes.
-//   Fig. 3  Jacobian of the first joint's torque w.r.t. (q, dq, ddq):
-//           rnea (time unit), cmtm-row (the paper's composite-based §4 row), cmtm-row-adjoint (reverse mode: DGC
-//           with the seed e_first), cmtm-full, suleiman-row, autodiff-row, fd-row
-//   Fig. 4  gradient of 1/2 tau_1^2:  rnea, dgc, jacobian-route (one CMTM row), autodiff-grad, fd-grad
-//   Fig. 5  gradient of 1/2 |tau|^2: rnea, dgc, jacobian-route (full CMTM Jacobian), autodiff-grad, fd-grad
+// The scaling study of the paper's Figs. 3-5: every method of the registry (methods/method_registry.hpp) that is
+// part of a figure, at every N, timed side by side in one run (reports/benchmark_timing.hpp), each method's error
+// against its reference at each N, and log-log slopes (reports/slope_fit.hpp).
+//   Fig. 3  Jacobian of the first joint's torque w.r.t. (q, dq, ddq), against cmtm-row
+//   Fig. 4  gradient of 1/2 tau_1^2, against dgc
+//   Fig. 5  gradient of 1/2 |tau|^2, against dgc
+// `cmtm-bench methods` lists which methods each figure has in this build.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "output/output_file.hpp"
-#include "reports/peers.hpp"
 
 namespace cmtm::cli {
 
@@ -57,17 +56,14 @@ struct ScaleResult {
   double min_time = 0;
 };
 
-// Method identifiers of a figure, in display order.
-std::vector<std::string> figureMethods(int figure);
-int expectedOrder(int figure, const std::string& method);
-
 // Measures every (figure, method, N) of `config` side by side in one run (after checking each method's result
 // against the figure's reference method outside the timed loop).
 ScaleResult measureScaling(const ScaleConfig& config);
 // The configuration of the scale command's options (validated: cmtm::Error naming the option).
 ScaleConfig scaleConfig(const std::string& figure, const std::string& model, const std::string& sizes,
-                        const std::vector<std::string>& methods, int repetitions, double min_time, bool quick);
-// Writes scale.json (Google Benchmark's JSON), scale.csv and summary.md into dir.
+                        const std::vector<std::string>& method_names, int repetitions, double min_time, bool quick);
+// Writes scale.json (Google Benchmark's JSON), scale.csv, summary.md and methods.json (the registry entries of the
+// methods measured: labels and styles for the plots) into dir.
 void writeScaleOutputs(OutputBatch& files, const std::string& dir, const ScaleResult& r, const std::string& command_line);
 
 // Parses "5,10,20" or "A:B:xK" (geometric from A to B with factor K).

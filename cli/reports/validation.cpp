@@ -4,43 +4,45 @@
 
 #include <fmt/core.h>
 
-#include <array>
 #include <map>
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/quantity.hpp"
-#include "cmtm/derivatives/suleiman.hpp"
 #include "cmtm/gradient/cost.hpp"
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/reference/finite_difference.hpp"
-#include "commands/commands.hpp"
 #include "output/build_info.hpp"
 #include "output/finite_result.hpp"
 #include "output/progress.hpp"
-#include "reports/peers.hpp"
+#include "registration.hpp"
 
 namespace cmtm::cli {
 namespace {
 
-// The comparison pairs, in table order. A negative tolerance means "reported, not checked" (two references).
-enum Pair { kCmtmAutodiff, kCmtmFd, kAutodiffFd, kDgcJacobian, kDgcAutodiff, kDgcFd, kCmtmSuleiman, kCmtmPinocchio, kCmtmMujoco, kPairs };
+// The comparison pairs, in table order: these six, then one per registry method that names a validation pair (the
+// Suleiman baseline and the peers, in registry order). A negative tolerance means "reported, not checked".
+enum Pair { kCmtmAutodiff, kCmtmFd, kAutodiffFd, kDgcJacobian, kDgcAutodiff, kDgcFd, kBuiltinPairs };
 
 struct PairSpec {
-  const char* name;
+  std::string name;
   double tolerance;
 };
 
-std::array<PairSpec, kPairs> pairTable(const ValidationOptions& o) {
-  return {{{"cmtm-autodiff", o.tol_autodiff},
-           {"cmtm-fd", o.tol_fd},
-           {"autodiff-fd", -1.0},
-           {"dgc-jacobian", o.tol_route},
-           {"dgc-autodiff", o.tol_autodiff},
-           {"dgc-fd", o.tol_fd},
-           {"cmtm-suleiman", 1e-12},
-           {"cmtm-pinocchio", 1e-9},
-           // MuJoCo's own forward differences (mjd_inverseFD, step 1e-6) err by about 1e-6 of the largest entry
-           {"cmtm-mujoco-fd", 1e-5}}};
+// The methods of the registry with a validation pair; the k-th is pair kBuiltinPairs + k.
+std::vector<const methods::BenchMethod*> pairedMethods() {
+  std::vector<const methods::BenchMethod*> out;
+  for (const methods::BenchMethod& m : methods::methodRegistry().methods())
+    if (!m.validation_pair.empty() && m.jacobian) out.push_back(&m);
+  return out;
+}
+
+std::vector<PairSpec> pairTable(const ValidationOptions& o) {
+  std::vector<PairSpec> pairs = {{"cmtm-autodiff", o.tol_autodiff}, {"cmtm-fd", o.tol_fd},
+                                 {"autodiff-fd", -1.0},             {"dgc-jacobian", o.tol_route},
+                                 {"dgc-autodiff", o.tol_autodiff},  {"dgc-fd", o.tol_fd}};
+  for (const methods::BenchMethod* m : pairedMethods())
+    pairs.push_back({m->validation_pair, methods::toleranceValue(m->tolerance)});
+  return pairs;
 }
 
 struct Agreement {
@@ -69,7 +71,11 @@ std::vector<Quantity> selectQuantities(const Model& model, const std::vector<std
   return out;
 }
 
-const char* const kGradientMethods[4] = {"dgc", "jacobian", "autodiff", "fd"};
+// The step of the finite-difference references (their default).
+constexpr double kDefaultFdStep = 1e-6;
+
+// The gradient routes compared, in this order: DGC against the other three.
+const char* const kGradientMethods[4] = {"dgc", "jacobian-route", "autodiff", "fd"};
 
 // Family of a cost for the table: "grad:" and the kind of its single term, or "grad:mixed".
 std::string costFamily(const Cost& c) {
@@ -92,40 +98,25 @@ void accumulate(Agreement& g, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b
   }
 }
 
-// Which optional methods can join the comparison on this model.
-struct Participants {
-  bool suleiman = false;   // the baseline: 1-DOF joints only
-  bool pinocchio = false;  // the peer: tangent spherical/free joints only
-  bool mujoco = false;     // the peer: models whose coordinates MuJoCo shares (no free or rotation-vector joints)
+// The paired methods that join the comparison on this model (their jacobian_refusal says nothing), with their pair.
+struct Participant {
+  const methods::BenchMethod* method;
+  int pair;
 };
 
-Participants participants(const Model& model) {
-  Participants p;
-  try {
-    checkSuleimanSupported(model);
-    p.suleiman = true;
-  } catch (const Error&) {
-  }
-  p.pinocchio = havePinocchio();
-  for (const Link& L : model.links())
-    if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param != Parameterization::Tangent)
-      p.pinocchio = false;
-  p.mujoco = haveMujoco();
-  for (const Link& L : model.links())
-    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent)) p.mujoco = false;
-  if (p.mujoco) {
-    try {  // MuJoCo also refuses inertias that break the triangle inequality (some random generators make them)
-      mujocoJacobian(model, randomState(model, 1), parseQuantity(model, "torque"), "mujoco-fd");
-    } catch (const Error&) {
-      p.mujoco = false;
-    }
-  }
-  return p;
+std::vector<Participant> participants(const Model& model) {
+  std::vector<Participant> out;
+  const std::vector<const methods::BenchMethod*> paired = pairedMethods();
+  for (size_t k = 0; k < paired.size(); ++k)
+    if (!paired[k]->jacobian_refusal || paired[k]->jacobian_refusal(model).empty())
+      out.push_back({paired[k], kBuiltinPairs + static_cast<int>(k)});
+  return out;
 }
 
 // Step 1: every quantity's Jacobian by CMTM, autodiff and FD (and the baseline and peer where they apply).
 void compareJacobians(const Model& model, const State& s, int k, const std::vector<Quantity>& quantities,
-                      const Participants& with, CmtmData& data, AgreementTable& table, std::vector<std::string>& skipped) {
+                      const std::vector<Participant>& with, CmtmData& data, AgreementTable& table,
+                      std::vector<std::string>& skipped) {
   for (const Quantity& q : quantities) {
     JacobianResult r[3];
     try {
@@ -144,15 +135,10 @@ void compareJacobians(const Model& model, const State& s, int k, const std::vect
     for (int p = 0; p < 3; ++p)
       accumulate(table[{familyName(q.kind), pairs[p]}], r[ab[p][0]].jacobian, r[ab[p][1]].jacobian, q.name);
     const bool torque = q.kind == QuantityKind::Torque || q.kind == QuantityKind::TorqueRow;
-    if (with.pinocchio && torque)
-      accumulate(table[{familyName(q.kind), kCmtmPinocchio}], r[0].jacobian, pinocchioJacobian(model, s, q).jacobian,
-                 q.name);
-    if (with.mujoco && torque)
-      accumulate(table[{familyName(q.kind), kCmtmMujoco}], r[0].jacobian, mujocoJacobian(model, s, q, "mujoco-fd").jacobian,
-                 q.name);
-    if (with.suleiman && torque)
-      accumulate(table[{familyName(q.kind), kCmtmSuleiman}], r[0].jacobian, suleimanJacobian(model, s, q).jacobian,
-                 q.name);
+    for (const Participant& p : with)
+      if (torque || !p.method->torque_quantities_only)
+        accumulate(table[{familyName(q.kind), p.pair}], r[0].jacobian,
+                   p.method->jacobian(model, s, q, kDefaultFdStep).jacobian, q.name);
   }
 }
 
@@ -163,7 +149,9 @@ void compareGradients(const Model& model, const State& s, int k, AgreementTable&
     const Cost cost = parseCost(model, text);
     VectorXd g[4];
     try {
-      for (int m = 0; m < 4; ++m) costGradient(model, s, cost, kGradientMethods[m], g[m]);
+      for (int m = 0; m < 4; ++m)
+        methods::methodRegistry().get(kGradientMethods[m], methods::givesGradients, "validate").gradient(
+            model, s, cost, g[m], kDefaultFdStep);
     } catch (const Error& e) {
       skipped.push_back(fmt::format("cost {} at state {}: {}", text, k, e.what()));
       continue;
@@ -177,7 +165,7 @@ void compareGradients(const Model& model, const State& s, int k, AgreementTable&
 // Step 3: the table as text, CSV and JSON, checked against each pair's tolerance.
 ValidationResult report(const Model& model, const ValidationOptions& opt, const AgreementTable& table,
                         const std::vector<std::string>& skipped) {
-  const std::array<PairSpec, kPairs> pairs = pairTable(opt);
+  const std::vector<PairSpec> pairs = pairTable(opt);
   bool passed = true;
   std::string text = fmt::format("validate {} (nv = {}, {} states from seed {})\n{}\n", model.name(), model.nv(),
                                  opt.states, opt.seed, buildInfoLine());
@@ -224,7 +212,7 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
 
 ValidationResult runValidation(const Model& model, const ValidationOptions& opt) {
   const std::vector<Quantity> quantities = selectQuantities(model, opt.quantities);
-  const Participants with = participants(model);
+  const std::vector<Participant> with = participants(model);
   AgreementTable table;
   std::vector<std::string> skipped;
   CmtmData data(model);

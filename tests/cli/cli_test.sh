@@ -54,7 +54,7 @@ contains "$TMP/out" "nv = 13" "floating base adds 6 DOF"
 
 # Bad inputs by reader: the corpus fixtures/bad/cases.tsv (bad_input_test.sh). The few below check more than it can.
 expect 2 "missing file" -- "$BIN" info "$TMP/nothing.urdf"
-# Inputs that used to crash, hang, wrap or end in "unexpected failure" (issue 16): exit 2 with a named cause.
+# Inputs that used to crash, hang, wrap or end in "unexpected failure" (the first hostile-input round): exit 2 with a named cause.
 if [ -c /dev/full ]; then  # a full device: the write errors must reach the exit code
   expect 2 "write error on a device" -- "$BIN" info serial:3 --out /dev/full
   contains "$TMP/err" "/dev/full: write failed" "the write error is named"

@@ -42,13 +42,19 @@ namespace {
 void benchmark_guard(const Eigen::VectorXd& x) { asm volatile("" : : "r"(x.data()) : "memory"); }
 }  // namespace
 
-TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
+// Every getter of cmtm_derivatives.hpp, the passes, DGC and the reverse-mode row: none allocates.
+TEST(NoAllocation, ReferenceRneaCmtmPassAndEveryGetter) {
   for (const char* spec : {"serial:20", "humanoid", "humanoid:tangent", "spherical:5", "tree:15"}) {
     const Model model = loadModel(spec);
     const State s = randomState(model, 1);
     RneaData<double> data(model);
     CmtmData ws(model);
-    Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(model.numLinks() - 1).nv, 3 * model.nv());
+    const int nv = model.nv(), last = model.numLinks() - 1;
+    Eigen::MatrixXd full(nv, 3 * nv), row(model.link(last).nv, 3 * nv);
+    Eigen::MatrixXd link(18, 3 * nv), world(9, 3 * nv), force(6, 3 * nv), zmp(2, 3 * nv);
+    Frame tip;
+    tip.link = last;
+    tip.offset.p = Vector3d(0.1, -0.2, 0.3);
     const Cost cost = parseCost(model, "torque,zmp:0.1,0.0,position:" + model.link(model.numLinks() - 1).name + ":0,0,1");
     DgcData dgc(model);
     g_allocations = 0;
@@ -58,10 +64,18 @@ TEST(NoAllocation, ReferenceRneaCmtmPassAndTorqueJacobians) {
     torqueJacobian(model, ws, full);
     torqueRowJacobian(model, ws, model.numLinks() - 1, row);
     wrenchJacobian(model, ws, Eigen::Ref<Eigen::MatrixXd>(full.topRows(6)));
+    linkJacobian(model, ws, tip, link);
+    linkWorldJacobian(model, ws, tip, world);
+    inertialForceJacobian(model, ws, last, force);
+    jointForceJacobian(model, ws, last, force);
+    const Matrix6x18d M = inertialForceOperator(model, ws, last);
+    const Cmtm C = frameCmtm(ws, tip);
+    if (std::abs(ws.fw[2]) > 1e-3) zmpJacobian(model, ws, 0.05, zmp);
     dgcGradient(model, s, cost, ws, dgc);
     torqueRowAdjoint(model, s, model.numLinks() - 1, ws, dgc, row);
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << spec;
+    EXPECT_TRUE(M.allFinite() && C.v.allFinite() && link.allFinite() && world.allFinite() && force.allFinite());
   }
 }
 

@@ -269,7 +269,7 @@ TEST(ReferenceDynamics, ZmpWithoutVerticalForceIsAnError) {
 }
 
 // A robot falling at almost g has |F_z| far below its weight but far above 1e-6 N: the absolute threshold reported
-// a ZMP metres away (issue 16); the threshold relative to the weight makes it an error, on the CMTM and the
+// a ZMP metres away (found by the first hostile-input round); the threshold relative to the weight makes it an error, on the CMTM and the
 // reference routes alike.
 TEST(ReferenceDynamics, ZmpThresholdIsRelativeToTheWeight) {
   const Model model = loadModel("humanoid");  // free base in coordinates, first 6 DOF

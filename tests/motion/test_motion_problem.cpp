@@ -145,7 +145,7 @@ TEST(Scenario, RejectsBadInputNamingTheField) {
   j = smallJson();
   j.erase("start");
   expectError(j, "missing field 'start'");
-  // Sizes that overflowed or never ended (issue 16): a wrapping integer ran with 6 control points, a tiny sample
+  // Sizes that overflowed or never ended (the first hostile-input round): a wrapping integer ran with 6 control points, a tiny sample
   // period overflowed the int sample count.
   j = smallJson();
   j["control_points"] = 4294967302ull;

@@ -293,7 +293,7 @@ std::string chainUrdf(int links, bool cycle = false) {
 }
 }  // namespace
 
-// A cycle below a valid root crashed the loader by endless recursion (issue 16); now it is an error naming the
+// A cycle below a valid root crashed the loader by endless recursion (the first hostile-input round); now it is an error naming the
 // joint and the link.
 TEST(UrdfLoader, RejectsALinkReachedTwice) {
   try {
@@ -317,7 +317,7 @@ TEST(UrdfLoader, LoadsALongChainWithoutRecursion) {
   }
 }
 
-// A huge but finite axis overflowed its norm and was stored as zero (the joint then had no torque, issue 16);
+// A huge but finite axis overflowed its norm and was stored as zero (the joint then had no torque);
 // it is normalized through its largest component now. A non-finite axis is still an error.
 TEST(ModelBuilder, NormalizesAHugeAxisWithoutOverflow) {
   LinkSpec base;

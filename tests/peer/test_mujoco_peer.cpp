@@ -50,7 +50,7 @@ TEST_P(MujocoAgreement, InverseDynamicsEqualsOurRnea) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const State s = randomState(model, seed);
     const VectorXd ours = inverseDynamics(model, s, rnea);
-    EXPECT_LT(relativeError(mj.inverse(s), ours), 1e-9) << "seed " << seed;
+    EXPECT_LT(relativeError(mj.rnea(s), ours), 1e-9) << "seed " << seed;
   }
 }
 

@@ -39,7 +39,7 @@ TEST_P(PinocchioAgreement, TorquesTorqueJacobianAndAllTorqueGradient) {
     EXPECT_LT(relativeError(ws.tau, pin.rnea(s)), 1e-12);
     Eigen::MatrixXd ours(model.nv(), 3 * model.nv()), theirs(model.nv(), 3 * model.nv());
     torqueJacobian(model, ws, ours);
-    pin.rneaDerivatives(s, theirs);
+    pin.torqueDerivatives(s, theirs);
     EXPECT_LT(relativeError(ours, theirs), 1e-9);
     // Body velocity and acceleration Jacobians of every moving link (Pinocchio: LOCAL frame).
     Eigen::MatrixXd link(18, 3 * model.nv()), pin_link(12, 3 * model.nv());

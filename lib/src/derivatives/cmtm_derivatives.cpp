@@ -124,35 +124,51 @@ Cmtm frameCmtm(const CmtmData& ws, const Frame& frame) {
 }
 
 // docs/theory.md §5.1: delta X_f = sum_{i in anc} X_f^-1 Z_i delta xi_i, then [dx; dv; da] = L(v_f, a_f)^-1 delta X_f.
-void linkJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
-  checkOut(model, out, 18, "linkJacobian");
-  out.setZero();
+// Calls visit(link i, its 18 x 3n_i block) for each moving ancestor i of the frame (itself included), leaf to root;
+// the block has a fixed capacity (no allocation).
+template <class Visit>
+void forEachLinkJacobianBlock(const Model& model, const CmtmData& ws, const Frame& frame, Visit&& visit) {
   const Cmtm Cf = frameCmtm(ws, frame), inv = Cf.inverse();
   JointJetMap block;
   for (int i = frame.link; i >= 0; i = model.link(i).parent) {
     const JointJetMap& Zi = ws.oZ[static_cast<size_t>(i)];
     block.resize(18, Zi.cols());
     for (int c = 0; c < Zi.cols(); ++c) block.col(c) = applyVariationMapInverse(Cf.v, Cf.a, inv.apply(Zi.col(c)));
-    scatter(out, 0, model, model.link(i), block);
+    visit(model.link(i), block);
   }
 }
 
-// World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (docs/theory.md §5.1 conversion).
+void linkJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+  checkOut(model, out, 18, "linkJacobian");
+  out.setZero();
+  forEachLinkJacobianBlock(model, ws, frame, [&](const Link& Li, const JointJetMap& block) { scatter(out, 0, model, Li, block); });
+}
+
+// World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (docs/theory.md §5.1 conversion),
+// applied to each ancestor's block of the body-frame Jacobian.
 void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 9, "linkWorldJacobian");
-  Eigen::MatrixXd body(18, 3 * model.nv());
-  linkJacobian(model, ws, frame, body);
+  out.setZero();
   const Cmtm Cf = frameCmtm(ws, frame);
   const Matrix3d& R = Cf.T.R;
   const Vector3d nu = linear(Cf.v), w = angular(Cf.v);
   const Vector3d l = linear(Cf.a) + w.cross(nu);
   const Matrix3d Nu = skew<double>(nu), W = skew<double>(w), Lh = skew<double>(l);
-  const auto dphi = body.middleRows<3>(3);
-  const auto dnu = body.middleRows<3>(6), dw = body.middleRows<3>(9), dnud = body.middleRows<3>(12);
-  out.topRows<3>().noalias() = R * body.topRows<3>();
-  out.middleRows<3>(3).noalias() = R * (dnu - Nu * dphi);
-  const Eigen::MatrixXd dl = dnud + W * dnu - Nu * dw;
-  out.bottomRows<3>().noalias() = R * (dl - Lh * dphi);
+  using WorldBlock = Eigen::Matrix<double, 9, Eigen::Dynamic, 0, 9, 18>;
+  using Rows3 = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 18>;
+  WorldBlock world;
+  Rows3 dl;
+  forEachLinkJacobianBlock(model, ws, frame, [&](const Link& Li, const JointJetMap& body) {
+    world.resize(9, body.cols());
+    dl.resize(3, body.cols());
+    const auto dphi = body.middleRows<3>(3);
+    const auto dnu = body.middleRows<3>(6), dw = body.middleRows<3>(9), dnud = body.middleRows<3>(12);
+    world.topRows<3>().noalias() = R * body.topRows<3>();
+    world.middleRows<3>(3).noalias() = R * (dnu - Nu * dphi);
+    dl = dnud + W * dnu - Nu * dw;
+    world.bottomRows<3>().noalias() = R * (dl - Lh * dphi);
+    scatter(out, 0, model, Li, world);
+  });
 }
 
 Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int link) {

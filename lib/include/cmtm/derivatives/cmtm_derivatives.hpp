@@ -6,7 +6,7 @@
 // Column layout of every Jacobian (3 nv columns): [delta q (nv) | delta dq (nv) | delta ddq (nv)], where delta q
 // is the tangent variation (q (+) delta) for tangent joints. Pose rows are body-frame variations
 // delta x = [R^T dp; (R^T dR)^vee]. Every `out` must already be rows x 3 nv (checked; cmtm::Error otherwise).
-// None of these functions allocates.
+// None of these functions allocates (tests/derivatives/test_no_allocation.cpp calls every one).
 #pragma once
 
 #include "cmtm/derivatives/cmtm_data.hpp"

@@ -12,7 +12,7 @@
 //   limits      1/2 w_q sum_t sum_i (excess of q_i over [lo, hi])^2 + 1/2 w_v (excess of |dq_i| over its limit)^2
 //   torques     1/2 w_tau sum_t sum_i max(0, |tau_c,i| - (1 - m_tau) tau_max,i)^2, tau_c the joint torques with the
 //               stance sole carrying the contact wrench: tau_c,i = tau_i - S_i^T (X_i^T F_w) for the joints between
-//               the base and the stance sole, tau_i elsewhere (docs/theory.md §10.4)
+//               the base and the stance sole, tau_i elsewhere (docs/theory.md §10, "Joint torques under the contact")
 //   collision   1/2 w_sc sum_t sum_pairs max(0, c + m_sc - d(capsule_a, capsule_b))^2   (the two link groups)
 // (kappa by a tall-skinny QR over two row blocks, conditionNumberOfBlocks) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
 // mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route); samples are

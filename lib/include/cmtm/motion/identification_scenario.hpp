@@ -53,7 +53,7 @@ struct IdentificationScenario {
   double swing_clearance = 0.02;                                   // swing sole at least this above the floor [m]
   double foot_position_tolerance = 1e-3, foot_rotation_tolerance = 1e-3;  // the stance sole's "fixed" [m], [rad]
   VectorXd q_min, q_max, dq_max;  // per coordinate (nv); infinite on the floating base
-  // Joint torques with the stance foot in contact (docs/theory.md §10.4): |tau_c,i| <= tau_max[i] for 1-DOF joints
+  // Joint torques with the stance foot in contact (docs/theory.md §10, "Joint torques under the contact"): |tau_c,i| <= tau_max[i] for 1-DOF joints
   // (infinite: unlimited; always infinite on the floating base and on multi-DOF joints).
   VectorXd tau_max;
   // Self-collision: capsules of the links of two groups (capsulesFromModel), every capsule of one group against

@@ -1,0 +1,68 @@
+#include "bench_case.hpp"
+
+#include "cmtm/core/error.hpp"
+
+namespace cmtm::methods {
+
+BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& registry)
+    : model(std::move(m)), state(randomState(model, state_seed)), rnea(model), cmtm(model), dgc(model), route(model) {
+  for (int i = 0; i < model.numLinks() && first < 0; ++i)
+    if (model.link(i).nv == 1) first = i;
+  for (int i = 0; i < model.numLinks() && first < 0; ++i)
+    if (model.link(i).nv > 0) first = i;
+  if (first < 0) throw Error("model '" + model.name() + "' has no moving joint");
+  row_quantity = parseQuantity(model, "torque-row:" + model.link(first).joint_name);
+  row.resize(model.link(first).nv, 3 * model.nv());
+  full.resize(model.nv(), 3 * model.nv());
+  cost_one = parseCost(model, "torque:" + model.link(first).joint_name);
+  cost_all = parseCost(model, "torque");
+  try {
+    suleiman = std::make_unique<SuleimanData>(model);
+  } catch (const Error&) {
+  }
+  for (const peer::PeerInfo& p : registry.peers()) {
+    std::string reason;
+    std::unique_ptr<peer::Peer> session;
+    try {
+      session = p.load(model);
+      session->prepare(state);
+    } catch (const Error& e) {
+      session.reset();
+      reason = e.what();
+    }
+    peers.push_back(std::move(session));
+    peer_refusals.push_back(reason);
+  }
+}
+
+peer::Peer* BenchCase::peerFor(const BenchMethod& method, const MethodRegistry& registry) const {
+  if (!method.isPeer()) return nullptr;
+  const int k = registry.peerIndex(method.provider);
+  if (k < 0) throw Error("method " + method.name + ": peer " + method.provider + " is not in this build");
+  peer::Peer* p = peers[static_cast<size_t>(k)].get();
+  if (!p) throw Error("method " + method.name + " on " + model.name() + ": " + peer_refusals[static_cast<size_t>(k)]);
+  return p;
+}
+
+std::string BenchCase::refusal(const BenchMethod& method, const MethodRegistry& registry) const {
+  peer::Peer* p = nullptr;
+  if (method.isPeer()) {
+    const int k = registry.peerIndex(method.provider);
+    if (k < 0) return "peer " + method.provider + " is not in this build";
+    p = peers[static_cast<size_t>(k)].get();
+    if (!p) return peer_refusals[static_cast<size_t>(k)];
+  }
+  return method.refusal ? method.refusal(*this, p) : std::string();
+}
+
+Eigen::MatrixXd comparableBlock(const std::vector<int>& c, const Eigen::MatrixXd& full) {
+  const int n = static_cast<int>(c.size()), nv = static_cast<int>(full.rows());
+  Eigen::MatrixXd out(n, 3 * n);
+  for (int p = 0; p < 3; ++p)
+    for (int col = 0; col < n; ++col)
+      for (int row = 0; row < n; ++row)
+        out(row, p * n + col) = full(c[static_cast<size_t>(row)], p * nv + c[static_cast<size_t>(col)]);
+  return out;
+}
+
+}  // namespace cmtm::methods

@@ -1,0 +1,54 @@
+// One model at one state with every buffer the registry's methods need, built before timing so that a timed unit
+// only evaluates, and a session of each peer of the registry that accepts the model.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/gradient/cost.hpp"
+#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/jacobian_route.hpp"
+#include "method_registry.hpp"
+
+namespace cmtm::methods {
+
+struct BenchCase {
+  // Throws cmtm::Error when the model has no moving joint (no row, no cost to measure).
+  BenchCase(Model model, std::uint64_t state_seed, const MethodRegistry& registry);
+
+  Model model;
+  State state;  // randomState(model, state_seed)
+  // The row of Fig. 3 and the cost of Fig. 4 are those of one scalar torque: the first 1-DOF joint's (the base joint
+  // of an arm, a hip or wheel joint of a floating robot), the first moving joint's if there is none.
+  int first = -1;
+  Quantity row_quantity;  // torque-row:<first joint>
+  Cost cost_one;          // torque:<first joint>, Fig. 4
+  Cost cost_all;          // torque, Fig. 5
+  // Our buffers, filled by the timed units.
+  RneaData<double> rnea;
+  CmtmData cmtm;
+  DgcData dgc;
+  JacobianRouteData route;
+  std::unique_ptr<SuleimanData> suleiman;  // null: the model has spherical or free joints
+  Eigen::MatrixXd row, full;               // nv_first x 3nv, nv x 3nv
+  VectorXd grad;                           // 3 nv, the references' gradients
+  // One session per peer of the registry, in its order, prepared at `state`; null with the peer's reason.
+  std::vector<std::unique_ptr<peer::Peer>> peers;
+  std::vector<std::string> peer_refusals;
+
+  // The session of the method's peer (nullptr for our own methods); cmtm::Error if the peer refused the model.
+  peer::Peer* peerFor(const BenchMethod& method, const MethodRegistry& registry) const;
+  // Why `method` cannot run on this case, "" when it can: its peer refused the model, or its own refusal.
+  std::string refusal(const BenchMethod& method, const MethodRegistry& registry) const;
+};
+
+// Rows and columns of `full` (nv x 3 nv) on the coordinates `c` (c x 3c): a peer's comparable block.
+Eigen::MatrixXd comparableBlock(const std::vector<int>& c, const Eigen::MatrixXd& full);
+
+}  // namespace cmtm::methods

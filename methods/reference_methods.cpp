@@ -1,0 +1,169 @@
+// The references in the registry: the Suleiman-style differentiated Newton-Euler baseline, forward-mode autodiff
+// (ceres::Jet) and central finite differences of the reference dynamics; timed on the figures' row and gradients,
+// and offered by name to eval, grad and validate.
+#include "bench_case.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/suleiman.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+
+namespace cmtm::methods {
+namespace {
+
+double timedSuleimanRow(BenchCase& b, peer::Peer*) {
+  suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
+  return b.row(0, 0);
+}
+// The references allocate: the allocations are part of their cost.
+double timedAutodiffRow(BenchCase& b, peer::Peer*) {
+  b.row = autodiffJacobian(b.model, b.state, b.row_quantity).jacobian;
+  return b.row(0, 0);
+}
+double timedFdRow(BenchCase& b, peer::Peer*) {
+  b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;
+  return b.row(0, 0);
+}
+template <int Figure>
+double timedAutodiffGrad(BenchCase& b, peer::Peer*) {
+  return autodiffGradient(b.model, b.state, Figure == 4 ? b.cost_one : b.cost_all, b.grad);
+}
+template <int Figure>
+double timedFdGrad(BenchCase& b, peer::Peer*) {
+  return finiteDifferenceGradient(b.model, b.state, Figure == 4 ? b.cost_one : b.cost_all, b.grad);
+}
+
+template <TimedFn Row>
+Eigen::MatrixXd rowValue(BenchCase& b, peer::Peer* p, int) {
+  Row(b, p);
+  return b.row;
+}
+template <TimedFn Fig4, TimedFn Fig5>
+Eigen::MatrixXd gradValue(BenchCase& b, peer::Peer* p, int figure) {
+  figure == 4 ? Fig4(b, p) : Fig5(b, p);
+  return b.grad;
+}
+
+std::string suleimanRefusal(const BenchCase& b, peer::Peer*) {
+  return b.suleiman ? std::string() : "it has spherical or free joints";
+}
+
+JacobianResult fdJacobian(const Model& model, const State& state, const Quantity& q, double step) {
+  return finiteDifferenceJacobian(model, state, q, step);
+}
+JacobianResult autodiffQuantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
+  return autodiffJacobian(model, state, q);
+}
+JacobianResult suleimanQuantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
+  return suleimanJacobian(model, state, q);
+}
+std::string suleimanModelRefusal(const Model& model) {
+  try {
+    checkSuleimanSupported(model);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+double fdCostGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient, double step) {
+  return finiteDifferenceGradient(model, state, cost, gradient, step);
+}
+double autodiffCostGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient, double) {
+  return autodiffGradient(model, state, cost, gradient);
+}
+
+}  // namespace
+
+void addReferenceMethods(MethodRegistry& r) {
+  BenchMethod m;
+  m.name = "suleiman-row";
+  m.computes = Computes::TorqueRow;
+  m.provider = "reference";
+  m.summary = "one torque row by the Suleiman-style differentiated Newton-Euler baseline, O(N^2); 1-DOF joints";
+  m.style = {"Suleiman row", "tab:red", "v"};
+  m.timed = {timedSuleimanRow, nullptr, nullptr};
+  m.order = {2, 0, 0};
+  m.value = rowValue<timedSuleimanRow>;
+  m.compared = Compared::FigureReference;
+  m.refusal = suleimanRefusal;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "autodiff-row";
+  m.computes = Computes::TorqueRow;
+  m.provider = "reference";
+  m.summary = "one torque row by forward-mode autodiff (ceres::Jet) of the reference dynamics";
+  m.style = {"autodiff (ceres::Jet)", "tab:purple", "D"};
+  m.timed = {timedAutodiffRow, nullptr, nullptr};
+  m.order = {2, 0, 0};
+  m.value = rowValue<timedAutodiffRow>;
+  m.compared = Compared::FigureReference;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "fd-row";
+  m.computes = Computes::TorqueRow;
+  m.provider = "reference";
+  m.summary = "one torque row by central finite differences (step 1e-6) of the reference dynamics";
+  m.style = {"finite differences", "tab:gray", "x"};
+  m.tolerance = Tolerance::FiniteDifference;
+  m.timed = {timedFdRow, nullptr, nullptr};
+  m.order = {2, 0, 0};
+  m.value = rowValue<timedFdRow>;
+  m.compared = Compared::FigureReference;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "autodiff-grad";
+  m.computes = Computes::CostGradient;
+  m.provider = "reference";
+  m.summary = "a cost's gradient by forward-mode autodiff (ceres::Jet) of the reference dynamics";
+  m.style = {"autodiff (ceres::Jet)", "tab:purple", "D"};
+  m.timed = {nullptr, timedAutodiffGrad<4>, timedAutodiffGrad<5>};
+  m.order = {0, 2, 2};
+  m.value = gradValue<timedAutodiffGrad<4>, timedAutodiffGrad<5>>;
+  m.compared = Compared::FigureReference;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "fd-grad";
+  m.computes = Computes::CostGradient;
+  m.provider = "reference";
+  m.summary = "a cost's gradient by central finite differences (step 1e-6) of the reference dynamics";
+  m.style = {"finite differences", "tab:gray", "x"};
+  m.tolerance = Tolerance::FiniteDifference;
+  m.timed = {nullptr, timedFdGrad<4>, timedFdGrad<5>};
+  m.order = {0, 2, 2};
+  m.value = gradValue<timedFdGrad<4>, timedFdGrad<5>>;
+  m.compared = Compared::FigureReference;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "fd";
+  m.provider = "reference";
+  m.summary = "central finite differences of the reference dynamics (--fd-step): any quantity, any cost";
+  m.tolerance = Tolerance::FiniteDifference;
+  m.jacobian = fdJacobian;
+  m.gradient = fdCostGradient;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "autodiff";
+  m.provider = "reference";
+  m.summary = "forward-mode autodiff (ceres::Jet) of the reference dynamics: any quantity, any cost";
+  m.jacobian = autodiffQuantityJacobian;
+  m.gradient = autodiffCostGradient;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "suleiman";
+  m.provider = "reference";
+  m.summary = "the Suleiman baseline: torque and torque-row quantities of models with 1-DOF joints only";
+  m.tolerance = Tolerance::Rounding;
+  m.jacobian = suleimanQuantityJacobian;
+  m.jacobian_refusal = suleimanModelRefusal;
+  m.validation_pair = "cmtm-suleiman";
+  m.torque_quantities_only = true;
+  r.add(m);
+}
+
+}  // namespace cmtm::methods

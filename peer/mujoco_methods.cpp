@@ -1,0 +1,138 @@
+// MuJoCo's methods in the registry: mj_inverse, mjd_inverseFD (its derivatives of inverse dynamics are finite
+// differences) with three step choices, and the route a MuJoCo user has to the gradient of 1/2 |tau|^2.
+#include "bench_case.hpp"
+#include "cmtm/core/error.hpp"
+#include "mujoco_peer.hpp"
+#include "peer_methods.hpp"
+
+namespace cmtm::peer {
+namespace {
+
+using methods::BenchCase;
+using methods::BenchMethod;
+
+// mjd_inverseFD's steps: 1e-6, the value of MuJoCo's own tests and examples (the C API has no default), and the
+// forward-difference optimum sqrt(machine epsilon) for quantities of order one.
+constexpr double kStep = 1e-6, kTunedStep = 1.5e-8;
+
+MujocoPeer& mujoco(Peer* p) { return *static_cast<MujocoPeer*>(p); }
+
+double timedRnea(BenchCase&, Peer* p) { return mujoco(p).timedInverse(); }
+template <int Centred, int Tuned>
+double timedFd(BenchCase&, Peer* p) {
+  const double eps = Tuned ? kTunedStep : kStep;
+  return Centred ? mujoco(p).timedInverseFD(eps) + mujoco(p).timedInverseFD(-eps) : mujoco(p).timedInverseFD(eps);
+}
+double timedRoute(BenchCase&, Peer* p) { return mujoco(p).timedAllTorqueCostGradient(kStep); }
+
+Eigen::MatrixXd rneaValue(BenchCase& b, Peer* p, int) { return p->rnea(b.state); }
+Eigen::MatrixXd ourRnea(BenchCase& b, Peer*, int) { return inverseDynamics(b.model, b.state, b.rnea); }
+// The block of coordinates whose conventions agree, against the same block of CMTM's full torque Jacobian.
+template <int Centred, int Tuned>
+Eigen::MatrixXd fdValue(BenchCase& b, Peer* p, int) {
+  const int c = static_cast<int>(p->comparableCoordinates().size());
+  Eigen::MatrixXd block(c, 3 * c);
+  mujoco(p).inverseDerivativesFD(b.state, Tuned ? kTunedStep : kStep, Centred != 0, block);
+  return block;
+}
+Eigen::MatrixXd ourBlock(BenchCase& b, Peer* p, int) {
+  computeCmtmDerivatives(b.model, b.state, b.cmtm);
+  torqueJacobian(b.model, b.cmtm, b.full);
+  return methods::comparableBlock(p->comparableCoordinates(), b.full);
+}
+Eigen::MatrixXd routeValue(BenchCase& b, Peer* p, int) {
+  mujoco(p).allTorqueCostGradient(b.state, kStep, b.grad);
+  return b.grad;
+}
+std::string routeRefusal(const BenchCase& b, Peer* p) {
+  return static_cast<int>(p->comparableCoordinates().size()) == b.model.nv()
+             ? std::string()
+             : "a free joint (MuJoCo's gradient is in other coordinates)";
+}
+
+// eval's and validate's route: torque and torque-row quantities of models whose coordinates MuJoCo shares. What the
+// request is, is checked first, so that a bad quantity gives the same error in every build.
+template <int Centred, int Tuned>
+JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "mujoco-fd");
+  for (const Link& L : model.links())
+    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent))
+      throw Error("method mujoco-fd: model '" + model.name() +
+                  "' has a free or a rotation-vector spherical joint, whose MuJoCo coordinates differ from ours (use a "
+                  "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
+  return mujocoJacobian(model, state, q, Tuned ? kTunedStep : kStep, Centred != 0);
+}
+std::string modelRefusal(const Model& model) {
+  for (const Link& L : model.links())
+    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent))
+      return "a free or a rotation-vector spherical joint";
+  try {  // MuJoCo also refuses inertias that break the triangle inequality (some random generators make them)
+    MujocoPeer check(model);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+template <int Centred, int Tuned>
+BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle style) {
+  BenchMethod m;
+  m.name = name;
+  m.computes = methods::Computes::TorqueJacobian;
+  m.provider = "mujoco";
+  m.summary = summary;
+  m.style = style;
+  m.tolerance = methods::Tolerance::FiniteDifference;
+  m.timed = {timedFd<Centred, Tuned>, nullptr, nullptr};
+  m.order = {2, 0, 0};
+  m.value = fdValue<Centred, Tuned>;
+  m.compared = methods::Compared::OwnReference;
+  m.reference = ourBlock;
+  m.jacobian = quantityJacobian<Centred, Tuned>;
+  m.torque_quantities_only = true;
+  return m;
+}
+
+}  // namespace
+
+void addMujocoMethods(methods::MethodRegistry& r) {
+  r.addPeer(mujocoPeerInfo());
+  BenchMethod m;
+  m.name = "mujoco-rnea";
+  m.computes = methods::Computes::Rnea;
+  m.provider = "mujoco";
+  m.summary = "MuJoCo's mj_inverse, against our RNEA";
+  m.style = {"MuJoCo mj_inverse", "tab:brown", "o"};
+  m.timed = {timedRnea, nullptr, nullptr};
+  m.order = {1, 0, 0};
+  m.value = rneaValue;
+  m.compared = methods::Compared::OwnReference;
+  m.reference = ourRnea;
+  r.add(m);
+
+  m = fdMethod<0, 0>("mujoco-fd", "MuJoCo's mjd_inverseFD, forward differences of step 1e-6 (MuJoCo's tests)",
+                     {"MuJoCo mjd_inverseFD, all rows (forward, 1e-6)", "tab:brown", "X"});
+  m.jacobian_refusal = modelRefusal;
+  m.validation_pair = "cmtm-mujoco-fd";
+  r.add(m);
+  r.add(fdMethod<1, 0>("mujoco-fd-centred", "mjd_inverseFD centred: the mean of its steps +1e-6 and -1e-6 (twice the cost)",
+                       {"MuJoCo mjd_inverseFD, all rows (centred, 1e-6)", "sienna", "X"}));
+  r.add(fdMethod<0, 1>("mujoco-fd-tuned", "mjd_inverseFD forward with step 1.5e-8 (sqrt of machine epsilon)",
+                       {"MuJoCo mjd_inverseFD, all rows (forward, 1.5e-8)", "peru", "X"}));
+
+  m = BenchMethod();
+  m.name = "mujoco-fd-route";
+  m.computes = methods::Computes::AllTorqueCostGradient;
+  m.provider = "mujoco";
+  m.summary = "MuJoCo's route to the gradient of 1/2 |tau|^2: mj_inverse, mjd_inverseFD, its transpose times tau";
+  m.style = {"MuJoCo mjd_inverseFD + transpose", "tab:brown", "X"};
+  m.tolerance = methods::Tolerance::FiniteDifference;
+  m.timed = {nullptr, nullptr, timedRoute};
+  m.order = {0, 0, 2};
+  m.value = routeValue;
+  m.compared = methods::Compared::FigureReference;
+  m.refusal = routeRefusal;
+  r.add(m);
+}
+
+}  // namespace cmtm::peer

@@ -1,0 +1,88 @@
+// Pinocchio's methods in the registry: rnea, computeRNEADerivatives, and the route a Pinocchio user has to the
+// gradient of 1/2 |tau|^2 (the derivatives, then their transpose times tau).
+#include "bench_case.hpp"
+#include "peer_methods.hpp"
+#include "pinocchio_peer.hpp"
+
+namespace cmtm::peer {
+namespace {
+
+using methods::BenchCase;
+using methods::BenchMethod;
+
+PinocchioPeer& pinocchio(Peer* p) { return *static_cast<PinocchioPeer*>(p); }
+
+double timedRnea(BenchCase&, Peer* p) { return pinocchio(p).timedRnea(); }
+double timedFull(BenchCase&, Peer* p) { return pinocchio(p).timedRneaDerivatives(); }
+double timedRoute(BenchCase&, Peer* p) { return pinocchio(p).timedAllTorqueCostGradient(); }
+
+Eigen::MatrixXd rneaValue(BenchCase& b, Peer* p, int) { return p->rnea(b.state); }
+// Mapped from Pinocchio's joint order; compared on the figure's row.
+Eigen::MatrixXd fullValue(BenchCase& b, Peer* p, int) {
+  p->torqueDerivatives(b.state, b.full);
+  return b.full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+}
+Eigen::MatrixXd routeValue(BenchCase& b, Peer* p, int) {
+  pinocchio(p).allTorqueCostGradient(b.state, b.grad);
+  return b.grad;
+}
+
+JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
+  return pinocchioJacobian(model, state, q);
+}
+std::string modelRefusal(const Model& model) {
+  for (const Link& L : model.links())
+    if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param != Parameterization::Tangent)
+      return "joint '" + L.joint_name + "' uses rotation-vector coordinates";
+  return "";
+}
+
+}  // namespace
+
+void addPinocchioMethods(methods::MethodRegistry& r) {
+  using methods::Compared;
+  using methods::Computes;
+  r.addPeer(pinocchioPeerInfo());
+  BenchMethod m;
+  m.name = "pinocchio-rnea";
+  m.computes = Computes::Rnea;
+  m.provider = "pinocchio";
+  m.summary = "Pinocchio's rnea";
+  m.style = {"Pinocchio rnea", "tab:olive", "o"};
+  m.tolerance = methods::Tolerance::Unchecked;
+  m.timed = {timedRnea, nullptr, nullptr};
+  m.order = {1, 0, 0};
+  m.value = rneaValue;
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "pinocchio-full";
+  m.computes = Computes::TorqueJacobian;
+  m.provider = "pinocchio";
+  m.summary = "Pinocchio's computeRNEADerivatives (eval and validate: torque and torque-row; tangent joints only)";
+  m.style = {"Pinocchio computeRNEADerivatives", "tab:green", "P"};
+  m.timed = {timedFull, nullptr, nullptr};
+  m.order = {2, 0, 0};
+  m.value = fullValue;
+  m.compared = Compared::FigureReference;
+  m.jacobian = quantityJacobian;
+  m.jacobian_refusal = modelRefusal;
+  m.validation_pair = "cmtm-pinocchio";
+  m.torque_quantities_only = true;
+  m.aliases = {"pinocchio"};
+  r.add(m);
+
+  m = BenchMethod();
+  m.name = "pinocchio-route";
+  m.computes = Computes::AllTorqueCostGradient;
+  m.provider = "pinocchio";
+  m.summary = "Pinocchio's route to the gradient of 1/2 |tau|^2: computeRNEADerivatives, then its transpose times tau";
+  m.style = {"Pinocchio derivatives + transpose", "tab:green", "P"};
+  m.timed = {nullptr, nullptr, timedRoute};
+  m.order = {0, 0, 2};
+  m.value = routeValue;
+  m.compared = Compared::FigureReference;
+  r.add(m);
+}
+
+}  // namespace cmtm::peer
