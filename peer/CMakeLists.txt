@@ -16,10 +16,10 @@ if(CMTM_HAVE_PINOCCHIO)
   set(CMAKE_BUILD_RPATH "${CMAKE_BUILD_RPATH};${CMTM_PINOCCHIO_DIR}/lib" PARENT_SCOPE)
 endif()
 
-# The MuJoCo adapter: one translation unit against the wheel's libmujoco (a C library: no ABI concerns), and its
-# registry entries.
+# The MuJoCo adapter against the wheel's libmujoco (a C library: no ABI concerns): the model builder and conventions
+# (mujoco_model), the derivative peer, the simulator, and its registry entries.
 if(CMTM_HAVE_MUJOCO)
-  add_library(cmtm_mujoco STATIC mujoco_peer.cpp mujoco_methods.cpp)
+  add_library(cmtm_mujoco STATIC mujoco_model.cpp mujoco_peer.cpp mujoco_simulator.cpp mujoco_methods.cpp)
   target_include_directories(cmtm_mujoco PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(cmtm_mujoco SYSTEM PRIVATE ${CMTM_MUJOCO_DIR}/include)
   target_compile_definitions(cmtm_mujoco INTERFACE CMTM_HAVE_MUJOCO=1)

@@ -1,7 +1,7 @@
-// MuJoCo (Todorov, Erez & Tassa, IROS 2012) as a peer library, behind a header free of MuJoCo types so that only
-// mujoco_peer.cpp includes MuJoCo. The MuJoCo model is built with its model-editing API (mjSpec) from our Model,
-// body by body: the same placements, axes and inertias, no geoms, no contacts, no springs, dampers or armature, so
-// that mj_inverse is the plain inverse dynamics. Joints are mapped by name, and states and forces are converted:
+// MuJoCo (Todorov, Erez & Tassa, IROS 2012) as a derivative peer, behind a header free of MuJoCo types so that only
+// the adapter's own .cpp files include MuJoCo (the simulator is mujoco_simulator.hpp). The MuJoCo model is built
+// with its model-editing API (mjSpec) from our Model (mujoco_model.hpp), body by body: the same placements, axes and
+// inertias, no geoms, no contacts, no springs, dampers or armature, so that mj_inverse is the plain inverse dynamics. Joints are mapped by name, and states and forces are converted:
 //   - MuJoCo quaternions are [w, x, y, z] (ours [x, y, z, w]);
 //   - a ball joint's velocity is the body-frame angular velocity (our tangent spherical joint's; a coordinate
 //     spherical joint's is J_r(phi) dphi), its force the body torque n, and our torque is S^T [0; n];
@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "cmtm/derivatives/quantity.hpp"
-#include "cmtm/motion/geometry.hpp"
 #include "peer.hpp"
 
 namespace cmtm::peer {
@@ -26,33 +25,13 @@ namespace cmtm::peer {
 // MuJoCo's version string ("4.0.0").
 std::string mujocoVersion();
 
-// What a simulation adds to the dynamics-only model: collision shapes on links (colliding with the world's shapes
-// only, not with each other), static world shapes, a frame to track, and the integrator step (MuJoCo's RK4).
-struct SimulationGeometry {
-  std::vector<std::pair<int, Shape>> link_shapes;  // (link, shape in the link frame)
-  std::vector<Shape> world_shapes;                 // obstacles, world frame
-  std::vector<Frame> tracked;                      // frames whose world positions simFramePosition reports
-  double timestep = 1e-3;                          // [s]
-  double friction = 1.0;                           // sliding friction of every geom (a pair takes the larger)
-  bool floor = false;                              // a floor plane at floor_height (z up), for the link shapes
-  double floor_height = 0.0;
-  bool actuated_base = true;  // false: a free root gets no force at all (a floating robot standing on its feet);
-                              // the PD then scales by the diagonal of the mass matrix, joint by joint
-};
-
-// Contacts of one link's shapes after a step: their count, the total normal force [N] and its centre of pressure
-// (world frame; the mean of the contact points weighted by their normal forces).
-struct ContactSummary {
-  int contacts = 0;
-  double normal_force = 0.0;
-  Vector3d center_of_pressure = Vector3d::Zero();
-};
+struct MujocoModel;  // the compiled mjModel, its data and the conventions' maps (mujoco_model.hpp)
 
 class MujocoPeer : public Peer {
  public:
   // Throws cmtm::Error with MuJoCo's compiler message if it refuses the model (a free joint below the root, a
   // moving body without mass, an inertia that breaks the triangle inequality).
-  explicit MujocoPeer(const Model& model, const SimulationGeometry* simulation = nullptr);
+  explicit MujocoPeer(const Model& model);
   ~MujocoPeer() override;
   MujocoPeer(const MujocoPeer&) = delete;
   MujocoPeer& operator=(const MujocoPeer&) = delete;
@@ -61,7 +40,7 @@ class MujocoPeer : public Peer {
   const VectorXd& rnea(const State& state) override;
   // Our velocity coordinates that mjd_inverseFD's derivatives describe in our sense (all but free joints and
   // coordinate spherical joints), in our order.
-  const std::vector<int>& comparableCoordinates() const override { return comparable_; }
+  const std::vector<int>& comparableCoordinates() const override;
   // inverseDerivativesFD with MuJoCo's usual step, 1e-6, forward.
   void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) override;
   // mjd_inverseFD with step eps: [dtau/dq | dtau/ddq | dtau/dddq] restricted to comparableCoordinates (rows and
@@ -82,38 +61,8 @@ class MujocoPeer : public Peer {
   // a state, it returns that state's ddq: the check of the force conversion the simulation uses.
   VectorXd forwardAcceleration(const State& state, const VectorXd& tau);
 
-  // --- Simulation (needs the SimulationGeometry; contacts between link and world shapes, RK4) ---
-  // Starts at our state's (q, dq), time 0.
-  void simReset(const State& state);
-  // One step under the feed-forward torques tau_ff (held over the step) plus a PD on
-  // the error to the planned state `plan` in MuJoCo's tangent coordinates, scaled by the mass matrix:
-  // qfrc = ff + M(q) (kp (plan (-) q) + kd (dq_plan - dq)), kp [1/s^2], kd [1/s] (0, 0: feed-forward only).
-  // Spherical joints in coordinates: the ball torque n with J_r^T n = tau.
-  // tau_ff are our torques at the state `at` (the step's midpoint), converted with its joint maps.
-  void simStep(const State& plan, const State& at, const VectorXd& tau_ff, double kp, double kd);
-  double simTime() const;
-  // The forces applied in the last step, in our coordinates (with the joint maps of the feed-forward's state).
-  const VectorXd& simAppliedTorques() const { return applied_; }
-  // |plan (-) q| (tangent coordinates) at the start of the last step.
-  double simTrackingError() const { return tracking_error_; }
-  // Contacts after the last step, and the deepest penetration among them [m] (0 without contact).
-  int simContacts() const;
-  double simPenetration() const;
-  // The simulated configuration in our coordinates (nq). A rotation vector is defined up to turns of 2 pi along its
-  // axis: the one closest to `near` (e.g. the plan; empty: |phi| <= pi) is returned, so that paths do not jump.
-  VectorXd simConfiguration(const VectorXd& near = VectorXd()) const;
-  ContactSummary simContactsOf(int link) const;
-  // The simulated state in our coordinates: q as simConfiguration(near), dq converted from MuJoCo's qvel (ddq 0).
-  State simState(const VectorXd& near = VectorXd()) const;
-  // World position of tracked frame k after the last step.
-  Vector3d simFramePosition(int k) const;
-
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  std::vector<int> comparable_;
-  VectorXd applied_;
-  double tracking_error_ = 0.0;
+  std::unique_ptr<MujocoModel> impl_;
 };
 
 // The registry's view of the peer: its name, version and loader (derivatives only, no simulation geometry).

@@ -1,6 +1,10 @@
 #include "registration.hpp"
 
+#include "cmtm/core/error.hpp"
 #include "peer_methods.hpp"
+#ifdef CMTM_HAVE_MUJOCO
+#include "mujoco_simulator.hpp"
+#endif
 
 namespace cmtm::methods {
 
@@ -27,3 +31,17 @@ const MethodRegistry& methodRegistry() {
 }
 
 }  // namespace cmtm::methods
+
+namespace cmtm::peer {
+
+std::unique_ptr<Simulator> makeSimulator(const Model& model, const SimulationGeometry& geometry) {
+#ifdef CMTM_HAVE_MUJOCO
+  return std::make_unique<MujocoSimulator>(model, geometry);
+#else
+  (void)model;
+  (void)geometry;
+  throw Error("simulate: this build has no MuJoCo peer (scripts/setup.sh --peers, then rebuild)");
+#endif
+}
+
+}  // namespace cmtm::peer

@@ -2,7 +2,10 @@
 // file outside the adapters that knows which peers exist (registration.cpp).
 #pragma once
 
+#include <memory>
+
 #include "method_registry.hpp"
+#include "simulator.hpp"
 
 namespace cmtm::methods {
 
@@ -10,3 +13,11 @@ namespace cmtm::methods {
 const MethodRegistry& methodRegistry();
 
 }  // namespace cmtm::methods
+
+namespace cmtm::peer {
+
+// A simulator of the model with the geometry (MuJoCo); cmtm::Error when this build has none, or when the simulator
+// refuses the model.
+std::unique_ptr<Simulator> makeSimulator(const Model& model, const SimulationGeometry& geometry);
+
+}  // namespace cmtm::peer

@@ -1,5 +1,5 @@
-// cmtm-bench simulate: plays an optimized §6.3 motion in MuJoCo (the independent check that the motion holds up in another simulator). The arm's link
-// capsules and the scenario's obstacles become MuJoCo geoms (contacts between links and obstacles only); our planned
+// cmtm-bench simulate: plays an optimized §6.3 or §6.4 motion in a simulator peer, MuJoCo (the independent check
+// that the motion holds up in another simulator; peer/simulator.hpp). The arm's link capsules and the scenario's obstacles become MuJoCo geoms (contacts between links and obstacles only); our planned
 // torques (the reference RNEA along the optimized B-spline) are applied as feed-forward with a light PD on the
 // planned trajectory, and once with the feed-forward alone, to show how much of the motion our torques explain.
 #include <cmath>
@@ -23,9 +23,7 @@
 #include "output/build_info.hpp"
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
-#ifdef CMTM_HAVE_MUJOCO
-#include "mujoco_peer.hpp"
-#endif
+#include "registration.hpp"
 
 namespace cmtm::cli {
 namespace {
@@ -64,7 +62,6 @@ Eigen::MatrixXd readControlPoints(const std::string& file, const Model& model, i
   return c;
 }
 
-#ifdef CMTM_HAVE_MUJOCO
 struct SimRun {
   double kp = 0, kd = 0;
   std::vector<double> t, tracking, ee_error, torque_ratio;
@@ -75,7 +72,7 @@ struct SimRun {
   int contact_steps = 0, worst_joint = -1;
 };
 
-SimRun play(const Scenario& s, peer::MujocoPeer& mj, const SplineTrajectory& spline, const Eigen::MatrixXd& c,
+SimRun play(const Scenario& s, peer::Simulator& sim, const SplineTrajectory& spline, const Eigen::MatrixXd& c,
             double dt, double kp, double kd) {
   const Model& m = s.model;
   const int steps = static_cast<int>(std::lround(s.horizon / dt));
@@ -84,7 +81,7 @@ SimRun play(const Scenario& s, peer::MujocoPeer& mj, const SplineTrajectory& spl
   r.q.resize(steps + 1, m.nq());
   RneaData<double> rnea(m);
   State plan = spline.sample(c, 0.0), mid = plan;  // sized once; sample(c, t, plan) then reuses them
-  mj.simReset(plan);
+  sim.reset(plan);
   for (int k = 0; k <= steps; ++k) {
     const double t = std::min(k * dt, s.horizon);
     // The feed-forward of the step [t, t + dt] from the plan at its midpoint (held over the step, a torque taken at
@@ -96,28 +93,28 @@ SimRun play(const Scenario& s, peer::MujocoPeer& mj, const SplineTrajectory& spl
     referenceForwardKinematics<double>(m, plan.q, plan.dq, plan.ddq, VectorXd(), rnea);
     const Vector3d ee_plan = (rnea.oMi[s.end_effector.link] * s.end_effector.offset).p;
     r.t.push_back(t);
-    r.q.row(k) = mj.simConfiguration(plan.q).transpose();
-    const Vector3d ee = mj.simFramePosition(0);
-    if (k < steps) mj.simStep(plan, mid, tau, kp, kd);
-    r.tracking.push_back(k < steps ? mj.simTrackingError() : r.tracking.back());
+    r.q.row(k) = sim.configuration(plan.q).transpose();
+    const Vector3d ee = sim.framePosition(0);
+    if (k < steps) sim.step(plan, mid, tau, kp, kd);
+    r.tracking.push_back(k < steps ? sim.trackingError() : r.tracking.back());
     r.ee_error.push_back((ee - ee_plan).norm());
     double ratio = 0;
     for (int i = 0; i < m.nv(); ++i)
-      if (std::isfinite(s.torque_limit[i]) && std::abs(mj.simAppliedTorques()[i]) / s.torque_limit[i] > ratio) {
-        ratio = std::abs(mj.simAppliedTorques()[i]) / s.torque_limit[i];
+      if (std::isfinite(s.torque_limit[i]) && std::abs(sim.appliedTorques()[i]) / s.torque_limit[i] > ratio) {
+        ratio = std::abs(sim.appliedTorques()[i]) / s.torque_limit[i];
         if (ratio > r.max_torque_ratio) r.worst_joint = i;
       }
     r.torque_ratio.push_back(ratio);
     if (k < steps) {
-      r.max_pd = std::max(r.max_pd, (mj.simAppliedTorques() - tau).norm());
+      r.max_pd = std::max(r.max_pd, (sim.appliedTorques() - tau).norm());
       r.max_ff = std::max(r.max_ff, tau.norm());
     }
-    r.contacts.push_back(mj.simContacts());
+    r.contacts.push_back(sim.contacts());
     r.max_tracking = std::max(r.max_tracking, r.tracking.back());
     r.max_ee_error = std::max(r.max_ee_error, r.ee_error.back());
     r.max_torque_ratio = std::max(r.max_torque_ratio, ratio);
-    r.max_penetration = std::max(r.max_penetration, mj.simPenetration());
-    if (mj.simContacts() > 0) ++r.contact_steps;
+    r.max_penetration = std::max(r.max_penetration, sim.penetration());
+    if (sim.contacts() > 0) ++r.contact_steps;
   }
   r.final_tracking = r.tracking.back();
   return r;
@@ -132,9 +129,7 @@ nlohmann::json runJson(const SimRun& r, const Model& m) {
           {"max_torque_joint", joint}, {"steps_with_contacts", r.contact_steps}, {"max_penetration_m", r.max_penetration},
           {"max_pd_torque_over_max_feedforward", r.max_ff > 0 ? r.max_pd / r.max_ff : 0.0}};
 }
-#endif
 
-#ifdef CMTM_HAVE_MUJOCO
 // The §6.4 one-leg motion on a floor: box feet under the soles (half sizes foot_half, 1 cm thick, the friction of the
 // scenario), no force on the floating base, our joint torques under the contact (tau_c) at each step's midpoint as
 // feed-forward plus a joint-by-joint PD. Reports whether the robot stays up, the stance-foot slip, and the centre of
@@ -157,13 +152,14 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
   g.friction = s.friction;
   g.actuated_base = false;
   g.timestep = o.timestep;
-  peer::MujocoPeer mj(m, &g);
+  const std::unique_ptr<peer::Simulator> simulator = peer::makeSimulator(m, g);
+  peer::Simulator& sim = *simulator;
   const bool computed_torque = o.controller == "computed-torque";
   const int steps = static_cast<int>(std::lround(s.horizon / o.timestep));
   RneaData<double> rnea(m);
   State plan = spline.sample(c, 0.0), mid = plan;
-  mj.simReset(plan);
-  const Vector3d stance0 = mj.simFramePosition(0);
+  sim.reset(plan);
+  const Vector3d stance0 = sim.framePosition(0);
   std::ostringstream t;
   t << "t,base_height_error,base_tilt_error,stance_slip,normal_force,cop_x,cop_y,zmp_x,zmp_y,swing_contacts,tracking\n";
   double worst_slip = 0, worst_cop = 0, worst_height = 0, worst_tilt = 0, fall_time = -1;
@@ -180,7 +176,7 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
       // (a_des = ddq + kp (q_plan - q) + kd (dq_plan - dq)), and the joint torques that produce them when the stance
       // foot carries the whole wrench (our inverse dynamics, then tau_c). The floating base is steered through the
       // contact: this is what balances the robot.
-      at = mj.simState(plan.q);
+      at = sim.state(plan.q);
       at.ddq = mid.ddq + o.kp * (plan.q - at.q) + o.kd * (plan.dq - at.dq);
       referenceInverseDynamics<double>(m, at.q, at.dq, at.ddq, VectorXd(), rnea);
     } else {
@@ -192,15 +188,15 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
     const Eigen::Vector2d zmp((s.floor_height * fw[0] - fw[4]) / fw[2], (fw[3] + s.floor_height * fw[1]) / fw[2]);
     const Pose3d base_plan = rnea.oMi[0];
     // The simulated base pose: our forward kinematics of the simulated configuration.
-    const VectorXd q = mj.simConfiguration(plan.q);
+    const VectorXd q = sim.configuration(plan.q);
     referenceForwardKinematics<double>(m, q, VectorXd::Zero(m.nv()), VectorXd::Zero(m.nv()), VectorXd(), rnea);
     const Pose3d base = rnea.oMi[0];
     const double height_error = base.p.z() - base_plan.p.z();
     const double tilt = logSO3(base_plan.R.transpose() * base.R).norm();
-    const Vector3d stance = mj.simFramePosition(0);
+    const Vector3d stance = sim.framePosition(0);
     const double slip = (stance - stance0).head<2>().norm();
-    const peer::ContactSummary foot = mj.simContactsOf(s.stance.link), other = mj.simContactsOf(s.swing.link);
-    if (k < steps) mj.simStep(plan, at, tau, computed_torque ? 0.0 : o.kp, computed_torque ? 0.0 : o.kd);
+    const peer::ContactSummary foot = sim.contactsOf(s.stance.link), other = sim.contactsOf(s.swing.link);
+    if (k < steps) sim.step(plan, at, tau, computed_torque ? 0.0 : o.kp, computed_torque ? 0.0 : o.kd);
     if (fall_time < 0 && (height_error < -0.1 || tilt > 0.5)) fall_time = time;
     if (drift_time < 0 && tilt > 0.05) drift_time = time;
     const bool settled = time >= 0.05;  // the soft contact settles under the robot's weight in the first 50 ms
@@ -217,12 +213,12 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
     if (k % 10 == 0)
       t << fmt::format("{:.6g},{:.6e},{:.6e},{:.6e},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{},{:.6e}\n", time, height_error, tilt,
                        slip, foot.normal_force, foot.center_of_pressure.x(), foot.center_of_pressure.y(), zmp.x(),
-                       zmp.y(), other.contacts, mj.simTrackingError());
+                       zmp.y(), other.contacts, sim.trackingError());
   }
   const bool up = fall_time < 0;
   fmt::print("MuJoCo {} plays '{}' ({} s on the {} foot; box feet {:g} x {:g} m, mu {:g}; RK4 at {} s; {} with gains {:g}, "
              "{:g}):\n",
-             peer::mujocoVersion(), s.name, s.horizon, m.link(s.stance.link).name, 2 * o.foot_half_length,
+             sim.version(), s.name, s.horizon, m.link(s.stance.link).name, 2 * o.foot_half_length,
              2 * o.foot_half_width, s.friction, o.timestep, o.controller, o.kp, o.kd);
   if (up)
     fmt::print("stays up for the whole horizon: base within {:.2e} m and {:.2e} rad of the plan, stance foot slips {:.2e} m, "
@@ -239,7 +235,7 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
   if (!o.out.empty()) {
     OutputBatch files;
     nlohmann::json summary{{"scenario", s.name}, {"scenario_file", s.source}, {"control_points", o.control_points},
-                           {"mujoco", peer::mujocoVersion()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
+                           {"mujoco", sim.version()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
                            {"controller", o.controller}, {"kp", o.kp}, {"kd", o.kd}, {"foot_box_m", {2 * o.foot_half_length, 2 * o.foot_half_width, 0.01}},
                            {"friction", s.friction}, {"stays_up", up}, {"fall_time_s", up ? nlohmann::json(nullptr) : nlohmann::json(fall_time)},
                            {"max_base_height_error_m", worst_height}, {"max_base_tilt_error_rad", worst_tilt},
@@ -256,7 +252,6 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
   }
   return up ? kExitSuccess : kExitCheckFailed;
 }
-#endif
 
 int runSimulate(const SimulateOptions& o) {
   // Which kind of scenario: a peek at its format (a file that does not parse goes to the motion reader, whose
@@ -266,18 +261,11 @@ int runSimulate(const SimulateOptions& o) {
   if (!head.is_discarded() && head.is_object() && head.contains("format") && head.at("format") == "cmtm-identification") {
     const IdentificationScenario s = loadIdentificationScenario(o.scenario);
     const Eigen::MatrixXd c = readControlPoints(o.control_points, s.model, s.control_points);
-#ifndef CMTM_HAVE_MUJOCO
-    throw Error("simulate: this build has no MuJoCo peer (scripts/setup.sh --peers, then rebuild)");
-#else
     return simulateIdentification(o, s, c);
-#endif
   }
   const Scenario s = loadScenario(o.scenario);  // the inputs first: their errors are the same in every build
   const Model& m = s.model;
   const Eigen::MatrixXd c = readControlPoints(o.control_points, m, s.control_points);
-#ifndef CMTM_HAVE_MUJOCO
-  throw Error("simulate: this build has no MuJoCo peer (scripts/setup.sh --peers, then rebuild)");
-#else
   const SplineTrajectory spline(m.nv(), s.control_points, s.horizon / (s.control_points - 3));
   peer::SimulationGeometry g;
   for (const LinkCapsule& cap : s.capsules) {
@@ -289,9 +277,10 @@ int runSimulate(const SimulateOptions& o) {
   for (const Obstacle& ob : s.obstacles) g.world_shapes.insert(g.world_shapes.end(), ob.shapes.begin(), ob.shapes.end());
   g.tracked.push_back(s.end_effector);
   g.timestep = o.timestep;
-  peer::MujocoPeer mj(m, &g);
-  const SimRun pd = play(s, mj, spline, c, o.timestep, o.kp, o.kd);
-  const SimRun ff = play(s, mj, spline, c, o.timestep, 0.0, 0.0);
+  const std::unique_ptr<peer::Simulator> simulator = peer::makeSimulator(m, g);
+  peer::Simulator& sim = *simulator;
+  const SimRun pd = play(s, sim, spline, c, o.timestep, o.kp, o.kd);
+  const SimRun ff = play(s, sim, spline, c, o.timestep, 0.0, 0.0);
   const auto line = [](const char* name, const SimRun& r) {
     fmt::print("{:<26} tracking error max {:.2e} rad (final {:.2e}), end effector off by {:.2e} m at most, torque "
                "{:.2f} x its limit at most (PD part {:.1e} of the feed-forward), {} step(s) with contacts (deepest "
@@ -299,14 +288,14 @@ int runSimulate(const SimulateOptions& o) {
                name, r.max_tracking, r.final_tracking, r.max_ee_error, r.max_torque_ratio,
                r.max_ff > 0 ? r.max_pd / r.max_ff : 0.0, r.contact_steps, r.max_penetration);
   };
-  fmt::print("MuJoCo {} plays '{}' ({} s, {} obstacle shapes, {} link capsules, RK4 at {} s):\n", peer::mujocoVersion(),
+  fmt::print("MuJoCo {} plays '{}' ({} s, {} obstacle shapes, {} link capsules, RK4 at {} s):\n", sim.version(),
              s.name, s.horizon, g.world_shapes.size(), g.link_shapes.size(), o.timestep);
   line(fmt::format("feed-forward + PD ({:g}, {:g})", o.kp, o.kd).c_str(), pd);
   line("feed-forward alone", ff);
   if (!o.out.empty()) {
     OutputBatch files;
     nlohmann::json summary{{"scenario", s.name}, {"scenario_file", s.source}, {"control_points", o.control_points},
-                           {"mujoco", peer::mujocoVersion()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
+                           {"mujoco", sim.version()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
                            {"feedforward_and_pd", runJson(pd, m)}, {"feedforward_only", runJson(ff, m)},
                            {"build", buildInfoJson()}};
     files.add(o.out + "/summary.json", summary.dump(1) + "\n");
@@ -333,7 +322,6 @@ int runSimulate(const SimulateOptions& o) {
     fmt::print("wrote {}/summary.json, tracking.csv\n", o.out);
   }
   return pd.contact_steps == 0 ? kExitSuccess : kExitCheckFailed;
-#endif
 }
 
 }  // namespace
