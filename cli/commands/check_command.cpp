@@ -20,7 +20,8 @@ namespace cmtm::cli {
 namespace {
 
 
-// Slope bands over N = 20..160 (figure, method, min, max). See the note in README.md on jacobian-route.
+// Slope bands over N = 20..160 (figure, method, min, max). docs/results.md, "The regression gate", explains the
+// jacobian-route band.
 struct Band {
   int figure;
   const char* method;
