@@ -253,15 +253,6 @@ py::dict optimizeMotionPy(const ScenarioPtr& scenario, const std::string& route_
 
 using IdentificationScenarioPtr = std::shared_ptr<IdentificationScenario>;
 
-// A scenario's JSON text, or ValueError.
-nlohmann::json scenarioText(const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw py::value_error(std::string("scenario: not valid JSON: ") + e.what());
-  }
-}
-
 py::dict identificationReportDict(const IdentificationReport& c) {
   py::dict d;
   d["feasible"] = c.feasible(), d["kappa"] = c.kappa, d["grid"] = c.grid;
@@ -525,7 +516,7 @@ PYBIND11_MODULE(_cmtm, mod) {
       .def_static(
           "from_json",
           [](const std::string& text, const std::string& base_directory) {
-            return std::make_shared<Scenario>(scenarioFromJson(scenarioText(text), "<python>", base_directory));
+            return std::make_shared<Scenario>(scenarioFromText(text, "<python>", base_directory));
           },
           py::arg("text"), py::arg("base_directory") = ".",
           "A scenario from JSON text (edit a loaded file's dict and json.dumps it to script variations); relative "
@@ -544,7 +535,7 @@ PYBIND11_MODULE(_cmtm, mod) {
       .def_static(
           "from_json",
           [](const std::string& text, const std::string& base_directory) {
-            return std::make_shared<IdentificationScenario>(identificationScenarioFromJson(scenarioText(text), "<python>", base_directory));
+            return std::make_shared<IdentificationScenario>(identificationScenarioFromText(text, "<python>", base_directory));
           },
           py::arg("text"), py::arg("base_directory") = ".", "A scenario from JSON text; model paths resolve against base_directory.")
       .def_property_readonly("name", [](const IdentificationScenario& s) { return s.name; }, "the scenario's name")

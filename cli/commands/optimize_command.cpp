@@ -210,7 +210,7 @@ int runOptimize(const OptimizeOptions& o) {
                            {"max_torque_over_limit", initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff()},
                            {"via_errors", initial.via_error}}},
                          {"horizon", scenario.horizon},
-                         {"geometry", scenarioGeometryJson(scenario)},
+                         {"geometry", nlohmann::json::parse(scenarioGeometryJson(scenario))},
                          {"run", runJson(scenario, runs.front())},
                          {"threads", {{"count", tt.threads}, {"ms_1", 1e3 * tt.seconds_1}, {"ms_n", 1e3 * tt.seconds_n},
                                       {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},

@@ -3,6 +3,8 @@
 // bad fields, and the synthetic identification recovers the parameters exactly without noise.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "cmtm/core/error.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
 #include "cmtm/spatial/so3.hpp"
@@ -27,7 +29,7 @@ nlohmann::json smallScenario() {
   })");
 }
 
-IdentificationScenario load(const nlohmann::json& j) { return identificationScenarioFromJson(j, "small-pe.json", "."); }
+IdentificationScenario load(const nlohmann::json& j) { return identificationScenarioFromText(j.dump(), "small-pe.json", "."); }
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 // scenario that must converge to a motion meeting every constraint (the pipeline check, not a timing test).
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "cmtm/core/error.hpp"
 #include "cmtm/motion/inverse_kinematics.hpp"
 #include "io/json_read.hpp"
@@ -109,7 +111,7 @@ TEST(Scenario, LoadsTheShippedScenarios) {
 TEST(Scenario, RejectsBadInputNamingTheField) {
   const auto expectError = [](json j, const std::string& needle) {
     try {
-      scenarioFromJson(j, "test.json", std::string(CMTM_FIXTURES_DIR) + "/scenarios");
+      scenarioFromText(j.dump(), "test.json", std::string(CMTM_FIXTURES_DIR) + "/scenarios");
       ADD_FAILURE() << "accepted a scenario with " << needle;
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();

@@ -21,7 +21,7 @@ CmtmData::CmtmData(const Model& model)
       oF(joint.size()),
       oS(joint.size()),
       D(joint.size()),
-      packed(joint.size()) {}
+      packed_(joint.size()) {}
 
 namespace {
 
@@ -265,7 +265,8 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
       out.block(vj, vj, Lj.nv, Lj.nv) += ws.D[u];
       continue;
     }
-    const Eigen::Matrix<double, 54, 1>& pj = ws.packed[u];
+    const std::vector<detail::CmtmDataInternals::Packed>& packed = detail::CmtmDataInternals::packed(ws);
+    const Eigen::Matrix<double, 54, 1>& pj = packed[u];
     const auto A = pj.segment<18>(18);
     const auto Fq = pj.segment<6>(36), Fdq = pj.segment<6>(42);
     for (int i = j; i >= 0; i = model.link(i).parent) {
@@ -273,7 +274,7 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
       const size_t w = static_cast<size_t>(i);
       if (Li.nv == 1) {
         // oZ_i's columns are z, [0; z_0; z_1] and [0; 0; z_0 / 2] (cmtm_data.hpp), and oS_i = z_0.
-        const auto z = ws.packed[w].segment<18>(0);
+        const auto z = packed[w].segment<18>(0);
         const double m = 0.5 * A.tail<6>().dot(z.head<6>());
         out(vj, Li.v_index) = A.dot(z);
         out(vj, nv + Li.v_index) = A.tail<12>().dot(z.head<12>());

@@ -4,6 +4,7 @@
 // Private header: included by cmtm_derivatives.cpp and by the negative-control test.
 #pragma once
 
+#include "derivatives/cmtm_data_internals.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/cmtm_data.hpp"
 #include "cmtm/multibody/state.hpp"
@@ -218,7 +219,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   if constexpr (P::enabled)
     if (pit.drop_torque_correction) d.D[u].setZero();  // N2
   if (n == 1) {
-    Eigen::Matrix<double, 54, 1>& pk = d.packed[u];
+    Eigen::Matrix<double, 54, 1>& pk = CmtmDataInternals::packed(d)[u];
     pk.segment<18>(0) = d.oZ[u].col(0);
     pk.segment<18>(18) = d.oSG[u].row(0).transpose();
     pk.segment<6>(36) = d.oF[u].col(0);

@@ -9,6 +9,7 @@
 #include "cmtm/dynamics/reference_dynamics.hpp"
 #include "cmtm/motion/geometry.hpp"
 #include "io/json_read.hpp"
+#include "motion/scenario_json.hpp"
 
 namespace cmtm {
 namespace {
@@ -238,6 +239,8 @@ void readWeights(const json& j, IdentificationWeights& w) {
 
 int IdentificationScenario::numSamples() const { return static_cast<int>(std::lround(horizon / sample_period)) + 1; }
 
+namespace {
+
 IdentificationScenario identificationScenarioFromJson(const json& j, const std::string& source,
                                                       const std::string& base_directory) {
   try {
@@ -323,6 +326,13 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
   } catch (const Error& e) {
     rethrowWithContext(source, e);
   }
+}
+
+}  // namespace
+
+IdentificationScenario identificationScenarioFromText(const std::string& json_text, const std::string& source,
+                                                      const std::string& base_directory) {
+  return identificationScenarioFromJson(json_read::parseText(json_text, source), source, base_directory);
 }
 
 IdentificationScenario loadIdentificationScenario(const std::string& file) {

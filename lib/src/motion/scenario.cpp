@@ -7,6 +7,7 @@
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
 #include "io/json_read.hpp"
+#include "motion/scenario_json.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "cmtm/spatial/so3.hpp"
 
@@ -285,12 +286,16 @@ Scenario scenarioFromJson(const json& j, const std::string& source, const std::s
   }
 }
 
+Scenario scenarioFromText(const std::string& json_text, const std::string& source, const std::string& base_directory) {
+  return scenarioFromJson(json_read::parseText(json_text, source), source, base_directory);
+}
+
 Scenario loadScenario(const std::string& file) {
   return scenarioFromJson(json_read::parseFile(file, "scenario"), file,
                           std::filesystem::path(file).parent_path().string());
 }
 
-json scenarioGeometryJson(const Scenario& s) {
+std::string scenarioGeometryJson(const Scenario& s) {
   const auto v3 = [](const Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
   json obstacles = json::array();
   for (const Obstacle& o : s.obstacles) {
@@ -314,12 +319,13 @@ json scenarioGeometryJson(const Scenario& s) {
   json limits = json::array();
   for (int i = 0; i < s.torque_limit.size(); ++i)
     limits.push_back(std::isfinite(s.torque_limit[i]) ? json(s.torque_limit[i]) : json(nullptr));
-  return {{"obstacles", obstacles},
-          {"via_points", via},
-          {"target", {{"time", s.target.time}, {"position", v3(s.target.position)}, {"tolerance", s.target.tolerance}}},
-          {"torque_limits", limits},
-          {"link_radius", s.capsules.empty() ? 0.0 : s.capsules.front().radius},
-          {"clearance", s.clearance}};
+  return json{{"obstacles", obstacles},
+              {"via_points", via},
+              {"target", {{"time", s.target.time}, {"position", v3(s.target.position)}, {"tolerance", s.target.tolerance}}},
+              {"torque_limits", limits},
+              {"link_radius", s.capsules.empty() ? 0.0 : s.capsules.front().radius},
+              {"clearance", s.clearance}}
+      .dump();
 }
 
 }  // namespace cmtm

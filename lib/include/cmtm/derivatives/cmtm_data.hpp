@@ -15,6 +15,10 @@
 
 namespace cmtm {
 
+namespace detail {
+struct CmtmDataInternals;  // the passes' access to the private cache below (src/derivatives/cmtm_data_internals.hpp)
+}
+
 struct CmtmData {
   explicit CmtmData(const Model& model);
 
@@ -41,10 +45,11 @@ struct CmtmData {
   std::vector<JointSubspace> oS;  // X_i S_i (6 x n_i): world motion subspace of joint i (§7)
   std::vector<JointSquare> D;     // torque correction d(S_i(q)^T f)/dq_i at f = fJ_i (n_i x n_i) (§3.2)
 
-  // Packed copies for 1-DOF joints, contiguous so that the O(N^2) pair loop of torqueJacobian streams them:
-  // [z (18): oZ_i's delta-q column | a (18): oSG_i | F (18): oF_i]. oZ_i's other columns are shifts of z
-  // (dq: [0; z_0; z_1], ddq: [0; 0; z_0 / 2]) and oS_i = z_0. Unused for other joints.
-  std::vector<Eigen::Matrix<double, 54, 1>> packed;
+ private:
+  friend struct detail::CmtmDataInternals;
+  // A cache of computeCmtmDerivatives for the O(N^2) pair loop of torqueJacobian (copies of oZ, oSG and oF of the
+  // 1-DOF joints, contiguous); its layout is the passes' business.
+  std::vector<Eigen::Matrix<double, 54, 1>> packed_;
 };
 
 }  // namespace cmtm

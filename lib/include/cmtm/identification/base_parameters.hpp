@@ -9,10 +9,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/QR>
-#include <Eigen/SVD>
 #include <cstdint>
-#include <optional>
+#include <memory>
 #include <vector>
 
 #include "cmtm/multibody/model.hpp"
@@ -55,17 +53,20 @@ struct ExtremeSingularPairs {
   double sigma_max = 0, sigma_min = 0;
   VectorXd v_max, v_min;
 };
-struct ConditionWorkspace {
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
-  Eigen::MatrixXd R;
-  // The extreme singular pairs of R: its bidiagonalization (Eigen's, an internal class of Eigen 3.4), the Golub-Kahan
-  // off-diagonal, and the tridiagonal LU scratch of the inverse iteration.
-  // Engaged at the first use: Eigen 3.4's default constructor sizes its band storage -1 and throws bad_alloc.
-  std::optional<Eigen::internal::UpperBidiagonalization<Eigen::MatrixXd>> bidiagonal;
-  VectorXd golub_kahan, tri_d, tri_du, tri_du2, tri_dl, tri_z;
-  std::vector<char> tri_swapped;
-  std::vector<Eigen::HouseholderQR<Eigen::MatrixXd>> block_qr;  // tall-skinny QR: one per row block
-  Eigen::MatrixXd stacked;                                       // [R_1; ...; R_B]
+// The storage conditionNumberByQr and the block functions below keep between calls of the same size: Eigen's QR
+// factorizations, the bidiagonalization (an internal class of Eigen 3.4) and the inverse iteration's scratch;
+// opaque here. Movable, not copyable.
+class ConditionWorkspace {
+ public:
+  ConditionWorkspace();
+  ~ConditionWorkspace();
+  ConditionWorkspace(ConditionWorkspace&&) noexcept;
+  ConditionWorkspace& operator=(ConditionWorkspace&&) noexcept;
+  struct Storage;  // base_parameters.cpp
+  Storage& storage() { return *storage_; }
+
+ private:
+  std::unique_ptr<Storage> storage_;
 };
 double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& workspace,
                            ExtremeSingularPairs& pairs);

@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 
 #include "cmtm/identification/base_parameters.hpp"
 #include "cmtm/motion/scenario.hpp"
@@ -74,7 +73,8 @@ struct IdentificationScenario {
   int numSamples() const;
 };
 
-IdentificationScenario identificationScenarioFromJson(const nlohmann::json& j, const std::string& source,
+// A scenario from its JSON text; `source` names it in errors, relative model paths resolve against base_directory.
+IdentificationScenario identificationScenarioFromText(const std::string& json_text, const std::string& source,
                                                       const std::string& base_directory);
 IdentificationScenario loadIdentificationScenario(const std::string& file);
 

@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 
 #include "cmtm/motion/geometry.hpp"
 #include "cmtm/multibody/model.hpp"
@@ -79,21 +78,18 @@ struct Scenario {
   std::string waypointName(size_t i) const { return i < via_points.size() ? "via" + std::to_string(i + 1) : "target"; }
 };
 
-Scenario scenarioFromJson(const nlohmann::json& j, const std::string& source, const std::string& base_directory);
+// A scenario from its JSON text; `source` names it in errors, relative model paths resolve against base_directory.
+Scenario scenarioFromText(const std::string& json_text, const std::string& source, const std::string& base_directory);
 Scenario loadScenario(const std::string& file);
 
-// Pieces shared with the identification scenario (identification_scenario.hpp): the "optimizer" object, and a
-// model name resolved against the scenario's directory unless it is a generator name. Errors name `path`.
-void optimizerSettingsFromJson(const nlohmann::json& j, const std::string& path, OptimizerSettings& settings);
+// A model name resolved against the scenario's directory unless it is a generator name (shared with the
+// identification scenario).
 Model loadScenarioModel(const std::string& spec, const std::string& base_directory);
-// A scenario's "torque_limits": {"default": number or "model" (the model file's effort limits), "joints": {name:
-// limit}}, per velocity coordinate; infinite where nothing is given.
-VectorXd torqueLimitsFromJson(const nlohmann::json& scenario, const Model& model);
 // One capsule of radius r per parent-child segment of every link (from its origin to the child joint's origin), and
 // per frame of a leaf link; segments shorter than 1e-9 m are skipped.
 std::vector<LinkCapsule> capsulesFromModel(const Model& model, double r);
 
-// Resolved geometry (obstacles, link capsules) and constraints, for outputs and plots.
-nlohmann::json scenarioGeometryJson(const Scenario& scenario);
+// Resolved geometry (obstacles, link capsules) and constraints as JSON text, for outputs and plots.
+std::string scenarioGeometryJson(const Scenario& scenario);
 
 }  // namespace cmtm
