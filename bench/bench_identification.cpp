@@ -24,14 +24,14 @@ Eigen::MatrixXd randomTall(int rows, int cols) {
 
 void BM_KappaFactorOneBlock(benchmark::State& st) {  // parallel part: one of the two row blocks
   const Eigen::MatrixXd A = randomTall(kRows / 2, kColumns);
-  cmtm::ConditionWorkspace ws;
+  cmtm::ConditionData ws;
   cmtm::prepareBlocks(2, kColumns, ws);
   for (auto _ : st) cmtm::factorBlock(A, 0, ws);
 }
 
 void BM_KappaOfStackedFactors(benchmark::State& st) {  // serial part: QR of [R_1; R_2] and the SVD of R
   const Eigen::MatrixXd A = randomTall(kRows, kColumns);
-  cmtm::ConditionWorkspace ws;
+  cmtm::ConditionData ws;
   cmtm::ExtremeSingularPairs pairs;
   cmtm::prepareBlocks(2, kColumns, ws);
   cmtm::factorBlock(A.topRows(kRows / 2), 0, ws);

@@ -35,6 +35,7 @@ cmtm_library(cmtm_core
   src/gradient/cost.cpp
   src/gradient/dgc.cpp
   src/gradient/jacobian_route.cpp
+  src/gradient/gradient_data.cpp
   src/identification/regressor.cpp
   src/identification/base_parameters.cpp
   src/identification/excitation.cpp

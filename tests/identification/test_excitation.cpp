@@ -118,7 +118,7 @@ TEST(ConditionNumber, GradientIsTheFiniteDifference) {
 TEST(ConditionNumber, TheQrRouteAgreesWithTheSvd) {
   Rng rng(4);
   Eigen::MatrixXd A(300, 40);
-  ConditionWorkspace ws;
+  ConditionData ws;
   for (int c = 0; c < A.cols(); ++c)
     for (int r = 0; r < A.rows(); ++r) A(r, c) = rng.uniform(-1, 1) * (1.0 + c);  // kappa of a few hundred
   Eigen::MatrixXd grad;
@@ -130,7 +130,7 @@ TEST(ConditionNumber, TheQrRouteAgreesWithTheSvd) {
   EXPECT_LE(test::relativeError(by_qr, grad), 1e-9);
   // The tall-skinny QR over row blocks gives the same kappa and singular vectors (up to sign).
   for (int blocks : {1, 2, 3}) {
-    ConditionWorkspace bw;
+    ConditionData bw;
     ExtremeSingularPairs bs;
     prepareBlocks(blocks, 40, bw);
     for (int b = 0; b < blocks; ++b) factorBlock(A.middleRows(b * 300 / blocks, (b + 1) * 300 / blocks - b * 300 / blocks), b, bw);
@@ -162,7 +162,7 @@ TEST(ConditionNumber, ExtremePairsMatchAFullSvdUpToKappa1e8) {
       if (tie) sigma[1] = sigma[0];
       const Eigen::MatrixXd A = orthonormal(m, r) * sigma.asDiagonal() * orthonormal(r, r).transpose();
       Eigen::BDCSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinV);
-      ConditionWorkspace ws;
+      ConditionData ws;
       ExtremeSingularPairs p;
       const double k = conditionNumberByQr(A, ws, p);
       EXPECT_NEAR(k / kappa, 1.0, 1e-14 * kappa) << kappa;  // A itself is exact only to eps kappa

@@ -50,7 +50,7 @@ TEST_P(TrajectoryGradient, DgcEqualsJacobianRouteAndFiniteDifferences) {
   const Cost cost = parseCost(model, "torque*0.01,position:" + last.name + ":0.1,0.2,0.3,velocity:" + last.name +
                                          ":0,0,0,0,0,0*0.1");
   const Eigen::MatrixXd c = randomControl(K, n, 2);
-  TrajectoryWorkspace ws(model);
+  TrajectoryData ws(model);
   Eigen::MatrixXd g_dgc, g_route;
   const double h = trajectoryCost(model, spline, c, times, cost, GradientRoute::Dgc, ws, &g_dgc);
   const double h2 = trajectoryCost(model, spline, c, times, cost, GradientRoute::Jacobian, ws, &g_route);
@@ -80,7 +80,7 @@ INSTANTIATE_TEST_SUITE_P(Models, TrajectoryGradient, ::testing::Values("serial:4
 TEST(TrajectoryGradient, RejectsQuaternionJoints) {
   const Model model = loadModel("spherical:2:tangent");
   const SplineTrajectory spline(model.nv(), 5, 0.1);
-  TrajectoryWorkspace ws(model);
+  TrajectoryData ws(model);
   Eigen::MatrixXd g;
   EXPECT_THROW(trajectoryCost(model, spline, Eigen::MatrixXd::Zero(5, model.nv()), {0.0}, parseCost(model, "torque"),
                               GradientRoute::Dgc, ws, &g),

@@ -24,6 +24,7 @@
 #include "cmtm/gradient/cost.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
+#include "cmtm/gradient/gradient_data.hpp"
 // cmtm_io
 #include "cmtm/io/json_model.hpp"
 #include "cmtm/io/model_source.hpp"

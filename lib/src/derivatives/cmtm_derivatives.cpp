@@ -119,37 +119,37 @@ void computeCmtmDerivatives(const Model& model, const State& state, CmtmData& da
   detail::computeCmtmDerivativesWith(model, state, data, detail::NoPitfalls{});
 }
 
-Cmtm frameCmtm(const CmtmData& ws, const Frame& frame) {
-  return ws.oXi[static_cast<size_t>(frame.link)] * Cmtm{frame.offset, Vector6d::Zero(), Vector6d::Zero()};
+Cmtm frameCmtm(const CmtmData& data, const Frame& frame) {
+  return data.oXi[static_cast<size_t>(frame.link)] * Cmtm{frame.offset, Vector6d::Zero(), Vector6d::Zero()};
 }
 
 // docs/theory.md §5.1: delta X_f = sum_{i in anc} X_f^-1 Z_i delta xi_i, then [dx; dv; da] = L(v_f, a_f)^-1 delta X_f.
 // Calls visit(link i, its 18 x 3n_i block) for each moving ancestor i of the frame (itself included), leaf to root;
 // the block has a fixed capacity (no allocation).
 template <class Visit>
-void forEachLinkJacobianBlock(const Model& model, const CmtmData& ws, const Frame& frame, Visit&& visit) {
-  const Cmtm Cf = frameCmtm(ws, frame), inv = Cf.inverse();
+void forEachLinkJacobianBlock(const Model& model, const CmtmData& data, const Frame& frame, Visit&& visit) {
+  const Cmtm Cf = frameCmtm(data, frame), inv = Cf.inverse();
   JointJetMap block;
   for (int i = frame.link; i >= 0; i = model.link(i).parent) {
-    const JointJetMap& Zi = ws.oZ[static_cast<size_t>(i)];
+    const JointJetMap& Zi = data.oZ[static_cast<size_t>(i)];
     block.resize(18, Zi.cols());
     for (int c = 0; c < Zi.cols(); ++c) block.col(c) = applyVariationMapInverse(Cf.v, Cf.a, inv.apply(Zi.col(c)));
     visit(model.link(i), block);
   }
 }
 
-void linkJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+void linkJacobian(const Model& model, const CmtmData& data, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 18, "linkJacobian");
   out.setZero();
-  forEachLinkJacobianBlock(model, ws, frame, [&](const Link& Li, const JointJetMap& block) { scatter(out, 0, model, Li, block); });
+  forEachLinkJacobianBlock(model, data, frame, [&](const Link& Li, const JointJetMap& block) { scatter(out, 0, model, Li, block); });
 }
 
 // World origin position p, velocity R nu and acceleration R l, l = nudot + w x nu (docs/theory.md §5.1 conversion),
 // applied to each ancestor's block of the body-frame Jacobian.
-void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
+void linkWorldJacobian(const Model& model, const CmtmData& data, const Frame& frame, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 9, "linkWorldJacobian");
   out.setZero();
-  const Cmtm Cf = frameCmtm(ws, frame);
+  const Cmtm Cf = frameCmtm(data, frame);
   const Matrix3d& R = Cf.T.R;
   const Vector3d nu = linear(Cf.v), w = angular(Cf.v);
   const Vector3d l = linear(Cf.a) + w.cross(nu);
@@ -158,7 +158,7 @@ void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& fram
   using Rows3 = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 18>;
   WorldBlock world;
   Rows3 dl;
-  forEachLinkJacobianBlock(model, ws, frame, [&](const Link& Li, const JointJetMap& body) {
+  forEachLinkJacobianBlock(model, data, frame, [&](const Link& Li, const JointJetMap& body) {
     world.resize(9, body.cols());
     dl.resize(3, body.cols());
     const auto dphi = body.middleRows<3>(3);
@@ -171,11 +171,11 @@ void linkWorldJacobian(const Model& model, const CmtmData& ws, const Frame& fram
   });
 }
 
-Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int link) {
+Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& data, int link) {
   // docs/theory.md §5.2: M_j = [A_x + A_v [v x] + A_a [a x], A_v + A_a [v x], 2 A_a], A_a = M, A_v = [v x]* M - bar(M v),
   // A_x = -M [g_j x].
   const RigidInertia& in = model.link(link).inertia;
-  const Cmtm& C = ws.oXi[static_cast<size_t>(link)];
+  const Cmtm& C = data.oXi[static_cast<size_t>(link)];
   const Vector6d gj = bodyGravity<double>(C.T.R, model.gravity());
   const Matrix6d Aa = in.matrix();
   const Matrix6d Av = forceCrossMatrix(C.v) * Aa - forceBar(in.apply<double>(C.v));
@@ -189,36 +189,36 @@ Matrix6x18d inertialForceOperator(const Model& model, const CmtmData& ws, int li
 }
 
 // docs/theory.md §5.2: delta f_j = M_j delta X_j.
-void inertialForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void inertialForceJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "inertialForceJacobian");
   out.setZero();
-  const Cmtm& C = ws.oXi[static_cast<size_t>(link)];
-  const Matrix6x18d Mw = C.inverse().rightMultiply(inertialForceOperator(model, ws, link));  // M_j X_j^-1
+  const Cmtm& C = data.oXi[static_cast<size_t>(link)];
+  const Matrix6x18d Mw = C.inverse().rightMultiply(inertialForceOperator(model, data, link));  // M_j X_j^-1
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = Mw.lazyProduct(ws.oZ[static_cast<size_t>(i)]);
+    block.noalias() = Mw.lazyProduct(data.oZ[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
 }
 
 // docs/theory.md §5.3 (Eq. 41, 48) in the world arrangement of §7: G_j Z_i on ancestors, X_j^T F_i on descendants.
-void jointForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void jointForceJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "jointForceJacobian");
   out.setZero();
   const size_t u = static_cast<size_t>(link);
-  const Pose3d& Tj = ws.oXi[u].T;
-  Matrix6x18d Gw = ws.oW[u];  // W_j + bar(X_j^* fJ_j) E0 on world jets
-  Gw.leftCols<6>() += forceBar(Tj.actForce(ws.fJ[u]));
+  const Pose3d& Tj = data.oXi[u].T;
+  Matrix6x18d Gw = data.oW[u];  // W_j + bar(X_j^* fJ_j) E0 on world jets
+  Gw.leftCols<6>() += forceBar(Tj.actForce(data.fJ[u]));
   Matrix6x18d G;  // X_j^T (W_j + bar(X_j^* fJ_j) E0) = (I_j + bar(fJ_j) E0) X_j^-1
   for (int c = 0; c < 18; ++c) G.col(c) = Tj.actForceInverse(Gw.col(c));
   JointForceMap block;
   for (int i = link; i >= 0; i = model.link(i).parent) {
-    block.noalias() = G.lazyProduct(ws.oZ[static_cast<size_t>(i)]);
+    block.noalias() = G.lazyProduct(data.oZ[static_cast<size_t>(i)]);
     scatter(out, 0, model, model.link(i), block);
   }
   for (int i = link + 1; i < model.numLinks(); ++i) {
     if (!model.inSubtree(i, link)) continue;
-    const JointForceMap& Fi = ws.oF[static_cast<size_t>(i)];
+    const JointForceMap& Fi = data.oF[static_cast<size_t>(i)];
     block.resize(6, Fi.cols());
     for (int c = 0; c < Fi.cols(); ++c) block.col(c) = Tj.actForceInverse(Fi.col(c));
     scatter(out, 0, model, model.link(i), block);
@@ -226,7 +226,7 @@ void jointForceJacobian(const Model& model, const CmtmData& ws, int link, Eigen:
 }
 
 // docs/theory.md §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
-void torqueRowJacobian(const Model& model, const CmtmData& ws, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+void torqueRowJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out) {
   const size_t u = static_cast<size_t>(link);
   const Link& Lj = model.link(link);
   checkOut(model, out, Lj.nv, "torqueRowJacobian");
@@ -235,19 +235,19 @@ void torqueRowJacobian(const Model& model, const CmtmData& ws, int link, Eigen::
   const int nv = model.nv();
   for (int i = link; i >= 0; i = model.link(i).parent) {
     const Link& Li = model.link(i);
-    rowOperatorTimesJet(ws.oSG[u], ws.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, 0, out);
+    rowOperatorTimesJet(data.oSG[u], data.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, 0, out);
   }
   for (int i = link + 1; i < model.numLinks(); ++i)
     if (model.inSubtree(i, link))
-      subspaceTimesForces(ws.oS[u], ws.oF[static_cast<size_t>(i)], nv, model.link(i).v_index, 0, out);
-  out.block(0, Lj.v_index, Lj.nv, Lj.nv) += ws.D[u];
+      subspaceTimesForces(data.oS[u], data.oF[static_cast<size_t>(i)], nv, model.link(i).v_index, 0, out);
+  out.block(0, Lj.v_index, Lj.nv, Lj.nv) += data.D[u];
 }
 
 // All rows: for every link j, its ancestors i give (j, i) = s_j^T G_j Z_i and (i, j) = s_i^T F_j. One walk up the
 // path per joint; the common pair of two 1-DOF joints is written with fixed-size dot products straight into the
 // three column blocks (36 + 12 multiply-adds: the d/dddq entry of (i, j) is the mass-matrix entry already found
 // for (j, i), by symmetry).
-void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+void torqueJacobian(const Model& model, const CmtmData& data, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
   const int nv = model.nv();
@@ -259,13 +259,13 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
     if (Lj.nv != 1) {  // multi-DOF joint: the general blocks
       for (int i = j; i >= 0; i = model.link(i).parent) {
         const Link& Li = model.link(i);
-        rowOperatorTimesJet(ws.oSG[u], ws.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, vj, out);
-        if (i != j && Li.nv > 0) subspaceTimesForces(ws.oS[static_cast<size_t>(i)], ws.oF[u], nv, vj, Li.v_index, out);
+        rowOperatorTimesJet(data.oSG[u], data.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, vj, out);
+        if (i != j && Li.nv > 0) subspaceTimesForces(data.oS[static_cast<size_t>(i)], data.oF[u], nv, vj, Li.v_index, out);
       }
-      out.block(vj, vj, Lj.nv, Lj.nv) += ws.D[u];
+      out.block(vj, vj, Lj.nv, Lj.nv) += data.D[u];
       continue;
     }
-    const std::vector<detail::CmtmDataInternals::Packed>& packed = detail::CmtmDataInternals::packed(ws);
+    const std::vector<detail::CmtmDataInternals::Packed>& packed = detail::CmtmDataInternals::packed(data);
     const Eigen::Matrix<double, 54, 1>& pj = packed[u];
     const auto A = pj.segment<18>(18);
     const auto Fq = pj.segment<6>(36), Fdq = pj.segment<6>(42);
@@ -286,18 +286,18 @@ void torqueJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::Ma
           out(Li.v_index, 2 * nv + vj) = m;
         }
       } else if (Li.nv > 0) {
-        rowOperatorTimesJet(ws.oSG[u], ws.oZ[w], Li.nv, nv, Li.v_index, vj, out);
-        subspaceTimesForces(ws.oS[w], ws.oF[u], nv, vj, Li.v_index, out);
+        rowOperatorTimesJet(data.oSG[u], data.oZ[w], Li.nv, nv, Li.v_index, vj, out);
+        subspaceTimesForces(data.oS[w], data.oF[u], nv, vj, Li.v_index, out);
       }
     }
   }
 }
 
 // docs/theory.md §5.5: delta fw = sum_i F_i delta xi_i.
-void wrenchJacobian(const Model& model, const CmtmData& ws, Eigen::Ref<Eigen::MatrixXd> out) {
+void wrenchJacobian(const Model& model, const CmtmData& data, Eigen::Ref<Eigen::MatrixXd> out) {
   checkOut(model, out, 6, "wrenchJacobian");
   out.setZero();
-  for (int i = 0; i < model.numLinks(); ++i) scatter(out, 0, model, model.link(i), ws.oF[static_cast<size_t>(i)]);
+  for (int i = 0; i < model.numLinks(); ++i) scatter(out, 0, model, model.link(i), data.oF[static_cast<size_t>(i)]);
 }
 
 Eigen::Matrix<double, 2, 6> zmpPartial(const Vector6d& fw, double h, double min_fz) {
@@ -313,12 +313,12 @@ Eigen::Matrix<double, 2, 6> zmpPartial(const Vector6d& fw, double h, double min_
   return P;
 }
 
-void zmpJacobian(const Model& model, const CmtmData& ws, double h, Eigen::Ref<Eigen::MatrixXd> out, double min_fz) {
+void zmpJacobian(const Model& model, const CmtmData& data, double h, Eigen::Ref<Eigen::MatrixXd> out, double min_fz) {
   checkOut(model, out, 2, "zmpJacobian");
-  const Eigen::Matrix<double, 2, 6> P = zmpPartial(ws.fw, h, min_fz);
+  const Eigen::Matrix<double, 2, 6> P = zmpPartial(data.fw, h, min_fz);
   out.setZero();
   for (int i = 0; i < model.numLinks(); ++i) {
-    const JointForceMap& Fi = ws.oF[static_cast<size_t>(i)];
+    const JointForceMap& Fi = data.oF[static_cast<size_t>(i)];
     const Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, 18> block = P.lazyProduct(Fi);
     scatter(out, 0, model, model.link(i), block);
   }

@@ -37,53 +37,53 @@ inline void makeNaiveJointJet(int n, JointJet& jet) {
 
 // Kinematics forward step of link j (§3.1, §7 FK): joint motion and jet, relative CMTM, chain product.
 template <class P>
-void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
+void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& data, const P& pit) {
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
   const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
-  computeJointMotion<double>(L, q, dq, ddq, nullptr, d.joint[u]);
+  computeJointMotion<double>(L, q, dq, ddq, nullptr, data.joint[u]);
   if (isConstantAxisJoint(L) || isTangentJoint(L)) {
     // S alone: the rest of a constant-axis jet is implied, a tangent jet map is formed by the preparation pass
     // when it is needed (cmtm_data.hpp).
-    constantJointSubspace(L, d.jet[u].S);
+    constantJointSubspace(L, data.jet[u].S);
   } else {
-    computeJointJet(L, q, dq, ddq, d.joint[u], d.jet[u]);
+    computeJointJet(L, q, dq, ddq, data.joint[u], data.jet[u]);
   }
   if constexpr (P::enabled)
-    if (pit.naive_joint_jet && !isConstantAxisJoint(L) && !isTangentJoint(L) && L.nv > 0) makeNaiveJointJet(L.nv, d.jet[u]);
-  d.liXi[u] = Cmtm{L.offset * d.joint[u].T, d.joint[u].nu, d.joint[u].nudot};
-  d.oXi[u] = L.parent < 0 ? d.liXi[u] : d.oXi[static_cast<size_t>(L.parent)] * d.liXi[u];
+    if (pit.naive_joint_jet && !isConstantAxisJoint(L) && !isTangentJoint(L) && L.nv > 0) makeNaiveJointJet(L.nv, data.jet[u]);
+  data.liXi[u] = Cmtm{L.offset * data.joint[u].T, data.joint[u].nu, data.joint[u].nudot};
+  data.oXi[u] = L.parent < 0 ? data.liXi[u] : data.oXi[static_cast<size_t>(L.parent)] * data.liXi[u];
 }
 
 // Inertial force of link j, body frame (§4): f_j = M_j (a_j - g_j) + v_j x* M_j v_j; fJ_j starts as f_j.
-inline void inertialForceStep(const Model& model, int j, CmtmData& d) {
+inline void inertialForceStep(const Model& model, int j, CmtmData& data) {
   const size_t u = static_cast<size_t>(j);
-  const Cmtm& C = d.oXi[u];
+  const Cmtm& C = data.oXi[u];
   const RigidInertia& in = model.link(j).inertia;
-  d.h[u] = in.apply<double>(C.v);
-  d.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity<double>(C.T.R, model.gravity()))) + crossForce<double>(C.v, d.h[u]);
-  d.fJ[u] = d.f[u];
+  data.h[u] = in.apply<double>(C.v);
+  data.f[u] = in.apply<double>(Vector6d(C.a - bodyGravity<double>(C.T.R, model.gravity()))) + crossForce<double>(C.v, data.h[u]);
+  data.fJ[u] = data.f[u];
 }
 
 // Force backward step of link j (§4): fJ_lambda += lambdaX_j^* fJ_j (or the world wrench at a root), tau_j.
-inline void forceBackwardStep(const Model& model, int j, CmtmData& d) {
+inline void forceBackwardStep(const Model& model, int j, CmtmData& data) {
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
   if (L.parent >= 0)
-    d.fJ[static_cast<size_t>(L.parent)] += d.liXi[u].T.actForce(d.fJ[u]);
+    data.fJ[static_cast<size_t>(L.parent)] += data.liXi[u].T.actForce(data.fJ[u]);
   else
-    d.fw += d.oXi[u].T.actForce(d.fJ[u]);
-  projectJointForce<double>(L, d.joint[u], d.fJ[u], d.tau.data() + L.v_index);
+    data.fw += data.oXi[u].T.actForce(data.fJ[u]);
+  projectJointForce<double>(L, data.joint[u], data.fJ[u], data.tau.data() + L.v_index);
 }
 
 // Per-link world operator X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (§7, docs/derivations.md). With the
 // spatial inertia M_w about the world origin, v = X v_k, h_v = M_w v and f_w = X^* f_k:
 //   [-bar(f_w) - M_w [g x],  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w], assembled from 3x3 pieces.
 template <class P>
-void linkOperatorStep(const Model& model, int j, CmtmData& d, const P& pit) {
+void linkOperatorStep(const Model& model, int j, CmtmData& data, const P& pit) {
   const size_t u = static_cast<size_t>(j);
   const RigidInertia& in = model.link(j).inertia;
-  const Cmtm& C = d.oXi[u];
+  const Cmtm& C = data.oXi[u];
   const double m = in.mass;
   const Matrix3d& R = C.T.R;
   const Vector3d c = R * in.com + C.T.p;  // world COM
@@ -94,7 +94,7 @@ void linkOperatorStep(const Model& model, int j, CmtmData& d, const P& pit) {
   Io.diagonal().array() += m * c.squaredNorm();
   const Vector6d v = C.T.actMotion(C.v);
   const Vector3d nu = linear(v), w = angular(v);
-  const Vector6d fw = C.T.actForce(d.f[u]);
+  const Vector6d fw = C.T.actForce(data.f[u]);
   const Vector3d hF = m * (nu + w.cross(c)), hn = m * c.cross(nu) + Io * w;  // M_w v
   // Products of skew matrices by a^ b^ = b a^T - (a . b) I.
   const auto skewProduct = [](const Vector3d& a, const Vector3d& b) {
@@ -102,7 +102,7 @@ void linkOperatorStep(const Model& model, int j, CmtmData& d, const P& pit) {
     ab.diagonal().array() -= a.dot(b);
     return ab;
   };
-  Matrix6x18d& W = d.oW[u];
+  Matrix6x18d& W = data.oW[u];
   // Block 0: -bar(f_w) - M_w [g x], with [g x] = [0 g^; 0 0].
   bool gravity = true, primed = true;
   if constexpr (P::enabled) {
@@ -132,58 +132,58 @@ void linkOperatorStep(const Model& model, int j, CmtmData& d, const P& pit) {
 }
 
 // Composite backward step (§5.3 Eq. 42 in world coordinates): oW_lambda += oW_j, a plain sum.
-inline void compositeBackwardStep(const Model& model, int j, CmtmData& d) {
+inline void compositeBackwardStep(const Model& model, int j, CmtmData& data) {
   const int p = model.link(j).parent;
-  if (p >= 0) d.oW[static_cast<size_t>(p)] += d.oW[static_cast<size_t>(j)];
+  if (p >= 0) data.oW[static_cast<size_t>(p)] += data.oW[static_cast<size_t>(j)];
 }
 
 // Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oSG = oS^T (oW + bar(X^* fJ) E0), D.
 template <class P>
-void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, const P& pit) {
+void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data, const P& pit) {
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
-  const Cmtm& C = d.oXi[u];
+  const Cmtm& C = data.oXi[u];
   // A root free joint in tangent coordinates moves the body itself (nu = v, nudot = a), so its world jets
   // X L(nu, nudot) blkdiag(I, I, I) have the closed form [X0 0 0; 0 X0 0; 0 X0 [v x]/2 X0/2] (docs/theory.md §7):
   // neither its jet map nor 18 jet products are needed.
   bool root_free = L.type == JointType::Free && L.param == Parameterization::Tangent && L.parent < 0;
   if constexpr (P::enabled) root_free = root_free && !pit.naive_joint_jet;
   if (isTangentJoint(L) && !root_free) {  // the jet map the light pass left out
-    computeJointJet(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, d.joint[u], d.jet[u]);
+    computeJointJet(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, data.joint[u], data.jet[u]);
     if constexpr (P::enabled)
-      if (pit.naive_joint_jet) makeNaiveJointJet(L.nv, d.jet[u]);
+      if (pit.naive_joint_jet) makeNaiveJointJet(L.nv, data.jet[u]);
   }
-  const JointJet& jt = d.jet[u];
+  const JointJet& jt = data.jet[u];
   const int n = L.nv;
-  d.oZ[u].resize(18, 3 * n);
-  d.oF[u].resize(6, 3 * n);
-  d.oS[u].resize(6, n);
+  data.oZ[u].resize(18, 3 * n);
+  data.oF[u].resize(6, 3 * n);
+  data.oS[u].resize(6, n);
   if (isConstantAxisJoint(L)) {
     // Sbar = diag(S, S, S/2): oZ's columns are z = X (S, 0, 0), its shift [0; z_0; z_1] and [0; 0; z_0 / 2], and
     // oS = X S = z_0.
     const Vector18d z = C.applyFirstBlock(jt.S.col(0));
     // (segment assignments: GCC does not inline Eigen's comma initializer here)
-    d.oZ[u].col(0) = z;
-    d.oZ[u].col(1).head<6>().setZero();
-    d.oZ[u].col(1).tail<12>() = z.head<12>();
-    d.oZ[u].col(2).head<12>().setZero();
-    d.oZ[u].col(2).tail<6>() = 0.5 * z.head<6>();
-    d.oS[u] = z.head<6>();
-    d.oF[u].col(0).noalias() = d.oW[u] * z;
-    d.oF[u].col(1).noalias() = d.oW[u].rightCols<12>() * z.head<12>();
-    d.oF[u].col(2).noalias() = 0.5 * (d.oW[u].rightCols<6>() * z.head<6>());
+    data.oZ[u].col(0) = z;
+    data.oZ[u].col(1).head<6>().setZero();
+    data.oZ[u].col(1).tail<12>() = z.head<12>();
+    data.oZ[u].col(2).head<12>().setZero();
+    data.oZ[u].col(2).tail<6>() = 0.5 * z.head<6>();
+    data.oS[u] = z.head<6>();
+    data.oF[u].col(0).noalias() = data.oW[u] * z;
+    data.oF[u].col(1).noalias() = data.oW[u].rightCols<12>() * z.head<12>();
+    data.oF[u].col(2).noalias() = 0.5 * (data.oW[u].rightCols<6>() * z.head<6>());
   } else if (root_free) {
     const Matrix6d X0 = motionTransform(C.T);
     const Matrix6d X0V = 0.5 * X0 * motionCrossMatrix(C.v);
-    Eigen::Map<Eigen::Matrix<double, 18, 18>> Z(d.oZ[u].data());
+    Eigen::Map<Eigen::Matrix<double, 18, 18>> Z(data.oZ[u].data());
     Z.setZero();
     Z.block<6, 6>(0, 0) = X0;
     Z.block<6, 6>(6, 6) = X0;
     Z.block<6, 6>(12, 6) = X0V;
     Z.block<6, 6>(12, 12) = 0.5 * X0;
-    Eigen::Map<Matrix6d>(d.oS[u].data()) = X0;
-    const Matrix6x18d& W = d.oW[u];
-    Eigen::Map<Eigen::Matrix<double, 6, 18>> F(d.oF[u].data());
+    Eigen::Map<Matrix6d>(data.oS[u].data()) = X0;
+    const Matrix6x18d& W = data.oW[u];
+    Eigen::Map<Eigen::Matrix<double, 6, 18>> F(data.oF[u].data());
     F.leftCols<6>().noalias() = W.leftCols<6>() * X0;
     F.middleCols<6>(6).noalias() = W.middleCols<6>(6) * X0;
     F.middleCols<6>(6).noalias() += W.rightCols<6>() * X0V;
@@ -191,62 +191,62 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& d, c
   } else {
     for (int c = 0; c < n; ++c) {
       // oZ = X Sbar with Sbar's zero blocks skipped; oF = oW oZ with oZ's zero blocks skipped (fixed-size products).
-      d.oZ[u].col(c) = C.apply(jt.Sbar.col(c));
-      d.oZ[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
-      d.oZ[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
-      d.oF[u].col(c).noalias() = d.oW[u] * Vector18d(d.oZ[u].col(c));
-      d.oF[u].col(n + c).noalias() =
-          d.oW[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(d.oZ[u].col(n + c).tail<12>());
-      d.oF[u].col(2 * n + c).noalias() = d.oW[u].rightCols<6>() * Vector6d(d.oZ[u].col(2 * n + c).tail<6>());
-      d.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
+      data.oZ[u].col(c) = C.apply(jt.Sbar.col(c));
+      data.oZ[u].col(n + c) = C.applyLowerBlocks(jt.Sbar.col(n + c));
+      data.oZ[u].col(2 * n + c) = C.applyLastBlock(jt.Sbar.col(2 * n + c));
+      data.oF[u].col(c).noalias() = data.oW[u] * Vector18d(data.oZ[u].col(c));
+      data.oF[u].col(n + c).noalias() =
+          data.oW[u].rightCols<12>() * Eigen::Matrix<double, 12, 1>(data.oZ[u].col(n + c).tail<12>());
+      data.oF[u].col(2 * n + c).noalias() = data.oW[u].rightCols<6>() * Vector6d(data.oZ[u].col(2 * n + c).tail<6>());
+      data.oS[u].col(c) = C.T.actMotion(jt.S.col(c));
     }
   }
   // Torque row operator oS^T (oW + bar(X^* fJ) E0), without forming the sum: since bar(h)^T = -bar(h),
   // s^T bar(h) = -(bar(h) s)^T, which corrects the first block of oS^T oW.
-  d.oSG[u].resize(n, 18);
+  data.oSG[u].resize(n, 18);
   bool frame_motion = true;
   if constexpr (P::enabled) frame_motion = !pit.drop_joint_frame_motion;  // N1
-  const Vector6d ofJ = C.T.actForce(d.fJ[u]);
+  const Vector6d ofJ = C.T.actForce(data.fJ[u]);
   for (int r = 0; r < n; ++r) {
-    const Vector6d s = d.oS[u].col(r);
-    d.oSG[u].row(r).noalias() = s.transpose() * d.oW[u];
-    if (frame_motion) d.oSG[u].row(r).head<6>() -= applyForceBar(ofJ, s).transpose();
+    const Vector6d s = data.oS[u].col(r);
+    data.oSG[u].row(r).noalias() = s.transpose() * data.oW[u];
+    if (frame_motion) data.oSG[u].row(r).head<6>() -= applyForceBar(ofJ, s).transpose();
   }
   if (hasTorqueCorrection(L))
-    computeTorqueCorrection(L, x.q.data() + L.q_index, d.fJ[u], d.D[u]);
+    computeTorqueCorrection(L, x.q.data() + L.q_index, data.fJ[u], data.D[u]);
   else
-    d.D[u].setZero(n, n);  // S does not depend on q
+    data.D[u].setZero(n, n);  // S does not depend on q
   if constexpr (P::enabled)
-    if (pit.drop_torque_correction) d.D[u].setZero();  // N2
+    if (pit.drop_torque_correction) data.D[u].setZero();  // N2
   if (n == 1) {
-    Eigen::Matrix<double, 54, 1>& pk = CmtmDataInternals::packed(d)[u];
-    pk.segment<18>(0) = d.oZ[u].col(0);
-    pk.segment<18>(18) = d.oSG[u].row(0).transpose();
-    pk.segment<6>(36) = d.oF[u].col(0);
-    pk.segment<6>(42) = d.oF[u].col(1);
-    pk.segment<6>(48) = d.oF[u].col(2);
+    Eigen::Matrix<double, 54, 1>& pk = CmtmDataInternals::packed(data)[u];
+    pk.segment<18>(0) = data.oZ[u].col(0);
+    pk.segment<18>(18) = data.oSG[u].row(0).transpose();
+    pk.segment<6>(36) = data.oF[u].col(0);
+    pk.segment<6>(42) = data.oF[u].col(1);
+    pk.segment<6>(48) = data.oF[u].col(2);
   }
 }
 
 // The light pass: kinematics root to leaf, inertial forces, joint forces and torques leaf to root.
 template <class P>
-void computeCmtmDynamicsWith(const Model& model, const State& x, CmtmData& d, const P& pit) {
+void computeCmtmDynamicsWith(const Model& model, const State& x, CmtmData& data, const P& pit) {
   validateState(model, x);
   const int N = model.numLinks();
-  for (int j = 0; j < N; ++j) kinematicsForwardStep(model, x, j, d, pit);
-  for (int j = 0; j < N; ++j) inertialForceStep(model, j, d);
-  d.fw.setZero();
-  for (int j = N - 1; j >= 0; --j) forceBackwardStep(model, j, d);
+  for (int j = 0; j < N; ++j) kinematicsForwardStep(model, x, j, data, pit);
+  for (int j = 0; j < N; ++j) inertialForceStep(model, j, data);
+  data.fw.setZero();
+  for (int j = N - 1; j >= 0; --j) forceBackwardStep(model, j, data);
 }
 
 // The light pass, then the per-link operators, their composite sums leaf to root, and the joint operators.
 template <class P>
-void computeCmtmDerivativesWith(const Model& model, const State& x, CmtmData& d, const P& pit) {
-  computeCmtmDynamicsWith(model, x, d, pit);
+void computeCmtmDerivativesWith(const Model& model, const State& x, CmtmData& data, const P& pit) {
+  computeCmtmDynamicsWith(model, x, data, pit);
   const int N = model.numLinks();
-  for (int j = 0; j < N; ++j) linkOperatorStep(model, j, d, pit);
-  for (int j = N - 1; j >= 0; --j) compositeBackwardStep(model, j, d);
-  for (int j = 0; j < N; ++j) jointOperatorStep(model, x, j, d, pit);
+  for (int j = 0; j < N; ++j) linkOperatorStep(model, j, data, pit);
+  for (int j = N - 1; j >= 0; --j) compositeBackwardStep(model, j, data);
+  for (int j = 0; j < N; ++j) jointOperatorStep(model, x, j, data, pit);
 }
 
 }  // namespace detail

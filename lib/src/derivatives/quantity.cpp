@@ -129,40 +129,40 @@ JacobianResult cmtmJacobian(const Model& model, const State& state, const Quanti
   return r;
 }
 
-void getQuantityJacobian(const Model& model, const CmtmData& ws, const Quantity& q, JacobianResult& r) {
+void getQuantityJacobian(const Model& model, const CmtmData& data, const Quantity& q, JacobianResult& r) {
   r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
   r.value.resize(valueSize(model, q));
   const size_t u = static_cast<size_t>(q.link);
   switch (q.kind) {
     case QuantityKind::Torque:
-      r.value = ws.tau;
-      torqueJacobian(model, ws, r.jacobian);
+      r.value = data.tau;
+      torqueJacobian(model, data, r.jacobian);
       break;
     case QuantityKind::TorqueRow:
-      r.value = ws.tau.segment(model.link(q.link).v_index, model.link(q.link).nv);
-      torqueRowJacobian(model, ws, q.link, r.jacobian);
+      r.value = data.tau.segment(model.link(q.link).v_index, model.link(q.link).nv);
+      torqueRowJacobian(model, data, q.link, r.jacobian);
       break;
     case QuantityKind::JointForce:
-      r.value = ws.fJ[u];
-      jointForceJacobian(model, ws, q.link, r.jacobian);
+      r.value = data.fJ[u];
+      jointForceJacobian(model, data, q.link, r.jacobian);
       break;
     case QuantityKind::InertialForce:
-      r.value = ws.f[u];
-      inertialForceJacobian(model, ws, q.link, r.jacobian);
+      r.value = data.f[u];
+      inertialForceJacobian(model, data, q.link, r.jacobian);
       break;
     case QuantityKind::Wrench:
-      r.value = ws.fw;
-      wrenchJacobian(model, ws, r.jacobian);
+      r.value = data.fw;
+      wrenchJacobian(model, data, r.jacobian);
       break;
     case QuantityKind::Zmp: {
       const double min_fz = zmpMinVerticalForce(model);
-      r.value = zmpOnPlane(ws.fw, q.zmp_height, min_fz);
-      zmpJacobian(model, ws, q.zmp_height, r.jacobian, min_fz);
+      r.value = zmpOnPlane(data.fw, q.zmp_height, min_fz);
+      zmpJacobian(model, data, q.zmp_height, r.jacobian, min_fz);
       break;
     }
     case QuantityKind::Link:
     case QuantityKind::LinkWorld: {
-      const Cmtm C = frameCmtm(ws, q.frame);
+      const Cmtm C = frameCmtm(data, q.frame);
       const Vector3d nu = linear(C.v), w = angular(C.v);
       r.value.head<3>() = C.T.p;
       if (q.kind == QuantityKind::Link) {
@@ -170,11 +170,11 @@ void getQuantityJacobian(const Model& model, const CmtmData& ws, const Quantity&
           for (int c = 0; c < 3; ++c) r.value[3 + 3 * i + c] = C.T.R(i, c);
         r.value.segment<6>(12) = C.v;
         r.value.segment<6>(18) = C.a;
-        linkJacobian(model, ws, q.frame, r.jacobian);
+        linkJacobian(model, data, q.frame, r.jacobian);
       } else {
         r.value.segment<3>(3) = C.T.R * nu;
         r.value.segment<3>(6) = C.T.R * (linear(C.a) + w.cross(nu));
-        linkWorldJacobian(model, ws, q.frame, r.jacobian);
+        linkWorldJacobian(model, data, q.frame, r.jacobian);
       }
       break;
     }

@@ -146,7 +146,7 @@ void CostSeeds::clear() {
   any_joint_force = any_wrench = false;
 }
 
-double evaluateCost(const Model& model, const CmtmData& ws, const Cost& cost, CostSeeds& seeds) {
+double evaluateCost(const Model& model, const CmtmData& data, const Cost& cost, CostSeeds& seeds) {
   seeds.clear();
   double h = 0.0;
   for (const CostTerm& t : cost.terms) {
@@ -156,29 +156,29 @@ double evaluateCost(const Model& model, const CmtmData& ws, const Cost& cost, Co
     const auto toLink = [&](const Vector6d& gf) { return t.frame.offset.actForce(gf); };
     switch (t.kind) {
       case CostKind::Torque:
-        h += 0.5 * w * ws.tau.squaredNorm();
-        seeds.g_tau += w * ws.tau;
+        h += 0.5 * w * data.tau.squaredNorm();
+        seeds.g_tau += w * data.tau;
         break;
       case CostKind::TorqueJoint: {
         const Link& L = model.link(t.link);
-        h += 0.5 * w * ws.tau.segment(L.v_index, L.nv).squaredNorm();
-        seeds.g_tau.segment(L.v_index, L.nv) += w * ws.tau.segment(L.v_index, L.nv);
+        h += 0.5 * w * data.tau.segment(L.v_index, L.nv).squaredNorm();
+        seeds.g_tau.segment(L.v_index, L.nv) += w * data.tau.segment(L.v_index, L.nv);
         break;
       }
       case CostKind::JointForce:
-        h += 0.5 * w * ws.fJ[u].squaredNorm();
-        seeds.g_J[u] += w * ws.fJ[u];
+        h += 0.5 * w * data.fJ[u].squaredNorm();
+        seeds.g_J[u] += w * data.fJ[u];
         seeds.any_joint_force = true;
         break;
       case CostKind::Position:
       case CostKind::Orientation:
       case CostKind::Velocity:
       case CostKind::Acceleration: {
-        const Cmtm C = frameCmtm(ws, t.frame);
+        const Cmtm C = frameCmtm(data, t.frame);
         if (t.kind == CostKind::Position) {
           const Vector3d e = C.T.p - t.target3;
           h += 0.5 * w * e.squaredNorm();
-          seeds.g_x[u] += pointPositionSeed(ws.oXi[u].T.R, t.frame.offset.p, w * e);
+          seeds.g_x[u] += pointPositionSeed(data.oXi[u].T.R, t.frame.offset.p, w * e);
         } else if (t.kind == CostKind::Orientation) {
           h += 0.5 * w * (C.T.R - t.target_rotation).squaredNorm();
           const Matrix3d B = C.T.R.transpose() * t.target_rotation;
@@ -193,9 +193,9 @@ double evaluateCost(const Model& model, const CmtmData& ws, const Cost& cost, Co
       }
       case CostKind::Zmp: {
         const double min_fz = zmpMinVerticalForce(model);
-        const Eigen::Vector2d e = zmpOnPlane(ws.fw, t.zmp_height, min_fz) - t.zmp_target;
+        const Eigen::Vector2d e = zmpOnPlane(data.fw, t.zmp_height, min_fz) - t.zmp_target;
         h += 0.5 * w * e.squaredNorm();
-        seeds.g_w += zmpPartial(ws.fw, t.zmp_height, min_fz).transpose() * (w * e);
+        seeds.g_w += zmpPartial(data.fw, t.zmp_height, min_fz).transpose() * (w * e);
         seeds.any_wrench = true;
         break;
       }

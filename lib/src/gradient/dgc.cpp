@@ -42,28 +42,28 @@ CMTM_INLINE Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cm
 
 }  // namespace
 
-double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm, DgcData& dgc) {
-  computeCmtmDynamics(model, state, cmtm);
-  const double h = evaluateCost(model, cmtm, cost, dgc.seeds);
-  dgcGradientFromSeeds(model, state, cmtm, dgc);
+double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& data, DgcData& dgc) {
+  computeCmtmDynamics(model, state, data);
+  const double h = evaluateCost(model, data, cost, dgc.seeds);
+  dgcGradientFromSeeds(model, state, data, dgc);
   return h;
 }
 
-void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData& cmtm, DgcData& dgc,
+void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData& data, DgcData& dgc,
                       Eigen::Ref<Eigen::MatrixXd> out) {
   const Link& L = model.link(link);
   if (out.rows() != L.nv || out.cols() != 3 * model.nv())
     throw Error("torqueRowAdjoint: output must be " + std::to_string(L.nv) + " x " + std::to_string(3 * model.nv()));
-  computeCmtmDynamics(model, state, cmtm);
+  computeCmtmDynamics(model, state, data);
   for (int r = 0; r < L.nv; ++r) {
     dgc.seeds.clear();
     dgc.seeds.g_tau[L.v_index + r] = 1.0;
-    dgcGradientFromSeeds(model, state, cmtm, dgc);
+    dgcGradientFromSeeds(model, state, data, dgc);
     out.row(r) = dgc.gradient.transpose();
   }
 }
 
-void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& c, DgcData& ws) {
+void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& data, DgcData& ws) {
   CostSeeds& s = ws.seeds;
   const int N = model.numLinks(), nv = model.nv();
   const bool wrench = s.any_wrench || s.g_w.any();
@@ -74,11 +74,11 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
-    const Cmtm& C = c.oXi[u];
+    const Cmtm& C = data.oXi[u];
     if (L.nv == 1)  // torques act through g^J = S g^tau
-      s.g_J[u] += c.jet[u].S.col(0) * s.g_tau[L.v_index];
+      s.g_J[u] += data.jet[u].S.col(0) * s.g_tau[L.v_index];
     else if (L.nv)
-      s.g_J[u] += c.jet[u].S * s.g_tau.segment(L.v_index, L.nv);
+      s.g_J[u] += data.jet[u].S * s.g_tau.segment(L.v_index, L.nv);
     // gamma_j = M^T (g^f + y) + E0^T (bar(f_j) y - bar(fJ_j) g^J_j) + L^-T [g^x; g^v; g^a], written straight into
     // Gamma_j; terms whose seeds are zero are skipped.
     Vector18d& G = ws.Gamma[u];
@@ -86,14 +86,14 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     Vector6d frame_terms = Vector6d::Zero();  // E0^T (bar(f_j) y - bar(fJ_j) g^J_j)
     if (forces) {
       ws.eta[u] = L.parent < 0 ? s.g_J[u]
-                               : Vector6d(s.g_J[u] + c.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]));
+                               : Vector6d(s.g_J[u] + data.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]));
       const Vector6d y = wrench ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : ws.eta[u];
       z += y;
-      frame_terms = applyForceBar(c.f[u], y);
-      if (s.g_J[u].any()) frame_terms -= applyForceBar(c.fJ[u], s.g_J[u]);
+      frame_terms = applyForceBar(data.f[u], y);
+      if (s.g_J[u].any()) frame_terms -= applyForceBar(data.fJ[u], s.g_J[u]);
     }
     if (z.any()) {
-      G = inertialOperatorTranspose(L.inertia, C, c.h[u], Vector3d(C.T.R.transpose() * g), z);
+      G = inertialOperatorTranspose(L.inertia, C, data.h[u], Vector3d(C.T.R.transpose() * g), z);
       G.segment<6>(0) += frame_terms;
     } else {
       G.setZero();
@@ -110,11 +110,11 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
     const Vector18d& G = ws.Gamma[u];
-    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += c.liXi[u].applyInverseTranspose(G);
+    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += data.liXi[u].applyInverseTranspose(G);
     const int n = L.nv;
     if (n == 0) continue;
     if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
-      const Eigen::Map<const Vector6d> S(c.jet[u].S.data());
+      const Eigen::Map<const Vector6d> S(data.jet[u].S.data());
       ws.gradient[L.v_index] = S.dot(G.segment<6>(0));
       ws.gradient[nv + L.v_index] = S.dot(G.segment<6>(6));
       ws.gradient[2 * nv + L.v_index] = 0.5 * S.dot(G.segment<6>(12));
@@ -123,7 +123,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     if (isTangentJoint(L)) {
       // Sbar^T Gamma = blkdiag(S, S, S)^T L(nu, nudot)^T Gamma with L^T Gamma = [G0 + nu x* G1 + 1/2 (nudot x* G2 +
       // nu x* (nu x* G2)); G1 + 1/2 nu x* G2; 1/2 G2] (docs/theory.md §2.3, §3.2); S = I or [0; I].
-      const Vector6d &nu = c.joint[u].nu, &nudot = c.joint[u].nudot;
+      const Vector6d &nu = data.joint[u].nu, &nudot = data.joint[u].nudot;
       const Vector6d G1 = G.segment<6>(6), G2 = G.segment<6>(12);
       const Vector6d nG2 = crossForce<double>(nu, G2);
       const Vector6d b0 = G.segment<6>(0) + crossForce<double>(nu, G1) +
@@ -134,11 +134,11 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       ws.gradient.segment(2 * nv + L.v_index, n) = 0.5 * G2.tail(n);
       continue;
     }
-    const JointJetMap& Sbar = c.jet[u].Sbar;
+    const JointJetMap& Sbar = data.jet[u].Sbar;
     for (int k = 0; k < 3; ++k)
       ws.gradient.segment(k * nv + L.v_index, n).noalias() = Sbar.middleCols(k * n, n).transpose() * G;
     if (hasTorqueCorrection(L)) {
-      computeTorqueCorrection(L, state.q.data() + L.q_index, c.fJ[u], ws.D);
+      computeTorqueCorrection(L, state.q.data() + L.q_index, data.fJ[u], ws.D);
       ws.gradient.segment(L.v_index, n).noalias() += ws.D.transpose() * s.g_tau.segment(L.v_index, n);
     }
   }

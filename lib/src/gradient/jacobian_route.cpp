@@ -12,15 +12,15 @@ JacobianRouteData::JacobianRouteData(const Model& model)
       J18(18, 3 * model.nv()),
       gradient(3 * model.nv()) {}
 
-double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm,
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmData& data,
                              JacobianRouteData& route) {
-  computeCmtmDerivatives(model, state, cmtm);
-  const double h = evaluateCost(model, cmtm, cost, route.seeds);
-  jacobianRouteFromSeeds(model, cmtm, route);
+  computeCmtmDerivatives(model, state, data);
+  const double h = evaluateCost(model, data, cost, route.seeds);
+  jacobianRouteFromSeeds(model, data, route);
   return h;
 }
 
-void jacobianRouteFromSeeds(const Model& model, const CmtmData& c, JacobianRouteData& ws) {
+void jacobianRouteFromSeeds(const Model& model, const CmtmData& data, JacobianRouteData& ws) {
   const CostSeeds& s = ws.seeds;
   VectorXd& gradient = ws.gradient;
   gradient.setZero();
@@ -34,31 +34,31 @@ void jacobianRouteFromSeeds(const Model& model, const CmtmData& c, JacobianRoute
   if (rows_used == 1) {
     const Link& L = model.link(only);
     auto row = ws.torque_row.topRows(L.nv);
-    torqueRowJacobian(model, c, only, row);
+    torqueRowJacobian(model, data, only, row);
     gradient.noalias() += row.transpose() * s.g_tau.segment(L.v_index, L.nv);
   } else if (rows_used > 1) {
-    torqueJacobian(model, c, ws.torque);
+    torqueJacobian(model, data, ws.torque);
     gradient.noalias() += ws.torque.transpose() * s.g_tau;
   }
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     if (s.g_J[u].any()) {
-      jointForceJacobian(model, c, j, ws.J6);
+      jointForceJacobian(model, data, j, ws.J6);
       gradient.noalias() += ws.J6.transpose() * s.g_J[u];
     }
     if (s.g_f[u].any()) {
-      inertialForceJacobian(model, c, j, ws.J6);
+      inertialForceJacobian(model, data, j, ws.J6);
       gradient.noalias() += ws.J6.transpose() * s.g_f[u];
     }
     if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
-      linkJacobian(model, c, Frame{std::string(), j, Pose3d::identity()}, ws.J18);
+      linkJacobian(model, data, Frame{std::string(), j, Pose3d::identity()}, ws.J18);
       Vector18d g18;
       g18 << s.g_x[u], s.g_v[u], s.g_a[u];
       gradient.noalias() += ws.J18.transpose() * g18;
     }
   }
   if (s.g_w.any()) {
-    wrenchJacobian(model, c, ws.J6);
+    wrenchJacobian(model, data, ws.J6);
     gradient.noalias() += ws.J6.transpose() * s.g_w;
   }
 }

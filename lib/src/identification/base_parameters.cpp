@@ -110,7 +110,7 @@ double bisectEigenvalue(const VectorXd& b, int k, double lo, double hi, double t
 
 }  // namespace
 
-struct ConditionWorkspace::Storage {
+struct ConditionData::Storage {
   Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   Eigen::MatrixXd R;
   // The extreme singular pairs of R: its bidiagonalization, the Golub-Kahan off-diagonal, and the tridiagonal LU
@@ -123,16 +123,16 @@ struct ConditionWorkspace::Storage {
   Eigen::MatrixXd stacked;                                       // [R_1; ...; R_B]
 };
 
-ConditionWorkspace::ConditionWorkspace() : storage_(std::make_unique<Storage>()) {}
-ConditionWorkspace::~ConditionWorkspace() = default;
-ConditionWorkspace::ConditionWorkspace(ConditionWorkspace&&) noexcept = default;
-ConditionWorkspace& ConditionWorkspace::operator=(ConditionWorkspace&&) noexcept = default;
+ConditionData::ConditionData() : storage_(std::make_unique<Storage>()) {}
+ConditionData::~ConditionData() = default;
+ConditionData::ConditionData(ConditionData&&) noexcept = default;
+ConditionData& ConditionData::operator=(ConditionData&&) noexcept = default;
 
 namespace {
 
 // An eigenvector of T (as above) for its eigenvalue lambda: two steps of inverse iteration, solving (T - lambda I) z =
 // z_prev by Gaussian elimination with partial pivoting on the tridiagonal (a zero pivot becomes `tiny`).
-void tridiagonalEigenvector(const VectorXd& b, double lambda, double tiny, ConditionWorkspace::Storage& ws, VectorXd& z) {
+void tridiagonalEigenvector(const VectorXd& b, double lambda, double tiny, ConditionData::Storage& ws, VectorXd& z) {
   const Eigen::Index m = b.size() + 1;
   VectorXd &d = ws.tri_d, &du = ws.tri_du, &du2 = ws.tri_du2, &dl = ws.tri_dl;
   std::vector<char>& swapped = ws.tri_swapped;
@@ -182,7 +182,7 @@ void tridiagonalEigenvector(const VectorXd& b, double lambda, double tiny, Condi
 // (T = P [0 B^T; B 0] P^T, tridiagonal with zero diagonal and off-diagonal d_1, e_1, d_2, ..., d_r, eigenvalues
 // +-sigma_i, eigenvector [v_1, u_1, v_2, u_2, ...] / sqrt 2), their vectors by inverse iteration on T, and v = V v_B.
 // Only the two pairs the gradient needs: 1.8 ms against 7.7 ms for a full SVD of a 189 x 189 R (bench_identification).
-double conditionNumberOfR(ConditionWorkspace::Storage& ws, ExtremeSingularPairs& pairs) {
+double conditionNumberOfR(ConditionData::Storage& ws, ExtremeSingularPairs& pairs) {
   const Eigen::Index r = ws.R.cols();
   if (ws.bidiagonal && ws.bidiagonal->bidiagonal().cols() == r)
     ws.bidiagonal->compute(ws.R);
@@ -222,24 +222,24 @@ double conditionNumberOfR(ConditionWorkspace::Storage& ws, ExtremeSingularPairs&
 
 }  // namespace
 
-double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& workspace,
+double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionData& workspace,
                            ExtremeSingularPairs& pairs) {
-  ConditionWorkspace::Storage& ws = workspace.storage();
+  ConditionData::Storage& ws = workspace.storage();
   if (A.cols() < 1 || A.rows() < A.cols()) throw Error("condition number: need a tall matrix with at least one column");
   ws.qr.compute(A);
   ws.R = ws.qr.matrixQR().topRows(A.cols()).triangularView<Eigen::Upper>();
   return conditionNumberOfR(ws, pairs);
 }
 
-void prepareBlocks(int blocks, int columns, ConditionWorkspace& workspace) {
-  ConditionWorkspace::Storage& ws = workspace.storage();
+void prepareBlocks(int blocks, int columns, ConditionData& workspace) {
+  ConditionData::Storage& ws = workspace.storage();
   if (blocks < 1 || columns < 1) throw Error("condition number: need at least one block and one column");
   ws.block_qr.resize(static_cast<size_t>(blocks));
   ws.stacked.resize(static_cast<Eigen::Index>(blocks) * columns, columns);
 }
 
-void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, ConditionWorkspace& workspace) {
-  ConditionWorkspace::Storage& ws = workspace.storage();
+void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, ConditionData& workspace) {
+  ConditionData::Storage& ws = workspace.storage();
   const Eigen::Index r = ws.stacked.cols();
   if (block.cols() != r || block.rows() < r) throw Error("condition number: a row block must be tall and r wide");
   Eigen::HouseholderQR<Eigen::MatrixXd>& qr = ws.block_qr[static_cast<size_t>(b)];
@@ -247,8 +247,8 @@ void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, Conditio
   ws.stacked.middleRows(b * r, r) = qr.matrixQR().topRows(r).triangularView<Eigen::Upper>();
 }
 
-double conditionNumberOfBlocks(ConditionWorkspace& workspace, ExtremeSingularPairs& pairs) {
-  ConditionWorkspace::Storage& ws = workspace.storage();
+double conditionNumberOfBlocks(ConditionData& workspace, ExtremeSingularPairs& pairs) {
+  ConditionData::Storage& ws = workspace.storage();
   const Eigen::Index r = ws.stacked.cols();
   if (ws.block_qr.size() == 1) {
     ws.R = ws.stacked;

@@ -9,9 +9,7 @@
 namespace cmtm {
 
 ExcitationData::ExcitationData(const Model& model, const BaseParameters& base, int samples)
-    : cmtm(model),
-      dgc(model),
-      route(model),
+    : GradientData(model),
       Y(6 * samples, 10 * model.numLinks()),
       Ybar(6 * samples, base.rank()),
       dYbar(6, base.rank()),
@@ -48,19 +46,9 @@ double excitationConditionNumber(const Model& model, const BaseParameters& base,
   for (int k = 0; k < K; ++k) {
     const State& s = states[static_cast<size_t>(k)];
     conditionSampleWeight(base, data.Ybar.middleRows(6 * k, 6), data.pairs, 1.0, data.dYbar, data.W);
-    if (route == GradientRoute::Dgc) {
-      computeCmtmDynamics(model, s, data.cmtm);
-      data.dgc.seeds.clear();
-      addRegressorSeeds(model, data.cmtm, data.W, data.dgc.seeds);
-      dgcGradientFromSeeds(model, s, data.cmtm, data.dgc);
-      gradients->col(k) = data.dgc.gradient;
-    } else {
-      computeCmtmDerivatives(model, s, data.cmtm);
-      data.route.seeds.clear();
-      addRegressorSeeds(model, data.cmtm, data.W, data.route.seeds);
-      jacobianRouteFromSeeds(model, data.cmtm, data.route);
-      gradients->col(k) = data.route.gradient;
-    }
+    CostSeeds& seeds = preparePass(model, s, route, data);
+    addRegressorSeeds(model, data.cmtm, data.W, seeds);
+    gradients->col(k) = gradientFromSeeds(model, s, route, data);
   }
   return kappa;
 }

@@ -59,17 +59,14 @@ VectorXd contactJointTorques(const Model& model, int stance_link, const RneaData
 }
 
 // The buffers of one worker thread.
-struct IdentificationProblem::Worker {
+struct IdentificationProblem::Worker : GradientData {
   Worker(const Model& model, int base_rank, int rows)
-      : cmtm(model), dgc(model), route(model), W(rows, 10 * model.numLinks()), WB(6, 10 * model.numLinks()),
+      : GradientData(model), W(rows, 10 * model.numLinks()), WB(6, 10 * model.numLinks()),
         dYbar(rows, base_rank), direct(3 * model.nv()), g(3 * model.nv()) {
     state.q.resize(model.nq());
     state.dq.resize(model.nv());
     state.ddq.resize(model.nv());
   }
-  CmtmData cmtm;
-  DgcData dgc;
-  JacobianRouteData route;
   State state;
   Eigen::MatrixXd W;      // the regressor weight of the current sample (rows x 10 N: Y_B's, then Y_tau's)
   Eigen::MatrixXd WB;     // the whole-body weight folded onto Y_B (6 x 10 N)
@@ -296,13 +293,7 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
   pool_.parallelFor(samples_, [&](int k, int worker) {
     Worker& W = *workers_[static_cast<size_t>(worker)];
     spline_.sample(control_, times_[static_cast<size_t>(k)], W.state);
-    const bool dgc = route == GradientRoute::Dgc;
-    if (dgc)
-      computeCmtmDynamics(m, W.state, W.cmtm);
-    else
-      computeCmtmDerivatives(m, W.state, W.cmtm);
-    CostSeeds& seeds = dgc ? W.dgc.seeds : W.route.seeds;
-    seeds.clear();
+    CostSeeds& seeds = preparePass(m, W.state, route, W);
     conditionSampleWeight(s_.base, Ybar_.middleRows(rows_ * k, rows_), pairs_, scale, W.dYbar, W.W);  // d(w log kappa)/dY_k
     W.direct.setZero();
     if (torque_rows_ > 0) {  // the torque rows' weight: partly onto Y_B's columns, partly pose seeds and q partials
@@ -314,13 +305,7 @@ double IdentificationProblem::evaluate(const double* x, double* gradient, Gradie
       addRegressorSeeds(m, W.cmtm, W.W, seeds);
     }
     samplePenalty(W.cmtm, W.state, &seeds, W.direct.data());
-    if (dgc) {
-      dgcGradientFromSeeds(m, W.state, W.cmtm, W.dgc);
-      G_.col(k) = W.dgc.gradient + W.direct;
-    } else {
-      jacobianRouteFromSeeds(m, W.cmtm, W.route);
-      G_.col(k) = W.route.gradient + W.direct;
-    }
+    G_.col(k) = gradientFromSeeds(m, W.state, route, W) + W.direct;
   });
   spline_gradient_.setZero();
   VectorXd& g = workers_[0]->g;

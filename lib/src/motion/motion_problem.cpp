@@ -83,31 +83,31 @@ double MotionProblem::evaluate(const double* x, double* gradient, GradientRoute 
   return total;
 }
 
-double MotionProblem::evaluate(int index, double, const State&, const CmtmData& ws, CostSeeds& seeds) {
+double MotionProblem::evaluate(int index, double, const State&, const CmtmData& data, CostSeeds& seeds) {
   double h = 0.0;
   if (index >= running_) {  // via point or target: squared hinge on the end-effector position error
     const ViaPoint& via = s_.waypoint(static_cast<size_t>(index - running_));
-    const Cmtm C = frameCmtm(ws, s_.end_effector);
+    const Cmtm C = frameCmtm(data, s_.end_effector);
     const Vector3d e = C.T.p - via.position;
     const double excess = e.norm() - (1.0 - w_.via_margin) * via.tolerance;
     if (excess <= 0) return 0.0;
     const size_t link = static_cast<size_t>(s_.end_effector.link);
-    seeds.g_x[link] += pointPositionSeed(ws.oXi[link].T.R, s_.end_effector.offset.p, w_.via * excess * e / e.norm());
+    seeds.g_x[link] += pointPositionSeed(data.oXi[link].T.R, s_.end_effector.offset.p, w_.via * excess * e / e.norm());
     return 0.5 * w_.via * excess * excess;
   }
   const double dt = s_.sample_period;
-  h += 0.5 * w_.effort * dt * ws.tau.squaredNorm();
-  seeds.g_tau += (w_.effort * dt) * ws.tau;
+  h += 0.5 * w_.effort * dt * data.tau.squaredNorm();
+  seeds.g_tau += (w_.effort * dt) * data.tau;
   for (int i = 0; i < n_; ++i) {
-    const double excess = std::abs(ws.tau[i]) - (1.0 - w_.torque_margin) * s_.torque_limit[i];
+    const double excess = std::abs(data.tau[i]) - (1.0 - w_.torque_margin) * s_.torque_limit[i];
     if (!(excess > 0)) continue;  // also skips unlimited coordinates (inf)
     h += 0.5 * w_.torque_limit * excess * excess;
-    seeds.g_tau[i] += w_.torque_limit * excess * (ws.tau[i] < 0 ? -1.0 : 1.0);
+    seeds.g_tau[i] += w_.torque_limit * excess * (data.tau[i] < 0 ? -1.0 : 1.0);
   }
   const auto t0 = std::chrono::steady_clock::now();
   const double threshold = s_.clearance + w_.clearance_margin;
   for (const LinkCapsule& c : s_.capsules) {
-    const Pose3d& T = ws.oXi[static_cast<size_t>(c.link)].T;
+    const Pose3d& T = data.oXi[static_cast<size_t>(c.link)].T;
     const Vector3d pa = T.p + T.R * c.a, pb = T.p + T.R * c.b;
     for (const Obstacle& o : s_.obstacles)
       for (const Shape& shape : o.shapes) {
@@ -125,10 +125,10 @@ double MotionProblem::evaluate(int index, double, const State&, const CmtmData& 
   return h;
 }
 
-double MotionProblem::minDistance(const CmtmData& ws) const {
+double MotionProblem::minDistance(const CmtmData& data) const {
   double best = std::numeric_limits<double>::infinity();
   for (const LinkCapsule& c : s_.capsules) {
-    const Pose3d& T = ws.oXi[static_cast<size_t>(c.link)].T;
+    const Pose3d& T = data.oXi[static_cast<size_t>(c.link)].T;
     for (const Obstacle& o : s_.obstacles)
       for (const Shape& shape : o.shapes)
         best = std::min(best, capsuleDistance(T.p + T.R * c.a, T.p + T.R * c.b, c.radius, shape).distance);
@@ -141,18 +141,18 @@ ConstraintReport MotionProblem::constraints(const double* x) {
   ConstraintReport r;
   r.max_abs_torque = VectorXd::Zero(n_);
   r.min_clearance = r.min_clearance_fine = std::numeric_limits<double>::infinity();
-  TrajectoryWorkspace& w0 = *ws_.workers[0];
-  CmtmData& ws = w0.cmtm;
+  TrajectoryData& w0 = *ws_.workers[0];
+  CmtmData& data = w0.cmtm;
   const int fine = 4 * (running_ - 1);
   for (int i = 0; i <= fine; ++i) {
     const double t = s_.horizon * i / fine;
     spline_.sample(c, t, w0.state);
-    computeCmtmDynamics(s_.model, w0.state, ws);
-    const double d = minDistance(ws);
+    computeCmtmDynamics(s_.model, w0.state, data);
+    const double d = minDistance(data);
     r.min_clearance_fine = std::min(r.min_clearance_fine, d);
     if (i % 4) continue;
     r.min_clearance = std::min(r.min_clearance, d);
-    r.max_abs_torque = r.max_abs_torque.cwiseMax(ws.tau.cwiseAbs());
+    r.max_abs_torque = r.max_abs_torque.cwiseMax(data.tau.cwiseAbs());
   }
   r.torque_violation = (r.max_abs_torque - s_.torque_limit).cwiseMax(0.0);
   r.torque_ok = r.torque_violation.maxCoeff() == 0.0;
@@ -160,8 +160,8 @@ ConstraintReport MotionProblem::constraints(const double* x) {
   for (size_t v = 0; v < s_.numWaypoints(); ++v) {
     const ViaPoint& via = s_.waypoint(v);
     spline_.sample(c, via.time, w0.state);
-    computeCmtmDynamics(s_.model, w0.state, ws);
-    r.via_error.push_back((frameCmtm(ws, s_.end_effector).T.p - via.position).norm());
+    computeCmtmDynamics(s_.model, w0.state, data);
+    r.via_error.push_back((frameCmtm(data, s_.end_effector).T.p - via.position).norm());
     if (r.via_error.back() > via.tolerance) r.via_ok = false;
   }
   return r;
@@ -174,22 +174,22 @@ SampledTrajectory MotionProblem::sampled(const double* x) {
   out.q.resize(S, n_), out.dq.resize(S, n_), out.ddq.resize(S, n_), out.tau.resize(S, n_);
   out.end_effector.resize(S, 3);
   out.min_distance.resize(S);
-  TrajectoryWorkspace& w0 = *ws_.workers[0];
-  CmtmData& ws = w0.cmtm;
+  TrajectoryData& w0 = *ws_.workers[0];
+  CmtmData& data = w0.cmtm;
   for (int i = 0; i < S; ++i) {
     const double t = times_[static_cast<size_t>(i)];
     spline_.sample(c, t, w0.state);
-    computeCmtmDynamics(s_.model, w0.state, ws);
+    computeCmtmDynamics(s_.model, w0.state, data);
     out.t.push_back(t);
     out.q.row(i) = w0.state.q.transpose();
     out.dq.row(i) = w0.state.dq.transpose();
     out.ddq.row(i) = w0.state.ddq.transpose();
-    out.tau.row(i) = ws.tau.transpose();
-    out.end_effector.row(i) = frameCmtm(ws, s_.end_effector).T.p.transpose();
-    out.min_distance[i] = minDistance(ws);
+    out.tau.row(i) = data.tau.transpose();
+    out.end_effector.row(i) = frameCmtm(data, s_.end_effector).T.p.transpose();
+    out.min_distance[i] = minDistance(data);
     std::vector<std::pair<Vector3d, Vector3d>> caps;
     for (const LinkCapsule& cap : s_.capsules) {
-      const Pose3d& T = ws.oXi[static_cast<size_t>(cap.link)].T;
+      const Pose3d& T = data.oXi[static_cast<size_t>(cap.link)].T;
       caps.emplace_back(T.p + T.R * cap.a, T.p + T.R * cap.b);
     }
     out.capsules.push_back(std::move(caps));

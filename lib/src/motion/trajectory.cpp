@@ -68,8 +68,8 @@ void SplineTrajectory::accumulateGradient(double t, const VectorXd& g, Eigen::Ma
 }
 
 
-TrajectoryWorkspace::TrajectoryWorkspace(const Model& model)
-    : cmtm(model), dgc(model), route(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
+TrajectoryData::TrajectoryData(const Model& model)
+    : GradientData(model), state{VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv()), VectorXd::Zero(model.nv())} {}
 
 double splineSmoothness(const Eigen::MatrixXd& c, double knot_spacing, double weight, Eigen::MatrixXd* gradient) {
   const double scale = weight / (knot_spacing * knot_spacing * knot_spacing);
@@ -97,32 +97,20 @@ void checkTrajectory(const Model& model, const SplineTrajectory& spline) {
 // One sample: the CMTM pass (light for DGC or without a gradient, full for the Jacobian route), the cost and its
 // seeds, and with `gradient` its partials w.r.t. (q, dq, ddq), returned (in ws.dgc or ws.route).
 const VectorXd* sampleStep(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control, double t,
-                           int index, SampleCost& cost, GradientRoute route, bool gradient, TrajectoryWorkspace& ws,
+                           int index, SampleCost& cost, GradientRoute route, bool gradient, TrajectoryData& ws,
                            double& value) {
   spline.sample(control, t, ws.state);
-  const bool dgc = !gradient || route == GradientRoute::Dgc;
-  CmtmData& c = ws.cmtm;
-  CostSeeds& seeds = dgc ? ws.dgc.seeds : ws.route.seeds;
-  if (dgc)
-    computeCmtmDynamics(model, ws.state, c);
-  else
-    computeCmtmDerivatives(model, ws.state, c);
-  seeds.clear();
-  value = cost.evaluate(index, t, ws.state, c, seeds);
+  CostSeeds& seeds = preparePass(model, ws.state, route, ws, gradient);
+  value = cost.evaluate(index, t, ws.state, ws.cmtm, seeds);
   if (!gradient) return nullptr;
-  if (dgc) {
-    dgcGradientFromSeeds(model, ws.state, c, ws.dgc);
-    return &ws.dgc.gradient;
-  }
-  jacobianRouteFromSeeds(model, c, ws.route);
-  return &ws.route.gradient;
+  return &gradientFromSeeds(model, ws.state, route, ws);
 }
 
 }  // namespace
 
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
-                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+                      TrajectoryData& ws, Eigen::MatrixXd* gradient) {
   checkTrajectory(model, spline);
   if (gradient) {
     gradient->resize(spline.controlPoints(), model.nv());
@@ -138,14 +126,14 @@ double trajectoryCost(const Model& model, const SplineTrajectory& spline, const 
   return total;
 }
 
-ParallelTrajectoryWorkspace::ParallelTrajectoryWorkspace(const Model& model, int threads, int samples)
+ParallelTrajectoryData::ParallelTrajectoryData(const Model& model, int threads, int samples)
     : pool(threads), values(samples), partials(3 * model.nv(), samples), g(3 * model.nv()) {
-  for (int w = 0; w < pool.size(); ++w) workers.push_back(std::make_unique<TrajectoryWorkspace>(model));
+  for (int w = 0; w < pool.size(); ++w) workers.push_back(std::make_unique<TrajectoryData>(model));
 }
 
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
-                      ParallelTrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+                      ParallelTrajectoryData& ws, Eigen::MatrixXd* gradient) {
   checkTrajectory(model, spline);
   const int samples = static_cast<int>(times.size());
   if (ws.values.size() != samples) throw Error("trajectory: workspace sized for another sample count");
@@ -171,8 +159,8 @@ double trajectoryCost(const Model& model, const SplineTrajectory& spline, const 
 namespace {
 struct SameCostEverySample : SampleCost {
   SameCostEverySample(const Model& m, const Cost& c) : model(m), cost(c) {}
-  double evaluate(int, double, const State&, const CmtmData& ws, CostSeeds& seeds) override {
-    return evaluateCost(model, ws, cost, seeds);
+  double evaluate(int, double, const State&, const CmtmData& data, CostSeeds& seeds) override {
+    return evaluateCost(model, data, cost, seeds);
   }
   const Model& model;
   const Cost& cost;
@@ -181,7 +169,7 @@ struct SameCostEverySample : SampleCost {
 
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, const Cost& cost, GradientRoute route,
-                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient) {
+                      TrajectoryData& ws, Eigen::MatrixXd* gradient) {
   SameCostEverySample sample_cost(model, cost);
   return trajectoryCost(model, spline, control, times, sample_cost, route, ws, gradient);
 }

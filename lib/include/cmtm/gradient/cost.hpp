@@ -67,6 +67,6 @@ inline Vector6d pointPositionSeed(const Matrix3d& R, const Vector3d& point, cons
 }
 
 // Value of the cost after computeCmtmDynamics, and its seeds (accumulated into `seeds`, which is cleared first).
-double evaluateCost(const Model& model, const CmtmData& ws, const Cost& cost, CostSeeds& seeds);
+double evaluateCost(const Model& model, const CmtmData& data, const Cost& cost, CostSeeds& seeds);
 
 }  // namespace cmtm

@@ -23,20 +23,20 @@ struct DgcData {
   VectorXd gradient;               // output [dh/dq | dh/ddq | dh/dddq] (3 nv): Sbar_i^T Gamma_i (+ D_i^T g^tau_i)
 };
 
-// h = cost(state) and its gradient, O(N). Runs computeCmtmDynamics into `cmtm`, fills dgc.seeds from the cost,
-// then dgcGradientFromSeeds. Fills cmtm (light-pass members) and every member of `dgc`. No allocation.
-double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm, DgcData& dgc);
+// h = cost(state) and its gradient, O(N). Runs computeCmtmDynamics into `data`, fills dgc.seeds from the cost,
+// then dgcGradientFromSeeds. Fills data (light-pass members) and every member of `dgc`. No allocation.
+double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& data, DgcData& dgc);
 
-// The two DGC passes alone, for costs that fill dgc.seeds themselves after computeCmtmDynamics(model, state, cmtm)
-// (the motion problems' penalties). Uses cmtm (light-pass members), dgc.seeds (g^J is modified: the torque seeds
+// The two DGC passes alone, for costs that fill dgc.seeds themselves after computeCmtmDynamics(model, state, data)
+// (the motion problems' penalties). Uses data (light-pass members), dgc.seeds (g^J is modified: the torque seeds
 // are folded into it as S g^tau). Fills dgc.eta, Gamma, gradient. No allocation.
-void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& cmtm, DgcData& dgc);
+void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& data, DgcData& dgc);
 
 // The torque rows of the joint of `link` by reverse mode (docs/theory.md §6 with the seed g^tau = e_r): the light
 // pass once, then one DGC reduction per torque of the joint (nv_j rows), O(N) in all and about two RNEA calls for a
 // 1-DOF joint, against a full Jacobian preparation for the composite-based torqueRowJacobian (paper §4).
-// Fills cmtm (light-pass members), dgc and `out` (nv_j x 3 nv, checked). No allocation.
-void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData& cmtm, DgcData& dgc,
+// Fills data (light-pass members), dgc and `out` (nv_j x 3 nv, checked). No allocation.
+void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData& data, DgcData& dgc,
                       Eigen::Ref<Eigen::MatrixXd> out);
 
 }  // namespace cmtm

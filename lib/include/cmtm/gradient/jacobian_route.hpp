@@ -23,12 +23,12 @@ struct JacobianRouteData {
   VectorXd gradient;                // output [dh/dq | dh/ddq | dh/dddq] (3 nv): sum over terms of J^T g
 };
 
-// h = cost(state) and its gradient by the Jacobian route. Runs computeCmtmDerivatives into `cmtm`, fills
+// h = cost(state) and its gradient by the Jacobian route. Runs computeCmtmDerivatives into `data`, fills
 // route.seeds, then jacobianRouteFromSeeds. No allocation.
-double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmData& cmtm,
+double jacobianRouteGradient(const Model& model, const State& state, const Cost& cost, CmtmData& data,
                              JacobianRouteData& route);
-// The route alone, from route.seeds after computeCmtmDerivatives(model, state, cmtm). Fills route.gradient and
+// The route alone, from route.seeds after computeCmtmDerivatives(model, state, data). Fills route.gradient and
 // the Jacobian buffers.
-void jacobianRouteFromSeeds(const Model& model, const CmtmData& cmtm, JacobianRouteData& route);
+void jacobianRouteFromSeeds(const Model& model, const CmtmData& data, JacobianRouteData& route);
 
 }  // namespace cmtm

@@ -56,27 +56,27 @@ struct ExtremeSingularPairs {
 // The storage conditionNumberByQr and the block functions below keep between calls of the same size: Eigen's QR
 // factorizations, the bidiagonalization (an internal class of Eigen 3.4) and the inverse iteration's scratch;
 // opaque here. Movable, not copyable.
-class ConditionWorkspace {
+class ConditionData {
  public:
-  ConditionWorkspace();
-  ~ConditionWorkspace();
-  ConditionWorkspace(ConditionWorkspace&&) noexcept;
-  ConditionWorkspace& operator=(ConditionWorkspace&&) noexcept;
+  ConditionData();
+  ~ConditionData();
+  ConditionData(ConditionData&&) noexcept;
+  ConditionData& operator=(ConditionData&&) noexcept;
   struct Storage;  // base_parameters.cpp
   Storage& storage() { return *storage_; }
 
  private:
   std::unique_ptr<Storage> storage_;
 };
-double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionWorkspace& workspace,
+double conditionNumberByQr(const Eigen::Ref<const Eigen::MatrixXd>& A, ConditionData& workspace,
                            ExtremeSingularPairs& pairs);
 
 // The same as a tall-skinny QR over row blocks A = [A_1; ...; A_B] (each with at least as many rows as columns):
 // [R_1; ...; R_B] has A's singular values and right singular vectors, so the blocks can be factored in parallel.
 // prepareBlocks(B, r) once (serially), factorBlock for every b (distinct b may run on different threads), then
 // conditionNumberOfBlocks. The block count, not the thread count, fixes every rounding: fix it per problem size.
-void prepareBlocks(int blocks, int columns, ConditionWorkspace& workspace);
-void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, ConditionWorkspace& workspace);
-double conditionNumberOfBlocks(ConditionWorkspace& workspace, ExtremeSingularPairs& pairs);
+void prepareBlocks(int blocks, int columns, ConditionData& workspace);
+void factorBlock(const Eigen::Ref<const Eigen::MatrixXd>& block, int b, ConditionData& workspace);
+double conditionNumberOfBlocks(ConditionData& workspace, ExtremeSingularPairs& pairs);
 
 }  // namespace cmtm

@@ -7,22 +7,18 @@
 
 #include <vector>
 
-#include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/gradient_data.hpp"
 #include "cmtm/identification/base_parameters.hpp"
-#include "cmtm/gradient/jacobian_route.hpp"
 
 namespace cmtm {
 
 // Buffers of one evaluation over K samples, sized by the constructor (no allocation in excitationConditionNumber but
 // the factorizations' own workspace).
-struct ExcitationData {
+struct ExcitationData : GradientData {  // the CMTM pass and both routes' data of the sample being processed
   ExcitationData(const Model& model, const BaseParameters& base, int samples);
-  CmtmData cmtm;             // the CMTM pass of the sample being processed
-  DgcData dgc;               // its DGC passes (GradientRoute::Dgc)
-  JacobianRouteData route;   // or its Jacobian route (GradientRoute::Jacobian)
   Eigen::MatrixXd Y;         // 6 K x 10 N: Y_B of every sample, stacked
   Eigen::MatrixXd Ybar;      // 6 K x r: the reduced regressor
-  ConditionWorkspace condition;  // kappa's QR and SVD
+  ConditionData condition;   // kappa's QR and SVD
   ExtremeSingularPairs pairs;    // of Ybar
   Eigen::MatrixXd dYbar;     // 6 x r: d kappa / d Ybar of one sample
   Eigen::MatrixXd W;         // 6 x 10 N: d kappa / d Y_B of one sample

@@ -125,7 +125,7 @@ class IdentificationProblem {
   ThreadPool pool_;
   std::vector<std::unique_ptr<Worker>> workers_;
   Eigen::MatrixXd control_, Y_, Ybar_, G_, spline_gradient_;
-  ConditionWorkspace condition_;
+  ConditionData condition_;
   int qr_blocks_ = 1;             // row blocks of the tall-skinny QR
   ExtremeSingularPairs pairs_;  // of Ybar: kappa and its gradient (conditionNumberByQr)
   VectorXd penalty_;  // per sample

@@ -69,9 +69,9 @@ class MotionProblem : private SampleCost {
   SampledTrajectory sampled(const double* x);
 
  private:
-  double evaluate(int index, double t, const State& state, const CmtmData& ws, CostSeeds& seeds) override;
+  double evaluate(int index, double t, const State& state, const CmtmData& data, CostSeeds& seeds) override;
   void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
-  double minDistance(const CmtmData& ws) const;
+  double minDistance(const CmtmData& data) const;
 
   const Scenario& s_;
   SplineTrajectory spline_;
@@ -80,7 +80,7 @@ class MotionProblem : private SampleCost {
   int running_ = 0;
   PenaltySettings w_;
   std::atomic<long long> geometry_ns_{0};  // the samples' threads add to it
-  ParallelTrajectoryWorkspace ws_;
+  ParallelTrajectoryData ws_;
   Eigen::MatrixXd control_, gradient_;
 };
 

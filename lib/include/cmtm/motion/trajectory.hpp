@@ -12,8 +12,7 @@
 #include "cmtm/core/thread_pool.hpp"
 
 #include "cmtm/gradient/cost.hpp"
-#include "cmtm/gradient/dgc.hpp"
-#include "cmtm/gradient/jacobian_route.hpp"
+#include "cmtm/gradient/gradient_data.hpp"
 
 namespace cmtm {
 
@@ -44,22 +43,19 @@ class SplineTrajectory {
 // gradient (K x n) to `gradient` unless null.
 double splineSmoothness(const Eigen::MatrixXd& control, double knot_spacing, double weight, Eigen::MatrixXd* gradient);
 
-// Buffers of a trajectory evaluation: the CMTM pass of the current sample (shared by both routes), each route's
-// own data, and the sampled state.
-struct TrajectoryWorkspace {
-  explicit TrajectoryWorkspace(const Model& model);
-  CmtmData cmtm;            // the CMTM pass at the current sample
-  DgcData dgc;              // DGC route (GradientRoute::Dgc)
-  JacobianRouteData route;  // Jacobian route (GradientRoute::Jacobian)
-  State state;              // q, dq, ddq at the current sample
+// Buffers of a trajectory evaluation: the gradient data of the current sample (its CMTM pass and both routes'
+// data) and the sampled state.
+struct TrajectoryData : GradientData {
+  explicit TrajectoryData(const Model& model);
+  State state;  // q, dq, ddq at the current sample
 };
 
 // A per-sample cost that writes its own seeds: called after the CMTM pass at sample `index` (time `t`), it returns
-// h and fills `seeds` (cleared before the call). `ws` holds the kinematics, forces and torques at the sample.
-// With a ParallelTrajectoryWorkspace it is called from several threads at once: it may only read shared state.
+// h and fills `seeds` (cleared before the call). `data` holds the kinematics, forces and torques at the sample.
+// With a ParallelTrajectoryData it is called from several threads at once: it may only read shared state.
 struct SampleCost {
   virtual ~SampleCost() = default;
-  virtual double evaluate(int index, double t, const State& state, const CmtmData& ws, CostSeeds& seeds) = 0;
+  virtual double evaluate(int index, double t, const State& state, const CmtmData& data, CostSeeds& seeds) = 0;
 };
 
 // Sum over `times` of the sample costs; if `gradient` is non-null, its gradient w.r.t. the control points (K x n)
@@ -67,25 +63,25 @@ struct SampleCost {
 // or the sizes do not match. Does not allocate once `ws` and `gradient` are sized.
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
-                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
-// Workspaces of trajectoryCost on a thread pool: one TrajectoryWorkspace per worker, and the per-sample values and
+                      TrajectoryData& ws, Eigen::MatrixXd* gradient);
+// The data of trajectoryCost on a thread pool: one TrajectoryData per worker, and the per-sample values and
 // partials, reduced in sample order on the calling thread, so that 1 and N threads give bitwise the cost and
 // gradient of the serial trajectoryCost.
-struct ParallelTrajectoryWorkspace {
-  ParallelTrajectoryWorkspace(const Model& model, int threads, int samples);
+struct ParallelTrajectoryData {
+  ParallelTrajectoryData(const Model& model, int threads, int samples);
   ThreadPool pool;
-  std::vector<std::unique_ptr<TrajectoryWorkspace>> workers;  // one per pool worker
+  std::vector<std::unique_ptr<TrajectoryData>> workers;  // one per pool worker
   VectorXd values;           // per sample
   Eigen::MatrixXd partials;  // 3 nv x samples: [dh/dq | dh/ddq | dh/dddq] of each sample
   VectorXd g;                // scratch of the reduction
 };
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
-                      ParallelTrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+                      ParallelTrajectoryData& ws, Eigen::MatrixXd* gradient);
 
 // The same cost (cost.hpp) at every sample.
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, const Cost& cost, GradientRoute route,
-                      TrajectoryWorkspace& ws, Eigen::MatrixXd* gradient);
+                      TrajectoryData& ws, Eigen::MatrixXd* gradient);
 
 }  // namespace cmtm

@@ -1,0 +1,25 @@
+#include "cmtm/gradient/gradient_data.hpp"
+
+namespace cmtm {
+
+CostSeeds& preparePass(const Model& model, const State& state, GradientRoute route, GradientData& data, bool gradient) {
+  const bool dgc = !gradient || route == GradientRoute::Dgc;
+  if (dgc)
+    computeCmtmDynamics(model, state, data.cmtm);
+  else
+    computeCmtmDerivatives(model, state, data.cmtm);
+  CostSeeds& seeds = dgc ? data.dgc.seeds : data.route.seeds;
+  seeds.clear();
+  return seeds;
+}
+
+const VectorXd& gradientFromSeeds(const Model& model, const State& state, GradientRoute route, GradientData& data) {
+  if (route == GradientRoute::Dgc) {
+    dgcGradientFromSeeds(model, state, data.cmtm, data.dgc);
+    return data.dgc.gradient;
+  }
+  jacobianRouteFromSeeds(model, data.cmtm, data.route);
+  return data.route.gradient;
+}
+
+}  // namespace cmtm
