@@ -5,7 +5,10 @@ if(NOT pybind11_DIR)
                   OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _cmtm_pb)
 endif()
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(_cmtm cmtm_module.cpp)
+# One translation unit per concept (bindings/expose-*.cpp), as Pinocchio's bindings are.
+pybind11_add_module(_cmtm cmtm_module.cpp bindings/conversions.cpp bindings/expose-model.cpp bindings/expose-workspace.cpp
+                    bindings/expose-references.cpp bindings/expose-motion.cpp bindings/expose-identification.cpp)
+target_include_directories(_cmtm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_cmtm PRIVATE cmtm)
 set_target_properties(_cmtm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cmtm)
 set(CMTM_PYTHON_FILES cmtm/__init__.py cmtm/__init__.pyi cmtm/pinocchio.py cmtm/py.typed)

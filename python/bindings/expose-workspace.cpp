@@ -1,0 +1,187 @@
+// The Workspace: one model's CMTM data, the pass, every Jacobian getter of eval, DGC and the Jacobian route.
+#include "bindings/conversions.hpp"
+
+#include <chrono>
+
+namespace cmtm::python {
+
+namespace {
+
+// CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters.
+class Workspace {
+ public:
+  explicit Workspace(ModelPtr model) : model_(std::move(model)), data_(*model_), cmtm_(*model_), dgc_(*model_) {}
+  const Model& model() const { return *model_; }
+
+  void computeDerivatives(const py::object& q, const py::object& dq, const py::object& ddq) {
+    const State s = makeState(*model_, q, dq, ddq);
+    py::gil_scoped_release release;
+    computeCmtmDerivatives(*model_, s, data_);
+    state_ = s;
+    computed_ = true;
+  }
+  VectorXd tau() const {
+    require();
+    return data_.tau;
+  }
+  // The getters below run without the GIL (callers hold a py::gil_scoped_release).
+  Eigen::MatrixXd torqueJacobian() const {
+    require();
+    Eigen::MatrixXd out(model_->nv(), 3 * model_->nv());
+    cmtm::torqueJacobian(*model_, data_, out);
+    return out;
+  }
+  Eigen::MatrixXd torqueRow(const std::string& joint) const {
+    require();
+    const int link = model_->findJoint(joint);
+    if (link < 0 || model_->link(link).nv == 0) throw Error("joint: no moving joint named '" + joint + "'");
+    Eigen::MatrixXd out(model_->link(link).nv, 3 * model_->nv());
+    torqueRowJacobian(*model_, data_, link, out);
+    return out;
+  }
+  // Any quantity of eval by its name ("link:l_sole", "zmp:0.05", ...): value and Jacobian (rows x 3 nv).
+  JacobianResult quantity(const std::string& name) const {
+    require();
+    const Quantity q = parseQuantity(*model_, name);
+    JacobianResult r;
+    getQuantityJacobian(*model_, data_, q, r);
+    return r;
+  }
+  Eigen::MatrixXd jacobianOf(const std::string& name) const { return quantity(name).jacobian; }
+  // World pose (R, p), body-frame velocity and acceleration (linear first) of a link or frame.
+  Cmtm frameMotion(const std::string& name) const {
+    require();
+    const Frame f = model_->frame(name);
+    Cmtm offset;
+    offset.T = f.offset;
+    return data_.oXi[static_cast<size_t>(f.link)] * offset;
+  }
+
+  py::tuple dgcGradient(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
+    const State s = makeState(*model_, q, dq, ddq);
+    double value = 0.0;
+    {
+      py::gil_scoped_release release;
+      value = cmtm::dgcGradient(*model_, s, cost, cmtm_, dgc_);
+    }
+    return gradientTuple(value, dgc_.gradient, model_->nv());
+  }
+  py::tuple jacobianRouteGradient(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
+    const State s = makeState(*model_, q, dq, ddq);
+    if (!route_) route_ = std::make_unique<JacobianRouteData>(*model_);
+    double value = 0.0;
+    {
+      py::gil_scoped_release release;
+      value = cmtm::jacobianRouteGradient(*model_, s, cost, cmtm_, *route_);
+    }
+    return gradientTuple(value, route_->gradient, model_->nv());
+  }
+
+  // Mean seconds of `repetitions` C++ calls doing what the Python getter `what` does (the output matrix allocated
+  // and filled), for the call-overhead measurement (bench/python_overhead.py).
+  double timeCpp(const std::string& what, int repetitions) const {
+    require();
+    if (repetitions < 1) throw py::value_error("repetitions: must be >= 1");
+    // The getter resolved once, before the timed loop (which then makes no string comparison).
+    enum class Getter { ComputeDerivatives, TorqueJacobian, Tau };
+    Getter getter;
+    if (what == "compute_derivatives")
+      getter = Getter::ComputeDerivatives;
+    else if (what == "torque_jacobian")
+      getter = Getter::TorqueJacobian;
+    else if (what == "tau")
+      getter = Getter::Tau;
+    else
+      throw py::value_error("what: expected compute_derivatives, torque_jacobian or tau");
+    py::gil_scoped_release release;
+    volatile double sink = 0.0;  // keeps the loop
+    CmtmData scratch(*model_);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int r = 0; r < repetitions; ++r) {
+      switch (getter) {
+        case Getter::ComputeDerivatives: {  // the State copied as the binding does, then the pass
+          const State s = state_;
+          computeCmtmDerivatives(*model_, s, scratch);
+          sink = sink + scratch.tau[0];
+          break;
+        }
+        case Getter::TorqueJacobian: sink = sink + torqueJacobian()(0, 0); break;
+        case Getter::Tau: sink = sink + tau()[0]; break;
+      }
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    return std::chrono::duration<double>(t1 - t0).count() / repetitions;
+  }
+
+ private:
+  void require() const {
+    if (!computed_) throw Error("call compute_derivatives(q, dq, ddq) first");
+  }
+  ModelPtr model_;
+  CmtmData data_, cmtm_;
+  DgcData dgc_;
+  std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
+  State state_;  // of the last compute_derivatives (for timeCpp)
+  bool computed_ = false;
+};
+
+}  // namespace
+
+void exposeWorkspace(py::module_& module) {
+  const auto released = py::call_guard<py::gil_scoped_release>();
+  py::class_<Workspace>(module, "Workspace", "CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters.")
+      .def(py::init<ModelPtr>(), py::arg("model"))
+      .def_property_readonly("model", [](const Workspace& w) { return w.model().name(); }, "the model's name")
+      .def("compute_derivatives", &Workspace::computeDerivatives, py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           "The CMTM pass at (q, dq, ddq): fills what the getters read. O(N).")
+      .def("tau", &Workspace::tau, "joint torques (nv) of the last compute_derivatives")
+      .def("torque_jacobian", &Workspace::torqueJacobian, released, "d tau / d[q, dq, ddq]: an nv x 3 nv array. O(N^2).")
+      .def("torque_row", &Workspace::torqueRow, py::arg("joint"), released, "the rows of one joint's torque: n_j x 3 nv")
+      .def(
+          "quantity",
+          [](const Workspace& w, const std::string& name) {
+            JacobianResult r;
+            {
+              py::gil_scoped_release release;
+              r = w.quantity(name);
+            }
+            return py::make_tuple(r.value, r.jacobian);
+          },
+          py::arg("name"),
+          "(value, Jacobian) of any quantity of cmtm-bench eval by name: torque, torque-row:JOINT, joint-force:JOINT, "
+          "inertial-force:LINK, link:FRAME, link-world:FRAME, wrench, zmp[:h]")
+      .def("link_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link:" + f); }, py::arg("frame"),
+           released, "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
+      .def("link_world_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link-world:" + f); },
+           py::arg("frame"), released, "the same in world-frame components: 18 x 3 nv")
+      .def("inertial_force_jacobian", [](const Workspace& w, const std::string& l) { return w.jacobianOf("inertial-force:" + l); },
+           py::arg("link"), released, "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
+      .def("joint_force_jacobian", [](const Workspace& w, const std::string& j) { return w.jacobianOf("joint-force:" + j); },
+           py::arg("joint"), released, "a joint's constraint force, child frame: 6 x 3 nv")
+      .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); }, released,
+           "the external wrench (world frame, moment about the origin): 6 x 3 nv")
+      .def("zmp_jacobian", [](const Workspace& w, double h) { return w.jacobianOf("zmp:" + formatNumber(h)); }, py::arg("h") = 0.0,
+           released, "the ZMP on the floor z = h: 2 x 3 nv")
+      .def(
+          "link_pose",
+          [](const Workspace& w, const std::string& f) {
+            const Cmtm X = w.frameMotion(f);
+            return py::make_tuple(Matrix3d(X.T.R), Vector3d(X.T.p));
+          },
+          py::arg("frame"), "(R, p): the world pose of a link or frame at the last compute_derivatives")
+      .def(
+          "link_velocity",
+          [](const Workspace& w, const std::string& f) {
+            const Cmtm X = w.frameMotion(f);
+            return py::make_tuple(Vector6d(X.v), Vector6d(X.a));
+          },
+          py::arg("frame"), "(v, a): body-frame velocity and acceleration of a link or frame, linear first (6 each)")
+      .def("dgc_gradient", &Workspace::dgcGradient, py::arg("cost"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           "DGC: (value, d/dq, d/ddq, d/dddq) of the cost at (q, dq, ddq), in O(N) without forming Jacobians.")
+      .def("jacobian_route_gradient", &Workspace::jacobianRouteGradient, py::arg("cost"), py::arg("q"), py::arg("dq"),
+           py::arg("ddq"), "The same gradient by the Jacobian route (CMTM Jacobians times the cost's partials).")
+      .def("_time_cpp", &Workspace::timeCpp, py::arg("what"), py::arg("repetitions"),
+           "mean seconds of the C++ work behind 'compute_derivatives', 'torque_jacobian' or 'tau', for bench/python_overhead.py");
+}
+
+}  // namespace cmtm::python
