@@ -100,8 +100,165 @@ nlohmann::json runJson(const Run& r) {
           {"ceres", x.ceres_reports}};
 }
 
+// The checks of a result an identification engineer would make: the constraints on a 4x finer grid (reference
+// RNEA), the synthetic identification along the initial and the optimized motion, and the thread speed-up of one
+// gradient evaluation (the gradients must be bitwise equal).
+struct Checks {
+  IdentificationReport initial_fine, final_fine;
+  SyntheticIdentification initial_id, final_id;
+  ThreadTiming threads;
+};
+
+Checks checkResult(const IdentificationScenario& s, IdentificationProblem& probe, const VectorXd& x0,
+                   const VectorXd& x, const IdentifyOptions& o) {
+  Checks c;
+  c.initial_fine = probe.constraints(x0.data(), 4);
+  c.final_fine = probe.constraints(x.data(), 4);
+  c.initial_id = syntheticIdentification(s.model, s.base, probe.sampleStates(x0.data()), 0.01, 1, s.whole_body);
+  c.final_id = syntheticIdentification(s.model, s.base, probe.sampleStates(x.data()), 0.01, 1, s.whole_body);
+  c.threads = timeThreads<IdentificationProblem>(s, o.threads, x);
+  return c;
+}
+
+// The DGC run and the Jacobian-route run of a --compare, whichever was the main one.
+std::pair<const Run*, const Run*> dgcAndJacobianRuns(const std::vector<Run>& runs) {
+  const bool dgc_first = runs.front().route == GradientRoute::Dgc;
+  return {&runs[dgc_first ? 0 : 1], &runs[dgc_first ? 1 : 0]};
+}
+
+double secondsPerGradient(const IdentificationResult& r) { return r.gradient_seconds / std::max(1, r.gradient_evaluations); }
+
+void printSummary(const IdentificationScenario& s, const std::vector<Run>& runs, const Checks& c) {
+  const Run& main_run = runs.front();
+  const IdentificationReport& f = c.final_fine;
+  fmt::print("\n== {} ({} gradients): {} ==\n", s.name, toString(main_run.route), f.feasible() ? "FEASIBLE" : "NOT FEASIBLE");
+  fmt::print("kappa {:.4g} -> {:.4g} (paper, HRP-4: 124.2), {} iterations in {} round(s), {:.1f} s\n",
+             main_run.result.initial.kappa, f.kappa, main_run.result.iterations, main_run.result.rounds,
+             main_run.result.total_seconds);
+  fmt::print("on a {}-point grid (reference RNEA): foot error {:.2e} m / {:.2e} rad, ZMP margin {:.4f} m, friction "
+             "margin {:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g} / {:.3g}{}\n",
+             f.grid, f.foot_position_error, f.foot_rotation_error, f.zmp_margin, f.friction_margin,
+             f.normal_force_margin, f.swing_clearance, f.joint_limit_excess, f.velocity_excess, extraMargins(f));
+  fmt::print("synthetic identification, 1% wrench noise: base-parameter error {:.3g} (initial motion) -> {:.3g} "
+             "(optimized), worst parameter {:.3g} -> {:.3g}\n",
+             c.initial_id.relative_error, c.final_id.relative_error, c.initial_id.worst_parameter,
+             c.final_id.worst_parameter);
+  const ThreadTiming& tt = c.threads;
+  fmt::print("threads: one gradient evaluation {:.1f} ms with 1, {:.1f} ms with {} ({:.2f}x), gradients {}\n",
+             1e3 * tt.seconds_1, 1e3 * tt.seconds_n, tt.threads, tt.seconds_1 / tt.seconds_n,
+             tt.bitwise ? "bitwise identical" : "DIFFER");
+  if (runs.size() > 1) {
+    const auto [dgc, jac] = dgcAndJacobianRuns(runs);
+    fmt::print("compare: total {:.1f} s (dgc) vs {:.1f} s (jacobian) = {:.2f}x; per gradient {:.1f} ms vs {:.1f} ms = "
+               "{:.2f}x (paper: 12826 s / 2857 s = 4.5x)\n",
+               dgc->result.total_seconds, jac->result.total_seconds, jac->result.total_seconds / dgc->result.total_seconds,
+               1e3 * secondsPerGradient(dgc->result), 1e3 * secondsPerGradient(jac->result),
+               secondsPerGradient(jac->result) / secondsPerGradient(dgc->result));
+  }
+}
+
+nlohmann::json summaryJson(const IdentificationScenario& s, const IdentificationProblem& probe,
+                           const std::vector<Run>& runs, const Checks& c) {
+  const auto identification = [](const SyntheticIdentification& id) {
+    return nlohmann::json{{"relative_error", id.relative_error}, {"worst_parameter", id.worst_parameter}, {"kappa", id.kappa}};
+  };
+  const ThreadTiming& tt = c.threads;
+  nlohmann::json summary{{"scenario", s.name},
+                         {"scenario_file", s.source},
+                         {"description", s.description},
+                         {"model", s.model.name()},
+                         {"nv", s.model.nv()},
+                         {"inertial_parameters", 10 * s.model.numLinks()},
+                         {"base_parameters", s.base.rank()},
+                         {"samples", s.numSamples()},
+                         {"variables", probe.numParameters()},
+                         {"regressor", s.whole_body ? "whole-body (external wrench and joint torques), log kappa"
+                                                       : "base-link (external wrench), log kappa"},
+                         {"run", runJson(runs.front())},
+                         {"initial_check", reportJson(c.initial_fine)},
+                         {"final_check", reportJson(c.final_fine)},
+                         {"identification",
+                          {{"noise", 0.01}, {"initial", identification(c.initial_id)}, {"optimized", identification(c.final_id)}}},
+                         {"threads", {{"count", tt.threads}, {"ms_1", 1e3 * tt.seconds_1}, {"ms_n", 1e3 * tt.seconds_n},
+                                      {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
+                         {"build", buildInfoJson()}};
+  if (runs.size() > 1) {
+    const auto [dgc, jac] = dgcAndJacobianRuns(runs);
+    summary["compare"] = {{"dgc", runJson(*dgc)},
+                          {"jacobian", runJson(*jac)},
+                          {"total_time_ratio_jacobian_over_dgc", jac->result.total_seconds / dgc->result.total_seconds},
+                          {"per_gradient_ratio_jacobian_over_dgc",
+                           secondsPerGradient(jac->result) / secondsPerGradient(dgc->result)}};
+  }
+  summary["geometry"] = {{"stance_centre", {s.stance_pose.p.x(), s.stance_pose.p.y(), s.stance_pose.p.z()}},
+                         {"stance_x_axis", {s.stance_pose.R(0, 0), s.stance_pose.R(1, 0)}},
+                         {"zmp_box", {{"front", s.zmp_front}, {"back", s.zmp_back}, {"lateral", s.zmp_lateral}}},
+                         {"friction", s.friction},
+                         {"min_normal_force", s.min_normal_force},
+                         {"floor", s.floor_height}};
+  return summary;
+}
+
+// trajectory.csv: t, q, dq, ddq, the contact wrench, the ZMP, both soles and the largest |tau_c| / tau_max per sample.
+std::string trajectoryCsv(const Model& model, const IdentificationTrajectory& tr) {
+  std::ostringstream t;
+  t << "t";
+  for (const char* p : {"q", "dq", "ddq"})
+    for (const auto& l : coordinateLabels(model)) t << "," << p << ":" << l;
+  t << ",Fx,Fy,Fz,nx,ny,nz,zmp_x,zmp_y,stance_x,stance_y,stance_z,swing_x,swing_y,swing_z,torque_ratio_max\n";
+  for (size_t i = 0; i < tr.t.size(); ++i) {
+    const int r = static_cast<int>(i);
+    t << fmt::format("{:.6g}", tr.t[i]);
+    for (const Eigen::MatrixXd* m : {&tr.q, &tr.dq, &tr.ddq, &tr.wrench, &tr.zmp, &tr.stance, &tr.swing})
+      for (int k = 0; k < m->cols(); ++k) t << fmt::format(",{:.10g}", (*m)(r, k));
+    t << fmt::format(",{:.6g}\n", tr.torque_ratio.row(r).maxCoeff());
+  }
+  return t.str();
+}
+
+// links.csv: the link origins at every 20th sample, for the stick-figure snapshots.
+std::string linksCsv(const Model& model, const IdentificationTrajectory& tr) {
+  std::ostringstream links;
+  links << "t,link,parent,x,y,z\n";
+  for (size_t i = 0; i < tr.t.size(); i += 20)
+    for (int j = 0; j < model.numLinks(); ++j) {
+      const int parent = model.link(j).parent;
+      links << fmt::format("{:.6g},{},{},{:.8g},{:.8g},{:.8g}\n", tr.t[i], model.link(j).name,
+                           parent < 0 ? "" : model.link(parent).name, tr.links(static_cast<int>(i), 3 * j),
+                           tr.links(static_cast<int>(i), 3 * j + 1), tr.links(static_cast<int>(i), 3 * j + 2));
+    }
+  return links.str();
+}
+
+// iterations.csv: cost, kappa and gradient norm of every logged iteration of every run.
+std::string iterationsCsv(const std::vector<Run>& runs) {
+  std::ostringstream it;
+  it << "gradient,round,iteration,cost,kappa,gradient_norm,time\n";
+  for (const Run& r : runs)
+    for (size_t k = 0; k < r.result.log.size(); ++k) {
+      const IterationLog& l = r.result.log[k];
+      it << fmt::format("{},{},{},{:.10g},{:.8g},{:.6g},{:.6g}\n", toString(r.route), l.round + 1, l.iteration, l.cost,
+                        k < r.kappa.size() ? r.kappa[k] : NAN, l.gradient_norm, l.time);
+    }
+  return it.str();
+}
+
+// Every file of --out, moved into place together.
+void writeOutputs(const std::string& dir, const IdentificationScenario& s, IdentificationProblem& probe,
+                  const VectorXd& x, const std::vector<Run>& runs, const nlohmann::json& summary) {
+  OutputBatch files;
+  const IdentificationTrajectory tr = probe.trajectory(x.data(), 1);
+  files.add(dir + "/trajectory.csv", trajectoryCsv(s.model, tr));
+  files.add(dir + "/control_points.csv", controlPointsCsv(s.model, probe.controlPoints(x.data())));  // for simulate
+  files.add(dir + "/links.csv", linksCsv(s.model, tr));
+  files.add(dir + "/iterations.csv", iterationsCsv(runs));
+  files.add(dir + "/summary.json", summary.dump(1) + "\n");
+  files.commit();
+}
+
 }  // namespace
 
+// The command: read the scenario, optimize (twice with --compare), check the result, print, write.
 int runIdentify(const IdentifyOptions& o) {
   if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
   FLAGS_logtostderr = true;
@@ -119,116 +276,12 @@ int runIdentify(const IdentifyOptions& o) {
   std::vector<Run> runs;
   runs.push_back(runOnce(s, route, x0, o));
   if (o.compare) runs.push_back(runOnce(s, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, o));
-  const Run& main_run = runs.front();
-  const VectorXd& x = main_run.result.x;
-
-  // Checks on the result: the constraints on a 4x finer grid (reference RNEA); the synthetic identification.
-  const IdentificationReport initial_fine = probe.constraints(x0.data(), 4);
-  const IdentificationReport final_fine = probe.constraints(x.data(), 4);
-  const SyntheticIdentification id0 = syntheticIdentification(s.model, s.base, probe.sampleStates(x0.data()), 0.01, 1, s.whole_body);
-  const SyntheticIdentification id1 = syntheticIdentification(s.model, s.base, probe.sampleStates(x.data()), 0.01, 1, s.whole_body);
-  // Thread speed-up of a gradient evaluation, measured side by side; the gradients must be bitwise equal.
-  const ThreadTiming tt = timeThreads<IdentificationProblem>(s, o.threads, x);
-  const int threads = tt.threads;
-  const double t1 = tt.seconds_1, tN = tt.seconds_n;
-  const bool bitwise = tt.bitwise;
-
-  fmt::print("\n== {} ({} gradients): {} ==\n", s.name, toString(main_run.route), final_fine.feasible() ? "FEASIBLE" : "NOT FEASIBLE");
-  fmt::print("kappa {:.4g} -> {:.4g} (paper, HRP-4: 124.2), {} iterations in {} round(s), {:.1f} s\n",
-             main_run.result.initial.kappa, final_fine.kappa, main_run.result.iterations, main_run.result.rounds,
-             main_run.result.total_seconds);
-  fmt::print("on a {}-point grid (reference RNEA): foot error {:.2e} m / {:.2e} rad, ZMP margin {:.4f} m, friction "
-             "margin {:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g} / {:.3g}{}\n",
-             final_fine.grid, final_fine.foot_position_error, final_fine.foot_rotation_error, final_fine.zmp_margin,
-             final_fine.friction_margin, final_fine.normal_force_margin, final_fine.swing_clearance,
-             final_fine.joint_limit_excess, final_fine.velocity_excess, extraMargins(final_fine));
-  fmt::print("synthetic identification, 1% wrench noise: base-parameter error {:.3g} (initial motion) -> {:.3g} "
-             "(optimized), worst parameter {:.3g} -> {:.3g}\n",
-             id0.relative_error, id1.relative_error, id0.worst_parameter, id1.worst_parameter);
-  fmt::print("threads: one gradient evaluation {:.1f} ms with 1, {:.1f} ms with {} ({:.2f}x), gradients {}\n", 1e3 * t1,
-             1e3 * tN, threads, t1 / tN, bitwise ? "bitwise identical" : "DIFFER");
-
-  nlohmann::json summary{{"scenario", s.name},
-                         {"scenario_file", s.source},
-                         {"description", s.description},
-                         {"model", s.model.name()},
-                         {"nv", s.model.nv()},
-                         {"inertial_parameters", 10 * s.model.numLinks()},
-                         {"base_parameters", s.base.rank()},
-                         {"samples", s.numSamples()},
-                         {"variables", probe.numParameters()},
-                         {"regressor", s.whole_body ? "whole-body (external wrench and joint torques), log kappa"
-                                                       : "base-link (external wrench), log kappa"},
-                         {"run", runJson(main_run)},
-                         {"initial_check", reportJson(initial_fine)},
-                         {"final_check", reportJson(final_fine)},
-                         {"identification",
-                          {{"noise", 0.01},
-                           {"initial", {{"relative_error", id0.relative_error}, {"worst_parameter", id0.worst_parameter}, {"kappa", id0.kappa}}},
-                           {"optimized", {{"relative_error", id1.relative_error}, {"worst_parameter", id1.worst_parameter}, {"kappa", id1.kappa}}}}},
-                         {"threads", {{"count", threads}, {"ms_1", 1e3 * t1}, {"ms_n", 1e3 * tN}, {"speedup", t1 / tN}, {"bitwise_identical", bitwise}}},
-                         {"build", buildInfoJson()}};
-  if (o.compare) {
-    const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
-    const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
-    const auto per = [](const IdentificationResult& r) { return r.gradient_seconds / std::max(1, r.gradient_evaluations); };
-    fmt::print("compare: total {:.1f} s (dgc) vs {:.1f} s (jacobian) = {:.2f}x; per gradient {:.1f} ms vs {:.1f} ms = "
-               "{:.2f}x (paper: 12826 s / 2857 s = 4.5x)\n",
-               dgc.result.total_seconds, jac.result.total_seconds, jac.result.total_seconds / dgc.result.total_seconds,
-               1e3 * per(dgc.result), 1e3 * per(jac.result), per(jac.result) / per(dgc.result));
-    summary["compare"] = {{"dgc", runJson(dgc)},
-                          {"jacobian", runJson(jac)},
-                          {"total_time_ratio_jacobian_over_dgc", jac.result.total_seconds / dgc.result.total_seconds},
-                          {"per_gradient_ratio_jacobian_over_dgc", per(jac.result) / per(dgc.result)}};
-  }
-  if (!o.out.empty()) {
-    OutputBatch files;
-    const std::vector<std::string> labels = coordinateLabels(s.model);
-    const IdentificationTrajectory tr = probe.trajectory(x.data(), 1);
-    std::ostringstream t;
-    t << "t";
-    for (const char* p : {"q", "dq", "ddq"})
-      for (const auto& l : labels) t << "," << p << ":" << l;
-    t << ",Fx,Fy,Fz,nx,ny,nz,zmp_x,zmp_y,stance_x,stance_y,stance_z,swing_x,swing_y,swing_z,torque_ratio_max\n";
-    for (size_t i = 0; i < tr.t.size(); ++i) {
-      const int r = static_cast<int>(i);
-      t << fmt::format("{:.6g}", tr.t[i]);
-      for (const Eigen::MatrixXd* m : {&tr.q, &tr.dq, &tr.ddq, &tr.wrench, &tr.zmp, &tr.stance, &tr.swing})
-        for (int k = 0; k < m->cols(); ++k) t << fmt::format(",{:.10g}", (*m)(r, k));
-      t << fmt::format(",{:.6g}\n", tr.torque_ratio.row(r).maxCoeff());
-    }
-    files.add(o.out + "/trajectory.csv", t.str());
-    files.add(o.out + "/control_points.csv", controlPointsCsv(s.model, probe.controlPoints(x.data())));  // for simulate
-    std::ostringstream links;  // link origins at every 20th sample, for the stick-figure snapshots
-    links << "t,link,parent,x,y,z\n";
-    for (size_t i = 0; i < tr.t.size(); i += 20)
-      for (int j = 0; j < s.model.numLinks(); ++j) {
-        const int parent = s.model.link(j).parent;
-        links << fmt::format("{:.6g},{},{},{:.8g},{:.8g},{:.8g}\n", tr.t[i], s.model.link(j).name,
-                             parent < 0 ? "" : s.model.link(parent).name, tr.links(static_cast<int>(i), 3 * j),
-                             tr.links(static_cast<int>(i), 3 * j + 1), tr.links(static_cast<int>(i), 3 * j + 2));
-      }
-    files.add(o.out + "/links.csv", links.str());
-    std::ostringstream it;
-    it << "gradient,round,iteration,cost,kappa,gradient_norm,time\n";
-    for (const Run& r : runs)
-      for (size_t k = 0; k < r.result.log.size(); ++k) {
-        const IterationLog& l = r.result.log[k];
-        it << fmt::format("{},{},{},{:.10g},{:.8g},{:.6g},{:.6g}\n", toString(r.route), l.round + 1, l.iteration, l.cost,
-                          k < r.kappa.size() ? r.kappa[k] : NAN, l.gradient_norm, l.time);
-      }
-    files.add(o.out + "/iterations.csv", it.str());
-    nlohmann::json geometry{{"stance_centre", {s.stance_pose.p.x(), s.stance_pose.p.y(), s.stance_pose.p.z()}},
-                            {"stance_x_axis", {s.stance_pose.R(0, 0), s.stance_pose.R(1, 0)}},
-                            {"zmp_box", {{"front", s.zmp_front}, {"back", s.zmp_back}, {"lateral", s.zmp_lateral}}},
-                            {"friction", s.friction},
-                            {"min_normal_force", s.min_normal_force},
-                            {"floor", s.floor_height}};
-    summary["geometry"] = geometry;
-    files.add(o.out + "/summary.json", summary.dump(1) + "\n");
-    files.commit();
-  }
-  return final_fine.feasible() && final_fine.kappa < main_run.result.initial.kappa ? kExitSuccess : kExitCheckFailed;
+  const VectorXd& x = runs.front().result.x;
+  const Checks checks = checkResult(s, probe, x0, x, o);
+  printSummary(s, runs, checks);
+  if (!o.out.empty()) writeOutputs(o.out, s, probe, x, runs, summaryJson(s, probe, runs, checks));
+  return checks.final_fine.feasible() && checks.final_fine.kappa < runs.front().result.initial.kappa ? kExitSuccess
+                                                                                                     : kExitCheckFailed;
 }
 
 void registerIdentifyCommand(CLI::App& app, int& exit_code) {
