@@ -91,71 +91,53 @@ double routeCostGradient(const Model& model, const State& state, const Cost& cos
 }  // namespace
 
 void addCmtmMethods(MethodRegistry& r) {
-  BenchMethod m;
-  m.name = "rnea";
-  m.computes = Computes::Rnea;
-  m.provider = "cmtm";
-  m.summary = "the reference Newton-Euler inverse dynamics (the time unit of every ratio)";
-  m.style = {"RNEA (one call)", "black", "o"};
+  BenchMethod m("rnea", Computes::Rnea, "cmtm",
+                  "the reference Newton-Euler inverse dynamics (the time unit of every ratio)",
+                  {"RNEA (one call)", "black", "o"});
   m.tolerance = Tolerance::Unchecked;
   m.timed = {timedRnea, timedRnea, timedRnea};
   m.order = {1, 1, 1};
   m.value = rneaValue;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "cmtm-row";
-  m.computes = Computes::TorqueRow;
-  m.provider = "cmtm";
-  m.summary = "one torque row by CMTM composites (paper §4): computeCmtmDerivatives, torqueRowJacobian";
-  m.style = {"CMTM row (composites, paper §4)", "tab:blue", "s"};
+  m = BenchMethod("cmtm-row", Computes::TorqueRow, "cmtm",
+                  "one torque row by CMTM composites (paper §4): computeCmtmDerivatives, torqueRowJacobian",
+                  {"CMTM row (composites, paper §4)", "tab:blue", "s"});
   m.timed = {timedRow, nullptr, nullptr};
   m.order = {1, 0, 0};
   m.value = rowValue;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "cmtm-row-adjoint";
-  m.computes = Computes::TorqueRow;
-  m.provider = "cmtm";
-  m.summary = "one torque row by reverse mode: the light pass and one DGC reduction (torqueRowAdjoint)";
-  m.style = {"CMTM row (reverse mode, DGC seed)", "navy", "*"};
+  m = BenchMethod("cmtm-row-adjoint", Computes::TorqueRow, "cmtm",
+                  "one torque row by reverse mode: the light pass and one DGC reduction (torqueRowAdjoint)",
+                  {"CMTM row (reverse mode, DGC seed)", "navy", "*"});
   m.timed = {timedRowAdjoint, nullptr, nullptr};
   m.order = {1, 0, 0};
   m.value = rowAdjointValue;
   m.compared = Compared::FigureReference;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "cmtm-full";
-  m.computes = Computes::TorqueJacobian;
-  m.provider = "cmtm";
-  m.summary = "the full torque Jacobian: computeCmtmDerivatives, torqueJacobian (compared on the first row)";
-  m.style = {"CMTM full Jacobian", "tab:cyan", "^"};
+  m = BenchMethod("cmtm-full", Computes::TorqueJacobian, "cmtm",
+                  "the full torque Jacobian: computeCmtmDerivatives, torqueJacobian (compared on the first row)",
+                  {"CMTM full Jacobian", "tab:cyan", "^"});
   m.timed = {timedFull, nullptr, nullptr};
   m.order = {2, 0, 0};
   m.value = fullValue;
   m.compared = Compared::FigureReference;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "dgc";
-  m.computes = Computes::CostGradient;
-  m.provider = "cmtm";
-  m.summary = "the decomposed gradient computation (DGC) of a scalar cost, O(N)";
-  m.style = {"with DGC", "tab:blue", "s"};
+  m = BenchMethod("dgc", Computes::CostGradient, "cmtm",
+                  "the decomposed gradient computation (DGC) of a scalar cost, O(N)",
+                  {"with DGC", "tab:blue", "s"});
   m.timed = {nullptr, timedDgc<4>, timedDgc<5>};
   m.order = {0, 1, 1};
   m.value = dgcValue;
   m.gradient = dgcCostGradient;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "jacobian-route";
-  m.computes = Computes::CostGradient;
-  m.provider = "cmtm";
-  m.summary = "a cost's gradient through CMTM Jacobians times the cost's partials (one row for Fig. 4, all for Fig. 5)";
-  m.style = {"without DGC (Jacobian)", "tab:orange", "^"};
+  m = BenchMethod("jacobian-route", Computes::CostGradient, "cmtm",
+                  "a cost's gradient through CMTM Jacobians times the cost's partials (one row for Fig. 4, all for Fig. 5)",
+                  {"without DGC (Jacobian)", "tab:orange", "^"});
   m.timed = {nullptr, timedRoute<4>, timedRoute<5>};
   m.order = {0, 1, 2};
   m.value = routeValue;
@@ -164,10 +146,8 @@ void addCmtmMethods(MethodRegistry& r) {
   m.aliases = {"jacobian"};
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "cmtm";
-  m.provider = "cmtm";
-  m.summary = "CMTM's Jacobian of any quantity of eval (docs/theory.md §5)";
+  m = BenchMethod("cmtm", Computes::AnyQuantity, "cmtm",
+                  "CMTM's Jacobian of any quantity of eval (docs/theory.md §5)");
   m.jacobian = cmtmQuantityJacobian;
   r.add(m);
 }

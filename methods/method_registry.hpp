@@ -10,6 +10,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cmtm/derivatives/quantity.hpp"
@@ -76,6 +77,11 @@ constexpr int kFirstFigure = 3, kFigures = 3;
 const char* figureReference(int figure);
 
 struct BenchMethod {
+  BenchMethod() = default;
+  BenchMethod(std::string name_, Computes computes_, std::string provider_, std::string summary_, MethodStyle style_ = {})
+      : name(std::move(name_)), computes(computes_), provider(std::move(provider_)), summary(std::move(summary_)),
+        style(style_) {}
+
   std::string name;      // as on the command line, in scale.csv and the plots
   Computes computes = Computes::AnyQuantity;
   std::string provider;  // "cmtm" (this library's method), "reference" (fd, autodiff, Suleiman), or a peer's name

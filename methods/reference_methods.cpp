@@ -74,12 +74,9 @@ double autodiffCostGradient(const Model& model, const State& state, const Cost& 
 }  // namespace
 
 void addReferenceMethods(MethodRegistry& r) {
-  BenchMethod m;
-  m.name = "suleiman-row";
-  m.computes = Computes::TorqueRow;
-  m.provider = "reference";
-  m.summary = "one torque row by the Suleiman-style differentiated Newton-Euler baseline, O(N^2); 1-DOF joints";
-  m.style = {"Suleiman row", "tab:red", "v"};
+  BenchMethod m("suleiman-row", Computes::TorqueRow, "reference",
+                  "one torque row by the Suleiman-style differentiated Newton-Euler baseline, O(N^2); 1-DOF joints",
+                  {"Suleiman row", "tab:red", "v"});
   m.timed = {timedSuleimanRow, nullptr, nullptr};
   m.order = {2, 0, 0};
   m.value = rowValue<timedSuleimanRow>;
@@ -87,24 +84,18 @@ void addReferenceMethods(MethodRegistry& r) {
   m.refusal = suleimanRefusal;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "autodiff-row";
-  m.computes = Computes::TorqueRow;
-  m.provider = "reference";
-  m.summary = "one torque row by forward-mode autodiff (ceres::Jet) of the reference dynamics";
-  m.style = {"autodiff (ceres::Jet)", "tab:purple", "D"};
+  m = BenchMethod("autodiff-row", Computes::TorqueRow, "reference",
+                  "one torque row by forward-mode autodiff (ceres::Jet) of the reference dynamics",
+                  {"autodiff (ceres::Jet)", "tab:purple", "D"});
   m.timed = {timedAutodiffRow, nullptr, nullptr};
   m.order = {2, 0, 0};
   m.value = rowValue<timedAutodiffRow>;
   m.compared = Compared::FigureReference;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "fd-row";
-  m.computes = Computes::TorqueRow;
-  m.provider = "reference";
-  m.summary = "one torque row by central finite differences (step 1e-6) of the reference dynamics";
-  m.style = {"finite differences", "tab:gray", "x"};
+  m = BenchMethod("fd-row", Computes::TorqueRow, "reference",
+                  "one torque row by central finite differences (step 1e-6) of the reference dynamics",
+                  {"finite differences", "tab:gray", "x"});
   m.tolerance = Tolerance::FiniteDifference;
   m.timed = {timedFdRow, nullptr, nullptr};
   m.order = {2, 0, 0};
@@ -112,24 +103,18 @@ void addReferenceMethods(MethodRegistry& r) {
   m.compared = Compared::FigureReference;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "autodiff-grad";
-  m.computes = Computes::CostGradient;
-  m.provider = "reference";
-  m.summary = "a cost's gradient by forward-mode autodiff (ceres::Jet) of the reference dynamics";
-  m.style = {"autodiff (ceres::Jet)", "tab:purple", "D"};
+  m = BenchMethod("autodiff-grad", Computes::CostGradient, "reference",
+                  "a cost's gradient by forward-mode autodiff (ceres::Jet) of the reference dynamics",
+                  {"autodiff (ceres::Jet)", "tab:purple", "D"});
   m.timed = {nullptr, timedAutodiffGrad<4>, timedAutodiffGrad<5>};
   m.order = {0, 2, 2};
   m.value = gradValue<timedAutodiffGrad<4>, timedAutodiffGrad<5>>;
   m.compared = Compared::FigureReference;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "fd-grad";
-  m.computes = Computes::CostGradient;
-  m.provider = "reference";
-  m.summary = "a cost's gradient by central finite differences (step 1e-6) of the reference dynamics";
-  m.style = {"finite differences", "tab:gray", "x"};
+  m = BenchMethod("fd-grad", Computes::CostGradient, "reference",
+                  "a cost's gradient by central finite differences (step 1e-6) of the reference dynamics",
+                  {"finite differences", "tab:gray", "x"});
   m.tolerance = Tolerance::FiniteDifference;
   m.timed = {nullptr, timedFdGrad<4>, timedFdGrad<5>};
   m.order = {0, 2, 2};
@@ -137,27 +122,21 @@ void addReferenceMethods(MethodRegistry& r) {
   m.compared = Compared::FigureReference;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "fd";
-  m.provider = "reference";
-  m.summary = "central finite differences of the reference dynamics (--fd-step): any quantity, any cost";
+  m = BenchMethod("fd", Computes::AnyQuantity, "reference",
+                  "central finite differences of the reference dynamics (--fd-step): any quantity, any cost");
   m.tolerance = Tolerance::FiniteDifference;
   m.jacobian = fdJacobian;
   m.gradient = fdCostGradient;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "autodiff";
-  m.provider = "reference";
-  m.summary = "forward-mode autodiff (ceres::Jet) of the reference dynamics: any quantity, any cost";
+  m = BenchMethod("autodiff", Computes::AnyQuantity, "reference",
+                  "forward-mode autodiff (ceres::Jet) of the reference dynamics: any quantity, any cost");
   m.jacobian = autodiffQuantityJacobian;
   m.gradient = autodiffCostGradient;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "suleiman";
-  m.provider = "reference";
-  m.summary = "the Suleiman baseline: torque and torque-row quantities of models with 1-DOF joints only";
+  m = BenchMethod("suleiman", Computes::AnyQuantity, "reference",
+                  "the Suleiman baseline: torque and torque-row quantities of models with 1-DOF joints only");
   m.tolerance = Tolerance::Rounding;
   m.jacobian = suleimanQuantityJacobian;
   m.jacobian_refusal = suleimanModelRefusal;

@@ -76,12 +76,7 @@ std::string modelRefusal(const Model& model) {
 
 template <int Centred, int Tuned>
 BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle style) {
-  BenchMethod m;
-  m.name = name;
-  m.computes = methods::Computes::TorqueJacobian;
-  m.provider = "mujoco";
-  m.summary = summary;
-  m.style = style;
+  BenchMethod m(name, methods::Computes::TorqueJacobian, "mujoco", summary, style);
   m.tolerance = methods::Tolerance::FiniteDifference;
   m.timed = {timedFd<Centred, Tuned>, nullptr, nullptr};
   m.order = {2, 0, 0};
@@ -97,12 +92,9 @@ BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle
 
 void addMujocoMethods(methods::MethodRegistry& r) {
   r.addPeer(mujocoPeerInfo());
-  BenchMethod m;
-  m.name = "mujoco-rnea";
-  m.computes = methods::Computes::Rnea;
-  m.provider = "mujoco";
-  m.summary = "MuJoCo's mj_inverse, against our RNEA";
-  m.style = {"MuJoCo mj_inverse", "tab:brown", "o"};
+  BenchMethod m("mujoco-rnea", methods::Computes::Rnea, "mujoco",
+                  "MuJoCo's mj_inverse, against our RNEA",
+                  {"MuJoCo mj_inverse", "tab:brown", "o"});
   m.timed = {timedRnea, nullptr, nullptr};
   m.order = {1, 0, 0};
   m.value = rneaValue;
@@ -120,12 +112,9 @@ void addMujocoMethods(methods::MethodRegistry& r) {
   r.add(fdMethod<0, 1>("mujoco-fd-tuned", "mjd_inverseFD forward with step 1.5e-8 (sqrt of machine epsilon)",
                        {"MuJoCo mjd_inverseFD, all rows (forward, 1.5e-8)", "peru", "X"}));
 
-  m = BenchMethod();
-  m.name = "mujoco-fd-route";
-  m.computes = methods::Computes::AllTorqueCostGradient;
-  m.provider = "mujoco";
-  m.summary = "MuJoCo's route to the gradient of 1/2 |tau|^2: mj_inverse, mjd_inverseFD, its transpose times tau";
-  m.style = {"MuJoCo mjd_inverseFD + transpose", "tab:brown", "X"};
+  m = BenchMethod("mujoco-fd-route", methods::Computes::AllTorqueCostGradient, "mujoco",
+                  "MuJoCo's route to the gradient of 1/2 |tau|^2: mj_inverse, mjd_inverseFD, its transpose times tau",
+                  {"MuJoCo mjd_inverseFD + transpose", "tab:brown", "X"});
   m.tolerance = methods::Tolerance::FiniteDifference;
   m.timed = {nullptr, nullptr, timedRoute};
   m.order = {0, 0, 2};

@@ -43,24 +43,18 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
   using methods::Compared;
   using methods::Computes;
   r.addPeer(pinocchioPeerInfo());
-  BenchMethod m;
-  m.name = "pinocchio-rnea";
-  m.computes = Computes::Rnea;
-  m.provider = "pinocchio";
-  m.summary = "Pinocchio's rnea";
-  m.style = {"Pinocchio rnea", "tab:olive", "o"};
+  BenchMethod m("pinocchio-rnea", Computes::Rnea, "pinocchio",
+                  "Pinocchio's rnea",
+                  {"Pinocchio rnea", "tab:olive", "o"});
   m.tolerance = methods::Tolerance::Unchecked;
   m.timed = {timedRnea, nullptr, nullptr};
   m.order = {1, 0, 0};
   m.value = rneaValue;
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "pinocchio-full";
-  m.computes = Computes::TorqueJacobian;
-  m.provider = "pinocchio";
-  m.summary = "Pinocchio's computeRNEADerivatives (eval and validate: torque and torque-row; tangent joints only)";
-  m.style = {"Pinocchio computeRNEADerivatives", "tab:green", "P"};
+  m = BenchMethod("pinocchio-full", Computes::TorqueJacobian, "pinocchio",
+                  "Pinocchio's computeRNEADerivatives (eval and validate: torque and torque-row; tangent joints only)",
+                  {"Pinocchio computeRNEADerivatives", "tab:green", "P"});
   m.timed = {timedFull, nullptr, nullptr};
   m.order = {2, 0, 0};
   m.value = fullValue;
@@ -72,12 +66,9 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
   m.aliases = {"pinocchio"};
   r.add(m);
 
-  m = BenchMethod();
-  m.name = "pinocchio-route";
-  m.computes = Computes::AllTorqueCostGradient;
-  m.provider = "pinocchio";
-  m.summary = "Pinocchio's route to the gradient of 1/2 |tau|^2: computeRNEADerivatives, then its transpose times tau";
-  m.style = {"Pinocchio derivatives + transpose", "tab:green", "P"};
+  m = BenchMethod("pinocchio-route", Computes::AllTorqueCostGradient, "pinocchio",
+                  "Pinocchio's route to the gradient of 1/2 |tau|^2: computeRNEADerivatives, then its transpose times tau",
+                  {"Pinocchio derivatives + transpose", "tab:green", "P"});
   m.timed = {nullptr, nullptr, timedRoute};
   m.order = {0, 0, 2};
   m.value = routeValue;

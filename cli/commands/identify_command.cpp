@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include <fmt/core.h>
-#include <glog/logging.h>
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/identification/least_squares.hpp"
@@ -260,9 +259,7 @@ void writeOutputs(const std::string& dir, const IdentificationScenario& s, Ident
 
 // The command: read the scenario, optimize (twice with --compare), check the result, print, write.
 int runIdentify(const IdentifyOptions& o) {
-  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
-  FLAGS_logtostderr = true;
-  FLAGS_minloglevel = google::GLOG_ERROR;
+  quietCeresLogging();
   IdentificationScenario s = loadIdentificationScenario(o.scenario);
   if (!o.regressor.empty()) s.whole_body = o.regressor == "whole_body";
   const GradientRoute route = parseRoute(o.gradient);

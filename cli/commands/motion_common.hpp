@@ -2,6 +2,8 @@
 // CSV columns.
 #pragma once
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <chrono>
 #include <sstream>
@@ -17,6 +19,13 @@
 #include "cmtm/multibody/model.hpp"
 
 namespace cmtm::cli {
+
+// Ceres logs a warning whenever a Wolfe line search falls back to an Armijo step, which is routine here: errors only.
+inline void quietCeresLogging() {
+  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_ERROR;
+}
 
 inline GradientRoute parseRoute(const std::string& s) {
   if (s == "dgc") return GradientRoute::Dgc;

@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include <fmt/core.h>
-#include <glog/logging.h>
 #include <fmt/format.h>
 
 #include "output/build_info.hpp"
@@ -168,10 +167,7 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
 }  // namespace
 
 int runOptimize(const OptimizeOptions& o) {
-  // Ceres logs a warning whenever a Wolfe line search falls back to an Armijo step, which is routine here.
-  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("cmtm-bench");
-  FLAGS_logtostderr = true;
-  FLAGS_minloglevel = google::GLOG_ERROR;
+  quietCeresLogging();
   const Scenario scenario = loadScenario(o.scenario);
   const GradientRoute route = parseRoute(o.gradient);
   if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
