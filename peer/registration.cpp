@@ -34,6 +34,14 @@ const MethodRegistry& methodRegistry() {
 
 namespace cmtm::peer {
 
+std::string exampleRobotDataDir() {
+#ifdef CMTM_EXAMPLE_ROBOT_DATA
+  return CMTM_EXAMPLE_ROBOT_DATA;
+#else
+  return "";
+#endif
+}
+
 std::unique_ptr<Simulator> makeSimulator(const Model& model, const SimulationGeometry& geometry) {
 #ifdef CMTM_HAVE_MUJOCO
   return std::make_unique<MujocoSimulator>(model, geometry);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "method_registry.hpp"
 #include "simulator.hpp"
@@ -15,6 +16,9 @@ const MethodRegistry& methodRegistry();
 }  // namespace cmtm::methods
 
 namespace cmtm::peer {
+
+// The robots directory of example-robot-data, installed with the Pinocchio peer ("" without it).
+std::string exampleRobotDataDir();
 
 // A simulator of the model with the geometry (MuJoCo); cmtm::Error when this build has none, or when the simulator
 // refuses the model.

@@ -171,7 +171,7 @@ int runReport(const ReportOptions& o) {
                         "grows.\n", f.figure, f.method, f.slope);
   if (methods::methodRegistry().hasPeer("pinocchio")) {
     md += "\n## Real robots next to Pinocchio (peer library)\n\nDetails and CSV/JSON in `robots/`.\n\n";
-    const RobotsTable robots = robotsTable(defaultRobotDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, RobotsOptions().repetitions, files);
+    const RobotsTable robots = robotsTable(peer::exampleRobotDataDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, RobotsOptions().repetitions, files);
     md += robots.markdown;
     md += performanceTargets(r, robots.rows);
   } else {

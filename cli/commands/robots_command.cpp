@@ -10,6 +10,7 @@
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
 #include "output/progress.hpp"
+#include "registration.hpp"
 #include "reports/robots.hpp"
 #include "options/validators.hpp"
 
@@ -25,7 +26,7 @@ int runRobots(const RobotsOptions& o) {
 
 void registerRobotsCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RobotsOptions>();
-  o->dir = defaultRobotDir();
+  o->dir = peer::exampleRobotDataDir();
   CLI::App* cmd = app.add_subcommand("robots", "Real robots from example-robot-data: our RNEA, CMTM and DGC next to "
                                                "Pinocchio's rnea and computeRNEADerivatives (needs the peer)");
   cmd->add_option("--dir", o->dir, "example-robot-data robots directory")->capture_default_str();

@@ -6,6 +6,7 @@
 #include "output/build_info.hpp"
 #include "cmtm/core/error.hpp"
 #include "commands/commands.hpp"
+#include "registration.hpp"
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
 #include "reports/scaling.hpp"
@@ -32,7 +33,9 @@ void registerScaleCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--figure", o->figure, "3, 4, 5 or all")->capture_default_str();
   cmd->add_option("-m,--model", o->model, "measure this model as a single point instead of serial:N");
   cmd->add_option("--n", o->sizes, "sizes: a list 5,10,20 or A:B:xK (default 5:160:x2)")->check(nonEmpty());
-  cmd->add_option("--methods", o->methods, "only these methods, comma-separated (rnea is always measured: it is the time unit)")
+  cmd->add_option("--methods", o->methods,
+                  "only these methods, comma-separated (rnea is always measured: it is the time unit); of: " +
+                      methods::methodRegistry().names(methods::isTimed))
       ->delimiter(',');
   cmd->add_option("--repetitions", o->repetitions, "repetitions per benchmark (the median is reported)")
       ->capture_default_str();

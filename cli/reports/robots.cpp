@@ -36,13 +36,6 @@ const RobotEntry kRobots[] = {
 
 }  // namespace
 
-std::string defaultRobotDir() {
-#ifdef CMTM_EXAMPLE_ROBOT_DATA
-  return CMTM_EXAMPLE_ROBOT_DATA;
-#else
-  return "";
-#endif
-}
 
 // Runs the table; returns its markdown (also staged with CSV and JSON into `out`, in `files`).
 RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions,

@@ -17,7 +17,5 @@ struct RobotsTable {
 // robots.csv and robots.json into `out`.
 RobotsTable robotsTable(const std::string& dir, const std::string& out, double min_time, int repetitions,
                         OutputBatch& files);
-// The example-robot-data directory found at configure time ("" if none).
-std::string defaultRobotDir();
 
 }  // namespace cmtm::cli
