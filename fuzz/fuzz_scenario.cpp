@@ -5,17 +5,14 @@
 #include "cmtm/motion/motion_problem.hpp"
 #include "cmtm/motion/scenario.hpp"
 #include "harness.hpp"
-#include "io/json_read.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text = cmtm::fuzz::text(data, size);
   const char* const dir = CMTM_FIXTURES_DIR "/scenarios";
   cmtm::fuzz::guarded([&] {
-    const cmtm::Scenario s = cmtm::scenarioFromJson(cmtm::json_read::parseText(text, "fuzz.json"), "fuzz.json", dir);
+    const cmtm::Scenario s = cmtm::scenarioFromText(text, "fuzz.json", dir);
     cmtm::MotionProblem problem(s);
     problem.initialGuess();
   });
-  return cmtm::fuzz::guarded([&] {
-    cmtm::identificationScenarioFromJson(cmtm::json_read::parseText(text, "fuzz.json"), "fuzz.json", dir);
-  });
+  return cmtm::fuzz::guarded([&] { cmtm::identificationScenarioFromText(text, "fuzz.json", dir); });
 }

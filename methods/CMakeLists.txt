@@ -3,6 +3,7 @@
 # (with the peers compiled in) is cmtm_peers' methodRegistry() (peer/registration.hpp).
 add_library(cmtm_methods STATIC
   method_registry.cpp
+  agreement.cpp
   bench_case.cpp
   cmtm_methods.cpp
   reference_methods.cpp

@@ -74,6 +74,13 @@ std::string modelRefusal(const Model& model) {
   return "";
 }
 
+// MuJoCo's derivatives are compared on the coordinates whose conventions agree: none on a model of free and
+// rotation-vector joints only.
+std::string fdRefusal(const BenchCase&, Peer* p) {
+  return p->comparableCoordinates().empty() ? "no coordinate in MuJoCo's conventions (free or rotation-vector joints only)"
+                                            : std::string();
+}
+
 template <int Centred, int Tuned>
 BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle style) {
   BenchMethod m(name, methods::Computes::TorqueJacobian, "mujoco", summary, style);
@@ -83,6 +90,7 @@ BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle
   m.value = fdValue<Centred, Tuned>;
   m.compared = methods::Compared::OwnReference;
   m.reference = ourBlock;
+  m.refusal = fdRefusal;
   m.jacobian = quantityJacobian<Centred, Tuned>;
   m.torque_quantities_only = true;
   return m;

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <map>
 #include <memory>
 #include <sstream>
 
+#include "agreement.hpp"
 #include "bench_case.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
@@ -60,15 +62,14 @@ struct Entry {
   double max_rel_err = -1;
 };
 
-double relativeDifference(const Eigen::MatrixXd& mine, const Eigen::MatrixXd& value) {
-  return (mine - value).cwiseAbs().maxCoeff() / std::max(1.0, value.cwiseAbs().maxCoeff());
-}
+std::string benchmarkName(const Entry& e) { return fmt::format("fig{}/{}/{}", e.figure, e.method->name, e.bench->model.name()); }
 
 // Step 1: a bench case per model size and an entry per (figure, method), each checked against its reference
 // outside timing; methods that cannot run on a model are skipped with a note.
 std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::string>& notes) {
   const methods::MethodRegistry& registry = methodRegistry();
   std::vector<Entry> entries;
+  std::map<std::string, std::string> refused;  // method -> its first refusal
   const std::vector<int> sizes = cfg.model.empty() ? cfg.sizes : std::vector<int>{0};
   for (int n : sizes) {
     ModelOptions mo;
@@ -85,25 +86,30 @@ std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::strin
         const std::string refusal = bench->refusal(*m, registry);
         if (!refusal.empty()) {
           notes.push_back(m->name + " skipped on " + bench->model.name() + ": " + refusal);
+          refused.emplace(m->name, notes.back());
           continue;
         }
         Entry e{fig, m, bench, bench->peerFor(*m, registry)};
         if (m->compared == methods::Compared::OwnReference) {
           const Eigen::MatrixXd value = m->reference(*bench, e.peer, fig), mine = m->value(*bench, e.peer, fig);
-          e.max_rel_err = relativeDifference(mine, value);
+          e.max_rel_err = methods::maxRelativeDifference(mine, value, benchmarkName(e));
         } else if (m->compared == methods::Compared::FigureReference) {
           const BenchMethod* ref = registry.find(methods::figureReference(fig));
           const Eigen::MatrixXd value = ref->value(*bench, nullptr, fig), mine = m->value(*bench, e.peer, fig);
-          e.max_rel_err = relativeDifference(mine, value);
+          e.max_rel_err = methods::maxRelativeDifference(mine, value, benchmarkName(e));
         }
         entries.push_back(e);
       }
     }
   }
+  // A method the user asked for that could run nowhere is an input error, as eval's is, not an empty row.
+  if (cfg.require_methods)
+    for (const std::string& name : cfg.methods) {
+      const bool measured = std::any_of(entries.begin(), entries.end(), [&](const Entry& e) { return e.method->name == name; });
+      if (!measured && refused.count(name)) throw Error("--methods: " + refused.at(name));
+    }
   return entries;
 }
-
-std::string benchmarkName(const Entry& e) { return fmt::format("fig{}/{}/{}", e.figure, e.method->name, e.bench->model.name()); }
 
 // Step 2: every entry timed in one interleaved run.
 TimingResult timeEntries(const std::vector<Entry>& entries, const ScaleConfig& cfg) {
@@ -259,6 +265,7 @@ ScaleConfig scaleConfig(const std::string& figure, const std::string& model, con
   if (!quick || repetitions != 3) c.repetitions = repetitions;
   if (!quick || min_time != 0.05) c.min_time = min_time;
   c.methods = method_names;
+  c.require_methods = true;
   for (const std::string& m : method_names) methodRegistry().get(m, methods::isTimed, "--methods");
   if (c.repetitions < 1) throw Error("--repetitions must be at least 1");
   if (!(c.min_time > 0)) throw Error("--min-time must be positive");

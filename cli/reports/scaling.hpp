@@ -21,6 +21,7 @@ struct ScaleConfig {
   bool floating_base = false;               // with `model`: add a free-floating base
   std::vector<int> sizes = {5, 10, 20, 40, 80, 160};
   std::vector<std::string> methods;         // empty: every method of each figure
+  bool require_methods = false;             // a listed method that can run on no model is an error (scale's)
   int repetitions = 3;
   double min_time = 0.05;                   // seconds per repetition
   std::uint64_t model_seed = 1, state_seed = 7;

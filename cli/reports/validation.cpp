@@ -14,6 +14,7 @@
 #include "output/build_info.hpp"
 #include "output/finite_result.hpp"
 #include "output/progress.hpp"
+#include "agreement.hpp"
 #include "registration.hpp"
 
 namespace cmtm::cli {
@@ -88,8 +89,7 @@ std::string costFamily(const Cost& c) {
 void accumulate(Agreement& g, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::string& name) {
   requireFinite(a, name);
   requireFinite(b, name);
-  const double abs = (a - b).cwiseAbs().maxCoeff();
-  const double rel = abs / std::max(1.0, b.cwiseAbs().maxCoeff());
+  const double abs = methods::maxAbsDifference(a, b, name), rel = methods::maxRelativeDifference(a, b, name);
   ++g.count;
   g.max_abs = std::max(g.max_abs, abs);
   if (rel >= g.max_rel) {
@@ -211,6 +211,7 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
 }  // namespace
 
 ValidationResult runValidation(const Model& model, const ValidationOptions& opt) {
+  if (model.nv() == 0) throw Error("model '" + model.name() + "' has no moving joint: there is nothing to differentiate");
   const std::vector<Quantity> quantities = selectQuantities(model, opt.quantities);
   const std::vector<Participant> with = participants(model);
   AgreementTable table;

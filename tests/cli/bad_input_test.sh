@@ -40,8 +40,21 @@ cases=0
 declare -A per_reader
 fail() { failed=$((failed + 1)); echo "FAIL: case $cases ($1): $2"; }
 
+# A case of a peer's method, reader "READER@PEER", runs as written when this build has the peer; without it, the
+# same command must fail with exit 2 naming the missing peer (the registry's message).
+declare -A have_peer
+hasPeer() {
+  [ -n "${have_peer[$1]+x}" ] || { "$BIN" methods | grep -q "^peer $1 " && have_peer[$1]=1 || have_peer[$1]=0; }
+  [ "${have_peer[$1]}" = 1 ]
+}
+
 while IFS=$'\t' read -r reader code fragment args; do
   case "$reader" in '' | '#'*) continue ;; esac
+  if [[ "$reader" == *@* ]]; then
+    peer=${reader#*@}
+    reader=${reader%@*}
+    if ! hasPeer "$peer"; then code=2 fragment="$peer: not in this build"; fi
+  fi
   cases=$((cases + 1))
   per_reader[$reader]=$(( ${per_reader[$reader]:-0} + 1 ))
   out="$TMP/out$cases"
