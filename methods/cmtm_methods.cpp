@@ -106,6 +106,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.timed = {timedRow, nullptr, nullptr};
   m.order = {1, 0, 0};
   m.value = rowValue;
+  m.ratio_band = 1.5;
   r.add(m);
 
   m = BenchMethod("cmtm-row-adjoint", Computes::TorqueRow, "cmtm",
@@ -115,6 +116,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.order = {1, 0, 0};
   m.value = rowAdjointValue;
   m.compared = Compared::FigureReference;
+  m.ratio_band = 1.5;
   r.add(m);
 
   m = BenchMethod("cmtm-full", Computes::TorqueJacobian, "cmtm",
@@ -124,6 +126,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.order = {2, 0, 0};
   m.value = fullValue;
   m.compared = Compared::FigureReference;
+  m.ratio_band = 1.5;
   r.add(m);
 
   m = BenchMethod("dgc", Computes::CostGradient, "cmtm",
@@ -133,6 +136,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.order = {0, 1, 1};
   m.value = dgcValue;
   m.gradient = dgcCostGradient;
+  m.ratio_band = 1.5;
   r.add(m);
 
   m = BenchMethod("jacobian-route", Computes::CostGradient, "cmtm",

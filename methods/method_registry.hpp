@@ -88,6 +88,9 @@ struct BenchMethod {
   std::string summary;   // one line for --help and `cmtm-bench methods`
   MethodStyle style;
   Tolerance tolerance = Tolerance::Analytic;
+  // check's regression gate: the method's time ratio to the in-run RNEA may grow this much over the baseline. Our
+  // methods whose speed-ups docs/derivations.md records are gated at 1.5 (losing one fails); the rest at 2.
+  double ratio_band = 2.0;
   // Per figure: the timed unit (nullptr: not part of that figure) and the complexity order the paper expects.
   std::array<TimedFn, kFigures> timed{};
   std::array<int, kFigures> order{};

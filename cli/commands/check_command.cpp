@@ -92,11 +92,10 @@ int runCheck(const CheckOptions& o) {
       for (const auto& x : now)
         if (x.at("figure") == b.at("figure") && x.at("method") == b.at("method") && x.at("n") == b.at("n")) {
           const double rb = b.at("ratio").get<double>(), rx = x.at("ratio").get<double>();
-          // Our own methods are gated tighter (1.5x their baseline ratio, so that losing the speed-ups of
-          // docs/derivations.md fails); the references and peers keep 2x.
+          // Each method's band is the registry's (1.5 for ours whose speed-ups docs/derivations.md records, else 2).
           const std::string method = x.at("method").get<std::string>();
           const methods::BenchMethod* m = methods::methodRegistry().find(method);
-          const double band = m && m->provider == "cmtm" ? 1.5 : 2.0;
+          const double band = m ? m->ratio_band : 2.0;
           lines.push_back({"ratio", fmt::format("fig{} {} n={}", x.at("figure").get<int>(), method, x.at("n").get<int>()),
                            fmt::format("{:.2f}x rnea", rx), fmt::format("<= {:g} x {:.2f}", band, rb), rx <= band * rb});
         }

@@ -27,6 +27,7 @@ nlohmann::json methodJson(const BenchMethod& m) {
                       {"marker", m.style.marker},
                       {"tolerance_class", methods::toString(m.tolerance)},
                       {"tolerance", methods::toleranceValue(m.tolerance)},
+                      {"ratio_band", m.ratio_band},
                       {"figures", figures},
                       {"offers", offers},
                       {"aliases", m.aliases}};
