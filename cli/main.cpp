@@ -12,6 +12,7 @@
 #include "cmtm/core/version.hpp"
 #include "output/build_info.hpp"
 #include "commands/commands.hpp"
+#include "options/validators.hpp"
 #include "output/exit_codes.hpp"
 
 int main(int argc, char** argv) {
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   registerSimulateCommand(app, exit_code);
   registerIdentifyCommand(app, exit_code);
   registerMethodsCommand(app, exit_code);
+  requireFiniteNumbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -27,6 +27,14 @@ OutputBatch::~OutputBatch() {
 
 void OutputBatch::add(const std::string& path, const std::string& content) {
   if (committed_) throw Error(path + ": output batch already committed");
+  // Two outputs of one command naming the same file: the second would silently replace the first (`validate --json F
+  // --csv F`). Compared as absolute, normalized paths (a.json and ./a.json are one file); standard output may repeat.
+  if (path != "-") {
+    const fs::path target = fs::absolute(path).lexically_normal();
+    for (const Staged& s : staged_)
+      if (s.path != "-" && fs::absolute(s.path).lexically_normal() == target)
+        throw Error(path + ": named by two outputs of this command (" + s.path + " and " + path + ")");
+  }
   if (path == "-") {
     staged_.push_back({path, "", content});
     return;

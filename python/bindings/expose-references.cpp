@@ -13,7 +13,6 @@ void exposeReferences(py::module_& module) {
         const State s = makeState(m, q, dq, ddq);
         const Quantity quantity = parseQuantity(m, name);
         const Method meth = parseMethod(method);
-        if (!(step > 0.0) || !std::isfinite(step)) throw py::value_error("step: must be a finite number > 0");
         JacobianResult r;
         {
           py::gil_scoped_release release;
@@ -31,7 +30,6 @@ void exposeReferences(py::module_& module) {
          const std::string& method, double step) {
         const State s = makeState(m, q, dq, ddq);
         if (method != "fd" && method != "autodiff") throw py::value_error("method: expected fd or autodiff, got '" + method + "'");
-        if (!(step > 0.0) || !std::isfinite(step)) throw py::value_error("step: must be a finite number > 0");
         VectorXd g;
         double value = 0.0;
         {

@@ -6,9 +6,20 @@
 
 namespace cmtm {
 
+namespace {
+
+// A step in [kMinFiniteDifferenceStep, 1]: below it q + h rounds to (nearly) q and the difference is noise (1e-300
+// gave an all-zero Jacobian), above it the difference is no derivative.
+void checkStep(double step) {
+  if (!(step >= kMinFiniteDifferenceStep && step <= 1.0))
+    throw Error("finite-difference step: must be in [1e-10, 1], got " + formatNumber(step));
+}
+
+}  // namespace
+
 JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, const Quantity& q, double step) {
   validateState(model, state);
-  if (!(step > 0.0)) throw Error("finite-difference step must be positive");
+  checkStep(step);
   const int nv = model.nv();
   RneaData<double> ws(model);
   JacobianResult r;
@@ -37,7 +48,7 @@ JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, 
 double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
                                 double step) {
   validateState(model, state);
-  if (!(step > 0.0)) throw Error("finite-difference step must be positive");
+  checkStep(step);
   const int nv = model.nv();
   RneaData<double> ws(model);
   referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);

@@ -9,6 +9,9 @@
 
 namespace cmtm {
 
+// The smallest step accepted (cmtm::Error below it or above 1): under it the difference of q + h and q is rounding.
+constexpr double kMinFiniteDifferenceStep = 1e-10;
+
 // Jacobian of quantity `q` at `state` (rows x 3 nv, columns [dq | d(dq) | d(ddq)]) and its value.
 JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, const Quantity& q, double step = 1e-6);
 
