@@ -1,6 +1,9 @@
 // Central finite differences of the reference dynamics (docs/theory.md §9): coordinate joints are perturbed additively,
 // tangent joints by right multiplication, with the other state parts held fixed.
 #include "cmtm/reference/finite_difference.hpp"
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
 #include "reference/cost_reference.hpp"
 #include "reference/quantity_reference.hpp"
 
