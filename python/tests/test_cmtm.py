@@ -396,3 +396,20 @@ def test_identification_equals_the_command_line(tmp_path):
         cmtm.optimize_identification(scenario, route="adam")
     with pytest.raises(ValueError, match="regressor"):
         cmtm.IdentificationScenario.from_json(json.dumps(dict(text, regressor="full")), os.path.dirname(scenario_path))
+
+
+def test_a_cost_is_refused_on_another_model():
+    # A Cost holds the link indices of the model it was parsed on: on another model's Workspace (or reference) it used
+    # to read out of bounds; now every route raises, and the same model built again accepts it.
+    small, large = cmtm.generate("serial:2"), cmtm.generate("serial:400")
+    cost = cmtm.Cost.parse(large, "torque:link400_joint")
+    q, dq, ddq = cmtm.random_state(small, 1)
+    ws = cmtm.Workspace(small)
+    for call in (lambda: ws.dgc_gradient(cost, q, dq, ddq), lambda: ws.jacobian_route_gradient(cost, q, dq, ddq),
+                 lambda: cmtm.reference_gradient(small, cost, q, dq, ddq, method="fd"),
+                 lambda: cmtm.reference_gradient(small, cost, q, dq, ddq, method="autodiff")):
+        with pytest.raises(ValueError, match="was parsed on model 'serial:400', not on 'serial:2'"):
+            call()
+    again = cmtm.generate("serial:400")
+    value, *_ = cmtm.Workspace(again).dgc_gradient(cost, *cmtm.random_state(again, 1))
+    assert np.isfinite(value)

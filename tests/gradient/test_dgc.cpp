@@ -160,3 +160,27 @@ TEST(TorqueRowAdjoint, ChecksTheOutputSize) {
   Eigen::MatrixXd wrong(2, 3 * model.nv());
   EXPECT_THROW(torqueRowAdjoint(model, randomState(model, 1), 1, data, dgc, wrong), Error);
 }
+
+// A cost holds its model's link indices: used on a model of another structure it is refused by every route (it read
+// out of bounds before), and accepted on another build of the same model.
+TEST(Cost, IsBoundToTheModelItWasParsedOn) {
+  const Model small = loadModel("serial:2"), large = loadModel("serial:40");
+  const Cost cost = parseCost(large, "torque:" + large.link(large.numLinks() - 1).joint_name + ",position:" +
+                                         large.link(large.numLinks() - 1).name + ":0,0,1");
+  const State s = randomState(small, 1);
+  CmtmData data(small);
+  DgcData dgc(small);
+  JacobianRouteData route(small);
+  VectorXd g;
+  EXPECT_THROW(dgcGradient(small, s, cost, data, dgc), Error);
+  EXPECT_THROW(jacobianRouteGradient(small, s, cost, data, route), Error);
+  EXPECT_THROW(finiteDifferenceGradient(small, s, cost, g), Error);
+  EXPECT_THROW(autodiffGradient(small, s, cost, g), Error);
+  // The same model built again (another object, same structure) takes it.
+  const Model again = loadModel("serial:40");
+  CmtmData data40(again);
+  DgcData dgc40(again);
+  EXPECT_NO_THROW(dgcGradient(again, randomState(again, 1), cost, data40, dgc40));
+  EXPECT_NE(small.structureFingerprint(), large.structureFingerprint());
+  EXPECT_EQ(large.structureFingerprint(), again.structureFingerprint());
+}

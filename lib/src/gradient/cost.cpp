@@ -90,9 +90,17 @@ CostTerm parseTerm(const Model& model, std::string text) {
 
 }  // namespace
 
+void checkCostModel(const Model& model, const Cost& cost) {
+  if (cost.model_fingerprint != 0 && cost.model_fingerprint != model.structureFingerprint())
+    throw Error("cost '" + cost.text + "' was parsed on model '" + cost.model_name + "', not on '" + model.name() +
+                "' (a cost holds its model's link indices: parse it again on this model)");
+}
+
 Cost parseCost(const Model& model, const std::string& text) {
   Cost cost;
   cost.text = text;
+  cost.model_fingerprint = model.structureFingerprint();
+  cost.model_name = model.name();
   // Split on commas; a piece that does not start with a letter continues the previous term's number list.
   std::vector<std::string> pieces;
   std::stringstream ss(text);
@@ -147,6 +155,7 @@ void CostSeeds::clear() {
 }
 
 double evaluateCost(const Model& model, const CmtmData& data, const Cost& cost, CostSeeds& seeds) {
+  checkCostModel(model, cost);
   seeds.clear();
   double h = 0.0;
   for (const CostTerm& t : cost.terms) {

@@ -220,6 +220,21 @@ Model ModelBuilder::build() && {
       }
     }
   }
+  // FNV-1a over the structure, each field followed by a separator byte so that concatenations cannot collide.
+  std::uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](const std::string& bytes) {
+    for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    h = (h ^ 0xffu) * 1099511628211ull;
+  };
+  mix(model_.name_);
+  for (const Link& L : model_.links_) {
+    mix(L.name);
+    mix(L.joint_name);
+    mix(std::to_string(L.parent) + "/" + std::to_string(static_cast<int>(L.type)) + "/" +
+        std::to_string(static_cast<int>(L.param)) + "/" + std::to_string(L.nq) + "/" + std::to_string(L.nv));
+  }
+  for (const Frame& f : model_.frames_) mix(f.name + "@" + std::to_string(f.link));
+  model_.fingerprint_ = h;
   return std::move(model_);
 }
 

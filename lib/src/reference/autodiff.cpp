@@ -58,6 +58,7 @@ JacobianResult autodiffJacobian(const Model& model, const State& state, const Qu
 
 double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient) {
   validateState(model, state);
+  checkCostModel(model, cost);
   const int nv = model.nv();
   gradient.resize(3 * nv);
   RneaData<Jet> ws(model);

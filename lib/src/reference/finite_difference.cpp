@@ -52,6 +52,7 @@ double finiteDifferenceGradient(const Model& model, const State& state, const Co
                                 double step) {
   validateState(model, state);
   checkStep(step);
+  checkCostModel(model, cost);
   const int nv = model.nv();
   RneaData<double> ws(model);
   referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);

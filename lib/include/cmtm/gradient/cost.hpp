@@ -38,9 +38,16 @@ struct CostTerm {
 struct Cost {
   std::string text;
   std::vector<CostTerm> terms;
+  // Model::structureFingerprint of the model it was parsed on (0: built by hand, not checked). Its terms hold link
+  // indices of that model: every evaluation checks it (checkCostModel).
+  std::uint64_t model_fingerprint = 0;
+  std::string model_name;
 };
 
+// Parses a cost against `model`; the result is bound to it (model_fingerprint).
 Cost parseCost(const Model& model, const std::string& text);
+// cmtm::Error when `cost` was parsed on a model of another structure (it would index links that are not there).
+void checkCostModel(const Model& model, const Cost& cost);
 
 // One cost of every family on `model` (its last link and frame, a middle joint, the ZMP) and a mixed one;
 // used by `validate` and the tests.

@@ -2,6 +2,8 @@
 // parent (docs/theory.md §3.1). Built once by ModelBuilder, which validates every field; evaluation buffers live in the data objects of each algorithm (RneaData, CmtmData, ...).
 #pragma once
 
+#include <cstdint>
+
 #include <limits>
 #include <optional>
 #include <string>
@@ -94,6 +96,10 @@ class Model {
   int findJoint(const std::string& name) const;
   // A link or an extra frame by name, as (link index, pose in the link frame). Throws cmtm::Error if absent.
   Frame frame(const std::string& name) const;
+  // A hash of the model's structure (its name, every link's name, parent, joint name, type, parameterization and
+  // sizes, the frames): objects parsed against a model (a Cost) carry it and are refused on a model of another
+  // structure, whose link indices they would read out of bounds. Equal for two copies or two builds of one model.
+  std::uint64_t structureFingerprint() const { return fingerprint_; }
 
  private:
   friend class ModelBuilder;
@@ -107,6 +113,7 @@ class Model {
   std::unordered_set<std::string> frame_names_, moving_joint_names_;
   Vector3d gravity_ = Vector3d(0, 0, -9.81);
   int nq_ = 0, nv_ = 0;
+  std::uint64_t fingerprint_ = 0;
 };
 
 // What a caller supplies for one link; ModelBuilder checks it and fills the derived fields.
