@@ -203,7 +203,7 @@ std::string trajectoryCsv(const Model& model, const IdentificationTrajectory& tr
   std::ostringstream t;
   t << "t";
   for (const char* p : {"q", "dq", "ddq"})
-    for (const auto& l : coordinateLabels(model)) t << "," << p << ":" << l;
+    for (const auto& l : coordinateLabels(model)) t << "," << csvField(std::string(p) + ":" + l);
   t << ",Fx,Fy,Fz,nx,ny,nz,zmp_x,zmp_y,stance_x,stance_y,stance_z,swing_x,swing_y,swing_z,torque_ratio_max\n";
   for (size_t i = 0; i < tr.t.size(); ++i) {
     const int r = static_cast<int>(i);
@@ -222,8 +222,8 @@ std::string linksCsv(const Model& model, const IdentificationTrajectory& tr) {
   for (size_t i = 0; i < tr.t.size(); i += 20)
     for (int j = 0; j < model.numLinks(); ++j) {
       const int parent = model.link(j).parent;
-      links << fmt::format("{:.6g},{},{},{:.8g},{:.8g},{:.8g}\n", tr.t[i], model.link(j).name,
-                           parent < 0 ? "" : model.link(parent).name, tr.links(static_cast<int>(i), 3 * j),
+      links << fmt::format("{:.6g},{},{},{:.8g},{:.8g},{:.8g}\n", tr.t[i], csvField(model.link(j).name),
+                           parent < 0 ? "" : csvField(model.link(parent).name), tr.links(static_cast<int>(i), 3 * j),
                            tr.links(static_cast<int>(i), 3 * j + 1), tr.links(static_cast<int>(i), 3 * j + 2));
     }
   return links.str();

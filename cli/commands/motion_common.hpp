@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "cmtm/core/error.hpp"
+#include "output/csv.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/multibody/model.hpp"
 
@@ -48,11 +49,16 @@ inline std::vector<std::string> coordinateLabels(const Model& m) {
   return out;
 }
 
+// The header line of control_points.csv (without its line break), shared by its writer and simulate's reader.
+inline std::string controlPointsHeader(const Model& m) {
+  std::string header = "k";
+  for (const std::string& l : coordinateLabels(m)) header += "," + csvField(l);
+  return header;
+}
+
 inline std::string controlPointsCsv(const Model& m, const Eigen::MatrixXd& control) {
   std::ostringstream cp;
-  cp << "k";
-  for (const std::string& l : coordinateLabels(m)) cp << "," << l;
-  cp << "\n";
+  cp << controlPointsHeader(m) << "\n";
   for (int k = 0; k < control.rows(); ++k) {
     cp << k;
     for (int i = 0; i < control.cols(); ++i) cp << fmt::format(",{:.17g}", control(k, i));

@@ -135,7 +135,7 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
   std::ostringstream t, links;
   t << "t";
   for (const char* p : {"q", "dq", "ddq", "tau"})
-    for (const auto& l : labels) t << "," << p << ":" << l;
+    for (const auto& l : labels) t << "," << csvField(std::string(p) + ":" + l);
   t << ",ee_x,ee_y,ee_z,min_distance\n";
   links << "t,capsule,link,radius,ax,ay,az,bx,by,bz\n";
   for (size_t i = 0; i < tr.t.size(); ++i) {
@@ -149,7 +149,7 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
       const auto& [a, b] = tr.capsules[i][k];
       const LinkCapsule& cap = s.capsules[k];
       links << fmt::format("{:.6g},{},{},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g}\n", tr.t[i], k,
-                           s.model.link(cap.link).name, cap.radius, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+                           csvField(s.model.link(cap.link).name), cap.radius, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
     }
   }
   files.add(dir + "/trajectory.csv", t.str());

@@ -35,8 +35,7 @@ Eigen::MatrixXd readControlPoints(const std::string& file, const Model& model, i
   std::string line;
   if (!std::getline(in, line)) throw Error(file + ": empty");
   const std::vector<std::string> labels = coordinateLabels(model);
-  std::string expected = "k";
-  for (const std::string& l : labels) expected += "," + l;
+  const std::string expected = controlPointsHeader(model);
   if (line != expected) throw Error(file + ": line 1: expected the header '" + expected.substr(0, 60) + "...' of model '" + model.name() + "'");
   Eigen::MatrixXd c(expected_rows, model.nv());
   int row = 0;
@@ -304,7 +303,7 @@ int runSimulate(const SimulateOptions& o) {
     t << "t,tracking_pd,tracking_ff,ee_error_pd,ee_error_ff,torque_ratio_pd,torque_ratio_ff,contacts_pd,contacts_ff";
     RneaData<double> rnea(m);
     for (const char* p : {"plan", "pd", "ff"})
-      for (const std::string& l : labels) t << "," << p << ":" << l;
+      for (const std::string& l : labels) t << "," << csvField(std::string(p) + ":" + l);
     t << "\n";
     State plan = spline.sample(c, 0.0);
     for (size_t k = 0; k < pd.t.size(); k += 10) {  // every 10th step

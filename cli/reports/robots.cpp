@@ -1,5 +1,6 @@
 // The real-robot table: robots of example-robot-data, our RNEA, CMTM full Jacobian and row, DGC next to Pinocchio's
 // rnea, computeRNEADerivatives and route, each robot measured in one run, with the agreement of the results.
+#include "output/csv.hpp"
 #include "reports/robots.hpp"
 
 #include <filesystem>
@@ -88,7 +89,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                       proute.median_ns / 1e3, rnea.median_ns / prnea.median_ns, adjoint.median_ns / rnea.median_ns,
                       dgc.median_ns / rnea5.median_ns, full.median_ns / pfull.median_ns,
                       proute.median_ns / dgc.median_ns, pfull.max_rel_err, proute.max_rel_err);
-    csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", r.name, rnea.n,
+    csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", csvField(r.name), rnea.n,
                        rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns,
                        adjoint.median_ns, dgc.median_ns, proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
     nlohmann::json mujoco = nullptr;

@@ -1,3 +1,4 @@
+#include "output/csv.hpp"
 #include "reports/scaling.hpp"
 
 #include <fmt/core.h>
@@ -213,7 +214,7 @@ const ScaleRow* findRow(const ScaleResult& r, int figure, const std::string& met
 std::string scaleCsv(const ScaleResult& r) {
   std::string s = "figure,method,model,n,median_ns,min_ns,max_ns,stddev_ns,iterations,repetitions,max_rel_err\n";
   for (const ScaleRow& x : r.rows)
-    s += fmt::format("{},{},{},{},{:.1f},{:.1f},{:.1f},{:.1f},{},{},{}\n", x.figure, x.method, x.model, x.n, x.median_ns,
+    s += fmt::format("{},{},{},{},{:.1f},{:.1f},{:.1f},{:.1f},{},{},{}\n", x.figure, csvField(x.method), csvField(x.model), x.n, x.median_ns,
                      x.min_ns, x.max_ns, x.stddev_ns, x.iterations, x.repetitions,
                      x.max_rel_err < 0 ? std::string() : fmt::format("{:.3e}", x.max_rel_err));
   return s;

@@ -1,5 +1,6 @@
 // Validation of every Jacobian and gradient of a model against its references: the comparison pairs are a table,
 // each with its tolerance; the run is three named steps (Jacobians, gradients, the report).
+#include "output/csv.hpp"
 #include "reports/validation.hpp"
 
 #include <fmt/core.h>
@@ -187,8 +188,8 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
                     {"max_rel", g.max_rel},
                     {"worst_quantity", g.worst},
                     {"check", check}});
-    csv += fmt::format("{},{},{},{},{:.6e},{:.6e},{},{}\n", model.name(), key.first, pair.name, g.count, g.max_abs,
-                       g.max_rel, g.worst, check);
+    csv += fmt::format("{},{},{},{},{:.6e},{:.6e},{},{}\n", csvField(model.name()), csvField(key.first),
+                       csvField(pair.name), g.count, g.max_abs, g.max_rel, csvField(g.worst), check);
   }
   for (const std::string& s : skipped) text += "skipped: " + s + "\n";
   text +=

@@ -86,6 +86,23 @@ expect 0 "missing output directories are created" -- "$BIN" info serial:3 --out 
 contains "$TMP/new/dir/x.txt" "nv =" "written under the created directories"
 # Several files of one command are moved into place together: a failure on the second leaves neither.
 mkdir -p "$TMP/batch"
+# Every CSV row has the header's fields (RFC 4180 quoting): the humanoid's mixed cost text and a joint named with a
+# comma and a quote split rows before. Checked with Python's csv reader, an outside parser.
+csvFieldsAgree() {  # csvFieldsAgree FILE DESCRIPTION
+  if python3 -c 'import csv,sys; r=list(csv.reader(open(sys.argv[1]))); sys.exit(0 if len(r) > 1 and all(len(x) == len(r[0]) for x in r) else 1)' "$1"; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1)); echo "FAIL: $2: rows of $1 do not all have the header's fields"
+  fi
+}
+expect 0 "validate humanoid csv" -- "$BIN" validate --model humanoid --states 1 --csv "$TMP/humanoid.csv"
+csvFieldsAgree "$TMP/humanoid.csv" "validate csv with mixed costs"
+contains "$TMP/humanoid.csv" '"torque*0.01,zmp:' "validate csv quotes a cost with commas"
+sed 's/name="j1"/name="j1,\&quot;odd\&quot;"/; s/<joint name="j1,/<joint name="j1,/' "$FIX/serial_arm.urdf" >"$TMP/odd_names.urdf"
+expect 0 "validate odd joint name csv" -- "$BIN" validate --model "$TMP/odd_names.urdf" --states 1 --no-gradients \
+  --quantities torque-row --csv "$TMP/odd.csv"
+csvFieldsAgree "$TMP/odd.csv" "validate csv with a joint named with a comma and quotes"
+contains "$TMP/odd.csv" '"torque-row:j1,""odd"""' "validate csv doubles the quotes of a quoted field"
 expect 2 "validate: second output unwritable" -- "$BIN" validate --model serial:2 --states 1 --no-gradients \
   --json "$TMP/batch/v.json" --csv "$TMP/batch"
 if [ -z "$(ls -A "$TMP/batch")" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: validate left $(ls "$TMP/batch")"; fi
