@@ -35,23 +35,34 @@ BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& re
   }
 }
 
-peer::Peer* BenchCase::peerFor(const BenchMethod& method, const MethodRegistry& registry) const {
+namespace {
+
+// The session of the method's peer (nullptr for our methods, or with the reason when there is none).
+peer::Peer* sessionOf(const BenchCase& b, const BenchMethod& method, const MethodRegistry& registry, std::string& reason) {
   if (!method.isPeer()) return nullptr;
   const int k = registry.peerIndex(method.provider);
-  if (k < 0) throw Error("method " + method.name + ": peer " + method.provider + " is not in this build");
-  peer::Peer* p = peers[static_cast<size_t>(k)].get();
-  if (!p) throw Error("method " + method.name + " on " + model.name() + ": " + peer_refusals[static_cast<size_t>(k)]);
+  if (k < 0) {
+    reason = "peer " + method.provider + " is not in this build";
+    return nullptr;
+  }
+  peer::Peer* p = b.peers[static_cast<size_t>(k)].get();
+  if (!p) reason = b.peer_refusals[static_cast<size_t>(k)];
+  return p;
+}
+
+}  // namespace
+
+peer::Peer* BenchCase::peerFor(const BenchMethod& method, const MethodRegistry& registry) const {
+  std::string reason;
+  peer::Peer* p = sessionOf(*this, method, registry, reason);
+  if (!reason.empty()) throw Error("method " + method.name + " on " + model.name() + ": " + reason);
   return p;
 }
 
 std::string BenchCase::refusal(const BenchMethod& method, const MethodRegistry& registry) const {
-  peer::Peer* p = nullptr;
-  if (method.isPeer()) {
-    const int k = registry.peerIndex(method.provider);
-    if (k < 0) return "peer " + method.provider + " is not in this build";
-    p = peers[static_cast<size_t>(k)].get();
-    if (!p) return peer_refusals[static_cast<size_t>(k)];
-  }
+  std::string reason;
+  peer::Peer* p = sessionOf(*this, method, registry, reason);
+  if (!reason.empty()) return reason;
   return method.refusal ? method.refusal(*this, p) : std::string();
 }
 

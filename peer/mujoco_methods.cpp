@@ -50,22 +50,26 @@ std::string routeRefusal(const BenchCase& b, Peer* p) {
              : "a free joint (MuJoCo's gradient is in other coordinates)";
 }
 
+// Whether every coordinate of the model is in MuJoCo's tangent convention (no free joint, no rotation-vector ball).
+bool sharesMujocoCoordinates(const Model& model) {
+  for (const Link& L : model.links())
+    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent)) return false;
+  return true;
+}
+
 // eval's and validate's route: torque and torque-row quantities of models whose coordinates MuJoCo shares. What the
 // request is, is checked first, so that a bad quantity gives the same error in every build.
 template <int Centred, int Tuned>
 JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
   if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "mujoco-fd");
-  for (const Link& L : model.links())
-    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent))
-      throw Error("method mujoco-fd: model '" + model.name() +
-                  "' has a free or a rotation-vector spherical joint, whose MuJoCo coordinates differ from ours (use a "
-                  "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
+  if (!sharesMujocoCoordinates(model))
+    throw Error("method mujoco-fd: model '" + model.name() +
+                "' has a free or a rotation-vector spherical joint, whose MuJoCo coordinates differ from ours (use a "
+                "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
   return mujocoJacobian(model, state, q, Tuned ? kTunedStep : kStep, Centred != 0);
 }
 std::string modelRefusal(const Model& model) {
-  for (const Link& L : model.links())
-    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent))
-      return "a free or a rotation-vector spherical joint";
+  if (!sharesMujocoCoordinates(model)) return "a free or a rotation-vector spherical joint";
   try {  // MuJoCo also refuses inertias that break the triangle inequality (some random generators make them)
     MujocoPeer check(model);
   } catch (const Error& e) {

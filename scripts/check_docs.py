@@ -6,8 +6,8 @@ Usage: check_docs.py [ROOT]   (default: the repository this script is in)
 Fails (exit 1, one line per finding, "file:line: what") when
   1. a "docs/theory.md §N" (or §N.M, a list or a range of them) reference names a section that docs/theory.md does not
      have: its numbered headings ("## 5. Jacobians", "### 5.2 ...") are the sections;
-  2. a comment or a document cites an issue number ("issue 12", "issues 12 and 14"): issue numbers mean nothing
-     inside the repository, so say what the change was instead;
+  2. a comment or a document cites an issue number (the word issue, or issues, followed by a number): issue numbers
+     mean nothing inside the repository, so say what the change was instead;
   3. a library source includes a folder its layer may not use: the allowed edges are the "uses" column of the layer
      table in docs/architecture.md, the same table the page shows. A file of lib/include/cmtm/<layer>/ or
      lib/src/<layer>/ may include "cmtm/<other>/..." (or a private "<other>/..." of lib/src) only if <other> is
@@ -76,8 +76,6 @@ def main():
     findings = []
     for path in scanned_files(root):
         rel = os.path.relpath(path, root)
-        if rel == os.path.join("scripts", "check_docs.py"):
-            continue  # its own docstring shows the patterns
         try:
             with open(path, encoding="utf-8") as f:
                 lines = f.readlines()

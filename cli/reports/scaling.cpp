@@ -122,13 +122,6 @@ TimingResult timeEntries(const std::vector<Entry>& entries, const ScaleConfig& c
   return timeBenchmarks(benchmarks, cfg.repetitions, cfg.min_time);
 }
 
-// The position of a method in its figure's display order (the registry's).
-long displayIndex(int figure, const std::string& method) {
-  const std::vector<const BenchMethod*> ms = methodRegistry().figureMethods(figure);
-  const auto it = std::find_if(ms.begin(), ms.end(), [&](const BenchMethod* m) { return m->name == method; });
-  return it - ms.begin();
-}
-
 // Step 3: one row per entry (median, min, max, standard deviation of the repetitions), in figure/method/N order.
 std::vector<ScaleRow> collectRows(const std::vector<Entry>& entries, const TimingResult& timing) {
   std::vector<ScaleRow> rows;
@@ -154,9 +147,12 @@ std::vector<ScaleRow> collectRows(const std::vector<Entry>& entries, const Timin
     row.max_rel_err = e.max_rel_err;
     rows.push_back(row);
   }
-  std::sort(rows.begin(), rows.end(), [](const ScaleRow& a, const ScaleRow& b) {
+  // In figure order, then the registry's display order (a method's place in the table), then N.
+  std::map<std::string, size_t> place;
+  for (const BenchMethod& m : methodRegistry().methods()) place.emplace(m.name, place.size());
+  std::sort(rows.begin(), rows.end(), [&place](const ScaleRow& a, const ScaleRow& b) {
     if (a.figure != b.figure) return a.figure < b.figure;
-    const long ia = displayIndex(a.figure, a.method), ib = displayIndex(b.figure, b.method);
+    const size_t ia = place.at(a.method), ib = place.at(b.method);
     if (ia != ib) return ia < ib;
     return a.n < b.n;
   });
