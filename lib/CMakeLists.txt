@@ -46,6 +46,7 @@ target_include_directories(cmtm_core PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DI
 target_link_libraries(cmtm_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 cmtm_library(cmtm_io
+  src/io/input_file.cpp
   src/io/json_read.cpp
   src/io/json_model.cpp
   src/io/state_json.cpp

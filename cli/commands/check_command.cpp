@@ -2,12 +2,14 @@
 // when an error exceeds its tolerance, a fitted slope leaves its band, or a method's time ratio to the in-run RNEA
 // worsens by more than 1.5x (CMTM methods) or 2x (references) against the stored baseline. Gates use in-run ratios
 // and slopes, never absolute times.
+#include <filesystem>
 #include <fmt/core.h>
-#include <fstream>
 #include <memory>
+#include <optional>
 
 #include "output/build_info.hpp"
 #include "cmtm/core/error.hpp"
+#include "cmtm/io/input_file.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
@@ -41,9 +43,50 @@ nlohmann::json ratios(const ScaleResult& r) {
   return a;
 }
 
+// One ratio of a baseline written by --write-baseline.
+struct BaselineRatio {
+  int figure = 0, n = 0;
+  std::string method;
+  double ratio = 0;
+};
+
+// The baseline's ratios, read and checked before the (long) run: every error names the file and the field.
+// A missing file means "no ratio gate"; any other unreadable file is an error.
+std::optional<std::vector<BaselineRatio>> readBaseline(const std::string& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return std::nullopt;
+  const nlohmann::json base = nlohmann::json::parse(readInputFile(file, "baseline"), nullptr, false);
+  if (base.is_discarded()) throw Error(file + ": malformed JSON (write a baseline with check --write-baseline FILE)");
+  if (!base.is_object() || !base.contains("ratios") || !base.at("ratios").is_array())
+    throw Error(file + ": field 'ratios' must be an array of {figure, method, n, ratio} (write a baseline with check --write-baseline FILE)");
+  std::vector<BaselineRatio> out;
+  const nlohmann::json& a = base.at("ratios");
+  for (size_t k = 0; k < a.size(); ++k) {
+    const std::string at = file + ": ratios[" + std::to_string(k) + "]";
+    const nlohmann::json& b = a.at(k);
+    if (!b.is_object()) throw Error(at + ": expected an object {figure, method, n, ratio}");
+    const auto field = [&](const char* key) -> const nlohmann::json& {
+      if (!b.contains(key)) throw Error(at + ": missing field '" + key + "'");
+      return b.at(key);
+    };
+    BaselineRatio r;
+    if (!field("figure").is_number_integer()) throw Error(at + ".figure: expected an integer");
+    if (!field("n").is_number_integer()) throw Error(at + ".n: expected an integer");
+    if (!field("method").is_string()) throw Error(at + ".method: expected a method name");
+    if (!field("ratio").is_number() || !(field("ratio").get<double>() > 0))
+      throw Error(at + ".ratio: expected a positive number");
+    r.figure = b.at("figure").get<int>(), r.n = b.at("n").get<int>();
+    r.method = b.at("method").get<std::string>(), r.ratio = b.at("ratio").get<double>();
+    out.push_back(r);
+  }
+  return out;
+}
+
 }  // namespace
 
 int runCheck(const CheckOptions& o) {
+  const std::optional<std::vector<BaselineRatio>> baseline = readBaseline(o.baseline);
+  if (!o.write_baseline.empty()) checkOutputsBeforeWork({{o.write_baseline}, {}});
   struct Line {
     std::string gate, subject, value, limit;
     bool ok;
@@ -80,18 +123,11 @@ int runCheck(const CheckOptions& o) {
         lines.push_back({"slope", fmt::format("fig{} {}", f.figure, f.method), fmt::format("{:.2f}", f.slope),
                          fmt::format("[{:.2f}, {:.2f}]", b.min, b.max), f.slope >= b.min && f.slope <= b.max});
   const nlohmann::json now = ratios(r);
-  std::ifstream in(o.baseline);
-  if (in) {
-    nlohmann::json base;
-    try {
-      base = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(o.baseline + ": malformed baseline: " + e.what());
-    }
-    for (const auto& b : base.at("ratios"))
+  if (baseline) {
+    for (const BaselineRatio& b : *baseline)
       for (const auto& x : now)
-        if (x.at("figure") == b.at("figure") && x.at("method") == b.at("method") && x.at("n") == b.at("n")) {
-          const double rb = b.at("ratio").get<double>(), rx = x.at("ratio").get<double>();
+        if (x.at("figure") == b.figure && x.at("method") == b.method && x.at("n") == b.n) {
+          const double rb = b.ratio, rx = x.at("ratio").get<double>();
           // Each method's band is the registry's (1.5 for ours whose speed-ups docs/derivations.md records, else 2).
           const std::string method = x.at("method").get<std::string>();
           const methods::BenchMethod* m = methods::methodRegistry().find(method);
@@ -115,8 +151,7 @@ int runCheck(const CheckOptions& o) {
     nlohmann::json slopes = nlohmann::json::array();
     for (const SlopeFit& f : r.fits)
       slopes.push_back({{"figure", f.figure}, {"method", f.method}, {"slope", f.slope}, {"r2", f.r2}});
-    writeOutput(o.write_baseline,
-                nlohmann::json{{"ratios", now}, {"slopes", slopes}, {"build", buildInfoJson()}}.dump(1) + "\n");
+    writeOutput(o.write_baseline, nlohmann::json{{"ratios", now}, {"slopes", slopes}, {"build", buildInfoJson()}});
   }
   return ok ? kExitSuccess : kExitCheckFailed;
 }

@@ -9,7 +9,7 @@
 #include "cmtm/derivatives/quantity.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
-#include "output/finite_result.hpp"
+#include "cmtm/core/finite.hpp"
 #include "output/json_matrix.hpp"
 #include "output/model_state_json.hpp"
 #include "options/model_options.hpp"
@@ -24,6 +24,7 @@ int runEval(const EvalOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const State state = loadSelectedState(model, o.state);
   const Quantity q = parseQuantity(model, o.quantity);
+  checkOutputsBeforeWork({{o.out}, {}});
   // A Jacobian written as JSON text costs about 25 bytes an entry: beyond 1e8 entries it is no longer an answer
   // anyone can read (serial:100000's torque Jacobian would be 3e10 entries, 240 GB in memory).
   constexpr double kMaxEntries = 1e8;
@@ -46,7 +47,7 @@ int runEval(const EvalOptions& o) {
   j["d_dq"] = matrixJson(r.jacobian.middleCols(nv, nv));
   j["d_ddq"] = matrixJson(r.jacobian.rightCols(nv));
   j["build"] = buildInfoJson();
-  writeOutput(o.out, j.dump(1) + "\n");
+  writeOutput(o.out, j);
   return kExitSuccess;
 }
 

@@ -6,7 +6,7 @@
 #include "cmtm/io/json_model.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
-#include "output/finite_result.hpp"
+#include "cmtm/core/finite.hpp"
 #include "output/json_matrix.hpp"
 #include "output/model_state_json.hpp"
 #include "options/model_options.hpp"
@@ -21,6 +21,7 @@ int runGrad(const GradOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const State state = loadSelectedState(model, o.state);
   const Cost cost = parseCost(model, o.cost);
+  checkOutputsBeforeWork({{o.out}, {}});
   const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesGradients, "--method");
   VectorXd grad;
   const double h = method.gradient(model, state, cost, grad, o.fd_step);
@@ -35,7 +36,7 @@ int runGrad(const GradOptions& o) {
   j["grad_dq"] = vectorJson(grad.segment(nv, nv));
   j["grad_ddq"] = vectorJson(grad.tail(nv));
   j["build"] = buildInfoJson();
-  writeOutput(o.out, j.dump(1) + "\n");
+  writeOutput(o.out, j);
   return kExitSuccess;
 }
 

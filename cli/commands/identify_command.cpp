@@ -10,6 +10,7 @@
 
 #include <fmt/core.h>
 
+#include "cmtm/core/thread_pool.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/identification/least_squares.hpp"
 #include "cmtm/motion/identification_optimizer.hpp"
@@ -251,7 +252,7 @@ void writeOutputs(const std::string& dir, const IdentificationScenario& s, Ident
   files.add(dir + "/control_points.csv", controlPointsCsv(s.model, probe.controlPoints(x.data())));  // for simulate
   files.add(dir + "/links.csv", linksCsv(s.model, tr));
   files.add(dir + "/iterations.csv", iterationsCsv(runs));
-  files.add(dir + "/summary.json", summary.dump(1) + "\n");
+  files.add(dir + "/summary.json", summary);
   files.commit();
 }
 
@@ -264,6 +265,7 @@ int runIdentify(const IdentifyOptions& o) {
   if (!o.regressor.empty()) s.whole_body = o.regressor == "whole_body";
   const GradientRoute route = parseRoute(o.gradient);
   if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
+  if (!o.out.empty()) checkOutputsBeforeWork({{}, {o.out}});
   IdentificationProblem probe(s, o.threads);
   const VectorXd x0 = probe.initialGuess();
   fmt::print("scenario {}: model {} (nv = {}, {} links, {} inertial parameters, {} base parameters), {} samples, "
@@ -296,7 +298,7 @@ void registerIdentifyCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-iterations", o->max_iterations, "L-BFGS iterations over all rounds (default: the scenario's)");
   cmd->add_option("--threads", o->threads, "worker threads of the sample loop (0: one per core)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 256));
+      ->check(CLI::Range(0, kMaxThreads));
   cmd->add_option("-o,--out", o->out, "directory for trajectory.csv, control_points.csv, links.csv, iterations.csv, summary.json (default: none)")
       ->check(nonEmpty());
   cmd->add_option("--regressor", o->regressor, "base (wrench rows only) or whole_body (wrench and joint-torque rows); default: the scenario's")

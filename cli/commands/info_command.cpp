@@ -39,7 +39,8 @@ std::string infoText(const Model& m) {
 
 int runInfo(const InfoOptions& o) {
   const Model model = loadSelectedModel(o.model);
-  writeOutput(o.out, o.json ? modelSummaryJson(model).dump(2) + "\n" : infoText(model));
+  if (o.json) writeOutput(o.out, modelSummaryJson(model), 2);
+  else writeOutput(o.out, infoText(model));
   return kExitSuccess;
 }
 

@@ -16,7 +16,8 @@ struct MethodsOptions {
 };
 
 int runMethods(const MethodsOptions& o) {
-  writeOutput(o.out, o.json ? registryJson().dump(1) + "\n" : methodsText());
+  if (o.json) writeOutput(o.out, registryJson());
+  else writeOutput(o.out, methodsText());
   return kExitSuccess;
 }
 

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "output/build_info.hpp"
+#include "cmtm/core/thread_pool.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
 #include "commands/commands.hpp"
@@ -160,7 +161,7 @@ void writeRunOutputs(const std::string& dir, const Scenario& s, const Run& run, 
     it << fmt::format("{},{},{:.10g},{:.6g},{:.6g},{:.6g}\n", l.round + 1, l.iteration, l.cost, l.gradient_norm,
                       l.step_norm, l.time);
   files.add(dir + "/iterations.csv", it.str());
-  files.add(dir + "/summary.json", summary.dump(1) + "\n");
+  files.add(dir + "/summary.json", summary);
   files.commit();
 }
 
@@ -171,6 +172,7 @@ int runOptimize(const OptimizeOptions& o) {
   const Scenario scenario = loadScenario(o.scenario);
   const GradientRoute route = parseRoute(o.gradient);
   if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
+  if (!o.out.empty()) checkOutputsBeforeWork({{}, {o.out}});
   MotionProblem probe(scenario, o.threads);
   const VectorXd x0 = probe.initialGuess();
   const ConstraintReport initial = probe.constraints(x0.data());
@@ -267,7 +269,7 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads", o->threads, "worker threads of the sample loop (0: one per core; results are bitwise "
                                            "the same for any count)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 256));
+      ->check(CLI::Range(0, kMaxThreads));
   cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] { exit_code = runOptimize(*o); });

@@ -111,6 +111,7 @@ std::vector<std::string> reportModels(const std::string& fixtures) {
 
 int runReport(const ReportOptions& o) {
   const std::string command_line = commandLine();
+  checkOutputsBeforeWork({{}, {o.out}});
   OutputBatch files;  // nothing of the report is moved into place unless all of it is complete
   std::string md = fmt::format("# cmtm-bench report\n\n{}  \n`{}`  \n{}\n\n", today(), command_line, buildInfoLine());
   md += "## Validation: every Jacobian and gradient against autodiff and finite differences\n\n";
@@ -128,7 +129,7 @@ int runReport(const ReportOptions& o) {
     std::string name = std::filesystem::path(spec).filename().string();
     for (char& ch : name)
       if (ch == ':' || ch == '.') ch = '_';
-    files.add(o.out + "/validation/" + name + ".json", v.json.dump(1) + "\n");
+    files.add(o.out + "/validation/" + name + ".json", v.json);
     files.add(o.out + "/validation/" + name + ".csv", v.csv);
     const double sul = worst(v.json, "cmtm-suleiman");
     md += fmt::format("| `{}` | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} | {} |\n", spec, model.nv(),

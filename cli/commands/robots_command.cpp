@@ -17,6 +17,7 @@
 namespace cmtm::cli {
 
 int runRobots(const RobotsOptions& o) {
+  checkOutputsBeforeWork({{}, {o.out}});
   OutputBatch files;
   const RobotsTable table = robotsTable(o.dir, o.out, o.min_time, o.repetitions, files);
   files.commit();

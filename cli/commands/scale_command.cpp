@@ -16,6 +16,7 @@ namespace cmtm::cli {
 
 int runScale(const ScaleOptions& o) {
   const ScaleConfig cfg = scaleConfig(o.figure, o.model, o.sizes, o.methods, o.repetitions, o.min_time, o.quick);
+  checkOutputsBeforeWork({{}, {o.out}});
   const ScaleResult r = measureScaling(cfg);
   fmt::print("{}\n{}", buildInfoLine(), scaleTable(r));
   OutputBatch files;

@@ -3,7 +3,7 @@
 // torques (the reference RNEA along the optimized B-spline) are applied as feed-forward with a light PD on the
 // planned trajectory, and once with the feed-forward alone, to show how much of the motion our torques explain.
 #include <cmath>
-#include <fstream>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -13,6 +13,7 @@
 #include "cmtm/core/parse.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/io/input_file.hpp"
 #include "cmtm/motion/identification_problem.hpp"
 #include "cmtm/motion/scenario.hpp"
 #include "cmtm/spatial/so3.hpp"
@@ -30,8 +31,13 @@ namespace {
 
 // control_points.csv of `optimize --out`: a header "k,<coordinate labels>", then one row per control point.
 Eigen::MatrixXd readControlPoints(const std::string& file, const Model& model, int expected_rows) {
-  std::ifstream in(file);
-  if (!in) throw Error(file + ": cannot open the control points (write them with optimize --out DIR)");
+  std::string text;
+  try {
+    text = readInputFile(file, "control points");
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + " (write the control points with optimize --out DIR)");
+  }
+  std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) throw Error(file + ": empty");
   const std::vector<std::string> labels = coordinateLabels(model);
@@ -244,7 +250,7 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
                            {"base_within_0_05_rad_until_s", drift_time < 0 ? s.horizon : drift_time},
                            {"max_cop_to_planned_zmp_until_then_m", steady_cop}, {"build", buildInfoJson()}};
     if (up) summary.erase("fall_time_s");
-    files.add(o.out + "/summary.json", summary.dump(1) + "\n");
+    files.add(o.out + "/summary.json", summary);
     files.add(o.out + "/tracking.csv", t.str());
     files.commit();
     fmt::print("wrote {}/summary.json, tracking.csv\n", o.out);
@@ -253,16 +259,18 @@ int simulateIdentification(const SimulateOptions& o, const IdentificationScenari
 }
 
 int runSimulate(const SimulateOptions& o) {
-  // Which kind of scenario: a peek at its format (a file that does not parse goes to the motion reader, whose
-  // error says why).
-  std::ifstream peek(o.scenario);
-  const nlohmann::json head = nlohmann::json::parse(peek, nullptr, false);
+  // Which kind of scenario: a peek at its format (a text that does not parse goes to the motion reader, whose
+  // error says why). The file is read once: a pipe (`-s <(cat f)`) cannot be read twice.
+  const std::string text = readInputFile(o.scenario, "scenario");
+  const std::string base_directory = o.scenario == "-" ? "" : std::filesystem::path(o.scenario).parent_path().string();
+  const nlohmann::json head = nlohmann::json::parse(text, nullptr, false);
+  if (!o.out.empty()) checkOutputsBeforeWork({{}, {o.out}});
   if (!head.is_discarded() && head.is_object() && head.contains("format") && head.at("format") == "cmtm-identification") {
-    const IdentificationScenario s = loadIdentificationScenario(o.scenario);
+    const IdentificationScenario s = identificationScenarioFromText(text, o.scenario, base_directory);
     const Eigen::MatrixXd c = readControlPoints(o.control_points, s.model, s.control_points);
     return simulateIdentification(o, s, c);
   }
-  const Scenario s = loadScenario(o.scenario);  // the inputs first: their errors are the same in every build
+  const Scenario s = scenarioFromText(text, o.scenario, base_directory);  // the inputs first: their errors are the same in every build
   const Model& m = s.model;
   const Eigen::MatrixXd c = readControlPoints(o.control_points, m, s.control_points);
   const SplineTrajectory spline(m.nv(), s.control_points, s.horizon / (s.control_points - 3));
@@ -297,7 +305,7 @@ int runSimulate(const SimulateOptions& o) {
                            {"mujoco", sim.version()}, {"timestep_s", o.timestep}, {"integrator", "RK4"},
                            {"feedforward_and_pd", runJson(pd, m)}, {"feedforward_only", runJson(ff, m)},
                            {"build", buildInfoJson()}};
-    files.add(o.out + "/summary.json", summary.dump(1) + "\n");
+    files.add(o.out + "/summary.json", summary);
     std::ostringstream t;
     const std::vector<std::string> labels = coordinateLabels(m);
     t << "t,tracking_pd,tracking_ff,ee_error_pd,ee_error_ff,torque_ratio_pd,torque_ratio_ff,contacts_pd,contacts_ff";

@@ -15,10 +15,14 @@ namespace cmtm::cli {
 
 int runValidate(const ValidateOptions& o) {
   const Model model = loadSelectedModel(o.model);
+  PlannedOutputs outputs;
+  for (const std::string& f : {o.json_out, o.csv_out})
+    if (!f.empty()) outputs.files.push_back(f);
+  checkOutputsBeforeWork(outputs);
   const ValidationResult r = runValidation(model, o.options);
   fmt::print("{}", r.text);
   OutputBatch files;
-  if (!o.json_out.empty()) files.add(o.json_out, r.json.dump(1) + "\n");
+  if (!o.json_out.empty()) files.add(o.json_out, r.json);
   if (!o.csv_out.empty()) files.add(o.csv_out, r.csv);
   files.commit();
   return r.passed ? kExitSuccess : kExitCheckFailed;

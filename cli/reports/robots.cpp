@@ -145,7 +145,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                     : std::string());
   files.add(out + "/robots.md", doc);
   files.add(out + "/robots.csv", csv);
-  files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}}.dump(1) + "\n");
+  files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
   return RobotsTable{md, rows};
 }
 

@@ -278,7 +278,7 @@ void writeScaleOutputs(OutputBatch& files, const std::string& dir, const ScaleRe
         measured.push_back(&m);
         break;
       }
-  files.add(dir + "/methods.json", methodsJson(measured).dump(1) + "\n");
+  files.add(dir + "/methods.json", methodsJson(measured));
   files.add(dir + "/scale.csv", scaleCsv(r));
   const std::time_t now = std::time(nullptr);
   char date[64];

@@ -13,7 +13,7 @@
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/reference/finite_difference.hpp"
 #include "output/build_info.hpp"
-#include "output/finite_result.hpp"
+#include "cmtm/core/finite.hpp"
 #include "output/progress.hpp"
 #include "agreement.hpp"
 #include "registration.hpp"

@@ -1,5 +1,9 @@
 #include "bindings/conversions.hpp"
 
+#include <string>
+
+#include "cmtm/core/thread_pool.hpp"
+
 namespace cmtm::python {
 
 VectorXd vectorArg(const py::object& obj, const char* name, Eigen::Index size) {
@@ -37,7 +41,8 @@ py::tuple gradientTuple(double value, const VectorXd& g, int nv) {
 }
 
 GradientRoute optimizerArguments(const std::string& route, int threads, int max_iterations) {
-  if (threads < 0) throw py::value_error("threads: must be >= 0 (0: one per core)");
+  if (threads < 0 || threads > kMaxThreads)
+    throw py::value_error("threads: must be in [0, " + std::to_string(kMaxThreads) + "] (0: one per core), not " + std::to_string(threads));
   if (max_iterations == 0 || max_iterations < -1) throw py::value_error("max_iterations: must be >= 1 (or -1: the scenario's)");
   if (route == "dgc") return GradientRoute::Dgc;
   if (route == "jacobian") return GradientRoute::Jacobian;

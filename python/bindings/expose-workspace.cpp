@@ -2,12 +2,22 @@
 #include "bindings/conversions.hpp"
 
 #include <chrono>
+#include <mutex>
+#include <type_traits>
+#include <utility>
+
+#include "cmtm/core/finite.hpp"
 
 namespace cmtm::python {
 
 namespace {
 
 // CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters.
+// Thread safety: one Workspace may be shared by Python threads; its calls are serialized by a per-object lock
+// (without it two threads interleaved their passes and got each other's results, 2-45 % of calls). Parallel work
+// takes one Workspace per thread. Every call releases the GIL first and then takes the lock, in that order: a thread
+// holding the lock never waits for the GIL, so two threads cannot deadlock. Every array handed out is checked
+// finite (cmtm/core/finite.hpp): an overflow is a ValueError, as it is an error in the CLI.
 class Workspace {
  public:
   explicit Workspace(ModelPtr model) : model_(std::move(model)), data_(*model_), cmtm_(*model_), dgc_(*model_) {}
@@ -15,72 +25,78 @@ class Workspace {
 
   void computeDerivatives(const py::object& q, const py::object& dq, const py::object& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
-    py::gil_scoped_release release;
-    computeCmtmDerivatives(*model_, s, data_);
-    state_ = s;
-    computed_ = true;
+    exclusive([&] {
+      computed_ = false;
+      computeCmtmDerivatives(*model_, s, data_);
+      requireFinite(data_.tau, "tau");
+      state_ = s;
+      computed_ = true;
+    });
   }
   VectorXd tau() const {
-    require();
-    return data_.tau;
+    return exclusive([&] {
+      require();
+      return VectorXd(data_.tau);
+    });
   }
-  // The getters below run without the GIL (callers hold a py::gil_scoped_release).
   Eigen::MatrixXd torqueJacobian() const {
-    require();
-    Eigen::MatrixXd out(model_->nv(), 3 * model_->nv());
-    cmtm::torqueJacobian(*model_, data_, out);
-    return out;
+    return exclusive([&] { return checked(torqueJacobianOf(), "torque_jacobian"); });
   }
   Eigen::MatrixXd torqueRow(const std::string& joint) const {
-    require();
-    const int link = model_->findJoint(joint);
-    if (link < 0 || model_->link(link).nv == 0) throw Error("joint: no moving joint named '" + joint + "'");
-    Eigen::MatrixXd out(model_->link(link).nv, 3 * model_->nv());
-    torqueRowJacobian(*model_, data_, link, out);
-    return out;
+    return exclusive([&] {
+      require();
+      const int link = model_->findJoint(joint);
+      if (link < 0 || model_->link(link).nv == 0) throw Error("joint: no moving joint named '" + joint + "'");
+      Eigen::MatrixXd out(model_->link(link).nv, 3 * model_->nv());
+      torqueRowJacobian(*model_, data_, link, out);
+      return checked(out, "torque_row(" + joint + ")");
+    });
   }
   // Any quantity of eval by its name ("link:l_sole", "zmp:0.05", ...): value and Jacobian (rows x 3 nv).
   JacobianResult quantity(const std::string& name) const {
-    require();
-    const Quantity q = parseQuantity(*model_, name);
-    JacobianResult r;
-    getQuantityJacobian(*model_, data_, q, r);
-    return r;
+    return exclusive([&] {
+      require();
+      const Quantity q = parseQuantity(*model_, name);
+      JacobianResult r;
+      getQuantityJacobian(*model_, data_, q, r);
+      requireFinite(r.value, name + " value");
+      requireFinite(r.jacobian, name + " Jacobian");
+      return r;
+    });
   }
   Eigen::MatrixXd jacobianOf(const std::string& name) const { return quantity(name).jacobian; }
   // World pose (R, p), body-frame velocity and acceleration (linear first) of a link or frame.
   Cmtm frameMotion(const std::string& name) const {
-    require();
-    const Frame f = model_->frame(name);
-    Cmtm offset;
-    offset.T = f.offset;
-    return data_.oXi[static_cast<size_t>(f.link)] * offset;
+    return exclusive([&] {
+      require();
+      const Frame f = model_->frame(name);
+      Cmtm offset;
+      offset.T = f.offset;
+      return Cmtm(data_.oXi[static_cast<size_t>(f.link)] * offset);
+    });
   }
 
   py::tuple dgcGradient(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
-    double value = 0.0;
-    {
-      py::gil_scoped_release release;
-      value = cmtm::dgcGradient(*model_, s, cost, cmtm_, dgc_);
-    }
-    return gradientTuple(value, dgc_.gradient, model_->nv());
+    const auto [value, gradient] = exclusive([&] {
+      const double v = cmtm::dgcGradient(*model_, s, cost, cmtm_, dgc_);
+      return finiteGradient(v, dgc_.gradient, cost);
+    });
+    return gradientTuple(value, gradient, model_->nv());
   }
   py::tuple jacobianRouteGradient(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
     const State s = makeState(*model_, q, dq, ddq);
-    if (!route_) route_ = std::make_unique<JacobianRouteData>(*model_);
-    double value = 0.0;
-    {
-      py::gil_scoped_release release;
-      value = cmtm::jacobianRouteGradient(*model_, s, cost, cmtm_, *route_);
-    }
-    return gradientTuple(value, route_->gradient, model_->nv());
+    const auto [value, gradient] = exclusive([&] {
+      if (!route_) route_ = std::make_unique<JacobianRouteData>(*model_);
+      const double v = cmtm::jacobianRouteGradient(*model_, s, cost, cmtm_, *route_);
+      return finiteGradient(v, route_->gradient, cost);
+    });
+    return gradientTuple(value, gradient, model_->nv());
   }
 
   // Mean seconds of `repetitions` C++ calls doing what the Python getter `what` does (the output matrix allocated
   // and filled), for the call-overhead measurement (bench/python_overhead.py).
   double timeCpp(const std::string& what, int repetitions) const {
-    require();
     if (repetitions < 1) throw py::value_error("repetitions: must be >= 1");
     // The getter resolved once, before the timed loop (which then makes no string comparison).
     enum class Getter { ComputeDerivatives, TorqueJacobian, Tau };
@@ -93,7 +109,8 @@ class Workspace {
       getter = Getter::Tau;
     else
       throw py::value_error("what: expected compute_derivatives, torque_jacobian or tau");
-    py::gil_scoped_release release;
+    return exclusive([&] {
+    require();
     volatile double sink = 0.0;  // keeps the loop
     CmtmData scratch(*model_);
     const auto t0 = std::chrono::steady_clock::now();
@@ -105,18 +122,42 @@ class Workspace {
           sink = sink + scratch.tau[0];
           break;
         }
-        case Getter::TorqueJacobian: sink = sink + torqueJacobian()(0, 0); break;
-        case Getter::Tau: sink = sink + tau()[0]; break;
+        case Getter::TorqueJacobian: sink = sink + torqueJacobianOf()(0, 0); break;
+        case Getter::Tau: sink = sink + VectorXd(data_.tau)[0]; break;
       }
     }
     const auto t1 = std::chrono::steady_clock::now();
     return std::chrono::duration<double>(t1 - t0).count() / repetitions;
+    });
   }
 
  private:
   void require() const {
     if (!computed_) throw Error("call compute_derivatives(q, dq, ddq) first");
   }
+  // Runs f with the GIL released and the lock held (see the class comment for the order).
+  template <class F>
+  std::invoke_result_t<F> exclusive(F&& f) const {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return f();
+  }
+  Eigen::MatrixXd torqueJacobianOf() const {
+    require();
+    Eigen::MatrixXd out(model_->nv(), 3 * model_->nv());
+    cmtm::torqueJacobian(*model_, data_, out);
+    return out;
+  }
+  static Eigen::MatrixXd checked(Eigen::MatrixXd m, const std::string& what) {
+    requireFinite(m, what);
+    return m;
+  }
+  static std::pair<double, VectorXd> finiteGradient(double value, const VectorXd& gradient, const Cost& cost) {
+    requireFinite(value, "cost '" + cost.text + "' value");
+    requireFinite(gradient, "gradient of cost '" + cost.text + "'");
+    return {value, gradient};
+  }
+  mutable std::mutex mutex_;  // serializes every call (see the class comment)
   ModelPtr model_;
   CmtmData data_, cmtm_;
   DgcData dgc_;
@@ -128,40 +169,35 @@ class Workspace {
 }  // namespace
 
 void exposeWorkspace(py::module_& module) {
-  const auto released = py::call_guard<py::gil_scoped_release>();
   py::class_<Workspace>(module, "Workspace", "CMTM data of one model: compute_derivatives(q, dq, ddq), then the getters.")
       .def(py::init<ModelPtr>(), py::arg("model"))
       .def_property_readonly("model", [](const Workspace& w) { return w.model().name(); }, "the model's name")
       .def("compute_derivatives", &Workspace::computeDerivatives, py::arg("q"), py::arg("dq"), py::arg("ddq"),
            "The CMTM pass at (q, dq, ddq): fills what the getters read. O(N).")
       .def("tau", &Workspace::tau, "joint torques (nv) of the last compute_derivatives")
-      .def("torque_jacobian", &Workspace::torqueJacobian, released, "d tau / d[q, dq, ddq]: an nv x 3 nv array. O(N^2).")
-      .def("torque_row", &Workspace::torqueRow, py::arg("joint"), released, "the rows of one joint's torque: n_j x 3 nv")
+      .def("torque_jacobian", &Workspace::torqueJacobian, "d tau / d[q, dq, ddq]: an nv x 3 nv array. O(N^2).")
+      .def("torque_row", &Workspace::torqueRow, py::arg("joint"), "the rows of one joint's torque: n_j x 3 nv")
       .def(
           "quantity",
           [](const Workspace& w, const std::string& name) {
-            JacobianResult r;
-            {
-              py::gil_scoped_release release;
-              r = w.quantity(name);
-            }
+            const JacobianResult r = w.quantity(name);
             return py::make_tuple(r.value, r.jacobian);
           },
           py::arg("name"),
           "(value, Jacobian) of any quantity of cmtm-bench eval by name: torque, torque-row:JOINT, joint-force:JOINT, "
           "inertial-force:LINK, link:FRAME, link-world:FRAME, wrench, zmp[:h]")
       .def("link_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link:" + f); }, py::arg("frame"),
-           released, "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
+           "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
       .def("link_world_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link-world:" + f); },
-           py::arg("frame"), released, "the same in world-frame components: 18 x 3 nv")
+           py::arg("frame"), "the same in world-frame components: 18 x 3 nv")
       .def("inertial_force_jacobian", [](const Workspace& w, const std::string& l) { return w.jacobianOf("inertial-force:" + l); },
-           py::arg("link"), released, "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
+           py::arg("link"), "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
       .def("joint_force_jacobian", [](const Workspace& w, const std::string& j) { return w.jacobianOf("joint-force:" + j); },
-           py::arg("joint"), released, "a joint's constraint force, child frame: 6 x 3 nv")
-      .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); }, released,
+           py::arg("joint"), "a joint's constraint force, child frame: 6 x 3 nv")
+      .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); },
            "the external wrench (world frame, moment about the origin): 6 x 3 nv")
       .def("zmp_jacobian", [](const Workspace& w, double h) { return w.jacobianOf("zmp:" + formatNumber(h)); }, py::arg("h") = 0.0,
-           released, "the ZMP on the floor z = h: 2 x 3 nv")
+           "the ZMP on the floor z = h: 2 x 3 nv")
       .def(
           "link_pose",
           [](const Workspace& w, const std::string& f) {

@@ -413,3 +413,65 @@ def test_a_cost_is_refused_on_another_model():
     again = cmtm.generate("serial:400")
     value, *_ = cmtm.Workspace(again).dgc_gradient(cost, *cmtm.random_state(again, 1))
     assert np.isfinite(value)
+
+
+def test_a_shared_workspace_serializes_its_callers():
+    # Two threads sharing one Workspace. Without the per-object lock the passes interleaved: a DGC gradient (its state
+    # given as arguments) differed from the same call made alone in 2-45 % of calls, and a Jacobian read back could
+    # mix two states. With it, every gradient equals the lone call bitwise and every read equals one of the two
+    # states' values (which one depends on the threads' order: a caller that needs compute_derivatives and its reads
+    # together holds its own lock around them, docs/python.md).
+    model = cmtm.generate("serial:60")
+    states = [cmtm.random_state(model, seed) for seed in (1, 2)]
+    cost = cmtm.Cost.parse(model, "torque")
+    alone = cmtm.Workspace(model)
+    expected_gradients, expected_reads = [], []
+    for s in states:
+        expected_gradients.append(alone.dgc_gradient(cost, *s))
+        alone.compute_derivatives(*s)
+        expected_reads.append((alone.tau(), alone.torque_jacobian()))
+    shared, mismatches, errors = cmtm.Workspace(model), [0, 0], []
+
+    def worker(k):
+        try:
+            for _ in range(200):
+                value, *gradient = shared.dgc_gradient(cost, *states[k])
+                same = value == expected_gradients[k][0] and all(
+                    np.array_equal(a, b) for a, b in zip(gradient, expected_gradients[k][1:]))
+                shared.compute_derivatives(*states[k])
+                tau, jac = shared.tau(), shared.torque_jacobian()
+                same = same and any(np.array_equal(tau, t) for t, _ in expected_reads)
+                same = same and any(np.array_equal(jac, j) for _, j in expected_reads)
+                mismatches[k] += not same
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in (0, 1)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert mismatches == [0, 0]
+
+
+def test_overflowing_results_raise_instead_of_returning_nan():
+    # dq of 1e200 overflows the Coriolis terms: the CLI exits 2, the module returned NaN arrays silently.
+    model = cmtm.generate("serial:4")
+    q, dq, ddq = cmtm.random_state(model, 1)
+    ws = cmtm.Workspace(model)
+    with pytest.raises(ValueError, match="tau is not finite"):
+        ws.compute_derivatives(q, dq * 1e200, ddq)
+    with pytest.raises(ValueError, match="call compute_derivatives"):  # the failed pass left nothing to read
+        ws.tau()
+    with pytest.raises(ValueError, match="is not finite"):
+        ws.dgc_gradient(cmtm.Cost.parse(model, "torque"), q, dq * 1e200, ddq)
+    ws.compute_derivatives(q, dq, ddq)  # and the Workspace is usable again
+    assert np.isfinite(ws.torque_jacobian()).all()
+
+
+def test_threads_has_the_command_lines_bound():
+    scenario = cmtm.MotionScenario.load(os.path.join(ROOT, "fixtures", "scenarios", "spherical-arm.json"))
+    for threads in (100000, 257, -1):
+        with pytest.raises(ValueError, match=r"threads: must be in \[0, 256\]"):
+            cmtm.optimize_motion(scenario, threads=threads, max_iterations=1)

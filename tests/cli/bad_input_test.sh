@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the hostile-input corpus fixtures/bad/cases.tsv (its header says the format): every case must end within
-# 60 s with its exit code (never a signal), print its message fragment, leave {out} empty when it fails and write no
+# 60 s (standard input: /dev/null) with its exit code (never a signal), print its message fragment, leave {out} empty
+# when it fails, leave no temporary file, and write no nan, inf or
 # JSON null when it succeeds (but a root link's parent); every file of fixtures/bad/ must be used by a case.
 # Usage: bad_input_test.sh path/to/cmtm-bench path/to/fixtures
 set -u
@@ -32,7 +33,17 @@ for k in range(1, 20001):
     links.append({"name": f"l{k}", "parent": f"l{k-1}", "inertial": inertial,
                   "joint": {"name": f"j{k}", "type": "revolute", "axis": [0, 1, 0], "origin": {"xyz": [0, 0, 0.1]}}})
 json.dump({"format": "cmtm-model", "version": 1, "name": "chain", "links": links}, open(f"{gen}/long_chain.json", "w"))
+# The depth pre-scan's blind spots: nesting hidden inside a processing instruction (tinyxml ends an unknown "<?" node
+# at its first '>'), a comment and a CDATA section that do end where XML says, and nesting behind character references.
+open(f"{gen}/deep_in_pi.urdf", "w").write('<robot name="d"><?p > ' + "<a>" * n + "</a>" * n + ' ?><link name="l"/></robot>\n')
+open(f"{gen}/deep_after_comment.urdf", "w").write('<robot name="d"><!-- > -->' + "<a>" * n + "</a>" * n + '<link name="l"/></robot>\n')
+open(f"{gen}/deep_in_doctype.urdf", "w").write('<!DOCTYPE r [ <!ENTITY e "x"> ]>' + '<robot name="d">' + "<a>" * n + "</a>" * n + '<link name="l"/></robot>\n')
 PY
+# Inputs that are not regular files: a FIFO nobody writes (reading it blocked forever), a link to a device, and a
+# 2 GiB sparse file (read whole before).
+mkfifo "$GEN/fifo.json" "$GEN/fifo.urdf"
+ln -s /dev/urandom "$GEN/urandom.urdf"
+truncate -s 2G "$GEN/sparse.urdf"
 
 passed=0
 failed=0
@@ -65,7 +76,7 @@ while IFS=$'\t' read -r reader code fragment args; do
   args=${args//\{out\}/$out}
   read -ra argv <<<"$args"
   for k in "${!argv[@]}"; do [ "${argv[$k]}" = "''" ] && argv[$k]=""; done
-  (cd "$TMP" && timeout 60 "$BIN" "${argv[@]}") >"$TMP/stdout" 2>"$TMP/stderr"
+  (cd "$TMP" && timeout 60 "$BIN" "${argv[@]}") </dev/null >"$TMP/stdout" 2>"$TMP/stderr"
   rc=$?
   what="$reader: cmtm-bench $args"
   if [ "$rc" -eq 124 ]; then fail "$what" "did not finish within 60 s"; continue; fi
@@ -84,6 +95,9 @@ while IFS=$'\t' read -r reader code fragment args; do
   fi
   if [ "$code" -ne 0 ] && [ -n "$(ls -A "$out")" ]; then fail "$what" "left $(ls -A "$out" | tr '\n' ' ')"; continue; fi
   if [ "$code" -eq 0 ] && grep -v '"parent": null' "$TMP/stdout" | grep -q 'null'; then fail "$what" "wrote a JSON null"; continue; fi
+  if [ "$code" -eq 0 ] && grep -qiwE -- '-?(nan|inf)' "$TMP/stdout"; then fail "$what" "wrote nan or inf"; continue; fi
+  leftover=$(cd "$TMP" && find . -name '*.tmp.*' | head -3)
+  if [ -n "$leftover" ]; then fail "$what" "left temporary files $leftover"; find "$TMP" -name '*.tmp.*' -delete; continue; fi
   passed=$((passed + 1))
 done <"$BAD/cases.tsv"
 

@@ -1,24 +1,39 @@
 #include "cmtm/core/thread_pool.hpp"
 
 #include <algorithm>
+#include <string>
+#include <system_error>
 
 #include "cmtm/core/error.hpp"
 
 namespace cmtm {
 
 ThreadPool::ThreadPool(int threads) {
-  if (threads < 0) throw Error("threads: must be >= 0 (0: one per core)");
-  if (threads == 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { work(w); });
+  if (threads < 0 || threads > kMaxThreads)
+    throw Error("threads: must be in [0, " + std::to_string(kMaxThreads) + "] (0: one per core), not " + std::to_string(threads));
+  if (threads == 0) threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, kMaxThreads);
+  try {
+    for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { work(w); });
+  } catch (const std::exception& e) {  // std::system_error (EAGAIN), or std::bad_alloc
+    // The destructor does not run for a constructor that throws: stop the started workers here, or their joinable
+    // std::threads would terminate the process (and a waiting caller would hang).
+    const int started = static_cast<int>(workers_.size()) + 1;
+    stopWorkers();
+    throw Error("threads: the system could not start thread " + std::to_string(started + 1) + " of " +
+                std::to_string(threads) + " (" + e.what() + "); use fewer threads");
+  }
 }
 
-ThreadPool::~ThreadPool() {
+ThreadPool::~ThreadPool() { stopWorkers(); }
+
+void ThreadPool::stopWorkers() noexcept {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
   start_.notify_all();
   for (std::thread& t : workers_) t.join();
+  workers_.clear();
 }
 
 void ThreadPool::runBlock(int worker) {

@@ -1,14 +1,12 @@
 #include "io/json_read.hpp"
 
 #include <cstdint>
-#include <sstream>
-#include <filesystem>
 #include <limits>
 
 #include <cmath>
-#include <fstream>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/io/input_file.hpp"
 #include "cmtm/core/parse.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/spatial/so3.hpp"
@@ -99,17 +97,6 @@ Pose3d origin(const json& j, const std::string& path) {
   return T;
 }
 
-std::string readTextFile(const std::string& file, const std::string& what) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) throw Error(file + ": is a directory, expected a " + what + " file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file + ": cannot open " + what + " file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw Error(file + ": cannot read " + what + " file");
-  return text.str();
-}
-
 json parseText(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
@@ -118,6 +105,6 @@ json parseText(const std::string& text, const std::string& source) {
   }
 }
 
-json parseFile(const std::string& file, const std::string& what) { return parseText(readTextFile(file, what), file); }
+json parseFile(const std::string& file, const std::string& what) { return parseText(readInputFile(file, what), file); }
 
 }  // namespace cmtm::json_read

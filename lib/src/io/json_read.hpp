@@ -26,11 +26,9 @@ Pose3d origin(const nlohmann::json& j, const std::string& path);
 // j must be an object whose keys are all in `allowed` (catches typos).
 void checkKeys(const nlohmann::json& j, const std::string& path, const std::set<std::string>& allowed);
 const nlohmann::json& require(const nlohmann::json& j, const std::string& key, const std::string& path);
-// Parses a whole file, "FILE: malformed JSON: ..." otherwise.
+// Parses a whole file read through the input gate (readInputFile), "FILE: malformed JSON: ..." otherwise.
 nlohmann::json parseFile(const std::string& file, const std::string& what);
 // Parses a text read from `source`, "SOURCE: malformed JSON: ..." otherwise (parseFile after reading; the fuzzers).
 nlohmann::json parseText(const std::string& text, const std::string& source);
-// The whole text of a file; cmtm::Error naming the file when it is missing, a directory or unreadable.
-std::string readTextFile(const std::string& file, const std::string& what);
 
 }  // namespace cmtm::json_read

@@ -63,8 +63,9 @@ const char* modelSpecHelp() {
          "(append :tangent for quaternion spherical/free joints; default :coord)";
 }
 
-Model loadModel(const std::string& spec, const ModelOptions& options, std::vector<std::string>* warnings) {
-  if (spec.empty()) throw Error("empty model name: expected " + std::string(modelSpecHelp()));
+namespace {
+
+Model loadBySpec(const std::string& spec, const ModelOptions& options, std::vector<std::string>* warnings) {
   if (endsWith(spec, ".urdf") || endsWith(spec, ".xml")) {
     UrdfOptions u;
     u.floating_base = options.floating_base;
@@ -72,6 +73,18 @@ Model loadModel(const std::string& spec, const ModelOptions& options, std::vecto
   }
   Model model = endsWith(spec, ".json") ? loadJsonModel(spec) : generate(spec, options.seed);
   return options.floating_base ? withFloatingBase(model) : model;
+}
+
+}  // namespace
+
+Model loadModel(const std::string& spec, const ModelOptions& options, std::vector<std::string>* warnings) {
+  if (spec.empty()) throw Error("empty model name: expected " + std::string(modelSpecHelp()));
+  Model model = loadBySpec(spec, options, warnings);
+  if (warnings)
+    for (int i = 0; i < model.numLinks(); ++i)
+      if (const std::string w = inertiaConsistencyWarning(model.link(i).inertia); !w.empty())
+        warnings->push_back("link '" + model.link(i).name + "': " + w);
+  return model;
 }
 
 }  // namespace cmtm

@@ -9,6 +9,8 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/io/input_file.hpp"
+#include "core/utf8.hpp"
 #include "io/json_read.hpp"
 #include "cmtm/spatial/so3.hpp"
 
@@ -132,7 +134,9 @@ struct Builder {
                        j.type == urdf::Joint::PRISMATIC)) {
         // A continuous joint has no position range; 0 for a velocity or an effort means "not given" in practice.
         const urdf::JointLimits& l = *j.limits;
-        if (j.type != urdf::Joint::CONTINUOUS && l.lower < l.upper) nb.spec.limits.lower = l.lower, nb.spec.limits.upper = l.upper;
+        // urdfdom reads a missing lower or upper as 0, so lower == upper is "not given"; lower > upper is an error
+        // (ModelBuilder refuses it from every source; it was dropped here without a word).
+        if (j.type != urdf::Joint::CONTINUOUS && l.lower != l.upper) nb.spec.limits.lower = l.lower, nb.spec.limits.upper = l.upper;
         if (l.velocity != 0.0) nb.spec.limits.velocity = l.velocity;
         if (l.effort != 0.0) nb.spec.limits.effort = l.effort;
       }
@@ -143,58 +147,46 @@ struct Builder {
   }
 };
 
-// The offset of the first byte that breaks UTF-8 (a stray continuation byte, a truncated or overlong sequence, a
-// NUL), or npos. tinyxml trusts a lead byte's length: a 4-byte lead at the end of the text made it read past the
-// end of the buffer (found by fuzz_urdf; fixtures/fuzz/fuzz_urdf/).
-size_t firstInvalidUtf8(const std::string& text) {
-  const auto* s = reinterpret_cast<const unsigned char*>(text.data());
-  const size_t n = text.size();
-  for (size_t i = 0; i < n;) {
-    const unsigned char c = s[i];
-    if (c == 0) return i;
-    size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
-    if (len == 0 || (len == 2 && c < 0xC2) || (len == 4 && c > 0xF4) || i + len > n) return i;
-    for (size_t k = 1; k < len; ++k)
-      if ((s[i + k] >> 6) != 0x2) return i;
-    if (len == 3 && ((c == 0xE0 && s[i + 1] < 0xA0) || (c == 0xED && s[i + 1] >= 0xA0))) return i;  // overlong, surrogate
-    if (len == 4 && ((c == 0xF0 && s[i + 1] < 0x90) || (c == 0xF4 && s[i + 1] >= 0x90))) return i;  // overlong, > U+10FFFF
-    i += len;
-  }
-  return std::string::npos;
-}
-
-// The deepest element nesting of an XML text, scanned without building it: comments, CDATA, processing
-// instructions and declarations are skipped, quoted attribute values may contain '>'. tinyxml parses elements
-// recursively and overflows the stack on a few ten thousand nested elements; a URDF needs fewer than ten.
+// The deepest element nesting of an XML text, scanned without building it. tinyxml parses elements recursively and
+// overflows the stack on a few ten thousand nested elements; a URDF needs fewer than ten. The scan follows
+// tinyxml 2.6's own rules for where a construct ends, and where they could be read two ways it ends the construct
+// at the earliest point (so that elements are over-counted, never hidden): comments end at "-->" and CDATA at "]]>"
+// (as in every XML parser); a processing instruction, a declaration, a DOCTYPE and anything else starting "<?" or
+// "<!" at the first '>' (tinyxml's TiXmlUnknown; a scan to "?>" hid 50000 nested elements inside "<?p > ... ?>");
+// in a start tag, a quote opens an attribute value only right after '=' and optional space.
 size_t xmlNestingDepth(const std::string& xml) {
   size_t depth = 0, deepest = 0;
   const auto skipPast = [&xml](size_t from, const char* end) {
     const size_t at = xml.find(end, from);
     return at == std::string::npos ? xml.size() : at + std::char_traits<char>::length(end);
   };
+  const auto isSpace = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
   for (size_t i = xml.find('<'); i < xml.size(); i = xml.find('<', i)) {
     if (xml.compare(i, 4, "<!--") == 0) {
       i = skipPast(i + 4, "-->");
     } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
       i = skipPast(i + 9, "]]>");
-    } else if (xml.compare(i, 2, "<?") == 0) {
-      i = skipPast(i + 2, "?>");
-    } else if (xml.compare(i, 2, "<!") == 0) {
+    } else if (xml.compare(i, 2, "<?") == 0 || xml.compare(i, 2, "<!") == 0) {
       i = skipPast(i + 2, ">");
     } else if (xml.compare(i, 2, "</") == 0) {
       if (depth > 0) --depth;
       i = skipPast(i + 2, ">");
     } else {
       char quote = 0;
+      bool after_equals = false;
       size_t j = i + 1;
       for (; j < xml.size(); ++j) {
         const char c = xml[j];
         if (quote) {
           if (c == quote) quote = 0;
-        } else if (c == '"' || c == '\'') {
-          quote = c;
+        } else if ((c == '"' || c == '\'') && after_equals) {
+          quote = c, after_equals = false;
         } else if (c == '>') {
           break;
+        } else if (c == '=') {
+          after_equals = true;
+        } else if (!isSpace(c)) {
+          after_equals = false;
         }
       }
       if (j >= xml.size() || xml[j - 1] != '/') deepest = std::max(deepest, ++depth);
@@ -202,6 +194,33 @@ size_t xmlNestingDepth(const std::string& xml) {
     }
   }
   return deepest;
+}
+
+// Throws at the first numeric character reference that is not an XML character (XML 1.0 §2.2: #x9, #xA, #xD,
+// #x20-#xD7FF, #xE000-#xFFFD, #x10000-#x10FFFF): tinyxml silently drops some (&#x110000;) and writes others as
+// invalid UTF-8. Valid ones are decoded as UTF-8 (parseUrdf tells tinyxml the text is UTF-8).
+void checkCharacterReferences(const std::string& xml, const std::string& source) {
+  for (size_t i = xml.find("&#"); i != std::string::npos; i = xml.find("&#", i + 2)) {
+    const size_t end = xml.find(';', i);
+    const std::string ref = xml.substr(i, end == std::string::npos ? 12 : std::min<size_t>(end - i + 1, 24));
+    const bool hex = i + 2 < xml.size() && (xml[i + 2] == 'x' || xml[i + 2] == 'X');
+    const size_t first = i + (hex ? 3 : 2);
+    unsigned long long code = 0;
+    bool ok = end != std::string::npos && end > first && end - first <= 8;
+    for (size_t k = first; ok && k < end; ++k) {
+      const char c = xml[k];
+      const int digit = c >= '0' && c <= '9' ? c - '0' : hex && c >= 'a' && c <= 'f' ? c - 'a' + 10 : hex && c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+      if (digit < 0) ok = false;
+      else code = code * (hex ? 16 : 10) + static_cast<unsigned>(digit);
+    }
+    ok = ok && (code == 0x9 || code == 0xA || code == 0xD || (code >= 0x20 && code <= 0xD7FF) ||
+                (code >= 0xE000 && code <= 0xFFFD) || (code >= 0x10000 && code <= 0x10FFFF));
+    if (!ok) {
+      const size_t line = 1 + static_cast<size_t>(std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(i), '\n'));
+      throw Error(source + ": invalid URDF: line " + std::to_string(line) + ": character reference '" + ref +
+                  "' is not an XML character");
+    }
+  }
 }
 
 }  // namespace
@@ -215,11 +234,15 @@ Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOpt
   if (const size_t depth = xmlNestingDepth(xml); depth > kMaxXmlDepth)
     throw Error(source + ": invalid URDF: elements nested " + std::to_string(depth) + " deep (at most " +
                 std::to_string(kMaxXmlDepth) + " accepted; a URDF needs fewer than ten)");
+  checkCharacterReferences(xml, source);
   urdf::ModelInterfaceSharedPtr urdf_model;
   {
     CapturedLog log;
     try {
-      urdf_model = urdf::parseURDF(xml);
+      // The text is UTF-8 (checked above); a byte-order mark tells tinyxml so even without an XML declaration,
+      // which it otherwise reads as Latin-1 and writes &#233; as the single byte 0xE9.
+      const char* bom = "\xEF\xBB\xBF";
+      urdf_model = urdf::parseURDF(xml.compare(0, 3, bom) == 0 ? xml : bom + xml);
     } catch (const std::exception& e) {
       throw Error(source + ": invalid URDF: " + e.what());
     }
@@ -258,7 +281,7 @@ Model parseUrdf(const std::string& xml, const std::string& source, const UrdfOpt
 }
 
 Model loadUrdf(const std::string& path, const UrdfOptions& options, std::vector<std::string>* warnings) {
-  return parseUrdf(json_read::readTextFile(path, "URDF"), path, options, warnings);
+  return parseUrdf(readInputFile(path, "URDF"), path, options, warnings);
 }
 
 }  // namespace cmtm

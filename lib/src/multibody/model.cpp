@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
+#include "core/utf8.hpp"
 
 namespace cmtm {
 
@@ -81,6 +83,16 @@ Frame Model::frame(const std::string& name) const {
   throw Error("no link or frame named '" + name + "' in model '" + name_ + "'");
 }
 
+namespace {
+
+// Names reach JSON output, whose writer throws on invalid UTF-8 (a URDF's &#233; once became a Latin-1 byte).
+void requireUtf8Name(const std::string& name, const std::string& what) {
+  if (const size_t at = firstInvalidUtf8(name); at != std::string::npos)
+    throw Error(what + " is not valid UTF-8 text (byte " + std::to_string(at) + ")");
+}
+
+}  // namespace
+
 void validateInertia(const RigidInertia& in) {
   if (!std::isfinite(in.mass) || !in.com.allFinite() || !in.inertia_com.allFinite())
     throw Error("inertial values must be finite (found NaN or Inf)");
@@ -89,9 +101,18 @@ void validateInertia(const RigidInertia& in) {
   const double scale = std::max(1.0, I.cwiseAbs().maxCoeff());
   if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
     throw Error("inertia matrix is not symmetric");
-  const double min_eig = Eigen::SelfAdjointEigenSolver<Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-  if (min_eig < -1e-12 * scale)
-    throw Error("inertia matrix is not positive semi-definite (smallest eigenvalue " + std::to_string(min_eig) + ")");
+  const Vector3d eig = Eigen::SelfAdjointEigenSolver<Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues();  // ascending
+  if (eig[0] < -1e-12 * scale)
+    throw Error("inertia matrix is not positive semi-definite (smallest eigenvalue " + std::to_string(eig[0]) + ")");
+}
+
+std::string inertiaConsistencyWarning(const RigidInertia& in) {
+  const Matrix3d& I = in.inertia_com;
+  const double scale = std::max(1.0, I.cwiseAbs().maxCoeff());
+  const Vector3d eig = Eigen::SelfAdjointEigenSolver<Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues();  // ascending
+  if (eig[0] + eig[1] >= eig[2] - 1e-12 * scale) return "";
+  return "inertia violates the triangle inequality (principal moments " + formatNumber(eig[0]) + " + " +
+         formatNumber(eig[1]) + " < " + formatNumber(eig[2]) + "): no rigid body has it";
 }
 
 void validatePose(const Pose3d& pose) {
@@ -116,6 +137,8 @@ bool JointLimits::any() const {
 ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
   const std::string where = "link '" + spec.name + "'";
   if (spec.name.empty()) throw Error("link #" + std::to_string(model_.numLinks()) + ": empty name");
+  requireUtf8Name(spec.name, "link #" + std::to_string(model_.numLinks()) + " name");
+  requireUtf8Name(spec.joint_name, where + ": joint name");
   if (model_.findLink(spec.name) >= 0) throw Error(where + ": duplicate link name");
   if (model_.frame_names_.count(spec.name)) throw Error(where + ": name already used by a frame");
   Link link;
@@ -181,6 +204,7 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
 ModelBuilder& ModelBuilder::addFrame(const std::string& name, const std::string& link, const Pose3d& offset) {
   const std::string where = "frame '" + name + "'";
   if (name.empty()) throw Error("frame with an empty name");
+  requireUtf8Name(name, "frame name");
   if (model_.findLink(name) >= 0) throw Error(where + ": name already used by a link");
   if (model_.frame_names_.count(name)) throw Error(where + ": duplicate frame name");
   const int index = model_.findLink(link);

@@ -14,9 +14,14 @@
 
 namespace cmtm {
 
+// The most workers a pool accepts: the sample loops have a few hundred samples, and beyond this threads only cost.
+constexpr int kMaxThreads = 256;
+
 class ThreadPool {
  public:
-  // `threads` workers in all (>= 1; the caller's thread counts as one). 0 means std::thread::hardware_concurrency().
+  // `threads` workers in all (>= 1; the caller's thread counts as one), at most kMaxThreads; 0 means
+  // std::thread::hardware_concurrency(). When the system cannot start a thread (a memory or process limit), the
+  // threads already started are stopped and joined and cmtm::Error says so: never a deadlock or std::terminate.
   explicit ThreadPool(int threads = 0);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
@@ -36,6 +41,7 @@ class ThreadPool {
   void run(int n, Invoke invoke, void* body);
   void work(int worker);
   void runBlock(int worker);
+  void stopWorkers() noexcept;
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;

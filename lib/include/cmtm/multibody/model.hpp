@@ -148,6 +148,11 @@ class ModelBuilder {
 // Checks that (mass, inertia about the COM) is physical: finite, mass >= 0, inertia symmetric PSD.
 // Throws cmtm::Error with a message naming the problem (no context prefix).
 void validateInertia(const RigidInertia& inertia);
+// Empty, or why a valid inertia is no rigid body's: the principal moments of a body are sums over its mass of
+// squared distances, so each is at most the sum of the other two (I_xx + I_yy = Σ m (x² + y² + 2 z²) >= I_zz =
+// Σ m (x² + y²)). Published URDFs break it (anymal's depth camera, pr2's sensor mount): their dynamics stay well
+// defined, so loadModel warns instead of refusing.
+std::string inertiaConsistencyWarning(const RigidInertia& inertia);
 // Checks that R is a rotation to 1e-9 and all entries finite.
 void validatePose(const Pose3d& pose);
 

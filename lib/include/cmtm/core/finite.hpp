@@ -1,5 +1,6 @@
 // Results that overflowed double precision (huge but finite inputs: velocities of 1e200, masses near 1e308, cost
-// weights of 1e308) are an input error naming the quantity, not JSON nulls with exit 0 (the first hostile-input round).
+// weights of 1e308) are an input error naming the quantity, not NaN or inf returned as an answer: the CLI (exit 2,
+// nothing written) and the Python module (ValueError) both check every result they hand out here.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,7 +9,7 @@
 
 #include "cmtm/core/error.hpp"
 
-namespace cmtm::cli {
+namespace cmtm {
 
 inline std::string nonFiniteText(double v) { return std::isnan(v) ? "NaN" : v > 0 ? "inf" : "-inf"; }
 
@@ -27,4 +28,4 @@ inline void requireFinite(double v, const std::string& what) {
                 "): the model, state or cost weights are too large for double precision");
 }
 
-}  // namespace cmtm::cli
+}  // namespace cmtm
