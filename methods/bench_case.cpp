@@ -1,6 +1,7 @@
 #include "bench_case.hpp"
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
 
 namespace cmtm::methods {
 
@@ -11,10 +12,10 @@ BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& re
   for (int i = 0; i < model.numLinks() && first < 0; ++i)
     if (model.link(i).nv > 0) first = i;
   if (first < 0) throw Error("model '" + model.name() + "' has no moving joint");
-  row_quantity = parseQuantity(model, "torque-row:" + model.link(first).joint_name);
+  row_quantity = parseQuantity(model, "torque-row:" + quoteName(model.link(first).joint_name));
   row.resize(model.link(first).nv, 3 * model.nv());
   full.resize(model.nv(), 3 * model.nv());
-  cost_one = parseCost(model, "torque:" + model.link(first).joint_name);
+  cost_one = parseCost(model, "torque:" + quoteName(model.link(first).joint_name));
   cost_all = parseCost(model, "torque");
   try {
     suleiman = std::make_unique<SuleimanData>(model);

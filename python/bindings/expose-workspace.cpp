@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "cmtm/core/finite.hpp"
+#include "cmtm/core/parse.hpp"
 
 namespace cmtm::python {
 
@@ -186,13 +187,13 @@ void exposeWorkspace(py::module_& module) {
           py::arg("name"),
           "(value, Jacobian) of any quantity of cmtm-bench eval by name: torque, torque-row:JOINT, joint-force:JOINT, "
           "inertial-force:LINK, link:FRAME, link-world:FRAME, wrench, zmp[:h]")
-      .def("link_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link:" + f); }, py::arg("frame"),
+      .def("link_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link:" + quoteName(f)); }, py::arg("frame"),
            "body-frame pose variation, velocity and acceleration of a link or frame: 18 x 3 nv")
-      .def("link_world_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link-world:" + f); },
+      .def("link_world_jacobian", [](const Workspace& w, const std::string& f) { return w.jacobianOf("link-world:" + quoteName(f)); },
            py::arg("frame"), "the same in world-frame components: 18 x 3 nv")
-      .def("inertial_force_jacobian", [](const Workspace& w, const std::string& l) { return w.jacobianOf("inertial-force:" + l); },
+      .def("inertial_force_jacobian", [](const Workspace& w, const std::string& l) { return w.jacobianOf("inertial-force:" + quoteName(l)); },
            py::arg("link"), "a link's inertial force incl. gravity, body frame: 6 x 3 nv")
-      .def("joint_force_jacobian", [](const Workspace& w, const std::string& j) { return w.jacobianOf("joint-force:" + j); },
+      .def("joint_force_jacobian", [](const Workspace& w, const std::string& j) { return w.jacobianOf("joint-force:" + quoteName(j)); },
            py::arg("joint"), "a joint's constraint force, child frame: 6 x 3 nv")
       .def("wrench_jacobian", [](const Workspace& w) { return w.jacobianOf("wrench"); },
            "the external wrench (world frame, moment about the origin): 6 x 3 nv")

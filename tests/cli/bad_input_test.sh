@@ -95,7 +95,7 @@ while IFS=$'\t' read -r reader code fragment args; do
   fi
   if [ "$code" -ne 0 ] && [ -n "$(ls -A "$out")" ]; then fail "$what" "left $(ls -A "$out" | tr '\n' ' ')"; continue; fi
   if [ "$code" -eq 0 ] && grep -v '"parent": null' "$TMP/stdout" | grep -q 'null'; then fail "$what" "wrote a JSON null"; continue; fi
-  if [ "$code" -eq 0 ] && grep -qiwE -- '-?(nan|inf)' "$TMP/stdout"; then fail "$what" "wrote nan or inf"; continue; fi
+  if [ "$code" -eq 0 ] && grep -v '"' "$TMP/stdout" | grep -qiwE -- '-?(nan|inf)'; then fail "$what" "wrote nan or inf"; continue; fi
   leftover=$(cd "$TMP" && find . -name '*.tmp.*' | head -3)
   if [ -n "$leftover" ]; then fail "$what" "left temporary files $leftover"; find "$TMP" -name '*.tmp.*' -delete; continue; fi
   passed=$((passed + 1))

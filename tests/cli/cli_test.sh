@@ -102,7 +102,9 @@ sed 's/name="j1"/name="j1,\&quot;odd\&quot;"/; s/<joint name="j1,/<joint name="j
 expect 0 "validate odd joint name csv" -- "$BIN" validate --model "$TMP/odd_names.urdf" --states 1 --no-gradients \
   --quantities torque-row --csv "$TMP/odd.csv"
 csvFieldsAgree "$TMP/odd.csv" "validate csv with a joint named with a comma and quotes"
-contains "$TMP/odd.csv" '"torque-row:j1,""odd"""' "validate csv doubles the quotes of a quoted field"
+# The quantity name quotes the joint name (its quotes doubled: torque-row:"j1,""odd"""), and the CSV field quotes
+# that again (every quote doubled once more).
+contains "$TMP/odd.csv" '"torque-row:""j1,""""odd"""""""' "validate csv doubles the quotes of a quoted field"
 expect 2 "validate: second output unwritable" -- "$BIN" validate --model serial:2 --states 1 --no-gradients \
   --json "$TMP/batch/v.json" --csv "$TMP/batch"
 if [ -z "$(ls -A "$TMP/batch")" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: validate left $(ls "$TMP/batch")"; fi

@@ -4,6 +4,7 @@
 
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/parse.hpp"
 #include "cmtm/derivatives/suleiman.hpp"
 #include "test_support.hpp"
 #include "cmtm/reference/finite_difference.hpp"
@@ -183,4 +184,38 @@ TEST(Cost, IsBoundToTheModelItWasParsedOn) {
   EXPECT_NO_THROW(dgcGradient(again, randomState(again, 1), cost, data40, dgc40));
   EXPECT_NE(small.structureFingerprint(), large.structureFingerprint());
   EXPECT_EQ(large.structureFingerprint(), again.structureFingerprint());
+}
+
+// Names holding the spec separators (a link "x*2", a joint "a,b:c", a quote) reach a cost only in quotes, and the
+// specs the tool builds itself (validationCosts) quote them: each term then addresses the link it names. Before,
+// validate's own spec "position:x*2:..." split at the '*' and failed on every such model.
+TEST(CostParser, QuotedNamesHoldSeparators) {
+  const std::vector<std::string> names = {"x*2", "a,b:c", "say \"hi\"", " pad ", "plain"};
+  ModelBuilder b("separators");
+  LinkSpec root;
+  root.name = "base", root.type = JointType::Fixed, root.inertia.mass = 1, root.inertia.inertia_com = Matrix3d::Identity() * 0.1;
+  b.addLink(root);
+  std::string parent = "base";
+  for (const std::string& n : names) {
+    LinkSpec l = root;
+    l.name = n, l.parent = parent, l.joint_name = "j " + n, l.type = JointType::Revolute, l.axis = Vector3d::UnitY();
+    l.offset.p = Vector3d(0, 0, 0.1);
+    b.addLink(l);
+    parent = n;
+  }
+  const Model model = std::move(b).build();
+  for (const std::string& n : names) {
+    EXPECT_EQ(unquoteName(quoteName(n)), n);
+    const Cost c = parseCost(model, "position:" + quoteName(n) + ":0,0,1*2,torque:" + quoteName("j " + n) + ",zmp:0,0");
+    ASSERT_EQ(c.terms.size(), 3u) << n;
+    EXPECT_EQ(model.link(c.terms[0].link).name, n);
+    EXPECT_EQ(c.terms[0].weight, 2.0);
+    EXPECT_EQ(model.link(c.terms[1].link).joint_name, "j " + n);
+  }
+  EXPECT_EQ(quoteName("plain"), "plain");
+  EXPECT_EQ(quoteName("x*2"), "\"x*2\"");
+  EXPECT_EQ(quoteName("say \"hi\""), "\"say \"\"hi\"\"\"");
+  for (const std::string& spec : validationCosts(model)) EXPECT_NO_THROW(parseCost(model, spec)) << spec;
+  EXPECT_THROW(parseCost(model, "position:\"x*2:0,0,1"), Error);        // no closing quote
+  EXPECT_THROW(parseCost(model, "position:\"x\"*2\":0,0,1"), Error);    // text after the closing quote
 }

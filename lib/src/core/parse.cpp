@@ -1,5 +1,7 @@
 #include "cmtm/core/parse.hpp"
 
+#include "cmtm/core/error.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -34,6 +36,47 @@ std::string formatNumber(double x) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", x);
   return text;
+}
+
+std::string quoteName(const std::string& name) {
+  const bool quote = name.empty() || name.find_first_of(",:*\"") != std::string::npos || name.front() == ' ' ||
+                     name.back() == ' ';
+  if (!quote) return name;
+  std::string out = "\"";
+  for (const char c : name) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string unquoteName(const std::string& text) {
+  if (text.empty() || text.front() != '"') return text;
+  std::string out;
+  for (size_t k = 1; k < text.size(); ++k) {
+    if (text[k] != '"') {
+      out += text[k];
+    } else if (k + 1 < text.size() && text[k + 1] == '"') {
+      out += '"', ++k;
+    } else if (k + 1 == text.size()) {
+      return out;
+    } else {
+      throw Error("name " + text + ": text after its closing quote (write a quote inside a name as \"\")");
+    }
+  }
+  throw Error("name " + text + ": no closing quote");
+}
+
+size_t findUnquoted(const std::string& text, char separator, size_t from) {
+  bool quoted = false;
+  for (size_t k = 0; k < text.size(); ++k) {
+    if (text[k] == '"') quoted = !quoted;  // a doubled quote toggles twice
+    else if (!quoted && k >= from && text[k] == separator) return k;
+  }
+  return std::string::npos;
+}
+
+size_t findLastUnquoted(const std::string& text, char separator) {
+  size_t last = std::string::npos;
+  for (size_t k = findUnquoted(text, separator); k != std::string::npos; k = findUnquoted(text, separator, k + 1)) last = k;
+  return last;
 }
 
 }  // namespace cmtm

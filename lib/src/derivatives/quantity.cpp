@@ -24,7 +24,9 @@ Quantity parseQuantity(const Model& model, const std::string& name) {
   q.name = name;
   const size_t colon = name.find(':');
   const std::string kind = name.substr(0, colon);
-  const std::string arg = colon == std::string::npos ? "" : name.substr(colon + 1);
+  // The argument is everything after the first colon, so any name may follow bare; the quoted form of cost specs
+  // (core/parse.hpp quoteName) is read too, so that one spelling serves both.
+  const std::string arg = colon == std::string::npos ? "" : unquoteName(name.substr(colon + 1));
   const auto needArg = [&] {
     if (arg.empty()) throw Error("quantity '" + name + "': expected " + kind + ":NAME");
   };
@@ -84,15 +86,15 @@ int valueSize(const Model& model, const Quantity& q) {
 std::vector<Quantity> allQuantities(const Model& model) {
   std::vector<std::string> names = {"torque", "wrench", "zmp:0.05"};
   for (const Link& L : model.links()) {
-    if (L.nv > 0) names.push_back("torque-row:" + L.joint_name);
-    names.push_back("joint-force:" + L.joint_name);
-    names.push_back("inertial-force:" + L.name);
-    names.push_back("link:" + L.name);
-    names.push_back("link-world:" + L.name);
+    if (L.nv > 0) names.push_back("torque-row:" + quoteName(L.joint_name));
+    names.push_back("joint-force:" + quoteName(L.joint_name));
+    names.push_back("inertial-force:" + quoteName(L.name));
+    names.push_back("link:" + quoteName(L.name));
+    names.push_back("link-world:" + quoteName(L.name));
   }
   for (const Frame& f : model.frames()) {
-    names.push_back("link:" + f.name);
-    names.push_back("link-world:" + f.name);
+    names.push_back("link:" + quoteName(f.name));
+    names.push_back("link-world:" + quoteName(f.name));
   }
   std::vector<Quantity> out;
   for (const std::string& n : names) out.push_back(parseQuantity(model, n));

@@ -1,5 +1,6 @@
 #include "cmtm/gradient/cost.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "cmtm/core/error.hpp"
@@ -33,20 +34,20 @@ int findJointLink(const Model& model, const std::string& name, const std::string
 CostTerm parseTerm(const Model& model, std::string text) {
   CostTerm t;
   t.text = text;
-  const size_t star = text.rfind('*');
+  const size_t star = findLastUnquoted(text, '*');
   if (star != std::string::npos) {
     const std::vector<double> w = parseNumbers(text.substr(star + 1), t.text);
     if (w.size() != 1 || w[0] < 0) throw Error("cost term '" + t.text + "': weight must be one number >= 0");
     t.weight = w[0];
     text = text.substr(0, star);
   }
-  const size_t c1 = text.find(':');
+  const size_t c1 = findUnquoted(text, ':');
   const std::string kind = text.substr(0, c1);
   const std::string rest = c1 == std::string::npos ? "" : text.substr(c1 + 1);
   const auto frameAndNumbers = [&](size_t count) {
-    const size_t c2 = rest.find(':');
+    const size_t c2 = findUnquoted(rest, ':');
     if (c2 == std::string::npos) throw Error("cost term '" + t.text + "': expected " + kind + ":FRAME:values");
-    t.frame = model.frame(rest.substr(0, c2));
+    t.frame = model.frame(unquoteName(rest.substr(0, c2)));
     t.link = t.frame.link;
     const std::vector<double> v = parseNumbers(rest.substr(c2 + 1), t.text);
     if (v.size() != count)
@@ -57,11 +58,11 @@ CostTerm parseTerm(const Model& model, std::string text) {
     t.kind = CostKind::Torque;
   } else if (kind == "torque") {
     t.kind = CostKind::TorqueJoint;
-    t.link = findJointLink(model, rest, t.text);
+    t.link = findJointLink(model, unquoteName(rest), t.text);
     if (model.link(t.link).nv == 0) throw Error("cost term '" + t.text + "': joint is fixed");
   } else if (kind == "joint-force") {
     t.kind = CostKind::JointForce;
-    t.link = findJointLink(model, rest, t.text);
+    t.link = findJointLink(model, unquoteName(rest), t.text);
   } else if (kind == "position") {
     t.kind = CostKind::Position;
     const auto v = frameAndNumbers(3);
@@ -101,16 +102,21 @@ Cost parseCost(const Model& model, const std::string& text) {
   cost.text = text;
   cost.model_fingerprint = model.structureFingerprint();
   cost.model_name = model.name();
-  // Split on commas; a piece that does not start with a letter continues the previous term's number list.
+  if (std::count(text.begin(), text.end(), '"') % 2 != 0)
+    throw Error("cost '" + text + "': a quoted name has no closing quote (a quote inside a name is written \"\")");
+  // Split on commas outside quoted names; a piece that does not start with a letter continues the previous term's
+  // number list.
   std::vector<std::string> pieces;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (size_t from = 0;;) {
+    const size_t comma = findUnquoted(text, ',', from);
+    const std::string item = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
     if (item.empty()) throw Error("cost '" + text + "': empty term (a leading comma or two commas in a row)");
     if (startsWithLetter(item) || pieces.empty())
       pieces.push_back(item);
     else
       pieces.back() += "," + item;
+    if (comma == std::string::npos) break;
+    from = comma + 1;
   }
   for (const std::string& p : pieces) cost.terms.push_back(parseTerm(model, p));
   if (cost.terms.empty()) throw Error("empty cost");
@@ -124,14 +130,17 @@ std::vector<std::string> validationCosts(const Model& model) {
     if (model.link(i).nv > 0) joint = model.link(i).joint_name;
   for (int i = 0; i < model.numLinks() && joint.empty(); ++i)
     if (model.link(i).nv > 0) joint = model.link(i).joint_name;
-  const std::string frame = model.frames().empty() ? last.name : model.frames().back().name;
+  // Names quoted where they hold a separator (a link "x*2"): these specs are built here, not typed.
+  const std::string frame = quoteName(model.frames().empty() ? last.name : model.frames().back().name);
+  joint = quoteName(joint);
+  const std::string last_link = quoteName(last.name);
   return {"torque",
           "torque:" + joint,
           "joint-force:" + joint,
           "position:" + frame + ":0.1,-0.2,0.3",
-          "orientation:" + last.name + ":0.3,-0.1,0.7",
+          "orientation:" + last_link + ":0.3,-0.1,0.7",
           "velocity:" + frame + ":0.1,0.2,-0.3,0.4,0.5,-0.6",
-          "acceleration:" + last.name + ":1,-1,0.5,0.2,0.1,-0.3",
+          "acceleration:" + last_link + ":1,-1,0.5,0.2,0.1,-0.3",
           "zmp:0.05,-0.02,0.01",
           "torque*0.01,zmp:0.05,-0.02*10,position:" + frame + ":0.1,0.2,0.3*3,joint-force:" + joint + "*0.5"};
 }

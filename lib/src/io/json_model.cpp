@@ -174,6 +174,8 @@ Model modelFromJson(const json& j, const std::string& source) {
     return std::move(b).build();
   } catch (const Error& e) {
     rethrowWithContext(source, e);
+  } catch (const nlohmann::json::exception& e) {
+    json_read::rethrowJsonError(source, e);
   }
 }
 

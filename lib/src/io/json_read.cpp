@@ -97,12 +97,46 @@ Pose3d origin(const json& j, const std::string& path) {
   return T;
 }
 
+void rethrowJsonError(const std::string& source, const json::exception& e) {
+  throw Error(source + ": unexpected JSON value (" + e.what() + ")");
+}
+
+double numberIn(const json& j, const std::string& path, double lo, double hi, const std::string& unit) {
+  const double x = number(j, path);
+  if (!(x >= lo && x <= hi))
+    throw Error(path + ": " + formatNumber(x) + " " + unit + " is outside [" + formatNumber(lo) + ", " + formatNumber(hi) + "] " + unit);
+  return x;
+}
+
 json parseText(const std::string& text, const std::string& source) {
+  // Duplicate keys: nlohmann keeps the last value without a word ({"mass": 1, "mass": -5}), so an edit that adds a
+  // key already present is silently half-applied. RFC 8259 leaves them undefined; we refuse them, naming the key.
+  // One set of keys per open object or array (arrays keep an empty one, so that push and pop pair up).
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const json::parser_callback_t callback = [&](int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start: keys.emplace_back(); break;
+      case json::parse_event_t::key:
+        if (!keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+          duplicate = "duplicate key '" + parsed.get<std::string>() + "' (in an object at depth " + std::to_string(depth) +
+                      "); each key may appear once";
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end: keys.pop_back(); break;
+      case json::parse_event_t::value: break;
+    }
+    return true;
+  };
+  json j;
   try {
-    return json::parse(text);
+    j = json::parse(text, callback);
   } catch (const json::exception& e) {  // syntax errors, and numbers such as 1e400 that overflow a double
     throw Error(source + ": malformed JSON: " + e.what());
   }
+  if (!duplicate.empty()) throw Error(source + ": " + duplicate);
+  return j;
 }
 
 json parseFile(const std::string& file, const std::string& what) { return parseText(readInputFile(file, what), file); }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <set>
+#include <vector>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,11 @@ Pose3d origin(const nlohmann::json& j, const std::string& path);
 // j must be an object whose keys are all in `allowed` (catches typos).
 void checkKeys(const nlohmann::json& j, const std::string& path, const std::set<std::string>& allowed);
 const nlohmann::json& require(const nlohmann::json& j, const std::string& key, const std::string& path);
+// A reader's backstop for a JSON access its checks missed (a key() of an array, a type error): "SOURCE: unexpected
+// JSON value (...)" instead of the library's bare text reaching the user as an "unexpected failure".
+[[noreturn]] void rethrowJsonError(const std::string& source, const nlohmann::json::exception& e);
+// A number in [lo, hi] (physical ranges: a horizon of 1e-200 s made the trajectory's ddq overflow).
+double numberIn(const nlohmann::json& j, const std::string& path, double lo, double hi, const std::string& unit);
 // Parses a whole file read through the input gate (readInputFile), "FILE: malformed JSON: ..." otherwise.
 nlohmann::json parseFile(const std::string& file, const std::string& what);
 // Parses a text read from `source`, "SOURCE: malformed JSON: ..." otherwise (parseFile after reading; the fuzzers).

@@ -36,6 +36,8 @@ State stateFromJson(const Model& model, const nlohmann::json& j, const std::stri
     return s;
   } catch (const Error& e) {
     rethrowWithContext(source, e);
+  } catch (const nlohmann::json::exception& e) {
+    json_read::rethrowJsonError(source, e);
   }
 }
 

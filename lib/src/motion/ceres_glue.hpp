@@ -2,7 +2,9 @@
 // an iteration callback that logs progress. Shared by the §6.3 motion optimizer and the §6.4 identification one.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <string>
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -83,7 +85,34 @@ int solveRound(Problem& problem, GradientRoute route, const OptimizerSettings& s
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(o, gp, x, &summary);
   r.ceres_reports.push_back(summary.BriefReport());
-  return static_cast<int>(summary.iterations.size()) - 1;  // Ceres counts the initial point as 0
+  // Ceres counts the initial point as iteration 0; a solve that failed at its start has no iterations at all (that
+  // was reported as -1 per round: "iterations -6").
+  return std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+}
+
+// The start of a solve must have a finite cost and gradient: L-BFGS from a non-finite point makes no step, and its
+// report (a cost of inf, "FEASIBLE" by comparisons with NaN) is no answer. Large but finite scenario values (a
+// keyframe of 1e300, an obstacle at 1e308 m, a weight of 1e308) overflow here, before any iteration.
+template <class Problem>
+void requireFiniteStart(Problem& problem, const double* x, GradientRoute route) {
+  Eigen::VectorXd gradient(problem.numParameters());
+  const double cost = problem.evaluate(x, gradient.data(), route);
+  const char* hint = ": a scenario value is too large for double precision (keyframes, positions, obstacles, "
+                     "penalty weights, limits)";
+  if (!std::isfinite(cost)) throw Error(std::string("optimizer: the cost at the initial guess is ") + (std::isnan(cost) ? "NaN" : "inf") + hint);
+  if (!gradient.allFinite()) throw Error(std::string("optimizer: the gradient at the initial guess is not finite") + hint);
+}
+
+// A penalty weight raised after an infeasible round, at most to kMaxPenaltyWeight: growth without a bound reached
+// inf after a few rounds from a weight of 1e308 and the cost overflowed.
+constexpr double kMaxPenaltyWeight = 1e100;
+inline void raisePenalty(double& weight, double growth) { weight = std::min(weight * growth, std::max(weight, kMaxPenaltyWeight)); }
+
+// The cost after the last round: finite, or the run is an error rather than a result.
+inline void requireFiniteFinal(double cost) {
+  if (!std::isfinite(cost))
+    throw Error("optimizer: the cost overflowed double precision during the run: a scenario value (a penalty weight, a "
+                "limit) is too large");
 }
 
 }  // namespace cmtm::detail

@@ -15,6 +15,7 @@ IdentificationResult optimizeIdentification(IdentificationProblem& problem, cons
   r.x = x0;
   const auto start = detail::Clock::now();
   r.initial = problem.constraints(r.x.data(), 1);
+  detail::requireFiniteStart(problem, r.x.data(), options.route);
   r.initial_cost = problem.evaluate(r.x.data(), nullptr, options.route);
   for (int round = 0; round < settings.penalty_rounds && r.iterations < budget; ++round) {
     const int iterations = std::min(settings.iterations_per_round, budget - r.iterations);
@@ -27,11 +28,13 @@ IdentificationResult optimizeIdentification(IdentificationProblem& problem, cons
     if (r.constraints.feasible() || round + 1 >= settings.penalty_rounds || r.iterations >= budget) break;
     IdentificationWeights& w = problem.weights();
     const double g = settings.penalty_growth;
-    if (!r.constraints.footOk()) w.foot *= g;
-    if (!r.constraints.balanceOk()) w.zmp *= g, w.friction *= g;
-    if (!r.constraints.limitsOk()) w.joint_limit *= g, w.velocity_limit *= g, w.clearance *= g;
+    if (!r.constraints.footOk()) detail::raisePenalty(w.foot, g);
+    if (!r.constraints.balanceOk()) detail::raisePenalty(w.zmp, g), detail::raisePenalty(w.friction, g);
+    if (!r.constraints.limitsOk())
+      detail::raisePenalty(w.joint_limit, g), detail::raisePenalty(w.velocity_limit, g), detail::raisePenalty(w.clearance, g);
   }
   r.final_cost = problem.evaluate(r.x.data(), nullptr, options.route);
+  detail::requireFiniteFinal(r.final_cost);
   r.total_seconds = detail::seconds(start, detail::Clock::now());
   r.final_weights = problem.weights();
   return r;

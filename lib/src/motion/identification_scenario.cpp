@@ -141,6 +141,8 @@ void readLimits(const json& j, IdentificationScenario& s) {
       const auto [lo, hi] = range(jl.at("default"), "joint_limits.default");
       forEachJoint([&, lo = lo, hi = hi](int i) { s.q_min[i] = lo, s.q_max[i] = hi; });
     }
+    if (jl.contains("joints") && !jl.at("joints").is_object())
+      throw Error("joint_limits.joints: expected an object {joint: [lower, upper]}");
     if (jl.contains("joints"))
       for (auto it = jl.at("joints").begin(); it != jl.at("joints").end(); ++it) {
         const std::string p = "joint_limits.joints." + it.key();
@@ -274,6 +276,10 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
         rethrowWithContext(key, e);
       }
     }
+    // The same frame under two names (a link and a frame at its origin) is the same foot too.
+    if (s.stance.link == s.swing.link && (s.stance.offset.p - s.swing.offset.p).norm() < 1e-9)
+      throw Error("swing_foot: '" + s.swing.name + "' is the stance foot '" + s.stance.name +
+                  "' (same link and point); the swing foot must be the other foot");
     if (j.contains("regressor")) {
       const std::string r = jr::string(j.at("regressor"), "regressor");
       if (r != "base" && r != "whole_body")
@@ -281,7 +287,7 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
                     "\"whole_body\": wrench and joint-torque rows)");
       s.whole_body = r == "whole_body";
     }
-    if (j.contains("horizon")) s.horizon = positive(j, "horizon", "scenario");
+    if (j.contains("horizon")) s.horizon = jr::numberIn(j.at("horizon"), "horizon", kMinHorizon, kMaxHorizon, "s");
     if (j.contains("sample_period")) s.sample_period = positive(j, "sample_period", "scenario");
     if (s.horizon / s.sample_period > kMaxSamples)
       throw Error("sample_period: " + formatNumber(s.horizon / s.sample_period) + " samples; at most " + std::to_string(kMaxSamples));
@@ -325,6 +331,8 @@ IdentificationScenario identificationScenarioFromJson(const json& j, const std::
     return s;
   } catch (const Error& e) {
     rethrowWithContext(source, e);
+  } catch (const nlohmann::json::exception& e) {
+    jr::rethrowJsonError(source, e);
   }
 }
 

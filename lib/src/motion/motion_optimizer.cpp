@@ -17,6 +17,7 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
   r.x = x0;
   const auto start = Clock::now();
   const double geometry_before = problem.geometrySeconds();
+  detail::requireFiniteStart(problem, r.x.data(), options.route);
   r.initial_cost = problem.evaluate(r.x.data(), nullptr, options.route);
   const double torque_weight = problem.weights().torque_limit;
   if (settings.geometry_first) problem.weights().torque_limit = 0.0;
@@ -33,12 +34,13 @@ MotionOptimizerResult optimizeMotion(MotionProblem& problem, const VectorXd& x0,
     if (w.torque_limit == 0.0)
       w.torque_limit = torque_weight;  // after the geometry-first round
     else if (!r.constraints.torque_ok)
-      w.torque_limit *= settings.penalty_growth;
-    if (!r.constraints.clearance_ok) w.clearance *= settings.penalty_growth;
-    if (!r.constraints.via_ok) w.via *= settings.penalty_growth;
+      detail::raisePenalty(w.torque_limit, settings.penalty_growth);
+    if (!r.constraints.clearance_ok) detail::raisePenalty(w.clearance, settings.penalty_growth);
+    if (!r.constraints.via_ok) detail::raisePenalty(w.via, settings.penalty_growth);
   }
   if (problem.weights().torque_limit == 0.0) problem.weights().torque_limit = torque_weight;  // feasible in round 1
   r.final_cost = problem.evaluate(r.x.data(), nullptr, options.route);
+  detail::requireFiniteFinal(r.final_cost);
   r.total_seconds = seconds(start, Clock::now());
   r.geometry_seconds = problem.geometrySeconds() - geometry_before;
   r.final_weights = problem.weights();

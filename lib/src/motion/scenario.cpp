@@ -142,7 +142,7 @@ void readRobot(const json& j, const std::string& base_directory, Scenario& s) {
 // Horizon, sampling, spline size, the start configuration, via points and the target.
 void readTiming(const json& j, Scenario& s) {
   const Model& m = s.model;
-  if (j.contains("horizon")) s.horizon = positive(j, "horizon", "scenario");
+  if (j.contains("horizon")) s.horizon = jr::numberIn(j.at("horizon"), "horizon", kMinHorizon, kMaxHorizon, "s");
   if (j.contains("sample_period")) s.sample_period = positive(j, "sample_period", "scenario");
   if (s.sample_period > s.horizon) throw Error("sample_period: longer than the horizon");
   // The sample count is an int, and every evaluation visits every sample: bound it before anything is sized.
@@ -283,6 +283,8 @@ Scenario scenarioFromJson(const json& j, const std::string& source, const std::s
     return s;
   } catch (const Error& e) {
     rethrowWithContext(source, e);
+  } catch (const nlohmann::json::exception& e) {
+    jr::rethrowJsonError(source, e);
   }
 }
 
