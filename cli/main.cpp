@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::Success& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // A usage error reads like every other error: "error: ..." first (CLI11 prints the bare message).
+    fmt::print(stderr, "error: {}\nRun with --help for more information.\n", e.what());
     return kExitUsage;
   } catch (const cmtm::Error& e) {
     fmt::print(stderr, "error: {}\n", e.what());

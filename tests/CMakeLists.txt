@@ -20,6 +20,7 @@ cmtm_add_test(test_tangent_state multibody/test_tangent_state.cpp)
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
 # The hostile-input corpus fixtures/bad/cases.tsv: exit code, message, no leftovers, no crash or hang per case.
 add_test(NAME cli.gates COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gates_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
+add_test(NAME cli.fuzz COMMAND bash ${CMAKE_SOURCE_DIR}/fuzz/cli_fuzz_ci.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
 add_test(NAME cli.bad_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
 
 cmtm_add_test(test_reference_jet reference/test_reference_jet.cpp)

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "cmtm/core/error.hpp"
@@ -119,6 +120,35 @@ void requireFiniteJson(const std::string& path, const nlohmann::json& j, const s
   }
 }
 
+// Opens a device or a pipe for writing without blocking: a FIFO that no process reads blocks open(2) forever
+// (`validate --csv FIFO`); O_NONBLOCK makes that ENXIO, reported by name. The descriptor is then made blocking
+// again, so that a slow reader is waited for, not an error.
+int openInPlace(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENXIO) throw Error(path + ": a named pipe (FIFO) that no process reads; start its reader first");
+    throw Error(path + ": cannot open for writing (" + std::strerror(errno) + ")");
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  return fd;
+}
+
+void writeInPlace(const std::string& path, const std::string& content) {
+  const int fd = openInPlace(path);
+  for (size_t done = 0; done < content.size();) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      throw Error(path + ": write failed (" + std::strerror(e) + ")");
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) throw Error(path + ": write failed (" + std::strerror(errno) + ")");
+}
+
 bool endsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
@@ -188,9 +218,7 @@ void OutputBatch::commit() {
     if (s.path == "-") {
       writeStream(std::cout, "standard output", s.content);
     } else {
-      std::ofstream out(s.path, std::ios::binary);
-      if (!out) throw Error(s.path + ": cannot open for writing");
-      writeStream(out, s.path, s.content);
+      writeInPlace(s.path, s.content);
     }
   }
   for (size_t k = 0; k < staged_.size(); ++k) {

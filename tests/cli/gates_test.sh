@@ -65,9 +65,14 @@ left=$(find . -name '*.tmp.*' | wc -l)
   ko "SIGTERM during report: $staged staged, exit $rc, $left temporary files left, rep $( [ -e rep ] && echo exists || echo removed)"
 
 # A thread pool whose threads cannot all start (address space too small for 256 stacks) is an error, not a hang.
+# (A sanitizer build reserves terabytes of shadow memory and cannot start under such a limit: skipped there.)
+if ! (ulimit -v 800000; "$BIN" --version >/dev/null 2>&1); then
+  echo "skip: thread creation failure (the binary does not start under ulimit -v: a sanitizer build?)"
+else
 (ulimit -v 800000; timeout 60 "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --threads 256 --max-iterations 1 >out 2>err)
 rc=$?
 [ "$rc" -eq 2 ] && grep -q "could not start thread" err && ok || { grep -q "^scenario" out && [ "$rc" -le 1 ] && echo "skip: 256 threads started within the limit" || ko "thread creation failure (exit $rc)"; }
+fi
 
 # A physically impossible inertia (triangle inequality) loads, with a warning naming the link.
 "$BIN" info "$FIX/bad/triangle_inequality.urdf" >out 2>err && grep -q "link 'a': inertia violates the triangle inequality" err && ok || ko "triangle-inequality warning"
