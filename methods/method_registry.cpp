@@ -38,6 +38,13 @@ const char* toString(Tolerance t) {
 
 const char* figureReference(int figure) { return figure == 3 ? "cmtm-row" : "dgc"; }
 
+void BenchMethod::requireWithinSize(const Model& model) const {
+  if (max_nv > 0 && model.nv() > max_nv)
+    throw Error("method " + name + ": model '" + model.name() + "' has nv = " + std::to_string(model.nv()) +
+                ", over this reference's bound of " + std::to_string(max_nv) +
+                " (its cost grows as nv^2: about 15 s at nv = 2000); the cmtm methods have no bound");
+}
+
 bool BenchMethod::inFigure(int figure) const {
   const int k = figure - kFirstFigure;
   return k >= 0 && k < kFigures && timed[static_cast<size_t>(k)] != nullptr;

@@ -106,6 +106,11 @@ struct BenchMethod {
   // grad / validate: the gradient of any cost (nullptr: not offered).
   GradientFn gradient = nullptr;
   std::vector<std::string> aliases;  // other names the commands accept (eval's "pinocchio", grad's "jacobian")
+  // The largest nv eval, grad and validate run it on (0: no bound). The references cost O(nv^2) per Jacobian or
+  // gradient (15 s at nv = 2000 here): serial:100000 by autodiff was half a day, indistinguishable from a hang.
+  int max_nv = 0;
+  // Throws cmtm::Error naming the method, the model's nv and the bound when the model is larger than max_nv.
+  void requireWithinSize(const Model& model) const;
 
   bool inFigure(int figure) const;
   bool isPeer() const { return provider != "cmtm" && provider != "reference"; }

@@ -10,6 +10,9 @@
 namespace cmtm::methods {
 namespace {
 
+// The references' size bound (BenchMethod::max_nv): O(nv^2), about 15 s at nv = 2000 on this machine.
+constexpr int kMaxReferenceNv = 2000;
+
 double timedSuleimanRow(BenchCase& b, peer::Peer*) {
   suleimanTorqueRow(b.model, b.state, b.first, *b.suleiman, b.row);
   return b.row(0, 0);
@@ -127,12 +130,14 @@ void addReferenceMethods(MethodRegistry& r) {
   m.tolerance = Tolerance::FiniteDifference;
   m.jacobian = fdJacobian;
   m.gradient = fdCostGradient;
+  m.max_nv = kMaxReferenceNv;
   r.add(m);
 
   m = BenchMethod("autodiff", Computes::AnyQuantity, "reference",
                   "forward-mode autodiff (ceres::Jet) of the reference dynamics: any quantity, any cost");
   m.jacobian = autodiffQuantityJacobian;
   m.gradient = autodiffCostGradient;
+  m.max_nv = kMaxReferenceNv;
   r.add(m);
 
   m = BenchMethod("suleiman", Computes::AnyQuantity, "reference",
@@ -142,6 +147,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.jacobian_refusal = suleimanModelRefusal;
   m.validation_pair = "cmtm-suleiman";
   m.torque_quantities_only = true;
+  m.max_nv = kMaxReferenceNv;
   r.add(m);
 }
 

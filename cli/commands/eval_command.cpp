@@ -34,6 +34,7 @@ int runEval(const EvalOptions& o) {
                             "(a single row, torque-row:JOINT, or grad with a cost needs O(N))",
                             q.name, entries, kMaxEntries));
   const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesJacobians, "--method");
+  method.requireWithinSize(model);
   const JacobianResult r = method.jacobian(model, state, q, o.fd_step);
   requireFinite(r.value, q.name + " value");
   requireFinite(r.jacobian, q.name + " Jacobian");

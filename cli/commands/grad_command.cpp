@@ -23,6 +23,7 @@ int runGrad(const GradOptions& o) {
   const Cost cost = parseCost(model, o.cost);
   checkOutputsBeforeWork({{o.out}, {}});
   const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesGradients, "--method");
+  method.requireWithinSize(model);
   VectorXd grad;
   const double h = method.gradient(model, state, cost, grad, o.fd_step);
   requireFinite(h, "cost '" + cost.text + "' value");

@@ -213,6 +213,8 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
 
 ValidationResult runValidation(const Model& model, const ValidationOptions& opt) {
   if (model.nv() == 0) throw Error("model '" + model.name() + "' has no moving joint: there is nothing to differentiate");
+  for (const methods::BenchMethod& m : methods::methodRegistry().methods())  // validate runs every reference
+    if (m.jacobian || m.gradient) m.requireWithinSize(model);
   const std::vector<Quantity> quantities = selectQuantities(model, opt.quantities);
   const std::vector<Participant> with = participants(model);
   AgreementTable table;

@@ -190,3 +190,30 @@ TEST(CmtmForwardKinematics, ChainProductMatchesReferenceRecursion) {
     EXPECT_LT(relativeError(ws.fw, data.fw), 1e-14) << spec;
   }
 }
+
+// Every per-model object is refused on another model: CmtmData of serial:7 on tree:5 (the same nv, other parents)
+// filled its arrays by the wrong tree without a word; a Quantity parsed on one model read another's link indices.
+TEST(ModelBoundObjects, AreRefusedOnAnotherModel) {
+  const Model serial = loadModel("serial:7"), tree = loadModel("tree:5"), again = loadModel("serial:7");
+  ASSERT_EQ(serial.nv(), tree.nv());
+  ASSERT_NE(serial.structureFingerprint(), tree.structureFingerprint());
+  CmtmData data(serial);
+  const State s = randomState(tree, 1);
+  EXPECT_THROW(computeCmtmDynamics(tree, s, data), Error);
+  EXPECT_THROW(computeCmtmDerivatives(tree, s, data), Error);
+  Eigen::MatrixXd out(tree.nv(), 3 * tree.nv());
+  EXPECT_THROW(torqueJacobian(tree, data, out), Error);
+  const Quantity q = parseQuantity(serial, "link:link5");
+  CmtmData tree_data(tree);
+  computeCmtmDerivatives(tree, s, tree_data);
+  JacobianResult r;
+  EXPECT_THROW(getQuantityJacobian(tree, tree_data, q, r), Error);
+  try {
+    computeCmtmDynamics(tree, s, data);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("CmtmData was made for another model than 'tree:5'"), std::string::npos) << e.what();
+  }
+  // Another build of the same model takes them.
+  EXPECT_NO_THROW(computeCmtmDerivatives(again, randomState(again, 1), data));
+  EXPECT_NO_THROW(getQuantityJacobian(again, data, q, r));
+}

@@ -7,7 +7,8 @@
 namespace cmtm {
 
 CmtmData::CmtmData(const Model& model)
-    : joint(static_cast<size_t>(model.numLinks())),
+    : model_fingerprint(model.structureFingerprint()),
+      joint(static_cast<size_t>(model.numLinks())),
       jet(joint.size()),
       liXi(joint.size()),
       oXi(joint.size()),
@@ -227,6 +228,7 @@ void jointForceJacobian(const Model& model, const CmtmData& data, int link, Eige
 
 // docs/theory.md §5.4: delta tau_j = S_j^T delta fJ_j + D_j delta q_j, one row block in O(N).
 void torqueRowJacobian(const Model& model, const CmtmData& data, int link, Eigen::Ref<Eigen::MatrixXd> out) {
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
   const size_t u = static_cast<size_t>(link);
   const Link& Lj = model.link(link);
   checkOut(model, out, Lj.nv, "torqueRowJacobian");
@@ -248,6 +250,7 @@ void torqueRowJacobian(const Model& model, const CmtmData& data, int link, Eigen
 // three column blocks (36 + 12 multiply-adds: the d/dddq entry of (i, j) is the mass-matrix entry already found
 // for (j, i), by symmetry).
 void torqueJacobian(const Model& model, const CmtmData& data, Eigen::Ref<Eigen::MatrixXd> out) {
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
   const int nv = model.nv();

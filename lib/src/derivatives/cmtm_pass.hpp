@@ -231,6 +231,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
 // The light pass: kinematics root to leaf, inertial forces, joint forces and torques leaf to root.
 template <class P>
 void computeCmtmDynamicsWith(const Model& model, const State& x, CmtmData& data, const P& pit) {
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
   validateState(model, x);
   const int N = model.numLinks();
   for (int j = 0; j < N; ++j) kinematicsForwardStep(model, x, j, data, pit);

@@ -22,6 +22,7 @@ int findJoint(const Model& model, const std::string& name, const std::string& qu
 Quantity parseQuantity(const Model& model, const std::string& name) {
   Quantity q;
   q.name = name;
+  q.model_fingerprint = model.structureFingerprint();
   const size_t colon = name.find(':');
   const std::string kind = name.substr(0, colon);
   // The argument is everything after the first colon, so any name may follow bare; the quoted form of cost specs
@@ -132,6 +133,8 @@ JacobianResult cmtmJacobian(const Model& model, const State& state, const Quanti
 }
 
 void getQuantityJacobian(const Model& model, const CmtmData& data, const Quantity& q, JacobianResult& r) {
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
+  model.requireOwnFingerprint(q.model_fingerprint, ("quantity '" + q.name + "'").c_str());
   r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
   r.value.resize(valueSize(model, q));
   const size_t u = static_cast<size_t>(q.link);

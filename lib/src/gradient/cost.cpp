@@ -146,7 +146,8 @@ std::vector<std::string> validationCosts(const Model& model) {
 }
 
 CostSeeds::CostSeeds(const Model& model)
-    : g_x(static_cast<size_t>(model.numLinks())),
+    : model_fingerprint(model.structureFingerprint()),
+      g_x(static_cast<size_t>(model.numLinks())),
       g_v(g_x.size()),
       g_a(g_x.size()),
       g_f(g_x.size()),
@@ -165,6 +166,8 @@ void CostSeeds::clear() {
 
 double evaluateCost(const Model& model, const CmtmData& data, const Cost& cost, CostSeeds& seeds) {
   checkCostModel(model, cost);
+  model.requireOwnFingerprint(seeds.model_fingerprint, "CostSeeds");
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
   seeds.clear();
   double h = 0.0;
   for (const CostTerm& t : cost.terms) {

@@ -64,6 +64,8 @@ void torqueRowAdjoint(const Model& model, const State& state, int link, CmtmData
 }
 
 void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData& data, DgcData& ws) {
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
+  model.requireOwnFingerprint(ws.seeds.model_fingerprint, "DgcData");
   CostSeeds& s = ws.seeds;
   const int N = model.numLinks(), nv = model.nv();
   const bool wrench = s.any_wrench || s.g_w.any();

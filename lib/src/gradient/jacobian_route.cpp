@@ -21,6 +21,8 @@ double jacobianRouteGradient(const Model& model, const State& state, const Cost&
 }
 
 void jacobianRouteFromSeeds(const Model& model, const CmtmData& data, JacobianRouteData& ws) {
+  model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
+  model.requireOwnFingerprint(ws.seeds.model_fingerprint, "JacobianRouteData");
   const CostSeeds& s = ws.seeds;
   VectorXd& gradient = ws.gradient;
   gradient.setZero();

@@ -93,6 +93,12 @@ void requireUtf8Name(const std::string& name, const std::string& what) {
 
 }  // namespace
 
+void Model::requireOwnFingerprint(std::uint64_t fingerprint, const char* what) const {
+  if (fingerprint != 0 && fingerprint != fingerprint_)
+    throw Error(std::string(what) + " was made for another model than '" + name_ +
+                "' (it holds that model's sizes and link indices: make it again for this model)");
+}
+
 void validateInertia(const RigidInertia& in) {
   if (!std::isfinite(in.mass) || !in.com.allFinite() || !in.inertia_com.allFinite())
     throw Error("inertial values must be finite (found NaN or Inf)");

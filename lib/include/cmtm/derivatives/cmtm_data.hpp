@@ -21,6 +21,7 @@ struct CmtmDataInternals;  // the passes' access to the private cache below (src
 
 struct CmtmData {
   explicit CmtmData(const Model& model);
+  std::uint64_t model_fingerprint;  // the structureFingerprint() of the model it was made for (checked on use)
 
   // --- Filled by computeCmtmDynamics (the light pass, about one RNEA) ---
   std::vector<JointMotion<double>> joint;  // joint i, child frame: T_J(q_i), nu_i = S_i dq_i, nudot_i (§3.1-3.2)

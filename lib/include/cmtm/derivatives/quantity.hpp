@@ -28,6 +28,7 @@ struct Quantity {
   int link = -1;     // the link of TorqueRow, JointForce, InertialForce
   Frame frame;       // Link, LinkWorld
   double zmp_height = 0.0;
+  std::uint64_t model_fingerprint = 0;  // the model parseQuantity read it on (checked by getQuantityJacobian)
 };
 
 // Parses a quantity name against a model. Throws cmtm::Error for unknown names, links, joints or frames.

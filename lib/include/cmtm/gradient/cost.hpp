@@ -56,6 +56,7 @@ std::vector<std::string> validationCosts(const Model& model);
 // Partial derivatives of h w.r.t. the quantities of docs/theory.md §6, per link (body frames) plus the world wrench.
 struct CostSeeds {
   explicit CostSeeds(const Model& model);
+  std::uint64_t model_fingerprint;  // the structureFingerprint() of the model it was made for (checked on use)
   void clear();
   std::vector<Vector6d> g_x, g_v, g_a;  // link pose variation, velocity, acceleration
   std::vector<Vector6d> g_f;            // inertial force

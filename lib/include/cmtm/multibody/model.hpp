@@ -100,6 +100,10 @@ class Model {
   // sizes, the frames): objects parsed against a model (a Cost) carry it and are refused on a model of another
   // structure, whose link indices they would read out of bounds. Equal for two copies or two builds of one model.
   std::uint64_t structureFingerprint() const { return fingerprint_; }
+  // Throws cmtm::Error "WHAT was made for another model than 'NAME' ..." unless `fingerprint` is this model's:
+  // the check every per-model object (CmtmData, DgcData, JacobianRouteData, a Quantity, a Cost) gets at the entry
+  // of the functions that take it with a model. 0 (a default-made object) passes.
+  void requireOwnFingerprint(std::uint64_t fingerprint, const char* what) const;
 
  private:
   friend class ModelBuilder;
