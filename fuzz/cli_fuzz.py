@@ -321,7 +321,7 @@ def run_one(bin_path, argv, cwd, out_dir):
     return argv, None, f"exit{rc} {seconds:.2f}", out, err
 
 
-def save(findings_dir, k, argv, kind, detail, out, err, work):
+def save(findings_dir, k, argv, kind, detail, out, err, work, fixtures):
     """A finding as a directory: finding.json (the command line with its working directory written {work}) and the
     mutated input files it names."""
     d = os.path.join(findings_dir, f"{kind}-{k:05d}")
@@ -332,7 +332,7 @@ def save(findings_dir, k, argv, kind, detail, out, err, work):
         if os.path.isfile(path) and any(path in a for a in argv):
             shutil.copy(path, d)
             copied.append(name)
-    saved = [a.replace(work, "{work}") for a in argv]
+    saved = [a.replace(work, "{work}").replace(fixtures, "{fix}") for a in argv]
     json.dump({"kind": kind, "detail": detail, "argv": saved, "inputs": copied}, open(os.path.join(d, "finding.json"), "w"),
               indent=1, ensure_ascii=False)
     open(os.path.join(d, "stdout"), "wb").write(out[-20000:])
@@ -380,6 +380,11 @@ def main():
         print(f"cli_fuzz replay: {failing} still failing")
         return 1 if failing else 0
     rng = random.Random(a.seed)
+    # The commands run on a copy of the fixtures: a mutated command line may name a fixture as its output (a
+    # corpus state file was once overwritten that way).
+    fixtures_copy = tempfile.mkdtemp(prefix="cli_fuzz_fixtures_")
+    shutil.copytree(fixtures, os.path.join(fixtures_copy, "fixtures"), symlinks=True)
+    fixtures = os.path.join(fixtures_copy, "fixtures")
     corpus, good = seeds(fixtures)
     base = corpus + good
     pool = sorted({t for argv in base for t in argv[1:] if t.startswith("-") or not os.path.sep in t})
@@ -399,10 +404,11 @@ def main():
             counts[outcome] = counts.get(outcome, 0) + 1
             if kind:
                 kinds[kind] = kinds.get(kind, 0) + 1
-                d = save(findings_dir, executions, argv_run, kind, detail, out, err, work)
+                d = save(findings_dir, executions, argv_run, kind, detail, out, err, work, fixtures)
                 print(f"FINDING {kind}: {detail}\n  {shlex.join(argv_run)}\n  saved in {d}", flush=True)
         if executions % 200 == 0:
             print(f"... {executions} executions, {sum(kinds.values())} findings, {time.monotonic() - start:.0f} s", flush=True)
+    shutil.rmtree(fixtures_copy, ignore_errors=True)
     total = sum(kinds.values())
     print(f"cli_fuzz: {executions} executions in {time.monotonic() - start:.0f} s (seed {a.seed}, {len(base)} seed "
           f"command lines), {total} findings {kinds if kinds else ''}; outcomes {dict(sorted(counts.items()))}; "

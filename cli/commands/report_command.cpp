@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "output/build_info.hpp"
+#include "cmtm/core/error.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
@@ -102,15 +103,25 @@ std::string performanceTargets(const ScaleResult& r, const nlohmann::json& robot
 std::vector<std::string> reportModels(const std::string& fixtures) {
   std::vector<std::string> models = {"serial:7",    "serial:30",           "tree:12",  "tree:12:tangent",
                                      "spherical:5", "spherical:5:tangent", "humanoid", "humanoid:tangent"};
+  // Every fixture is required: a --fixtures directory without them was skipped silently, and the report then
+  // validated the generators only.
+  std::vector<std::string> missing;
   for (const char* f : {"serial_arm.urdf", "branching_tree.urdf", "floating_quadruped.urdf", "branching_tree.json"}) {
     const std::string path = fixtures + "/" + f;
     if (std::filesystem::exists(path)) models.push_back(path);
+    else missing.push_back(f);
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (const std::string& f : missing) list += (list.empty() ? "" : ", ") + f;
+    throw Error("--fixtures " + fixtures + ": no " + list + " (the directory of the repository's fixture models, fixtures/)");
   }
   return models;
 }
 
 int runReport(const ReportOptions& o) {
   const std::string command_line = commandLine();
+  const std::vector<std::string> models = reportModels(o.fixtures);  // the inputs first
   checkOutputsBeforeWork({{}, {o.out}});
   OutputBatch files;  // nothing of the report is moved into place unless all of it is complete
   std::string md = fmt::format("# cmtm-bench report\n\n{}  \n`{}`  \n{}\n\n", today(), command_line, buildInfoLine());
@@ -120,11 +131,16 @@ int runReport(const ReportOptions& o) {
   md += "| model | nv | cmtm-autodiff | cmtm-fd | dgc-jacobian | dgc-autodiff | dgc-fd | cmtm-suleiman | result |\n";
   md += "|---|---|---|---|---|---|---|---|---|\n";
   bool all_passed = true;
-  for (const std::string& spec : reportModels(o.fixtures)) {
+  for (const std::string& spec : models) {
     const Model model = loadModel(spec);
     ValidationOptions vo;
     vo.states = o.quick ? 1 : 3;
-    const ValidationResult v = runValidation(model, vo);
+    ValidationResult v;
+    try {
+      v = runValidation(model, vo);
+    } catch (const Error& e) {
+      rethrowWithContext(spec, e);  // which fixture
+    }
     all_passed = all_passed && v.passed;
     std::string name = std::filesystem::path(spec).filename().string();
     for (char& ch : name)
