@@ -22,7 +22,8 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detec
 export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 start=$(date +%s)
-(cd build-sanitize && ctest --output-on-failure -j "$(nproc)")
+# The CLI fuzzer (ctest cli.fuzz) runs fewer executions here: a sanitized command starts and runs several times slower.
+(cd build-sanitize && CLI_FUZZ_EXECUTIONS=400 ctest --output-on-failure -j "$(nproc)")
 echo "sanitize: tests $(( $(date +%s) - start )) s"
 
 start=$(date +%s)
