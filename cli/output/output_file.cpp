@@ -5,7 +5,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
+#include <climits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -23,19 +23,25 @@ namespace {
 namespace fs = std::filesystem;
 
 // Staged temporary files and created directories, for the SIGINT/SIGTERM handler. The handler may only use
-// async-signal-safe calls (unlink, rmdir, raise), so the names live in a fixed table of C strings, each prefixed by
-// its kind ('f' a file, 'd' a directory), that are never freed while the process runs (an emptied slot's string is
-// leaked: a few bytes per output file).
-constexpr int kCleanupSlots = 4096;
-std::atomic<const char*> cleanup_slots[kCleanupSlots];
+// async-signal-safe calls (unlink, rmdir, raise) and may run while another thread registers or releases a name, so
+// the names are copied into a fixed table of buffers (nothing is allocated or freed): a slot is claimed (free ->
+// writing), filled, then published (-> file or directory); the handler reads published slots only. 512 slots of
+// PATH_MAX bytes live in zero-initialized static storage: only the pages used are ever touched.
+constexpr int kCleanupSlots = 512;
+enum SlotState : int { kFree = 0, kWriting = 1, kFile = 2, kDirectory = 3 };
+struct CleanupSlot {
+  std::atomic<int> state{kFree};
+  char path[PATH_MAX];
+};
+CleanupSlot cleanup_slots[kCleanupSlots];
 
 extern "C" void removeStagedOnSignal(int sig) {
-  for (std::atomic<const char*>& s : cleanup_slots)
-    if (const char* p = s.load(); p && p[0] == 'f') ::unlink(p + 1);
+  for (CleanupSlot& s : cleanup_slots)
+    if (s.state.load() == kFile) ::unlink(s.path);
   // Directories once they are empty; nested ones need as many passes as levels (slots are not in creation order).
   for (int pass = 0; pass < 8; ++pass)
-    for (std::atomic<const char*>& s : cleanup_slots)
-      if (const char* p = s.load(); p && p[0] == 'd') ::rmdir(p + 1);
+    for (CleanupSlot& s : cleanup_slots)
+      if (s.state.load() == kDirectory) ::rmdir(s.path);
   std::signal(sig, SIG_DFL);
   std::raise(sig);  // the default action: the shell sees "killed by SIGINT", not a normal exit
 }
@@ -55,20 +61,22 @@ void installSignalCleanup() {
   });
 }
 
-// The slot holding `path`, or -1 when the table is full (the file is then only removed by rollback).
+// The slot holding `path`, or -1 when the table is full or the path too long (it is then removed by rollback only).
 int registerCleanup(const std::string& path, bool directory) {
   installSignalCleanup();
-  char* entry = strdup(((directory ? "d" : "f") + path).c_str());
+  if (path.size() >= PATH_MAX) return -1;
   for (int k = 0; k < kCleanupSlots; ++k) {
-    const char* expected = nullptr;
-    if (cleanup_slots[k].compare_exchange_strong(expected, entry)) return k;
+    int expected = kFree;
+    if (!cleanup_slots[k].state.compare_exchange_strong(expected, kWriting)) continue;
+    std::memcpy(cleanup_slots[k].path, path.c_str(), path.size() + 1);
+    cleanup_slots[k].state.store(directory ? kDirectory : kFile);
+    return k;
   }
-  std::free(entry);
   return -1;
 }
 
 void releaseCleanup(int slot) {
-  if (slot >= 0) cleanup_slots[slot].store(nullptr);  // the string is leaked on purpose (see above)
+  if (slot >= 0) cleanup_slots[slot].state.store(kFree);
 }
 
 // Throws when a CSV cell outside quotes is nan or inf: "FILE: line L, column C ('HEADER') is not finite".

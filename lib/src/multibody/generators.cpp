@@ -19,14 +19,22 @@ RigidInertia boxInertia(double mass, const Vector3d& size, const Vector3d& com, 
   return in;
 }
 
+// Every draw is a statement of its own, in the order GCC's right-to-left argument evaluation gave (so that the
+// committed models keep their numbers): two draws in the arguments of one call come in an unspecified order, and a
+// clang build made other models for the same seed (tree:5 had nv 4 there, 7 here).
 RigidInertia randomInertia(Rng& rng) {
   const double mass = rng.uniform(0.5, 3.0);
   const Vector3d size = rng.vector3(0.05, 0.3);
-  return boxInertia(mass, size, rng.vector3(-0.1, 0.1), rng.rotation());
+  const Matrix3d rotation = rng.rotation();
+  const Vector3d com = rng.vector3(-0.1, 0.1);
+  return boxInertia(mass, size, com, rotation);
 }
 
 Pose3d randomOffset(Rng& rng) {
-  return Pose3d{rng.rotation(), rng.unitVector() * rng.uniform(0.1, 0.4)};
+  const Matrix3d rotation = rng.rotation();  // a braced initializer's elements are evaluated in order
+  const double length = rng.uniform(0.1, 0.4);
+  const Vector3d direction = rng.unitVector();
+  return Pose3d{rotation, direction * length};
 }
 
 void checkCount(int n, const char* what) {
@@ -58,8 +66,9 @@ Model makeSerialArm(int n, std::uint64_t seed) {
   for (int j = 0; j < n; ++j) {
     const std::string parent = j == 0 ? "" : "link" + std::to_string(j);
     const Pose3d offset = j == 0 ? Pose3d::identity() : randomOffset(rng);
-    b.addLink(joint("link" + std::to_string(j + 1), parent, JointType::Revolute, offset, rng.unitVector(),
-                    randomInertia(rng)));
+    const RigidInertia inertia = randomInertia(rng);
+    const Vector3d axis = rng.unitVector();
+    b.addLink(joint("link" + std::to_string(j + 1), parent, JointType::Revolute, offset, axis, inertia));
   }
   return std::move(b).build();
 }
@@ -132,7 +141,9 @@ Model makeRandomTree(int n, std::uint64_t seed, Parameterization param) {
                         : JointType::Fixed;
     }
     const Pose3d offset = j == 0 ? Pose3d::identity() : randomOffset(rng);
-    b.addLink(joint("link" + std::to_string(j + 1), parent, type, offset, rng.unitVector(), randomInertia(rng), param));
+    const RigidInertia inertia = randomInertia(rng);
+    const Vector3d axis = rng.unitVector();
+    b.addLink(joint("link" + std::to_string(j + 1), parent, type, offset, axis, inertia, param));
   }
   return std::move(b).build();
 }

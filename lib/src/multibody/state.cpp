@@ -18,6 +18,19 @@ State neutralState(const Model& model) {
   return s;
 }
 
+namespace {
+
+// A rotation vector of angle up to 3 rad. The angle is drawn before the direction, as GCC evaluated
+// `unitVector() * uniform()` (right to left): the committed random states keep their numbers, and a clang build
+// (which evaluated left to right) now draws the same ones.
+Vector3d rotationVector(Rng& rng) {
+  const double angle = rng.uniform(0.0, 3.0);
+  const Vector3d axis = rng.unitVector();
+  return axis * angle;
+}
+
+}  // namespace
+
 State randomState(const Model& model, std::uint64_t seed) {
   Rng rng(seed);
   State s = neutralState(model);
@@ -32,14 +45,14 @@ State randomState(const Model& model, std::uint64_t seed) {
         if (tangent)
           s.q.segment<4>(i) = rng.quaternion();
         else
-          s.q.segment<3>(i) = rng.unitVector() * rng.uniform(0.0, 3.0);
+          s.q.segment<3>(i) = rotationVector(rng);
         break;
       case JointType::Free:
         s.q.segment<3>(i) = rng.vector3(-1.0, 1.0);
         if (tangent)
           s.q.segment<4>(i + 3) = rng.quaternion();
         else
-          s.q.segment<3>(i + 3) = rng.unitVector() * rng.uniform(0.0, 3.0);
+          s.q.segment<3>(i + 3) = rotationVector(rng);
         break;
     }
   }

@@ -15,7 +15,13 @@ class Rng {
   double uniform() { return static_cast<double>(engine_() >> 11) * (1.0 / 9007199254740992.0); }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   int integer(int lo, int hi) { return lo + static_cast<int>(uniform() * (hi - lo + 1)); }  // in [lo, hi]
-  Vector3d vector3(double lo, double hi) { return Vector3d(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)); }
+  // The draws in a fixed order, z first (what GCC's right-to-left argument evaluation gave: the committed models
+  // keep their numbers); arguments of one call are evaluated in an unspecified order, and clang's left-to-right
+  // order gave other models for the same seed.
+  Vector3d vector3(double lo, double hi) {
+    const double z = uniform(lo, hi), y = uniform(lo, hi), x = uniform(lo, hi);
+    return Vector3d(x, y, z);
+  }
   Vector3d unitVector();
   Matrix3d rotation();  // uniformly distributed rotation
   Eigen::Vector4d quaternion();  // uniformly distributed unit quaternion [qx,qy,qz,qw]
