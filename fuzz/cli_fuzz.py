@@ -262,7 +262,9 @@ def non_finite_in(path):
         stack = [("", doc)]
         while stack:
             where, v = stack.pop()
-            if v is None and not where.endswith(".parent"):
+            # The two nulls our outputs mean: a root link's parent, and "no limit" in a scenario's per-coordinate
+            # torque limits (optimize's summary.json geometry, which the plot script reads).
+            if v is None and not where.endswith(".parent") and not where.startswith(".geometry.torque_limits["):
                 return f"null at {where}"
             if isinstance(v, float) and not math.isfinite(v):
                 return f"{v} at {where}"

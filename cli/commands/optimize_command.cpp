@@ -68,11 +68,12 @@ nlohmann::json runJson(const Scenario& s, const Run& run) {
   const MotionOptimizerResult& r = run.result;
   const ConstraintReport& c = r.constraints;
   nlohmann::json joints = nlohmann::json::array();
-  for (const JointTorque& t : jointTorques(s, c))
-    joints.push_back({{"joint", t.joint},
-                      {"torque_limit", std::isfinite(t.limit) ? nlohmann::json(t.limit) : nlohmann::json(nullptr)},
-                      {"max_abs_torque", t.max_abs},
-                      {"max_violation", t.violation}});
+  for (const JointTorque& t : jointTorques(s, c)) {
+    // A joint without a limit has no "torque_limit" (it was a JSON null, which no output of ours holds).
+    nlohmann::json joint{{"joint", t.joint}, {"max_abs_torque", t.max_abs}, {"max_violation", t.violation}};
+    if (std::isfinite(t.limit)) joint["torque_limit"] = t.limit;
+    joints.push_back(joint);
+  }
   nlohmann::json via = nlohmann::json::array();
   for (size_t v = 0; v < c.via_error.size(); ++v) {
     const ViaPoint& p = s.waypoint(v);
