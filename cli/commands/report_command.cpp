@@ -122,6 +122,14 @@ std::vector<std::string> reportModels(const std::string& fixtures) {
 int runReport(const ReportOptions& o) {
   const std::string command_line = commandLine();
   const std::vector<std::string> models = reportModels(o.fixtures);  // the inputs first
+  // Every model loaded and checked before the first validation: a fixture without a moving joint is refused
+  // in a second, not after the generators' validations.
+  std::vector<Model> loaded;
+  for (const std::string& spec : models) {
+    loaded.push_back(loadModel(spec));
+    if (loaded.back().nv() == 0)
+      throw Error(spec + ": model '" + loaded.back().name() + "' has no moving joint: there is nothing to differentiate");
+  }
   checkOutputsBeforeWork({{}, {o.out}});
   OutputBatch files;  // nothing of the report is moved into place unless all of it is complete
   std::string md = fmt::format("# cmtm-bench report\n\n{}  \n`{}`  \n{}\n\n", today(), command_line, buildInfoLine());
@@ -131,8 +139,9 @@ int runReport(const ReportOptions& o) {
   md += "| model | nv | cmtm-autodiff | cmtm-fd | dgc-jacobian | dgc-autodiff | dgc-fd | cmtm-suleiman | result |\n";
   md += "|---|---|---|---|---|---|---|---|---|\n";
   bool all_passed = true;
-  for (const std::string& spec : models) {
-    const Model model = loadModel(spec);
+  for (size_t k = 0; k < models.size(); ++k) {
+    const std::string& spec = models[k];
+    const Model& model = loaded[k];
     ValidationOptions vo;
     vo.states = o.quick ? 1 : 3;
     ValidationResult v;
