@@ -26,8 +26,7 @@ int runGrad(const GradOptions& o) {
   method.requireWithinSize(model);
   VectorXd grad;
   const double h = method.gradient(model, state, cost, grad, o.fd_step);
-  requireFinite(h, "cost '" + cost.text + "' value");
-  requireFinite(grad, "gradient of cost '" + cost.text + "'");
+  requireFiniteCostGradient(h, grad, cost.text);
   const int nv = model.nv();
   nlohmann::json j = modelStateJson(model, state);
   j["cost"] = cost.text;

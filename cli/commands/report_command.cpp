@@ -127,8 +127,11 @@ int runReport(const ReportOptions& o) {
   std::vector<Model> loaded;
   for (const std::string& spec : models) {
     loaded.push_back(loadModel(spec));
-    if (loaded.back().nv() == 0)
-      throw Error(spec + ": model '" + loaded.back().name() + "' has no moving joint: there is nothing to differentiate");
+    try {
+      requireMovingJoint(loaded.back());
+    } catch (const Error& e) {
+      rethrowWithContext(spec, e);
+    }
   }
   checkOutputsBeforeWork({{}, {o.out}});
   OutputBatch files;  // nothing of the report is moved into place unless all of it is complete

@@ -1,7 +1,6 @@
 #include "output/output_file.hpp"
 
 #include <atomic>
-#include <cctype>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -15,6 +14,7 @@
 #include <unistd.h>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/finite.hpp"
 #include "output/csv.hpp"
 
 namespace cmtm::cli {
@@ -119,7 +119,7 @@ void requireFiniteJson(const std::string& path, const nlohmann::json& j, const s
   if (j.is_number_float()) {
     const double v = j.get<double>();
     if (!std::isfinite(v))
-      throw Error(path + ": field '" + field + "' is " + (std::isnan(v) ? "NaN" : v > 0 ? "inf" : "-inf") +
+      throw Error(path + ": field '" + field + "' is " + nonFiniteText(v) +
                   ", not a finite number: nothing was written (an input too large for double precision?)");
   } else if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) requireFiniteJson(path, it.value(), field.empty() ? it.key() : field + "." + it.key());
@@ -157,6 +157,17 @@ void writeInPlace(const std::string& path, const std::string& content) {
   if (::close(fd) != 0) throw Error(path + ": write failed (" + std::strerror(errno) + ")");
 }
 
+// Two outputs of one command naming one file: the second would silently replace the first (`validate --json F
+// --csv F`). Compared as absolute, normalized paths (a.json and ./a.json are one file); standard output may repeat.
+// `earlier` holds the outputs seen so far.
+void requireDistinctOutput(const std::string& path, const std::vector<std::string>& earlier) {
+  if (path == "-") return;
+  const fs::path target = fs::absolute(path).lexically_normal();
+  for (const std::string& other : earlier)
+    if (other != "-" && fs::absolute(other).lexically_normal() == target)
+      throw Error(path + ": named by two outputs of this command (" + other + " and " + path + ")");
+}
+
 bool endsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
@@ -181,14 +192,9 @@ void OutputBatch::add(const std::string& path, const nlohmann::json& content, in
 void OutputBatch::add(const std::string& path, const std::string& content) {
   if (committed_) throw Error(path + ": output batch already committed");
   if (endsWith(path, ".csv")) requireFiniteCsv(path, content);
-  // Two outputs of one command naming the same file: the second would silently replace the first (`validate --json F
-  // --csv F`). Compared as absolute, normalized paths (a.json and ./a.json are one file); standard output may repeat.
-  if (path != "-") {
-    const fs::path target = fs::absolute(path).lexically_normal();
-    for (const Staged& s : staged_)
-      if (s.path != "-" && fs::absolute(s.path).lexically_normal() == target)
-        throw Error(path + ": named by two outputs of this command (" + s.path + " and " + path + ")");
-  }
+  std::vector<std::string> earlier;
+  for (const Staged& s : staged_) earlier.push_back(s.path);
+  requireDistinctOutput(path, earlier);
   if (path == "-") {
     staged_.push_back({path, "", content, -1});
     return;
@@ -265,14 +271,13 @@ void writeOutput(const std::string& path, const nlohmann::json& content, int ind
 }
 
 void checkOutputsBeforeWork(const PlannedOutputs& outputs) {
-  std::vector<std::pair<std::string, fs::path>> seen;
+  std::vector<std::string> seen;
   const auto check = [&](const std::string& path, bool directory) {
     if (path == "-") return;
     if (path.empty()) throw Error("an output path is empty");
+    requireDistinctOutput(path, seen);
+    seen.push_back(path);
     const fs::path target = fs::absolute(path).lexically_normal();
-    for (const auto& [other, p] : seen)
-      if (p == target) throw Error(path + ": named by two outputs of this command (" + other + " and " + path + ")");
-    seen.emplace_back(path, target);
     std::error_code ec;
     const fs::file_status status = fs::status(path, ec);
     if (fs::exists(status)) {

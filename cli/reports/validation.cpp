@@ -211,8 +211,12 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
 
 }  // namespace
 
-ValidationResult runValidation(const Model& model, const ValidationOptions& opt) {
+void requireMovingJoint(const Model& model) {
   if (model.nv() == 0) throw Error("model '" + model.name() + "' has no moving joint: there is nothing to differentiate");
+}
+
+ValidationResult runValidation(const Model& model, const ValidationOptions& opt) {
+  requireMovingJoint(model);
   for (const methods::BenchMethod& m : methods::methodRegistry().methods())  // validate runs every reference
     if (m.jacobian || m.gradient) m.requireWithinSize(model);
   const std::vector<Quantity> quantities = selectQuantities(model, opt.quantities);

@@ -25,6 +25,8 @@ struct ValidationResult {
   nlohmann::json json;
 };
 
+// Throws "model 'NAME' has no moving joint: ..." for a model with nv = 0 (every Jacobian would have 0 columns).
+void requireMovingJoint(const Model& model);
 ValidationResult runValidation(const Model& model, const ValidationOptions& options);
 
 }  // namespace cmtm::cli

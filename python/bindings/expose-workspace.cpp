@@ -154,8 +154,7 @@ class Workspace {
     return m;
   }
   static std::pair<double, VectorXd> finiteGradient(double value, const VectorXd& gradient, const Cost& cost) {
-    requireFinite(value, "cost '" + cost.text + "' value");
-    requireFinite(gradient, "gradient of cost '" + cost.text + "'");
+    requireFiniteCostGradient(value, gradient, cost.text);
     return {value, gradient};
   }
   mutable std::mutex mutex_;  // serializes every call (see the class comment)

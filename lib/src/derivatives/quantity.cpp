@@ -134,7 +134,7 @@ JacobianResult cmtmJacobian(const Model& model, const State& state, const Quanti
 
 void getQuantityJacobian(const Model& model, const CmtmData& data, const Quantity& q, JacobianResult& r) {
   model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
-  model.requireOwnFingerprint(q.model_fingerprint, ("quantity '" + q.name + "'").c_str());
+  model.requireOwnFingerprint(q.model_fingerprint, "the quantity");  // no message built unless it fails
   r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
   r.value.resize(valueSize(model, q));
   const size_t u = static_cast<size_t>(q.link);

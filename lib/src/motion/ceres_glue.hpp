@@ -12,6 +12,7 @@
 #include <ceres/ceres.h>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/finite.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
 
@@ -99,7 +100,7 @@ void requireFiniteStart(Problem& problem, const double* x, GradientRoute route) 
   const double cost = problem.evaluate(x, gradient.data(), route);
   const char* hint = ": a scenario value is too large for double precision (keyframes, positions, obstacles, "
                      "penalty weights, limits)";
-  if (!std::isfinite(cost)) throw Error(std::string("optimizer: the cost at the initial guess is ") + (std::isnan(cost) ? "NaN" : "inf") + hint);
+  if (!std::isfinite(cost)) throw Error("optimizer: the cost at the initial guess is " + nonFiniteText(cost) + hint);
   if (!gradient.allFinite()) throw Error(std::string("optimizer: the gradient at the initial guess is not finite") + hint);
 }
 

@@ -28,4 +28,10 @@ inline void requireFinite(double v, const std::string& what) {
                 "): the model, state or cost weights are too large for double precision");
 }
 
+// A cost's value and gradient, as grad and the Python module hand them out.
+inline void requireFiniteCostGradient(double value, const Eigen::Ref<const Eigen::MatrixXd>& gradient, const std::string& cost) {
+  requireFinite(value, "cost '" + cost + "' value");
+  requireFinite(gradient, "gradient of cost '" + cost + "'");
+}
+
 }  // namespace cmtm
