@@ -7,10 +7,7 @@ namespace cmtm::methods {
 
 BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& registry)
     : model(std::move(m)), state(randomState(model, state_seed)), rnea(model), cmtm(model), dgc(model), route(model) {
-  for (int i = 0; i < model.numLinks() && first < 0; ++i)
-    if (model.link(i).nv == 1) first = i;
-  for (int i = 0; i < model.numLinks() && first < 0; ++i)
-    if (model.link(i).nv > 0) first = i;
+  first = figureLink(model);
   if (first < 0) throw Error("model '" + model.name() + "' has no moving joint");
   row_quantity = parseQuantity(model, "torque-row:" + quoteName(model.link(first).joint_name));
   row.resize(model.link(first).nv, 3 * model.nv());
@@ -21,19 +18,9 @@ BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& re
     suleiman = std::make_unique<SuleimanData>(model);
   } catch (const Error&) {
   }
-  for (const peer::PeerInfo& p : registry.peers()) {
-    std::string reason;
-    std::unique_ptr<peer::Peer> session;
-    try {
-      session = p.load(model);
-      session->prepare(state);
-    } catch (const Error& e) {
-      session.reset();
-      reason = e.what();
-    }
-    peers.push_back(std::move(session));
-    peer_refusals.push_back(reason);
-  }
+  peers.resize(registry.peers().size());
+  peer_refusals.resize(registry.peers().size());
+  peer_opened.assign(registry.peers().size(), false);
 }
 
 namespace {
@@ -46,8 +33,19 @@ peer::Peer* sessionOf(const BenchCase& b, const BenchMethod& method, const Metho
     reason = "peer " + method.provider + " is not in this build";
     return nullptr;
   }
-  peer::Peer* p = b.peers[static_cast<size_t>(k)].get();
-  if (!p) reason = b.peer_refusals[static_cast<size_t>(k)];
+  const size_t u = static_cast<size_t>(k);
+  if (!b.peer_opened[u]) {
+    b.peer_opened[u] = true;
+    try {
+      b.peers[u] = registry.peers()[u].load(b.model);
+      b.peers[u]->prepare(b.state);
+    } catch (const Error& e) {
+      b.peers[u].reset();
+      b.peer_refusals[u] = e.what();
+    }
+  }
+  peer::Peer* p = b.peers[u].get();
+  if (!p) reason = b.peer_refusals[u];
   return p;
 }
 
@@ -65,6 +63,14 @@ std::string BenchCase::refusal(const BenchMethod& method, const MethodRegistry& 
   peer::Peer* p = sessionOf(*this, method, registry, reason);
   if (!reason.empty()) return reason;
   return method.refusal ? method.refusal(*this, p) : std::string();
+}
+
+int figureLink(const Model& model) {
+  for (int i = 0; i < model.numLinks(); ++i)
+    if (model.link(i).nv == 1) return i;
+  for (int i = 0; i < model.numLinks(); ++i)
+    if (model.link(i).nv > 0) return i;
+  return -1;
 }
 
 Eigen::MatrixXd comparableBlock(const std::vector<int>& c, const Eigen::MatrixXd& full) {

@@ -24,8 +24,7 @@ struct BenchCase {
 
   Model model;
   State state;  // randomState(model, state_seed)
-  // The row of Fig. 3 and the cost of Fig. 4 are those of one scalar torque: the first 1-DOF joint's (the base joint
-  // of an arm, a hip or wheel joint of a floating robot), the first moving joint's if there is none.
+  // The row of Fig. 3 and the cost of Fig. 4 are those of one scalar torque: figureLink's.
   int first = -1;
   Quantity row_quantity;  // torque-row:<first joint>
   Cost cost_one;          // torque:<first joint>, Fig. 4
@@ -38,15 +37,21 @@ struct BenchCase {
   std::unique_ptr<SuleimanData> suleiman;  // null: the model has spherical or free joints
   Eigen::MatrixXd row, full;               // nv_first x 3nv, nv x 3nv
   VectorXd grad;                           // 3 nv, the references' gradients
-  // One session per peer of the registry, in its order, prepared at `state`; null with the peer's reason.
-  std::vector<std::unique_ptr<peer::Peer>> peers;
-  std::vector<std::string> peer_refusals;
+  // One session per peer of the registry, in its order, opened on the first method that needs it (a peer that
+  // generates code compiles on opening) and prepared at `state`; null with the peer's reason.
+  mutable std::vector<std::unique_ptr<peer::Peer>> peers;
+  mutable std::vector<std::string> peer_refusals;
+  mutable std::vector<bool> peer_opened;
 
   // The session of the method's peer (nullptr for our own methods); cmtm::Error if the peer refused the model.
   peer::Peer* peerFor(const BenchMethod& method, const MethodRegistry& registry) const;
   // Why `method` cannot run on this case, "" when it can: its peer refused the model, or its own refusal.
   std::string refusal(const BenchMethod& method, const MethodRegistry& registry) const;
 };
+
+// The link of the figures' scalar torque: the first 1-DOF joint's (the base joint of an arm, a hip or wheel joint of
+// a floating robot), the first moving joint's if there is none; -1 for a model without moving joints.
+int figureLink(const Model& model);
 
 // Rows and columns of `full` (nv x 3 nv) on the coordinates `c` (c x 3c): a peer's comparable block.
 Eigen::MatrixXd comparableBlock(const std::vector<int>& c, const Eigen::MatrixXd& full);

@@ -15,6 +15,16 @@
 
 namespace cmtm::peer {
 
+// What a session cost to open beyond building the peer's model, for peers that generate and compile code per model
+// (one entry per generated function): users pay it once per model, so it is reported apart from the timings.
+struct PeerSetupCost {
+  std::string function;        // the generated function ("full", "gradient-all", ...)
+  double generate_s = 0, compile_s = 0;
+  bool cached = false;         // loaded from the cache (the times are those of the run that built it)
+  long long code_bytes = 0;    // size of the generated source
+  std::string refusal;         // why there is no compiled code ("" when there is)
+};
+
 class Peer {
  public:
   virtual ~Peer() = default;
@@ -29,11 +39,13 @@ class Peer {
   // The torque derivatives by the peer's own method, [dtau/dq | dtau/ddq | dtau/dddq] restricted to
   // comparableCoordinates (rows and columns: c x 3c), in our order.
   virtual void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) = 0;
+  // The session's code generation and compilation, per generated function (none for the other peers).
+  virtual std::vector<PeerSetupCost> setupCosts() const { return {}; }
 };
 
 // A peer as the registry knows it: its name, its version, and how to open a session on a model.
 struct PeerInfo {
-  std::string name;     // "pinocchio", "mujoco": the prefix of its methods' names
+  std::string name;     // "pinocchio", "mujoco", "casadi": the prefix of its methods' names
   std::string version;  // the library's own version string
   // Builds the peer's model from ours; throws cmtm::Error with the peer's reason when it cannot express the model.
   std::unique_ptr<Peer> (*load)(const Model& model) = nullptr;

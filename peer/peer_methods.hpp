@@ -10,5 +10,7 @@ namespace cmtm::peer {
 void addPinocchioMethods(methods::MethodRegistry& registry);
 // mujoco-rnea, mujoco-fd, mujoco-fd-centred, mujoco-fd-tuned, mujoco-fd-route.
 void addMujocoMethods(methods::MethodRegistry& registry);
+// casadi-rnea, casadi-full (eval's `casadi`), casadi-row, casadi-grad, casadi-vm-full, casadi-vm-row, casadi-vm-grad.
+void addCasadiMethods(methods::MethodRegistry& registry);
 
 }  // namespace cmtm::peer

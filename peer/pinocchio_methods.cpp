@@ -30,12 +30,7 @@ Eigen::MatrixXd routeValue(BenchCase& b, Peer* p, int) {
 JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
   return pinocchioJacobian(model, state, q);
 }
-std::string modelRefusal(const Model& model) {
-  for (const Link& L : model.links())
-    if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param != Parameterization::Tangent)
-      return "joint '" + L.joint_name + "' uses rotation-vector coordinates";
-  return "";
-}
+std::string modelRefusal(const Model& model) { return pinocchioModelRefusal(model); }
 
 }  // namespace
 

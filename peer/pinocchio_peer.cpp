@@ -8,86 +8,23 @@
 #include <pinocchio/multibody.hpp>
 
 #include "cmtm/core/error.hpp"
+#include "pinocchio_model.hpp"
 
 namespace cmtm::peer {
 
 struct PinocchioPeer::Impl {
-  pinocchio::Model model;
+  PinocchioModelOf built;
+  pinocchio::Model& model;
   std::unique_ptr<pinocchio::Data> data;
-  std::vector<int> v_ours;  // for each of our velocity indices, Pinocchio's
-  std::vector<std::pair<int, int>> q_map;  // (our q index, Pinocchio q index, copied over nq entries) per joint
-  std::vector<int> q_len;
+  const std::vector<int>& v_ours;  // for each of our velocity indices, Pinocchio's
   Eigen::VectorXd q, v, a, tau, grad;
+  explicit Impl(PinocchioModelOf b) : built(std::move(b)), model(built.model), v_ours(built.v_of_ours) {}
 };
 
-namespace {
-
-pinocchio::SE3 toSE3(const Pose3d& T) { return pinocchio::SE3(T.R, T.p); }
-
-pinocchio::Inertia toInertia(const RigidInertia& in) {
-  return pinocchio::Inertia(in.mass, in.com, in.inertia_com);
-}
-
-}  // namespace
-
-PinocchioPeer::PinocchioPeer(const Model& m) : impl_(std::make_unique<Impl>()) {
+PinocchioPeer::PinocchioPeer(const Model& m)
+    : impl_(std::make_unique<Impl>(buildPinocchioModel(m, "pinocchio peer"))) {
   Impl& p = *impl_;
-  // Our link index -> Pinocchio joint id carrying it, and the placement of our link frame in that joint frame.
-  std::vector<pinocchio::JointIndex> joint_of(static_cast<size_t>(m.numLinks()));
-  std::vector<Pose3d> in_joint(static_cast<size_t>(m.numLinks()));
-  // Pinocchio's derivative algorithms need every subtree's velocities contiguous: add the links depth-first.
-  std::vector<int> order;
-  std::vector<int> stack(m.roots().rbegin(), m.roots().rend());
-  while (!stack.empty()) {
-    const int i = stack.back();
-    stack.pop_back();
-    order.push_back(i);
-    const std::vector<int>& ch = m.link(i).children;
-    stack.insert(stack.end(), ch.rbegin(), ch.rend());
-  }
-  for (int i : order) {
-    const Link& L = m.link(i);
-    const size_t u = static_cast<size_t>(i);
-    const pinocchio::JointIndex parent = L.parent < 0 ? 0 : joint_of[static_cast<size_t>(L.parent)];
-    const Pose3d placement = L.parent < 0 ? L.offset : in_joint[static_cast<size_t>(L.parent)] * L.offset;
-    if ((L.type == JointType::Spherical || L.type == JointType::Free) && L.param != Parameterization::Tangent)
-      throw Error("pinocchio peer: joint '" + L.joint_name + "' uses rotation-vector coordinates; use :tangent");
-    if (L.type == JointType::Fixed) {
-      joint_of[u] = parent;
-      in_joint[u] = placement;
-      p.model.appendBodyToJoint(parent, toInertia(L.inertia), toSE3(placement));
-      continue;
-    }
-    pinocchio::JointIndex id = 0;
-    const pinocchio::SE3 M = toSE3(placement);
-    switch (L.type) {
-      case JointType::Revolute:
-        id = p.model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(L.axis), M, L.joint_name);
-        break;
-      case JointType::Prismatic:
-        id = p.model.addJoint(parent, pinocchio::JointModelPrismaticUnaligned(L.axis), M, L.joint_name);
-        break;
-      case JointType::Spherical: id = p.model.addJoint(parent, pinocchio::JointModelSpherical(), M, L.joint_name); break;
-      case JointType::Free: id = p.model.addJoint(parent, pinocchio::JointModelFreeFlyer(), M, L.joint_name); break;
-      default: break;
-    }
-    p.model.appendBodyToJoint(id, toInertia(L.inertia), pinocchio::SE3::Identity());
-    joint_of[u] = id;
-    in_joint[u] = Pose3d::identity();
-  }
-  p.model.gravity.linear(m.gravity());
   p.data = std::make_unique<pinocchio::Data>(p.model);
-  // Map by joint name.
-  p.v_ours.assign(static_cast<size_t>(m.nv()), -1);
-  for (const Link& L : m.links()) {
-    if (L.nv == 0) continue;
-    if (!p.model.existJointName(L.joint_name)) throw Error("pinocchio peer: no joint named '" + L.joint_name + "'");
-    const auto& jm = p.model.joints[p.model.getJointId(L.joint_name)];
-    if (jm.nv() != L.nv || jm.nq() != L.nq) throw Error("pinocchio peer: joint '" + L.joint_name + "' sizes differ");
-    for (int k = 0; k < L.nv; ++k) p.v_ours[static_cast<size_t>(L.v_index + k)] = jm.idx_v() + k;
-    p.q_map.emplace_back(L.q_index, jm.idx_q());
-    p.q_len.push_back(L.nq);
-  }
   p.q.setZero(p.model.nq);
   p.v.setZero(p.model.nv);
   p.a.setZero(p.model.nv);
@@ -98,12 +35,7 @@ PinocchioPeer::~PinocchioPeer() = default;
 
 void PinocchioPeer::prepare(const State& s) {
   Impl& p = *impl_;
-  for (size_t j = 0; j < p.q_map.size(); ++j)
-    p.q.segment(p.q_map[j].second, p.q_len[j]) = s.q.segment(p.q_map[j].first, p.q_len[j]);
-  for (size_t k = 0; k < p.v_ours.size(); ++k) {
-    p.v[p.v_ours[k]] = s.dq[static_cast<long>(k)];
-    p.a[p.v_ours[k]] = s.ddq[static_cast<long>(k)];
-  }
+  p.built.toPinocchio(s, p.q, p.v, p.a);
 }
 
 double PinocchioPeer::timedRnea() {

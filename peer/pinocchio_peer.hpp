@@ -43,6 +43,10 @@ class PinocchioPeer : public Peer {
   std::vector<int> all_coordinates_;
 };
 
+// Why a Pinocchio model of `model` cannot be built ("" when it can): a spherical or free joint in rotation-vector
+// coordinates (Pinocchio's are quaternions with a tangent velocity).
+std::string pinocchioModelRefusal(const Model& model);
+
 // The registry's view of the peer: its name, version and loader.
 PeerInfo pinocchioPeerInfo();
 

@@ -24,6 +24,11 @@ const MethodRegistry& methodRegistry() {
 #else
     r.addUnavailablePeer("mujoco", how);
 #endif
+#ifdef CMTM_HAVE_CASADI
+    peer::addCasadiMethods(r);
+#else
+    r.addUnavailablePeer("casadi", how);
+#endif
     (void)how;
     return r;
   }();

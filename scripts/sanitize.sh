@@ -14,7 +14,7 @@ start=$(date +%s)
 # is not instrumented), no install test (an external gcc project cannot link instrumented libraries).
 cmake -S . -B build-sanitize -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE= \
   -DCMAKE_CXX_FLAGS="-O1 -g1" -DCMTM_SANITIZE=address,undefined,float-cast-overflow -DCMTM_FUZZ=ON \
-  -DCMTM_WITH_PINOCCHIO=OFF -DCMTM_WITH_MUJOCO=OFF -DCMTM_BUILD_BENCH=OFF -DCMTM_BUILD_INSTALL_TEST=OFF >/dev/null
+  -DCMTM_WITH_PINOCCHIO=OFF -DCMTM_WITH_MUJOCO=OFF -DCMTM_WITH_CASADI=OFF -DCMTM_BUILD_BENCH=OFF -DCMTM_BUILD_INSTALL_TEST=OFF >/dev/null
 cmake --build build-sanitize -j "$(nproc)"
 echo "sanitize: build $(( $(date +%s) - start )) s"
 

@@ -2,9 +2,10 @@
 # Installs the Debian packages cmtm-bench needs to build and test. Idempotent: does nothing when all are present.
 #   --plots  also create the project-local Python venv (.venv) with matplotlib for scripts/plot_scaling.py
 #   --sanitizers  also install clang-14 and its sanitizer and libFuzzer runtimes (scripts/sanitize.sh)
-#   --peers  also install the peer libraries Pinocchio (C++ library from PyPI's `pin`), example-robot-data and
-#            MuJoCo (C library and headers from PyPI's `mujoco-core`)
-#            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO, CMTM_WITH_MUJOCO = AUTO|ON|OFF)
+#   --peers  also install the peer libraries Pinocchio (C++ library from PyPI's `pin`), example-robot-data,
+#            MuJoCo (C library and headers from PyPI's `mujoco-core`) and CasADi (PyPI's `casadi`)
+#            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO, CMTM_WITH_MUJOCO, CMTM_WITH_CASADI =
+#            AUTO|ON|OFF)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WITH_PLOTS=0
@@ -73,6 +74,13 @@ if [ "$WITH_PEERS" -eq 1 ]; then
   fi
   ls .venv/lib/python3*/site-packages/mujoco/libmujoco.so.* >/dev/null
   echo "setup: MuJoCo ready in .venv"
+  # CasADi (C++ headers, libcasadi and its code generator, from PyPI's `casadi`), pinned: the reverse-mode AD peer.
+  if ! .venv/bin/python -c "import casadi; assert casadi.__version__ == '3.8.2'" >/dev/null 2>&1; then
+    echo "setup: installing CasADi into .venv"
+    .venv/bin/pip install --quiet --disable-pip-version-check "casadi==3.8.2"
+  fi
+  ls .venv/lib/python3*/site-packages/casadi/libcasadi.so >/dev/null
+  echo "setup: CasADi ready in .venv"
   # The Python module's build and test tools (scripts/test.sh builds it with CMTM_PYTHON=ON and runs its pytest).
   if ! .venv/bin/python -c "import pybind11, pytest" >/dev/null 2>&1; then
     echo "setup: installing pybind11 and pytest into .venv"
