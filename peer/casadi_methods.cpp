@@ -49,6 +49,7 @@ template <Function F>
 std::string generatedRefusal(const BenchCase&, Peer* p) {
   return casadi(p).generatedCodeRefusal(F);
 }
+std::string fullVmRefusal(const BenchCase&, Peer* p) { return casadi(p).virtualMachineRefusal(Function::Full); }
 std::string gradientRefusal(const BenchCase&, Peer* p) {
   const std::string one = casadi(p).generatedCodeRefusal(Function::GradientOne);
   return one.empty() ? casadi(p).generatedCodeRefusal(Function::GradientAll) : one;
@@ -128,6 +129,7 @@ void addCasadiMethods(methods::MethodRegistry& r) {
   m.order = {2, 0, 0};
   m.value = fullValue<V>;
   m.compared = Compared::FigureReference;
+  m.refusal = fullVmRefusal;
   r.add(m);
 
   m = BenchMethod("casadi-vm-row", Computes::TorqueRow, "casadi",

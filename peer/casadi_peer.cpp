@@ -30,11 +30,15 @@ using CWork = int (*)(long long* sz_arg, long long* sz_res, long long* sz_iw, lo
 
 // Bump when the functions or their generation change: part of the cache key.
 constexpr int kGeneratorVersion = 1;
+// The full Jacobian's expression graph grows as nv^2 along a chain (serial:20: 3.8 MB of generated C, serial:80:
+// 67 MB and 7 s to generate); past this nv it is not built at all, for the virtual machine either.
+constexpr int kMaxFullNv = 100;
 
 // One function with its buffers for both backends: the SX virtual machine (casadi::Function's memory-less
 // numeric call) and the generated code (its C entry point, sized by its _work function).
 struct Evaluator {
   casadi::Function function;
+  std::string unavailable;  // why the function was not built ("" when it was)
   long rows = 0, cols = 0;
   Eigen::MatrixXd out;  // column-major, dense: CasADi's layout of a dense output
   // Virtual machine.
@@ -98,6 +102,7 @@ struct CasadiPeer::Impl {
   Eigen::VectorXd q, v, a;          // the prepared state, Pinocchio's order
   std::array<Evaluator, kFunctions> eval;
   VectorXd tau;
+  bool generate_code = false;
   explicit Impl(PinocchioModelOf b) : built(std::move(b)) {}
   Backend best(Function f) const {
     return eval[static_cast<size_t>(f)].entry ? Backend::GeneratedCode : Backend::VirtualMachine;
@@ -140,9 +145,10 @@ CasadiPeer::CasadiPeer(const Model& m, bool generate_code)
   SX row = SX::zeros(p.figure_nv, 3 * pm.nv);
   for (int k = 0; k < p.figure_nv; ++k) row(k, casadi::Slice()) = SX::jtimes(tau_j(k), x, SX(1.0), true).T();
   const SX one(1.0);
+  const bool with_full = pm.nv <= kMaxFullNv;
   std::array<SX, kFunctions> outputs = {
       tau,
-      SX::jacobian(tau_d, x),
+      with_full ? SX::jacobian(tau_d, x) : SX(),
       row,
       SX::jtimes(0.5 * SX::dot(tau_d, tau_d), x, one, true),
       SX::jtimes(0.5 * SX::dot(tau_j, tau_j), x, one, true),
@@ -152,9 +158,15 @@ CasadiPeer::CasadiPeer(const Model& m, bool generate_code)
   p.v.setZero(pm.nv);
   p.a.setZero(pm.nv);
   for (int f = 0; f < kFunctions; ++f) {
+    Evaluator& e = p.eval[static_cast<size_t>(f)];
+    if (f == static_cast<int>(Function::Full) && !with_full) {
+      e.unavailable = fmt::format("the full Jacobian's expression graph grows as nv^2; it is built up to nv {} (this "
+                                  "model: {})",
+                                  kMaxFullNv, pm.nv);
+      continue;
+    }
     // At dq = 0: the derivatives in the tangent space at q, with the zeros folded by CasADi's simplification.
     SX out = SX::densify(f == 0 ? outputs[0] : SX::substitute(outputs[static_cast<size_t>(f)], dq, zero));
-    Evaluator& e = p.eval[static_cast<size_t>(f)];
     std::string fname = std::string("cmtm_casadi_") + name(static_cast<Function>(f));
     std::replace(fname.begin(), fname.end(), '-', '_');  // a C identifier: the generated entry point
     e.function = casadi::Function(fname, {q, v, a}, {out}, {"q", "v", "a"}, {"out"});
@@ -165,6 +177,7 @@ CasadiPeer::CasadiPeer(const Model& m, bool generate_code)
   }
   for (int k = 0; k < m.nv(); ++k) all_coordinates_.push_back(k);
   if (!generate_code) return;
+  p.generate_code = true;
 
   // Generated code, one library per function, keyed by the model's full content and the generator.
   const CompileSettings settings = compileSettings();
@@ -173,6 +186,7 @@ CasadiPeer::CasadiPeer(const Model& m, bool generate_code)
                                             PINOCCHIO_VERSION, kGeneratorVersion);
   for (int f = 0; f < kFunctions; ++f) {
     Evaluator& e = p.eval[static_cast<size_t>(f)];
+    if (!e.unavailable.empty()) continue;
     const std::string symbol = e.function.name();
     e.code = compileCached(model_key + "function: " + symbol + "\n",
                            [&](const std::string& c_path) {
@@ -198,9 +212,12 @@ void CasadiPeer::prepare(const State& s) {
   p.a = a;
 }
 
+std::string CasadiPeer::virtualMachineRefusal(Function f) const { return impl_->eval[static_cast<size_t>(f)].unavailable; }
+
 std::string CasadiPeer::generatedCodeRefusal(Function f) const {
   const Evaluator& e = impl_->eval[static_cast<size_t>(f)];
   if (e.entry) return "";
+  if (!e.unavailable.empty()) return e.unavailable;
   return e.code.refusal.empty() ? "this session has no generated code" : e.code.refusal;
 }
 
@@ -215,6 +232,8 @@ Eigen::MatrixXd CasadiPeer::value(Function f, Backend b, const State& state) {
   prepare(state);
   if (b == Backend::GeneratedCode && !p.eval[static_cast<size_t>(f)].entry)
     throw Error("casadi peer: no generated code for " + std::string(name(f)) + ": " + generatedCodeRefusal(f));
+  if (!virtualMachineRefusal(f).empty())
+    throw Error("casadi peer: no " + std::string(name(f)) + " function: " + virtualMachineRefusal(f));
   timed(f, b);
   const Eigen::MatrixXd& r = p.eval[static_cast<size_t>(f)].out;
   const std::vector<int>& pv = p.built.v_of_ours;
@@ -261,7 +280,11 @@ std::vector<PeerSetupCost> CasadiPeer::setupCosts() const {
   std::vector<PeerSetupCost> out;
   for (int f = 0; f < kFunctions; ++f) {
     const Evaluator& e = impl_->eval[static_cast<size_t>(f)];
-    if (e.code.directory.empty()) continue;
+    if (!impl_->generate_code) continue;
+    if (!e.unavailable.empty()) {
+      out.push_back({name(static_cast<Function>(f)), 0, 0, false, 0, e.unavailable});
+      continue;
+    }
     out.push_back({name(static_cast<Function>(f)), e.code.generate_s, e.code.compile_s, e.code.cached, e.code.code_bytes,
                    e.code.refusal});
   }

@@ -51,7 +51,9 @@ class CasadiPeer : public Peer {
   void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) override;
   std::vector<PeerSetupCost> setupCosts() const override;
 
-  // Why the function has no generated code ("" when it has).
+  // Why the function was not built at all ("" when it was): the full Jacobian past nv 100.
+  std::string virtualMachineRefusal(Function f) const;
+  // Why the function has no generated code ("" when it has): not built, over the size cap or the compile budget.
   std::string generatedCodeRefusal(Function f) const;
   // The timed unit: one evaluation at the prepared state, no conversion; returns one entry of the result.
   double timed(Function f, Backend b);

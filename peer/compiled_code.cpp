@@ -137,12 +137,15 @@ CompileSettings compileSettings() {
   s.compiler = envOr("CMTM_CODEGEN_CC", s.compiler);
   s.flags = envOr("CMTM_CODEGEN_FLAGS", s.flags);
   s.cache_dir = envOr("CMTM_CODEGEN_CACHE", s.cache_dir);
-  const std::string budget = envOr("CMTM_CODEGEN_BUDGET", "");
-  if (!budget.empty()) {
-    const std::optional<double> b = parseDouble(budget);
-    if (!b || !(*b > 0) || *b > 86400) throw Error("CMTM_CODEGEN_BUDGET: '" + budget + "' is not a time in (0, 86400] s");
-    s.budget_s = *b;
-  }
+  const auto positive = [](const char* name, double max, double& value) {
+    const std::string text = envOr(name, "");
+    if (text.empty()) return;
+    const std::optional<double> v = parseDouble(text);
+    if (!v || !(*v > 0) || *v > max) throw Error(fmt::format("{}: '{}' is not a number in (0, {}]", name, text, max));
+    value = *v;
+  };
+  positive("CMTM_CODEGEN_BUDGET", 86400, s.budget_s);
+  positive("CMTM_CODEGEN_MAX_MB", 1e4, s.max_code_mb);
   return s;
 }
 
@@ -168,7 +171,7 @@ void* SharedLibrary::symbol(const std::string& name) const {
 CompiledCode compileCached(const std::string& key_text, const std::function<void(const std::string&)>& generate,
                            const CompileSettings& settings) {
   const std::string key = key_text + "\ncompiler: " + settings.compiler + " " + settings.flags +
-                          fmt::format("\nbudget_s: {}\n", settings.budget_s);
+                          fmt::format("\nbudget_s: {}\nmax_code_mb: {}\n", settings.budget_s, settings.max_code_mb);
   std::error_code ec;
   fs::create_directories(settings.cache_dir, ec);
   if (ec) throw Error("codegen: cannot create the cache directory " + settings.cache_dir + ": " + ec.message());
@@ -207,17 +210,26 @@ CompiledCode compileCached(const std::string& key_text, const std::function<void
   for (const std::string& f : splitFlags(settings.flags)) argv.push_back(f);
   argv.insert(argv.end(), {"-fPIC", "-shared", c_file.string(), "-o", (tmp / "code.so").string(), "-lm"});
   CompilerRun run;
-  try {
-    run = runWithBudget(argv, tmp / "compiler.log", settings.budget_s);
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
+  const double mb = info["code_bytes"].get<long long>() / 1e6;
+  if (mb > settings.max_code_mb) {
+    run.exceeded = true;  // refused without compiling: remembered like an overrun
+    info["compile_s"] = 0.0;
+    info["refusal"] = fmt::format("the generated code ({:.1f} MB of C) is over the {:g} MB cap of what compiles within "
+                                  "the budget",
+                                  mb, settings.max_code_mb);
+  } else {
+    try {
+      run = runWithBudget(argv, tmp / "compiler.log", settings.budget_s);
+    } catch (...) {
+      fs::remove_all(tmp, ec);
+      throw;
+    }
+    info["compile_s"] = run.seconds;
   }
-  info["compile_s"] = run.seconds;
-  if (run.exceeded)
-    info["refusal"] = fmt::format("compiling the generated code ({:.1f} MB of C) exceeded the {:.0f} s budget",
-                                  info["code_bytes"].get<long long>() / 1e6, settings.budget_s);
-  else if (run.status != 0)
+  if (!info.contains("refusal") && run.exceeded)
+    info["refusal"] = fmt::format("compiling the generated code ({:.1f} MB of C) exceeded the {:g} s budget", mb,
+                                  settings.budget_s);
+  else if (!info.contains("refusal") && run.status != 0)
     info["refusal"] = fmt::format("the compiler '{}' failed (exit {}): {}", settings.compiler, run.status, run.output);
   fs::remove(c_file, ec);  // the C file is large and can be generated again; the library and the key are kept
   writeText(tmp / "key.txt", key);

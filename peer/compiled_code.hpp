@@ -16,13 +16,18 @@ namespace cmtm::peer {
 
 // How generated code is compiled. The defaults are this build's C compiler with the library's optimization flags
 // (CMake's CMAKE_C_COMPILER and CMAKE_C_FLAGS_RELEASE, no -march: the flags our own code is built with), the cache
-// under the build tree, and a budget of 120 s; the environment overrides each (CMTM_CODEGEN_CC, CMTM_CODEGEN_FLAGS,
-// CMTM_CODEGEN_CACHE, CMTM_CODEGEN_BUDGET in seconds).
+// under the build tree, a budget of 120 s and a size cap; the environment overrides each (CMTM_CODEGEN_CC,
+// CMTM_CODEGEN_FLAGS, CMTM_CODEGEN_CACHE, CMTM_CODEGEN_BUDGET in seconds, CMTM_CODEGEN_MAX_MB). cmtm::Error for a
+// budget or cap that is not a positive number.
 struct CompileSettings {
   std::string compiler;
   std::string flags;      // space-separated, before "-fPIC -shared"
   std::string cache_dir;
   double budget_s = 120;
+  // Generated code larger than this is not compiled (a refusal without waiting for the budget; a deterministic
+  // bound, where the budget depends on the machine). gcc 12 at -O3 compiled CasADi's code here at 25-35 s per MB
+  // (0.43 MB: 10 s, 1.5 MB: 37 s; 3.8 MB overran 120 s). CMTM_CODEGEN_MAX_MB overrides it.
+  double max_code_mb = 3;
 };
 CompileSettings compileSettings();
 

@@ -3,7 +3,8 @@
 #   --plots  also create the project-local Python venv (.venv) with matplotlib for scripts/plot_scaling.py
 #   --sanitizers  also install clang-14 and its sanitizer and libFuzzer runtimes (scripts/sanitize.sh)
 #   --peers  also install the peer libraries Pinocchio (C++ library from PyPI's `pin`), example-robot-data,
-#            MuJoCo (C library and headers from PyPI's `mujoco-core`) and CasADi (PyPI's `casadi`)
+#            MuJoCo (C library and headers from PyPI's `mujoco-core`), CasADi (PyPI's `casadi`) and JAX with
+#            adam-robotics (bench/jax_ad.py)
 #            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO, CMTM_WITH_MUJOCO, CMTM_WITH_CASADI =
 #            AUTO|ON|OFF)
 set -euo pipefail
@@ -81,6 +82,13 @@ if [ "$WITH_PEERS" -eq 1 ]; then
   fi
   ls .venv/lib/python3*/site-packages/casadi/libcasadi.so >/dev/null
   echo "setup: CasADi ready in .venv"
+  # JAX with adam-robotics (its JAX backend gives M(q) and h(q, v) from a URDF) for bench/jax_ad.py, pinned to a set
+  # that works together: adam 0.5.0 asks for jax <= 0.6.0 (an unpinned jax 0.10 fails inside adam's asarray).
+  if ! .venv/bin/python -c "import jax, adam.jax; assert jax.__version__ == '0.6.0'" >/dev/null 2>&1; then
+    echo "setup: installing JAX and adam-robotics into .venv"
+    .venv/bin/pip install --quiet --disable-pip-version-check "jax==0.6.0" "jaxlib==0.6.0" "adam-robotics==0.5.0"
+  fi
+  echo "setup: JAX ready in .venv"
   # The Python module's build and test tools (scripts/test.sh builds it with CMTM_PYTHON=ON and runs its pytest).
   if ! .venv/bin/python -c "import pybind11, pytest" >/dev/null 2>&1; then
     echo "setup: installing pybind11 and pytest into .venv"

@@ -45,6 +45,14 @@ if(TARGET cmtm_pinocchio)
   target_compile_definitions(test_pinocchio_peer PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
   gtest_discover_tests(test_pinocchio_peer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
 endif()
+# Agreement with the CasADi peer (only when it is built in); label `peer` too.
+if(TARGET cmtm_casadi)
+  add_executable(test_casadi_peer peer/test_casadi_peer.cpp)
+  target_link_libraries(test_casadi_peer PRIVATE cmtm_casadi cmtm_warnings GTest::gtest_main)
+  target_include_directories(test_casadi_peer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_casadi_peer PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
+  gtest_discover_tests(test_casadi_peer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
+endif()
 # Agreement with the MuJoCo peer (only when it is built in); label `peer` too. Pinocchio's target carries the
 # example-robot-data path, so the real robots join when both peers are there.
 if(TARGET cmtm_mujoco)

@@ -60,6 +60,13 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "forward [us] | centred [us] | forward FD / CMTM | max rel diff, forward 1e-6 | centred 1e-6 | forward 1.5e-8 | "
       "CMTM vs Pinocchio |\n|{}\n",
       "---|---|---|---|---|---|---|---|---|---|---|---|");
+  const bool ca = registry.hasPeer("casadi");
+  std::string ca_md = fmt::format(
+      "| robot | nv | our RNEA [us] | CasADi rnea [us] | CMTM full [us] | CasADi full [us] | CasADi/CMTM full | CMTM "
+      "row, adjoint [us] | CasADi row [us] | CasADi/CMTM row | DGC [us] | CasADi gradient [us] | CasADi/DGC | CasADi VM "
+      "gradient [us] | generate + compile [s] | max rel diff |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+  std::vector<std::string> ca_notes;
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
@@ -68,6 +75,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     c.floating_base = r.floating;
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
     if (mj >= 0) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
+    if (ca) c.methods.insert(c.methods.end(), {"casadi-rnea", "casadi-full", "casadi-row", "casadi-grad", "casadi-vm-grad"});
     c.min_time = min_time;
     c.repetitions = repetitions;
     progress("robots: {}", r.name);
@@ -116,6 +124,37 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
         mj_md += fmt::format("| {} | {} | MuJoCo refused the model | | | | | | | | | |\n", r.name, rnea.n);
       }
     }
+    nlohmann::json casadi = nullptr;
+    if (ca) {
+      const auto find = [&](int fig, const char* m) -> const ScaleRow* { return findRow(s, fig, m, rnea.n); };
+      const auto us = [](const ScaleRow* x) { return x ? fmt::format("{:.2f}", x->median_ns / 1e3) : std::string("-"); };
+      const auto ratio = [](const ScaleRow* a, const ScaleRow& b) {
+        return a ? fmt::format("{:.2f}", a->median_ns / b.median_ns) : std::string("-");
+      };
+      const ScaleRow *crnea = find(3, "casadi-rnea"), *cfull = find(3, "casadi-full"), *crow = find(3, "casadi-row"),
+                     *cgrad = find(5, "casadi-grad"), *cvm = find(5, "casadi-vm-grad");
+      double setup_s = 0;
+      nlohmann::json functions = nlohmann::json::object();
+      for (const PeerSetup& p : s.peer_setups)
+        for (const peer::PeerSetupCost& f : p.costs) {
+          setup_s += f.generate_s + f.compile_s;
+          functions[f.function] = {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes},
+                                   {"refusal", f.refusal}};
+          if (!f.refusal.empty()) ca_notes.push_back(fmt::format("{} {}: {}", r.name, f.function, f.refusal));
+        }
+      double err = 0;
+      for (const ScaleRow* x : {cfull, crow, cgrad, cvm})
+        if (x) err = std::max(err, x->max_rel_err);
+      ca_md += fmt::format("| {} | {} | {:.2f} | {} | {:.2f} | {} | {} | {:.2f} | {} | {} | {:.2f} | {} | {} | {} | {:.1f} | "
+                           "{:.1e} |\n",
+                           r.name, rnea.n, rnea.median_ns / 1e3, us(crnea), full.median_ns / 1e3, us(cfull),
+                           ratio(cfull, full), adjoint.median_ns / 1e3, us(crow), ratio(crow, adjoint), dgc.median_ns / 1e3,
+                           us(cgrad), ratio(cgrad, dgc), us(cvm), setup_s, err);
+      const auto ns = [](const ScaleRow* x) { return x ? nlohmann::json(x->median_ns) : nlohmann::json(nullptr); };
+      casadi = {{"casadi_rnea_ns", ns(crnea)}, {"casadi_full_ns", ns(cfull)}, {"casadi_row_ns", ns(crow)},
+                {"casadi_gradient_ns", ns(cgrad)}, {"casadi_vm_gradient_ns", ns(cvm)}, {"max_rel_diff", err},
+                {"generate_compile_s", setup_s}, {"functions", functions}};
+    }
     rows.push_back({{"robot", r.name}, {"nv", rnea.n}, {"rnea_ns", rnea.median_ns},
                     {"pinocchio_rnea_ns", prnea.median_ns}, {"cmtm_full_ns", full.median_ns},
                     {"pinocchio_full_ns", pfull.median_ns}, {"cmtm_row_ns", row.median_ns},
@@ -123,6 +162,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                     {"rnea_fig5_ns", rnea5.median_ns}, {"pinocchio_route_ns", proute.median_ns},
                     {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
     if (!mujoco.is_null()) rows.back()["mujoco"] = mujoco;
+    if (!casadi.is_null()) rows.back()["casadi"] = casadi;
   }
   progressDone();
   const std::string doc = fmt::format(
@@ -143,7 +183,21 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                           "prebuilt library.\n\n{}",
                           registry.peers()[static_cast<size_t>(mj)].version, mj_md)
                     : std::string());
-  files.add(out + "/robots.md", doc);
+  std::string ca_doc;
+  if (ca) {
+    ca_doc = fmt::format(
+        "\n## CasADi {} next to CMTM: reverse-mode AD with generated code\n\nPinocchio's RNEA on casadi::SX "
+        "differentiated by CasADi (the full Jacobian by SX::jacobian, the row and the gradient of 1/2 |tau|^2 by reverse "
+        "mode), the generated C compiled per model with the same compiler and optimization flags as our code (C, not "
+        "C++), called through its C ABI; the VM column evaluates the same gradient on CasADi's SX virtual machine. "
+        "Generate + compile: CasADi's code generation and the compiler, all five functions, paid once per model (cached "
+        "by model content; the times are those of the run that built the cache). A function whose compilation exceeded "
+        "the budget has no time (-); the notes say which. Max rel diff: against CMTM and DGC.\n\n{}",
+        registry.peers()[static_cast<size_t>(registry.peerIndex("casadi"))].version, ca_md);
+    for (const std::string& n : ca_notes) ca_doc += "\nnote: " + n + "  ";
+    ca_doc += "\n";
+  }
+  files.add(out + "/robots.md", doc + ca_doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
   return RobotsTable{md, rows};

@@ -67,7 +67,8 @@ std::string benchmarkName(const Entry& e) { return fmt::format("fig{}/{}/{}", e.
 
 // Step 1: a bench case per model size and an entry per (figure, method), each checked against its reference
 // outside timing; methods that cannot run on a model are skipped with a note.
-std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::string>& notes) {
+std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::string>& notes,
+                                  std::vector<PeerSetup>& setups) {
   const methods::MethodRegistry& registry = methodRegistry();
   std::vector<Entry> entries;
   std::map<std::string, std::string> refused;  // method -> its first refusal
@@ -102,6 +103,9 @@ std::vector<Entry> prepareEntries(const ScaleConfig& cfg, std::vector<std::strin
         entries.push_back(e);
       }
     }
+    for (size_t k = 0; k < bench->peers.size(); ++k)
+      if (bench->peers[k] && !bench->peers[k]->setupCosts().empty())
+        setups.push_back({bench->model.name(), registry.peers()[k].name, bench->model.nv(), bench->peers[k]->setupCosts()});
   }
   // A method the user asked for that could run nowhere is an input error, as eval's is, not an empty row.
   if (cfg.require_methods)
@@ -188,7 +192,7 @@ std::vector<SlopeFit> fitSlopes(const ScaleConfig& cfg, const std::vector<ScaleR
 
 ScaleResult measureScaling(const ScaleConfig& cfg) {
   ScaleResult result;
-  std::vector<Entry> entries = prepareEntries(cfg, result.notes);
+  std::vector<Entry> entries = prepareEntries(cfg, result.notes, result.peer_setups);
   const TimingResult timing = timeEntries(entries, cfg);
   result.benchmark_json = timing.json;
   result.rows = collectRows(entries, timing);
@@ -213,6 +217,15 @@ std::string scaleCsv(const ScaleResult& r) {
     s += fmt::format("{},{},{},{},{:.1f},{:.1f},{:.1f},{:.1f},{},{},{}\n", x.figure, csvField(x.method), csvField(x.model), x.n, x.median_ns,
                      x.min_ns, x.max_ns, x.stddev_ns, x.iterations, x.repetitions,
                      x.max_rel_err < 0 ? std::string() : fmt::format("{:.3e}", x.max_rel_err));
+  return s;
+}
+
+std::string codegenCsv(const ScaleResult& r) {
+  std::string s = "model,n,peer,function,generate_s,compile_s,cached,code_bytes,refusal\n";
+  for (const PeerSetup& p : r.peer_setups)
+    for (const peer::PeerSetupCost& c : p.costs)
+      s += fmt::format("{},{},{},{},{:.3f},{:.3f},{},{},{}\n", csvField(p.model), p.n, csvField(p.peer), csvField(c.function),
+                       c.generate_s, c.compile_s, c.cached ? 1 : 0, c.code_bytes, csvField(c.refusal));
   return s;
 }
 
@@ -280,6 +293,7 @@ void writeScaleOutputs(OutputBatch& files, const std::string& dir, const ScaleRe
       }
   files.add(dir + "/methods.json", methodsJson(measured));
   files.add(dir + "/scale.csv", scaleCsv(r));
+  files.add(dir + "/codegen.csv", codegenCsv(r));
   const std::time_t now = std::time(nullptr);
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "output/output_file.hpp"
+#include "peer.hpp"
 
 namespace cmtm::cli {
 
@@ -47,8 +48,16 @@ struct SlopeFit {
   int points = 0;
 };
 
+// What opening a peer's session cost on one model (code generation and compilation; peer/peer.hpp), per function.
+struct PeerSetup {
+  std::string model, peer;
+  int n = 0;
+  std::vector<peer::PeerSetupCost> costs;
+};
+
 struct ScaleResult {
   std::vector<ScaleRow> rows;
+  std::vector<PeerSetup> peer_setups;  // the peers that generated code, per model
   std::vector<SlopeFit> fits;
   std::string benchmark_json;  // Google Benchmark's own JSON output of the run
   std::vector<std::string> notes;
@@ -63,14 +72,16 @@ ScaleResult measureScaling(const ScaleConfig& config);
 // The configuration of the scale command's options (validated: cmtm::Error naming the option).
 ScaleConfig scaleConfig(const std::string& figure, const std::string& model, const std::string& sizes,
                         const std::vector<std::string>& method_names, int repetitions, double min_time, bool quick);
-// Writes scale.json (Google Benchmark's JSON), scale.csv, summary.md and methods.json (the registry entries of the
-// methods measured: labels and styles for the plots) into dir.
+// Writes scale.json (Google Benchmark's JSON), scale.csv, summary.md, methods.json (the registry entries of the
+// methods measured: labels and styles for the plots) and codegen.csv (what generating code cost) into dir.
 void writeScaleOutputs(OutputBatch& files, const std::string& dir, const ScaleResult& r, const std::string& command_line);
 
 // Parses "5,10,20" or "A:B:xK" (geometric from A to B with factor K).
 std::vector<int> parseSizes(const std::string& text);
 
 std::string scaleCsv(const ScaleResult& r);
+// model,n,peer,function,generate_s,compile_s,cached,code_bytes,refusal: one line per generated function.
+std::string codegenCsv(const ScaleResult& r);
 std::string scaleTable(const ScaleResult& r);  // plain text for the terminal and summary.md
 const ScaleRow* findRow(const ScaleResult& r, int figure, const std::string& method, int n);
 
