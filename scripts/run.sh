@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing (Debian packages, the plotting venv), builds, then `cmtm-bench report`:
 # validation of every built-in model and fixture, the scaling figures of the paper (Figs. 3-5), report.md and
-# the plots, then the §6.3 trajectory optimization (results/optimization/) and its MuJoCo simulation check
+# the plots (CasADi's generated code among the peers), then the §6.3 trajectory optimization (results/optimization/) and its MuJoCo simulation check
 # (results/simulation/arm/), and the §6.4 identification trajectory (results/identification/), all in results/
 # (override with OUT=dir).
 set -euo pipefail
@@ -37,6 +37,8 @@ build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --quie
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/talos-pe.json \
   --control-points "$OUT/identification-talos/control_points.csv" --out "$OUT/simulation/talos" || true
 .venv/bin/python scripts/plot_simulation.py "$OUT/simulation/talos"
+# Reverse-mode AD in JAX (adam-robotics' JAX backend, jit and vmap) next to CMTM and DGC on the robots, fixed bases.
+.venv/bin/python bench/jax_ad.py --out "$OUT/ad" || status=$?
 # The Python module's call overhead (the package setup.sh installed into .venv) against the same C++ work, on Talos.
 .venv/bin/python bench/python_overhead.py --out "$OUT/python" || status=$?
 echo "open $OUT/report.md"

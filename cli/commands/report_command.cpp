@@ -4,6 +4,8 @@
 #include <ctime>
 #include <filesystem>
 #include <fmt/core.h>
+#include <set>
+#include <cmath>
 #include <memory>
 
 #include "output/build_info.hpp"
@@ -40,6 +42,55 @@ double worst(const nlohmann::json& v, const std::string& pair) {
 
 // The speed targets of the CMTM implementation (time ratios measured side by side in one run): which are met, with
 // the worst value over serial:N (N = 5...160) and the robots.
+// Who wins where between CMTM and reverse-mode AD with generated code (CasADi), from the robots table and Figs. 3-5
+// of this run: the range of each ratio over the robots, and the ratios at each N of serial:N.
+std::string reverseModeSummary(const ScaleResult& r, const nlohmann::json& robots) {
+  struct Range {
+    double lo = INFINITY, hi = -INFINITY;
+    std::string lo_where, hi_where;
+    void add(double x, const std::string& where) {
+      if (x < lo) lo = x, lo_where = where;
+      if (x > hi) hi = x, hi_where = where;
+    }
+    std::string text() const {
+      return std::isfinite(lo) ? fmt::format("{:.2f} ({}) to {:.2f} ({})", lo, lo_where, hi, hi_where) : "not measured";
+    }
+  };
+  Range full, row, grad, rnea;
+  for (const auto& b : robots) {
+    if (!b.contains("casadi")) continue;
+    const auto& c = b["casadi"];
+    const std::string name = b["robot"].get<std::string>();
+    const auto ratio = [&](Range& range, const char* theirs, const char* ours) {
+      if (!c[theirs].is_null()) range.add(c[theirs].get<double>() / b[ours].get<double>(), name);
+    };
+    ratio(full, "casadi_full_ns", "cmtm_full_ns");
+    ratio(row, "casadi_row_ns", "cmtm_row_adjoint_ns");
+    ratio(grad, "casadi_gradient_ns", "dgc_ns");
+    ratio(rnea, "casadi_rnea_ns", "rnea_ns");
+  }
+  std::string md = fmt::format(
+      "\n## CMTM or reverse-mode AD with generated code?\n\nTime of CasADi's generated code over ours, measured side "
+      "by side in this run (below 1: CasADi is faster). Robots: gradient of 1/2 |tau|^2 against DGC {}; one torque row "
+      "against CMTM's adjoint row {}; full torque Jacobian against CMTM's {}; RNEA against our RNEA {}.\n\n",
+      grad.text(), row.text(), full.text(), rnea.text());
+  md += "| serial:N | CasADi grad / DGC (Fig. 5) | CasADi grad / DGC (Fig. 4) | CasADi row / CMTM adjoint row | CasADi "
+        "full / CMTM full |\n|---|---|---|---|---|\n";
+  std::set<int> sizes;
+  for (const ScaleRow& x : r.rows) sizes.insert(x.n);
+  for (int n : sizes) {
+    const auto ratio = [&](int fig, const char* theirs, const char* ours) {
+      const ScaleRow *a = findRow(r, fig, theirs, n), *b = findRow(r, fig, ours, n);
+      return a && b ? fmt::format("{:.2f}", a->median_ns / b->median_ns) : std::string("-");
+    };
+    md += fmt::format("| {} | {} | {} | {} | {} |\n", n, ratio(5, "casadi-grad", "dgc"), ratio(4, "casadi-grad", "dgc"),
+                      ratio(3, "casadi-row", "cmtm-row-adjoint"), ratio(3, "casadi-full", "cmtm-full"));
+  }
+  md += "\n(-: no generated code within the compile budget or size cap; `codegen.csv` says which.) JAX (adam-robotics, "
+        "jit and vmap) is measured by `bench/jax_ad.py` into `ad/`.\n";
+  return md;
+}
+
 std::string performanceTargets(const ScaleResult& r, const nlohmann::json& robots) {
   struct Target {
     std::string what;
@@ -203,6 +254,7 @@ int runReport(const ReportOptions& o) {
     const RobotsTable robots = robotsTable(peer::exampleRobotDataDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, RobotsOptions().repetitions, files);
     md += robots.markdown;
     md += performanceTargets(r, robots.rows);
+    if (!robots.casadi_markdown.empty()) md += reverseModeSummary(r, robots.rows) + robots.casadi_markdown;
   } else {
     md += "\n## Real robots next to Pinocchio\n\nNot measured: this build has no Pinocchio peer "
           "(`scripts/setup.sh --peers`, then rebuild).\n";

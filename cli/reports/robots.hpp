@@ -9,8 +9,9 @@
 namespace cmtm::cli {
 
 struct RobotsTable {
-  std::string markdown;  // the table
-  nlohmann::json rows;   // per robot: nv and every time [ns], as in robots.json
+  std::string markdown;         // the table
+  std::string casadi_markdown;  // CasADi's section (empty without the peer)
+  nlohmann::json rows;          // per robot: nv and every time [ns], as in robots.json
 };
 
 // Measures every robot of example-robot-data under `dir` (ours and Pinocchio's, side by side); writes robots.md,
