@@ -15,6 +15,7 @@ add_executable(cmtm-bench
   commands/simulate_command.cpp
   commands/identify_command.cpp
   commands/methods_command.cpp
+  commands/codegen_command.cpp
   options/model_options.cpp
   options/state_options.cpp
   reports/scaling.cpp

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   registerSimulateCommand(app, exit_code);
   registerIdentifyCommand(app, exit_code);
   registerMethodsCommand(app, exit_code);
+  registerCodegenCommand(app, exit_code);
   requireFiniteNumbers(app);
   try {
     app.parse(argc, argv);

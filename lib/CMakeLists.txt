@@ -36,6 +36,8 @@ cmtm_library(cmtm_core
   src/gradient/dgc.cpp
   src/gradient/jacobian_route.cpp
   src/gradient/gradient_data.cpp
+  src/codegen/expression_graph.cpp
+  src/codegen/cmtm_codegen.cpp
   src/identification/regressor.cpp
   src/identification/base_parameters.cpp
   src/identification/excitation.cpp

@@ -27,30 +27,42 @@ if(CMTM_HAVE_MUJOCO)
   list(APPEND _cmtm_peer_rpath "${CMTM_MUJOCO_DIR}")
 endif()
 
+# Generated code compiled at run time (compiled_code.cpp): this build's C compiler and the library's optimization
+# flags, a wall-clock budget, a cache under the build tree. Used by the CMTM code generator's session
+# (generated_cmtm.cpp, built always: it needs no peer) and by the CasADi adapter.
+enable_language(C)
+add_library(cmtm_compiled_code STATIC compiled_code.cpp)
+target_include_directories(cmtm_compiled_code PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cmtm_compiled_code PRIVATE CMTM_CODEGEN_DEFAULT_CC="${CMAKE_C_COMPILER}"
+                           CMTM_CODEGEN_DEFAULT_FLAGS="${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_RELEASE}"
+                           CMTM_CODEGEN_DEFAULT_CACHE="${CMAKE_BINARY_DIR}/codegen-cache")
+target_link_libraries(cmtm_compiled_code PUBLIC cmtm ${CMAKE_DL_LIBS} PRIVATE cmtm_warnings fmt::fmt nlohmann_json::nlohmann_json)
+
+# CMTM specialized to the model: the generator's code (lib/src/codegen) compiled per model and loaded, behind the
+# peer interface so that the bench cases open it like a peer that generates code; its registry entries cmtm-gen-*.
+add_library(cmtm_generated STATIC generated_cmtm.cpp generated_cmtm_methods.cpp)
+target_include_directories(cmtm_generated PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cmtm_generated PUBLIC cmtm cmtm_methods cmtm_compiled_code PRIVATE cmtm_warnings)
+
 # The CasADi adapter: Pinocchio's RNEA on casadi::SX (pinocchio/autodiff/casadi.hpp, from the pin wheel) with CasADi's
-# headers and libcasadi from the casadi wheel; its generated code is compiled at run time (compiled_code.cpp) with
-# this build's C compiler and the library's optimization flags, cached under the build tree.
+# headers and libcasadi from the casadi wheel; its generated code is compiled at run time (cmtm_compiled_code).
 if(CMTM_HAVE_CASADI)
-  enable_language(C)
-  add_library(cmtm_casadi STATIC casadi_peer.cpp casadi_methods.cpp compiled_code.cpp)
+  add_library(cmtm_casadi STATIC casadi_peer.cpp casadi_methods.cpp)
   target_include_directories(cmtm_casadi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(cmtm_casadi SYSTEM PRIVATE ${CMTM_PINOCCHIO_DIR}/include ${CMTM_CASADI_DIR}/include)
   target_compile_definitions(cmtm_casadi PRIVATE BOOST_MPL_LIMIT_LIST_SIZE=30 BOOST_MPL_LIMIT_VECTOR_SIZE=30
                              BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12
-                             CMTM_CODEGEN_DEFAULT_CC="${CMAKE_C_COMPILER}"
-                             CMTM_CODEGEN_DEFAULT_FLAGS="${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_RELEASE}"
-                             CMTM_CODEGEN_DEFAULT_CACHE="${CMAKE_BINARY_DIR}/codegen-cache"
                              INTERFACE CMTM_HAVE_CASADI=1)
   target_compile_options(cmtm_casadi PRIVATE -Wall -Wextra)
-  target_link_libraries(cmtm_casadi PUBLIC cmtm cmtm_methods cmtm_pinocchio ${CMTM_CASADI_DIR}/libcasadi.so
-                        ${CMAKE_DL_LIBS} fmt::fmt)
+  target_link_libraries(cmtm_casadi PUBLIC cmtm cmtm_methods cmtm_pinocchio cmtm_compiled_code
+                        ${CMTM_CASADI_DIR}/libcasadi.so fmt::fmt)
   list(APPEND _cmtm_peer_rpath "${CMTM_CASADI_DIR}")
 endif()
 
 # The registration point: the method registry of this build (registration.hpp), every built peer's entries in it.
 # Built with or without peers; the commands link this and nothing peer-specific.
 add_library(cmtm_peers STATIC registration.cpp)
-target_link_libraries(cmtm_peers PUBLIC cmtm_methods PRIVATE cmtm_warnings)
+target_link_libraries(cmtm_peers PUBLIC cmtm_methods cmtm_generated PRIVATE cmtm_warnings)
 foreach(_cmtm_peer cmtm_pinocchio cmtm_mujoco cmtm_casadi)
   if(TARGET ${_cmtm_peer})
     target_link_libraries(cmtm_peers PUBLIC ${_cmtm_peer})

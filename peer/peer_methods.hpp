@@ -12,5 +12,7 @@ void addPinocchioMethods(methods::MethodRegistry& registry);
 void addMujocoMethods(methods::MethodRegistry& registry);
 // casadi-rnea, casadi-full (eval's `casadi`), casadi-row, casadi-grad, casadi-vm-full, casadi-vm-row, casadi-vm-grad.
 void addCasadiMethods(methods::MethodRegistry& registry);
+// cmtm-gen-rnea, cmtm-gen-full, cmtm-gen-row, cmtm-gen-grad: our code generated per model (built always).
+void addGeneratedCmtmMethods(methods::MethodRegistry& registry);
 
 }  // namespace cmtm::peer

@@ -24,6 +24,7 @@ const MethodRegistry& methodRegistry() {
 #else
     r.addUnavailablePeer("mujoco", how);
 #endif
+    peer::addGeneratedCmtmMethods(r);
 #ifdef CMTM_HAVE_CASADI
     peer::addCasadiMethods(r);
 #else

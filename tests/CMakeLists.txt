@@ -45,6 +45,13 @@ if(TARGET cmtm_pinocchio)
   target_compile_definitions(test_pinocchio_peer PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
   gtest_discover_tests(test_pinocchio_peer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
 endif()
+# The CMTM code generator compiled and loaded, against the generic library (needs a C compiler only).
+add_executable(test_generated_cmtm codegen/test_generated_cmtm.cpp)
+target_link_libraries(test_generated_cmtm PRIVATE cmtm_generated cmtm_warnings GTest::gtest_main)
+target_include_directories(test_generated_cmtm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_generated_cmtm PRIVATE CMTM_FIXTURES_DIR="${CMTM_FIXTURES_DIR}")
+gtest_discover_tests(test_generated_cmtm DISCOVERY_TIMEOUT 60)
+
 # Agreement with the CasADi peer (only when it is built in); label `peer` too.
 if(TARGET cmtm_casadi)
   add_executable(test_casadi_peer peer/test_casadi_peer.cpp)

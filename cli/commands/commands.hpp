@@ -43,6 +43,16 @@ struct GradOptions {
   std::string out = "-";
 };
 
+// cmtm-bench codegen: the CMTM code generated for one model, written to a directory.
+struct CodegenOptions {
+  ModelSelection model;
+  std::string out;
+  std::string functions = "rnea,row,gradient-all,gradient-one,torque-vjp,full";
+  std::string row_joint;
+  bool compile = false;
+  bool quiet = false;
+};
+
 // cmtm-bench info: the joint table of a model, as text or JSON.
 struct InfoOptions {
   ModelSelection model;
@@ -130,6 +140,7 @@ int runValidate(const ValidateOptions& options);
 
 
 void registerInfoCommand(CLI::App& app, int& exit_code);
+void registerCodegenCommand(CLI::App& app, int& exit_code);
 void registerEvalCommand(CLI::App& app, int& exit_code);
 void registerValidateCommand(CLI::App& app, int& exit_code);
 void registerGradCommand(CLI::App& app, int& exit_code);

@@ -67,6 +67,14 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "gradient [us] | generate + compile [s] | max rel diff |\n|{}\n",
       "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::vector<std::string> ca_notes;
+  // Our code generated per model (cmtm-gen-*) next to the generic code and to CasADi's generated code.
+  std::string gen_md = fmt::format(
+      "| robot | nv | generated RNEA [us] | CasADi rnea [us] | generated full [us] | CasADi full [us] | generated/CasADi "
+      "full | generic full [us] | generated row [us] | CasADi row [us] | generated/CasADi row | generated gradient [us] | "
+      "CasADi gradient [us] | generated/CasADi gradient | DGC [us] | generated/DGC | generate + compile [s] | CasADi "
+      "generate + compile [s] | max rel diff |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+  std::vector<std::string> gen_notes;
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
@@ -76,6 +84,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
     if (mj >= 0) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
     if (ca) c.methods.insert(c.methods.end(), {"casadi-rnea", "casadi-full", "casadi-row", "casadi-grad", "casadi-vm-grad"});
+    c.methods.insert(c.methods.end(), {"cmtm-gen-rnea", "cmtm-gen-full", "cmtm-gen-row", "cmtm-gen-grad"});
     c.min_time = min_time;
     c.repetitions = repetitions;
     progress("robots: {}", r.name);
@@ -137,6 +146,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       nlohmann::json functions = nlohmann::json::object();
       for (const PeerSetup& p : s.peer_setups)
         for (const peer::PeerSetupCost& f : p.costs) {
+          if (p.peer != "casadi") continue;
           setup_s += f.generate_s + f.compile_s;
           functions[f.function] = {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes},
                                    {"refusal", f.refusal}};
@@ -155,6 +165,39 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                 {"casadi_gradient_ns", ns(cgrad)}, {"casadi_vm_gradient_ns", ns(cvm)}, {"max_rel_diff", err},
                 {"generate_compile_s", setup_s}, {"functions", functions}};
     }
+    nlohmann::json generated = nullptr;
+    {
+      const auto find = [&](int fig, const char* m) -> const ScaleRow* { return findRow(s, fig, m, rnea.n); };
+      const auto us = [](const ScaleRow* x) { return x ? fmt::format("{:.2f}", x->median_ns / 1e3) : std::string("-"); };
+      const auto ratio = [](const ScaleRow* a, const ScaleRow* b) {
+        return a && b ? fmt::format("{:.2f}", a->median_ns / b->median_ns) : std::string("-");
+      };
+      const ScaleRow *grnea = find(3, "cmtm-gen-rnea"), *gfull = find(3, "cmtm-gen-full"), *grow = find(3, "cmtm-gen-row"),
+                     *ggrad = find(5, "cmtm-gen-grad"), *crnea = find(3, "casadi-rnea"), *cfull = find(3, "casadi-full"),
+                     *crow = find(3, "casadi-row"), *cgrad = find(5, "casadi-grad");
+      double gen_s = 0, ca_s = 0;
+      for (const PeerSetup& p : s.peer_setups)
+        for (const peer::PeerSetupCost& f : p.costs) {
+          (p.peer == "cmtm-gen" ? gen_s : ca_s) += f.generate_s + f.compile_s;
+          if (p.peer == "cmtm-gen" && !f.refusal.empty())
+            gen_notes.push_back(fmt::format("{} {}: {}", r.name, f.function, f.refusal));
+        }
+      double err = 0;
+      for (const ScaleRow* x : {gfull, grow, ggrad})
+        if (x) err = std::max(err, x->max_rel_err);
+      if (!grnea)
+        for (const std::string& n : s.notes)
+          if (n.find("cmtm-gen") != std::string::npos) gen_notes.push_back(std::string(r.name) + ": " + n);
+      gen_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.2f} | {} | {} | {} | {} | {} | {} | {:.2f} | {} | {:.1f} "
+                            "| {} | {:.1e} |\n",
+                            r.name, rnea.n, us(grnea), us(crnea), us(gfull), us(cfull), ratio(gfull, cfull),
+                            full.median_ns / 1e3, us(grow), us(crow), ratio(grow, crow), us(ggrad), us(cgrad),
+                            ratio(ggrad, cgrad), dgc.median_ns / 1e3, ratio(ggrad, &dgc), gen_s,
+                            ca ? fmt::format("{:.1f}", ca_s) : std::string("-"), err);
+      const auto ns = [](const ScaleRow* x) { return x ? nlohmann::json(x->median_ns) : nlohmann::json(nullptr); };
+      generated = {{"rnea_ns", ns(grnea)}, {"full_ns", ns(gfull)}, {"row_ns", ns(grow)}, {"gradient_ns", ns(ggrad)},
+                   {"generate_compile_s", gen_s}, {"max_rel_diff", err}};
+    }
     rows.push_back({{"robot", r.name}, {"nv", rnea.n}, {"rnea_ns", rnea.median_ns},
                     {"pinocchio_rnea_ns", prnea.median_ns}, {"cmtm_full_ns", full.median_ns},
                     {"pinocchio_full_ns", pfull.median_ns}, {"cmtm_row_ns", row.median_ns},
@@ -163,6 +206,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                     {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
     if (!mujoco.is_null()) rows.back()["mujoco"] = mujoco;
     if (!casadi.is_null()) rows.back()["casadi"] = casadi;
+    rows.back()["generated"] = generated;
   }
   progressDone();
   const std::string doc = fmt::format(
@@ -197,7 +241,17 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     for (const std::string& n : ca_notes) ca_doc += "\nnote: " + n + "  ";
     ca_doc += "\n";
   }
-  files.add(out + "/robots.md", doc + ca_doc);
+  std::string gen_doc = fmt::format(
+      "\n## CMTM generated for the model, next to CasADi's generated code\n\nOur light pass and DGC's reductions "
+      "run once on symbolic coordinates with the model's constants folded and written as straight-line C "
+      "(`cmtm-bench codegen`, docs/theory.md §12), compiled with the same compiler and flags as CasADi's code and "
+      "called through its C ABI. Full: nv adjoint passes sharing one light pass; row: the figure joint's adjoint; "
+      "gradient: 1/2 |tau|^2. Generate + compile: all six functions, paid once per model (cached by model content; "
+      "the times are those of the run that built the cache). Max rel diff: against the generic CMTM and DGC.\n\n{}",
+      gen_md);
+  for (const std::string& n : gen_notes) gen_doc += "\nnote: " + n + "  ";
+  gen_doc += "\n";
+  files.add(out + "/robots.md", doc + ca_doc + gen_doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
   return RobotsTable{md, ca_doc, rows};

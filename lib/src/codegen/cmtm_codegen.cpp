@@ -1,0 +1,358 @@
+// The CMTM passes of docs/theory.md §4 (light pass) and §6 (DGC) on the expression graph (expression_graph.hpp), per
+// link in the model's order, then written as C. The passes are those of cmtm_pass.hpp and dgc.cpp restricted to the
+// joints the generator specializes (revolute, prismatic, fixed, and spherical and free joints in the tangent
+// parameterization) and to torque seeds (g^tau; the other seeds of DGC are zero), with two changes that only
+// generated code can afford: gravity is carried as the body-frame vector g_B = R^T g link to link (the world
+// rotations are never formed), and the seeds are constants where the function fixes them (the row's unit seeds),
+// so that the zero parts of a seed fold away.
+#include "cmtm/codegen/cmtm_codegen.hpp"
+
+#include <string>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
+#include "cmtm/spatial/so3.hpp"
+#include "codegen/expression_graph.hpp"
+#include "gradient/inertial_operator_transpose.hpp"
+
+namespace cmtm {
+
+using codegen::Argument;
+using codegen::Expr;
+
+const char* toString(CodegenFunction f) {
+  switch (f) {
+    case CodegenFunction::Rnea: return "rnea";
+    case CodegenFunction::Row: return "row";
+    case CodegenFunction::GradientAll: return "gradient-all";
+    case CodegenFunction::GradientOne: return "gradient-one";
+    case CodegenFunction::TorqueVjp: return "torque-vjp";
+    case CodegenFunction::Full: return "full";
+  }
+  return "";
+}
+
+std::string codegenSymbol(CodegenFunction f) {
+  switch (f) {
+    case CodegenFunction::Rnea: return "cmtm_gen_rnea";
+    case CodegenFunction::Row: return "cmtm_gen_row";
+    case CodegenFunction::GradientAll: return "cmtm_gen_gradient_all";
+    case CodegenFunction::GradientOne: return "cmtm_gen_gradient_one";
+    case CodegenFunction::TorqueVjp: return "cmtm_gen_torque_vjp";
+    case CodegenFunction::Full: return "cmtm_gen_full";
+  }
+  return "";
+}
+
+std::string cmtmCodegenRefusal(const Model& model) {
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    if (hasTorqueCorrection(L))
+      return "joint '" + L.joint_name + "' is " + toString(L.type) +
+             " in rotation-vector coordinates, which the code generator does not specialize (the generic passes "
+             "handle it; the tangent parameterization is generated)";
+  }
+  return "";
+}
+
+namespace {
+
+using E = Expr;
+using V3 = Vec3<E>;
+using V6 = Vec6<E>;
+using V18 = Vec18<E>;
+using PoseE = Pose<E>;
+
+// bar(h) z = [F x z_w; F x z_v + n x z_w] (cmtm_algebra.hpp's applyForceBar, on expressions).
+V6 forceBar(const V6& h, const V6& z) {
+  const V3 F = linear(h), n = angular(h);
+  return stack<E>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
+}
+
+// (X^-1)^T g for the link's relative CMTM (T, nu, nudot) (docs/theory.md §2.2, Cmtm::applyInverseTranspose).
+V18 inverseTransposeTimes(const PoseE& T, const V6& v, const V6& a, const V18& g) {
+  const V6 g0 = g.segment<6>(0), g1 = g.segment<6>(6), g2 = g.segment<6>(12);
+  const V6 vg2 = crossForce<E>(v, g2);
+  const V6 c0 = g0 + crossForce<E>(v, g1) + E(0.5) * (crossForce<E>(a, g2) + crossForce<E>(v, vg2));
+  const V6 c1 = g1 + vg2;
+  V18 r;
+  r.segment<6>(0) = T.actForce(c0);
+  r.segment<6>(6) = T.actForce(c1);
+  r.segment<6>(12) = T.actForce(g2);
+  return r;
+}
+
+// The function's inputs: q, dq, ddq (and lambda) as graph inputs 0, 1, ... in that order.
+struct Inputs {
+  std::vector<E> q, dq, ddq, lambda;
+  Inputs(const Model& m, bool with_lambda) {
+    int k = 0;
+    for (int i = 0; i < m.nq(); ++i) q.push_back(E::input(k++));
+    for (int i = 0; i < m.nv(); ++i) dq.push_back(E::input(k++));
+    for (int i = 0; i < m.nv(); ++i) ddq.push_back(E::input(k++));
+    if (with_lambda)
+      for (int i = 0; i < m.nv(); ++i) lambda.push_back(E::input(k++));
+  }
+};
+
+// k when the axis is +-e_k exactly, else -1.
+int alignedAxis(const Vector3d& a) {
+  for (int k = 0; k < 3; ++k)
+    if ((a[k] == 1 || a[k] == -1) && a[(k + 1) % 3] == 0 && a[(k + 2) % 3] == 0) return k;
+  return -1;
+}
+
+// Joint motion of the generated joints (joint_model.hpp's computeJointMotion with symbolic q): T_J, nu = S dq,
+// nudot = S ddq (Sdot = 0 for all of them).
+void jointMotion(const Link& L, const E* q, const E* dq, const E* ddq, PoseE& T, V6& nu, V6& nudot) {
+  T = PoseE();
+  nu.setZero();
+  nudot.setZero();
+  const V3 s = L.axis.cast<E>();
+  switch (L.type) {
+    case JointType::Fixed: return;
+    case JointType::Revolute: {
+      // Rodrigues for a unit axis: R = cos I + sin s^ + (1 - cos) s s^T.
+      const E c = cos(q[0]), sn = sin(q[0]);
+      const int k = alignedAxis(L.axis);
+      if (k >= 0) {  // +-e_k: the plane rotation, with the exact 1 that Rodrigues gives only up to rounding
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        const E st = L.axis[k] > 0 ? sn : E(-sn);
+        T.R(i, i) = c;
+        T.R(j, j) = c;
+        T.R(i, j) = -st;
+        T.R(j, i) = st;
+      } else {
+        T.R = (s * s.transpose()) * (E(1) - c) + skew<E>(V3(s * sn));
+        for (int d = 0; d < 3; ++d) T.R(d, d) += c;
+      }
+      nu.tail<3>() = s * dq[0];
+      nudot.tail<3>() = s * ddq[0];
+      return;
+    }
+    case JointType::Prismatic:
+      T.p = s * q[0];
+      nu.head<3>() = s * dq[0];
+      nudot.head<3>() = s * ddq[0];
+      return;
+    case JointType::Spherical:
+      T.R = quaternionToRotation<E>(q);
+      for (int k = 0; k < 3; ++k) {
+        nu[3 + k] = dq[k];
+        nudot[3 + k] = ddq[k];
+      }
+      return;
+    case JointType::Free:
+      T.R = quaternionToRotation<E>(q + 3);
+      T.p = V3(q[0], q[1], q[2]);
+      for (int k = 0; k < 6; ++k) {
+        nu[k] = dq[k];
+        nudot[k] = ddq[k];
+      }
+      return;
+  }
+}
+
+// The joint's motion subspace S (6 x nv_j), constant for every generated joint.
+Eigen::Matrix<double, 6, Eigen::Dynamic> subspace(const Link& L) {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> S = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, L.nv);
+  switch (L.type) {
+    case JointType::Revolute: S.block<3, 1>(3, 0) = L.axis; break;
+    case JointType::Prismatic: S.block<3, 1>(0, 0) = L.axis; break;
+    case JointType::Spherical: S.bottomRows<3>().setIdentity(); break;
+    case JointType::Free: S.setIdentity(); break;
+    case JointType::Fixed: break;
+  }
+  return S;
+}
+
+// The light pass (docs/theory.md §4) on expressions: per link the relative pose, joint motion, body velocity and
+// acceleration, body-frame gravity, momentum, inertial and joint forces, and the torques.
+struct LightPass {
+  std::vector<PoseE> T;  // liXi's pose: offset * T_J
+  std::vector<V6> nu, nudot, v, a, h, f, fJ;
+  std::vector<V3> gB;    // R_j^T g, carried link to link
+  std::vector<E> tau;
+
+  LightPass(const Model& m, const Inputs& x) {
+    const int N = m.numLinks();
+    const size_t n = static_cast<size_t>(N);
+    T.resize(n);
+    nu.resize(n);
+    nudot.resize(n);
+    v.resize(n);
+    a.resize(n);
+    h.resize(n);
+    f.resize(n);
+    fJ.resize(n);
+    gB.resize(n);
+    tau.assign(static_cast<size_t>(m.nv()), E(0));
+    const V3 g = m.gravity().cast<E>();
+    for (int j = 0; j < N; ++j) {
+      const size_t u = static_cast<size_t>(j);
+      const Link& L = m.link(j);
+      PoseE TJ;
+      jointMotion(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, TJ, nu[u], nudot[u]);
+      T[u] = L.offset.cast<E>() * TJ;
+      if (L.parent < 0) {
+        v[u] = nu[u];
+        a[u] = nudot[u];
+        gB[u] = T[u].R.transpose() * g;
+      } else {
+        const size_t p = static_cast<size_t>(L.parent);
+        const V6 vp = T[u].actMotionInverse(v[p]);
+        v[u] = vp + nu[u];
+        a[u] = T[u].actMotionInverse(a[p]) + nudot[u] + crossMotion<E>(vp, nu[u]);
+        gB[u] = T[u].R.transpose() * gB[p];
+      }
+      const RigidInertia& in = L.inertia;
+      h[u] = in.apply<E>(v[u]);
+      f[u] = in.apply<E>(V6(a[u] - stack<E>(gB[u], V3::Zero()))) + crossForce<E>(v[u], h[u]);
+      fJ[u] = f[u];
+    }
+    for (int j = N - 1; j >= 0; --j) {
+      const size_t u = static_cast<size_t>(j);
+      const Link& L = m.link(j);
+      if (L.parent >= 0) fJ[static_cast<size_t>(L.parent)] += T[u].actForce(fJ[u]);
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
+      for (int k = 0; k < L.nv; ++k) tau[static_cast<size_t>(L.v_index + k)] = S.col(k).cast<E>().dot(fJ[u]);
+    }
+  }
+};
+
+// DGC with torque seeds g^tau = lambda (docs/theory.md §6): lambda^T d tau / d(q, dq, ddq), 3 nv, in the library's
+// layout. The root-to-leaf pass (eta, gamma) and the leaf-to-root pass (Gamma) of dgcGradientFromSeeds.
+std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vector<E>& lambda) {
+  const int N = m.numLinks(), nv = m.nv();
+  const size_t n = static_cast<size_t>(N);
+  std::vector<V6> eta(n);
+  std::vector<V18> Gamma(n);
+  for (int j = 0; j < N; ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = m.link(j);
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
+    V6 gJ = V6::Zero();
+    for (int k = 0; k < L.nv; ++k) gJ += S.col(k).cast<E>() * lambda[static_cast<size_t>(L.v_index + k)];
+    eta[u] = L.parent < 0 ? gJ : V6(gJ + lp.T[u].actMotionInverse(eta[static_cast<size_t>(L.parent)]));
+    const V6& y = eta[u];
+    Gamma[u] = inertialOperatorTranspose<E>(L.inertia, lp.v[u], lp.a[u], lp.h[u], lp.gB[u], y);
+    Gamma[u].segment<6>(0) += forceBar(lp.f[u], y) - forceBar(lp.fJ[u], gJ);
+  }
+  std::vector<E> grad(static_cast<size_t>(3 * nv), E(0));
+  for (int j = N - 1; j >= 0; --j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = m.link(j);
+    const V18& G = Gamma[u];
+    if (L.parent >= 0) Gamma[static_cast<size_t>(L.parent)] += inverseTransposeTimes(lp.T[u], lp.nu[u], lp.nudot[u], G);
+    if (L.nv == 0) continue;
+    const auto put = [&](int block, int k, const E& value) {
+      grad[static_cast<size_t>(block * nv + L.v_index + k)] = value;
+    };
+    if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
+      const V6 S = subspace(L).col(0).cast<E>();
+      put(0, 0, S.dot(G.segment<6>(0)));
+      put(1, 0, S.dot(G.segment<6>(6)));
+      put(2, 0, E(0.5) * S.dot(G.segment<6>(12)));
+      continue;
+    }
+    // Tangent joints: Sbar^T Gamma = the last nv_j entries of [G0 + nu x* G1 + 1/2 (nudot x* G2 + nu x* (nu x* G2));
+    // G1 + 1/2 nu x* G2; 1/2 G2] (docs/theory.md §2.3, §3.2).
+    const V6 &nu = lp.nu[u], &nudot = lp.nudot[u];
+    const V6 G1 = G.segment<6>(6), G2 = G.segment<6>(12);
+    const V6 nG2 = crossForce<E>(nu, G2);
+    const V6 b0 = G.segment<6>(0) + crossForce<E>(nu, G1) + E(0.5) * (crossForce<E>(nudot, G2) + crossForce<E>(nu, nG2));
+    const V6 b1 = G1 + E(0.5) * nG2;
+    for (int k = 0; k < L.nv; ++k) {
+      put(0, k, b0[6 - L.nv + k]);
+      put(1, k, b1[6 - L.nv + k]);
+      put(2, k, E(0.5) * G2[6 - L.nv + k]);
+    }
+  }
+  return grad;
+}
+
+std::string header(const Model& m, CodegenFunction f) {
+  return "/* Generated by cmtm-bench's CMTM code generator (lib/src/codegen): " + std::string(toString(f)) +
+         " of a model of " + std::to_string(m.numLinks()) + " links, nq " + std::to_string(m.nq()) + ", nv " +
+         std::to_string(m.nv()) +
+         ". C ABI: lib/include/cmtm/codegen/cmtm_codegen.hpp. Do not edit. */\n#include <math.h>\n"
+         "int cmtm_gen_abi(void) { return " + std::to_string(kCmtmCodegenAbi) + "; }\n";
+}
+
+}  // namespace
+
+GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int row_link) {
+  const std::string refusal = cmtmCodegenRefusal(m);
+  if (!refusal.empty()) throw Error("codegen: " + refusal);
+  if (row_link < 0 || row_link >= m.numLinks() || m.link(row_link).nv == 0)
+    throw Error("codegen: the row link " + std::to_string(row_link) + " is not a moving joint's link");
+  const int nv = m.nv();
+  const Link& R = m.link(row_link);
+  codegen::Graph graph;
+  codegen::GraphScope scope(graph);
+  const bool vjp = f == CodegenFunction::TorqueVjp;
+  const Inputs x(m, vjp);
+  const LightPass lp(m, x);
+  std::vector<Argument> inputs{{"q", m.nq()}, {"dq", nv}, {"ddq", nv}};
+  if (vjp) inputs.push_back({"lambda", nv});
+  std::vector<Argument> outputs;
+  std::vector<std::vector<E>> values;
+  E cost(0);
+  bool returns = false;
+  const auto unitSeed = [&](int k) {
+    std::vector<E> s(static_cast<size_t>(nv), E(0));
+    s[static_cast<size_t>(k)] = E(1);
+    return s;
+  };
+  // Rows of an nv_r x 3nv Jacobian, column-major.
+  const auto jacobian = [&](int first, int rows) {
+    std::vector<std::vector<E>> r;
+    for (int k = 0; k < rows; ++k) r.push_back(torqueAdjoint(m, lp, unitSeed(first + k)));
+    std::vector<E> out(static_cast<size_t>(rows * 3 * nv));
+    for (int c = 0; c < 3 * nv; ++c)
+      for (int k = 0; k < rows; ++k) out[static_cast<size_t>(c * rows + k)] = r[static_cast<size_t>(k)][static_cast<size_t>(c)];
+    return out;
+  };
+  switch (f) {
+    case CodegenFunction::Rnea:
+      outputs.push_back({"tau", nv});
+      values.push_back(lp.tau);
+      break;
+    case CodegenFunction::Row:
+      outputs.push_back({"row", R.nv * 3 * nv});
+      values.push_back(jacobian(R.v_index, R.nv));
+      break;
+    case CodegenFunction::Full:
+      outputs.push_back({"jac", nv * 3 * nv});
+      values.push_back(jacobian(0, nv));
+      break;
+    case CodegenFunction::GradientAll:
+    case CodegenFunction::GradientOne: {
+      // h = 1/2 sum tau_i^2 over all torques or the row joint's; its torque seed is tau on those coordinates.
+      std::vector<E> seed(static_cast<size_t>(nv), E(0));
+      const int first = f == CodegenFunction::GradientAll ? 0 : R.v_index;
+      const int count = f == CodegenFunction::GradientAll ? nv : R.nv;
+      for (int k = first; k < first + count; ++k) {
+        const E& t = lp.tau[static_cast<size_t>(k)];
+        seed[static_cast<size_t>(k)] = t;
+        cost += t * t;
+      }
+      cost = E(0.5) * cost;
+      returns = true;
+      outputs.push_back({"grad", 3 * nv});
+      values.push_back(torqueAdjoint(m, lp, seed));
+      break;
+    }
+    case CodegenFunction::TorqueVjp:
+      outputs.push_back({"grad", 3 * nv});
+      values.push_back(torqueAdjoint(m, lp, x.lambda));
+      break;
+  }
+  GeneratedFunction out;
+  out.operations = codegen::countOperations(graph, values);
+  out.source = header(m, f) +
+               codegen::emitFunction(graph, codegenSymbol(f), inputs, outputs, values, returns ? &cost : nullptr);
+  return out;
+}
+
+}  // namespace cmtm

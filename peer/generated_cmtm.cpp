@@ -1,0 +1,144 @@
+#include "generated_cmtm.hpp"
+
+#include <fstream>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/version.hpp"
+#include "cmtm/io/json_model.hpp"
+
+namespace cmtm::peer {
+
+std::string GeneratedCmtm::generatorVersion() {
+  // Bump the number when the generated functions change: with the library's version, part of the cache key.
+  return std::string("cmtm ") + version() + ", generator 1";
+}
+
+namespace {
+
+using Call3 = void (*)(const double*, const double*, const double*, double*);
+using Cost3 = double (*)(const double*, const double*, const double*, double*);
+using Call4 = void (*)(const double*, const double*, const double*, const double*, double*);
+using Abi = int (*)();
+
+CodegenFunction functionAt(int k) { return static_cast<CodegenFunction>(k); }
+
+}  // namespace
+
+GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings)
+    : model_(model), row_link_(row_link) {
+  const std::string why = cmtmCodegenRefusal(model);
+  if (!why.empty()) throw Error("cmtm-gen: " + why);
+  if (row_link < 0 || row_link >= model.numLinks() || model.link(row_link).nv == 0)
+    throw Error("cmtm-gen: the model has no moving joint for the row");
+  const int nv = model.nv();
+  q_ = VectorXd::Zero(model.nq());
+  dq_ = ddq_ = tau_ = VectorXd::Zero(nv);
+  grad_ = VectorXd::Zero(3 * nv);
+  for (int k = 0; k < nv; ++k) all_coordinates_.push_back(k);
+  const std::string model_key = modelToJson(model).dump() + "\n" + generatorVersion() +
+                                ", row link " + std::to_string(row_link) + "\n";
+  for (int k = 0; k < kCodegenFunctions; ++k) {
+    const CodegenFunction f = functionAt(k);
+    Entry& e = entries_[static_cast<size_t>(k)];
+    if (f == CodegenFunction::Full && nv > kMaxFullNv) {
+      e.refusal = "the full Jacobian is generated up to nv " + std::to_string(kMaxFullNv) + " (its code grows as nv^2)";
+      continue;
+    }
+    e.code = compileCached(model_key + "function: " + codegenSymbol(f) + "\n",
+                           [&](const std::string& path) {
+                             const GeneratedFunction g = generateCmtmFunction(model, f, row_link);
+                             std::ofstream out(path, std::ios::binary);
+                             out << g.source;
+                             if (!out) throw Error("cmtm-gen: cannot write " + path);
+                           },
+                           settings);
+    if (!e.code.library) {
+      e.refusal = e.code.refusal;
+      continue;
+    }
+    const Abi abi = reinterpret_cast<Abi>(e.code.library->symbol("cmtm_gen_abi"));
+    if (abi() != kCmtmCodegenAbi)
+      throw Error("cmtm-gen: " + e.code.directory + " has ABI " + std::to_string(abi()) + ", expected " +
+                  std::to_string(kCmtmCodegenAbi));
+    e.symbol = e.code.library->symbol(codegenSymbol(f));
+  }
+}
+
+void GeneratedCmtm::prepare(const State& state) {
+  validateState(model_, state);
+  q_ = state.q;
+  dq_ = state.dq;
+  ddq_ = state.ddq;
+}
+
+std::string GeneratedCmtm::refusal(CodegenFunction f) const { return entry(f).refusal; }
+
+void* GeneratedCmtm::require(CodegenFunction f) const {
+  const Entry& e = entry(f);
+  if (!e.symbol) throw Error("cmtm-gen: no compiled " + std::string(toString(f)) + ": " + e.refusal);
+  return e.symbol;
+}
+
+double GeneratedCmtm::timed(CodegenFunction f) {
+  void* s = require(f);
+  const double *q = q_.data(), *dq = dq_.data(), *ddq = ddq_.data();
+  const int nv = model_.nv();
+  switch (f) {
+    case CodegenFunction::Rnea:
+      reinterpret_cast<Call3>(s)(q, dq, ddq, tau_.data());
+      return tau_[0];
+    case CodegenFunction::Row:
+      out_.resize(model_.link(row_link_).nv, 3 * nv);
+      reinterpret_cast<Call3>(s)(q, dq, ddq, out_.data());
+      return out_(0, 0);
+    case CodegenFunction::Full:
+      out_.resize(nv, 3 * nv);
+      reinterpret_cast<Call3>(s)(q, dq, ddq, out_.data());
+      return out_(0, 0);
+    case CodegenFunction::GradientAll:
+    case CodegenFunction::GradientOne: return reinterpret_cast<Cost3>(s)(q, dq, ddq, grad_.data());
+    case CodegenFunction::TorqueVjp:
+      torqueVjp(tau_, grad_);
+      return grad_[0];
+  }
+  return 0;
+}
+
+void GeneratedCmtm::torqueVjp(const VectorXd& lambda, VectorXd& grad) {
+  void* s = require(CodegenFunction::TorqueVjp);
+  if (lambda.size() != model_.nv()) throw Error("cmtm-gen: lambda must have nv entries");
+  grad.resize(3 * model_.nv());
+  reinterpret_cast<Call4>(s)(q_.data(), dq_.data(), ddq_.data(), lambda.data(), grad.data());
+}
+
+Eigen::MatrixXd GeneratedCmtm::value(CodegenFunction f, const State& state) {
+  prepare(state);
+  timed(f);
+  switch (f) {
+    case CodegenFunction::Rnea: return tau_;
+    case CodegenFunction::Row:
+    case CodegenFunction::Full: return out_;
+    default: return grad_;
+  }
+}
+
+const VectorXd& GeneratedCmtm::rnea(const State& state) {
+  value(CodegenFunction::Rnea, state);
+  return tau_;
+}
+
+void GeneratedCmtm::torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) {
+  out = value(CodegenFunction::Full, state);
+}
+
+std::vector<PeerSetupCost> GeneratedCmtm::setupCosts() const {
+  std::vector<PeerSetupCost> out;
+  for (int k = 0; k < kCodegenFunctions; ++k) {
+    const Entry& e = entries_[static_cast<size_t>(k)];
+    out.push_back({toString(functionAt(k)), e.code.generate_s, e.code.compile_s, e.code.cached, e.code.code_bytes,
+                   e.refusal});
+  }
+  return out;
+}
+
+}  // namespace cmtm::peer

@@ -1,0 +1,68 @@
+// CMTM specialized to one model: the C code of lib/include/cmtm/codegen/cmtm_codegen.hpp compiled with this build's C
+// compiler and the library's flags (compiled_code.hpp: budget, size cap, a cache keyed by the model's full content),
+// loaded, and called through its C ABI. Behind the peer interface so that the bench cases open it like the peers that
+// generate code (on first use, paying the compilation once per model), although the code is ours.
+//
+// One library per function (cmtm_codegen.hpp's CodegenFunction), so that a model too large for the full Jacobian's
+// code (it grows as nv^2) still has the others. A model the generator does not specialize (joints in rotation-vector
+// coordinates) is refused with the generator's reason: the generic methods serve it, never wrong code.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cmtm/codegen/cmtm_codegen.hpp"
+#include "compiled_code.hpp"
+#include "peer.hpp"
+
+namespace cmtm::peer {
+
+class GeneratedCmtm : public Peer {
+ public:
+  // The full Jacobian is generated up to this nv (its code is nv adjoint passes: serial:40 is about 2.5 MB of C).
+  static constexpr int kMaxFullNv = 40;
+
+  // Generates and compiles (or loads from the cache) every function for `model`; `row_link` is the link of the row
+  // and of the one-joint gradient. Throws cmtm::Error with cmtmCodegenRefusal's reason or for a missing compiler.
+  GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings = compileSettings());
+
+  const std::vector<int>& comparableCoordinates() const override { return all_coordinates_; }
+  void prepare(const State& state) override;
+  const VectorXd& rnea(const State& state) override;
+  // The full torque Jacobian; cmtm::Error when it has no compiled code (see refusal).
+  void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) override;
+  std::vector<PeerSetupCost> setupCosts() const override;
+
+  // Why `f` has no compiled code ("" when it has): past kMaxFullNv, the size cap or the compile budget.
+  std::string refusal(CodegenFunction f) const;
+  // The timed unit: one call at the prepared state; returns one entry of the result.
+  double timed(CodegenFunction f);
+  // One call at `state`: rnea and the gradients as a column, row and full as matrices ([q | dq | ddq] columns).
+  Eigen::MatrixXd value(CodegenFunction f, const State& state);
+  // lambda^T dtau/d(q, dq, ddq) at the prepared state into grad (3 nv).
+  void torqueVjp(const VectorXd& lambda, VectorXd& grad);
+  // "cmtm <version>, generator <n>": the peer's version and part of every cache key.
+  static std::string generatorVersion();
+
+ private:
+  struct Entry {
+    CompiledCode code;
+    void* symbol = nullptr;
+    std::string refusal;
+    int operations = 0;
+  };
+  Model model_;
+  int row_link_;
+  std::array<Entry, kCodegenFunctions> entries_;
+  VectorXd q_, dq_, ddq_, tau_;
+  Eigen::MatrixXd out_;  // row, full
+  VectorXd grad_;
+  std::vector<int> all_coordinates_;
+  const Entry& entry(CodegenFunction f) const { return entries_[static_cast<size_t>(f)]; }
+  void* require(CodegenFunction f) const;
+};
+
+
+}  // namespace cmtm::peer
