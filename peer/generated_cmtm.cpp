@@ -1,5 +1,6 @@
 #include "generated_cmtm.hpp"
 
+#include <chrono>
 #include <fstream>
 
 #include "cmtm/core/error.hpp"
@@ -44,14 +45,21 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
       e.refusal = "the full Jacobian is generated up to nv " + std::to_string(kMaxFullNv) + " (its code grows as nv^2)";
       continue;
     }
-    e.code = compileCached(model_key + "function: " + codegenSymbol(f) + "\n",
+    // Keyed by the generated source itself (the model's constants are in it): a changed model or generator never
+    // meets a stale library, whether or not the generator's version was bumped. Generating costs milliseconds to a
+    // few seconds; it is this run's time, reported as generate_s.
+    const auto start = std::chrono::steady_clock::now();
+    const GeneratedFunction g = generateCmtmFunction(model, f, row_link);
+    const double generate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    e.operations = g.operations;
+    e.code = compileCached(model_key + "function: " + codegenSymbol(f) + "\n" + g.source,
                            [&](const std::string& path) {
-                             const GeneratedFunction g = generateCmtmFunction(model, f, row_link);
                              std::ofstream out(path, std::ios::binary);
                              out << g.source;
                              if (!out) throw Error("cmtm-gen: cannot write " + path);
                            },
                            settings);
+    e.code.generate_s = generate_s;
     if (!e.code.library) {
       e.refusal = e.code.refusal;
       continue;

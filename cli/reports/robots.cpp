@@ -242,8 +242,8 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     ca_doc += "\n";
   }
   std::string gen_doc = fmt::format(
-      "\n## CMTM generated for the model, next to CasADi's generated code\n\nOur light pass and DGC's reductions "
-      "run once on symbolic coordinates with the model's constants folded and written as straight-line C "
+      "\n## CMTM generated for the model, next to CasADi's generated code\n\nOur light pass and its adjoint for "
+      "torque seeds run once on symbolic coordinates with the model's constants folded and written as straight-line C "
       "(`cmtm-bench codegen`, docs/theory.md §12), compiled with the same compiler and flags as CasADi's code and "
       "called through its C ABI. Full: nv adjoint passes sharing one light pass; row: the figure joint's adjoint; "
       "gradient: 1/2 |tau|^2. Generate + compile: all six functions, paid once per model (cached by model content; "

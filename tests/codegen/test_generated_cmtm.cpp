@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
 
 #include "bench_case.hpp"
 #include "cmtm/codegen/cmtm_codegen.hpp"
@@ -36,6 +37,7 @@ peer::CompileSettings testSettings() {
   setenv("CMTM_CODEGEN_FLAGS", "-O1", 1);
   peer::CompileSettings s = peer::compileSettings();
   unsetenv("CMTM_CODEGEN_FLAGS");
+  s.max_code_mb = 1;  // the humanoid's full Jacobian (35 adjoints, 1.3 MB) would double the suite's time
   return s;
 }
 
@@ -161,6 +163,36 @@ TEST(GeneratedCmtm, AxisAlignedJointsFold) {
   const int ops_a = generateCmtmFunction(a, F::GradientAll, 0).operations;
   const int ops_r = generateCmtmFunction(r, F::GradientAll, 0).operations;
   EXPECT_LT(ops_a, 0.8 * ops_r) << ops_a << " vs " << ops_r;
+}
+
+}  // namespace
+
+namespace {
+
+// The cache: a second session on the same model compiles nothing; a changed model compiles anew (the key is the
+// generated source, so neither a changed model nor a changed generator can meet a stale library).
+TEST(GeneratedCmtm, TheCacheServesTheSameModelOnlyAndSessionsReportTheirCost) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("cmtm-gen-test-cache-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  peer::CompileSettings settings = testSettings();
+  settings.cache_dir = dir.string();
+  const Model m = loadModel("serial:4");
+  const auto all = [](const std::vector<peer::PeerSetupCost>& costs, bool cached) {
+    for (const peer::PeerSetupCost& c : costs)
+      if (c.cached != cached || !c.refusal.empty() || c.code_bytes <= 0) return false;
+    return costs.size() == static_cast<size_t>(kCodegenFunctions);
+  };
+  EXPECT_TRUE(all(GeneratedCmtm(m, 0, settings).setupCosts(), false));
+  EXPECT_TRUE(all(GeneratedCmtm(m, 0, settings).setupCosts(), true));
+  ModelBuilder b;
+  for (int j = 0; j < m.numLinks(); ++j) {
+    LinkSpec spec = linkSpec(m, j);
+    if (j == 3) spec.inertia.com.x() += 1e-3;
+    b.addLink(spec);
+  }
+  EXPECT_TRUE(all(GeneratedCmtm(std::move(b).build(), 0, settings).setupCosts(), false));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

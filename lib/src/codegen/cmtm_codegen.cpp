@@ -1,10 +1,9 @@
-// The CMTM passes of docs/theory.md §4 (light pass) and §6 (DGC) on the expression graph (expression_graph.hpp), per
-// link in the model's order, then written as C. The passes are those of cmtm_pass.hpp and dgc.cpp restricted to the
-// joints the generator specializes (revolute, prismatic, fixed, and spherical and free joints in the tangent
-// parameterization) and to torque seeds (g^tau; the other seeds of DGC are zero), with two changes that only
-// generated code can afford: gravity is carried as the body-frame vector g_B = R^T g link to link (the world
-// rotations are never formed), and the seeds are constants where the function fixes them (the row's unit seeds),
-// so that the zero parts of a seed fold away.
+// The light pass of docs/theory.md §4 and its adjoint for torque seeds (§12) on the expression graph
+// (expression_graph.hpp), per link in the model's order, then written as C. For the joints the generator
+// specializes (revolute, prismatic, fixed, and spherical and free joints in the tangent parameterization), with two
+// changes that only generated code can afford: gravity is carried as the body-frame vector g_B = R^T g link to link
+// (the world rotations are never formed), and the seeds are constants where the function fixes them (the row's unit
+// seeds), so that the zero parts of a seed fold away.
 #include "cmtm/codegen/cmtm_codegen.hpp"
 
 #include <string>
@@ -13,7 +12,6 @@
 #include "cmtm/multibody/joint_jet.hpp"
 #include "cmtm/spatial/so3.hpp"
 #include "codegen/expression_graph.hpp"
-#include "gradient/inertial_operator_transpose.hpp"
 
 namespace cmtm {
 
@@ -60,26 +58,12 @@ namespace {
 using E = Expr;
 using V3 = Vec3<E>;
 using V6 = Vec6<E>;
-using V18 = Vec18<E>;
 using PoseE = Pose<E>;
 
 // bar(h) z = [F x z_w; F x z_v + n x z_w] (cmtm_algebra.hpp's applyForceBar, on expressions).
 V6 forceBar(const V6& h, const V6& z) {
   const V3 F = linear(h), n = angular(h);
   return stack<E>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
-}
-
-// (X^-1)^T g for the link's relative CMTM (T, nu, nudot) (docs/theory.md §2.2, Cmtm::applyInverseTranspose).
-V18 inverseTransposeTimes(const PoseE& T, const V6& v, const V6& a, const V18& g) {
-  const V6 g0 = g.segment<6>(0), g1 = g.segment<6>(6), g2 = g.segment<6>(12);
-  const V6 vg2 = crossForce<E>(v, g2);
-  const V6 c0 = g0 + crossForce<E>(v, g1) + E(0.5) * (crossForce<E>(a, g2) + crossForce<E>(v, vg2));
-  const V6 c1 = g1 + vg2;
-  V18 r;
-  r.segment<6>(0) = T.actForce(c0);
-  r.segment<6>(6) = T.actForce(c1);
-  r.segment<6>(12) = T.actForce(g2);
-  return r;
 }
 
 // The function's inputs: q, dq, ddq (and lambda) as graph inputs 0, 1, ... in that order.
@@ -220,52 +204,58 @@ struct LightPass {
   }
 };
 
-// DGC with torque seeds g^tau = lambda (docs/theory.md §6): lambda^T d tau / d(q, dq, ddq), 3 nv, in the library's
-// layout. The root-to-leaf pass (eta, gamma) and the leaf-to-root pass (Gamma) of dgcGradientFromSeeds.
+// lambda^T d tau / d(q, dq, ddq), 3 nv in the library's layout, for torque seeds g^tau = lambda: the adjoint of the
+// light pass (docs/theory.md §12). Root to leaf, the joint-force co-vectors eta_j = S_j lambda_j + jX_p eta_p of DGC
+// (§6); leaf to root, per link the co-vectors of its velocity, acceleration and body gravity (vbar, abar, gbar),
+// complete once its children have passed theirs up, give the joint's three gradient entries locally:
+//   ddq: S^T abar,  dq: S^T (vbar - u x* abar),  q: S^T (-(u x* ubar) - (y x* abar) + bar(fJ)(eta - S lambda) + [0; gbar x g_B])
+// with u = jX_p v_p, y = jX_p a_p, ubar = vbar + nu x* abar. Unlike DGC's co-jet Gamma, no pose co-vector travels up
+// the tree: the pose variation of a joint enters only through its own three transforms and its gravity.
 std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vector<E>& lambda) {
   const int N = m.numLinks(), nv = m.nv();
   const size_t n = static_cast<size_t>(N);
-  std::vector<V6> eta(n);
-  std::vector<V18> Gamma(n);
+  std::vector<V6> eta(n), gJ(n), vbar(n, V6::Zero()), abar(n, V6::Zero());
+  std::vector<V3> gbar(n, V3::Zero());
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = m.link(j);
     const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
-    V6 gJ = V6::Zero();
-    for (int k = 0; k < L.nv; ++k) gJ += S.col(k).cast<E>() * lambda[static_cast<size_t>(L.v_index + k)];
-    eta[u] = L.parent < 0 ? gJ : V6(gJ + lp.T[u].actMotionInverse(eta[static_cast<size_t>(L.parent)]));
-    const V6& y = eta[u];
-    Gamma[u] = inertialOperatorTranspose<E>(L.inertia, lp.v[u], lp.a[u], lp.h[u], lp.gB[u], y);
-    Gamma[u].segment<6>(0) += forceBar(lp.f[u], y) - forceBar(lp.fJ[u], gJ);
+    gJ[u].setZero();
+    for (int k = 0; k < L.nv; ++k) gJ[u] += S.col(k).cast<E>() * lambda[static_cast<size_t>(L.v_index + k)];
+    eta[u] = L.parent < 0 ? gJ[u] : V6(gJ[u] + lp.T[u].actMotionInverse(eta[static_cast<size_t>(L.parent)]));
   }
   std::vector<E> grad(static_cast<size_t>(3 * nv), E(0));
   for (int j = N - 1; j >= 0; --j) {
-    const size_t u = static_cast<size_t>(j);
+    const size_t i = static_cast<size_t>(j);
     const Link& L = m.link(j);
-    const V18& G = Gamma[u];
-    if (L.parent >= 0) Gamma[static_cast<size_t>(L.parent)] += inverseTransposeTimes(lp.T[u], lp.nu[u], lp.nudot[u], G);
-    if (L.nv == 0) continue;
-    const auto put = [&](int block, int k, const E& value) {
-      grad[static_cast<size_t>(block * nv + L.v_index + k)] = value;
-    };
-    if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
-      const V6 S = subspace(L).col(0).cast<E>();
-      put(0, 0, S.dot(G.segment<6>(0)));
-      put(1, 0, S.dot(G.segment<6>(6)));
-      put(2, 0, E(0.5) * S.dot(G.segment<6>(12)));
-      continue;
+    const RigidInertia& in = L.inertia;
+    // f = M (a - [g_B; 0]) + v x* M v, so abar += M eta, vbar += bar(h) eta - M (v x eta), gbar -= (M eta)_linear.
+    const V6 Meta = in.apply<E>(eta[i]);
+    abar[i] += Meta;
+    vbar[i] += forceBar(lp.h[i], eta[i]) - in.apply<E>(V6(crossMotion<E>(lp.v[i], eta[i])));
+    gbar[i] -= linear(Meta);
+    const bool child = L.parent >= 0;
+    const size_t p = child ? static_cast<size_t>(L.parent) : 0;
+    // u = jX_p v_p and y = jX_p a_p are nodes of the light pass already (the graph shares them).
+    const V6 uv = child ? V6(lp.T[i].actMotionInverse(lp.v[p])) : V6::Zero();
+    const V6 ya = child ? V6(lp.T[i].actMotionInverse(lp.a[p])) : V6::Zero();
+    const V6 ubar = vbar[i] + crossForce<E>(lp.nu[i], abar[i]);
+    if (L.nv > 0) {
+      const V6 nubar = vbar[i] - crossForce<E>(uv, abar[i]);
+      V6 pose = forceBar(lp.fJ[i], V6(eta[i] - gJ[i])) - crossForce<E>(uv, ubar) - crossForce<E>(ya, abar[i]);
+      pose.tail<3>() += gbar[i].cross(lp.gB[i]);
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
+      for (int k = 0; k < L.nv; ++k) {
+        const V6 s = S.col(k).cast<E>();
+        grad[static_cast<size_t>(L.v_index + k)] = s.dot(pose);
+        grad[static_cast<size_t>(nv + L.v_index + k)] = s.dot(nubar);
+        grad[static_cast<size_t>(2 * nv + L.v_index + k)] = s.dot(abar[i]);
+      }
     }
-    // Tangent joints: Sbar^T Gamma = the last nv_j entries of [G0 + nu x* G1 + 1/2 (nudot x* G2 + nu x* (nu x* G2));
-    // G1 + 1/2 nu x* G2; 1/2 G2] (docs/theory.md §2.3, §3.2).
-    const V6 &nu = lp.nu[u], &nudot = lp.nudot[u];
-    const V6 G1 = G.segment<6>(6), G2 = G.segment<6>(12);
-    const V6 nG2 = crossForce<E>(nu, G2);
-    const V6 b0 = G.segment<6>(0) + crossForce<E>(nu, G1) + E(0.5) * (crossForce<E>(nudot, G2) + crossForce<E>(nu, nG2));
-    const V6 b1 = G1 + E(0.5) * nG2;
-    for (int k = 0; k < L.nv; ++k) {
-      put(0, k, b0[6 - L.nv + k]);
-      put(1, k, b1[6 - L.nv + k]);
-      put(2, k, E(0.5) * G2[6 - L.nv + k]);
+    if (child) {
+      vbar[p] += lp.T[i].actForce(ubar);
+      abar[p] += lp.T[i].actForce(abar[i]);
+      gbar[p] += lp.T[i].R * gbar[i];
     }
   }
   return grad;

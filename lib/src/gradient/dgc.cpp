@@ -1,7 +1,6 @@
 #include "cmtm/gradient/dgc.hpp"
 
 #include "cmtm/core/error.hpp"
-#include "gradient/inertial_operator_transpose.hpp"
 
 namespace cmtm {
 
@@ -11,6 +10,37 @@ DgcData::DgcData(const Model& model)
       Gamma(eta.size(), Vector18d::Zero()),
       gradient(VectorXd::Zero(3 * model.nv())) {}
 
+namespace {
+
+// M_j^T z for the inertial-force operator of docs/theory.md §5.2, structured (no 6x18 matrix), with the momentum
+// h = M v of the light pass: A_a^T z = M z, A_v^T z = bar(h) z - M (v x z), A_x^T z = g_B x* (M z), and
+// M^T z = [A_x^T z - v x* (A_v^T z) - a x* (M z); A_v^T z - v x* (M z); 2 M z] (derivations.md). Written on
+// 3-vectors (linear parts F, angular parts n) to keep the 19 cross products free of 6-vector temporaries.
+CMTM_INLINE Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cmtm& C, const Vector6d& h,
+                                                const Vector3d& gB, const Vector6d& z) {
+  const Vector3d zv = linear(z), zw = angular(z), nu = linear(C.v), w = angular(C.v);
+  const Vector3d al = linear(C.a), aw = angular(C.a), hF = linear(h), hn = angular(h);
+  const Vector3d& c = in.com;
+  // M z and M (v x z), M y = [m (y_v + y_w x c); I_c y_w + c x m (y_v + y_w x c)]
+  const Vector3d MzF = in.mass * (zv + zw.cross(c));
+  const Vector3d Mzn = in.inertia_com * zw + c.cross(MzF);
+  const Vector3d uv = w.cross(zv) + nu.cross(zw), uw = w.cross(zw);
+  const Vector3d MuF = in.mass * (uv + uw.cross(c));
+  const Vector3d Mun = in.inertia_com * uw + c.cross(MuF);
+  // A_v^T z = bar(h) z - M (v x z)
+  const Vector3d AF = hF.cross(zw) - MuF;
+  const Vector3d An = hF.cross(zv) + hn.cross(zw) - Mun;
+  Vector18d r;
+  r.segment<3>(0) = -w.cross(AF) - aw.cross(MzF);
+  r.segment<3>(3) = -nu.cross(AF) - w.cross(An) + (gB - al).cross(MzF) - aw.cross(Mzn);
+  r.segment<3>(6) = AF - w.cross(MzF);
+  r.segment<3>(9) = An - nu.cross(MzF) - w.cross(Mzn);
+  r.segment<3>(12) = 2.0 * MzF;
+  r.segment<3>(15) = 2.0 * Mzn;
+  return r;
+}
+
+}  // namespace
 
 double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& data, DgcData& dgc) {
   computeCmtmDynamics(model, state, data);
@@ -65,7 +95,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       if (s.g_J[u].any()) frame_terms -= applyForceBar(data.fJ[u], s.g_J[u]);
     }
     if (z.any()) {
-      G = inertialOperatorTranspose<double>(L.inertia, C.v, C.a, data.h[u], Vector3d(C.T.R.transpose() * g), z);
+      G = inertialOperatorTranspose(L.inertia, C, data.h[u], Vector3d(C.T.R.transpose() * g), z);
       G.segment<6>(0) += frame_terms;
     } else {
       G.setZero();

@@ -1,6 +1,6 @@
-// CMTM code specialized to one model (docs/theory.md §12): the light pass and DGC's two reductions run once on
-// symbolic joint coordinates, with the model's constants (joint axes, fixed offsets and rotations, inertias) folded
-// and common subexpressions shared, and written as straight-line C99 (math.h only, no allocation, fixed sizes).
+// CMTM code specialized to one model (docs/theory.md §12): the light pass and its adjoint for torque seeds (DGC's
+// joint-force recursion, then local per-joint co-vectors) run once on symbolic joint coordinates, with the model's
+// constants (joint axes, fixed offsets and rotations, inertias) folded and common subexpressions shared, and written as straight-line C99 (math.h only, no allocation, fixed sizes).
 // The caller compiles it (peer/generated_cmtm.hpp compiles, caches and loads it); `cmtm-bench codegen` writes it.
 //
 // The C ABI of a generated file, all arrays of doubles, configurations in the model's q order, velocities and
