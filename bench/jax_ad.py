@@ -9,10 +9,8 @@ The robots are taken with a fixed base: adam's floating base uses the mixed repr
 frame), ours the body frame, so the base block is left out rather than converted; a robot adam cannot load is
 reported with its error. Writes OUT/jax.json (with the versions, machine and our build) and OUT/jax.md."""
 import argparse
-import glob
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -22,7 +20,8 @@ import warnings
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from bench_env import ROOT, cpu_model, robots_dir
+
 ROBOTS = [  # the robots of `cmtm-bench robots`, all with a fixed base here
     ("ur5", "ur_description/urdf/ur5_robot.urdf"),
     ("panda", "panda_description/urdf/panda.urdf"),
@@ -35,20 +34,6 @@ ROBOTS = [  # the robots of `cmtm-bench robots`, all with a fixed base here
     ("g1", "g1_description/urdf/g1_29dof_rev_1_0.urdf"),
     ("icub", "icub_description/robots/icub.urdf"),
 ]
-
-
-def robots_dir():
-    found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",
-                                   "example-robot-data", "robots"))
-    return found[0] if found else None
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        return platform.processor()
 
 
 def per_call_seconds(fn, args, min_time, rounds):
@@ -158,6 +143,11 @@ def main():
     parser.add_argument("--batch", type=int, default=400, help="states per vmap batch (default 400)")
     parser.add_argument("--rounds", type=int, default=5, help="timing rounds, the median is reported (default 5)")
     parser.add_argument("--min-time", type=float, default=0.05, help="seconds per round (default 0.05)")
+    parser.add_argument("--robot-budget", type=float, default=300,
+                        help="wall-clock seconds per robot, in its own process (default 300): anymal_c's jit did not "
+                             "finish in 20 min here; past the budget the robot is reported as timed out")
+    parser.add_argument("--one", help=argparse.SUPPRESS)       # internal: measure one robot into --one-out
+    parser.add_argument("--one-out", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.batch < 1 or args.rounds < 1 or not args.min_time > 0:
         parser.error("--batch and --rounds must be >= 1, --min-time > 0")
@@ -181,18 +171,37 @@ def main():
     except Exception as e:  # report what does not run here, with the error
         print(f"jax_ad: JAX with adam-robotics does not run here: {type(e).__name__}: {e}", file=sys.stderr)
         return 1
+    if args.one:  # the child process of one robot
+        try:
+            row = measure_robot(args.one, os.path.join(directory, dict(ROBOTS)[args.one]), args, jax, jnp,
+                                KinDynComputations, cmtm)
+        except Exception as e:  # adam cannot load every URDF: said per robot, the run goes on
+            row = {"robot": args.one, "refusal": f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"}
+        with open(args.one_out, "w") as f:
+            json.dump(row, f)
+        return 0
     rows = []
     for name in chosen:
         print(f"jax_ad: {name}", file=sys.stderr, flush=True)
-        try:
-            rows.append(measure_robot(name, os.path.join(directory, dict(ROBOTS)[name]), args, jax, jnp,
-                                      KinDynComputations, cmtm))
-        except Exception as e:  # adam cannot load every URDF: said per robot, the run goes on
-            rows.append({"robot": name, "refusal": f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"})
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "row.json")
+            cmd = [sys.executable, os.path.abspath(__file__), "--out", args.out, "--cli", args.cli, "--batch",
+                   str(args.batch), "--rounds", str(args.rounds), "--min-time", str(args.min_time), "--one", name,
+                   "--one-out", out]
+            try:
+                subprocess.run(cmd, timeout=args.robot_budget, check=False)
+                with open(out) as f:
+                    rows.append(json.load(f))
+            except subprocess.TimeoutExpired:
+                rows.append({"robot": name, "refusal": f"did not finish within {args.robot_budget:g} s "
+                                                       "(adam's trace and XLA's compile under jit)"})
+            except (OSError, ValueError) as e:
+                rows.append({"robot": name, "refusal": f"the measuring process failed: {e}"})
     info = {"machine": cpu_model(), "cores": os.cpu_count(), "python": sys.version.split()[0],
             "jax": jax.__version__, "jaxlib": jax.lib.__version__ if hasattr(jax.lib, "__version__") else "",
             "adam": getattr(adam, "__version__", "0.5.0"), "numpy": np.__version__, "build": cmtm.build_info(),
-            "batch": args.batch, "rounds": args.rounds, "min_time": args.min_time}
+            "batch": args.batch, "rounds": args.rounds, "min_time": args.min_time,
+            "robot_budget_s": args.robot_budget}
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "jax.json"), "w") as f:
         json.dump({"info": info, "robots": rows}, f, indent=1)

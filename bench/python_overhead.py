@@ -4,7 +4,6 @@ inside the library (Workspace._time_cpp: the output allocated and filled, no Pyt
 interleaved rounds on one robot. Writes OUT/overhead.json (with machine, compiler, flags and git revision) and prints
 a table. Default robot: Talos of example-robot-data with a floating base (as in cmtm-bench robots)."""
 import argparse
-import glob
 import json
 import os
 import platform
@@ -15,22 +14,14 @@ import timeit
 import numpy as np
 
 import cmtm
+from bench_env import cpu_model, robots_dir
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def default_robot():
-    found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",
-                                   "example-robot-data", "robots", "talos_data", "robots", "talos_full_v2.urdf"))
-    return found[0] if found else None
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        return platform.processor()
+    directory = robots_dir()
+    path = os.path.join(directory, "talos_data", "robots", "talos_full_v2.urdf") if directory else None
+    return path if path and os.path.exists(path) else None
 
 
 def main():

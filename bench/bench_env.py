@@ -1,0 +1,22 @@
+"""What the Python benchmarks share: where example-robot-data is in the project's .venv and what CPU this is."""
+import glob
+import os
+import platform
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def robots_dir():
+    """example-robot-data's robots/ directory in .venv (installed by scripts/setup.sh --peers), or None."""
+    found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",
+                                   "example-robot-data", "robots"))
+    return found[0] if found else None
+
+
+def cpu_model():
+    """The CPU's model name, for the reports."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        return platform.processor()
