@@ -52,6 +52,16 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
     const GeneratedFunction g = generateCmtmFunction(model, f, row_link);
     const double generate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     e.operations = g.operations;
+    // gcc's time grows with the operations, not the bytes (serial:40's gradient, 32816 operations: 59 s at -O3 here,
+    // the same with a third fewer bytes of C): a function over kOperationsPerMb per MB of the cap is refused before
+    // the compiler runs, instead of after waiting out the budget.
+    const double max_operations = kOperationsPerMb * settings.max_code_mb;
+    if (g.operations > max_operations) {
+      e.refusal = std::to_string(g.operations) + " operations of generated code, over the cap of " +
+                  std::to_string(static_cast<long long>(max_operations)) +
+                  " that compiles within the budget (CMTM_CODEGEN_MAX_MB scales it)";
+      continue;
+    }
     e.code = compileCached(model_key + "function: " + codegenSymbol(f) + "\n" + g.source,
                            [&](const std::string& path) {
                              std::ofstream out(path, std::ios::binary);

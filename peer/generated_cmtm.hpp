@@ -23,6 +23,8 @@ class GeneratedCmtm : public Peer {
  public:
   // The full Jacobian is generated up to this nv (its code is nv adjoint passes: serial:40 is about 2.5 MB of C).
   static constexpr int kMaxFullNv = 40;
+  // Operations per MB of the size cap (CompileSettings::max_code_mb): 3 MB allows 60000, about 110 s of gcc -O3 here.
+  static constexpr double kOperationsPerMb = 20000;
 
   // Generates and compiles (or loads from the cache) every function for `model`; `row_link` is the link of the row
   // and of the one-joint gradient. Throws cmtm::Error with cmtmCodegenRefusal's reason or for a missing compiler.
