@@ -56,11 +56,20 @@ std::string reverseModeSummary(const ScaleResult& r, const nlohmann::json& robot
       return std::isfinite(lo) ? fmt::format("{:.2f} ({}) to {:.2f} ({})", lo, lo_where, hi, hi_where) : "not measured";
     }
   };
-  Range full, row, grad, rnea;
+  Range full, row, grad, rnea, gen_full, gen_row, gen_grad;
   for (const auto& b : robots) {
     if (!b.contains("casadi")) continue;
     const auto& c = b["casadi"];
     const std::string name = b["robot"].get<std::string>();
+    if (b.contains("generated") && !b["generated"].is_null()) {
+      const auto& g = b["generated"];
+      const auto vs = [&](Range& range, const char* ours, const char* theirs) {
+        if (!g[ours].is_null() && !c[theirs].is_null()) range.add(g[ours].get<double>() / c[theirs].get<double>(), name);
+      };
+      vs(gen_full, "full_ns", "casadi_full_ns");
+      vs(gen_row, "row_ns", "casadi_row_ns");
+      vs(gen_grad, "gradient_ns", "casadi_gradient_ns");
+    }
     const auto ratio = [&](Range& range, const char* theirs, const char* ours) {
       if (!c[theirs].is_null()) range.add(c[theirs].get<double>() / b[ours].get<double>(), name);
     };
@@ -74,8 +83,13 @@ std::string reverseModeSummary(const ScaleResult& r, const nlohmann::json& robot
       "by side in this run (below 1: CasADi is faster). Robots: gradient of 1/2 |tau|^2 against DGC {}; one torque row "
       "against CMTM's adjoint row {}; full torque Jacobian against CMTM's {}; RNEA against our RNEA {}.\n\n",
       grad.text(), row.text(), full.text(), rnea.text());
+  md += fmt::format(
+      "Our code generated for the model (cmtm-gen-*, docs/theory.md §12) over CasADi's generated code (below 1: ours is "
+      "faster): gradient {}; row {}; full Jacobian {}.\n\n",
+      gen_grad.text(), gen_row.text(), gen_full.text());
   md += "| serial:N | CasADi grad / DGC (Fig. 5) | CasADi grad / DGC (Fig. 4) | CasADi row / CMTM adjoint row | CasADi "
-        "full / CMTM full |\n|---|---|---|---|---|\n";
+        "full / CMTM full | generated / CasADi grad (Fig. 5) | generated / CasADi row | generated / CasADi full "
+        "|\n|---|---|---|---|---|---|---|---|\n";
   std::set<int> sizes;
   for (const ScaleRow& x : r.rows) sizes.insert(x.n);
   for (int n : sizes) {
@@ -83,8 +97,10 @@ std::string reverseModeSummary(const ScaleResult& r, const nlohmann::json& robot
       const ScaleRow *a = findRow(r, fig, theirs, n), *b = findRow(r, fig, ours, n);
       return a && b ? fmt::format("{:.2f}", a->median_ns / b->median_ns) : std::string("-");
     };
-    md += fmt::format("| {} | {} | {} | {} | {} |\n", n, ratio(5, "casadi-grad", "dgc"), ratio(4, "casadi-grad", "dgc"),
-                      ratio(3, "casadi-row", "cmtm-row-adjoint"), ratio(3, "casadi-full", "cmtm-full"));
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", n, ratio(5, "casadi-grad", "dgc"),
+                      ratio(4, "casadi-grad", "dgc"), ratio(3, "casadi-row", "cmtm-row-adjoint"),
+                      ratio(3, "casadi-full", "cmtm-full"), ratio(5, "cmtm-gen-grad", "casadi-grad"),
+                      ratio(3, "cmtm-gen-row", "casadi-row"), ratio(3, "cmtm-gen-full", "casadi-full"));
   }
   md += "\n(-: no generated code within the compile budget or size cap; `codegen.csv` says which.) JAX (adam-robotics, "
         "jit and vmap) is measured by `bench/jax_ad.py` into `ad/`.\n";
@@ -255,6 +271,7 @@ int runReport(const ReportOptions& o) {
     md += robots.markdown;
     md += performanceTargets(r, robots.rows);
     if (!robots.casadi_markdown.empty()) md += reverseModeSummary(r, robots.rows) + robots.casadi_markdown;
+    md += robots.generated_markdown;
   } else {
     md += "\n## Real robots next to Pinocchio\n\nNot measured: this build has no Pinocchio peer "
           "(`scripts/setup.sh --peers`, then rebuild).\n";

@@ -254,7 +254,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
   files.add(out + "/robots.md", doc + ca_doc + gen_doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
-  return RobotsTable{md, ca_doc, rows};
+  return RobotsTable{md, ca_doc, gen_doc, rows};
 }
 
 }  // namespace cmtm::cli

@@ -11,6 +11,7 @@ namespace cmtm::cli {
 struct RobotsTable {
   std::string markdown;         // the table
   std::string casadi_markdown;  // CasADi's section (empty without the peer)
+  std::string generated_markdown;  // our generated code's section, next to CasADi's generated code
   nlohmann::json rows;          // per robot: nv and every time [ns], as in robots.json
 };
 
