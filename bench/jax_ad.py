@@ -66,22 +66,29 @@ def our_times(cli, urdf, min_time):
         return {"rnea_ns": rows[(3, "rnea")], "cmtm_full_ns": rows[(3, "cmtm-full")], "dgc_ns": rows[(5, "dgc")]}
 
 
+def torque_function(urdf, joints, n, jnp, KinDynComputations):
+    """tau(x), x = [q; v; a], of adam's JAX backend for a fixed base: M(q) a + h(q, v) with our gravity (adam's default
+    is -9.80665), the base rows of adam's floating-base result dropped."""
+    gravity = jnp.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # adam warns that root_link is unused
+        kd = KinDynComputations(urdf, joints, gravity=gravity)
+    eye, zero6 = jnp.eye(4), jnp.zeros(6)
+
+    def tau(x):
+        q, v, a = x[:n], x[n:2 * n], x[2 * n:]
+        return (kd.mass_matrix(eye, q) @ jnp.concatenate([zero6, a]) + kd.bias_force(eye, q, zero6, v))[6:]
+
+    return tau
+
+
 def measure_robot(name, urdf, args, jax, jnp, KinDynComputations, cmtm):
     model = cmtm.Model.from_urdf(urdf)
     joints = [j["name"] for j in model.joints]
     if any(j["type"] not in ("revolute", "prismatic") for j in model.joints):
         return {"robot": name, "refusal": "joints other than revolute and prismatic"}
     n = model.nv
-    gravity = jnp.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0])  # ours; adam's default is -9.80665
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # adam warns that root_link is unused
-        kd = KinDynComputations(urdf, joints, gravity=gravity)
-    eye, zero6 = jnp.eye(4), jnp.zeros(6)
-
-    def tau(x):  # x = [q; v; a], joint torques (the base rows of adam's result dropped: fixed base)
-        q, v, a = x[:n], x[n:2 * n], x[2 * n:]
-        return (kd.mass_matrix(eye, q) @ jnp.concatenate([zero6, a]) + kd.bias_force(eye, q, zero6, v))[6:]
-
+    tau = torque_function(urdf, joints, n, jnp, KinDynComputations)
     full = jax.jit(jax.jacrev(tau))
     grad = jax.jit(jax.grad(lambda x: 0.5 * jnp.sum(tau(x) ** 2)))
     t0 = time.perf_counter()
