@@ -82,6 +82,23 @@ def torque_function(urdf, joints, n, jnp, KinDynComputations):
     return tau
 
 
+def agreement(model, full, grad, jnp, cmtm, seeds=(1, 2, 3)):
+    """Largest relative differences (to max(1, |ours|)) of JAX's full Jacobian and gradient of 1/2 |tau|^2 against
+    CMTM and DGC (the Python module) at the states of `seeds`."""
+    ws = cmtm.Workspace(model)
+    cost = cmtm.Cost.parse(model, "torque")
+    err_full = err_grad = 0.0
+    for seed in seeds:
+        q, dq, ddq = cmtm.random_state(model, seed)
+        x = jnp.asarray(np.concatenate([q, dq, ddq]))
+        ws.compute_derivatives(q, dq, ddq)
+        ours_full = ws.torque_jacobian()
+        ours_grad = np.concatenate(ws.dgc_gradient(cost, q, dq, ddq)[1:])
+        err_full = max(err_full, float(np.max(np.abs(np.asarray(full(x)) - ours_full)) / max(1.0, np.max(np.abs(ours_full)))))
+        err_grad = max(err_grad, float(np.max(np.abs(np.asarray(grad(x)) - ours_grad)) / max(1.0, np.max(np.abs(ours_grad)))))
+    return err_full, err_grad
+
+
 def measure_robot(name, urdf, args, jax, jnp, KinDynComputations, cmtm):
     model = cmtm.Model.from_urdf(urdf)
     joints = [j["name"] for j in model.joints]
@@ -97,18 +114,7 @@ def measure_robot(name, urdf, args, jax, jnp, KinDynComputations, cmtm):
     grad(x0).block_until_ready()
     jit_s = time.perf_counter() - t0
 
-    # Agreement with CMTM and DGC at a few states.
-    ws = cmtm.Workspace(model)
-    cost = cmtm.Cost.parse(model, "torque")
-    err_full = err_grad = 0.0
-    for seed in (1, 2, 3):
-        q, dq, ddq = cmtm.random_state(model, seed)
-        x = jnp.asarray(np.concatenate([q, dq, ddq]))
-        ws.compute_derivatives(q, dq, ddq)
-        ours_full = ws.torque_jacobian()
-        ours_grad = np.concatenate(ws.dgc_gradient(cost, q, dq, ddq)[1:])
-        err_full = max(err_full, float(np.max(np.abs(np.asarray(full(x)) - ours_full)) / max(1.0, np.max(np.abs(ours_full)))))
-        err_grad = max(err_grad, float(np.max(np.abs(np.asarray(grad(x)) - ours_grad)) / max(1.0, np.max(np.abs(ours_grad)))))
+    err_full, err_grad = agreement(model, full, grad, jnp, cmtm)
 
     # Per call, and per state under vmap over a batch.
     x = jnp.asarray(np.concatenate(cmtm.random_state(model, 7)))

@@ -5,7 +5,6 @@ test is skipped with the reason."""
 import os
 import sys
 
-import numpy as np
 import pytest
 
 import cmtm
@@ -21,20 +20,13 @@ def test_jax_reverse_mode_agrees_with_cmtm_and_dgc():
     jax.config.update("jax_platforms", "cpu")
     import jax.numpy as jnp
     from adam.jax import KinDynComputations
-    from jax_ad import torque_function
+    from jax_ad import agreement, torque_function
 
     urdf = os.path.join(ROOT, "fixtures", "serial_arm.urdf")
     model = cmtm.Model.from_urdf(urdf)
     tau = torque_function(urdf, [j["name"] for j in model.joints if j["type"] != "fixed"], model.nv, jnp,
                           KinDynComputations)
     full, grad = jax.jit(jax.jacrev(tau)), jax.jit(jax.grad(lambda x: 0.5 * jnp.sum(tau(x) ** 2)))
-    ws = cmtm.Workspace(model)
-    cost = cmtm.Cost.parse(model, "torque")
-    for seed in (1, 2, 3):
-        q, dq, ddq = cmtm.random_state(model, seed)
-        x = jnp.asarray(np.concatenate([q, dq, ddq]))
-        ws.compute_derivatives(q, dq, ddq)
-        ours_full = ws.torque_jacobian()
-        ours_grad = np.concatenate(ws.dgc_gradient(cost, q, dq, ddq)[1:])
-        assert np.max(np.abs(np.asarray(full(x)) - ours_full)) <= 1e-9 * max(1.0, np.max(np.abs(ours_full)))
-        assert np.max(np.abs(np.asarray(grad(x)) - ours_grad)) <= 1e-9 * max(1.0, np.max(np.abs(ours_grad)))
+    err_full, err_grad = agreement(model, full, grad, jnp, cmtm)
+    assert err_full <= 1e-9, err_full
+    assert err_grad <= 1e-9, err_grad
