@@ -5,7 +5,6 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/version.hpp"
-#include "cmtm/io/json_model.hpp"
 
 namespace cmtm::peer {
 
@@ -27,17 +26,12 @@ CodegenFunction functionAt(int k) { return static_cast<CodegenFunction>(k); }
 
 GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings)
     : model_(model), row_link_(row_link) {
-  const std::string why = cmtmCodegenRefusal(model);
-  if (!why.empty()) throw Error("cmtm-gen: " + why);
-  if (row_link < 0 || row_link >= model.numLinks() || model.link(row_link).nv == 0)
-    throw Error("cmtm-gen: the model has no moving joint for the row");
+  // generateCmtmFunction refuses what it cannot specialize (and a row link without a joint) on the first function.
   const int nv = model.nv();
   q_ = VectorXd::Zero(model.nq());
   dq_ = ddq_ = tau_ = VectorXd::Zero(nv);
   grad_ = VectorXd::Zero(3 * nv);
   for (int k = 0; k < nv; ++k) all_coordinates_.push_back(k);
-  const std::string model_key = modelToJson(model).dump() + "\n" + generatorVersion() +
-                                ", row link " + std::to_string(row_link) + "\n";
   for (int k = 0; k < kCodegenFunctions; ++k) {
     const CodegenFunction f = functionAt(k);
     Entry& e = entries_[static_cast<size_t>(k)];
@@ -62,7 +56,7 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
                   " that compiles within the budget (CMTM_CODEGEN_MAX_MB scales it)";
       continue;
     }
-    e.code = compileCached(model_key + "function: " + codegenSymbol(f) + "\n" + g.source,
+    e.code = compileCached(generatorVersion() + "\nfunction: " + codegenSymbol(f) + "\n" + g.source,
                            [&](const std::string& path) {
                              std::ofstream out(path, std::ios::binary);
                              out << g.source;

@@ -1,5 +1,5 @@
 // CMTM specialized to one model: the C code of lib/include/cmtm/codegen/cmtm_codegen.hpp compiled with this build's C
-// compiler and the library's flags (compiled_code.hpp: budget, size cap, a cache keyed by the model's full content),
+// compiler and the library's flags (compiled_code.hpp: budget, size cap, a cache keyed by the generated source),
 // loaded, and called through its C ABI. Behind the peer interface so that the bench cases open it like the peers that
 // generate code (on first use, paying the compilation once per model), although the code is ours.
 //
