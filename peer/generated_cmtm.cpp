@@ -1,5 +1,6 @@
 #include "generated_cmtm.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 
@@ -18,13 +19,21 @@ namespace {
 using Call3 = void (*)(const double*, const double*, const double*, double*);
 using Cost3 = double (*)(const double*, const double*, const double*, double*);
 using Call4 = void (*)(const double*, const double*, const double*, const double*, double*);
+using Call5 = void (*)(const double*, const double*, const double*, double*, double*);
+using Call6 = void (*)(const double*, const double*, const double*, const double*, const double*, double*);
 using Abi = int (*)();
 
 CodegenFunction functionAt(int k) { return static_cast<CodegenFunction>(k); }
 
 }  // namespace
 
-GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings)
+std::vector<CodegenFunction> GeneratedCmtm::benchFunctions() {
+  return {CodegenFunction::Rnea,        CodegenFunction::Row,       CodegenFunction::GradientAll,
+          CodegenFunction::GradientOne, CodegenFunction::TorqueVjp, CodegenFunction::Full};
+}
+
+GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings,
+                             const std::vector<CodegenFunction>& functions)
     : model_(model), row_link_(row_link) {
   // generateCmtmFunction refuses what it cannot specialize (and a row link without a joint) on the first function.
   const int nv = model.nv();
@@ -35,6 +44,11 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
   for (int k = 0; k < kCodegenFunctions; ++k) {
     const CodegenFunction f = functionAt(k);
     Entry& e = entries_[static_cast<size_t>(k)];
+    if (std::find(functions.begin(), functions.end(), f) == functions.end()) {
+      e.refusal = "not requested";
+      continue;
+    }
+    e.requested = true;
     if (f == CodegenFunction::Full && nv > kMaxFullNv) {
       e.refusal = "the full Jacobian is generated up to nv " + std::to_string(kMaxFullNv) + " (its code grows as nv^2)";
       continue;
@@ -112,8 +126,26 @@ double GeneratedCmtm::timed(CodegenFunction f) {
     case CodegenFunction::TorqueVjp:
       torqueVjp(tau_, grad_);
       return grad_[0];
+    case CodegenFunction::PosesTorques:
+      out_.resize(12, model_.numLinks());
+      posesTorques(q, dq, ddq, tau_.data(), out_.data());
+      return tau_[0];
+    case CodegenFunction::SeedVjp:
+      out_ = Eigen::MatrixXd::Zero(6, model_.numLinks());
+      seedVjp(q, dq, ddq, tau_.data(), out_.data(), grad_.data());
+      return grad_[0];
   }
   return 0;
+}
+
+void GeneratedCmtm::posesTorques(const double* q, const double* dq, const double* ddq, double* tau,
+                                 double* poses) const {
+  reinterpret_cast<Call5>(require(CodegenFunction::PosesTorques))(q, dq, ddq, tau, poses);
+}
+
+void GeneratedCmtm::seedVjp(const double* q, const double* dq, const double* ddq, const double* lambda,
+                            const double* gx, double* grad) const {
+  reinterpret_cast<Call6>(require(CodegenFunction::SeedVjp))(q, dq, ddq, lambda, gx, grad);
 }
 
 void GeneratedCmtm::torqueVjp(const VectorXd& lambda, VectorXd& grad) {
@@ -130,6 +162,7 @@ Eigen::MatrixXd GeneratedCmtm::value(CodegenFunction f, const State& state) {
     case CodegenFunction::Rnea: return tau_;
     case CodegenFunction::Row:
     case CodegenFunction::Full: return out_;
+    case CodegenFunction::PosesTorques: return tau_;
     default: return grad_;
   }
 }
@@ -147,10 +180,49 @@ std::vector<PeerSetupCost> GeneratedCmtm::setupCosts() const {
   std::vector<PeerSetupCost> out;
   for (int k = 0; k < kCodegenFunctions; ++k) {
     const Entry& e = entries_[static_cast<size_t>(k)];
+    if (!e.requested) continue;
     out.push_back({toString(functionAt(k)), e.code.generate_s, e.code.compile_s, e.code.cached, e.code.code_bytes,
                    e.refusal});
   }
   return out;
+}
+
+namespace {
+// The two functions have no row; the generator still wants a moving joint's link for it.
+int firstMovingLink(const Model& model) {
+  for (int j = 0; j < model.numLinks(); ++j)
+    if (model.link(j).nv > 0) return j;
+  throw Error("cmtm-gen: model '" + model.name() + "' has no moving joint");
+}
+}  // namespace
+
+GeneratedSamplePass::GeneratedSamplePass(const Model& model, const CompileSettings& settings)
+    : code_(model, firstMovingLink(model), settings, {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp}),
+      links_(model.numLinks()) {}
+
+std::string GeneratedSamplePass::refusal() const {
+  for (CodegenFunction f : {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp})
+    if (!code_.refusal(f).empty()) return std::string(toString(f)) + ": " + code_.refusal(f);
+  return "";
+}
+
+void GeneratedSamplePass::posesTorques(const State& state, CmtmData& data) const {
+  thread_local std::vector<double> poses;
+  poses.resize(static_cast<size_t>(12 * links_));
+  code_.posesTorques(state.q.data(), state.dq.data(), state.ddq.data(), data.tau.data(), poses.data());
+  for (int j = 0; j < links_; ++j) {
+    const double* p = poses.data() + 12 * j;
+    Pose3d& T = data.oXi[static_cast<size_t>(j)].T;
+    T.R = Eigen::Map<const Matrix3d>(p);
+    T.p = Eigen::Map<const Vector3d>(p + 9);
+  }
+}
+
+void GeneratedSamplePass::gradient(const State& state, const CostSeeds& seeds, VectorXd& gradient) const {
+  // g_x is a contiguous array of Vector6d (no padding): the 6 links doubles seed-vjp reads.
+  static_assert(sizeof(Vector6d) == 6 * sizeof(double), "Vector6d must be 6 packed doubles");
+  code_.seedVjp(state.q.data(), state.dq.data(), state.ddq.data(), seeds.g_tau.data(), seeds.g_x.data()->data(),
+                gradient.data());
 }
 
 }  // namespace cmtm::peer

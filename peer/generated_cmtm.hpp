@@ -4,8 +4,8 @@
 // generate code (on first use, paying the compilation once per model), although the code is ours.
 //
 // One library per function (cmtm_codegen.hpp's CodegenFunction), so that a model too large for the full Jacobian's
-// code (it grows as nv^2) still has the others. A model the generator does not specialize (joints in rotation-vector
-// coordinates) is refused with the generator's reason: the generic methods serve it, never wrong code.
+// code (it grows as nv^2) still has the others. A function refused (size cap, compile budget, a failing compiler)
+// says why (refusal): the generic methods serve it, never wrong code.
 #pragma once
 
 #include <array>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cmtm/codegen/cmtm_codegen.hpp"
+#include "cmtm/gradient/gradient_data.hpp"
 #include "compiled_code.hpp"
 #include "peer.hpp"
 
@@ -26,9 +27,12 @@ class GeneratedCmtm : public Peer {
   // Operations per MB of the size cap (CompileSettings::max_code_mb): 3 MB allows 60000, about 110 s of gcc -O3 here.
   static constexpr double kOperationsPerMb = 20000;
 
-  // Generates and compiles (or loads from the cache) every function for `model`; `row_link` is the link of the row
-  // and of the one-joint gradient. Throws cmtm::Error with cmtmCodegenRefusal's reason or for a missing compiler.
-  GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings = compileSettings());
+  // The functions the bench methods time (the first six of CodegenFunction).
+  static std::vector<CodegenFunction> benchFunctions();
+  // Generates and compiles (or loads from the cache) `functions` for `model`; `row_link` is the link of the row
+  // and of the one-joint gradient. Throws cmtm::Error for a row link without a joint or a missing compiler.
+  GeneratedCmtm(const Model& model, int row_link, const CompileSettings& settings = compileSettings(),
+                const std::vector<CodegenFunction>& functions = benchFunctions());
 
   const std::vector<int>& comparableCoordinates() const override { return all_coordinates_; }
   void prepare(const State& state) override;
@@ -45,6 +49,11 @@ class GeneratedCmtm : public Peer {
   Eigen::MatrixXd value(CodegenFunction f, const State& state);
   // lambda^T dtau/d(q, dq, ddq) at the prepared state into grad (3 nv).
   void torqueVjp(const VectorXd& lambda, VectorXd& grad);
+  // Thread-safe calls at any state (the caller's buffers): tau[nv] and poses[12 links] (cmtm_gen_poses_torques),
+  // and the gradient of torque seeds lambda[nv] and link-pose seeds gx[6 links] into grad[3 nv] (cmtm_gen_seed_vjp).
+  void posesTorques(const double* q, const double* dq, const double* ddq, double* tau, double* poses) const;
+  void seedVjp(const double* q, const double* dq, const double* ddq, const double* lambda, const double* gx,
+               double* grad) const;
   // "cmtm <version>, generator <n>": the peer's version and part of every cache key.
   static std::string generatorVersion();
 
@@ -54,6 +63,7 @@ class GeneratedCmtm : public Peer {
     void* symbol = nullptr;
     std::string refusal;
     int operations = 0;
+    bool requested = false;
   };
   Model model_;
   int row_link_;
@@ -66,5 +76,24 @@ class GeneratedCmtm : public Peer {
   void* require(CodegenFunction f) const;
 };
 
+// The light pass and DGC of a motion cost of torques and link poses (cmtm/gradient/gradient_data.hpp's
+// SpecializedPass) as the model's generated poses-torques and seed-vjp functions. Thread-safe: the generated
+// functions are pure, and the pose buffer is per thread.
+class GeneratedSamplePass : public SpecializedPass {
+ public:
+  // Generates and compiles (or loads) the two functions. A failing compiler throws cmtm::Error (its command and
+  // output); a function over the size cap or the budget leaves refusal() set, for the caller to fall back.
+  explicit GeneratedSamplePass(const Model& model, const CompileSettings& settings = compileSettings());
+  // Why the pass cannot run ("" when it can); posesTorques and gradient throw cmtm::Error with it.
+  std::string refusal() const;
+  void posesTorques(const State& state, CmtmData& data) const override;
+  void gradient(const State& state, const CostSeeds& seeds, VectorXd& gradient) const override;
+  // Generation and compilation of the two functions (PeerSetupCost per function).
+  std::vector<PeerSetupCost> setupCosts() const { return code_.setupCosts(); }
+
+ private:
+  GeneratedCmtm code_;
+  int links_;
+};
 
 }  // namespace cmtm::peer

@@ -15,6 +15,7 @@
 #include "output/build_info.hpp"
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
+#include "output/setup_cost_json.hpp"
 
 namespace cmtm::cli {
 namespace {
@@ -59,6 +60,12 @@ std::string abiHeader(const Model& m, int row_link, const std::vector<CodegenFun
         s += "void cmtm_gen_torque_vjp(" + x + ", const double* lambda, double* grad);\n";
         break;
       case CodegenFunction::Full: s += "void cmtm_gen_full(" + x + ", double* jac);\n"; break;
+      case CodegenFunction::PosesTorques:
+        s += "void cmtm_gen_poses_torques(" + x + ", double* tau, double* poses);  /* poses: 12 per link */\n";
+        break;
+      case CodegenFunction::SeedVjp:
+        s += "void cmtm_gen_seed_vjp(" + x + ", const double* lambda, const double* gx, double* grad);  /* gx: 6 per link */\n";
+        break;
     }
   }
   s += "#ifdef __cplusplus\n}\n#endif\n#endif\n";
@@ -71,8 +78,6 @@ int runCodegen(const CodegenOptions& o) {
   const std::vector<CodegenFunction> fs = selectedFunctions(o.functions);
   checkOutputsBeforeWork({{}, {o.out}});
   const Model model = loadSelectedModel(o.model);
-  const std::string refusal = cmtmCodegenRefusal(model);
-  if (!refusal.empty()) throw Error("codegen: " + model.name() + ": " + refusal);
   int row_link = methods::figureLink(model);
   if (!o.row_joint.empty()) {
     row_link = model.findJoint(o.row_joint);
@@ -96,8 +101,7 @@ int runCodegen(const CodegenOptions& o) {
   if (o.compile) {
     peer::GeneratedCmtm compiled(model, row_link);
     for (const peer::PeerSetupCost& c : compiled.setupCosts()) {
-      summary["compiled"].push_back({{"function", c.function}, {"generate_s", c.generate_s}, {"compile_s", c.compile_s},
-                                     {"cached", c.cached}, {"code_bytes", c.code_bytes}, {"refusal", c.refusal}});
+      summary["compiled"].push_back(setupCostJson(c));
       if (!o.quiet)
         fmt::print(stderr, "codegen: compiled {:<13} generate {:.2f} s, compile {:.2f} s{}{}\n", c.function, c.generate_s,
                    c.compile_s, c.cached ? " (cache)" : "", c.refusal.empty() ? "" : ": " + c.refusal);
@@ -112,7 +116,7 @@ void registerCodegenCommand(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<CodegenOptions>();
   CLI::App* cmd = app.add_subcommand(
       "codegen", "Write the CMTM code generated for one model: C99 per function (rnea, row, gradient-all, gradient-one, "
-                 "torque-vjp, full) with the model's constants folded, the ABI header cmtm_gen.h and codegen.json");
+                 "torque-vjp, full, poses-torques, seed-vjp) with the model's constants folded, the ABI header cmtm_gen.h and codegen.json");
   addModelOptions(*cmd, opts->model, false, "--seed");
   cmd->add_option("-o,--out", opts->out, "output directory")->required()->check(nonEmpty());
   cmd->add_option("--functions", opts->functions, "comma-separated functions to generate")->capture_default_str();

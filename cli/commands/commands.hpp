@@ -47,7 +47,7 @@ struct GradOptions {
 struct CodegenOptions {
   ModelSelection model;
   std::string out;
-  std::string functions = "rnea,row,gradient-all,gradient-one,torque-vjp,full";
+  std::string functions = "rnea,row,gradient-all,gradient-one,torque-vjp,full,poses-torques,seed-vjp";
   std::string row_joint;
   bool compile = false;
   bool quiet = false;
@@ -76,6 +76,7 @@ struct OptimizeOptions {
   int threads = 0;  // 0: one per core
   std::string out;
   bool compare = false;
+  bool codegen = false;  // the generated route first (--gradient's route when the code cannot be compiled)
   bool quiet = false;
 };
 

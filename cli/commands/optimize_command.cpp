@@ -16,6 +16,8 @@
 #include "output/exit_codes.hpp"
 #include "output/json_matrix.hpp"
 #include "output/output_file.hpp"
+#include "output/setup_cost_json.hpp"
+#include "generated_cmtm.hpp"
 #include "options/validators.hpp"
 
 namespace cmtm::cli {
@@ -27,8 +29,10 @@ struct Run {
   MotionOptimizerResult result;
 };
 
-Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, const OptimizeOptions& o) {
+Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, const OptimizeOptions& o,
+            const std::shared_ptr<const SpecializedPass>& generated) {
   MotionProblem problem(scenario, o.threads);
+  if (route == GradientRoute::Generated) problem.useSpecializedPass(generated);
   MotionOptimizerOptions mo;
   mo.route = route;
   mo.max_iterations = o.max_iterations;
@@ -188,10 +192,29 @@ int runOptimize(const OptimizeOptions& o) {
                                                                            : "keyframes",
              initial.max_abs_torque.cwiseQuotient(scenario.torque_limit).maxCoeff(), initial.min_clearance,
              *std::max_element(initial.via_error.begin(), initial.via_error.end()));
+  // --codegen: the model's generated poses-torques / seed-vjp pair (docs/theory.md §12), compared with --gradient's
+  // route; a function over the size cap or the compile budget falls back to that route, saying so.
+  std::shared_ptr<peer::GeneratedSamplePass> generated;
+  nlohmann::json codegen_json;
+  GradientRoute first = route, second = route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc;
+  if (o.codegen) {
+    generated = std::make_shared<peer::GeneratedSamplePass>(scenario.model);
+    for (const peer::PeerSetupCost& c : generated->setupCosts()) {
+      codegen_json["functions"].push_back(setupCostJson(c));
+      fmt::print("codegen {}: generated in {:.2f} s, compiled in {:.2f} s{}, {} bytes of C\n", c.function, c.generate_s,
+                 c.compile_s, c.cached ? " (cached)" : "", c.code_bytes);
+    }
+    if (generated->refusal().empty()) {
+      first = GradientRoute::Generated;
+      second = route;
+    } else {
+      fmt::print("codegen: {}; the {} route runs instead\n", generated->refusal(), toString(route));
+      codegen_json["fallback"] = generated->refusal();
+    }
+  }
   std::vector<Run> runs;
-  runs.push_back(runOnce(scenario, route, x0, o));
-  if (o.compare)
-    runs.push_back(runOnce(scenario, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, o));
+  runs.push_back(runOnce(scenario, first, x0, o, generated));
+  if (o.compare) runs.push_back(runOnce(scenario, second, x0, o, generated));
   for (const Run& r : runs) printSummary(scenario, r);
   const ThreadTiming tt = timeThreads<MotionProblem>(scenario, o.threads, runs.front().result.x);
   fmt::print("threads: one gradient evaluation {:.1f} ms with 1, {:.1f} ms with {} ({:.2f}x), gradients {}\n",
@@ -214,34 +237,38 @@ int runOptimize(const OptimizeOptions& o) {
                          {"threads", {{"count", tt.threads}, {"ms_1", 1e3 * tt.seconds_1}, {"ms_n", 1e3 * tt.seconds_n},
                                       {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
                          {"build", buildInfoJson()}};
+  if (codegen_json.is_object()) summary["codegen"] = codegen_json;
   if (o.compare) {
-    const Run& dgc = runs[route == GradientRoute::Dgc ? 0 : 1];
-    const Run& jac = runs[route == GradientRoute::Dgc ? 1 : 0];
-    const double total = jac.result.total_seconds / dgc.result.total_seconds;
+    // The other route over the reference (DGC when it ran; with --codegen --gradient jacobian, the Jacobian route).
+    const bool first_is_reference = runs[0].route == GradientRoute::Dgc;
+    const Run& ref = runs[first_is_reference ? 0 : 1];
+    const Run& other = runs[first_is_reference ? 1 : 0];
+    const std::string a = toString(other.route), b = toString(ref.route);
+    const double total = other.result.total_seconds / ref.result.total_seconds;
     const auto perGradient = [](const MotionOptimizerResult& r) { return r.gradient_seconds / r.gradient_evaluations; };
     // The route-dependent part of a gradient evaluation: everything but the shared clearance distances.
     const auto dynamicsPerGradient = [](const MotionOptimizerResult& r) {
       return (r.gradient_seconds + r.cost_seconds - r.geometry_seconds) / (r.gradient_evaluations + r.cost_evaluations);
     };
-    const double grad = perGradient(jac.result) / perGradient(dgc.result);
-    const double dyn = dynamicsPerGradient(jac.result) / dynamicsPerGradient(dgc.result);
-    const double dx = (dgc.result.x - jac.result.x).cwiseAbs().maxCoeff();
+    const double grad = perGradient(other.result) / perGradient(ref.result);
+    const double dyn = dynamicsPerGradient(other.result) / dynamicsPerGradient(ref.result);
+    const double dx = (ref.result.x - other.result.x).cwiseAbs().maxCoeff();
     fmt::print("\n== compare ==\n");
     fmt::print("{:<10} {:>6} {:>11} {:>10} {:>14} {:>19} {:>20}\n", "gradient", "iter", "total [s]", "grad [s]",
                "geometry [s]", "per gradient [ms]", "of it dynamics [ms]");
-    for (const Run* r : {&dgc, &jac})
+    for (const Run* r : {&ref, &other})
       fmt::print("{:<10} {:>6} {:>11.2f} {:>10.2f} {:>14.2f} {:>19.3f} {:>20.3f}\n", toString(r->route),
                  r->result.iterations, r->result.total_seconds, r->result.gradient_seconds, r->result.geometry_seconds,
                  1e3 * perGradient(r->result), 1e3 * dynamicsPerGradient(r->result));
-    fmt::print("jacobian / dgc: total time {:.2f}, per gradient evaluation {:.2f}, dynamics part alone {:.2f}\n", total,
+    fmt::print("{} / {}: total time {:.2f}, per gradient evaluation {:.2f}, dynamics part alone {:.2f}\n", a, b, total,
                grad, dyn);
-    fmt::print("max |x_dgc - x_jacobian| = {:.2e} (the gradients agree to round-off, but {} L-BFGS iterations "
-               "amplify it)\n", dx, dgc.result.iterations);
-    summary["compare"] = {{"dgc", runJson(scenario, dgc)},
-                          {"jacobian", runJson(scenario, jac)},
-                          {"total_time_ratio_jacobian_over_dgc", total},
-                          {"per_gradient_ratio_jacobian_over_dgc", grad},
-                          {"dynamics_part_ratio_jacobian_over_dgc", dyn},
+    fmt::print("max |x_{} - x_{}| = {:.2e} (the gradients agree to round-off, but {} L-BFGS iterations "
+               "amplify it)\n", b, a, dx, ref.result.iterations);
+    summary["compare"] = {{b, runJson(scenario, ref)},
+                          {a, runJson(scenario, other)},
+                          {"total_time_ratio_" + a + "_over_" + b, total},
+                          {"per_gradient_ratio_" + a + "_over_" + b, grad},
+                          {"dynamics_part_ratio_" + a + "_over_" + b, dyn},
                           {"max_abs_difference_of_solutions", dx}};
   }
   summary["command_line"] = commandLine();
@@ -271,7 +298,11 @@ void registerOptimizeCommand(CLI::App& app, int& exit_code) {
                                            "the same for any count)")
       ->capture_default_str()
       ->check(CLI::Range(0, kMaxThreads));
-  cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
+  cmd->add_flag("--compare", o->compare, "run a second gradient route from the same start and report both times "
+                                        "(jacobian against dgc; with --codegen, --gradient's route against the generated one)");
+  cmd->add_flag("--codegen", o->codegen, "gradients by CMTM code generated and compiled for the model (cached; "
+                                         "docs/theory.md §12), falling back to --gradient's route when a function is over "
+                                         "the size cap or the compile budget");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] { exit_code = runOptimize(*o); });
 }

@@ -1,9 +1,10 @@
 // The CMTM code generator (lib/include/cmtm/codegen/cmtm_codegen.hpp) compiled and loaded (peer/generated_cmtm.hpp)
-// against the generic library on every joint type the generator specializes (revolute, prismatic, fixed, spherical
-// and free in the tangent parameterization), fixed and floating bases: torques, the figure joint's torque rows, the
-// gradients of 1/2 |tau|^2 and 1/2 |tau_j|^2 (DGC), lambda^T dtau/dx for a random lambda and the full Jacobian, to
-// 1e-13 relative. Negative control: code generated for a model whose one inertia differs must disagree. And the
-// generator's contracts: rotation-vector joints refused with the joint's name, the same model gives the same bytes.
+// against the generic library on every joint type (revolute, prismatic, fixed, spherical
+// and free in both parameterizations), fixed and floating bases: torques, the figure joint's torque rows, the
+// gradients of 1/2 |tau|^2 and 1/2 |tau_j|^2 (DGC), lambda^T dtau/dx for a random lambda and the full Jacobian, the
+// poses-and-torques pass and the gradient of torque and link-pose seeds, to 1e-13 relative. Negative controls: code
+// generated for a model whose one inertia differs must disagree; zeroed pose seeds must change the gradient. And the
+// generator's contracts: rotation-vector joints at and near zero angle, the same model gives the same bytes.
 //
 // The generated code is compiled at -O1 here (CMTM_CODEGEN_FLAGS): agreement does not depend on the optimization
 // level (no -ffast-math), and gcc -O3 on 15k-line functions is what the benchmarks pay, not the tests.
@@ -20,6 +21,8 @@
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/io/model_source.hpp"
+#include "cmtm/motion/motion_problem.hpp"
+#include "cmtm/motion/scenario.hpp"
 #include "cmtm/multibody/generators.hpp"
 #include "generated_cmtm.hpp"
 #include "test_support.hpp"
@@ -92,11 +95,80 @@ TEST_P(GeneratedAgreement, EveryFunctionEqualsTheGenericLibrary) {
   }
 }
 
+// The §6.3 pair: tau and every link's world pose, then the gradient of torque and link-pose seeds, against
+// computeCmtmDynamics and dgcGradientFromSeeds with the same random seeds (every link seeded, so that every pose
+// co-vector travels up the tree).
+TEST_P(GeneratedAgreement, PosesTorquesAndSeedVjpEqualTheLightPassAndDgc) {
+  const Model m = loadModel(GetParam());
+  const GeneratedCmtm gen(m, methods::figureLink(m), testSettings(), {F::PosesTorques, F::SeedVjp});
+  const int N = m.numLinks(), nv = m.nv();
+  Rng rng(21);
+  for (std::uint64_t seed : {4u, 9u}) {
+    const State s = randomState(m, seed);
+    CmtmData data(m);
+    DgcData dgc(m);
+    computeCmtmDynamics(m, s, data);
+    VectorXd tau(nv), grad(3 * nv), lambda(nv);
+    Eigen::MatrixXd poses(12, N), generic_poses(12, N), gx(6, N);
+    gen.posesTorques(s.q.data(), s.dq.data(), s.ddq.data(), tau.data(), poses.data());
+    for (int j = 0; j < N; ++j) {
+      const Pose3d& T = data.oXi[static_cast<size_t>(j)].T;
+      generic_poses.col(j) << Eigen::Map<const Eigen::Matrix<double, 9, 1>>(T.R.data()), T.p;
+    }
+    EXPECT_LE(relativeError(tau, data.tau), kTolerance);
+    EXPECT_LE(relativeError(poses, generic_poses), kTolerance);
+    dgc.seeds.clear();
+    for (int k = 0; k < nv; ++k) lambda[k] = dgc.seeds.g_tau[k] = rng.uniform(-1, 1);
+    for (int j = 0; j < N; ++j)
+      for (int c = 0; c < 6; ++c) gx(c, j) = dgc.seeds.g_x[static_cast<size_t>(j)][c] = rng.uniform(-1, 1);
+    dgcGradientFromSeeds(m, s, data, dgc);
+    gen.seedVjp(s.q.data(), s.dq.data(), s.ddq.data(), lambda.data(), gx.data(), grad.data());
+    EXPECT_LE(relativeError(grad, dgc.gradient), kTolerance);
+    // Negative control: the pose seeds are read (without them the gradient differs).
+    gx.setZero();
+    gen.seedVjp(s.q.data(), s.dq.data(), s.ddq.data(), lambda.data(), gx.data(), grad.data());
+    EXPECT_GT(relativeError(grad, dgc.gradient), 1e-6);
+  }
+}
+
+// The generated route of a motion problem (optimize --codegen): the same cost and gradient as DGC on the §6.3
+// spherical arm (five spherical joints in rotation-vector coordinates, via points, obstacles, torque limits) and the
+// small arm, bitwise the same with 1 and 3 threads; a cost that reads more than torques and poses is refused.
+TEST(GeneratedSamplePass, MotionProblemsGiveTheGradientOfDgc) {
+  for (const char* file : {"scenarios/spherical-arm.json", "scenarios/small-arm.json"}) {
+    const Scenario s = loadScenario(std::string(CMTM_FIXTURES_DIR) + "/" + file);
+    const auto pass = std::make_shared<peer::GeneratedSamplePass>(s.model, testSettings());
+    ASSERT_TRUE(pass->refusal().empty()) << pass->refusal();
+    MotionProblem p(s, 1), p3(s, 3);
+    p.useSpecializedPass(pass);
+    p3.useSpecializedPass(pass);
+    const VectorXd x = p.initialGuess();
+    const int n = p.numParameters();
+    VectorXd by_dgc(n), generated(n), generated3(n);
+    const double h = p.evaluate(x.data(), by_dgc.data(), GradientRoute::Dgc);
+    const double hg = p.evaluate(x.data(), generated.data(), GradientRoute::Generated);
+    EXPECT_LE(std::abs(hg - h), 1e-13 * std::abs(h)) << file;
+    EXPECT_LE(relativeError(generated, by_dgc), 1e-12) << file;
+    EXPECT_EQ(hg, p3.evaluate(x.data(), generated3.data(), GradientRoute::Generated)) << file;
+    EXPECT_TRUE(std::equal(generated.data(), generated.data() + n, generated3.data())) << file;
+    EXPECT_EQ(hg, p.evaluate(x.data(), nullptr, GradientRoute::Generated)) << file;
+  }
+  const Model m = loadModel("serial:4");
+  const SplineTrajectory spline(m.nv(), 6, 0.2);
+  TrajectoryData ws(m);
+  const peer::GeneratedSamplePass pass(m, testSettings());
+  ws.specialized = &pass;
+  Eigen::MatrixXd control = Eigen::MatrixXd::Zero(6, m.nv()), gradient;
+  EXPECT_THROW(trajectoryCost(m, spline, control, {0.0, 0.1}, parseCost(m, "torque"), GradientRoute::Generated, ws,
+                              &gradient),
+               Error);
+}
+
 // serial: random axes and offsets (nothing folds); tree: revolute, prismatic, spherical and fixed joints; the
-// spherical arm and the humanoid in tangent coordinates (the humanoid floating, 35 DOF); a URDF with a fixed root.
+// spherical arm and the humanoid (floating, 35 DOF) in both parameterizations; a URDF with a fixed root.
 INSTANTIATE_TEST_SUITE_P(Models, GeneratedAgreement,
-                         ::testing::Values("serial:7", "tree:10:tangent", "spherical:3:tangent", "humanoid:tangent",
-                                           CMTM_FIXTURES_DIR "/branching_tree.urdf"),
+                         ::testing::Values("serial:7", "tree:10:tangent", "spherical:3:tangent", "spherical:3",
+                                           "humanoid:tangent", "humanoid", CMTM_FIXTURES_DIR "/branching_tree.urdf"),
                          [](const ::testing::TestParamInfo<const char*>& info) {
                            std::string n = std::filesystem::path(info.param).filename().string();
                            for (char& c : n)
@@ -120,13 +192,24 @@ TEST(GeneratedCmtm, NegativeControlAChangedInertiaDisagrees) {
   EXPECT_GT(relativeError(gen.value(F::GradientAll, s), g.grad_all), 1e-6);
 }
 
-TEST(GeneratedCmtm, RotationVectorJointsAreRefusedWithTheirName) {
-  const Model m = loadModel("humanoid");  // free and spherical joints in rotation-vector coordinates
-  const std::string why = cmtmCodegenRefusal(m);
-  EXPECT_NE(why.find("rotation-vector"), std::string::npos) << why;
-  EXPECT_NE(why.find(m.link(0).joint_name), std::string::npos) << why;
-  EXPECT_THROW(GeneratedCmtm(m, methods::figureLink(m), testSettings()), Error);
-  EXPECT_TRUE(cmtmCodegenRefusal(loadModel("humanoid:tangent")).empty());
+// Rotation-vector joints near and at zero angle, where the generated code must take the series of J_r (the closed
+// forms are 0/0 there) exactly where the generic code does, and just past the threshold, where it takes the closed
+// forms: the spherical arm's three joints at |phi| = 0, 1e-7, 0.4999999 and 0.5000001.
+TEST(GeneratedCmtm, RotationVectorJointsAtAndNearZeroAngle) {
+  const Model m = loadModel("spherical:3");
+  const int row_link = methods::figureLink(m);
+  GeneratedCmtm gen(m, row_link, testSettings());
+  for (double angle : {0.0, 1e-7, 0.4999999, 0.5000001}) {
+    State s = randomState(m, 5);
+    for (int j = 0; j < 3; ++j) {
+      const Vector3d axis = Vector3d(1.0 + j, -0.5, 0.25 * j).normalized();
+      s.q.segment<3>(3 * j) = angle * axis;
+    }
+    const Generic g = generic(m, s, row_link);
+    EXPECT_LE(relativeError(gen.value(F::Rnea, s), g.tau), kTolerance) << angle;
+    EXPECT_LE(relativeError(gen.value(F::GradientAll, s), g.grad_all), kTolerance) << angle;
+    EXPECT_LE(relativeError(gen.value(F::Full, s), g.full), kTolerance) << angle;
+  }
 }
 
 TEST(GeneratedCmtm, TheSameModelGivesTheSameBytes) {
@@ -181,7 +264,7 @@ TEST(GeneratedCmtm, TheCacheServesTheSameModelOnlyAndSessionsReportTheirCost) {
   const auto all = [](const std::vector<peer::PeerSetupCost>& costs, bool cached) {
     for (const peer::PeerSetupCost& c : costs)
       if (c.cached != cached || !c.refusal.empty() || c.code_bytes <= 0) return false;
-    return costs.size() == static_cast<size_t>(kCodegenFunctions);
+    return costs.size() == GeneratedCmtm::benchFunctions().size();
   };
   EXPECT_TRUE(all(GeneratedCmtm(m, 0, settings).setupCosts(), false));
   EXPECT_TRUE(all(GeneratedCmtm(m, 0, settings).setupCosts(), true));

@@ -1,7 +1,7 @@
 // The light pass of docs/theory.md §4 and its adjoint for torque seeds (§12) on the expression graph
-// (expression_graph.hpp), per link in the model's order, then written as C. For the joints the generator
-// specializes (revolute, prismatic, fixed, and spherical and free joints in the tangent parameterization), with two
-// changes that only generated code can afford: gravity is carried as the body-frame vector g_B = R^T g link to link
+// (expression_graph.hpp), per link in the model's order, then written as C. For every joint type of the library
+// (spherical and free joints in both parameterizations: in rotation-vector coordinates S depends on q, and its
+// partials are taken on the graph, jointCorrection), with two changes that only generated code can afford: gravity is carried as the body-frame vector g_B = R^T g link to link
 // (the world rotations are never formed), and the seeds are constants where the function fixes them (the row's unit
 // seeds), so that the zero parts of a seed fold away.
 #include "cmtm/codegen/cmtm_codegen.hpp"
@@ -18,6 +18,31 @@ namespace cmtm {
 using codegen::Argument;
 using codegen::Expr;
 
+// so3.hpp's coefficients on expressions: the branch on |phi|^2 cannot be taken while generating, so both the power
+// series and the closed forms are written and the generated code selects per coefficient (Op::Select), at the same
+// threshold as the library.
+template <>
+So3Coefficients<Expr> so3Coefficients<Expr>(const Expr& s) {
+  const auto& c = detail::so3Series();
+  const int n = detail::So3Series::kTerms;
+  const Expr t = sqrt(s);
+  const Expr ct = cos(t), st = sin(t);
+  const Expr t3 = t * s, t5 = t3 * s, t7 = t5 * s;
+  const Expr limit(kSo3SeriesAngle * kSo3SeriesAngle);
+  const auto pick = [&](const double* series, const Expr& closed) {
+    return codegen::selectLess(s, limit, detail::horner(series, n, s), closed);
+  };
+  So3Coefficients<Expr> k;
+  k.sinc = pick(c.sinc, st / t);
+  k.a = pick(c.a, (ct - Expr(1)) / s);
+  k.b = pick(c.b, (t - st) / t3);
+  k.da = pick(c.da, (Expr(1) - ct - Expr(0.5) * t * st) / (s * s));
+  k.dda = pick(c.dda, (-s * ct + Expr(5) * t * st + Expr(8) * ct - Expr(8)) / (Expr(4) * s * s * s));
+  k.db = pick(c.db, (Expr(3) * st - t * ct - Expr(2) * t) / (Expr(2) * t5));
+  k.ddb = pick(c.ddb, (s * st + Expr(7) * t * ct + Expr(8) * t - Expr(15) * st) / (Expr(4) * t7));
+  return k;
+}
+
 const char* toString(CodegenFunction f) {
   switch (f) {
     case CodegenFunction::Rnea: return "rnea";
@@ -26,6 +51,8 @@ const char* toString(CodegenFunction f) {
     case CodegenFunction::GradientOne: return "gradient-one";
     case CodegenFunction::TorqueVjp: return "torque-vjp";
     case CodegenFunction::Full: return "full";
+    case CodegenFunction::PosesTorques: return "poses-torques";
+    case CodegenFunction::SeedVjp: return "seed-vjp";
   }
   return "";
 }
@@ -38,20 +65,12 @@ std::string codegenSymbol(CodegenFunction f) {
     case CodegenFunction::GradientOne: return "cmtm_gen_gradient_one";
     case CodegenFunction::TorqueVjp: return "cmtm_gen_torque_vjp";
     case CodegenFunction::Full: return "cmtm_gen_full";
+    case CodegenFunction::PosesTorques: return "cmtm_gen_poses_torques";
+    case CodegenFunction::SeedVjp: return "cmtm_gen_seed_vjp";
   }
   return "";
 }
 
-std::string cmtmCodegenRefusal(const Model& model) {
-  for (int j = 0; j < model.numLinks(); ++j) {
-    const Link& L = model.link(j);
-    if (hasTorqueCorrection(L))
-      return "joint '" + L.joint_name + "' is " + toString(L.type) +
-             " in rotation-vector coordinates, which the code generator does not specialize (the generic passes "
-             "handle it; the tangent parameterization is generated)";
-  }
-  return "";
-}
 
 namespace {
 
@@ -66,16 +85,23 @@ V6 forceBar(const V6& h, const V6& z) {
   return stack<E>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
 }
 
-// The function's inputs: q, dq, ddq (and lambda) as graph inputs 0, 1, ... in that order.
+// The function's inputs: q, dq, ddq (then lambda, then the pose seeds g_x, 6 per link) as graph inputs 0, 1, ...
 struct Inputs {
   std::vector<E> q, dq, ddq, lambda;
-  Inputs(const Model& m, bool with_lambda) {
+  std::vector<V6> gx;
+  Inputs(const Model& m, bool with_lambda, bool with_pose_seeds) {
     int k = 0;
     for (int i = 0; i < m.nq(); ++i) q.push_back(E::input(k++));
     for (int i = 0; i < m.nv(); ++i) dq.push_back(E::input(k++));
     for (int i = 0; i < m.nv(); ++i) ddq.push_back(E::input(k++));
     if (with_lambda)
       for (int i = 0; i < m.nv(); ++i) lambda.push_back(E::input(k++));
+    if (with_pose_seeds)
+      for (int j = 0; j < m.numLinks(); ++j) {
+        V6 g;
+        for (int c = 0; c < 6; ++c) g[c] = E::input(k++);
+        gx.push_back(g);
+      }
   }
 };
 
@@ -86,13 +112,18 @@ int alignedAxis(const Vector3d& a) {
   return -1;
 }
 
-// Joint motion of the generated joints (joint_model.hpp's computeJointMotion with symbolic q): T_J, nu = S dq,
-// nudot = S ddq (Sdot = 0 for all of them).
-void jointMotion(const Link& L, const E* q, const E* dq, const E* ddq, PoseE& T, V6& nu, V6& nudot) {
+using SubspaceE = Eigen::Matrix<E, 6, Eigen::Dynamic>;
+
+// Joint motion (joint_model.hpp's computeJointMotion with symbolic q): T_J, nu = S dq, nudot = S ddq + Sdot dq and
+// S itself, a constant for the constant-axis and tangent joints and a function of q for spherical and free joints in
+// rotation-vector coordinates (S = [0; J_r(phi)] and blkdiag(R^T, J_r(phi)), docs/theory.md §3.2).
+void jointMotion(const Link& L, const E* q, const E* dq, const E* ddq, PoseE& T, V6& nu, V6& nudot, SubspaceE& S) {
   T = PoseE();
   nu.setZero();
   nudot.setZero();
+  S = SubspaceE::Zero(6, L.nv);
   const V3 s = L.axis.cast<E>();
+  const auto vec3 = [](const E* x) { return V3(x[0], x[1], x[2]); };
   switch (L.type) {
     case JointType::Fixed: return;
     case JointType::Revolute: {
@@ -110,58 +141,74 @@ void jointMotion(const Link& L, const E* q, const E* dq, const E* ddq, PoseE& T,
         T.R = (s * s.transpose()) * (E(1) - c) + skew<E>(V3(s * sn));
         for (int d = 0; d < 3; ++d) T.R(d, d) += c;
       }
+      S.block<3, 1>(3, 0) = s;
       nu.tail<3>() = s * dq[0];
       nudot.tail<3>() = s * ddq[0];
       return;
     }
     case JointType::Prismatic:
       T.p = s * q[0];
+      S.block<3, 1>(0, 0) = s;
       nu.head<3>() = s * dq[0];
       nudot.head<3>() = s * ddq[0];
       return;
     case JointType::Spherical:
-      T.R = quaternionToRotation<E>(q);
-      for (int k = 0; k < 3; ++k) {
-        nu[3 + k] = dq[k];
-        nudot[3 + k] = ddq[k];
+      if (L.param == Parameterization::Tangent) {
+        T.R = quaternionToRotation<E>(q);
+        S.bottomRows<3>().setIdentity();
+        for (int k = 0; k < 3; ++k) {
+          nu[3 + k] = dq[k];
+          nudot[3 + k] = ddq[k];
+        }
+      } else {
+        const V3 phi = vec3(q), phid = vec3(dq);
+        T.R = expSO3<E>(phi);
+        const Mat3<E> Jr = rightJacobian<E>(phi);
+        S.bottomRows<3>() = Jr;
+        nu.tail<3>() = Jr * phid;
+        nudot.tail<3>() = rightJacobianDerivative<E>(phi, phid) * phid + Jr * vec3(ddq);
       }
       return;
     case JointType::Free:
-      T.R = quaternionToRotation<E>(q + 3);
-      T.p = V3(q[0], q[1], q[2]);
-      for (int k = 0; k < 6; ++k) {
-        nu[k] = dq[k];
-        nudot[k] = ddq[k];
+      if (L.param == Parameterization::Tangent) {
+        T.R = quaternionToRotation<E>(q + 3);
+        T.p = vec3(q);
+        S.setIdentity();
+        for (int k = 0; k < 6; ++k) {
+          nu[k] = dq[k];
+          nudot[k] = ddq[k];
+        }
+      } else {
+        const V3 phi = vec3(q + 3), phid = vec3(dq + 3), pd = vec3(dq);
+        T.R = expSO3<E>(phi);
+        T.p = vec3(q);
+        const Mat3<E> Jr = rightJacobian<E>(phi);
+        S.topLeftCorner<3, 3>() = T.R.transpose();
+        S.bottomRightCorner<3, 3>() = Jr;
+        const V3 w = Jr * phid, RtPd = T.R.transpose() * pd;
+        nu = stack<E>(RtPd, w);
+        nudot = stack<E>(V3(T.R.transpose() * vec3(ddq) - w.cross(RtPd)),
+                         V3(rightJacobianDerivative<E>(phi, phid) * phid + Jr * vec3(ddq + 3)));
       }
       return;
   }
-}
-
-// The joint's motion subspace S (6 x nv_j), constant for every generated joint.
-Eigen::Matrix<double, 6, Eigen::Dynamic> subspace(const Link& L) {
-  Eigen::Matrix<double, 6, Eigen::Dynamic> S = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, L.nv);
-  switch (L.type) {
-    case JointType::Revolute: S.block<3, 1>(3, 0) = L.axis; break;
-    case JointType::Prismatic: S.block<3, 1>(0, 0) = L.axis; break;
-    case JointType::Spherical: S.bottomRows<3>().setIdentity(); break;
-    case JointType::Free: S.setIdentity(); break;
-    case JointType::Fixed: break;
-  }
-  return S;
 }
 
 // The light pass (docs/theory.md §4) on expressions: per link the relative pose, joint motion, body velocity and
 // acceleration, body-frame gravity, momentum, inertial and joint forces, and the torques.
 struct LightPass {
   std::vector<PoseE> T;  // liXi's pose: offset * T_J
+  std::vector<SubspaceE> S;
   std::vector<V6> nu, nudot, v, a, h, f, fJ;
   std::vector<V3> gB;    // R_j^T g, carried link to link
   std::vector<E> tau;
+  const Inputs& inputs;
 
-  LightPass(const Model& m, const Inputs& x) {
+  LightPass(const Model& m, const Inputs& x) : inputs(x) {
     const int N = m.numLinks();
     const size_t n = static_cast<size_t>(N);
     T.resize(n);
+    S.resize(n);
     nu.resize(n);
     nudot.resize(n);
     v.resize(n);
@@ -176,7 +223,8 @@ struct LightPass {
       const size_t u = static_cast<size_t>(j);
       const Link& L = m.link(j);
       PoseE TJ;
-      jointMotion(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, TJ, nu[u], nudot[u]);
+      jointMotion(L, x.q.data() + L.q_index, x.dq.data() + L.v_index, x.ddq.data() + L.v_index, TJ, nu[u], nudot[u],
+                  S[u]);
       T[u] = L.offset.cast<E>() * TJ;
       if (L.parent < 0) {
         v[u] = nu[u];
@@ -198,11 +246,39 @@ struct LightPass {
       const size_t u = static_cast<size_t>(j);
       const Link& L = m.link(j);
       if (L.parent >= 0) fJ[static_cast<size_t>(L.parent)] += T[u].actForce(fJ[u]);
-      const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
-      for (int k = 0; k < L.nv; ++k) tau[static_cast<size_t>(L.v_index + k)] = S.col(k).cast<E>().dot(fJ[u]);
+      for (int k = 0; k < L.nv; ++k) tau[static_cast<size_t>(L.v_index + k)] = S[u].col(k).dot(fJ[u]);
     }
   }
 };
+
+// The terms of a joint whose S depends on q (rotation-vector coordinates), with the co-vectors held fixed:
+// nubar . dnu/dz + abar . dnudot/dz for z = q and dq (the dq entry replaces S^T nubar) and, for z = q,
+// fJ . (dS/dq_k lambda_j), the torque correction D^T lambda of docs/theory.md §6. The partial derivatives of the
+// joint's own nu(q, dq), nudot(q, dq, ddq) and S(q) are taken on the graph (codegen::derivative): those
+// expressions read no other input, so these are exactly the partials with everything else fixed.
+void jointCorrection(const Model& m, const Link& L, const LightPass& lp, size_t i, const V6& nubar, const V6& abar,
+                     const std::vector<E>& lambda, std::vector<E>& grad) {
+  const int nv = m.nv();
+  const Inputs& x = lp.inputs;
+  const auto contract = [&](int input) {
+    E r(0);
+    for (int c = 0; c < 6; ++c)
+      r += nubar[c] * codegen::derivative(lp.nu[i][c], input) + abar[c] * codegen::derivative(lp.nudot[i][c], input);
+    return r;
+  };
+  for (int k = 0; k < L.nv; ++k) {
+    // q: the joint's q input k (nq = nv for these joints); its S columns enter through nu, nudot and tau.
+    const int qk = codegen::inputIndex(x.q[static_cast<size_t>(L.q_index + k)]);
+    E dtau(0);
+    for (int c = 0; c < 6; ++c)
+      for (int r = 0; r < L.nv; ++r)
+        dtau += lp.fJ[i][c] * codegen::derivative(lp.S[i](c, r), qk) * lambda[static_cast<size_t>(L.v_index + r)];
+    grad[static_cast<size_t>(L.v_index + k)] += contract(qk) + dtau;
+    // dq: nudot = S ddq + Sdot(q, dq) dq is quadratic in dq, so the whole entry is the contraction (it contains
+    // S^T nubar).
+    grad[static_cast<size_t>(nv + L.v_index + k)] = contract(codegen::inputIndex(x.dq[static_cast<size_t>(L.v_index + k)]));
+  }
+}
 
 // lambda^T d tau / d(q, dq, ddq), 3 nv in the library's layout, for torque seeds g^tau = lambda: the adjoint of the
 // light pass (docs/theory.md §12). Root to leaf, the joint-force co-vectors eta_j = S_j lambda_j + jX_p eta_p of DGC
@@ -211,17 +287,21 @@ struct LightPass {
 //   ddq: S^T abar,  dq: S^T (vbar - u x* abar),  q: S^T (-(u x* ubar) - (y x* abar) + bar(fJ)(eta - S lambda) + [0; gbar x g_B])
 // with u = jX_p v_p, y = jX_p a_p, ubar = vbar + nu x* abar. Unlike DGC's co-jet Gamma, no pose co-vector travels up
 // the tree: the pose variation of a joint enters only through its own three transforms and its gravity.
-std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vector<E>& lambda) {
+// With link-pose seeds g_x (body frame, [linear; angular], as CostSeeds::g_x), the body pose variation
+// dx_j = jX_p dx_p + S_j dq_j adds the subtree sum W_j = g_x,j + sum over children c of cX_j^T W_c to the pose
+// co-vector: q: ... + S^T W.
+std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vector<E>& lambda,
+                             const std::vector<V6>* pose_seeds = nullptr) {
   const int N = m.numLinks(), nv = m.nv();
   const size_t n = static_cast<size_t>(N);
   std::vector<V6> eta(n), gJ(n), vbar(n, V6::Zero()), abar(n, V6::Zero());
   std::vector<V3> gbar(n, V3::Zero());
+  std::vector<V6> W = pose_seeds ? *pose_seeds : std::vector<V6>(n, V6::Zero());
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = m.link(j);
-    const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
     gJ[u].setZero();
-    for (int k = 0; k < L.nv; ++k) gJ[u] += S.col(k).cast<E>() * lambda[static_cast<size_t>(L.v_index + k)];
+    for (int k = 0; k < L.nv; ++k) gJ[u] += lp.S[u].col(k) * lambda[static_cast<size_t>(L.v_index + k)];
     eta[u] = L.parent < 0 ? gJ[u] : V6(gJ[u] + lp.T[u].actMotionInverse(eta[static_cast<size_t>(L.parent)]));
   }
   std::vector<E> grad(static_cast<size_t>(3 * nv), E(0));
@@ -244,18 +324,20 @@ std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vec
       const V6 nubar = vbar[i] - crossForce<E>(uv, abar[i]);
       V6 pose = forceBar(lp.fJ[i], V6(eta[i] - gJ[i])) - crossForce<E>(uv, ubar) - crossForce<E>(ya, abar[i]);
       pose.tail<3>() += gbar[i].cross(lp.gB[i]);
-      const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subspace(L);
+      pose += W[i];
       for (int k = 0; k < L.nv; ++k) {
-        const V6 s = S.col(k).cast<E>();
+        const V6 s = lp.S[i].col(k);
         grad[static_cast<size_t>(L.v_index + k)] = s.dot(pose);
         grad[static_cast<size_t>(nv + L.v_index + k)] = s.dot(nubar);
         grad[static_cast<size_t>(2 * nv + L.v_index + k)] = s.dot(abar[i]);
       }
+      if (hasTorqueCorrection(L)) jointCorrection(m, L, lp, i, nubar, abar[i], lambda, grad);
     }
     if (child) {
       vbar[p] += lp.T[i].actForce(ubar);
       abar[p] += lp.T[i].actForce(abar[i]);
       gbar[p] += lp.T[i].R * gbar[i];
+      if (pose_seeds) W[p] += lp.T[i].actForce(W[i]);
     }
   }
   return grad;
@@ -272,19 +354,19 @@ std::string header(const Model& m, CodegenFunction f) {
 }  // namespace
 
 GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int row_link) {
-  const std::string refusal = cmtmCodegenRefusal(m);
-  if (!refusal.empty()) throw Error("codegen: " + refusal);
   if (row_link < 0 || row_link >= m.numLinks() || m.link(row_link).nv == 0)
     throw Error("codegen: the row link " + std::to_string(row_link) + " is not a moving joint's link");
   const int nv = m.nv();
   const Link& R = m.link(row_link);
   codegen::Graph graph;
   codegen::GraphScope scope(graph);
-  const bool vjp = f == CodegenFunction::TorqueVjp;
-  const Inputs x(m, vjp);
+  const bool seeded = f == CodegenFunction::SeedVjp;
+  const bool vjp = f == CodegenFunction::TorqueVjp || seeded;
+  const Inputs x(m, vjp, seeded);
   const LightPass lp(m, x);
   std::vector<Argument> inputs{{"q", m.nq()}, {"dq", nv}, {"ddq", nv}};
   if (vjp) inputs.push_back({"lambda", nv});
+  if (seeded) inputs.push_back({"gx", 6 * m.numLinks()});
   std::vector<Argument> outputs;
   std::vector<std::vector<E>> values;
   E cost(0);
@@ -334,9 +416,28 @@ GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int ro
       break;
     }
     case CodegenFunction::TorqueVjp:
+    case CodegenFunction::SeedVjp:
       outputs.push_back({"grad", 3 * nv});
-      values.push_back(torqueAdjoint(m, lp, x.lambda));
+      values.push_back(torqueAdjoint(m, lp, x.lambda, seeded ? &x.gx : nullptr));
       break;
+    case CodegenFunction::PosesTorques: {
+      // World poses root to leaf, oT_j = oT_p jT (the light pass itself never forms them).
+      std::vector<PoseE> world(static_cast<size_t>(m.numLinks()));
+      std::vector<E> poses;
+      for (int j = 0; j < m.numLinks(); ++j) {
+        const size_t u = static_cast<size_t>(j);
+        const int parent = m.link(j).parent;
+        world[u] = parent < 0 ? lp.T[u] : PoseE(world[static_cast<size_t>(parent)] * lp.T[u]);
+        for (int c = 0; c < 3; ++c)
+          for (int r = 0; r < 3; ++r) poses.push_back(world[u].R(r, c));
+        for (int r = 0; r < 3; ++r) poses.push_back(world[u].p[r]);
+      }
+      outputs.push_back({"tau", nv});
+      values.push_back(lp.tau);
+      outputs.push_back({"poses", 12 * m.numLinks()});
+      values.push_back(poses);
+      break;
+    }
   }
   GeneratedFunction out;
   out.operations = codegen::countOperations(graph, values);

@@ -24,7 +24,7 @@ std::uint64_t bitsOf(double v) {
 size_t Graph::KeyHash::operator()(const Key& k) const {
   std::uint64_t h = static_cast<std::uint64_t>(k.op) * 0x9E3779B97F4A7C15ull;
   for (std::uint64_t x : {static_cast<std::uint64_t>(k.a), static_cast<std::uint64_t>(k.b),
-                          static_cast<std::uint64_t>(k.input), k.bits})
+                          static_cast<std::uint64_t>(k.c), static_cast<std::uint64_t>(k.input), k.bits})
     h = (h ^ x) * 0x100000001B3ull + (h >> 29);
   return static_cast<size_t>(h);
 }
@@ -35,7 +35,7 @@ Graph::Graph() {
 }
 
 int Graph::intern(const Node& n) {
-  const Key key{n.op, n.a, n.b, n.input, n.op == Op::Constant ? bitsOf(n.value) : 0};
+  const Key key{n.op, n.a, n.b, n.c, n.input, n.op == Op::Constant ? bitsOf(n.value) : 0};
   const auto it = memo_.find(key);
   if (it != memo_.end()) return it->second;
   nodes_.push_back(n);
@@ -88,6 +88,7 @@ int Graph::binary(Op op, int a, int b) {
       case Op::Sub: return constant(x.value - y.value);
       case Op::Mul: return constant(x.value * y.value);
       case Op::Div: return constant(x.value / y.value);
+      case Op::Less: return constant(x.value < y.value ? 1.0 : 0.0);
       default: break;
     }
   }
@@ -139,6 +140,17 @@ int Graph::binary(Op op, int a, int b) {
   return intern(n);
 }
 
+int Graph::select(int condition, int if_true, int if_false) {
+  if (isConstant(condition)) return node(condition).value != 0 ? if_true : if_false;
+  if (if_true == if_false) return if_true;
+  Node n;
+  n.op = Op::Select;
+  n.a = condition;
+  n.b = if_true;
+  n.c = if_false;
+  return intern(n);
+}
+
 GraphScope::GraphScope(Graph& graph) {
   if (current_graph) throw Error("codegen: nested graph scopes");
   current_graph = &graph;
@@ -165,6 +177,55 @@ Expr operator-(const Expr& a) { return Expr::fromId(currentGraph().unary(Op::Neg
 Expr sin(const Expr& a) { return Expr::fromId(currentGraph().unary(Op::Sin, a.id)); }
 Expr cos(const Expr& a) { return Expr::fromId(currentGraph().unary(Op::Cos, a.id)); }
 Expr sqrt(const Expr& a) { return Expr::fromId(currentGraph().unary(Op::Sqrt, a.id)); }
+Expr selectLess(const Expr& a, const Expr& b, const Expr& if_true, const Expr& if_false) {
+  Graph& g = currentGraph();
+  return Expr::fromId(g.select(g.binary(Op::Less, a.id, b.id), if_true.id, if_false.id));
+}
+
+namespace {
+
+// The derivative of node `id`, memoized per call (the passes' expressions share subexpressions heavily).
+Expr derivativeOf(int id, int index, std::unordered_map<int, int>& memo) {
+  const auto it = memo.find(id);
+  if (it != memo.end()) return Expr::fromId(it->second);
+  const Node n = currentGraph().node(id);  // a copy: new nodes may reallocate the graph
+  const Expr a = Expr::fromId(n.a), b = Expr::fromId(n.b), x = Expr::fromId(id);
+  const auto d = [&](int operand) { return derivativeOf(operand, index, memo); };
+  Expr r(0);
+  switch (n.op) {
+    case Op::Constant:
+    case Op::Less: break;
+    case Op::Input: r = Expr(n.input == index ? 1.0 : 0.0); break;
+    case Op::Add: r = d(n.a) + d(n.b); break;
+    case Op::Sub: r = d(n.a) - d(n.b); break;
+    case Op::Mul: r = d(n.a) * b + a * d(n.b); break;
+    case Op::Div: r = (d(n.a) - x * d(n.b)) / b; break;
+    case Op::Neg: r = -d(n.a); break;
+    case Op::Sin: r = cos(a) * d(n.a); break;
+    case Op::Cos: r = -(sin(a) * d(n.a)); break;
+    case Op::Sqrt: {
+      const Expr da = d(n.a);
+      r = da.isConstant(0) ? Expr(0) : da / (Expr(2) * x);
+      break;
+    }
+    case Op::Select: r = Expr::fromId(currentGraph().select(n.a, d(n.b).id, d(n.c).id)); break;
+  }
+  memo.emplace(id, r.id);
+  return r;
+}
+
+}  // namespace
+
+int inputIndex(const Expr& e) {
+  const Node& n = currentGraph().node(e.id);
+  if (n.op != Op::Input) throw Error("codegen: not an input node");
+  return n.input;
+}
+
+Expr derivative(const Expr& e, int index) {
+  std::unordered_map<int, int> memo;
+  return derivativeOf(e.id, index, memo);
+}
 
 namespace {
 
@@ -177,8 +238,8 @@ std::vector<char> reachable(const Graph& g, const std::vector<std::vector<Expr>>
   for (int id = g.size() - 1; id >= 0; --id) {
     if (!used[static_cast<size_t>(id)]) continue;
     const Node& n = g.node(id);
-    if (n.a >= 0) used[static_cast<size_t>(n.a)] = 1;
-    if (n.b >= 0) used[static_cast<size_t>(n.b)] = 1;
+    for (int operand : {n.a, n.b, n.c})
+      if (operand >= 0) used[static_cast<size_t>(operand)] = 1;
   }
   return used;
 }
@@ -248,6 +309,8 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
       case Op::Sin: rhs = "sin(" + ref(n.a) + ")"; break;
       case Op::Cos: rhs = "cos(" + ref(n.a) + ")"; break;
       case Op::Sqrt: rhs = "sqrt(" + ref(n.a) + ")"; break;
+      case Op::Less: rhs = ref(n.a) + " < " + ref(n.b) + " ? 1.0 : 0.0"; break;
+      case Op::Select: rhs = ref(n.a) + " != 0.0 ? " + ref(n.b) + " : " + ref(n.c); break;
       default: break;
     }
     s += "  const double " + ref(id) + " = " + rhs + ";\n";

@@ -20,11 +20,13 @@
 
 namespace cmtm::codegen {
 
-enum class Op : std::uint8_t { Constant, Input, Add, Sub, Mul, Div, Neg, Sin, Cos, Sqrt };
+// Less is 1 when a < b, else 0; Select is b when a != 0, else c (both branches are computed: the unselected one may
+// be NaN, as a closed form at its singular point is, and is never read).
+enum class Op : std::uint8_t { Constant, Input, Add, Sub, Mul, Div, Neg, Sin, Cos, Sqrt, Less, Select };
 
 struct Node {
   Op op = Op::Constant;
-  int a = -1, b = -1;  // operands (node ids), -1 when unused
+  int a = -1, b = -1, c = -1;  // operands (node ids), -1 when unused
   double value = 0;    // Constant: its value
   int input = -1;      // Input: its index in the function's input list
 };
@@ -36,6 +38,7 @@ class Graph {
   int input(int index);
   int unary(Op op, int a);
   int binary(Op op, int a, int b);
+  int select(int condition, int if_true, int if_false);
   const Node& node(int id) const { return nodes_[static_cast<size_t>(id)]; }
   int size() const { return static_cast<int>(nodes_.size()); }
   bool isConstant(int id) const { return node(id).op == Op::Constant; }
@@ -45,10 +48,10 @@ class Graph {
   int intern(const Node& n);
   struct Key {
     Op op;
-    int a, b, input;
+    int a, b, c, input;
     std::uint64_t bits;  // the constant's bit pattern
     bool operator==(const Key& o) const {
-      return op == o.op && a == o.a && b == o.b && input == o.input && bits == o.bits;
+      return op == o.op && a == o.a && b == o.b && c == o.c && input == o.input && bits == o.bits;
     }
   };
   struct KeyHash {
@@ -96,6 +99,12 @@ Expr operator-(const Expr& a);
 Expr sin(const Expr& a);
 Expr cos(const Expr& a);
 Expr sqrt(const Expr& a);
+// a < b ? if_true : if_false, both branches computed (Op::Select).
+Expr selectLess(const Expr& a, const Expr& b, const Expr& if_true, const Expr& if_false);
+// d e / d (input `index`), by the chain rule over the graph (forward mode, new nodes in the same graph); a Select
+// differentiates its chosen branch, a Less is piecewise constant.
+Expr derivative(const Expr& e, int index);
+int inputIndex(const Expr& e);  // the input index of an Expr::input, throws cmtm::Error for any other node
 
 // One array argument of a generated function: its C name and length.
 struct Argument {

@@ -1,8 +1,16 @@
 #include "cmtm/gradient/gradient_data.hpp"
 
+#include "cmtm/core/error.hpp"
+
 namespace cmtm {
 
 CostSeeds& preparePass(const Model& model, const State& state, GradientRoute route, GradientData& data, bool gradient) {
+  if (route == GradientRoute::Generated) {
+    if (!data.specialized) throw Error("the generated gradient route needs the model's generated code");
+    data.specialized->posesTorques(state, data.cmtm);
+    data.dgc.seeds.clear();
+    return data.dgc.seeds;
+  }
   const bool dgc = !gradient || route == GradientRoute::Dgc;
   if (dgc)
     computeCmtmDynamics(model, state, data.cmtm);
@@ -14,6 +22,10 @@ CostSeeds& preparePass(const Model& model, const State& state, GradientRoute rou
 }
 
 const VectorXd& gradientFromSeeds(const Model& model, const State& state, GradientRoute route, GradientData& data) {
+  if (route == GradientRoute::Generated) {
+    data.specialized->gradient(state, data.dgc.seeds, data.dgc.gradient);
+    return data.dgc.gradient;
+  }
   if (route == GradientRoute::Dgc) {
     dgcGradientFromSeeds(model, state, data.cmtm, data.dgc);
     return data.dgc.gradient;

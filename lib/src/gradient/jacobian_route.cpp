@@ -2,7 +2,14 @@
 
 namespace cmtm {
 
-const char* toString(GradientRoute route) { return route == GradientRoute::Dgc ? "dgc" : "jacobian"; }
+const char* toString(GradientRoute route) {
+  switch (route) {
+    case GradientRoute::Dgc: return "dgc";
+    case GradientRoute::Jacobian: return "jacobian";
+    case GradientRoute::Generated: return "generated";
+  }
+  return "";
+}
 
 JacobianRouteData::JacobianRouteData(const Model& model)
     : seeds(model),

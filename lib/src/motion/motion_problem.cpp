@@ -83,6 +83,13 @@ double MotionProblem::evaluate(const double* x, double* gradient, GradientRoute 
   return total;
 }
 
+void MotionProblem::useSpecializedPass(std::shared_ptr<const SpecializedPass> pass) {
+  specialized_ = std::move(pass);
+  for (auto& w : ws_.workers) w->specialized = specialized_.get();
+}
+
+// Reads data.tau, data.oXi[j].T and the end effector's frame pose only (readsPosesAndTorquesOnly), and writes the
+// seeds g_tau and g_x only: what a SpecializedPass computes and reads.
 double MotionProblem::evaluate(int index, double, const State&, const CmtmData& data, CostSeeds& seeds) {
   double h = 0.0;
   if (index >= running_) {  // via point or target: squared hinge on the end-effector position error

@@ -88,7 +88,9 @@ double splineSmoothness(const Eigen::MatrixXd& c, double knot_spacing, double we
 
 namespace {
 
-void checkTrajectory(const Model& model, const SplineTrajectory& spline) {
+void checkTrajectory(const Model& model, const SplineTrajectory& spline, const SampleCost& cost, GradientRoute route) {
+  if (route == GradientRoute::Generated && !cost.readsPosesAndTorquesOnly())
+    throw Error("trajectory: the generated gradient route serves costs of torques and link poses only");
   if (model.nq() != model.nv())
     throw Error("trajectory: model '" + model.name() + "' has quaternion joints; spline rotation vectors (:coord)");
   if (spline.coordinates() != model.nv()) throw Error("trajectory: spline and model sizes differ");
@@ -111,7 +113,7 @@ const VectorXd* sampleStep(const Model& model, const SplineTrajectory& spline, c
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
                       TrajectoryData& ws, Eigen::MatrixXd* gradient) {
-  checkTrajectory(model, spline);
+  checkTrajectory(model, spline, cost, route);
   if (gradient) {
     gradient->resize(spline.controlPoints(), model.nv());
     gradient->setZero();
@@ -134,7 +136,7 @@ ParallelTrajectoryData::ParallelTrajectoryData(const Model& model, int threads, 
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
                       ParallelTrajectoryData& ws, Eigen::MatrixXd* gradient) {
-  checkTrajectory(model, spline);
+  checkTrajectory(model, spline, cost, route);
   const int samples = static_cast<int>(times.size());
   if (ws.values.size() != samples) throw Error("trajectory: workspace sized for another sample count");
   ws.pool.parallelFor(samples, [&](int i, int worker) {

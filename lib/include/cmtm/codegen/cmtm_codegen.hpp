@@ -13,6 +13,10 @@
 //   double cmtm_gen_gradient_one(q, dq, ddq, grad);                         1/2 |tau_j|^2 of the row link (Fig. 4)
 //   void   cmtm_gen_torque_vjp(q, dq, ddq, lambda, grad);                   lambda^T dtau/d(q, dq, ddq), grad[3nv]
 //   void   cmtm_gen_full(q, dq, ddq, jac);                                  dtau/d(q, dq, ddq), nv x 3nv
+//   void   cmtm_gen_poses_torques(q, dq, ddq, tau, poses);                  tau[nv] and each link's world pose,
+//                                                                           poses[12 links]: R column-major, then p
+//   void   cmtm_gen_seed_vjp(q, dq, ddq, lambda, gx, grad);                 the gradient of a cost with torque seeds
+//          lambda and link-pose seeds gx[6 links] (CostSeeds' g_tau and g_x: body frame, [linear; angular])
 // Each function is one CodegenFunction below, generated (and compiled) on its own, so that a model too large for
 // one of them (the full Jacobian's code grows as nv^2) still has the others.
 #pragma once
@@ -26,14 +30,11 @@ namespace cmtm {
 
 constexpr int kCmtmCodegenAbi = 1;
 
-enum class CodegenFunction { Rnea, Row, GradientAll, GradientOne, TorqueVjp, Full };
-constexpr int kCodegenFunctions = 6;
-const char* toString(CodegenFunction f);  // "rnea", "row", "gradient-all", "gradient-one", "torque-vjp", "full"
+enum class CodegenFunction { Rnea, Row, GradientAll, GradientOne, TorqueVjp, Full, PosesTorques, SeedVjp };
+constexpr int kCodegenFunctions = 8;
+// "rnea", "row", "gradient-all", "gradient-one", "torque-vjp", "full", "poses-torques", "seed-vjp"
+const char* toString(CodegenFunction f);
 std::string codegenSymbol(CodegenFunction f);  // "cmtm_gen_rnea", ...
-
-// Why the generator cannot specialize `model` ("" when it can): spherical and free joints in rotation-vector
-// coordinates (their torque correction D is not generated; the generic passes handle them).
-std::string cmtmCodegenRefusal(const Model& model);
 
 struct GeneratedFunction {
   std::string source;  // one C99 translation unit: #include <math.h>, cmtm_gen_abi and the function
@@ -41,8 +42,8 @@ struct GeneratedFunction {
 };
 
 // The C source of one function for `model`; `row_link` is the link of cmtm_gen_row and cmtm_gen_gradient_one (a
-// moving joint's). Deterministic: the same model and arguments give the same bytes. Throws cmtm::Error with
-// cmtmCodegenRefusal's reason, or naming row_link when it is not a moving joint's link.
+// moving joint's). Deterministic: the same model and arguments give the same bytes. Throws cmtm::Error naming
+// row_link when it is not a moving joint's link. Every joint type and parameterization of the library is generated.
 GeneratedFunction generateCmtmFunction(const Model& model, CodegenFunction f, int row_link);
 
 }  // namespace cmtm

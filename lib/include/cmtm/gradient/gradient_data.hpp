@@ -9,20 +9,36 @@
 
 namespace cmtm {
 
+// The light pass and DGC replaced by code specialized to one model (docs/theory.md §12: peer/generated_cmtm.hpp's
+// GeneratedSamplePass), for the costs whose seeds are joint torques and link poses only (g_tau, g_x). Called from
+// every worker thread at once: implementations are thread-safe.
+class SpecializedPass {
+ public:
+  virtual ~SpecializedPass() = default;
+  // Fills data.tau and the world poses data.oXi[j].T at `state`; no other member of data (its other members keep
+  // whatever they held, so only a cost that reads these two may run on it).
+  virtual void posesTorques(const State& state, CmtmData& data) const = 0;
+  // The gradient [dh/dq | dh/ddq | dh/dddq] of the seeds' g_tau and g_x (their other members are not read) into
+  // `gradient` (3 nv, sized by the caller).
+  virtual void gradient(const State& state, const CostSeeds& seeds, VectorXd& gradient) const = 0;
+};
+
 struct GradientData {
   explicit GradientData(const Model& model) : cmtm(model), dgc(model), route(model) {}
   CmtmData cmtm;            // the CMTM pass at the current state (light for DGC, full for the Jacobian route)
-  DgcData dgc;              // GradientRoute::Dgc
+  DgcData dgc;              // GradientRoute::Dgc and Generated (its seeds and gradient)
   JacobianRouteData route;  // GradientRoute::Jacobian
+  const SpecializedPass* specialized = nullptr;  // GradientRoute::Generated (not owned)
 };
 
 // Runs the CMTM pass that `route` needs at `state` into data.cmtm — the light pass (computeCmtmDynamics) for DGC or
-// when no gradient is wanted, computeCmtmDerivatives for the Jacobian route — and returns that route's seeds,
-// cleared, for the caller's cost to fill. No allocation.
+// when no gradient is wanted, computeCmtmDerivatives for the Jacobian route, data.specialized's posesTorques for the
+// generated route (with or without a gradient) — and returns that route's seeds, cleared, for the caller's cost to
+// fill. Throws cmtm::Error for the generated route without data.specialized. No allocation.
 CostSeeds& preparePass(const Model& model, const State& state, GradientRoute route, GradientData& data,
                        bool gradient = true);
-// The gradient (3 nv) of the cost whose partials are in the seeds preparePass returned: DGC's reverse pass or the
-// Jacobian route, in data.dgc.gradient or data.route.gradient. No allocation.
+// The gradient (3 nv) of the cost whose partials are in the seeds preparePass returned: DGC's reverse pass, the
+// Jacobian route or the specialized pass, in data.dgc.gradient (DGC, generated) or data.route.gradient. No allocation.
 const VectorXd& gradientFromSeeds(const Model& model, const State& state, GradientRoute route, GradientData& data);
 
 }  // namespace cmtm

@@ -8,8 +8,9 @@
 
 namespace cmtm {
 
-// The two routes to a gradient everywhere they are compared: DGC, or CMTM Jacobians times partials.
-enum class GradientRoute { Dgc, Jacobian };
+// The routes to a gradient everywhere they are compared: DGC, CMTM Jacobians times partials, or code generated for
+// the model (gradient_data.hpp's SpecializedPass, for costs of torques and link poses).
+enum class GradientRoute { Dgc, Jacobian, Generated };
 const char* toString(GradientRoute route);
 
 // The data of the route: the seeds it reads, Jacobian buffers sized once (so repeated calls do not allocate) and

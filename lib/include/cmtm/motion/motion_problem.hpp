@@ -13,6 +13,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <vector>
 
 #include "cmtm/motion/scenario.hpp"
@@ -56,7 +57,13 @@ class MotionProblem : private SampleCost {
   VectorXd initialGuess() const;
 
   // Cost at x; its gradient into `gradient` (numParameters) unless null. Not thread-safe (uses workspaces).
+  // GradientRoute::Generated needs useSpecializedPass first.
   double evaluate(const double* x, double* gradient, GradientRoute route);
+
+  // The code generated for the scenario's model (peer/generated_cmtm.hpp) that GradientRoute::Generated runs: this
+  // problem's costs read torques and link poses only, so the pair poses-torques / seed-vjp replaces the light pass
+  // and DGC. Kept alive by the problem; every worker uses it.
+  void useSpecializedPass(std::shared_ptr<const SpecializedPass> pass);
 
   // Seconds spent in the clearance terms (distances and their seeds) since construction: the part of an
   // evaluation that is the same for both gradient routes. CPU seconds summed over the threads.
@@ -70,6 +77,7 @@ class MotionProblem : private SampleCost {
 
  private:
   double evaluate(int index, double t, const State& state, const CmtmData& data, CostSeeds& seeds) override;
+  bool readsPosesAndTorquesOnly() const override { return true; }
   void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
   double minDistance(const CmtmData& data) const;
 
@@ -81,6 +89,7 @@ class MotionProblem : private SampleCost {
   PenaltySettings w_;
   std::atomic<long long> geometry_ns_{0};  // the samples' threads add to it
   ParallelTrajectoryData ws_;
+  std::shared_ptr<const SpecializedPass> specialized_;
   Eigen::MatrixXd control_, gradient_;
 };
 

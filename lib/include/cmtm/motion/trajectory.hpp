@@ -56,11 +56,14 @@ struct TrajectoryData : GradientData {
 struct SampleCost {
   virtual ~SampleCost() = default;
   virtual double evaluate(int index, double t, const State& state, const CmtmData& data, CostSeeds& seeds) = 0;
+  // Whether evaluate reads only data.tau and the poses data.oXi[j].T and writes only the seeds g_tau and g_x: the
+  // condition for GradientRoute::Generated (a SpecializedPass computes nothing else), checked by trajectoryCost.
+  virtual bool readsPosesAndTorquesOnly() const { return false; }
 };
 
 // Sum over `times` of the sample costs; if `gradient` is non-null, its gradient w.r.t. the control points (K x n)
-// by `route`. Without a gradient only the light CMTM pass runs. Throws cmtm::Error if the model has tangent joints
-// or the sizes do not match. Does not allocate once `ws` and `gradient` are sized.
+// by `route`. Without a gradient only the light CMTM pass runs. Throws cmtm::Error if the model has tangent joints,
+// the sizes do not match, or the route is Generated for a cost that is not readsPosesAndTorquesOnly. Does not allocate once `ws` and `gradient` are sized.
 double trajectoryCost(const Model& model, const SplineTrajectory& spline, const Eigen::MatrixXd& control,
                       const std::vector<double>& times, SampleCost& cost, GradientRoute route,
                       TrajectoryData& ws, Eigen::MatrixXd* gradient);
