@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing (Debian packages, the plotting venv), builds, then `cmtm-bench report`:
 # validation of every built-in model and fixture, the scaling figures of the paper (Figs. 3-5), report.md and
-# the plots (CasADi's generated code among the peers), then the §6.3 trajectory optimization (results/optimization/) and its MuJoCo simulation check
+# the plots (CasADi's generated code among the peers), then the §6.3 trajectory optimization (results/optimization/,
+# and with the generated code, results/optimization-codegen/) and its MuJoCo simulation check
 # (results/simulation/arm/), and the §6.4 identification trajectory (results/identification/), all in results/
 # (override with OUT=dir).
 set -euo pipefail
@@ -17,6 +18,9 @@ build/cli/cmtm-bench report --out "$OUT" "$@" || status=$?
 build/cli/cmtm-bench optimize --scenario fixtures/scenarios/spherical-arm.json --compare --quiet \
   --out "$OUT/optimization" || status=$?
 .venv/bin/python scripts/plot_optimization.py "$OUT/optimization"
+# The same with the model's generated code (optimize --codegen) against DGC from the same start.
+build/cli/cmtm-bench optimize --scenario fixtures/scenarios/spherical-arm.json --codegen --compare --quiet \
+  --out "$OUT/optimization-codegen" || status=$?
 # The simulation check: the optimized arm motion played in MuJoCo (feed-forward of our torques plus a light PD).
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/spherical-arm.json \
   --control-points "$OUT/optimization/control_points.csv" --out "$OUT/simulation/arm" || status=$?

@@ -1,5 +1,7 @@
 // cmtm-bench optimize: trajectory optimization of a scenario (paper §6.3) by L-BFGS with DGC gradients (or the
 // Jacobian route), with per-iteration progress, a constraint summary and CSV/JSON outputs for the plots.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -51,6 +53,34 @@ Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, c
     };
   }
   return Run{route, optimizeMotion(problem, x0, mo)};
+}
+
+// One gradient evaluation at x by DGC and by the generated route, side by side on one thread, interleaved, median of
+// `reps`: the whole evaluation and its dynamics part (the clearance distances, the same for both routes, taken out
+// through MotionProblem::geometrySeconds, which is wall time on one thread).
+struct RouteTiming {
+  double dgc_s = 0, generated_s = 0, dgc_dynamics_s = 0, generated_dynamics_s = 0;
+};
+RouteTiming timeGeneratedAgainstDgc(const Scenario& scenario, const std::shared_ptr<const SpecializedPass>& pass,
+                                    const VectorXd& x, int reps = 21) {
+  MotionProblem p(scenario, 1);
+  p.useSpecializedPass(pass);
+  VectorXd g(p.numParameters());
+  std::vector<double> total[2], dynamics[2];
+  for (int r = 0; r < reps; ++r)
+    for (int k = 0; k < 2; ++k) {
+      const double geometry0 = p.geometrySeconds();
+      const auto t0 = std::chrono::steady_clock::now();
+      p.evaluate(x.data(), g.data(), k ? GradientRoute::Generated : GradientRoute::Dgc);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      total[k].push_back(seconds);
+      dynamics[k].push_back(seconds - (p.geometrySeconds() - geometry0));
+    }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  return {median(total[0]), median(total[1]), median(dynamics[0]), median(dynamics[1])};
 }
 
 // Per moving joint: its (smallest) limit, the largest |tau| component and the largest violation.
@@ -237,6 +267,19 @@ int runOptimize(const OptimizeOptions& o) {
                          {"threads", {{"count", tt.threads}, {"ms_1", 1e3 * tt.seconds_1}, {"ms_n", 1e3 * tt.seconds_n},
                                       {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
                          {"build", buildInfoJson()}};
+  if (first == GradientRoute::Generated) {
+    const RouteTiming rt = timeGeneratedAgainstDgc(scenario, generated, runs.front().result.x);
+    fmt::print("generated / dgc, one gradient evaluation on 1 thread (median of 21 interleaved): {:.2f} ({:.2f} ms / "
+               "{:.2f} ms); without the clearance distances: {:.2f} ({:.2f} ms / {:.2f} ms)\n",
+               rt.generated_s / rt.dgc_s, 1e3 * rt.generated_s, 1e3 * rt.dgc_s,
+               rt.generated_dynamics_s / rt.dgc_dynamics_s, 1e3 * rt.generated_dynamics_s, 1e3 * rt.dgc_dynamics_s);
+    codegen_json["timing_1_thread"] = {{"dgc_ms", 1e3 * rt.dgc_s},
+                                       {"generated_ms", 1e3 * rt.generated_s},
+                                       {"dgc_dynamics_ms", 1e3 * rt.dgc_dynamics_s},
+                                       {"generated_dynamics_ms", 1e3 * rt.generated_dynamics_s},
+                                       {"ratio", rt.generated_s / rt.dgc_s},
+                                       {"dynamics_ratio", rt.generated_dynamics_s / rt.dgc_dynamics_s}};
+  }
   if (codegen_json.is_object()) summary["codegen"] = codegen_json;
   if (o.compare) {
     // The other route over the reference (DGC when it ran; with --codegen --gradient jacobian, the Jacobian route).
