@@ -11,6 +11,16 @@
 
 namespace cmtm::test {
 
+// Whether this is the sanitizer build (scripts/sanitize.sh): there an evaluation runs about ten times slower, so the
+// long finite-difference sweeps check every 8th of the coordinates they check here (the same code paths, which is
+// what the sanitizers look at; the normal build checks the numbers in full).
+#ifdef CMTM_SANITIZED
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+inline constexpr int sweepStride(int stride) { return kSanitized ? 8 * stride : stride; }
+
 inline std::string fixture(const std::string& name) { return std::string(CMTM_FIXTURES_DIR) + "/" + name; }
 
 // Model names covering every joint type and both parameterizations.

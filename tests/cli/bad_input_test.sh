@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Runs the hostile-input corpus fixtures/bad/cases.tsv (its header says the format): every case must end within
-# 60 s (standard input: /dev/null) with its exit code (never a signal), print its message fragment, leave {out} empty
+# CMTM_CASE_TIMEOUT seconds, 60 by default (standard input: /dev/null) with its exit code (never a signal), print its message fragment, leave {out} empty
 # when it fails, leave no temporary file, and write no nan, inf or
 # JSON null when it succeeds (but a root link's parent); every file of fixtures/bad/ must be used by a case.
 # Usage: bad_input_test.sh path/to/cmtm-bench path/to/fixtures
+# The bound tells a hang from work: scripts/sanitize.sh raises it, since a sanitized command runs 10-20x slower (the
+# 20000-link chain's info: 1 s here, 20 s sanitized on an idle machine, over 60 s on a loaded CI runner).
 set -u
+LIMIT=${CMTM_CASE_TIMEOUT:-60}
 BIN=$(realpath "$1")
 FIX=$(realpath "$2")
 BAD="$FIX/bad"
@@ -76,10 +79,10 @@ while IFS=$'\t' read -r reader code fragment args; do
   args=${args//\{out\}/$out}
   read -ra argv <<<"$args"
   for k in "${!argv[@]}"; do [ "${argv[$k]}" = "''" ] && argv[$k]=""; done
-  (cd "$TMP" && timeout 60 "$BIN" "${argv[@]}") </dev/null >"$TMP/stdout" 2>"$TMP/stderr"
+  (cd "$TMP" && timeout "$LIMIT" "$BIN" "${argv[@]}") </dev/null >"$TMP/stdout" 2>"$TMP/stderr"
   rc=$?
   what="$reader: cmtm-bench $args"
-  if [ "$rc" -eq 124 ]; then fail "$what" "did not finish within 60 s"; continue; fi
+  if [ "$rc" -eq 124 ]; then fail "$what" "did not finish within $LIMIT s"; continue; fi
   if [ "$rc" -ge 128 ]; then fail "$what" "killed by signal $((rc - 128))"; continue; fi
   if [ "$rc" -ne "$code" ]; then
     fail "$what" "exit $rc, expected $code"

@@ -9,6 +9,7 @@
 
 #include "cmtm/motion/geometry.hpp"
 #include "cmtm/core/random.hpp"
+#include "test_support.hpp"
 
 using namespace cmtm;
 
@@ -87,7 +88,7 @@ TEST(CapsuleDistance, SegmentAgainstSegmentClosedForm) {
 
 TEST(CapsuleDistance, MatchesBruteForceScan) {
   Rng rng(11);
-  for (int trial = 0; trial < 60; ++trial) {
+  for (int trial = 0; trial < 60; trial += test::sweepStride(1)) {
     const Vector3d a = rng.vector3(-1, 1), b = rng.vector3(-1, 1);
     const double r = rng.uniform(0.0, 0.1);
     const Shape shapes[] = {sphere(rng.vector3(-0.5, 0.5), rng.uniform(0.05, 0.4)),

@@ -61,7 +61,7 @@ TEST(IdentificationProblem, GradientMatchesFiniteDifferencesAndTheJacobianRoute)
   VectorXd xp = x, xm = x;
   const double step = 1e-6;
   double worst = 0.0;
-  for (int i = 0; i < n; i += 3) {
+  for (int i = 0; i < n; i += test::sweepStride(3)) {
     xp[i] = x[i] + step;
     xm[i] = x[i] - step;
     const double fd = (p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - p.evaluate(xm.data(), nullptr, GradientRoute::Dgc)) / (2 * step);
@@ -103,7 +103,7 @@ TEST(IdentificationProblem, TorqueAndSelfCollisionGradientsMatchFiniteDifference
   VectorXd xp = x, xm = x;
   const double step = 1e-6;
   double worst = 0.0;
-  for (int i = 0; i < n; i += 3) {
+  for (int i = 0; i < n; i += test::sweepStride(3)) {
     xp[i] = x[i] + step, xm[i] = x[i] - step;
     const double fd = ((p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - q.evaluate(xp.data(), nullptr, GradientRoute::Dgc)) -
                        (p.evaluate(xm.data(), nullptr, GradientRoute::Dgc) - q.evaluate(xm.data(), nullptr, GradientRoute::Dgc))) /
@@ -173,7 +173,7 @@ TEST(IdentificationProblem, WholeBodyRegressorGradientMatchesFiniteDifferences) 
   VectorXd xp = x, xm = x;
   const double step = 1e-6;
   double worst = 0.0;
-  for (int i = 1; i < n; i += 3) {
+  for (int i = 1; i < n; i += test::sweepStride(3)) {
     xp[i] = x[i] + step, xm[i] = x[i] - step;
     const double fd = (p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - p.evaluate(xm.data(), nullptr, GradientRoute::Dgc)) / (2 * step);
     worst = std::max(worst, std::abs(fd - by_dgc[i]));
