@@ -1,6 +1,8 @@
 // The generated CMTM code's methods in the registry (cmtm-gen-*): our passes specialized to the model, compiled per
 // model (generated_cmtm.hpp), next to the generic ones and to CasADi's generated code.
 #include "bench_case.hpp"
+#include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/quantity.hpp"
 #include "generated_cmtm.hpp"
 #include "peer_methods.hpp"
 
@@ -36,6 +38,19 @@ Eigen::MatrixXd gradientValue(BenchCase& b, Peer* p, int figure) {
   return generated(p).value(figure == 4 ? F::GradientOne : F::GradientAll, b.state);
 }
 
+// eval: the torques and the full Jacobian generated for the model and compiled once at -O1 (a one-off evaluation
+// pays the compiler, not the optimizer; the expressions are those the timed -O3 code runs), torque and torque-row
+// quantities; past nv 40, the size cap or the budget, the refusal is the error.
+JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "cmtm-gen");
+  CompileSettings settings = compileSettings();
+  settings.flags = "-O1";
+  GeneratedCmtm gen(model, methods::figureLink(model), settings, {F::Rnea, F::Full});
+  if (!gen.refusal(F::Full).empty()) throw Error("cmtm-gen: no compiled full Jacobian: " + gen.refusal(F::Full));
+  const VectorXd tau = gen.value(F::Rnea, state).col(0);
+  return torqueQuantity(model, q, tau, gen.value(F::Full, state), "cmtm-gen");
+}
+
 }  // namespace
 
 PeerInfo generatedCmtmInfo() {
@@ -61,7 +76,8 @@ void addGeneratedCmtmMethods(methods::MethodRegistry& r) {
   r.add(m);
 
   m = BenchMethod("cmtm-gen-full", Computes::TorqueJacobian, "cmtm-gen",
-                  "the full torque Jacobian as nv DGC adjoints generated for the model, compiled C (nv <= 40)",
+                  "the full torque Jacobian as nv DGC adjoints generated for the model, compiled C (nv <= 40; eval: compiled "
+                  "at -O1; torque and torque-row)",
                   {"CMTM generated full Jacobian", "tab:cyan", "P"});
   m.tolerance = Tolerance::Rounding;
   m.timed = {timed<F::Full>, nullptr, nullptr};
@@ -69,6 +85,9 @@ void addGeneratedCmtmMethods(methods::MethodRegistry& r) {
   m.value = fullValue;
   m.compared = Compared::FigureReference;
   m.refusal = refusal<F::Full>;
+  m.jacobian = quantityJacobian;
+  m.torque_quantities_only = true;
+  m.aliases = {"cmtm-gen"};
   r.add(m);
 
   m = BenchMethod("cmtm-gen-row", Computes::TorqueRow, "cmtm-gen",

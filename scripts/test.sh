@@ -6,7 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # --peers: Pinocchio, example-robot-data, MuJoCo and CasADi into .venv; the build then requires them
 # (CMTM_WITH_PINOCCHIO=ON, CMTM_WITH_MUJOCO=ON, CMTM_WITH_CASADI=ON), so a failed peer install fails CI loudly instead of skipping the peer tests.
+start=$(date +%s)
 bash scripts/setup.sh --peers
+echo "setup: $(( $(date +%s) - start )) s"
 start=$(date +%s)
 bash scripts/build.sh -DCMTM_WITH_PINOCCHIO=ON -DCMTM_WITH_MUJOCO=ON -DCMTM_WITH_CASADI=ON -DCMTM_PYTHON=ON -DPython_EXECUTABLE="$PWD/.venv/bin/python"
 echo "build: $(( $(date +%s) - start )) s"

@@ -120,6 +120,24 @@ for method in cmtm fd autodiff; do
     contains "$TMP/eval_$method.json" "$key" "eval $method key $key"
   done
 done
+# eval --method cmtm-gen: the generated torques and full Jacobian (compiled at -O1) equal CMTM's to 1e-12.
+expect 0 "eval cmtm-gen" -- env CMTM_CODEGEN_CACHE="$TMP/gen-cache-eval" "$BIN" eval --model "$FIX/serial_arm.urdf" \
+  --state "$FIX/states/serial_arm.json" --quantity torque --method cmtm-gen --out "$TMP/eval_gen.json"
+if python3 - "$TMP/eval_cmtm.json" "$TMP/eval_gen.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+worst = 0.0
+for key in ("value", "d_q", "d_dq", "d_ddq"):
+    x, y = a[key], b[key]
+    flat = lambda v: [e for r in v for e in (r if isinstance(r, list) else [r])]
+    x, y = flat(x), flat(y)
+    assert len(x) == len(y) and len(x) > 0, key
+    scale = max(1.0, max(abs(e) for e in x))
+    worst = max(worst, max(abs(p - q) for p, q in zip(x, y)) / scale)
+sys.exit(0 if worst < 1e-12 else 1)
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: eval cmtm-gen differs from eval cmtm"; fi
+expect 2 "eval cmtm-gen of a link quantity" -- "$BIN" eval -m serial:3 -q link:link2 --method cmtm-gen
 expect 0 "eval link frame" -- "$BIN" eval -m humanoid:tangent --seed 3 -q link:l_sole
 contains "$TMP/out" '"dx.w.x"' "link row labels"
 expect 0 "eval zmp" -- "$BIN" eval -m humanoid --seed 3 -q zmp:0.1 --method autodiff
