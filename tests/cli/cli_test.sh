@@ -225,15 +225,16 @@ expect 1 "optimize progress (5 iterations: not yet feasible)" -- "$BIN" optimize
 contains "$TMP/out" "[dgc]     1     5" "per-iteration progress line"
 expect 0 "optimize compare" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --compare --gradient jacobian
 contains "$TMP/out" "jacobian / dgc: total time" "compare ratio line"
-# --codegen: the generated route against DGC (gcc -O1 and a fresh cache, for the test's time), the side-by-side
-# timing in the output and summary.json; over the size cap it falls back to DGC with a message.
-expect 0 "optimize codegen compare" -- env CMTM_CODEGEN_FLAGS=-O1 CMTM_CODEGEN_CACHE="$TMP/gen-cache" "$BIN" optimize \
-  -s "$FIX/scenarios/small-arm.json" -q --codegen --compare --out "$TMP/opt-gen"
+# --codegen: the generated route against DGC (gcc -O1 and a fresh cache, 5 iterations: exit 1, not yet feasible, for
+# the test's time), the side-by-side timing in the output and summary.json; over the size cap it falls back to DGC
+# with a message.
+expect 1 "optimize codegen compare" -- env CMTM_CODEGEN_FLAGS=-O1 CMTM_CODEGEN_CACHE="$TMP/gen-cache" "$BIN" optimize \
+  -s "$FIX/scenarios/small-arm.json" -q --codegen --compare --max-iterations 5 --out "$TMP/opt-gen"
 contains "$TMP/out" "generated / dgc: total time" "codegen compare ratio line"
 contains "$TMP/out" "generated / dgc, one gradient evaluation on 1 thread" "codegen side-by-side timing"
 contains "$TMP/opt-gen/summary.json" '"timing_1_thread"' "codegen timing in summary.json"
-expect 0 "optimize codegen over the cap falls back" -- env CMTM_CODEGEN_MAX_MB=0.0001 CMTM_CODEGEN_CACHE="$TMP/gen-cache2" \
-  "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --codegen
+expect 1 "optimize codegen over the cap falls back" -- env CMTM_CODEGEN_MAX_MB=0.0001 CMTM_CODEGEN_CACHE="$TMP/gen-cache2" \
+  "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --codegen --max-iterations 5
 contains "$TMP/out" "the dgc route runs instead" "codegen fallback message"
 expect 1 "optimize not converged is exit 1" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --max-iterations 3
 contains "$TMP/out" "NOT FEASIBLE" "infeasible summary"
