@@ -44,7 +44,9 @@ cmtm_library(cmtm_core
   src/identification/least_squares.cpp
 )
 add_dependencies(cmtm_core cmtm_git_revision)
-target_include_directories(cmtm_core PRIVATE $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>)
+# Only version.cpp reads the generated revision header: the other sources keep one command line in every build tree,
+# so that ccache (scripts/build.sh, setup.sh's pip build) serves the second tree's compile from the first's.
+set_source_files_properties(src/core/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cmtm_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 cmtm_library(cmtm_io

@@ -21,7 +21,7 @@ for arg in "$@"; do
   esac
 done
 
-PACKAGES=(cmake g++ make libeigen3-dev liburdfdom-dev libceres-dev libbenchmark-dev
+PACKAGES=(cmake g++ make ccache libeigen3-dev liburdfdom-dev libceres-dev libbenchmark-dev
           nlohmann-json3-dev libgtest-dev libcli11-dev libfmt-dev)
 
 if [ "$WITH_SANITIZERS" -eq 1 ]; then PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14); fi
@@ -102,8 +102,15 @@ if [ "$WITH_PEERS" -eq 1 ]; then
   echo "setup: installing the Python module cmtm into .venv (build/pip)"
   start=$(date +%s)
   mkdir -p build
-  CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" .venv/bin/pip install --quiet --disable-pip-version-check \
-    --no-build-isolation --no-deps -C build-dir=build/pip . >build/pip-install.log 2>&1 ||
+  # Through ccache when present: scripts/build.sh compiles the same library sources with the same flags again, and
+  # ccache serves them (50 of its 119 compiles, 563 s -> 369 s here) when the command lines match, the compiler's
+  # name included: hence CMake's default names cc and c++ here too (the pip build would pick gcc and g++).
+  launcher=()
+  if command -v ccache >/dev/null; then
+    launcher=(-C cmake.define.CMAKE_C_COMPILER_LAUNCHER=ccache -C cmake.define.CMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  fi
+  CC="${CC:-cc}" CXX="${CXX:-c++}" CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" .venv/bin/pip install --quiet --disable-pip-version-check \
+    --no-build-isolation --no-deps -C build-dir=build/pip "${launcher[@]}" . >build/pip-install.log 2>&1 ||
     { cat build/pip-install.log >&2; echo "setup: pip install . failed" >&2; exit 1; }
   .venv/bin/python -c "import cmtm" >/dev/null
   echo "setup: cmtm $(.venv/bin/python -c 'import cmtm; print(cmtm.__version__)') ready in .venv ($(( $(date +%s) - start )) s)"
