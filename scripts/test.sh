@@ -7,7 +7,10 @@ cd "$(dirname "$0")/.."
 # --peers: Pinocchio, example-robot-data, MuJoCo and CasADi into .venv; the build then requires them
 # (CMTM_WITH_PINOCCHIO=ON, CMTM_WITH_MUJOCO=ON, CMTM_WITH_CASADI=ON), so a failed peer install fails CI loudly instead of skipping the peer tests.
 start=$(date +%s)
-bash scripts/setup.sh --peers
+# The sanitizer stage's packages in the same apt run (one apt-get update instead of two).
+sanitizer_packages=()
+if [ "${SANITIZE:-1}" != 0 ]; then sanitizer_packages=(--sanitizers); fi
+bash scripts/setup.sh --peers "${sanitizer_packages[@]}"
 echo "setup: $(( $(date +%s) - start )) s"
 start=$(date +%s)
 bash scripts/build.sh -DCMTM_WITH_PINOCCHIO=ON -DCMTM_WITH_MUJOCO=ON -DCMTM_WITH_CASADI=ON -DCMTM_PYTHON=ON -DPython_EXECUTABLE="$PWD/.venv/bin/python"
