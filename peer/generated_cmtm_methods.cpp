@@ -42,7 +42,8 @@ Eigen::MatrixXd gradientValue(BenchCase& b, Peer* p, int figure) {
 // pays the compiler, not the optimizer; the expressions are those the timed -O3 code runs), torque and torque-row
 // quantities; past nv 40, the size cap or the budget, the refusal is the error.
 JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
-  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "cmtm-gen");
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    return torqueQuantity(model, q, {}, {}, "cmtm-gen");
   CompileSettings settings = compileSettings();
   settings.flags = "-O1";
   GeneratedCmtm gen(model, methods::figureLink(model), settings, {F::Rnea, F::Full});

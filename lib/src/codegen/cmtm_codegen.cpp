@@ -1,7 +1,8 @@
 // The light pass of docs/theory.md §4 and its adjoint for torque seeds (§12) on the expression graph
 // (expression_graph.hpp), per link in the model's order, then written as C. For every joint type of the library
 // (spherical and free joints in both parameterizations: in rotation-vector coordinates S depends on q, and its
-// partials are taken on the graph, jointCorrection), with two changes that only generated code can afford: gravity is carried as the body-frame vector g_B = R^T g link to link
+// partials are taken on the graph, jointCorrection), with two changes that only generated code can afford: gravity
+// is carried as the body-frame vector g_B = R^T g link to link
 // (the world rotations are never formed), and the seeds are constants where the function fixes them (the row's unit
 // seeds), so that the zero parts of a seed fold away.
 #include "cmtm/codegen/cmtm_codegen.hpp"
@@ -276,7 +277,8 @@ void jointCorrection(const Model& m, const Link& L, const LightPass& lp, size_t 
     grad[static_cast<size_t>(L.v_index + k)] += contract(qk) + dtau;
     // dq: nudot = S ddq + Sdot(q, dq) dq is quadratic in dq, so the whole entry is the contraction (it contains
     // S^T nubar).
-    grad[static_cast<size_t>(nv + L.v_index + k)] = contract(codegen::inputIndex(x.dq[static_cast<size_t>(L.v_index + k)]));
+    const int dqk = codegen::inputIndex(x.dq[static_cast<size_t>(L.v_index + k)]);
+    grad[static_cast<size_t>(nv + L.v_index + k)] = contract(dqk);
   }
 }
 
