@@ -45,7 +45,9 @@ WEIRD_STRINGS = ["", " ", "x*2", "a,b", "c:d", 'q"uote', "=cmd", "inf", "nan", "
 JSON_NUMBERS = [float("nan"), float("inf"), 1e308, -1e308, 1e-308, 5e-324, 0.0, -0.0, -1.0, 1e300, 2 ** 63, 2 ** 31,
                 -2 ** 31 - 1, 4294967302, 1e9, 1e-9, 3]
 HEAVY = {"report", "robots", "check", "scale"}
-TIMEOUT = 30
+# Seconds before a run counts as a hang, times CMTM_TIMEOUT_SCALE (scripts/sanitize.sh: 5; tests/cli/bad_input_test.sh
+# says why).
+TIMEOUT = 30 * int(os.environ.get("CMTM_TIMEOUT_SCALE", "1"))
 
 # Good commands the corpus does not have (it is mostly failing cases): each reaches a computation.
 GOOD = [

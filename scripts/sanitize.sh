@@ -22,10 +22,10 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detec
 export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 start=$(date +%s)
-# The CLI fuzzer (ctest cli.fuzz) runs fewer executions here and the hostile-input corpus (cli.bad_inputs) allows
-# each case 300 s instead of 60 before calling it a hang: a sanitized command starts and runs 10-20 times slower.
+# The CLI fuzzer (ctest cli.fuzz) runs fewer executions here, and every hang bound of the CLI tests (the corpus, the
+# fuzzer, cli_test.sh, gates_test.sh) is 5 times longer: a sanitized command starts and runs 10-20 times slower.
 # The tests' finite-difference sweeps check fewer coordinates (test_support.hpp's kSanitized).
-(cd build-sanitize && CLI_FUZZ_EXECUTIONS=400 CMTM_CASE_TIMEOUT=300 ctest --output-on-failure -j "$(nproc)")
+(cd build-sanitize && CLI_FUZZ_EXECUTIONS=400 CMTM_TIMEOUT_SCALE=5 ctest --output-on-failure -j "$(nproc)")
 echo "sanitize: tests $(( $(date +%s) - start )) s"
 
 start=$(date +%s)

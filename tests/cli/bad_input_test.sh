@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Runs the hostile-input corpus fixtures/bad/cases.tsv (its header says the format): every case must end within
-# CMTM_CASE_TIMEOUT seconds, 60 by default (standard input: /dev/null) with its exit code (never a signal), print its message fragment, leave {out} empty
+# 60 s times CMTM_TIMEOUT_SCALE (default 1; standard input: /dev/null) with its exit code (never a signal), print its message fragment, leave {out} empty
 # when it fails, leave no temporary file, and write no nan, inf or
 # JSON null when it succeeds (but a root link's parent); every file of fixtures/bad/ must be used by a case.
 # Usage: bad_input_test.sh path/to/cmtm-bench path/to/fixtures
-# The bound tells a hang from work: scripts/sanitize.sh raises it, since a sanitized command runs 10-20x slower (the
-# 20000-link chain's info: 1 s here, 20 s sanitized on an idle machine, over 60 s on a loaded CI runner).
+# The bound tells a hang from work. Every hang bound of the CLI tests (this one, cli_test.sh, gates_test.sh and
+# fuzz/cli_fuzz.py) is scaled by CMTM_TIMEOUT_SCALE, which scripts/sanitize.sh sets to 5: a sanitized command runs
+# 10-20x slower (the 20000-link chain's info: 1 s here, 20 s sanitized on an idle machine, over 60 s on a loaded CI
+# runner).
 set -u
-LIMIT=${CMTM_CASE_TIMEOUT:-60}
+LIMIT=$(( 60 * ${CMTM_TIMEOUT_SCALE:-1} ))
 BIN=$(realpath "$1")
 FIX=$(realpath "$2")
 BAD="$FIX/bad"

@@ -4,6 +4,7 @@
 set -u
 BIN=$1
 FIX=$2
+SCALE=${CMTM_TIMEOUT_SCALE:-1}  # hang bounds times this (bad_input_test.sh says why)
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 passed=0
@@ -74,7 +75,7 @@ expect 2 "a directory as a state" -- "$BIN" eval --model serial:2 --state "$TMP"
 contains "$TMP/err" "is a directory, expected a state file" "directory state named"
 expect 2 "validate --states 0" -- "$BIN" validate --model serial:2 --states 0
 contains "$TMP/err" "not in range 1 to 10000" "a short range message"
-expect 2 "scale --min-time inf" -- timeout 20 "$BIN" scale --min-time inf --n 5 --figure 3
+expect 2 "scale --min-time inf" -- timeout $((20 * SCALE)) "$BIN" scale --min-time inf --n 5 --figure 3
 contains "$TMP/err" "--min-time: must be a number of seconds" "min-time named"
 expect 2 "negative seed" -- "$BIN" info serial:3 --seed -1
 contains "$TMP/err" "--seed: must be a non-negative integer" "seed named"

@@ -4,6 +4,7 @@
 # files removed on SIGINT, and a thread pool that cannot start its threads.
 # Usage: gates_test.sh path/to/cmtm-bench path/to/fixtures
 set -u
+SCALE=${CMTM_TIMEOUT_SCALE:-1}  # hang bounds times this (bad_input_test.sh says why)
 BIN=$(realpath "$1")
 FIX=$(realpath "$2")
 TMP=$(mktemp -d)
@@ -27,12 +28,12 @@ if grep -q "malformed JSON" err; then ko "simulate reads its scenario once"; eli
 
 # A FIFO nobody writes blocked forever; now it is refused by name at once.
 mkfifo fifo.json
-timeout 10 "$BIN" eval -m serial:2 -q torque --state fifo.json >out 2>err
+timeout $((10 * SCALE)) "$BIN" eval -m serial:2 -q torque --state fifo.json >out 2>err
 rc=$?
 [ "$rc" -eq 2 ] && grep -q "fifo.json: is a named pipe" err && ok || ko "FIFO refused (exit $rc)"
 
 # Output locations are checked before the work: nothing is measured or printed first.
-timeout 20 "$BIN" scale --figure 3 --quick --out /dev/null/x >out 2>err
+timeout $((20 * SCALE)) "$BIN" scale --figure 3 --quick --out /dev/null/x >out 2>err
 rc=$?
 [ "$rc" -eq 2 ] && [ ! -s out ] && grep -q "/dev/null/x: cannot create it under /dev/null, which is not a directory" err && ok || ko "scale --out checked first (exit $rc)"
 "$BIN" validate -m serial:3 --states 1 --json same.out --csv ./same.out >out 2>err
@@ -40,11 +41,11 @@ rc=$?
 [ "$rc" -eq 2 ] && [ ! -s out ] && [ ! -e same.out ] && grep -q "named by two outputs" err && ok || ko "validate --json F --csv F checked first (exit $rc)"
 # A baseline is read and checked before the run, naming its field.
 echo '{"ratios": 5}' >baseline.json
-timeout 20 "$BIN" check --quick --baseline baseline.json >out 2>err
+timeout $((20 * SCALE)) "$BIN" check --quick --baseline baseline.json >out 2>err
 rc=$?
 [ "$rc" -eq 2 ] && [ ! -s out ] && grep -q "baseline.json: field 'ratios' must be an array" err && ok || ko "check --baseline checked first (exit $rc)"
 echo '{"ratios": [{"figure": 3, "method": "dgc", "n": 20}]}' >baseline.json
-timeout 20 "$BIN" check --quick --baseline baseline.json >out 2>err
+timeout $((20 * SCALE)) "$BIN" check --quick --baseline baseline.json >out 2>err
 grep -q "baseline.json: ratios\[0\]: missing field 'ratio'" err && ok || ko "baseline's missing field named"
 
 # SIGINT or SIGTERM once report has staged its validation files (before its long scaling phase): no temporary file
@@ -69,7 +70,7 @@ left=$(find . -name '*.tmp.*' | wc -l)
 if ! (ulimit -v 800000; "$BIN" --version >/dev/null 2>&1); then
   echo "skip: thread creation failure (the binary does not start under ulimit -v: a sanitizer build?)"
 else
-(ulimit -v 800000; timeout 60 "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --threads 256 --max-iterations 1 >out 2>err)
+(ulimit -v 800000; timeout $((60 * SCALE)) "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --threads 256 --max-iterations 1 >out 2>err)
 rc=$?
 [ "$rc" -eq 2 ] && grep -q "could not start thread" err && ok || { grep -q "^scenario" out && [ "$rc" -le 1 ] && echo "skip: 256 threads started within the limit" || ko "thread creation failure (exit $rc)"; }
 fi
