@@ -6,6 +6,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/version.hpp"
+#include "bench_case.hpp"
 
 namespace cmtm::peer {
 
@@ -187,17 +188,9 @@ std::vector<PeerSetupCost> GeneratedCmtm::setupCosts() const {
   return out;
 }
 
-namespace {
-// The two functions have no row; the generator still wants a moving joint's link for it.
-int firstMovingLink(const Model& model) {
-  for (int j = 0; j < model.numLinks(); ++j)
-    if (model.link(j).nv > 0) return j;
-  throw Error("cmtm-gen: model '" + model.name() + "' has no moving joint");
-}
-}  // namespace
-
+// The two functions have no row; the generator still wants a moving joint's link for it (the figures' one).
 GeneratedSamplePass::GeneratedSamplePass(const Model& model, const CompileSettings& settings)
-    : code_(model, firstMovingLink(model), settings, {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp}),
+    : code_(model, methods::figureLink(model), settings, {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp}),
       links_(model.numLinks()) {}
 
 std::string GeneratedSamplePass::refusal() const {

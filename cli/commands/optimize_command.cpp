@@ -19,6 +19,7 @@
 #include "output/json_matrix.hpp"
 #include "output/output_file.hpp"
 #include "output/setup_cost_json.hpp"
+#include "reports/slope_fit.hpp"
 #include "generated_cmtm.hpp"
 #include "options/validators.hpp"
 
@@ -76,10 +77,6 @@ RouteTiming timeGeneratedAgainstDgc(const Scenario& scenario, const std::shared_
       total[k].push_back(seconds);
       dynamics[k].push_back(seconds - (p.geometrySeconds() - geometry0));
     }
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
   return {median(total[0]), median(total[1]), median(dynamics[0]), median(dynamics[1])};
 }
 
