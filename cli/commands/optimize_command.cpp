@@ -62,8 +62,9 @@ Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, c
 struct RouteTiming {
   double dgc_s = 0, generated_s = 0, dgc_dynamics_s = 0, generated_dynamics_s = 0;
 };
+constexpr int kRouteTimingReps = 21;
 RouteTiming timeGeneratedAgainstDgc(const Scenario& scenario, const std::shared_ptr<const SpecializedPass>& pass,
-                                    const VectorXd& x, int reps = 21) {
+                                    const VectorXd& x, int reps = kRouteTimingReps) {
   MotionProblem p(scenario, 1);
   p.useSpecializedPass(pass);
   VectorXd g(p.numParameters());
@@ -266,9 +267,9 @@ int runOptimize(const OptimizeOptions& o) {
                          {"build", buildInfoJson()}};
   if (first == GradientRoute::Generated) {
     const RouteTiming rt = timeGeneratedAgainstDgc(scenario, generated, runs.front().result.x);
-    fmt::print("generated / dgc, one gradient evaluation on 1 thread (median of 21 interleaved): {:.2f} ({:.2f} ms / "
+    fmt::print("generated / dgc, one gradient evaluation on 1 thread (median of {} interleaved): {:.2f} ({:.2f} ms / "
                "{:.2f} ms); without the clearance distances: {:.2f} ({:.2f} ms / {:.2f} ms)\n",
-               rt.generated_s / rt.dgc_s, 1e3 * rt.generated_s, 1e3 * rt.dgc_s,
+               kRouteTimingReps, rt.generated_s / rt.dgc_s, 1e3 * rt.generated_s, 1e3 * rt.dgc_s,
                rt.generated_dynamics_s / rt.dgc_dynamics_s, 1e3 * rt.generated_dynamics_s, 1e3 * rt.dgc_dynamics_s);
     codegen_json["timing_1_thread"] = {{"dgc_ms", 1e3 * rt.dgc_s},
                                        {"generated_ms", 1e3 * rt.generated_s},
