@@ -6,6 +6,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/version.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "bench_case.hpp"
 
 namespace cmtm::peer {
@@ -22,6 +23,8 @@ using Cost3 = double (*)(const double*, const double*, const double*, double*);
 using Call4 = void (*)(const double*, const double*, const double*, const double*, double*);
 using Call5 = void (*)(const double*, const double*, const double*, double*, double*);
 using Call6 = void (*)(const double*, const double*, const double*, const double*, const double*, double*);
+using Call9 = void (*)(const double*, const double*, const double*, const double*, const double*, const double*,
+                       const double*, const double*, double*);
 using Abi = int (*)();
 
 CodegenFunction functionAt(int k) { return static_cast<CodegenFunction>(k); }
@@ -135,6 +138,13 @@ double GeneratedCmtm::timed(CodegenFunction f) {
       out_ = Eigen::MatrixXd::Zero(6, model_.numLinks());
       seedVjp(q, dq, ddq, tau_.data(), out_.data(), grad_.data());
       return grad_[0];
+    case CodegenFunction::JetSeedVjp: {
+      out_ = Eigen::MatrixXd::Zero(6, 3 * model_.numLinks() + 1);
+      const double* g = out_.data();
+      const int links = model_.numLinks();
+      jetSeedVjp(q, dq, ddq, tau_.data(), g, g + 6 * links, g + 12 * links, g + 18 * links, grad_.data());
+      return grad_[0];
+    }
   }
   return 0;
 }
@@ -147,6 +157,12 @@ void GeneratedCmtm::posesTorques(const double* q, const double* dq, const double
 void GeneratedCmtm::seedVjp(const double* q, const double* dq, const double* ddq, const double* lambda,
                             const double* gx, double* grad) const {
   reinterpret_cast<Call6>(require(CodegenFunction::SeedVjp))(q, dq, ddq, lambda, gx, grad);
+}
+
+void GeneratedCmtm::jetSeedVjp(const double* q, const double* dq, const double* ddq, const double* lambda,
+                               const double* gx, const double* gv, const double* ga, const double* gw,
+                               double* grad) const {
+  reinterpret_cast<Call9>(require(CodegenFunction::JetSeedVjp))(q, dq, ddq, lambda, gx, gv, ga, gw, grad);
 }
 
 void GeneratedCmtm::torqueVjp(const VectorXd& lambda, VectorXd& grad) {
@@ -188,18 +204,39 @@ std::vector<PeerSetupCost> GeneratedCmtm::setupCosts() const {
   return out;
 }
 
-// The two functions have no row; the generator still wants a moving joint's link for it (the figures' one).
-GeneratedSamplePass::GeneratedSamplePass(const Model& model, const CompileSettings& settings)
-    : code_(model, methods::figureLink(model), settings, {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp}),
+namespace {
+
+// Whether any of `seeds` is nonzero.
+bool anySeed(const std::vector<Vector6d>& seeds) {
+  for (const Vector6d& g : seeds)
+    if (g.any()) return true;
+  return false;
+}
+
+}  // namespace
+
+std::vector<CodegenFunction> GeneratedSamplePass::functionsOf(Scope scope) {
+  if (scope == Scope::PosesTorques) return {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp};
+  return {CodegenFunction::JetSeedVjp};
+}
+
+// The functions have no row; the generator still wants a moving joint's link for it (the figures' one).
+GeneratedSamplePass::GeneratedSamplePass(const Model& model, Scope scope, const CompileSettings& settings)
+    : scope_(scope),
+      code_(model, methods::figureLink(model), settings, functionsOf(scope)),
       links_(model.numLinks()) {}
 
 std::string GeneratedSamplePass::refusal() const {
-  for (CodegenFunction f : {CodegenFunction::PosesTorques, CodegenFunction::SeedVjp})
+  for (CodegenFunction f : functionsOf(scope_))
     if (!code_.refusal(f).empty()) return std::string(toString(f)) + ": " + code_.refusal(f);
   return "";
 }
 
-void GeneratedSamplePass::posesTorques(const State& state, CmtmData& data) const {
+void GeneratedSamplePass::prepare(const State& state, CmtmData& data) const {
+  if (scope_ == Scope::JetsAndWrench) {
+    computeCmtmDynamics(code_.model(), state, data);
+    return;
+  }
   thread_local std::vector<double> poses;
   poses.resize(static_cast<size_t>(12 * links_));
   code_.posesTorques(state.q.data(), state.dq.data(), state.ddq.data(), data.tau.data(), poses.data());
@@ -212,10 +249,21 @@ void GeneratedSamplePass::posesTorques(const State& state, CmtmData& data) const
 }
 
 void GeneratedSamplePass::gradient(const State& state, const CostSeeds& seeds, VectorXd& gradient) const {
-  // g_x is a contiguous array of Vector6d (no padding): the 6 links doubles seed-vjp reads.
+  // The seeds outside the scope must be zero (a cost that set them would otherwise get a wrong gradient): O(N)
+  // tests, against the O(N) generated pass.
+  const bool jets = scope_ == Scope::JetsAndWrench;
+  if (seeds.any_joint_force || anySeed(seeds.g_f) || anySeed(seeds.g_J) ||
+      (!jets && (seeds.any_wrench || seeds.g_w.any() || anySeed(seeds.g_v) || anySeed(seeds.g_a))))
+    throw Error(std::string("cmtm-gen: a cost seeded ") + (jets ? "joint or inertial forces" : "more than torques and link poses") +
+                ", which the generated " + (jets ? "jet-seed-vjp" : "seed-vjp") + " does not read");
+  // The per-link seeds are contiguous arrays of Vector6d (no padding): the 6 links doubles the functions read.
   static_assert(sizeof(Vector6d) == 6 * sizeof(double), "Vector6d must be 6 packed doubles");
-  code_.seedVjp(state.q.data(), state.dq.data(), state.ddq.data(), seeds.g_tau.data(), seeds.g_x.data()->data(),
-                gradient.data());
+  const double *q = state.q.data(), *dq = state.dq.data(), *ddq = state.ddq.data();
+  if (jets)
+    code_.jetSeedVjp(q, dq, ddq, seeds.g_tau.data(), seeds.g_x.data()->data(), seeds.g_v.data()->data(),
+                     seeds.g_a.data()->data(), seeds.g_w.data(), gradient.data());
+  else
+    code_.seedVjp(q, dq, ddq, seeds.g_tau.data(), seeds.g_x.data()->data(), gradient.data());
 }
 
 }  // namespace cmtm::peer

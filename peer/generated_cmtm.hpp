@@ -54,6 +54,11 @@ class GeneratedCmtm : public Peer {
   void posesTorques(const double* q, const double* dq, const double* ddq, double* tau, double* poses) const;
   void seedVjp(const double* q, const double* dq, const double* ddq, const double* lambda, const double* gx,
                double* grad) const;
+  // The same with link velocity and acceleration seeds gv, ga[6 links] and the world wrench seed gw[6]
+  // (cmtm_gen_jet_seed_vjp).
+  void jetSeedVjp(const double* q, const double* dq, const double* ddq, const double* lambda, const double* gx,
+                  const double* gv, const double* ga, const double* gw, double* grad) const;
+  const Model& model() const { return model_; }
   // "cmtm <version>, generator <n>": the peer's version and part of every cache key.
   static std::string generatorVersion();
 
@@ -76,24 +81,30 @@ class GeneratedCmtm : public Peer {
   void* require(CodegenFunction f) const;
 };
 
-// The light pass and DGC of a motion cost of torques and link poses (cmtm/gradient/gradient_data.hpp's
-// SpecializedPass) as the model's generated poses-torques and seed-vjp functions. Thread-safe: the generated
-// functions are pure, and the pose buffer is per thread.
+// The light pass and DGC of a trajectory cost (cmtm/gradient/gradient_data.hpp's SpecializedPass) by the model's
+// generated code. Scope PosesTorques (the §6.3 motion costs): the generated poses-torques and seed-vjp functions;
+// scope JetsAndWrench (the §6.4 identification costs, which read every member of the light pass): the generic light
+// pass and the generated jet-seed-vjp. Thread-safe: the generated functions are pure, and the pose buffer is per
+// thread.
 class GeneratedSamplePass : public SpecializedPass {
  public:
-  // Generates and compiles (or loads) the two functions. A failing compiler throws cmtm::Error (its command and
+  // Generates and compiles (or loads) the scope's functions. A failing compiler throws cmtm::Error (its command and
   // output); a function over the size cap or the budget leaves refusal() set, for the caller to fall back.
-  explicit GeneratedSamplePass(const Model& model, const CompileSettings& settings = compileSettings());
-  // Why the pass cannot run ("" when it can); posesTorques and gradient throw cmtm::Error with it.
+  explicit GeneratedSamplePass(const Model& model, Scope scope = Scope::PosesTorques,
+                               const CompileSettings& settings = compileSettings());
+  // Why the pass cannot run ("" when it can); prepare and gradient throw cmtm::Error with it.
   std::string refusal() const;
-  void posesTorques(const State& state, CmtmData& data) const override;
+  Scope scope() const override { return scope_; }
+  void prepare(const State& state, CmtmData& data) const override;
   void gradient(const State& state, const CostSeeds& seeds, VectorXd& gradient) const override;
-  // Generation and compilation of the two functions (PeerSetupCost per function).
+  // Generation and compilation of the scope's functions (PeerSetupCost per function).
   std::vector<PeerSetupCost> setupCosts() const { return code_.setupCosts(); }
 
  private:
+  Scope scope_;
   GeneratedCmtm code_;
   int links_;
+  static std::vector<CodegenFunction> functionsOf(Scope scope);  // the generated functions a scope needs
 };
 
 }  // namespace cmtm::peer

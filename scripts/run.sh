@@ -3,7 +3,8 @@
 # validation of every built-in model and fixture, the scaling figures of the paper (Figs. 3-5), report.md and
 # the plots (CasADi's generated code among the peers), then the §6.3 trajectory optimization (results/optimization/,
 # and with the generated code, results/optimization-codegen/) and its MuJoCo simulation check
-# (results/simulation/arm/), and the §6.4 identification trajectory (results/identification/), all in results/
+# (results/simulation/arm/), and the §6.4 identification trajectory (results/identification/, and with the
+# generated code, results/identification-codegen/), all in results/
 # (override with OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,6 +30,9 @@ build/cli/cmtm-bench simulate --scenario fixtures/scenarios/spherical-arm.json \
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --compare --quiet \
   --out "$OUT/identification" || status=$?
 .venv/bin/python scripts/plot_identification.py "$OUT/identification"
+# The same with the model's generated jet-seed-vjp (identify --codegen) against DGC from the same start.
+build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --codegen --compare --quiet \
+  --out "$OUT/identification-codegen" || status=$?
 # The same motion in MuJoCo on a floor (exit 1 if the robot falls: reported in its summary, not a failure of the
 # main job).
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/humanoid-pe.json \

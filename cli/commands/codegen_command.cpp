@@ -66,6 +66,11 @@ std::string abiHeader(const Model& m, int row_link, const std::vector<CodegenFun
       case CodegenFunction::SeedVjp:
         s += "void cmtm_gen_seed_vjp(" + x + ", const double* lambda, const double* gx, double* grad);  /* gx: 6 per link */\n";
         break;
+      case CodegenFunction::JetSeedVjp:
+        s += "void cmtm_gen_jet_seed_vjp(" + x +
+             ", const double* lambda, const double* gx, const double* gv, const double* ga, const double* gw, "
+             "double* grad);  /* gx, gv, ga: 6 per link; gw: 6 */\n";
+        break;
     }
   }
   s += "#ifdef __cplusplus\n}\n#endif\n#endif\n";

@@ -47,7 +47,7 @@ struct GradOptions {
 struct CodegenOptions {
   ModelSelection model;
   std::string out;
-  std::string functions = "rnea,row,gradient-all,gradient-one,torque-vjp,full,poses-torques,seed-vjp";
+  std::string functions = "rnea,row,gradient-all,gradient-one,torque-vjp,full,poses-torques,seed-vjp,jet-seed-vjp";
   std::string row_joint;
   bool compile = false;
   bool quiet = false;
@@ -89,6 +89,7 @@ struct IdentifyOptions {
   int threads = 0;  // 0: one per core
   std::string out;
   bool compare = false;
+  bool codegen = false;  // gradients by the model's generated jet-seed-vjp (docs/theory.md §12)
   bool quiet = false;
 };
 

@@ -20,6 +20,7 @@
 #include "output/build_info.hpp"
 #include "output/exit_codes.hpp"
 #include "output/output_file.hpp"
+#include "commands/generated_route.hpp"
 
 namespace cmtm::cli {
 namespace {
@@ -40,8 +41,10 @@ struct Run {
   std::vector<double> kappa;  // per logged iteration
 };
 
-Run runOnce(const IdentificationScenario& s, GradientRoute route, const VectorXd& x0, const IdentifyOptions& o) {
+Run runOnce(const IdentificationScenario& s, GradientRoute route, const VectorXd& x0, const IdentifyOptions& o,
+            const std::shared_ptr<const SpecializedPass>& generated) {
   IdentificationProblem problem(s, o.threads);
+  if (route == GradientRoute::Generated) problem.useSpecializedPass(generated);
   Run run{route, {}, {}};
   IdentificationOptimizerOptions opt;
   opt.route = route;
@@ -120,10 +123,11 @@ Checks checkResult(const IdentificationScenario& s, IdentificationProblem& probe
   return c;
 }
 
-// The DGC run and the Jacobian-route run of a --compare, whichever was the main one.
-std::pair<const Run*, const Run*> dgcAndJacobianRuns(const std::vector<Run>& runs) {
-  const bool dgc_first = runs.front().route == GradientRoute::Dgc;
-  return {&runs[dgc_first ? 0 : 1], &runs[dgc_first ? 1 : 0]};
+// The reference run of a --compare (DGC when it ran; with --codegen --gradient jacobian, the Jacobian route) and
+// the other one.
+std::pair<const Run*, const Run*> referenceAndOtherRuns(const std::vector<Run>& runs) {
+  const bool first_is_reference = runs.front().route == GradientRoute::Dgc;
+  return {&runs[first_is_reference ? 0 : 1], &runs[first_is_reference ? 1 : 0]};
 }
 
 double secondsPerGradient(const IdentificationResult& r) { return r.gradient_seconds / std::max(1, r.gradient_evaluations); }
@@ -148,12 +152,13 @@ void printSummary(const IdentificationScenario& s, const std::vector<Run>& runs,
              1e3 * tt.seconds_1, 1e3 * tt.seconds_n, tt.threads, tt.seconds_1 / tt.seconds_n,
              tt.bitwise ? "bitwise identical" : "DIFFER");
   if (runs.size() > 1) {
-    const auto [dgc, jac] = dgcAndJacobianRuns(runs);
-    fmt::print("compare: total {:.1f} s (dgc) vs {:.1f} s (jacobian) = {:.2f}x; per gradient {:.1f} ms vs {:.1f} ms = "
-               "{:.2f}x (paper: 12826 s / 2857 s = 4.5x)\n",
-               dgc->result.total_seconds, jac->result.total_seconds, jac->result.total_seconds / dgc->result.total_seconds,
-               1e3 * secondsPerGradient(dgc->result), 1e3 * secondsPerGradient(jac->result),
-               secondsPerGradient(jac->result) / secondsPerGradient(dgc->result));
+    const auto [ref, other] = referenceAndOtherRuns(runs);
+    const std::string a = toString(other->route), b = toString(ref->route);
+    fmt::print("compare: total {:.1f} s ({}) vs {:.1f} s ({}) = {:.2f}x; per gradient {:.1f} ms vs {:.1f} ms = {:.2f}x{}\n",
+               ref->result.total_seconds, b, other->result.total_seconds, a,
+               other->result.total_seconds / ref->result.total_seconds, 1e3 * secondsPerGradient(ref->result),
+               1e3 * secondsPerGradient(other->result), secondsPerGradient(other->result) / secondsPerGradient(ref->result),
+               other->route == GradientRoute::Jacobian ? " (paper: 12826 s / 2857 s = 4.5x)" : "");
   }
 }
 
@@ -183,12 +188,13 @@ nlohmann::json summaryJson(const IdentificationScenario& s, const Identification
                                       {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
                          {"build", buildInfoJson()}};
   if (runs.size() > 1) {
-    const auto [dgc, jac] = dgcAndJacobianRuns(runs);
-    summary["compare"] = {{"dgc", runJson(*dgc)},
-                          {"jacobian", runJson(*jac)},
-                          {"total_time_ratio_jacobian_over_dgc", jac->result.total_seconds / dgc->result.total_seconds},
-                          {"per_gradient_ratio_jacobian_over_dgc",
-                           secondsPerGradient(jac->result) / secondsPerGradient(dgc->result)}};
+    const auto [ref, other] = referenceAndOtherRuns(runs);
+    const std::string a = toString(other->route), b = toString(ref->route);
+    summary["compare"] = {{b, runJson(*ref)},
+                          {a, runJson(*other)},
+                          {"total_time_ratio_" + a + "_over_" + b, other->result.total_seconds / ref->result.total_seconds},
+                          {"per_gradient_ratio_" + a + "_over_" + b,
+                           secondsPerGradient(other->result) / secondsPerGradient(ref->result)}};
   }
   summary["geometry"] = {{"stance_centre", {s.stance_pose.p.x(), s.stance_pose.p.y(), s.stance_pose.p.z()}},
                          {"stance_x_axis", {s.stance_pose.R(0, 0), s.stance_pose.R(1, 0)}},
@@ -256,6 +262,8 @@ void writeOutputs(const std::string& dir, const IdentificationScenario& s, Ident
   files.commit();
 }
 
+constexpr int kRouteTimingReps = 11;  // of the side-by-side timing (an evaluation takes about 50 ms)
+
 }  // namespace
 
 // The command: read the scenario, optimize (twice with --compare), check the result, print, write.
@@ -272,13 +280,29 @@ int runIdentify(const IdentifyOptions& o) {
              "{} control points x {} coordinates = {} variables, {} thread(s)\n",
              s.name, s.model.name(), s.model.nv(), s.model.numLinks(), 10 * s.model.numLinks(), s.base.rank(),
              s.numSamples(), s.control_points, s.model.nv(), probe.numParameters(), probe.threads());
+  // --codegen: the model's generated jet-seed-vjp (docs/theory.md §12) behind the generic light pass, compared with
+  // --gradient's route; over the size cap or the compile budget, that route runs instead, saying so.
+  GeneratedRoute gen = setUpGeneratedRoute(o.codegen, s.model, SpecializedPass::Scope::JetsAndWrench, route);
+  const GradientRoute first = gen.first, second = gen.second;
+  const std::shared_ptr<const SpecializedPass> generated = gen.pass;
+  nlohmann::json& codegen_json = gen.json;
   std::vector<Run> runs;
-  runs.push_back(runOnce(s, route, x0, o));
-  if (o.compare) runs.push_back(runOnce(s, route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc, x0, o));
+  runs.push_back(runOnce(s, first, x0, o, generated));
+  if (o.compare) runs.push_back(runOnce(s, second, x0, o, generated));
   const VectorXd& x = runs.front().result.x;
   const Checks checks = checkResult(s, probe, x0, x, o);
   printSummary(s, runs, checks);
-  if (!o.out.empty()) writeOutputs(o.out, s, probe, x, runs, summaryJson(s, probe, runs, checks));
+  nlohmann::json summary = summaryJson(s, probe, runs, checks);
+  if (first == GradientRoute::Generated) {
+    const RouteTiming rt = timeGeneratedAgainstDgc<IdentificationProblem>(s, generated, x, kRouteTimingReps);
+    fmt::print("generated / dgc, one gradient evaluation on 1 thread (median of {} interleaved): {:.2f} ({:.2f} ms / "
+               "{:.2f} ms)\n",
+               kRouteTimingReps, rt.generated_s / rt.dgc_s, 1e3 * rt.generated_s, 1e3 * rt.dgc_s);
+    codegen_json["timing_1_thread"] = {
+        {"dgc_ms", 1e3 * rt.dgc_s}, {"generated_ms", 1e3 * rt.generated_s}, {"ratio", rt.generated_s / rt.dgc_s}};
+  }
+  if (codegen_json.is_object()) summary["codegen"] = codegen_json;
+  if (!o.out.empty()) writeOutputs(o.out, s, probe, x, runs, summary);
   return checks.final_fine.feasible() && checks.final_fine.kappa < runs.front().result.initial.kappa ? kExitSuccess
                                                                                                      : kExitCheckFailed;
 }
@@ -303,7 +327,11 @@ void registerIdentifyCommand(CLI::App& app, int& exit_code) {
       ->check(nonEmpty());
   cmd->add_option("--regressor", o->regressor, "base (wrench rows only) or whole_body (wrench and joint-torque rows); default: the scenario's")
       ->check(CLI::IsMember({"base", "whole_body"}));
-  cmd->add_flag("--compare", o->compare, "run both gradient routes from the same start and report their times");
+  cmd->add_flag("--compare", o->compare, "run a second gradient route from the same start and report both times "
+                                        "(jacobian against dgc; with --codegen, --gradient's route against the generated one)");
+  cmd->add_flag("--codegen", o->codegen, "gradients by CMTM code generated and compiled for the model (jet-seed-vjp behind "
+                                         "the generic light pass, cached; docs/theory.md §12), falling back to --gradient's "
+                                         "route when it is over the size cap or the compile budget");
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] { exit_code = runIdentify(*o); });
 }

@@ -18,9 +18,8 @@
 #include "output/exit_codes.hpp"
 #include "output/json_matrix.hpp"
 #include "output/output_file.hpp"
-#include "output/setup_cost_json.hpp"
 #include "reports/slope_fit.hpp"
-#include "generated_cmtm.hpp"
+#include "commands/generated_route.hpp"
 #include "options/validators.hpp"
 
 namespace cmtm::cli {
@@ -56,30 +55,8 @@ Run runOnce(const Scenario& scenario, GradientRoute route, const VectorXd& x0, c
   return Run{route, optimizeMotion(problem, x0, mo)};
 }
 
-// One gradient evaluation at x by DGC and by the generated route, side by side on one thread, interleaved, median of
-// `reps`: the whole evaluation and its dynamics part (the clearance distances, the same for both routes, taken out
-// through MotionProblem::geometrySeconds, which is wall time on one thread).
-struct RouteTiming {
-  double dgc_s = 0, generated_s = 0, dgc_dynamics_s = 0, generated_dynamics_s = 0;
-};
+// The side-by-side timing's repetitions; the clearance distances, the same for both routes, are its shared part.
 constexpr int kRouteTimingReps = 21;
-RouteTiming timeGeneratedAgainstDgc(const Scenario& scenario, const std::shared_ptr<const SpecializedPass>& pass,
-                                    const VectorXd& x, int reps = kRouteTimingReps) {
-  MotionProblem p(scenario, 1);
-  p.useSpecializedPass(pass);
-  VectorXd g(p.numParameters());
-  std::vector<double> total[2], dynamics[2];
-  for (int r = 0; r < reps; ++r)
-    for (int k = 0; k < 2; ++k) {
-      const double geometry0 = p.geometrySeconds();
-      const auto t0 = std::chrono::steady_clock::now();
-      p.evaluate(x.data(), g.data(), k ? GradientRoute::Generated : GradientRoute::Dgc);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      total[k].push_back(seconds);
-      dynamics[k].push_back(seconds - (p.geometrySeconds() - geometry0));
-    }
-  return {median(total[0]), median(total[1]), median(dynamics[0]), median(dynamics[1])};
-}
 
 // Per moving joint: its (smallest) limit, the largest |tau| component and the largest violation.
 struct JointTorque {
@@ -222,24 +199,10 @@ int runOptimize(const OptimizeOptions& o) {
              *std::max_element(initial.via_error.begin(), initial.via_error.end()));
   // --codegen: the model's generated poses-torques / seed-vjp pair (docs/theory.md §12), compared with --gradient's
   // route; a function over the size cap or the compile budget falls back to that route, saying so.
-  std::shared_ptr<peer::GeneratedSamplePass> generated;
-  nlohmann::json codegen_json;
-  GradientRoute first = route, second = route == GradientRoute::Dgc ? GradientRoute::Jacobian : GradientRoute::Dgc;
-  if (o.codegen) {
-    generated = std::make_shared<peer::GeneratedSamplePass>(scenario.model);
-    for (const peer::PeerSetupCost& c : generated->setupCosts()) {
-      codegen_json["functions"].push_back(setupCostJson(c));
-      fmt::print("codegen {}: generated in {:.2f} s, compiled in {:.2f} s{}, {} bytes of C\n", c.function, c.generate_s,
-                 c.compile_s, c.cached ? " (cached)" : "", c.code_bytes);
-    }
-    if (generated->refusal().empty()) {
-      first = GradientRoute::Generated;
-      second = route;
-    } else {
-      fmt::print("codegen: {}; the {} route runs instead\n", generated->refusal(), toString(route));
-      codegen_json["fallback"] = generated->refusal();
-    }
-  }
+  GeneratedRoute gen = setUpGeneratedRoute(o.codegen, scenario.model, SpecializedPass::Scope::PosesTorques, route);
+  const GradientRoute first = gen.first, second = gen.second;
+  const std::shared_ptr<const SpecializedPass> generated = gen.pass;
+  nlohmann::json& codegen_json = gen.json;
   std::vector<Run> runs;
   runs.push_back(runOnce(scenario, first, x0, o, generated));
   if (o.compare) runs.push_back(runOnce(scenario, second, x0, o, generated));
@@ -266,17 +229,19 @@ int runOptimize(const OptimizeOptions& o) {
                                       {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
                          {"build", buildInfoJson()}};
   if (first == GradientRoute::Generated) {
-    const RouteTiming rt = timeGeneratedAgainstDgc(scenario, generated, runs.front().result.x);
+    const RouteTiming rt = timeGeneratedAgainstDgc<MotionProblem>(
+        scenario, generated, runs.front().result.x, kRouteTimingReps,
+        [](const MotionProblem& p) { return p.geometrySeconds(); });
     fmt::print("generated / dgc, one gradient evaluation on 1 thread (median of {} interleaved): {:.2f} ({:.2f} ms / "
                "{:.2f} ms); without the clearance distances: {:.2f} ({:.2f} ms / {:.2f} ms)\n",
                kRouteTimingReps, rt.generated_s / rt.dgc_s, 1e3 * rt.generated_s, 1e3 * rt.dgc_s,
-               rt.generated_dynamics_s / rt.dgc_dynamics_s, 1e3 * rt.generated_dynamics_s, 1e3 * rt.dgc_dynamics_s);
+               rt.generated_own_s / rt.dgc_own_s, 1e3 * rt.generated_own_s, 1e3 * rt.dgc_own_s);
     codegen_json["timing_1_thread"] = {{"dgc_ms", 1e3 * rt.dgc_s},
                                        {"generated_ms", 1e3 * rt.generated_s},
-                                       {"dgc_dynamics_ms", 1e3 * rt.dgc_dynamics_s},
-                                       {"generated_dynamics_ms", 1e3 * rt.generated_dynamics_s},
+                                       {"dgc_dynamics_ms", 1e3 * rt.dgc_own_s},
+                                       {"generated_dynamics_ms", 1e3 * rt.generated_own_s},
                                        {"ratio", rt.generated_s / rt.dgc_s},
-                                       {"dynamics_ratio", rt.generated_dynamics_s / rt.dgc_dynamics_s}};
+                                       {"dynamics_ratio", rt.generated_own_s / rt.dgc_own_s}};
   }
   if (codegen_json.is_object()) summary["codegen"] = codegen_json;
   if (o.compare) {

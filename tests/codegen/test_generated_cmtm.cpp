@@ -2,7 +2,8 @@
 // against the generic library on every joint type (revolute, prismatic, fixed, spherical
 // and free in both parameterizations), fixed and floating bases: torques, the figure joint's torque rows, the
 // gradients of 1/2 |tau|^2 and 1/2 |tau_j|^2 (DGC), lambda^T dtau/dx for a random lambda and the full Jacobian, the
-// poses-and-torques pass and the gradient of torque and link-pose seeds, to 1e-13 relative. Negative controls: code
+// poses-and-torques pass, the gradient of torque and link-pose seeds and that of link-jet and wrench seeds, to 1e-13
+// relative; the motion and identification problems' generated routes against DGC. Negative controls: code
 // generated for a model whose one inertia differs must disagree; zeroed pose seeds must change the gradient. And the
 // generator's contracts: rotation-vector joints at and near zero angle, the same model gives the same bytes.
 //
@@ -21,6 +22,7 @@
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/io/model_source.hpp"
+#include "cmtm/motion/identification_problem.hpp"
 #include "cmtm/motion/motion_problem.hpp"
 #include "cmtm/motion/scenario.hpp"
 #include "cmtm/multibody/generators.hpp"
@@ -131,37 +133,112 @@ TEST_P(GeneratedAgreement, PosesTorquesAndSeedVjpEqualTheLightPassAndDgc) {
   }
 }
 
+// The §6.4 function: the gradient of torque, link-pose, link-velocity, link-acceleration and world-wrench seeds
+// against dgcGradientFromSeeds with the same random seeds on every link. Negative controls: without the velocity,
+// the acceleration or the wrench seeds the gradient differs (each is read).
+TEST_P(GeneratedAgreement, JetSeedVjpEqualsDgc) {
+  const Model m = loadModel(GetParam());
+  const GeneratedCmtm gen(m, methods::figureLink(m), testSettings(), {F::JetSeedVjp});
+  const int N = m.numLinks(), nv = m.nv();
+  Rng rng(31);
+  for (std::uint64_t seed : {6u, 12u}) {
+    const State s = randomState(m, seed);
+    CmtmData data(m);
+    DgcData dgc(m);
+    computeCmtmDynamics(m, s, data);
+    VectorXd grad(3 * nv), lambda(nv);
+    Eigen::MatrixXd gx(6, N), gv(6, N), ga(6, N);
+    Vector6d gw;
+    dgc.seeds.clear();
+    for (int k = 0; k < nv; ++k) lambda[k] = dgc.seeds.g_tau[k] = rng.uniform(-1, 1);
+    for (int j = 0; j < N; ++j)
+      for (int c = 0; c < 6; ++c) {
+        const size_t u = static_cast<size_t>(j);
+        gx(c, j) = dgc.seeds.g_x[u][c] = rng.uniform(-1, 1);
+        gv(c, j) = dgc.seeds.g_v[u][c] = rng.uniform(-1, 1);
+        ga(c, j) = dgc.seeds.g_a[u][c] = rng.uniform(-1, 1);
+      }
+    for (int c = 0; c < 6; ++c) gw[c] = dgc.seeds.g_w[c] = rng.uniform(-1, 1);
+    dgc.seeds.any_wrench = true;
+    dgcGradientFromSeeds(m, s, data, dgc);
+    const auto call = [&] {
+      gen.jetSeedVjp(s.q.data(), s.dq.data(), s.ddq.data(), lambda.data(), gx.data(), gv.data(), ga.data(), gw.data(),
+                     grad.data());
+      return relativeError(grad, dgc.gradient);
+    };
+    EXPECT_LE(call(), kTolerance);
+    for (Eigen::MatrixXd* zeroed : {&gv, &ga}) {
+      const Eigen::MatrixXd kept = *zeroed;
+      zeroed->setZero();
+      EXPECT_GT(call(), 1e-6);
+      *zeroed = kept;
+    }
+    gw.setZero();
+    EXPECT_GT(call(), 1e-6);
+  }
+}
+
+// A trajectory problem's generated route against its DGC route at the initial guess: the cost to 1e-13 (equal for
+// the identification problem, whose cost is the generic light pass's on both routes), the gradient to 1e-12, and
+// bitwise the same with 1 and 3 threads.
+template <class Problem, class ScenarioT>
+void expectGeneratedRouteEqualsDgc(const ScenarioT& s, const std::shared_ptr<const SpecializedPass>& pass,
+                                   const std::string& label) {
+  Problem p(s, 1), p3(s, 3);
+  p.useSpecializedPass(pass);
+  p3.useSpecializedPass(pass);
+  const VectorXd x = p.initialGuess();
+  const int n = p.numParameters();
+  VectorXd by_dgc(n), generated(n), generated3(n);
+  const double h = p.evaluate(x.data(), by_dgc.data(), GradientRoute::Dgc);
+  const double hg = p.evaluate(x.data(), generated.data(), GradientRoute::Generated);
+  EXPECT_LE(std::abs(hg - h), 1e-13 * std::abs(h)) << label;
+  EXPECT_LE(relativeError(generated, by_dgc), 1e-12) << label;
+  EXPECT_EQ(hg, p3.evaluate(x.data(), generated3.data(), GradientRoute::Generated)) << label;
+  EXPECT_TRUE(std::equal(generated.data(), generated.data() + n, generated3.data())) << label;
+  EXPECT_EQ(hg, p.evaluate(x.data(), nullptr, GradientRoute::Generated)) << label;
+}
+
 // The generated route of a motion problem (optimize --codegen): the same cost and gradient as DGC on the §6.3
 // spherical arm (five spherical joints in rotation-vector coordinates, via points, obstacles, torque limits) and the
 // small arm, bitwise the same with 1 and 3 threads; a cost that reads more than torques and poses is refused.
 TEST(GeneratedSamplePass, MotionProblemsGiveTheGradientOfDgc) {
   for (const char* file : {"scenarios/spherical-arm.json", "scenarios/small-arm.json"}) {
     const Scenario s = loadScenario(std::string(CMTM_FIXTURES_DIR) + "/" + file);
-    const auto pass = std::make_shared<peer::GeneratedSamplePass>(s.model, testSettings());
+    const auto pass = std::make_shared<peer::GeneratedSamplePass>(s.model, SpecializedPass::Scope::PosesTorques, testSettings());
     ASSERT_TRUE(pass->refusal().empty()) << pass->refusal();
-    MotionProblem p(s, 1), p3(s, 3);
-    p.useSpecializedPass(pass);
-    p3.useSpecializedPass(pass);
-    const VectorXd x = p.initialGuess();
-    const int n = p.numParameters();
-    VectorXd by_dgc(n), generated(n), generated3(n);
-    const double h = p.evaluate(x.data(), by_dgc.data(), GradientRoute::Dgc);
-    const double hg = p.evaluate(x.data(), generated.data(), GradientRoute::Generated);
-    EXPECT_LE(std::abs(hg - h), 1e-13 * std::abs(h)) << file;
-    EXPECT_LE(relativeError(generated, by_dgc), 1e-12) << file;
-    EXPECT_EQ(hg, p3.evaluate(x.data(), generated3.data(), GradientRoute::Generated)) << file;
-    EXPECT_TRUE(std::equal(generated.data(), generated.data() + n, generated3.data())) << file;
-    EXPECT_EQ(hg, p.evaluate(x.data(), nullptr, GradientRoute::Generated)) << file;
+    expectGeneratedRouteEqualsDgc<MotionProblem>(s, pass, file);
   }
   const Model m = loadModel("serial:4");
   const SplineTrajectory spline(m.nv(), 6, 0.2);
   TrajectoryData ws(m);
-  const peer::GeneratedSamplePass pass(m, testSettings());
+  const peer::GeneratedSamplePass pass(m, SpecializedPass::Scope::PosesTorques, testSettings());
   ws.specialized = &pass;
   Eigen::MatrixXd control = Eigen::MatrixXd::Zero(6, m.nv()), gradient;
   EXPECT_THROW(trajectoryCost(m, spline, control, {0.0, 0.1}, parseCost(m, "torque"), GradientRoute::Generated, ws,
                               &gradient),
                Error);
+}
+
+// The generated route of the identification problem (identify --codegen): the same cost and gradient as DGC on the
+// §6.4 humanoid with the base-link and the whole-body regressor (regressor, wrench, ZMP, torque-limit, collision and
+// sole seeds), bitwise the same with 1 and 3 threads. A torques-and-poses pass is refused by the problem, and that
+// pass refuses a velocity seed rather than ignoring it.
+TEST(GeneratedSamplePass, IdentificationGivesTheGradientOfDgc) {
+  IdentificationScenario s = loadIdentificationScenario(std::string(CMTM_FIXTURES_DIR) + "/scenarios/humanoid-pe.json");
+  const auto pass = std::make_shared<peer::GeneratedSamplePass>(s.model, SpecializedPass::Scope::JetsAndWrench, testSettings());
+  ASSERT_TRUE(pass->refusal().empty()) << pass->refusal();
+  for (bool whole_body : {false, true}) {
+    s.whole_body = whole_body;
+    expectGeneratedRouteEqualsDgc<IdentificationProblem>(s, pass, whole_body ? "whole body" : "base link");
+  }
+  IdentificationProblem p(s, 1);
+  const auto poses = std::make_shared<peer::GeneratedSamplePass>(s.model, SpecializedPass::Scope::PosesTorques, testSettings());
+  EXPECT_THROW(p.useSpecializedPass(poses), Error);
+  CostSeeds seeds(s.model);
+  seeds.g_v[3][1] = 1.0;
+  VectorXd grad(3 * s.model.nv());
+  EXPECT_THROW(poses->gradient(randomState(s.model, 2), seeds, grad), Error);
 }
 
 // serial: random axes and offsets (nothing folds); tree: revolute, prismatic, spherical and fixed joints; the

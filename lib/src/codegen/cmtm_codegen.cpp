@@ -54,6 +54,7 @@ const char* toString(CodegenFunction f) {
     case CodegenFunction::Full: return "full";
     case CodegenFunction::PosesTorques: return "poses-torques";
     case CodegenFunction::SeedVjp: return "seed-vjp";
+    case CodegenFunction::JetSeedVjp: return "jet-seed-vjp";
   }
   return "";
 }
@@ -68,6 +69,7 @@ std::string codegenSymbol(CodegenFunction f) {
     case CodegenFunction::Full: return "cmtm_gen_full";
     case CodegenFunction::PosesTorques: return "cmtm_gen_poses_torques";
     case CodegenFunction::SeedVjp: return "cmtm_gen_seed_vjp";
+    case CodegenFunction::JetSeedVjp: return "cmtm_gen_jet_seed_vjp";
   }
   return "";
 }
@@ -86,23 +88,42 @@ V6 forceBar(const V6& h, const V6& z) {
   return stack<E>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
 }
 
-// The function's inputs: q, dq, ddq (then lambda, then the pose seeds g_x, 6 per link) as graph inputs 0, 1, ...
+// The seeds of a cost beyond the torques' (CostSeeds' members of the same names): per link the body-frame
+// partials w.r.t. its pose variation (g_x), velocity (g_v) and acceleration (g_a), and the world external wrench's
+// (g_w). A function without a kind of seed has it zero (folded away).
+struct Seeds {
+  std::vector<V6> gx, gv, ga;
+  V6 gw = V6::Zero();
+};
+
+// Which seeds a function reads as inputs.
+enum class SeedInputs { None, Torques, TorquesPoses, TorquesJetsWrench };
+
+// The function's inputs as graph inputs 0, 1, ...: q, dq, ddq, then with seeds lambda, then g_x (6 per link), then
+// g_v, g_a (6 per link each) and g_w (6).
 struct Inputs {
   std::vector<E> q, dq, ddq, lambda;
-  std::vector<V6> gx;
-  Inputs(const Model& m, bool with_lambda, bool with_pose_seeds) {
+  Seeds seeds;
+  Inputs(const Model& m, SeedInputs kind) {
     int k = 0;
-    for (int i = 0; i < m.nq(); ++i) q.push_back(E::input(k++));
-    for (int i = 0; i < m.nv(); ++i) dq.push_back(E::input(k++));
-    for (int i = 0; i < m.nv(); ++i) ddq.push_back(E::input(k++));
-    if (with_lambda)
-      for (int i = 0; i < m.nv(); ++i) lambda.push_back(E::input(k++));
-    if (with_pose_seeds)
+    const auto perLink = [&](std::vector<V6>& out) {
       for (int j = 0; j < m.numLinks(); ++j) {
         V6 g;
         for (int c = 0; c < 6; ++c) g[c] = E::input(k++);
-        gx.push_back(g);
+        out.push_back(g);
       }
+    };
+    for (int i = 0; i < m.nq(); ++i) q.push_back(E::input(k++));
+    for (int i = 0; i < m.nv(); ++i) dq.push_back(E::input(k++));
+    for (int i = 0; i < m.nv(); ++i) ddq.push_back(E::input(k++));
+    if (kind == SeedInputs::None) return;
+    for (int i = 0; i < m.nv(); ++i) lambda.push_back(E::input(k++));
+    if (kind == SeedInputs::Torques) return;
+    perLink(seeds.gx);
+    if (kind == SeedInputs::TorquesPoses) return;
+    perLink(seeds.gv);
+    perLink(seeds.ga);
+    for (int c = 0; c < 6; ++c) seeds.gw[c] = E::input(k++);
   }
 };
 
@@ -291,20 +312,29 @@ void jointCorrection(const Model& m, const Link& L, const LightPass& lp, size_t 
 // the tree: the pose variation of a joint enters only through its own three transforms and its gravity.
 // With link-pose seeds g_x (body frame, [linear; angular], as CostSeeds::g_x), the body pose variation
 // dx_j = jX_p dx_p + S_j dq_j adds the subtree sum W_j = g_x,j + sum over children c of cX_j^T W_c to the pose
-// co-vector: q: ... + S^T W.
+// co-vector: q: ... + S^T W. Velocity and acceleration seeds g_v, g_a are partials w.r.t. the nodes v_j, a_j
+// themselves: they start vbar_j and abar_j. The world wrench f_w = sum over roots r of oX_r^* fJ_r continues the
+// joint-force recursion above the roots: eta_r = S_r lambda_r + oX_r^-1 g_w, which the pose term bar(fJ)(eta - S
+// lambda) then differentiates through the root's pose as it does through every joint's.
 std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vector<E>& lambda,
-                             const std::vector<V6>* pose_seeds = nullptr) {
+                             const Seeds* seeds = nullptr) {
   const int N = m.numLinks(), nv = m.nv();
   const size_t n = static_cast<size_t>(N);
-  std::vector<V6> eta(n), gJ(n), vbar(n, V6::Zero()), abar(n, V6::Zero());
+  const bool pose_seeds = seeds && !seeds->gx.empty(), jet_seeds = seeds && !seeds->gv.empty();
+  std::vector<V6> eta(n), gJ(n);
+  std::vector<V6> vbar = jet_seeds ? seeds->gv : std::vector<V6>(n, V6::Zero());
+  std::vector<V6> abar = jet_seeds ? seeds->ga : std::vector<V6>(n, V6::Zero());
   std::vector<V3> gbar(n, V3::Zero());
-  std::vector<V6> W = pose_seeds ? *pose_seeds : std::vector<V6>(n, V6::Zero());
+  std::vector<V6> W = pose_seeds ? seeds->gx : std::vector<V6>(n, V6::Zero());
   for (int j = 0; j < N; ++j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = m.link(j);
     gJ[u].setZero();
     for (int k = 0; k < L.nv; ++k) gJ[u] += lp.S[u].col(k) * lambda[static_cast<size_t>(L.v_index + k)];
-    eta[u] = L.parent < 0 ? gJ[u] : V6(gJ[u] + lp.T[u].actMotionInverse(eta[static_cast<size_t>(L.parent)]));
+    if (L.parent >= 0)
+      eta[u] = gJ[u] + lp.T[u].actMotionInverse(eta[static_cast<size_t>(L.parent)]);
+    else
+      eta[u] = jet_seeds ? V6(gJ[u] + lp.T[u].actMotionInverse(seeds->gw)) : gJ[u];
   }
   std::vector<E> grad(static_cast<size_t>(3 * nv), E(0));
   for (int j = N - 1; j >= 0; --j) {
@@ -362,13 +392,20 @@ GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int ro
   const Link& R = m.link(row_link);
   codegen::Graph graph;
   codegen::GraphScope scope(graph);
-  const bool seeded = f == CodegenFunction::SeedVjp;
-  const bool vjp = f == CodegenFunction::TorqueVjp || seeded;
-  const Inputs x(m, vjp, seeded);
+  const SeedInputs kind = f == CodegenFunction::JetSeedVjp ? SeedInputs::TorquesJetsWrench
+                          : f == CodegenFunction::SeedVjp  ? SeedInputs::TorquesPoses
+                          : f == CodegenFunction::TorqueVjp ? SeedInputs::Torques
+                                                            : SeedInputs::None;
+  const Inputs x(m, kind);
   const LightPass lp(m, x);
   std::vector<Argument> inputs{{"q", m.nq()}, {"dq", nv}, {"ddq", nv}};
-  if (vjp) inputs.push_back({"lambda", nv});
-  if (seeded) inputs.push_back({"gx", 6 * m.numLinks()});
+  if (kind != SeedInputs::None) inputs.push_back({"lambda", nv});
+  if (kind == SeedInputs::TorquesPoses || kind == SeedInputs::TorquesJetsWrench) inputs.push_back({"gx", 6 * m.numLinks()});
+  if (kind == SeedInputs::TorquesJetsWrench) {
+    inputs.push_back({"gv", 6 * m.numLinks()});
+    inputs.push_back({"ga", 6 * m.numLinks()});
+    inputs.push_back({"gw", 6});
+  }
   std::vector<Argument> outputs;
   std::vector<std::vector<E>> values;
   E cost(0);
@@ -419,8 +456,9 @@ GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int ro
     }
     case CodegenFunction::TorqueVjp:
     case CodegenFunction::SeedVjp:
+    case CodegenFunction::JetSeedVjp:
       outputs.push_back({"grad", 3 * nv});
-      values.push_back(torqueAdjoint(m, lp, x.lambda, seeded ? &x.gx : nullptr));
+      values.push_back(torqueAdjoint(m, lp, x.lambda, kind == SeedInputs::Torques ? nullptr : &x.seeds));
       break;
     case CodegenFunction::PosesTorques: {
       // World poses root to leaf, oT_j = oT_p jT (the light pass itself never forms them).

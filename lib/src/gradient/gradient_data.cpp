@@ -7,7 +7,7 @@ namespace cmtm {
 CostSeeds& preparePass(const Model& model, const State& state, GradientRoute route, GradientData& data, bool gradient) {
   if (route == GradientRoute::Generated) {
     if (!data.specialized) throw Error("the generated gradient route needs the model's generated code");
-    data.specialized->posesTorques(state, data.cmtm);
+    data.specialized->prepare(state, data.cmtm);
     data.dgc.seeds.clear();
     return data.dgc.seeds;
   }

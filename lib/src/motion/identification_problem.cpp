@@ -110,6 +110,14 @@ IdentificationProblem::IdentificationProblem(const IdentificationScenario& s, in
 
 IdentificationProblem::~IdentificationProblem() = default;
 
+void IdentificationProblem::useSpecializedPass(std::shared_ptr<const SpecializedPass> pass) {
+  if (pass && pass->scope() != SpecializedPass::Scope::JetsAndWrench)
+    throw Error(s_.source + ": the identification costs need a specialized pass of link-jet and wrench seeds "
+                "(scope JetsAndWrench), not of torques and poses only");
+  specialized_ = std::move(pass);
+  for (auto& w : workers_) w->specialized = specialized_.get();
+}
+
 void IdentificationProblem::fillControlPoints(const double* x, Eigen::MatrixXd& c) const {
   for (int k = 0; k < 3; ++k) c.row(k) = s_.posture.transpose();
   for (int r = 0; r < free_rows_; ++r) c.row(3 + r) = Eigen::Map<const Eigen::RowVectorXd>(x + r * n_, n_);

@@ -1,5 +1,5 @@
-// CMTM code specialized to one model (docs/theory.md §12): the light pass and its adjoint for torque and link-pose
-// seeds (DGC's joint-force recursion, then local per-joint co-vectors) run once on symbolic joint coordinates, with the model's
+// CMTM code specialized to one model (docs/theory.md §12): the light pass and its adjoint for torque, link-jet and
+// wrench seeds (DGC's joint-force recursion, then local per-joint co-vectors) run once on symbolic joint coordinates, with the model's
 // constants (joint axes, fixed offsets and rotations, inertias) folded and common subexpressions shared, and written as straight-line C99 (math.h only, no allocation, fixed sizes).
 // The caller compiles it (peer/generated_cmtm.hpp compiles, caches and loads it); `cmtm-bench codegen` writes it.
 //
@@ -17,6 +17,8 @@
 //                                                                           poses[12 links]: R column-major, then p
 //   void   cmtm_gen_seed_vjp(q, dq, ddq, lambda, gx, grad);                 the gradient of a cost with torque seeds
 //          lambda and link-pose seeds gx[6 links] (CostSeeds' g_tau and g_x: body frame, [linear; angular])
+//   void   cmtm_gen_jet_seed_vjp(q, dq, ddq, lambda, gx, gv, ga, gw, grad); the same with the link velocity and
+//          acceleration seeds gv, ga[6 links] and the world wrench seed gw[6] (CostSeeds' g_v, g_a, g_w)
 // Each function is one CodegenFunction below, generated (and compiled) on its own, so that a model too large for
 // one of them (the full Jacobian's code grows as nv^2) still has the others.
 #pragma once
@@ -30,9 +32,10 @@ namespace cmtm {
 
 constexpr int kCmtmCodegenAbi = 1;
 
-enum class CodegenFunction { Rnea, Row, GradientAll, GradientOne, TorqueVjp, Full, PosesTorques, SeedVjp };
-constexpr int kCodegenFunctions = 8;
-// "rnea", "row", "gradient-all", "gradient-one", "torque-vjp", "full", "poses-torques", "seed-vjp"
+enum class CodegenFunction { Rnea, Row, GradientAll, GradientOne, TorqueVjp, Full, PosesTorques, SeedVjp, JetSeedVjp };
+constexpr int kCodegenFunctions = 9;
+// "rnea", "row", "gradient-all", "gradient-one", "torque-vjp", "full", "poses-torques", "seed-vjp",
+// "jet-seed-vjp"
 const char* toString(CodegenFunction f);
 std::string codegenSymbol(CodegenFunction f);  // "cmtm_gen_rnea", ...
 

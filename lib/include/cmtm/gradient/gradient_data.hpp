@@ -10,16 +10,22 @@
 namespace cmtm {
 
 // The light pass and DGC replaced by code specialized to one model (docs/theory.md §12: peer/generated_cmtm.hpp's
-// GeneratedSamplePass), for the costs whose seeds are joint torques and link poses only (g_tau, g_x). Called from
-// every worker thread at once: implementations are thread-safe.
+// GeneratedSamplePass), for the costs whose seeds it reads (scope). Called from every worker thread at once:
+// implementations are thread-safe.
 class SpecializedPass {
  public:
+  // What prepare fills and which seeds gradient reads; a seed outside the scope is an error, never ignored.
+  enum class Scope {
+    PosesTorques,    // data.tau and the world poses data.oXi[j].T; seeds g_tau, g_x (the §6.3 motion costs)
+    JetsAndWrench,   // every light-pass member (computeCmtmDynamics); seeds g_tau, g_x, g_v, g_a, g_w (§6.4)
+  };
   virtual ~SpecializedPass() = default;
-  // Fills data.tau and the world poses data.oXi[j].T at `state`; no other member of data (its other members keep
-  // whatever they held, so only a cost that reads these two may run on it).
-  virtual void posesTorques(const State& state, CmtmData& data) const = 0;
-  // The gradient [dh/dq | dh/ddq | dh/dddq] of the seeds' g_tau and g_x (their other members are not read) into
-  // `gradient` (3 nv, sized by the caller).
+  virtual Scope scope() const = 0;
+  // Fills the members of data the scope names at `state` (its other members keep whatever they held, so only a cost
+  // that reads these may run on it).
+  virtual void prepare(const State& state, CmtmData& data) const = 0;
+  // The gradient [dh/dq | dh/ddq | dh/dddq] of the seeds into `gradient` (3 nv, sized by the caller). Throws
+  // cmtm::Error for a nonzero seed outside the scope.
   virtual void gradient(const State& state, const CostSeeds& seeds, VectorXd& gradient) const = 0;
 };
 
@@ -32,7 +38,7 @@ struct GradientData {
 };
 
 // Runs the CMTM pass that `route` needs at `state` into data.cmtm — the light pass (computeCmtmDynamics) for DGC or
-// when no gradient is wanted, computeCmtmDerivatives for the Jacobian route, data.specialized's posesTorques for the
+// when no gradient is wanted, computeCmtmDerivatives for the Jacobian route, data.specialized's prepare for the
 // generated route (with or without a gradient) — and returns that route's seeds, cleared, for the caller's cost to
 // fill. Throws cmtm::Error for the generated route without data.specialized. No allocation.
 CostSeeds& preparePass(const Model& model, const State& state, GradientRoute route, GradientData& data,

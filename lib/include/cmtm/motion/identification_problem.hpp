@@ -15,8 +15,8 @@
 //               the base and the stance sole, tau_i elsewhere (docs/theory.md §10, "Joint torques under the contact")
 //   collision   1/2 w_sc sum_t sum_pairs max(0, c + m_sc - d(capsule_a, capsule_b))^2   (the two link groups)
 // (kappa by a tall-skinny QR over two row blocks, conditionNumberOfBlocks) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
-// mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route); samples are
-// evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
+// mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route, or the generated
+// jet-seed-vjp: useSpecializedPass); samples are evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
 #pragma once
 
 #include <memory>
@@ -25,6 +25,7 @@
 
 #include "cmtm/core/thread_pool.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/gradient/gradient_data.hpp"
 #include "cmtm/identification/excitation.hpp"
 #include "cmtm/motion/identification_scenario.hpp"
 #include "cmtm/motion/trajectory.hpp"
@@ -91,8 +92,13 @@ class IdentificationProblem {
   // The states (q, dq, ddq) of the trajectory x at the optimization samples (what the regressor stacks).
   std::vector<State> sampleStates(const double* x) const;
 
-  // Cost at x; its gradient (numParameters) into `gradient` unless null.
+  // Cost at x; its gradient (numParameters) into `gradient` unless null. GradientRoute::Generated needs
+  // useSpecializedPass first.
   double evaluate(const double* x, double* gradient, GradientRoute route);
+  // The model's generated code for GradientRoute::Generated (shared by the worker threads). Its scope must be
+  // SpecializedPass::Scope::JetsAndWrench: the regressor's and the penalties' seeds read the whole light pass and
+  // seed link velocities, accelerations and the wrench. Throws cmtm::Error otherwise.
+  void useSpecializedPass(std::shared_ptr<const SpecializedPass> pass);
   // kappa of the last evaluation.
   double lastKappa() const { return kappa_; }
   IdentificationWeights& weights() { return w_; }
@@ -124,6 +130,7 @@ class IdentificationProblem {
   std::vector<double> times_;
   ThreadPool pool_;
   std::vector<std::unique_ptr<Worker>> workers_;
+  std::shared_ptr<const SpecializedPass> specialized_;
   Eigen::MatrixXd control_, Y_, Ybar_, G_, spline_gradient_;
   ConditionData condition_;
   int qr_blocks_ = 1;             // row blocks of the tall-skinny QR
