@@ -13,7 +13,7 @@ namespace cmtm::peer {
 
 std::string GeneratedCmtm::generatorVersion() {
   // Bump the number when the generated functions change: with the library's version, part of the cache key.
-  return std::string("cmtm ") + version() + ", generator 1";
+  return std::string("cmtm ") + version() + ", generator 2";
 }
 
 namespace {
@@ -64,9 +64,10 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
     const GeneratedFunction g = generateCmtmFunction(model, f, row_link);
     const double generate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     e.operations = g.operations;
-    // gcc's time grows with the operations, not the bytes (serial:40's gradient, 32816 operations: 59 s at -O3 here,
-    // the same with a third fewer bytes of C): a function over kOperationsPerMb per MB of the cap is refused before
-    // the compiler runs, instead of after waiting out the budget.
+    // gcc's time grows with the operations, not the bytes, and in parts of kPartOperations (expression_graph.hpp)
+    // about linearly (Talos' gradient, 20743 operations: 3.3 s at -O3 here; serial:20's full Jacobian, 135410
+    // operations: 30 s): a function over kOperationsPerMb per MB of the cap is refused before the compiler runs, and the cap on
+    // bytes, calibrated on CasADi's code in one function, does not apply to ours.
     const double max_operations = kOperationsPerMb * settings.max_code_mb;
     if (g.operations > max_operations) {
       e.refusal = std::to_string(g.operations) + " operations of generated code, over the cap of " +
@@ -74,13 +75,15 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
                   " that compiles within the budget (CMTM_CODEGEN_MAX_MB scales it)";
       continue;
     }
+    CompileSettings parted = settings;
+    parted.max_code_mb = kUncappedMb;
     e.code = compileCached(generatorVersion() + "\nfunction: " + codegenSymbol(f) + "\n" + g.source,
                            [&](const std::string& path) {
                              std::ofstream out(path, std::ios::binary);
                              out << g.source;
                              if (!out) throw Error("cmtm-gen: cannot write " + path);
                            },
-                           settings);
+                           parted);
     e.code.generate_s = generate_s;
     if (!e.code.library) {
       e.refusal = e.code.refusal;

@@ -24,8 +24,10 @@ class GeneratedCmtm : public Peer {
  public:
   // The full Jacobian is generated up to this nv (its code is nv adjoint passes: serial:40 is about 2.5 MB of C).
   static constexpr int kMaxFullNv = 40;
-  // Operations per MB of the size cap (CompileSettings::max_code_mb): 3 MB allows 60000, about 110 s of gcc -O3 here.
-  static constexpr double kOperationsPerMb = 20000;
+  // Operations per MB of the size cap (CompileSettings::max_code_mb): 3 MB allows 150000, about 30 s of gcc -O3 on
+  // code in parts here. The cap on bytes is CasADi's (its code is one function); ours passes this one instead.
+  static constexpr double kOperationsPerMb = 50000;
+  static constexpr double kUncappedMb = 1e4;
 
   // The functions the bench methods time (the first six of CodegenFunction).
   static std::vector<CodegenFunction> benchFunctions();

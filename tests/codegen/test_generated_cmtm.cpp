@@ -300,6 +300,19 @@ TEST(GeneratedCmtm, TheSameModelGivesTheSameBytes) {
   EXPECT_THROW(generateCmtmFunction(m, F::Rnea, -1), Error);
 }
 
+// Long functions are written in parts (expression_graph.hpp's kPartOperations), short ones as one function: the
+// agreement tests above cover both (the humanoid's functions have several parts, spherical:3:tangent's RNEA one).
+TEST(GeneratedCmtm, LongFunctionsAreWrittenInParts) {
+  const Model humanoid = loadModel("humanoid");
+  const GeneratedFunction g = generateCmtmFunction(humanoid, F::GradientAll, methods::figureLink(humanoid));
+  ASSERT_GT(g.operations, 2000);
+  EXPECT_NE(g.source.find("cmtm_gen_gradient_all_part1("), std::string::npos);
+  const Model serial = loadModel("spherical:3:tangent");
+  const GeneratedFunction r = generateCmtmFunction(serial, F::Rnea, methods::figureLink(serial));
+  ASSERT_LT(r.operations, 1000);
+  EXPECT_EQ(r.source.find("_part"), std::string::npos);
+}
+
 // Folding: an axis-aligned revolute chain's generated RNEA needs fewer operations than one with random axes.
 TEST(GeneratedCmtm, AxisAlignedJointsFold) {
   ModelBuilder aligned, random;

@@ -1,5 +1,6 @@
 #include "codegen/expression_graph.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -266,13 +267,44 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
                          const std::vector<Argument>& outputs, const std::vector<std::vector<Expr>>& output_values,
                          const Expr* returns) {
   if (output_values.size() != outputs.size()) throw Error("codegen: " + name + ": outputs and their values differ");
+  for (size_t k = 0; k < outputs.size(); ++k)
+    if (static_cast<int>(output_values[k].size()) != outputs[k].size)
+      throw Error("codegen: " + name + ": output " + outputs[k].name + " has the wrong size");
   // Where input k lives: argument name and element.
   std::vector<std::string> input_ref;
   for (const Argument& a : inputs)
     for (int k = 0; k < a.size; ++k) input_ref.push_back(a.name + "[" + std::to_string(k) + "]");
   const std::vector<char> used = reachable(g, output_values, returns);
-  std::vector<int> temp(static_cast<size_t>(g.size()), -1);
-  const auto ref = [&](int id) -> std::string {
+  // The operations in creation order, numbered (tK) and cut into parts of kPartOperations.
+  const size_t nodes = static_cast<size_t>(g.size());
+  std::vector<int> temp(nodes, -1), part(nodes, -1), slot(nodes, -1);
+  int operations = 0;
+  for (int id = 0; id < g.size(); ++id) {
+    const Node& n = g.node(id);
+    if (!used[static_cast<size_t>(id)] || n.op == Op::Constant || n.op == Op::Input) continue;
+    temp[static_cast<size_t>(id)] = operations;
+    part[static_cast<size_t>(id)] = operations / kPartOperations;
+    ++operations;
+  }
+  const int parts = std::max(1, (operations + kPartOperations - 1) / kPartOperations);
+  // A value read by a later part (or returned, with parts) crosses through w[slot].
+  int slots = 0;
+  const auto cross = [&](int id) {
+    if (slot[static_cast<size_t>(id)] < 0) slot[static_cast<size_t>(id)] = slots++;
+  };
+  if (parts > 1) {
+    for (int id = 0; id < g.size(); ++id) {
+      if (temp[static_cast<size_t>(id)] < 0) continue;
+      const Node& n = g.node(id);
+      for (int operand : {n.a, n.b, n.c})
+        if (operand >= 0 && temp[static_cast<size_t>(operand)] >= 0 &&
+            part[static_cast<size_t>(operand)] != part[static_cast<size_t>(id)])
+          cross(operand);
+    }
+    if (returns && temp[static_cast<size_t>(returns->id)] >= 0) cross(returns->id);
+  }
+  // A node as read in part `in` (-1: the entry function).
+  const auto ref = [&](int id, int in) -> std::string {
     const Node& n = g.node(id);
     if (n.op == Op::Constant) return literal(n.value);
     if (n.op == Op::Input) {
@@ -280,51 +312,67 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
         throw Error("codegen: " + name + ": input " + std::to_string(n.input) + " out of range");
       return input_ref[static_cast<size_t>(n.input)];
     }
-    return "t" + std::to_string(temp[static_cast<size_t>(id)]);
+    const size_t u = static_cast<size_t>(id);
+    if (part[u] != in) return "w[" + std::to_string(slot[u]) + "]";
+    return "t" + std::to_string(temp[u]);
   };
-  std::string s = returns ? "double " : "void ";
-  s += name + "(";
-  bool first = true;
-  for (const Argument& a : inputs) {
-    s += (first ? "" : ", ") + std::string("const double* restrict ") + a.name;
-    first = false;
-  }
-  for (const Argument& a : outputs) {
-    s += (first ? "" : ", ") + std::string("double* restrict ") + a.name;
-    first = false;
-  }
-  s += ") {\n";
-  int next = 0;
-  for (int id = 0; id < g.size(); ++id) {
-    const Node& n = g.node(id);
-    if (!used[static_cast<size_t>(id)] || n.op == Op::Constant || n.op == Op::Input) continue;
-    temp[static_cast<size_t>(id)] = next++;
-    std::string rhs;
-    switch (n.op) {
-      case Op::Add: rhs = ref(n.a) + " + " + ref(n.b); break;
-      case Op::Sub: rhs = ref(n.a) + " - " + ref(n.b); break;
-      case Op::Mul: rhs = ref(n.a) + " * " + ref(n.b); break;
-      case Op::Div: rhs = ref(n.a) + " / " + ref(n.b); break;
-      case Op::Neg: rhs = "-" + ref(n.a); break;
-      case Op::Sin: rhs = "sin(" + ref(n.a) + ")"; break;
-      case Op::Cos: rhs = "cos(" + ref(n.a) + ")"; break;
-      case Op::Sqrt: rhs = "sqrt(" + ref(n.a) + ")"; break;
-      case Op::Less: rhs = ref(n.a) + " < " + ref(n.b) + " ? 1.0 : 0.0"; break;
-      case Op::Select: rhs = ref(n.a) + " != 0.0 ? " + ref(n.b) + " : " + ref(n.c); break;
-      default: break;
+  std::string params;
+  for (const Argument& a : inputs) params += (params.empty() ? "" : ", ") + std::string("const double* restrict ") + a.name;
+  for (const Argument& a : outputs) params += (params.empty() ? "" : ", ") + std::string("double* restrict ") + a.name;
+  // The statements of part p: its operations, the crossing values it defines, the outputs it computes.
+  const auto body = [&](int p) {
+    std::string s;
+    for (int id = 0; id < g.size(); ++id) {
+      const size_t u = static_cast<size_t>(id);
+      if (temp[u] < 0 || part[u] != p) continue;
+      const Node& n = g.node(id);
+      std::string rhs;
+      switch (n.op) {
+        case Op::Add: rhs = ref(n.a, p) + " + " + ref(n.b, p); break;
+        case Op::Sub: rhs = ref(n.a, p) + " - " + ref(n.b, p); break;
+        case Op::Mul: rhs = ref(n.a, p) + " * " + ref(n.b, p); break;
+        case Op::Div: rhs = ref(n.a, p) + " / " + ref(n.b, p); break;
+        case Op::Neg: rhs = "-" + ref(n.a, p); break;
+        case Op::Sin: rhs = "sin(" + ref(n.a, p) + ")"; break;
+        case Op::Cos: rhs = "cos(" + ref(n.a, p) + ")"; break;
+        case Op::Sqrt: rhs = "sqrt(" + ref(n.a, p) + ")"; break;
+        case Op::Less: rhs = ref(n.a, p) + " < " + ref(n.b, p) + " ? 1.0 : 0.0"; break;
+        case Op::Select: rhs = ref(n.a, p) + " != 0.0 ? " + ref(n.b, p) + " : " + ref(n.c, p); break;
+        default: break;
+      }
+      s += "  const double " + ref(id, p) + " = " + rhs + ";\n";
+      if (slot[u] >= 0) s += "  w[" + std::to_string(slot[u]) + "] = " + ref(id, p) + ";\n";
     }
-    s += "  const double " + ref(id) + " = " + rhs + ";\n";
+    // Outputs: in the part that computes them; constants and inputs in the last part.
+    for (size_t k = 0; k < outputs.size(); ++k)
+      for (int i = 0; i < outputs[k].size; ++i) {
+        const int id = output_values[k][static_cast<size_t>(i)].id;
+        const int home = temp[static_cast<size_t>(id)] >= 0 ? part[static_cast<size_t>(id)] : parts - 1;
+        if (home == p) s += "  " + outputs[k].name + "[" + std::to_string(i) + "] = " + ref(id, p) + ";\n";
+      }
+    return s;
+  };
+  std::string s;
+  if (parts == 1) {
+    s = std::string(returns ? "double " : "void ") + name + "(" + params + ") {\n" + body(0);
+    if (returns) s += "  return " + ref(returns->id, 0) + ";\n";
+    return s + "}\n";
   }
-  for (size_t k = 0; k < outputs.size(); ++k) {
-    if (static_cast<int>(output_values[k].size()) != outputs[k].size)
-      throw Error("codegen: " + name + ": output " + outputs[k].name + " has the wrong size");
-    for (int i = 0; i < outputs[k].size; ++i)
-      s += "  " + outputs[k].name + "[" + std::to_string(i) + "] = " + ref(output_values[k][static_cast<size_t>(i)].id) +
-           ";\n";
-  }
-  if (returns) s += "  return " + ref(returns->id) + ";\n";
-  s += "}\n";
-  return s;
+  // Parts: functions the compiler must not inline (gcc inlines a static function called once, which would undo the
+  // split), called in order by the entry function with the array of crossing values.
+  s = "#if defined(__GNUC__)\n#define CMTM_GEN_PART static __attribute__((noinline)) void\n#else\n"
+      "#define CMTM_GEN_PART static void\n#endif\n";
+  for (int p = 0; p < parts; ++p)
+    s += "CMTM_GEN_PART " + name + "_part" + std::to_string(p) + "(" + params + ", double* restrict w) {\n" + body(p) +
+         "}\n";
+  std::string args;
+  for (const Argument& a : inputs) args += (args.empty() ? "" : ", ") + a.name;
+  for (const Argument& a : outputs) args += (args.empty() ? "" : ", ") + a.name;
+  s += std::string(returns ? "double " : "void ") + name + "(" + params + ") {\n  double w[" +
+       std::to_string(std::max(1, slots)) + "];\n";
+  for (int p = 0; p < parts; ++p) s += "  " + name + "_part" + std::to_string(p) + "(" + args + ", w);\n";
+  if (returns) s += "  return " + ref(returns->id, -1) + ";\n";
+  return s + "}\n";
 }
 
 }  // namespace cmtm::codegen
