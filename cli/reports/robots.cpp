@@ -4,6 +4,7 @@
 #include "reports/robots.hpp"
 
 #include <filesystem>
+#include <map>
 #include <fmt/core.h>
 
 #include "cmtm/core/error.hpp"
@@ -72,8 +73,8 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "| robot | nv | generated RNEA [us] | CasADi rnea [us] | generated full [us] | CasADi full [us] | generated/CasADi "
       "full | generic full [us] | generated row [us] | CasADi row [us] | generated/CasADi row | generated gradient [us] | "
       "CasADi gradient [us] | generated/CasADi gradient | DGC [us] | generated/DGC | generate + compile [s] | CasADi "
-      "generate + compile [s] | max rel diff |\n|{}\n",
-      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+      "generate + compile [s] | generated/CasADi generate + compile, same functions | max rel diff |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::vector<std::string> gen_notes;
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
@@ -176,12 +177,24 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                      *ggrad = find(5, "cmtm-gen-grad"), *crnea = find(3, "casadi-rnea"), *cfull = find(3, "casadi-full"),
                      *crow = find(3, "casadi-row"), *cgrad = find(5, "casadi-grad");
       double gen_s = 0, ca_s = 0;
+      nlohmann::json functions = nlohmann::json::object();
+      std::map<std::string, double> gen_compiled, ca_compiled;  // function -> generate + compile, compiled ones only
       for (const PeerSetup& p : s.peer_setups)
         for (const peer::PeerSetupCost& f : p.costs) {
-          (p.peer == "cmtm-gen" ? gen_s : ca_s) += f.generate_s + f.compile_s;
-          if (p.peer == "cmtm-gen" && !f.refusal.empty())
-            gen_notes.push_back(fmt::format("{} {}: {}", r.name, f.function, f.refusal));
+          const bool ours = p.peer == "cmtm-gen";
+          (ours ? gen_s : ca_s) += f.generate_s + f.compile_s;
+          if (f.refusal.empty()) (ours ? gen_compiled : ca_compiled)[f.function] = f.generate_s + f.compile_s;
+          if (!ours) continue;
+          functions[f.function] = {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes},
+                                   {"refusal", f.refusal}};
+          if (!f.refusal.empty()) gen_notes.push_back(fmt::format("{} {}: {}", r.name, f.function, f.refusal));
         }
+      // Like for like: the functions both generators compiled (ours has torque-vjp besides, and either may have
+      // refused the full Jacobian).
+      double gen_common = 0, ca_common = 0;
+      for (const auto& [f, seconds] : gen_compiled)
+        if (ca_compiled.count(f)) gen_common += seconds, ca_common += ca_compiled[f];
+      const std::string same_functions = ca_common > 0 ? fmt::format("{:.2f}", gen_common / ca_common) : std::string("-");
       double err = 0;
       for (const ScaleRow* x : {gfull, grow, ggrad})
         if (x) err = std::max(err, x->max_rel_err);
@@ -189,14 +202,17 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
         for (const std::string& n : s.notes)
           if (n.find("cmtm-gen") != std::string::npos) gen_notes.push_back(std::string(r.name) + ": " + n);
       gen_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.2f} | {} | {} | {} | {} | {} | {} | {:.2f} | {} | {:.1f} "
-                            "| {} | {:.1e} |\n",
+                            "| {} | {} | {:.1e} |\n",
                             r.name, rnea.n, us(grnea), us(crnea), us(gfull), us(cfull), ratio(gfull, cfull),
                             full.median_ns / 1e3, us(grow), us(crow), ratio(grow, crow), us(ggrad), us(cgrad),
                             ratio(ggrad, cgrad), dgc.median_ns / 1e3, ratio(ggrad, &dgc), gen_s,
-                            ca ? fmt::format("{:.1f}", ca_s) : std::string("-"), err);
+                            ca ? fmt::format("{:.1f}", ca_s) : std::string("-"), same_functions, err);
       const auto ns = [](const ScaleRow* x) { return x ? nlohmann::json(x->median_ns) : nlohmann::json(nullptr); };
       generated = {{"rnea_ns", ns(grnea)}, {"full_ns", ns(gfull)}, {"row_ns", ns(grow)}, {"gradient_ns", ns(ggrad)},
-                   {"generate_compile_s", gen_s}, {"max_rel_diff", err}};
+                   {"generate_compile_s", gen_s}, {"functions", functions},
+                   {"generate_compile_ratio_same_functions", ca_common > 0 ? nlohmann::json(gen_common / ca_common)
+                                                                          : nlohmann::json(nullptr)},
+                   {"max_rel_diff", err}};
     }
     rows.push_back({{"robot", r.name}, {"nv", rnea.n}, {"rnea_ns", rnea.median_ns},
                     {"pinocchio_rnea_ns", prnea.median_ns}, {"cmtm_full_ns", full.median_ns},
@@ -247,7 +263,10 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "(`cmtm-bench codegen`, docs/theory.md §12), compiled with the same compiler and flags as CasADi's code and "
       "called through its C ABI. Full: nv adjoint passes sharing one light pass; row: the figure joint's adjoint; "
       "gradient: 1/2 |tau|^2. Generate + compile: all six functions, paid once per model (cached by model content; "
-      "the times are those of the run that built the cache). Max rel diff: against the generic CMTM and DGC.\n\n{}",
+      "the times are those of the run that built the cache); the ratio next to it sums only the functions both "
+      "generators compiled (rnea, row, the two gradients and, where neither refused it, the full Jacobian). Functions "
+      "of more than 1000 operations are written in parts that the compiler may not inline (docs/theory.md §12). Max "
+      "rel diff: against the generic CMTM and DGC.\n\n{}",
       gen_md);
   for (const std::string& n : gen_notes) gen_doc += "\nnote: " + n + "  ";
   gen_doc += "\n";
