@@ -265,7 +265,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "gradient: 1/2 |tau|^2. Generate + compile: all six functions, paid once per model (cached by model content; "
       "the times are those of the run that built the cache); the ratio next to it sums only the functions both "
       "generators compiled (rnea, row, the two gradients and, where neither refused it, the full Jacobian). Functions "
-      "of more than 1000 operations are written in parts that the compiler may not inline (docs/theory.md §12). Max "
+      "of more than 2000 operations are written in parts that the compiler may not inline (docs/theory.md §12). Max "
       "rel diff: against the generic CMTM and DGC.\n\n{}",
       gen_md);
   for (const std::string& n : gen_notes) gen_doc += "\nnote: " + n + "  ";

@@ -286,7 +286,8 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
     part[static_cast<size_t>(id)] = operations / kPartOperations;
     ++operations;
   }
-  const int parts = std::max(1, (operations + kPartOperations - 1) / kPartOperations);
+  if (operations <= kOneFunctionOperations) std::fill(part.begin(), part.end(), 0);
+  const int parts = operations <= kOneFunctionOperations ? 1 : (operations + kPartOperations - 1) / kPartOperations;
   // A value read by a later part (or returned, with parts) crosses through w[slot].
   int slots = 0;
   const auto cross = [&](int id) {

@@ -117,13 +117,17 @@ struct Argument {
 // of 1000, 3.4-3.7 s in parts of 250-500), and the parts ran faster too (0.85-0.92x the time of one function: the
 // compiler schedules and allocates registers better in short ones).
 constexpr int kPartOperations = 1000;
+// Up to this many operations a function stays whole: it compiles in about a second either way, and its parts would
+// only add calls and stores (ur5's row, 1392 operations: 1.025x the time in two parts).
+constexpr int kOneFunctionOperations = 2000;
 
 // The C definition of `double name(const double* in..., double* out...)` (or void when `returns` is empty)
 // computing `outputs` from the inputs: one `const double tK = ...;` per reachable node in creation order (which is
 // deterministic: same passes, same bytes), constants written with 17 significant digits. Input node k reads element
-// k of the concatenated inputs. `returns`, when given, is a scalar returned by the function. Past kPartOperations
-// operations the body is cut, in that order, into parts of kPartOperations: static functions (not inlined) called in
-// turn, each writing the outputs it computes, with the values a later part reads passed through a stack array w.
+// k of the concatenated inputs. `returns`, when given, is a scalar returned by the function. Past
+// kOneFunctionOperations operations the body is cut, in that order, into parts of kPartOperations: static functions
+// (not inlined) called in turn, each writing the outputs it computes, with the values a later part reads passed
+// through a stack array w.
 // The operations and their order are the same either way, so the results are bitwise the same.
 std::string emitFunction(const Graph& graph, const std::string& name, const std::vector<Argument>& inputs,
                          const std::vector<Argument>& outputs, const std::vector<std::vector<Expr>>& output_values,
