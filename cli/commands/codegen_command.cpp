@@ -104,7 +104,7 @@ int runCodegen(const CodegenOptions& o) {
   }
   batch.add(o.out + "/cmtm_gen.h", abiHeader(model, row_link, fs));
   if (o.compile) {
-    peer::GeneratedCmtm compiled(model, row_link);
+    peer::GeneratedCmtm compiled(model, row_link, peer::compileSettings(), fs);
     for (const peer::PeerSetupCost& c : compiled.setupCosts()) {
       summary["compiled"].push_back(setupCostJson(c));
       if (!o.quiet)
@@ -128,7 +128,7 @@ void registerCodegenCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--row-joint", opts->row_joint,
                   "joint of cmtm_gen_row and cmtm_gen_gradient_one (default: the figures' joint, the first 1-DOF one)");
   cmd->add_flag("--compile", opts->compile,
-                "also compile every function as the cmtm-gen-* methods do (cached; CMTM_CODEGEN_CC, _FLAGS, _BUDGET) "
+                "also compile the selected functions as the cmtm-gen-* methods do (cached; CMTM_CODEGEN_CC, _FLAGS, _BUDGET) "
                 "and record generation and compile times in codegen.json");
   cmd->add_flag("-q,--quiet", opts->quiet, "no per-function lines on standard error");
   cmd->callback([opts, &exit_code] { exit_code = runCodegen(*opts); });
