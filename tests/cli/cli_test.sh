@@ -237,6 +237,21 @@ contains "$TMP/opt-gen/summary.json" '"timing_1_thread"' "codegen timing in summ
 expect 1 "optimize codegen over the cap falls back" -- env CMTM_CODEGEN_MAX_MB=0.0001 CMTM_CODEGEN_CACHE="$TMP/gen-cache2" \
   "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --codegen --max-iterations 5
 contains "$TMP/out" "the dgc route runs instead" "codegen fallback message"
+# identify --codegen: the generated jet-seed-vjp against DGC (3 iterations: exit 1, not yet feasible), the timing in the
+# output and summary.json. A missing compiler is an error naming it (exit 2, no output directory), for both commands.
+expect 1 "identify codegen compare" -- env CMTM_CODEGEN_FLAGS=-O1 CMTM_CODEGEN_CACHE="$TMP/gen-cache" "$BIN" identify \
+  -s "$FIX/scenarios/humanoid-pe.json" -q --codegen --compare --max-iterations 3 --out "$TMP/id-gen"
+contains "$TMP/out" "codegen jet-seed-vjp: generated in" "identify codegen set-up line"
+contains "$TMP/out" "generated / dgc, one gradient evaluation on 1 thread" "identify codegen side-by-side timing"
+contains "$TMP/id-gen/summary.json" '"per_gradient_ratio_generated_over_dgc"' "identify codegen compare in summary.json"
+no_compiler() {  # no_compiler SUBCOMMAND SCENARIO
+  expect 2 "$1 codegen without a compiler" -- env CMTM_CODEGEN_CC=/nonexistent/cc CMTM_CODEGEN_CACHE="$TMP/gen-none" \
+    "$BIN" "$1" -s "$2" -q --codegen --max-iterations 3 --out "$TMP/no-cc"
+  contains "$TMP/err" "cannot run the compiler '/nonexistent/cc'" "$1 codegen names the missing compiler"
+  if [ -e "$TMP/no-cc" ]; then failed=$((failed + 1)); echo "FAIL: $1 left $TMP/no-cc"; else passed=$((passed + 1)); fi
+}
+no_compiler optimize "$FIX/scenarios/small-arm.json"
+no_compiler identify "$FIX/scenarios/humanoid-pe.json"
 expect 1 "optimize not converged is exit 1" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" -q --max-iterations 3
 contains "$TMP/out" "NOT FEASIBLE" "infeasible summary"
 expect 2 "optimize bad route" -- "$BIN" optimize -s "$FIX/scenarios/small-arm.json" --gradient fd
