@@ -66,8 +66,8 @@ GeneratedCmtm::GeneratedCmtm(const Model& model, int row_link, const CompileSett
     e.operations = g.operations;
     // gcc's time grows with the operations, not the bytes, and in parts of kPartOperations (expression_graph.hpp)
     // about linearly (Talos' gradient, 20743 operations: 3.3 s at -O3 here; serial:20's full Jacobian, 135410
-    // operations: 30 s): a function over kOperationsPerMb per MB of the cap is refused before the compiler runs, and the cap on
-    // bytes, calibrated on CasADi's code in one function, does not apply to ours.
+    // operations: 30 s): a function over kOperationsPerMb per MB of the cap is refused before the compiler runs, and
+    // the cap on bytes, calibrated on CasADi's code in one function, does not apply to ours.
     const double max_operations = kOperationsPerMb * settings.max_code_mb;
     if (g.operations > max_operations) {
       e.refusal = std::to_string(g.operations) + " operations of generated code, over the cap of " +
@@ -257,8 +257,9 @@ void GeneratedSamplePass::gradient(const State& state, const CostSeeds& seeds, V
   const bool jets = scope_ == Scope::JetsAndWrench;
   if (seeds.any_joint_force || anySeed(seeds.g_f) || anySeed(seeds.g_J) ||
       (!jets && (seeds.any_wrench || seeds.g_w.any() || anySeed(seeds.g_v) || anySeed(seeds.g_a))))
-    throw Error(std::string("cmtm-gen: a cost seeded ") + (jets ? "joint or inertial forces" : "more than torques and link poses") +
-                ", which the generated " + (jets ? "jet-seed-vjp" : "seed-vjp") + " does not read");
+    throw Error(std::string("cmtm-gen: a cost seeded ") +
+                (jets ? "joint or inertial forces" : "more than torques and link poses") + ", which the generated " +
+                (jets ? "jet-seed-vjp" : "seed-vjp") + " does not read");
   // The per-link seeds are contiguous arrays of Vector6d (no padding): the 6 links doubles the functions read.
   static_assert(sizeof(Vector6d) == 6 * sizeof(double), "Vector6d must be 6 packed doubles");
   const double *q = state.q.data(), *dq = state.dq.data(), *ddq = state.ddq.data();

@@ -36,6 +36,11 @@ const RobotEntry kRobots[] = {
     {"icub", "icub_description/robots/icub.urdf", true},
 };
 
+// One generated function's setup cost in robots.json, under its name (CasADi's and ours alike).
+nlohmann::json functionCostJson(const peer::PeerSetupCost& f) {
+  return {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes}, {"refusal", f.refusal}};
+}
+
 }  // namespace
 
 
@@ -149,8 +154,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
         for (const peer::PeerSetupCost& f : p.costs) {
           if (p.peer != "casadi") continue;
           setup_s += f.generate_s + f.compile_s;
-          functions[f.function] = {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes},
-                                   {"refusal", f.refusal}};
+          functions[f.function] = functionCostJson(f);
           if (!f.refusal.empty()) ca_notes.push_back(fmt::format("{} {}: {}", r.name, f.function, f.refusal));
         }
       double err = 0;
@@ -185,8 +189,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
           (ours ? gen_s : ca_s) += f.generate_s + f.compile_s;
           if (f.refusal.empty()) (ours ? gen_compiled : ca_compiled)[f.function] = f.generate_s + f.compile_s;
           if (!ours) continue;
-          functions[f.function] = {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes},
-                                   {"refusal", f.refusal}};
+          functions[f.function] = functionCostJson(f);
           if (!f.refusal.empty()) gen_notes.push_back(fmt::format("{} {}: {}", r.name, f.function, f.refusal));
         }
       // Like for like: the functions both generators compiled (ours has torque-vjp besides, and either may have

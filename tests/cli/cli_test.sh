@@ -24,6 +24,9 @@ expect() {
     sed 's/^/  stderr: /' "$TMP/err" | head -5
   fi
 }
+absent() {  # absent PATH DESCRIPTION: a failed command left nothing there
+  if [ -e "$1" ]; then failed=$((failed + 1)); echo "FAIL: $2 left $1"; else passed=$((passed + 1)); fi
+}
 contains() {  # contains FILE TEXT DESCRIPTION
   if grep -qF -- "$2" "$1"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $3: '$2' not in $1"; fi
 }
@@ -152,7 +155,7 @@ contains "$TMP/err" "field 'q': expected 3 values, got 7" "state size message"
 expect 2 "eval bad quaternion" -- "$BIN" eval -m spherical:2:tangent -q torque \
   --state "$FIX/states/spherical2_tangent_bad_quaternion.json" --out "$TMP/never.json"
 contains "$TMP/err" "quaternion" "bad quaternion message"
-if [ -e "$TMP/never.json" ]; then failed=$((failed + 1)); echo "FAIL: partial eval output"; else passed=$((passed + 1)); fi
+absent "$TMP/never.json" "partial eval output"
 expect 2 "eval state and seed together" -- "$BIN" eval -m serial:7 -q torque --seed 2 --state "$FIX/states/serial_arm.json"
 
 # validate: passes (exit 0) and writes JSON and CSV.
@@ -248,7 +251,7 @@ no_compiler() {  # no_compiler SUBCOMMAND SCENARIO
   expect 2 "$1 codegen without a compiler" -- env CMTM_CODEGEN_CC=/nonexistent/cc CMTM_CODEGEN_CACHE="$TMP/gen-none" \
     "$BIN" "$1" -s "$2" -q --codegen --max-iterations 3 --out "$TMP/no-cc"
   contains "$TMP/err" "cannot run the compiler '/nonexistent/cc'" "$1 codegen names the missing compiler"
-  if [ -e "$TMP/no-cc" ]; then failed=$((failed + 1)); echo "FAIL: $1 left $TMP/no-cc"; else passed=$((passed + 1)); fi
+  absent "$TMP/no-cc" "$1 codegen without a compiler"
 }
 no_compiler optimize "$FIX/scenarios/small-arm.json"
 no_compiler identify "$FIX/scenarios/humanoid-pe.json"
@@ -259,7 +262,7 @@ expect 2 "optimize missing scenario" -- "$BIN" optimize -s "$TMP/none.json"
 sed 's/"radius": 0.08/"radius": -1/' "$FIX/scenarios/small-arm.json" > "$TMP/bad-scenario.json"
 expect 2 "optimize bad radius" -- "$BIN" optimize -s "$TMP/bad-scenario.json" --out "$TMP/opt-bad"
 contains "$TMP/err" "obstacles[0].shapes[0].radius" "bad scenario names the field"
-if [ -e "$TMP/opt-bad" ]; then failed=$((failed + 1)); echo "FAIL: bad scenario left $TMP/opt-bad"; else passed=$((passed + 1)); fi
+absent "$TMP/opt-bad" "bad scenario"
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -73,6 +73,19 @@ Generic generic(const Model& m, const State& s, int row_link) {
   return g;
 }
 
+// Random seeds in [-1, 1]: into a CostSeeds member (a per-link one, or g_tau) and as the array the generated
+// functions read (6 x links, or nv).
+Eigen::MatrixXd randomSeeds(Rng& rng, std::vector<Vector6d>& seeds) {
+  Eigen::MatrixXd out(6, static_cast<int>(seeds.size()));
+  for (size_t j = 0; j < seeds.size(); ++j)
+    for (int c = 0; c < 6; ++c) out(c, static_cast<int>(j)) = seeds[j][c] = rng.uniform(-1, 1);
+  return out;
+}
+VectorXd randomSeeds(Rng& rng, VectorXd& seeds) {
+  for (int k = 0; k < seeds.size(); ++k) seeds[k] = rng.uniform(-1, 1);
+  return seeds;
+}
+
 class GeneratedAgreement : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(GeneratedAgreement, EveryFunctionEqualsTheGenericLibrary) {
@@ -110,8 +123,8 @@ TEST_P(GeneratedAgreement, PosesTorquesAndSeedVjpEqualTheLightPassAndDgc) {
     CmtmData data(m);
     DgcData dgc(m);
     computeCmtmDynamics(m, s, data);
-    VectorXd tau(nv), grad(3 * nv), lambda(nv);
-    Eigen::MatrixXd poses(12, N), generic_poses(12, N), gx(6, N);
+    VectorXd tau(nv), grad(3 * nv);
+    Eigen::MatrixXd poses(12, N), generic_poses(12, N);
     gen.posesTorques(s.q.data(), s.dq.data(), s.ddq.data(), tau.data(), poses.data());
     for (int j = 0; j < N; ++j) {
       const Pose3d& T = data.oXi[static_cast<size_t>(j)].T;
@@ -120,9 +133,8 @@ TEST_P(GeneratedAgreement, PosesTorquesAndSeedVjpEqualTheLightPassAndDgc) {
     EXPECT_LE(relativeError(tau, data.tau), kTolerance);
     EXPECT_LE(relativeError(poses, generic_poses), kTolerance);
     dgc.seeds.clear();
-    for (int k = 0; k < nv; ++k) lambda[k] = dgc.seeds.g_tau[k] = rng.uniform(-1, 1);
-    for (int j = 0; j < N; ++j)
-      for (int c = 0; c < 6; ++c) gx(c, j) = dgc.seeds.g_x[static_cast<size_t>(j)][c] = rng.uniform(-1, 1);
+    const VectorXd lambda = randomSeeds(rng, dgc.seeds.g_tau);
+    Eigen::MatrixXd gx = randomSeeds(rng, dgc.seeds.g_x);
     dgcGradientFromSeeds(m, s, data, dgc);
     gen.seedVjp(s.q.data(), s.dq.data(), s.ddq.data(), lambda.data(), gx.data(), grad.data());
     EXPECT_LE(relativeError(grad, dgc.gradient), kTolerance);
@@ -139,25 +151,19 @@ TEST_P(GeneratedAgreement, PosesTorquesAndSeedVjpEqualTheLightPassAndDgc) {
 TEST_P(GeneratedAgreement, JetSeedVjpEqualsDgc) {
   const Model m = loadModel(GetParam());
   const GeneratedCmtm gen(m, methods::figureLink(m), testSettings(), {F::JetSeedVjp});
-  const int N = m.numLinks(), nv = m.nv();
+  const int nv = m.nv();
   Rng rng(31);
   for (std::uint64_t seed : {6u, 12u}) {
     const State s = randomState(m, seed);
     CmtmData data(m);
     DgcData dgc(m);
     computeCmtmDynamics(m, s, data);
-    VectorXd grad(3 * nv), lambda(nv);
-    Eigen::MatrixXd gx(6, N), gv(6, N), ga(6, N);
+    VectorXd grad(3 * nv);
     Vector6d gw;
     dgc.seeds.clear();
-    for (int k = 0; k < nv; ++k) lambda[k] = dgc.seeds.g_tau[k] = rng.uniform(-1, 1);
-    for (int j = 0; j < N; ++j)
-      for (int c = 0; c < 6; ++c) {
-        const size_t u = static_cast<size_t>(j);
-        gx(c, j) = dgc.seeds.g_x[u][c] = rng.uniform(-1, 1);
-        gv(c, j) = dgc.seeds.g_v[u][c] = rng.uniform(-1, 1);
-        ga(c, j) = dgc.seeds.g_a[u][c] = rng.uniform(-1, 1);
-      }
+    const VectorXd lambda = randomSeeds(rng, dgc.seeds.g_tau);
+    const Eigen::MatrixXd gx = randomSeeds(rng, dgc.seeds.g_x);
+    Eigen::MatrixXd gv = randomSeeds(rng, dgc.seeds.g_v), ga = randomSeeds(rng, dgc.seeds.g_a);
     for (int c = 0; c < 6; ++c) gw[c] = dgc.seeds.g_w[c] = rng.uniform(-1, 1);
     dgc.seeds.any_wrench = true;
     dgcGradientFromSeeds(m, s, data, dgc);

@@ -100,29 +100,36 @@ struct Seeds {
 enum class SeedInputs { None, Torques, TorquesPoses, TorquesJetsWrench };
 
 // The function's inputs as graph inputs 0, 1, ...: q, dq, ddq, then with seeds lambda, then g_x (6 per link), then
-// g_v, g_a (6 per link each) and g_w (6).
+// g_v, g_a (6 per link each) and g_w (6); `arguments` names them in that order for the C signature.
 struct Inputs {
   std::vector<E> q, dq, ddq, lambda;
   Seeds seeds;
+  std::vector<Argument> arguments;
   Inputs(const Model& m, SeedInputs kind) {
     int k = 0;
-    const auto perLink = [&](std::vector<V6>& out) {
+    const auto scalars = [&](const char* name, int size, std::vector<E>& out) {
+      arguments.push_back({name, size});
+      for (int i = 0; i < size; ++i) out.push_back(E::input(k++));
+    };
+    const auto perLink = [&](const char* name, std::vector<V6>& out) {
+      arguments.push_back({name, 6 * m.numLinks()});
       for (int j = 0; j < m.numLinks(); ++j) {
         V6 g;
         for (int c = 0; c < 6; ++c) g[c] = E::input(k++);
         out.push_back(g);
       }
     };
-    for (int i = 0; i < m.nq(); ++i) q.push_back(E::input(k++));
-    for (int i = 0; i < m.nv(); ++i) dq.push_back(E::input(k++));
-    for (int i = 0; i < m.nv(); ++i) ddq.push_back(E::input(k++));
+    scalars("q", m.nq(), q);
+    scalars("dq", m.nv(), dq);
+    scalars("ddq", m.nv(), ddq);
     if (kind == SeedInputs::None) return;
-    for (int i = 0; i < m.nv(); ++i) lambda.push_back(E::input(k++));
+    scalars("lambda", m.nv(), lambda);
     if (kind == SeedInputs::Torques) return;
-    perLink(seeds.gx);
+    perLink("gx", seeds.gx);
     if (kind == SeedInputs::TorquesPoses) return;
-    perLink(seeds.gv);
-    perLink(seeds.ga);
+    perLink("gv", seeds.gv);
+    perLink("ga", seeds.ga);
+    arguments.push_back({"gw", 6});
     for (int c = 0; c < 6; ++c) seeds.gw[c] = E::input(k++);
   }
 };
@@ -398,14 +405,6 @@ GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int ro
                                                             : SeedInputs::None;
   const Inputs x(m, kind);
   const LightPass lp(m, x);
-  std::vector<Argument> inputs{{"q", m.nq()}, {"dq", nv}, {"ddq", nv}};
-  if (kind != SeedInputs::None) inputs.push_back({"lambda", nv});
-  if (kind == SeedInputs::TorquesPoses || kind == SeedInputs::TorquesJetsWrench) inputs.push_back({"gx", 6 * m.numLinks()});
-  if (kind == SeedInputs::TorquesJetsWrench) {
-    inputs.push_back({"gv", 6 * m.numLinks()});
-    inputs.push_back({"ga", 6 * m.numLinks()});
-    inputs.push_back({"gw", 6});
-  }
   std::vector<Argument> outputs;
   std::vector<std::vector<E>> values;
   E cost(0);
@@ -482,7 +481,7 @@ GeneratedFunction generateCmtmFunction(const Model& m, CodegenFunction f, int ro
   GeneratedFunction out;
   out.operations = codegen::countOperations(graph, values);
   out.source = header(m, f) +
-               codegen::emitFunction(graph, codegenSymbol(f), inputs, outputs, values, returns ? &cost : nullptr);
+               codegen::emitFunction(graph, codegenSymbol(f), x.arguments, outputs, values, returns ? &cost : nullptr);
   return out;
 }
 

@@ -275,19 +275,17 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
   for (const Argument& a : inputs)
     for (int k = 0; k < a.size; ++k) input_ref.push_back(a.name + "[" + std::to_string(k) + "]");
   const std::vector<char> used = reachable(g, output_values, returns);
-  // The operations in creation order, numbered (tK) and cut into parts of kPartOperations.
+  // The operations in creation order, numbered (tK); past kOneFunctionOperations, cut into parts of kPartOperations.
   const size_t nodes = static_cast<size_t>(g.size());
-  std::vector<int> temp(nodes, -1), part(nodes, -1), slot(nodes, -1);
+  std::vector<int> temp(nodes, -1), slot(nodes, -1);
   int operations = 0;
   for (int id = 0; id < g.size(); ++id) {
     const Node& n = g.node(id);
-    if (!used[static_cast<size_t>(id)] || n.op == Op::Constant || n.op == Op::Input) continue;
-    temp[static_cast<size_t>(id)] = operations;
-    part[static_cast<size_t>(id)] = operations / kPartOperations;
-    ++operations;
+    if (used[static_cast<size_t>(id)] && n.op != Op::Constant && n.op != Op::Input)
+      temp[static_cast<size_t>(id)] = operations++;
   }
-  if (operations <= kOneFunctionOperations) std::fill(part.begin(), part.end(), 0);
   const int parts = operations <= kOneFunctionOperations ? 1 : (operations + kPartOperations - 1) / kPartOperations;
+  const auto partOf = [&](int id) { return parts == 1 ? 0 : temp[static_cast<size_t>(id)] / kPartOperations; };
   // A value read by a later part (or returned, with parts) crosses through w[slot].
   int slots = 0;
   const auto cross = [&](int id) {
@@ -298,9 +296,7 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
       if (temp[static_cast<size_t>(id)] < 0) continue;
       const Node& n = g.node(id);
       for (int operand : {n.a, n.b, n.c})
-        if (operand >= 0 && temp[static_cast<size_t>(operand)] >= 0 &&
-            part[static_cast<size_t>(operand)] != part[static_cast<size_t>(id)])
-          cross(operand);
+        if (operand >= 0 && temp[static_cast<size_t>(operand)] >= 0 && partOf(operand) != partOf(id)) cross(operand);
     }
     if (returns && temp[static_cast<size_t>(returns->id)] >= 0) cross(returns->id);
   }
@@ -314,7 +310,7 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
       return input_ref[static_cast<size_t>(n.input)];
     }
     const size_t u = static_cast<size_t>(id);
-    if (part[u] != in) return "w[" + std::to_string(slot[u]) + "]";
+    if (partOf(id) != in) return "w[" + std::to_string(slot[u]) + "]";
     return "t" + std::to_string(temp[u]);
   };
   std::string params;
@@ -325,7 +321,7 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
     std::string s;
     for (int id = 0; id < g.size(); ++id) {
       const size_t u = static_cast<size_t>(id);
-      if (temp[u] < 0 || part[u] != p) continue;
+      if (temp[u] < 0 || partOf(id) != p) continue;
       const Node& n = g.node(id);
       std::string rhs;
       switch (n.op) {
@@ -348,7 +344,7 @@ std::string emitFunction(const Graph& g, const std::string& name, const std::vec
     for (size_t k = 0; k < outputs.size(); ++k)
       for (int i = 0; i < outputs[k].size; ++i) {
         const int id = output_values[k][static_cast<size_t>(i)].id;
-        const int home = temp[static_cast<size_t>(id)] >= 0 ? part[static_cast<size_t>(id)] : parts - 1;
+        const int home = temp[static_cast<size_t>(id)] >= 0 ? partOf(id) : parts - 1;
         if (home == p) s += "  " + outputs[k].name + "[" + std::to_string(i) + "] = " + ref(id, p) + ";\n";
       }
     return s;

@@ -113,9 +113,9 @@ struct Argument {
 };
 
 // The operations of one part of a generated function. gcc -O3's time grows faster than linearly with the length of
-// a straight-line function (Talos' gradient of 1/2 |tau|^2, 20743 operations: 27-28 s as one function, 3.8 s in parts
-// of 1000, 3.4-3.7 s in parts of 250-500), and the parts ran faster too (0.85-0.92x the time of one function: the
-// compiler schedules and allocates registers better in short ones).
+// a straight-line function (Talos' gradient of 1/2 |tau|^2, 20743 operations: 27-28 s as one function, 3.3 s in parts
+// of 1000; a prototype split at 250-5000 took 3.4-5.7 s), and the parts ran faster too (0.85-0.92x the time of one
+// function: the compiler schedules and allocates registers better in short ones).
 constexpr int kPartOperations = 1000;
 // Up to this many operations a function stays whole: it compiles in about a second either way, and its parts would
 // only add calls and stores (ur5's row, 1392 operations: 1.025x the time in two parts).
@@ -127,8 +127,8 @@ constexpr int kOneFunctionOperations = 2000;
 // k of the concatenated inputs. `returns`, when given, is a scalar returned by the function. Past
 // kOneFunctionOperations operations the body is cut, in that order, into parts of kPartOperations: static functions
 // (not inlined) called in turn, each writing the outputs it computes, with the values a later part reads passed
-// through a stack array w.
-// The operations and their order are the same either way, so the results are bitwise the same.
+// through a stack array w. The operations and their order are the same either way, so the results are bitwise the
+// same.
 std::string emitFunction(const Graph& graph, const std::string& name, const std::vector<Argument>& inputs,
                          const std::vector<Argument>& outputs, const std::vector<std::vector<Expr>>& output_values,
                          const Expr* returns = nullptr);

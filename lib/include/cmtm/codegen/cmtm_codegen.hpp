@@ -1,5 +1,6 @@
 // CMTM code specialized to one model (docs/theory.md §12): the light pass and its adjoint for torque, link-jet and
-// wrench seeds (DGC's joint-force recursion, then local per-joint co-vectors) run once on symbolic joint coordinates, with the model's
+// wrench seeds (DGC's joint-force recursion, then local per-joint co-vectors) run once on symbolic joint coordinates,
+// with the model's
 // constants (joint axes, fixed offsets and rotations, inertias) folded and common subexpressions shared, and written as straight-line C99 (math.h only, no allocation, fixed sizes).
 // The caller compiles it (peer/generated_cmtm.hpp compiles, caches and loads it); `cmtm-bench codegen` writes it.
 //

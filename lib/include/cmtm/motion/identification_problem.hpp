@@ -16,7 +16,8 @@
 //   collision   1/2 w_sc sum_t sum_pairs max(0, c + m_sc - d(capsule_a, capsule_b))^2   (the two link groups)
 // (kappa by a tall-skinny QR over two row blocks, conditionNumberOfBlocks) where F, n are the total external wrench (world frame), which with one foot in contact is the contact wrench, and
 // mu' = (1 - m_mu) mu. All sample terms are seeds of one DGC pass per sample (or the Jacobian route, or the generated
-// jet-seed-vjp: useSpecializedPass); samples are evaluated in parallel and reduced in sample order, so 1 and N threads give bitwise the same cost and gradient.
+// jet-seed-vjp: useSpecializedPass); samples are evaluated in parallel and reduced in sample order, so 1 and N
+// threads give bitwise the same cost and gradient.
 #pragma once
 
 #include <memory>
