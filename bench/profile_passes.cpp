@@ -1,9 +1,11 @@
 // A driver for instruction-count profiles of one pass at a time (valgrind --tool=callgrind counts instructions,
 // which repeat exactly on a shared machine, unlike times):
-//   cmtm-profile PART MODEL ITERATIONS [floating]
+//   cmtm-profile PART MODEL ITERATIONS [floating] [--planted-slowdown PERCENT]
 // PART: rnea | dynamics (light CMTM pass) | derivatives (full pass) | row (full pass + one torque row) |
 //       row-adjoint | full (full pass + all rows) | dgc (all-torque cost) | dgc-one (first joint's torque cost).
-// Prints the checksum of the results so that nothing is optimized away. docs/derivations.md records the counts.
+// Prints the checksum of the results so that nothing is optimized away. docs/derivations.md records the counts;
+// scripts/instruction_gate.py compares them with a committed baseline. --planted-slowdown P evaluates the part once
+// more every 100/P iterations: exactly P % more work per evaluation, the slowdown the gate's own test must catch.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -14,15 +16,32 @@
 #include "cmtm/io/model_source.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 4 && argc != 5) {
-    std::fprintf(stderr, "usage: cmtm-profile PART MODEL ITERATIONS [floating]\n");
+  const auto usage = [] {
+    std::fprintf(stderr, "usage: cmtm-profile PART MODEL ITERATIONS [floating] [--planted-slowdown PERCENT]\n");
     return 2;
-  }
+  };
+  if (argc < 4) return usage();
   const std::string part = argv[1];
   cmtm::ModelOptions options;
-  options.floating_base = argc == 5 && std::string(argv[4]) == "floating";
+  int planted_every = 0;  // an extra evaluation every this many iterations (0: none)
+  for (int a = 4; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "floating") {
+      options.floating_base = true;
+    } else if (arg == "--planted-slowdown" && a + 1 < argc) {
+      const int percent = std::atoi(argv[++a]);
+      if (percent <= 0 || 100 % percent != 0) {
+        std::fprintf(stderr, "cmtm-profile: --planted-slowdown takes a divisor of 100 (got '%s')\n", argv[a]);
+        return 2;
+      }
+      planted_every = 100 / percent;
+    } else {
+      return usage();
+    }
+  }
   const cmtm::Model model = cmtm::loadModel(argv[2], options);
   const int iterations = std::atoi(argv[3]);
+  if (iterations <= 0) return usage();
   const cmtm::State x = cmtm::randomState(model, 7);
   cmtm::RneaData<double> rnea(model);
   cmtm::CmtmData data(model);
@@ -33,7 +52,8 @@ int main(int argc, char** argv) {
   const cmtm::Cost one = cmtm::parseCost(model, "torque:" + model.link(first).joint_name);
   Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(first).nv, 3 * model.nv());
   double checksum = 0;
-  for (int k = 0; k < iterations; ++k) {
+  // One evaluation of the part; false for an unknown part.
+  const auto evaluate = [&]() -> bool {
     if (part == "rnea") {
       checksum += cmtm::inverseDynamics(model, x, rnea)[0];
     } else if (part == "dynamics") {
@@ -58,6 +78,13 @@ int main(int argc, char** argv) {
     } else if (part == "dgc-one") {
       checksum += cmtm::dgcGradient(model, x, one, data, dgc);
     } else {
+      return false;
+    }
+    return true;
+  };
+  for (int k = 0; k < iterations; ++k) {
+    const bool planted = planted_every > 0 && (k + 1) % planted_every == 0;
+    if (!evaluate() || (planted && !evaluate())) {
       std::fprintf(stderr, "unknown part '%s'\n", part.c_str());
       return 2;
     }

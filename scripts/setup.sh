@@ -22,7 +22,7 @@ for arg in "$@"; do
 done
 
 PACKAGES=(cmake g++ make ccache libeigen3-dev liburdfdom-dev libceres-dev libbenchmark-dev
-          nlohmann-json3-dev libgtest-dev libcli11-dev libfmt-dev)
+          nlohmann-json3-dev libgtest-dev libcli11-dev libfmt-dev valgrind)
 
 if [ "$WITH_SANITIZERS" -eq 1 ]; then PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14); fi
 

@@ -23,6 +23,13 @@ add_test(NAME cli.gates COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gates_test.
 add_test(NAME cli.fuzz COMMAND bash ${CMAKE_SOURCE_DIR}/fuzz/cli_fuzz_ci.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
 add_test(NAME cli.bad_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})
 
+# The instruction-count gate fails on a planted 10 % slowdown (valgrind runs the normal build only: it cannot run
+# a sanitizer build's binaries; the driver is built with the benchmarks).
+if(NOT CMTM_SANITIZE AND CMTM_BUILD_BENCH)
+  add_test(NAME bench.instruction_gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/instruction_gate_test.sh
+           $<TARGET_FILE:cmtm-profile> ${CMAKE_SOURCE_DIR}/scripts/instruction_gate.py)
+endif()
+
 cmtm_add_test(test_reference_jet reference/test_reference_jet.cpp)
 target_include_directories(test_reference_jet PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
 cmtm_add_test(test_cmtm_jacobians derivatives/test_cmtm_jacobians.cpp)

@@ -2,6 +2,8 @@
 // JSON round trip, and determinism of seeded generators and states.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -274,6 +276,36 @@ TEST(Model, InSubtreeMatchesParentWalk) {
       }
     EXPECT_GT(in, model.numLinks()) << spec;  // some proper descendants exist
   }
+}
+
+// Model::subtreeVelocityRuns against the velocity indices of the links inSubtree finds: the runs cover exactly
+// them, in increasing order, maximal (two runs never touch), and the first starts at the link's own index. tree:25
+// is not in depth-first order, so some subtree there has more than one run (the torque Jacobian's run-by-run path).
+TEST(Model, SubtreeVelocityRunsCoverTheSubtreeInMaximalRuns) {
+  int split = 0;
+  for (const char* spec : {"tree:25", "humanoid", "serial:9", "tree:14:tangent"}) {
+    const Model model = loadModel(spec);
+    for (int j = 0; j < model.numLinks(); ++j) {
+      std::vector<int> expected, got;
+      for (int i = 0; i < model.numLinks(); ++i)
+        if (model.inSubtree(i, j))
+          for (int c = 0; c < model.link(i).nv; ++c) expected.push_back(model.link(i).v_index + c);
+      std::sort(expected.begin(), expected.end());
+      const std::vector<Model::VelocityRun>& runs = model.subtreeVelocityRuns(j);
+      for (size_t r = 0; r < runs.size(); ++r) {
+        EXPECT_LT(runs[r].begin, runs[r].end) << spec << " link " << j;
+        if (r > 0) EXPECT_LT(runs[r - 1].end, runs[r].begin) << spec << " link " << j << ": runs touch or overlap";
+        for (int v = runs[r].begin; v < runs[r].end; ++v) got.push_back(v);
+      }
+      EXPECT_EQ(got, expected) << spec << " link " << j;
+      if (model.link(j).nv > 0) {
+        ASSERT_FALSE(runs.empty());
+        EXPECT_EQ(runs.front().begin, model.link(j).v_index) << spec << " link " << j;
+      }
+      split += runs.size() > 1;
+    }
+  }
+  EXPECT_GT(split, 0) << "no subtree with several runs: the run-by-run path is not exercised";
 }
 
 namespace {

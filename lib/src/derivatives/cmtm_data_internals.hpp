@@ -8,12 +8,15 @@
 namespace cmtm::detail {
 
 struct CmtmDataInternals {
-  // Packed copies for 1-DOF joints, contiguous so that the O(N^2) pair loop of torqueJacobian streams them:
-  // [z (18): oZ_i's delta-q column | a (18): oSG_i | F (18): oF_i]. oZ_i's other
-  // columns are shifts of z (dq: [0; z_0; z_1], ddq: [0; 0; z_0 / 2]) and oS_i = z_0. Unused for other joints.
-  using Packed = Eigen::Matrix<double, 54, 1>;
-  static std::vector<Packed>& packed(CmtmData& data) { return data.packed_; }
-  static const std::vector<Packed>& packed(const CmtmData& data) { return data.packed_; }
+  // Every joint's torque row operator oSG_i stacked in velocity order, in panels of two rows: entry k of row r
+  // (r = v_i + row of oSG_i) is panel r / 2, element 2 k + r % 2 (36 x ceil(nv / 2), column-major), so that
+  // two consecutive rows of a subtree are 36 contiguous doubles.
+  static Eigen::MatrixXd& rowOperatorPanels(CmtmData& data) { return data.row_operator_panels_; }
+  static const Eigen::MatrixXd& rowOperatorPanels(const CmtmData& data) { return data.row_operator_panels_; }
+  // Every joint's world force columns oF_i transposed and stacked in the Jacobian's column layout: row k nv + v_i + c
+  // is column k n_i + c of oF_i (3 nv x 6, column-major: the transpose of the wrench Jacobian of §5.5).
+  static Eigen::MatrixXd& stackedForces(CmtmData& data) { return data.stacked_forces_; }
+  static const Eigen::MatrixXd& stackedForces(const CmtmData& data) { return data.stacked_forces_; }
 };
 
 }  // namespace cmtm::detail

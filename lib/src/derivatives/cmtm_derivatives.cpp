@@ -22,7 +22,8 @@ CmtmData::CmtmData(const Model& model)
       oF(joint.size()),
       oS(joint.size()),
       D(joint.size()),
-      packed_(joint.size()) {}
+      row_operator_panels_(Eigen::MatrixXd::Zero(36, (model.nv() + 1) / 2)),
+      stacked_forces_(3 * model.nv(), 6) {}
 
 namespace {
 
@@ -245,54 +246,154 @@ void torqueRowJacobian(const Model& model, const CmtmData& data, int link, Eigen
   out.block(0, Lj.v_index, Lj.nv, Lj.nv) += data.D[u];
 }
 
-// All rows: for every link j, its ancestors i give (j, i) = s_j^T G_j Z_i and (i, j) = s_i^T F_j. One walk up the
-// path per joint; the common pair of two 1-DOF joints is written with fixed-size dot products straight into the
-// three column blocks (36 + 12 multiply-adds: the d/dddq entry of (i, j) is the mass-matrix entry already found
-// for (j, i), by symmetry).
+namespace {
+
+// The three columns of a 1-DOF joint i against the rows b .. b+len of its subtree (docs/theory.md §7): with oZ_i's
+// columns z, [0; z_0; z_1] and [0; 0; z_0 / 2], column q = A z, dq = A[:, 6:] z[:12], ddq = A[:, 12:] z[:6] / 2
+// for the stacked row operators A in row-pair panels (cmtm_data_internals.hpp). Two rows at a time in SSE2 packets,
+// the column loop unrolled and z's entries pre-broadcast: each operator entry is loaded once for its (up to) three
+// products, the sums stay in registers, and a panel is 36 contiguous doubles.
+void oneDofJointColumns(const double* panels, int b, int len, const double* z, double* yq, double* ydq, double* yddq) {
+  using Pair = Eigen::Array2d;
+  const auto row = [&](int r) {  // one row alone (an odd start or end of the block)
+    const double* a = panels + (r / 2) * 36 + (r & 1);
+    double q = 0, d = 0, m = 0;
+    for (int k = 0; k < 18; ++k) q += a[2 * k] * z[k];
+    for (int k = 6; k < 18; ++k) d += a[2 * k] * z[k - 6];
+    for (int k = 12; k < 18; ++k) m += a[2 * k] * (0.5 * z[k - 12]);
+    yq[r - b] = q;
+    ydq[r - b] = d;
+    yddq[r - b] = m;
+  };
+  const int end = b + len;
+  int r = b;
+  if (r < end && (r & 1)) row(r++);
+  if (r + 2 <= end) {
+    Pair zq[18], zh[6];
+    for (int k = 0; k < 18; ++k) zq[k] = Pair::Constant(z[k]);
+    for (int k = 0; k < 6; ++k) zh[k] = Pair::Constant(0.5 * z[k]);
+    for (; r + 2 <= end; r += 2) {
+      const double* a = panels + (r / 2) * 36;
+      Pair q = Pair::Zero(), d = Pair::Zero(), m = Pair::Zero();
+      for (int k = 0; k < 6; ++k) q += Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k) * zq[k];
+      for (int k = 6; k < 12; ++k) {
+        const Pair ak = Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k);
+        q += ak * zq[k];
+        d += ak * zq[k - 6];
+      }
+      for (int k = 12; k < 18; ++k) {
+        const Pair ak = Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k);
+        q += ak * zq[k];
+        d += ak * zq[k - 6];
+        m += ak * zh[k - 12];
+      }
+      Eigen::Map<Pair>(yq + (r - b)) = q;
+      Eigen::Map<Pair>(ydq + (r - b)) = d;
+      Eigen::Map<Pair>(yddq + (r - b)) = m;
+    }
+  }
+  if (r < end) row(r);
+}
+
+// y = A[:, M0:] w for the rows b .. b+len of the stacked row operators in row-pair panels, w of length 18 - M0: one
+// column of a multi-DOF joint (M0 = 0, 6, 12 for its delta-q, delta-dq and delta-ddq columns, which skip oZ's
+// structural zeros). Two rows at a time, like oneDofJointColumns.
+template <int M0>
+void panelRowsTimesVector(const double* panels, int b, int len, const double* w, double* y) {
+  using Pair = Eigen::Array2d;
+  constexpr int K = 18 - M0;
+  const auto row = [&](int r) {
+    const double* a = panels + (r / 2) * 36 + (r & 1) + 2 * M0;
+    double t = 0;
+    for (int k = 0; k < K; ++k) t += a[2 * k] * w[k];
+    y[r - b] = t;
+  };
+  const int end = b + len;
+  int r = b;
+  if (r < end && (r & 1)) row(r++);
+  if (r + 2 <= end) {
+    Pair wp[K];
+    for (int k = 0; k < K; ++k) wp[k] = Pair::Constant(w[k]);
+    for (; r + 2 <= end; r += 2) {
+      const double* a = panels + (r / 2) * 36 + 2 * M0;
+      Pair t = Eigen::Map<const Pair, Eigen::Aligned16>(a) * wp[0];
+      for (int k = 1; k < K; ++k) t += Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k) * wp[k];
+      Eigen::Map<Pair>(y + (r - b)) = t;
+    }
+  }
+  if (r < end) row(r);
+}
+
+// y(c * incy) = s . Ft(b + c, :) for c < len: one motion subspace column s (6) against the stacked force rows Ft
+// (column-major, leading dimension ldf), two rows at a time; y is a row of the Jacobian (stride incy).
+void subspaceTimesStackedForces(const double* s, const double* Ft, Eigen::Index ldf, int b, int len, double* y,
+                                Eigen::Index incy) {
+  using Pair = Eigen::Array2d;
+  Pair sp[6];
+  for (int k = 0; k < 6; ++k) sp[k] = Pair::Constant(s[k]);
+  int c = 0;
+  for (; c + 2 <= len; c += 2) {
+    const double* f = Ft + b + c;
+    Pair t = Eigen::Map<const Pair>(f) * sp[0];
+    for (int k = 1; k < 6; ++k) t += Eigen::Map<const Pair>(f + k * ldf) * sp[k];
+    y[c * incy] = t[0];
+    y[(c + 1) * incy] = t[1];
+  }
+  for (; c < len; ++c) {
+    const double* f = Ft + b + c;
+    double t = 0;
+    for (int k = 0; k < 6; ++k) t += f[k * ldf] * s[k];
+    y[c * incy] = t;
+  }
+}
+
+}  // namespace
+
+// All rows (docs/theory.md §7, "The full Jacobian by subtree blocks"): for every joint i, the rows of its whole
+// subtree against its own columns, (j, i) = oSG_j oZ_i for j in sub(i), are one block product of the stacked row
+// operators (contiguous in velocity order) with oZ_i's non-zero blocks; and its own rows against its strict
+// descendants' columns, (i, j) = oS_i^T oF_j, are one product with the stacked force columns. The d/dddq entries of
+// the second kind are the mass-matrix entries of the first (M is symmetric): copied, not recomputed, so that the
+// mass matrix comes out exactly symmetric. A subtree that is not contiguous (links not in depth-first order) is
+// walked run by run.
 void torqueJacobian(const Model& model, const CmtmData& data, Eigen::Ref<Eigen::MatrixXd> out) {
   model.requireOwnFingerprint(data.model_fingerprint, "CmtmData");
   checkOut(model, out, model.nv(), "torqueJacobian");
   out.setZero();
   const int nv = model.nv();
-  for (int j = 0; j < model.numLinks(); ++j) {
-    const size_t u = static_cast<size_t>(j);
-    const Link& Lj = model.link(j);
-    if (Lj.nv == 0) continue;
-    const int vj = Lj.v_index;
-    if (Lj.nv != 1) {  // multi-DOF joint: the general blocks
-      for (int i = j; i >= 0; i = model.link(i).parent) {
-        const Link& Li = model.link(i);
-        rowOperatorTimesJet(data.oSG[u], data.oZ[static_cast<size_t>(i)], Li.nv, nv, Li.v_index, vj, out);
-        if (i != j && Li.nv > 0) subspaceTimesForces(data.oS[static_cast<size_t>(i)], data.oF[u], nv, vj, Li.v_index, out);
-      }
-      out.block(vj, vj, Lj.nv, Lj.nv) += data.D[u];
-      continue;
-    }
-    const std::vector<detail::CmtmDataInternals::Packed>& packed = detail::CmtmDataInternals::packed(data);
-    const Eigen::Matrix<double, 54, 1>& pj = packed[u];
-    const auto A = pj.segment<18>(18);
-    const auto Fq = pj.segment<6>(36), Fdq = pj.segment<6>(42);
-    for (int i = j; i >= 0; i = model.link(i).parent) {
-      const Link& Li = model.link(i);
-      const size_t w = static_cast<size_t>(i);
-      if (Li.nv == 1) {
-        // oZ_i's columns are z, [0; z_0; z_1] and [0; 0; z_0 / 2] (cmtm_data.hpp), and oS_i = z_0.
-        const auto z = packed[w].segment<18>(0);
-        const double m = 0.5 * A.tail<6>().dot(z.head<6>());
-        out(vj, Li.v_index) = A.dot(z);
-        out(vj, nv + Li.v_index) = A.tail<12>().dot(z.head<12>());
-        out(vj, 2 * nv + Li.v_index) = m;
-        if (i != j) {
-          const auto s = z.head<6>();
-          out(Li.v_index, vj) = s.dot(Fq);
-          out(Li.v_index, nv + vj) = s.dot(Fdq);
-          out(Li.v_index, 2 * nv + vj) = m;
+  const Eigen::MatrixXd& panels = detail::CmtmDataInternals::rowOperatorPanels(data);
+  const Eigen::MatrixXd& Ft = detail::CmtmDataInternals::stackedForces(data);
+  const Eigen::Index ld = out.outerStride();
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const Link& Li = model.link(i);
+    const int n = Li.nv, vi = Li.v_index;
+    if (n == 0) continue;
+    const size_t u = static_cast<size_t>(i);
+    const JointJetMap& Z = data.oZ[u];
+    for (const Model::VelocityRun& run : model.subtreeVelocityRuns(i)) {
+      const int b = run.begin, len = run.end - run.begin;
+      if (n == 1) {
+        oneDofJointColumns(panels.data(), b, len, Z.data(), &out(b, vi), &out(b, nv + vi), &out(b, 2 * nv + vi));
+      } else {
+        // A multi-DOF joint (free, spherical): its n_i columns of each kind one by one; oZ_i's delta-dq columns
+        // vanish in its first 6 rows, its delta-ddq columns in the first 12 (§7).
+        for (int c = 0; c < n; ++c) {
+          panelRowsTimesVector<0>(panels.data(), b, len, Z.col(c).data(), &out(b, vi + c));
+          panelRowsTimesVector<6>(panels.data(), b, len, Z.col(n + c).data() + 6, &out(b, nv + vi + c));
+          panelRowsTimesVector<12>(panels.data(), b, len, Z.col(2 * n + c).data() + 12, &out(b, 2 * nv + vi + c));
         }
-      } else if (Li.nv > 0) {
-        rowOperatorTimesJet(data.oSG[u], data.oZ[w], Li.nv, nv, Li.v_index, vj, out);
-        subspaceTimesForces(data.oS[w], data.oF[u], nv, vj, Li.v_index, out);
+      }
+      const int c0 = b == vi ? b + n : b;  // strict descendants: the first run starts with i's own columns
+      const int clen = run.end - c0;
+      if (clen == 0) continue;
+      for (int r = 0; r < n; ++r) {
+        for (int k = 0; k < 2; ++k)
+          subspaceTimesStackedForces(data.oS[u].col(r).data(), Ft.data(), Ft.outerStride(), k * nv + c0, clen,
+                                     &out(vi + r, k * nv + c0), ld);
+        for (int c = 0; c < clen; ++c) out(vi + r, 2 * nv + c0 + c) = out(c0 + c, 2 * nv + vi + r);
       }
     }
+    out.block(vi, vi, n, n) += data.D[u];
   }
 }
 

@@ -218,14 +218,18 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
     data.D[u].setZero(n, n);  // S does not depend on q
   if constexpr (P::enabled)
     if (pit.drop_torque_correction) data.D[u].setZero();  // N2
-  if (n == 1) {
-    Eigen::Matrix<double, 54, 1>& pk = CmtmDataInternals::packed(data)[u];
-    pk.segment<18>(0) = data.oZ[u].col(0);
-    pk.segment<18>(18) = data.oSG[u].row(0).transpose();
-    pk.segment<6>(36) = data.oF[u].col(0);
-    pk.segment<6>(42) = data.oF[u].col(1);
-    pk.segment<6>(48) = data.oF[u].col(2);
+  // The stacked copies of torqueJacobian (cmtm_data_internals.hpp), written element by element: with fixed 18 and 6
+  // the compiler unrolls them, where dynamic-size block assignments cost several times more.
+  double* panels = CmtmDataInternals::rowOperatorPanels(data).data();
+  Eigen::MatrixXd& Ft = CmtmDataInternals::stackedForces(data);
+  const int nv = model.nv();
+  for (int r = 0; r < n; ++r) {
+    const int row = L.v_index + r;
+    for (int c = 0; c < 18; ++c) panels[(row / 2) * 36 + 2 * c + (row & 1)] = data.oSG[u](r, c);
   }
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < n; ++c)
+      for (int m = 0; m < 6; ++m) Ft(k * nv + L.v_index + c, m) = data.oF[u](m, k * n + c);
 }
 
 // The light pass: kinematics root to leaf, inertial forces, joint forces and torques leaf to root.

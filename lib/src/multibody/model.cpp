@@ -1,5 +1,7 @@
 #include "cmtm/multibody/model.hpp"
 
+#include <algorithm>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -248,6 +250,26 @@ Model ModelBuilder::build() && {
         model_.tour_exit_[static_cast<size_t>(link)] = clock++;
         stack.pop_back();
       }
+    }
+  }
+  // Subtree velocity runs leaf to root (children have larger indices): the own range and the children's runs,
+  // sorted and merged where they touch.
+  model_.subtree_runs_.assign(n, {});
+  for (size_t i = n; i-- > 0;) {
+    const Link& L = model_.links_[i];
+    std::vector<Model::VelocityRun> runs;
+    if (L.nv > 0) runs.push_back({L.v_index, L.v_index + L.nv});
+    for (const int c : L.children) {
+      const std::vector<Model::VelocityRun>& child = model_.subtree_runs_[static_cast<size_t>(c)];
+      runs.insert(runs.end(), child.begin(), child.end());
+    }
+    std::sort(runs.begin(), runs.end(), [](const Model::VelocityRun& a, const Model::VelocityRun& b) { return a.begin < b.begin; });
+    std::vector<Model::VelocityRun>& merged = model_.subtree_runs_[i];
+    for (const Model::VelocityRun& r : runs) {
+      if (!merged.empty() && merged.back().end == r.begin)
+        merged.back().end = r.end;
+      else
+        merged.push_back(r);
     }
   }
   // FNV-1a over the structure, each field followed by a separator byte so that concatenations cannot collide.

@@ -48,9 +48,9 @@ struct CmtmData {
 
  private:
   friend struct detail::CmtmDataInternals;
-  // A cache of computeCmtmDerivatives for the O(N^2) pair loop of torqueJacobian (copies of oZ, oSG and oF of the
-  // 1-DOF joints, contiguous); its layout is the passes' business.
-  std::vector<Eigen::Matrix<double, 54, 1>> packed_;
+  // A cache of computeCmtmDerivatives for the O(N^2) part of torqueJacobian (oSG and oF of all joints stacked in
+  // velocity order, so that a subtree's rows and columns are contiguous blocks); its layout is the passes' business.
+  Eigen::MatrixXd row_operator_panels_, stacked_forces_;
 };
 
 }  // namespace cmtm

@@ -88,6 +88,13 @@ class Model {
     const size_t a = static_cast<size_t>(i), b = static_cast<size_t>(j);
     return tour_enter_[b] <= tour_enter_[a] && tour_exit_[a] <= tour_exit_[b];
   }
+  // The velocity indices of sub(i) as maximal runs [begin, end) in increasing order (fixed joints contribute none).
+  // The first run starts at link i's own v_index when it moves. One run when the links are in depth-first order
+  // (URDF and the generators): the torque Jacobian's O(N^2) part walks them as contiguous row and column blocks.
+  struct VelocityRun {
+    int begin, end;
+  };
+  const std::vector<VelocityRun>& subtreeVelocityRuns(int i) const { return subtree_runs_[static_cast<size_t>(i)]; }
 
   // Index of the link with this name, or -1.
   int findLink(const std::string& name) const;
@@ -112,6 +119,7 @@ class Model {
   std::vector<Frame> frames_;
   std::vector<int> roots_;
   std::vector<int> tour_enter_, tour_exit_;  // depth-first tour times of each link, for inSubtree
+  std::vector<std::vector<VelocityRun>> subtree_runs_;  // per link, for subtreeVelocityRuns
   // Name look-ups in O(1), kept by ModelBuilder (a linear search per added link made big models O(N^2)).
   std::unordered_map<std::string, int> link_by_name_, joint_by_name_;  // joint: its first link in index order
   std::unordered_set<std::string> frame_names_, moving_joint_names_;
