@@ -46,8 +46,17 @@ int main(int argc, char** argv) {
   cmtm::RneaData<double> rnea(model);
   cmtm::CmtmData data(model);
   cmtm::DgcData dgc(model);
-  int first = 0;
-  while (model.link(first).nv == 0) ++first;
+  // The row of the benchmarks and the robots table (methods' figureLink): the first 1-DOF joint, else the first
+  // moving one.
+  int first = -1;
+  for (int i = 0; i < model.numLinks() && first < 0; ++i)
+    if (model.link(i).nv == 1) first = i;
+  for (int i = 0; i < model.numLinks() && first < 0; ++i)
+    if (model.link(i).nv > 0) first = i;
+  if (first < 0) {
+    std::fprintf(stderr, "cmtm-profile: the model has no moving joint\n");
+    return 2;
+  }
   const cmtm::Cost all = cmtm::parseCost(model, "torque");
   const cmtm::Cost one = cmtm::parseCost(model, "torque:" + model.link(first).joint_name);
   Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(first).nv, 3 * model.nv());

@@ -29,6 +29,7 @@ cmtm_library(cmtm_core
   src/multibody/generators.cpp
   src/multibody/joint_jet.cpp
   src/dynamics/reference_dynamics_double.cpp
+  src/dynamics/inverse_dynamics.cpp
   src/derivatives/cmtm_derivatives.cpp
   src/derivatives/quantity.cpp
   src/derivatives/suleiman.cpp

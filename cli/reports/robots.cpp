@@ -55,9 +55,9 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
   std::string md = fmt::format(
       "| robot | nv | our RNEA [us] | Pinocchio rnea [us] | CMTM full torque Jacobian [us] | Pinocchio "
       "computeRNEADerivatives [us] | CMTM row, §4 composites [us] | CMTM row, adjoint [us] | DGC all-torque gradient "
-      "[us] | Pinocchio route to it [us] | RNEA ours/pin | row/RNEA | DGC/RNEA | full ours/pin | pin route / DGC | "
-      "max rel diff Jacobian | max rel diff gradient |\n|{}\n",
-      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+      "[us] | Pinocchio route to it [us] | RNEA ours/pin | row/RNEA | DGC/RNEA | row/pin rnea | DGC/pin rnea | full "
+      "ours/pin | pin route / DGC | max rel diff Jacobian | max rel diff gradient |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::string csv =
       "robot,nv,rnea_ns,pinocchio_rnea_ns,cmtm_full_ns,pinocchio_full_ns,cmtm_row_ns,cmtm_row_adjoint_ns,dgc_ns,"
       "pinocchio_route_ns,jacobian_max_rel_diff,gradient_max_rel_diff\n";
@@ -105,12 +105,14 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                    dgc = t(5, "dgc"), proute = t(5, "pinocchio-route");
     // dgc's RNEA is figure 5's, measured in the same run as the rest.
     const ScaleRow rnea5 = t(5, "rnea");
+    // The row and DGC also per Pinocchio's rnea: a unit that does not move when ours gets faster.
     md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | "
-                      "{:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1e} | {:.1e} |\n",
+                      "{:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1e} | {:.1e} |\n",
                       r.name, rnea.n, rnea.median_ns / 1e3, prnea.median_ns / 1e3, full.median_ns / 1e3,
                       pfull.median_ns / 1e3, row.median_ns / 1e3, adjoint.median_ns / 1e3, dgc.median_ns / 1e3,
                       proute.median_ns / 1e3, rnea.median_ns / prnea.median_ns, adjoint.median_ns / rnea.median_ns,
-                      dgc.median_ns / rnea5.median_ns, full.median_ns / pfull.median_ns,
+                      dgc.median_ns / rnea5.median_ns, adjoint.median_ns / prnea.median_ns,
+                      dgc.median_ns / prnea.median_ns, full.median_ns / pfull.median_ns,
                       proute.median_ns / dgc.median_ns, pfull.max_rel_err, proute.max_rel_err);
     csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", csvField(r.name), rnea.n,
                        rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns,

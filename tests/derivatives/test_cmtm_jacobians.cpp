@@ -177,7 +177,8 @@ TEST(CmtmForwardKinematics, ChainProductMatchesReferenceRecursion) {
     CmtmData ws(model);
     computeCmtmDerivatives(model, s, ws);
     RneaData<double> data(model);
-    const VectorXd tau = inverseDynamics(model, s, data);
+    referenceInverseDynamics<double>(model, s.q, s.dq, s.ddq, VectorXd(), data);
+    const VectorXd& tau = data.tau;
     for (int j = 0; j < model.numLinks(); ++j) {
       const size_t u = static_cast<size_t>(j);
       const Cmtm& C = ws.oXi[u];

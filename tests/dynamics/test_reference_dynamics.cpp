@@ -98,6 +98,39 @@ TEST_P(EveryModel, PowerBalanceAlongTrajectory) {
   }
 }
 
+// The RNEA unit (gravity folded into the root acceleration, docs/theory.md §4) against the reference recursion that
+// adds -M_j g_j per link: the same torques, wrench, twists and forces; its accelerations are a_j - R_j^T g; world
+// poses only when asked for. Negative control: gravity really enters (turning it off changes the torques).
+TEST_P(EveryModel, RneaUnitWithFoldedGravityEqualsTheReference) {
+  const Model model = loadModel(GetParam());
+  for (std::uint64_t seed : {21u, 22u}) {
+    const State s = randomState(model, seed);
+    RneaData<double> ref(model), fast(model);
+    referenceInverseDynamics<double>(model, s.q, s.dq, s.ddq, VectorXd(), ref);
+    inverseDynamics(model, s, fast, {true});
+    EXPECT_LT(relativeError(fast.tau, ref.tau), 1e-13) << "seed " << seed;
+    EXPECT_LT(relativeError(fast.fw, ref.fw), 1e-13) << "seed " << seed;
+    for (int j = 0; j < model.numLinks(); ++j) {
+      const size_t u = static_cast<size_t>(j);
+      EXPECT_LT(relativeError(fast.v[u], ref.v[u]), 1e-13) << "link " << j;
+      const Vector6d a_rel = ref.a[u] - bodyGravity<double>(ref.oMi[u].R, model.gravity());
+      EXPECT_LT(relativeError(fast.a[u], a_rel), 1e-13) << "link " << j;
+      EXPECT_LT(relativeError(fast.f[u], ref.f[u]), 1e-13) << "link " << j;
+      EXPECT_LT(relativeError(fast.fJ[u], ref.fJ[u]), 1e-13) << "link " << j;
+      EXPECT_LT((fast.oMi[u].R - ref.oMi[u].R).cwiseAbs().maxCoeff(), 1e-14) << "link " << j;
+      EXPECT_LT(relativeError(fast.oMi[u].p, ref.oMi[u].p), 1e-14) << "link " << j;
+    }
+    if (model.totalMass() > 0) {
+      ModelBuilder b(model.name());
+      b.setGravity(Vector3d::Zero());
+      for (int j = 0; j < model.numLinks(); ++j) b.addLink(linkSpec(model, j));
+      const Model weightless = std::move(b).build();
+      RneaData<double> none(weightless);
+      EXPECT_GT(relativeError(inverseDynamics(weightless, s, none), ref.tau), 1e-6) << "gravity left no trace";
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, EveryModel, ::testing::ValuesIn(test::allModelSpecs()));
 
 // A single free rigid body against the textbook Newton-Euler equations written at the COM in the world frame.
@@ -194,7 +227,7 @@ TEST(ReferenceDynamics, FixedJointMergingLeavesTorquesUnchanged) {
     u.ddq[U.v_index] = a.ddq[L.v_index];
   }
   RneaData<double> dm(merged), du(unmerged);
-  const VectorXd tm = inverseDynamics(merged, a, dm), tu = inverseDynamics(unmerged, u, du);
+  const VectorXd tm = inverseDynamics(merged, a, dm, {true}), tu = inverseDynamics(unmerged, u, du, {true});
   for (const Link& L : merged.links()) {
     if (L.nv == 0) continue;
     const Link& U = unmerged.link(unmerged.findLink(L.name));
@@ -235,7 +268,7 @@ TEST(ReferenceDynamics, ExternalWrenchEqualsRootJointForceInWorld) {
   for (const std::string spec : {"humanoid", "humanoid:tangent", "serial:5"}) {
     const Model model = loadModel(spec);
     RneaData<double> data(model);
-    inverseDynamics(model, randomState(model, 71), data);
+    inverseDynamics(model, randomState(model, 71), data, {true});
     const int r = model.roots()[0];
     const Vector6d expected = data.oMi[static_cast<size_t>(r)].actForce(data.fJ[static_cast<size_t>(r)]);
     EXPECT_LT(relativeError(data.fw, expected), 1e-14) << spec;

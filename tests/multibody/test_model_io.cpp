@@ -294,7 +294,9 @@ TEST(Model, SubtreeVelocityRunsCoverTheSubtreeInMaximalRuns) {
       const std::vector<Model::VelocityRun>& runs = model.subtreeVelocityRuns(j);
       for (size_t r = 0; r < runs.size(); ++r) {
         EXPECT_LT(runs[r].begin, runs[r].end) << spec << " link " << j;
-        if (r > 0) EXPECT_LT(runs[r - 1].end, runs[r].begin) << spec << " link " << j << ": runs touch or overlap";
+        if (r > 0) {
+          EXPECT_LT(runs[r - 1].end, runs[r].begin) << spec << " link " << j << ": runs touch or overlap";
+        }
         for (int v = runs[r].begin; v < runs[r].end; ++v) got.push_back(v);
       }
       EXPECT_EQ(got, expected) << spec << " link " << j;

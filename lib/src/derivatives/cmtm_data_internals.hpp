@@ -8,6 +8,8 @@
 namespace cmtm::detail {
 
 struct CmtmDataInternals {
+  using WorldComposite = CmtmData::WorldComposite;
+  static std::vector<WorldComposite>& composites(CmtmData& data) { return data.composite_; }
   // Every joint's torque row operator oSG_i stacked in velocity order, in panels of two rows: entry k of row r
   // (r = v_i + row of oSG_i) is panel r / 2, element 2 k + r % 2 (36 x ceil(nv / 2), column-major), so that
   // two consecutive rows of a subtree are 36 contiguous doubles.

@@ -22,6 +22,7 @@ CmtmData::CmtmData(const Model& model)
       oF(joint.size()),
       oS(joint.size()),
       D(joint.size()),
+      composite_(joint.size()),
       row_operator_panels_(Eigen::MatrixXd::Zero(36, (model.nv() + 1) / 2)),
       stacked_forces_(3 * model.nv(), 6) {}
 

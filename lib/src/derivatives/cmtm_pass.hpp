@@ -76,65 +76,87 @@ inline void forceBackwardStep(const Model& model, int j, CmtmData& data) {
   projectJointForce<double>(L, data.joint[u], data.fJ[u], data.tau.data() + L.v_index);
 }
 
-// Per-link world operator X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (§7, docs/derivations.md). With the
-// spatial inertia M_w about the world origin, v = X v_k, h_v = M_w v and f_w = X^* f_k:
-//   [-bar(f_w) - M_w [g x],  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w], assembled from 3x3 pieces.
-template <class P>
-void linkOperatorStep(const Model& model, int j, CmtmData& data, const P& pit) {
+// Products of skew matrices by a^ b^ = b a^T - (a . b) I.
+inline Matrix3d skewProduct(const Vector3d& a, const Vector3d& b) {
+  Matrix3d ab = b * a.transpose();
+  ab.diagonal().array() -= a.dot(b);
+  return ab;
+}
+
+// Per-link world operator X_k^* M'_k X_k^-1 acting on world jets [xi; w1; w2] (§7, docs/derivations.md), kept as
+// the terms it is linear in (CmtmDataInternals::WorldComposite). With the spatial inertia M_w about the world origin,
+// v = X v_k = [nu; w], h_v = M_w v = [hF; hn] and f_w = X^* f_k, the operator is
+//   [-bar(f_w) - M_w [g x],  [v x]* M_w - M_w [v x] - bar(h_v),  2 M_w]
+// whose middle block reduces to [0, -2 hF^; 0, C] with C = -m (c nu^T + nu c^T - 2 (nu . c) I) - hn^ + w^ I_o - I_o w^
+// (its (0, 6) and (3, 6) blocks are m (nu + w x c) - hF = 0: theory.md §7). compositeOperatorStep assembles oW.
+inline void linkOperatorStep(const Model& model, int j, CmtmData& data) {
   const size_t u = static_cast<size_t>(j);
   const RigidInertia& in = model.link(j).inertia;
-  const Cmtm& C = data.oXi[u];
+  const Cmtm& Cj = data.oXi[u];
   const double m = in.mass;
-  const Matrix3d& R = C.T.R;
-  const Vector3d c = R * in.com + C.T.p;  // world COM
-  const Matrix3d Ch = skew<double>(c);
-  // Rotational inertia about the world origin, I_c + m (|c|^2 I - c c^T) (= I_c - m c^ c^).
-  Matrix3d Io = R * in.inertia_com * R.transpose();
-  Io.noalias() -= m * (c * c.transpose());
-  Io.diagonal().array() += m * c.squaredNorm();
-  const Vector6d v = C.T.actMotion(C.v);
+  const Matrix3d& R = Cj.T.R;
+  const Vector3d c = R * in.com + Cj.T.p;  // world COM
+  CmtmDataInternals::WorldComposite& K = CmtmDataInternals::composites(data)[u];
+  K.m = m;
+  K.mc = m * c;
+  // Rotational inertia about the world origin, I_c + m (|c|^2 I - c c^T).
+  K.Io.noalias() = R * in.inertia_com * R.transpose();
+  K.Io.noalias() -= K.mc * c.transpose();
+  K.Io.diagonal().array() += K.mc.dot(c);
+  const Vector6d v = Cj.T.actMotion(Cj.v);
   const Vector3d nu = linear(v), w = angular(v);
-  const Vector6d fw = C.T.actForce(data.f[u]);
-  const Vector3d hF = m * (nu + w.cross(c)), hn = m * c.cross(nu) + Io * w;  // M_w v
-  // Products of skew matrices by a^ b^ = b a^T - (a . b) I.
-  const auto skewProduct = [](const Vector3d& a, const Vector3d& b) {
-    Matrix3d ab = b * a.transpose();
-    ab.diagonal().array() -= a.dot(b);
-    return ab;
-  };
-  Matrix6x18d& W = data.oW[u];
-  // Block 0: -bar(f_w) - M_w [g x], with [g x] = [0 g^; 0 0].
+  K.fw = Cj.T.actForce(data.f[u]);
+  K.hF = m * (nu + w.cross(c));
+  const Vector3d hn = K.mc.cross(nu) + K.Io * w;
+  const Matrix3d Wh = skew<double>(w);
+  K.C = -m * (skewProduct(nu, c) + skewProduct(c, nu)) - skew<double>(hn);
+  K.C.noalias() += Wh * K.Io;
+  K.C.noalias() -= K.Io * Wh;
+}
+
+// Composite backward step (§5.3 Eq. 42 in world coordinates): the sub(j) terms added to the parent's, a plain sum.
+inline void compositeBackwardStep(const Model& model, int j, CmtmData& data) {
+  const int p = model.link(j).parent;
+  if (p < 0) return;
+  std::vector<CmtmDataInternals::WorldComposite>& K = CmtmDataInternals::composites(data);
+  const CmtmDataInternals::WorldComposite& a = K[static_cast<size_t>(j)];
+  CmtmDataInternals::WorldComposite& b = K[static_cast<size_t>(p)];
+  b.m += a.m;
+  b.mc += a.mc;
+  b.Io += a.Io;
+  b.fw += a.fw;
+  b.hF += a.hF;
+  b.C += a.C;
+}
+
+// oW_j = X_j^* I_j X_j^-1 (6 x 18) from the composite terms of sub(j) (linkOperatorStep's formula, summed):
+//   [0, -F^ - m g^; -F^, -N^ - (m c)^ g^ | 0, -2 hF^; 0, C | 2 m I, -2 (m c)^; 2 (m c)^, 2 I_o], f_w = [F; N].
+template <class P>
+void compositeOperatorStep(const Model& model, int j, CmtmData& data, const P& pit) {
+  const size_t u = static_cast<size_t>(j);
+  const CmtmDataInternals::WorldComposite& K = CmtmDataInternals::composites(data)[u];
   bool gravity = true, primed = true;
   if constexpr (P::enabled) {
     gravity = !pit.drop_gravity_term;  // N7
     primed = !pit.unprimed_composite;  // N6: M_k instead of M'_k
   }
   const Vector3d g = gravity ? model.gravity() : Vector3d::Zero();
-  const Matrix3d Fw = primed ? skew<double>(linear(fw)) : Matrix3d::Zero();
-  const Matrix3d Nw = primed ? skew<double>(angular(fw)) : Matrix3d::Zero();
+  const Matrix3d Fw = primed ? skew<double>(linear(K.fw)) : Matrix3d::Zero();
+  const Matrix3d Nw = primed ? skew<double>(angular(K.fw)) : Matrix3d::Zero();
+  const Matrix3d MC = skew<double>(K.mc);
+  Matrix6x18d& W = data.oW[u];
   W.block<3, 3>(0, 0).setZero();
-  W.block<3, 3>(0, 3) = -Fw - m * skew<double>(g);
+  W.block<3, 3>(0, 3) = -Fw - K.m * skew<double>(g);
   W.block<3, 3>(3, 0) = -Fw;
-  W.block<3, 3>(3, 3) = -Nw - m * skewProduct(c, g);
-  // Block 1: [v x]* M_w - M_w [v x] - bar(h_v).
-  const Matrix3d HF = skew<double>(hF), Nu = skew<double>(nu), Wh = skew<double>(w);
+  W.block<3, 3>(3, 3) = -Nw - skewProduct(K.mc, g);
   W.block<3, 3>(0, 6).setZero();
-  W.block<3, 3>(0, 9) = m * (skew<double>(Vector3d(c.cross(w))) - Nu) - HF;
-  W.block<3, 3>(3, 6) = m * (Nu + skew<double>(Vector3d(w.cross(c)))) - HF;
-  W.block<3, 3>(3, 9) = -m * (skewProduct(nu, c) + skewProduct(c, nu)) - skew<double>(hn);
-  W.block<3, 3>(3, 9).noalias() += Wh * Io;
-  W.block<3, 3>(3, 9).noalias() -= Io * Wh;
-  // Block 2: 2 M_w = 2 [m I, -m c^; m c^, I_o].
-  W.block<3, 3>(0, 12) = 2.0 * m * Matrix3d::Identity();
-  W.block<3, 3>(0, 15) = -2.0 * m * Ch;
-  W.block<3, 3>(3, 12) = 2.0 * m * Ch;
-  W.block<3, 3>(3, 15) = 2.0 * Io;
-}
-
-// Composite backward step (§5.3 Eq. 42 in world coordinates): oW_lambda += oW_j, a plain sum.
-inline void compositeBackwardStep(const Model& model, int j, CmtmData& data) {
-  const int p = model.link(j).parent;
-  if (p >= 0) data.oW[static_cast<size_t>(p)] += data.oW[static_cast<size_t>(j)];
+  W.block<3, 3>(0, 9) = -2.0 * skew<double>(K.hF);
+  W.block<3, 3>(3, 6).setZero();
+  W.block<3, 3>(3, 9) = K.C;
+  W.block<3, 3>(0, 12) = 2.0 * K.m * Matrix3d::Identity();
+  W.block<3, 3>(0, 15) = -2.0 * MC;
+  W.block<3, 3>(3, 12) = 2.0 * MC;
+  W.block<3, 3>(3, 15) = 2.0 * K.Io;
 }
 
 // Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oSG = oS^T (oW + bar(X^* fJ) E0), D.
@@ -143,6 +165,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
   const Cmtm& C = data.oXi[u];
+  compositeOperatorStep(model, j, data, pit);
   // A root free joint in tangent coordinates moves the body itself (nu = v, nudot = a), so its world jets
   // X L(nu, nudot) blkdiag(I, I, I) have the closed form [X0 0 0; 0 X0 0; 0 X0 [v x]/2 X0/2] (docs/theory.md §7):
   // neither its jet map nor 18 jet products are needed.
@@ -249,7 +272,7 @@ template <class P>
 void computeCmtmDerivativesWith(const Model& model, const State& x, CmtmData& data, const P& pit) {
   computeCmtmDynamicsWith(model, x, data, pit);
   const int N = model.numLinks();
-  for (int j = 0; j < N; ++j) linkOperatorStep(model, j, data, pit);
+  for (int j = 0; j < N; ++j) linkOperatorStep(model, j, data);
   for (int j = N - 1; j >= 0; --j) compositeBackwardStep(model, j, data);
   for (int j = 0; j < N; ++j) jointOperatorStep(model, x, j, data, pit);
 }

@@ -31,15 +31,3 @@ Eigen::Vector2d zmpOnPlane(const Vector6d& fw, double h, double min_fz) {
 }
 
 }  // namespace cmtm
-
-#include "cmtm/dynamics/inverse_dynamics.hpp"
-
-namespace cmtm {
-
-const VectorXd& inverseDynamics(const Model& model, const State& state, RneaData<double>& data) {
-  static const VectorXd kNoPerturbation;  // empty: no configuration perturbation
-  referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, kNoPerturbation, data);
-  return data.tau;
-}
-
-}  // namespace cmtm

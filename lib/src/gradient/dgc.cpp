@@ -8,6 +8,8 @@ DgcData::DgcData(const Model& model)
     : seeds(model),
       eta(static_cast<size_t>(model.numLinks()), Vector6d::Zero()),
       Gamma(eta.size(), Vector18d::Zero()),
+      eta_live(eta.size(), 0),
+      gamma_live(eta.size(), 0),
       gradient(VectorXd::Zero(3 * model.nv())) {}
 
 namespace {
@@ -86,34 +88,56 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     Vector18d& G = ws.Gamma[u];
     Vector6d z = s.g_f[u];
     Vector6d frame_terms = Vector6d::Zero();  // E0^T (bar(f_j) y - bar(fJ_j) g^J_j)
+    bool live = false;                        // whether gamma_j may be non-zero
+    ws.eta_live[u] = 0;
     if (forces) {
-      ws.eta[u] = L.parent < 0 ? s.g_J[u]
-                               : Vector6d(s.g_J[u] + data.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]));
-      const Vector6d y = wrench ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : ws.eta[u];
-      z += y;
-      frame_terms = applyForceBar(data.f[u], y);
-      if (s.g_J[u].any()) frame_terms -= applyForceBar(data.fJ[u], s.g_J[u]);
+      const bool g_J = s.g_J[u].any();
+      if (L.parent >= 0 && ws.eta_live[static_cast<size_t>(L.parent)]) {
+        ws.eta[u] = s.g_J[u] + data.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]);
+        ws.eta_live[u] = 1;
+      } else {
+        ws.eta[u] = s.g_J[u];
+        ws.eta_live[u] = g_J;
+      }
+      if (ws.eta_live[u] || wrench) {
+        const Vector6d y = wrench ? Vector6d(ws.eta[u] + C.T.actMotionInverse(s.g_w)) : ws.eta[u];
+        z += y;
+        frame_terms = applyForceBar(data.f[u], y);
+        live = true;
+      }
+      if (g_J) frame_terms -= applyForceBar(data.fJ[u], s.g_J[u]);
     }
     if (z.any()) {
       G = inertialOperatorTranspose(L.inertia, C, data.h[u], Vector3d(C.T.R.transpose() * g), z);
       G.segment<6>(0) += frame_terms;
+      live = true;
     } else {
       G.setZero();
       G.segment<6>(0) = frame_terms;
+      live = live || frame_terms.any();
     }
     if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
+      live = true;
       G.segment<6>(0) += s.g_x[u] - crossForce<double>(C.v, s.g_v[u]) - crossForce<double>(C.a, s.g_a[u]);
       G.segment<6>(6) += s.g_v[u] - crossForce<double>(C.v, s.g_a[u]);
       G.segment<6>(12) += 2.0 * s.g_a[u];
     }
+    ws.gamma_live[u] = live;
   }
   // Leaf to root (docs/theory.md §6): Gamma_lambda += (liXi_j^-1)^T Gamma_j; dh/dxi_j = Sbar_j^T Gamma_j (+ D_j^T g^tau_j).
   for (int j = N - 1; j >= 0; --j) {
     const size_t u = static_cast<size_t>(j);
     const Link& L = model.link(j);
     const Vector18d& G = ws.Gamma[u];
-    if (L.parent >= 0) ws.Gamma[static_cast<size_t>(L.parent)] += data.liXi[u].applyInverseTranspose(G);
     const int n = L.nv;
+    if (!ws.gamma_live[u]) {  // Gamma_j = 0: nothing to propagate, a zero gradient block
+      for (int k = 0; k < 3; ++k) ws.gradient.segment(k * nv + L.v_index, n).setZero();
+      continue;
+    }
+    if (L.parent >= 0) {
+      ws.Gamma[static_cast<size_t>(L.parent)] += data.liXi[u].applyInverseTranspose(G);
+      ws.gamma_live[static_cast<size_t>(L.parent)] = 1;
+    }
     if (n == 0) continue;
     if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
       const Eigen::Map<const Vector6d> S(data.jet[u].S.data());

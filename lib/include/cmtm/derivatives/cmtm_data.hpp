@@ -48,6 +48,17 @@ struct CmtmData {
 
  private:
   friend struct detail::CmtmDataInternals;
+  // The composite of sub(i) in the world frame, summed leaf to root, from which oW_i is assembled (docs/theory.md §7,
+  // "Composites in 28 numbers"): oW is linear in these, and its other entries vanish.
+  struct WorldComposite {
+    double m = 0;                          // mass
+    Vector3d mc = Vector3d::Zero();        // first mass moment m c (c: COM, world)
+    Matrix3d Io = Matrix3d::Zero();        // rotational inertia about the world origin
+    Vector6d fw = Vector6d::Zero();        // inertial force incl. gravity, world: sum X^* f
+    Vector3d hF = Vector3d::Zero();        // linear momentum, world: sum m (nu + w x c)
+    Matrix3d C = Matrix3d::Zero();         // block (3:6, 9:12) of oW: the velocity coupling of the angular rows
+  };
+  std::vector<WorldComposite> composite_;
   // A cache of computeCmtmDerivatives for the O(N^2) part of torqueJacobian (oSG and oF of all joints stacked in
   // velocity order, so that a subtree's rows and columns are contiguous blocks); its layout is the passes' business.
   Eigen::MatrixXd row_operator_panels_, stacked_forces_;

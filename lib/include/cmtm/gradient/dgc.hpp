@@ -19,6 +19,9 @@ struct DgcData {
   CostSeeds seeds;                 // partials of h w.r.t. link jets, forces, torques, the wrench (input, §6)
   std::vector<Vector6d> eta;       // root to leaf, frame i: eta_i = g^J_i + iX_lambda eta_lambda (§6, family 5.3)
   std::vector<Vector18d> Gamma;    // leaf to root, co-jet of link i: gamma_i + sum_c (liXi_c^-1)^T Gamma_c (§6)
+  // Whether eta_i and Gamma_i may be non-zero: zero ones are neither transformed nor propagated (a torque row's
+  // seeds live on the joint's subtree and its path to the root; the other links' co-jets are exact zeros).
+  std::vector<unsigned char> eta_live, gamma_live;
   JointSquare D;                   // scratch: torque correction of the joint being reduced
   VectorXd gradient;               // output [dh/dq | dh/ddq | dh/dddq] (3 nv): Sbar_i^T Gamma_i (+ D_i^T g^tau_i)
 };

@@ -1,0 +1,52 @@
+// The double-precision RNEA with gravity folded into the root acceleration (docs/theory.md §4, "The RNEA unit").
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+
+#include "dynamics/reference_dynamics_impl.hpp"
+
+namespace cmtm {
+
+// Featherstone's trick: a uniform gravity field is an upward acceleration of the world, so the recursion starts at
+// the roots with a_0 = -g (world) instead of adding -M_j g_j per link. Every link then carries a_j - g_j, and the
+// world rotation R_j that g_j = R_j^T g needs per link is not formed: the forward step is one pose product (liMi)
+// and two motion transforms per link, and the world poses are chained only when asked for.
+const VectorXd& inverseDynamics(const Model& model, const State& state, RneaData<double>& data,
+                                const RneaOptions& options) {
+  detail::checkSizes(model, state.q, state.dq, state.ddq, VectorXd());
+  Vector6d up = Vector6d::Zero();
+  up.head<3>() = -model.gravity();
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    const size_t u = static_cast<size_t>(j);
+    JointMotion<double>& m = data.joint[u];
+    computeJointMotion<double>(L, state.q.data() + L.q_index, state.dq.data() + L.v_index,
+                               state.ddq.data() + L.v_index, nullptr, m);
+    data.liMi[u] = L.offset * m.T;
+    const Pose3d& X = data.liMi[u];
+    if (L.parent < 0) {
+      data.v[u] = m.nu;
+      data.a[u] = X.actMotionInverse(up) + m.nudot;  // v x nu = nu x nu = 0
+      if (options.world_poses) data.oMi[u] = X;
+    } else {
+      const size_t p = static_cast<size_t>(L.parent);
+      data.v[u] = X.actMotionInverse(data.v[p]) + m.nu;
+      data.a[u] = X.actMotionInverse(data.a[p]) + m.nudot + crossMotion<double>(data.v[u], m.nu);
+      if (options.world_poses) data.oMi[u] = data.oMi[p] * X;
+    }
+    const RigidInertia& M = L.inertia;
+    data.f[u] = M.apply<double>(data.a[u]) + crossForce<double>(data.v[u], M.apply<double>(data.v[u]));
+    data.fJ[u] = data.f[u];
+  }
+  data.fw.setZero();
+  for (int j = model.numLinks() - 1; j >= 0; --j) {
+    const Link& L = model.link(j);
+    const size_t u = static_cast<size_t>(j);
+    if (L.parent >= 0)
+      data.fJ[static_cast<size_t>(L.parent)] += data.liMi[u].actForce(data.fJ[u]);
+    else
+      data.fw += data.liMi[u].actForce(data.fJ[u]);  // a root's pose in the world is its liMi
+    projectJointForce<double>(L, data.joint[u], data.fJ[u], data.tau.data() + L.v_index);
+  }
+  return data.tau;
+}
+
+}  // namespace cmtm
