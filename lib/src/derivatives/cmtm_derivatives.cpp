@@ -275,22 +275,28 @@ void oneDofJointColumns(const double* panels, int b, int len, const double* z, d
     for (int k = 0; k < 6; ++k) zh[k] = Pair::Constant(0.5 * z[k]);
     for (; r + 2 <= end; r += 2) {
       const double* a = panels + (r / 2) * 36;
-      Pair q = Pair::Zero(), d = Pair::Zero(), m = Pair::Zero();
-      for (int k = 0; k < 6; ++k) q += Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k) * zq[k];
-      for (int k = 6; k < 12; ++k) {
-        const Pair ak = Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k);
-        q += ak * zq[k];
-        d += ak * zq[k - 6];
+      // Two partial sums per output (even and odd k): chains of 9, 6 and 3 dependent additions instead of 18, 12
+      // and 6, which the add latency, not the instruction count, would set the pace of.
+      Pair q0 = Pair::Zero(), q1 = Pair::Zero(), d0 = Pair::Zero(), d1 = Pair::Zero(), m0 = Pair::Zero(), m1 = Pair::Zero();
+      for (int k = 0; k < 6; k += 2) {
+        q0 += Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k) * zq[k];
+        q1 += Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k + 2) * zq[k + 1];
       }
-      for (int k = 12; k < 18; ++k) {
+      for (int k = 6; k < 18; k += 2) {  // unrolled: the k >= 12 test is resolved at compile time
         const Pair ak = Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k);
-        q += ak * zq[k];
-        d += ak * zq[k - 6];
-        m += ak * zh[k - 12];
+        const Pair al = Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k + 2);
+        q0 += ak * zq[k];
+        q1 += al * zq[k + 1];
+        d0 += ak * zq[k - 6];
+        d1 += al * zq[k - 5];
+        if (k >= 12) {
+          m0 += ak * zh[k - 12];
+          m1 += al * zh[k - 11];
+        }
       }
-      Eigen::Map<Pair>(yq + (r - b)) = q;
-      Eigen::Map<Pair>(ydq + (r - b)) = d;
-      Eigen::Map<Pair>(yddq + (r - b)) = m;
+      Eigen::Map<Pair>(yq + (r - b)) = q0 + q1;
+      Eigen::Map<Pair>(ydq + (r - b)) = d0 + d1;
+      Eigen::Map<Pair>(yddq + (r - b)) = m0 + m1;
     }
   }
   if (r < end) row(r);

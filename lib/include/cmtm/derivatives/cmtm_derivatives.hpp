@@ -21,7 +21,8 @@ namespace cmtm {
 void computeCmtmDynamics(const Model& model, const State& state, CmtmData& data);
 
 // computeCmtmDynamics, then the Jacobian preparation (§7): per-link operators X_k^* M'_k X_k^-1 summed leaf to root
-// into the composites oW, and per joint oZ, oF, oS, oSG, D and the packed 1-DOF copies. Fills every member of `data`.
+// into the composites oW, and per joint oZ, oF, oS, oSG, D and the stacked copies of the full Jacobian. Fills every
+// member of `data`.
 void computeCmtmDerivatives(const Model& model, const State& state, CmtmData& data);
 
 // CMTM of a named frame (link j with a constant offset c): oXi_j (c, 0, 0). Uses data.oXi.
