@@ -1,5 +1,6 @@
 // cmtm-bench report: the main job. Validation of every built-in model and fixture, the scaling figures, and one
 // report.md to read first (the PNGs are drawn from scale.csv by scripts/plot_scaling.py).
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -110,58 +111,81 @@ std::string reverseModeSummary(const ScaleResult& r, const nlohmann::json& robot
 std::string performanceTargets(const ScaleResult& r, const nlohmann::json& robots) {
   struct Target {
     std::string what;
-    double worst;
+    double worst, median;
     bool ok;
     std::string where;
   };
   std::vector<Target> targets;
   const auto add = [&](const std::string& what, bool at_most, double limit,
                        const std::vector<std::pair<std::string, double>>& values) {
-    Target t{what, at_most ? -1e300 : 1e300, true, ""};
+    Target t{what, at_most ? -1e300 : 1e300, 0, true, ""};
+    std::vector<double> sorted;
     for (const auto& [where, v] : values) {
+      sorted.push_back(v);
       if ((at_most && v > t.worst) || (!at_most && v < t.worst)) {
         t.worst = v;
         t.where = where;
       }
     }
+    std::sort(sorted.begin(), sorted.end());
+    const size_t m = sorted.size();
+    t.median = m == 0 ? 0 : m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
     t.ok = values.empty() ? false : at_most ? t.worst <= limit : t.worst >= limit;
     targets.push_back(t);
   };
-  std::vector<std::pair<std::string, double>> row, dgc, full, rnea, route;
+  // Per own RNEA (the paper's unit) and per Pinocchio's rnea, a unit that does not move when ours gets faster.
+  std::vector<std::pair<std::string, double>> row, dgc, full, rnea, route, row_pin, dgc_pin, full_robots, full80, full160;
   for (const ScaleRow& x : r.rows) {
     const ScaleRow* base = findRow(r, x.figure, "rnea", x.n);
     if (!base) continue;
+    const ScaleRow* prnea = findRow(r, 3, "pinocchio-rnea", x.n);
     if (x.figure == 3 && x.method == "cmtm-row-adjoint") {
       const ScaleRow* composite = findRow(r, 3, "cmtm-row", x.n);
       const double best = composite ? std::min(x.median_ns, composite->median_ns) : x.median_ns;
       row.push_back({x.model, best / base->median_ns});
+      if (prnea) row_pin.push_back({x.model, x.median_ns / prnea->median_ns});
     }
-    if (x.figure == 5 && x.method == "dgc") dgc.push_back({x.model, x.median_ns / base->median_ns});
+    if (x.figure == 5 && x.method == "dgc") {
+      dgc.push_back({x.model, x.median_ns / base->median_ns});
+      if (prnea) dgc_pin.push_back({x.model, x.median_ns / prnea->median_ns});
+    }
     const ScaleRow* pin = findRow(r, 3, "pinocchio-full", x.n);
-    if (x.figure == 3 && x.method == "cmtm-full" && pin && (x.n == 80 || x.n == 160))
+    if (x.figure == 3 && x.method == "cmtm-full" && pin && (x.n == 80 || x.n == 160)) {
       full.push_back({x.model, x.median_ns / pin->median_ns});
-    const ScaleRow* prnea = findRow(r, 3, "pinocchio-rnea", x.n);
+      (x.n == 80 ? full80 : full160).push_back({x.model, x.median_ns / pin->median_ns});
+    }
     if (x.figure == 3 && x.method == "rnea" && prnea) rnea.push_back({x.model, x.median_ns / prnea->median_ns});
   }
   for (const auto& b : robots) {
     const std::string name = b.at("robot");
-    const double rn = b.at("rnea_ns"), rn5 = b.at("rnea_fig5_ns");
+    const double rn = b.at("rnea_ns"), rn5 = b.at("rnea_fig5_ns"), pin_rnea = b.at("pinocchio_rnea_ns");
     row.push_back({name, std::min(b.at("cmtm_row_ns").get<double>(), b.at("cmtm_row_adjoint_ns").get<double>()) / rn});
     dgc.push_back({name, b.at("dgc_ns").get<double>() / rn5});
-    full.push_back({name, b.at("cmtm_full_ns").get<double>() / b.at("pinocchio_full_ns").get<double>()});
-    rnea.push_back({name, rn / b.at("pinocchio_rnea_ns").get<double>()});
+    row_pin.push_back({name, b.at("cmtm_row_adjoint_ns").get<double>() / pin_rnea});
+    dgc_pin.push_back({name, b.at("dgc_ns").get<double>() / pin_rnea});
+    const double f = b.at("cmtm_full_ns").get<double>() / b.at("pinocchio_full_ns").get<double>();
+    full.push_back({name, f});
+    full_robots.push_back({name, f});
+    rnea.push_back({name, rn / pin_rnea});
     if (b.at("nv").get<int>() >= 18)
       route.push_back({name, b.at("pinocchio_route_ns").get<double>() / b.at("dgc_ns").get<double>()});
   }
   add("fastest CMTM torque row / own RNEA <= 2.5", true, 2.5, row);
   add("DGC all-torque gradient / own RNEA <= 2.5", true, 2.5, dgc);
+  add("adjoint torque row / Pinocchio rnea <= 1.6", true, 1.6, row_pin);
+  add("DGC all-torque gradient / Pinocchio rnea <= 1.8", true, 1.8, dgc_pin);
   add("CMTM full torque Jacobian / Pinocchio computeRNEADerivatives <= 1.0 (robots, serial:80, serial:160)", true, 1.0, full);
-  add("own RNEA / Pinocchio rnea <= 1.0", true, 1.0, rnea);
+  add("the same <= 0.8 (robots)", true, 0.8, full_robots);
+  add("the same <= 0.9 (serial:80)", true, 0.9, full80);
+  add("the same <= 1.0 (serial:160)", true, 1.0, full160);
+  add("own RNEA / Pinocchio rnea <= 0.8", true, 0.8, rnea);
   add("Pinocchio's route / DGC >= 2 (robots with nv >= 18)", false, 2.0, route);
-  std::string md = "\n## Speed targets\n\nTime ratios measured side by side in this run; worst case over serial:N "
-                   "(N = 5...160) and the robots above.\n\n| target | worst | where | met |\n|---|---|---|---|\n";
+  std::string md = "\n## Speed targets\n\nTime ratios measured side by side in this run; worst case and median over "
+                   "serial:N (N = 5...160) and the robots above. On this VM one method's time moves by up to 10-20 % "
+                   "between runs (docs/results.md, \"Run-to-run spread\"); scripts/instruction_gate.py counts "
+                   "instructions, which do not.\n\n| target | worst | where | median | met |\n|---|---|---|---|---|\n";
   for (const Target& t : targets)
-    md += fmt::format("| {} | {:.2f} | {} | {} |\n", t.what, t.worst, t.where, t.ok ? "yes" : "**no**");
+    md += fmt::format("| {} | {:.2f} | {} | {:.2f} | {} |\n", t.what, t.worst, t.where, t.median, t.ok ? "yes" : "**no**");
   return md;
 }
 
