@@ -1,6 +1,5 @@
 // cmtm-bench report: the main job. Validation of every built-in model and fixture, the scaling figures, and one
 // report.md to read first (the PNGs are drawn from scale.csv by scripts/plot_scaling.py).
-#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -19,6 +18,7 @@
 #include "registration.hpp"
 #include "reports/robots.hpp"
 #include "reports/scaling.hpp"
+#include "reports/slope_fit.hpp"
 #include "reports/validation.hpp"
 
 
@@ -119,17 +119,15 @@ std::string performanceTargets(const ScaleResult& r, const nlohmann::json& robot
   const auto add = [&](const std::string& what, bool at_most, double limit,
                        const std::vector<std::pair<std::string, double>>& values) {
     Target t{what, at_most ? -1e300 : 1e300, 0, true, ""};
-    std::vector<double> sorted;
+    std::vector<double> all;
     for (const auto& [where, v] : values) {
-      sorted.push_back(v);
+      all.push_back(v);
       if ((at_most && v > t.worst) || (!at_most && v < t.worst)) {
         t.worst = v;
         t.where = where;
       }
     }
-    std::sort(sorted.begin(), sorted.end());
-    const size_t m = sorted.size();
-    t.median = m == 0 ? 0 : m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
+    t.median = all.empty() ? 0 : median(all);
     t.ok = values.empty() ? false : at_most ? t.worst <= limit : t.worst >= limit;
     targets.push_back(t);
   };

@@ -257,7 +257,7 @@ namespace {
 void oneDofJointColumns(const double* panels, int b, int len, const double* z, double* yq, double* ydq, double* yddq) {
   using Pair = Eigen::Array2d;
   const auto row = [&](int r) {  // one row alone (an odd start or end of the block)
-    const double* a = panels + (r / 2) * 36 + (r & 1);
+    const double* a = panels + detail::CmtmDataInternals::panelRowOffset(r);
     double q = 0, d = 0, m = 0;
     for (int k = 0; k < 18; ++k) q += a[2 * k] * z[k];
     for (int k = 6; k < 18; ++k) d += a[2 * k] * z[k - 6];
@@ -274,7 +274,7 @@ void oneDofJointColumns(const double* panels, int b, int len, const double* z, d
     for (int k = 0; k < 18; ++k) zq[k] = Pair::Constant(z[k]);
     for (int k = 0; k < 6; ++k) zh[k] = Pair::Constant(0.5 * z[k]);
     for (; r + 2 <= end; r += 2) {
-      const double* a = panels + (r / 2) * 36;
+      const double* a = panels + detail::CmtmDataInternals::panelRowOffset(r);  // r even
       // Two partial sums per output (even and odd k): chains of 9, 6 and 3 dependent additions instead of 18, 12
       // and 6, which the add latency, not the instruction count, would set the pace of.
       Pair q0 = Pair::Zero(), q1 = Pair::Zero(), d0 = Pair::Zero(), d1 = Pair::Zero(), m0 = Pair::Zero(), m1 = Pair::Zero();
@@ -310,7 +310,7 @@ void panelRowsTimesVector(const double* panels, int b, int len, const double* w,
   using Pair = Eigen::Array2d;
   constexpr int K = 18 - M0;
   const auto row = [&](int r) {
-    const double* a = panels + (r / 2) * 36 + (r & 1) + 2 * M0;
+    const double* a = panels + detail::CmtmDataInternals::panelRowOffset(r) + 2 * M0;
     double t = 0;
     for (int k = 0; k < K; ++k) t += a[2 * k] * w[k];
     y[r - b] = t;
@@ -322,7 +322,7 @@ void panelRowsTimesVector(const double* panels, int b, int len, const double* w,
     Pair wp[K];
     for (int k = 0; k < K; ++k) wp[k] = Pair::Constant(w[k]);
     for (; r + 2 <= end; r += 2) {
-      const double* a = panels + (r / 2) * 36 + 2 * M0;
+      const double* a = panels + detail::CmtmDataInternals::panelRowOffset(r) + 2 * M0;  // r even
       Pair t = Eigen::Map<const Pair, Eigen::Aligned16>(a) * wp[0];
       for (int k = 1; k < K; ++k) t += Eigen::Map<const Pair, Eigen::Aligned16>(a + 2 * k) * wp[k];
       Eigen::Map<Pair>(y + (r - b)) = t;

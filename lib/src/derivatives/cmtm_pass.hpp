@@ -248,7 +248,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
   const int nv = model.nv();
   for (int r = 0; r < n; ++r) {
     const int row = L.v_index + r;
-    for (int c = 0; c < 18; ++c) panels[(row / 2) * 36 + 2 * c + (row & 1)] = data.oSG[u](r, c);
+    for (int c = 0; c < 18; ++c) panels[CmtmDataInternals::panelRowOffset(row) + 2 * c] = data.oSG[u](r, c);
   }
   for (int k = 0; k < 3; ++k)
     for (int c = 0; c < n; ++c)

@@ -36,16 +36,7 @@ const VectorXd& inverseDynamics(const Model& model, const State& state, RneaData
     data.f[u] = M.apply<double>(data.a[u]) + crossForce<double>(data.v[u], M.apply<double>(data.v[u]));
     data.fJ[u] = data.f[u];
   }
-  data.fw.setZero();
-  for (int j = model.numLinks() - 1; j >= 0; --j) {
-    const Link& L = model.link(j);
-    const size_t u = static_cast<size_t>(j);
-    if (L.parent >= 0)
-      data.fJ[static_cast<size_t>(L.parent)] += data.liMi[u].actForce(data.fJ[u]);
-    else
-      data.fw += data.liMi[u].actForce(data.fJ[u]);  // a root's pose in the world is its liMi
-    projectJointForce<double>(L, data.joint[u], data.fJ[u], data.tau.data() + L.v_index);
-  }
+  detail::forceBackwardPass<double>(model, data);
   return data.tau;
 }
 

@@ -25,6 +25,21 @@ void checkSizes(const Model& model, const VectorXd& q, const VecX<S>& dq, const 
     throw Error("state size mismatch: model '" + model.name() + "' has nq = " + std::to_string(model.nq()) +
                 ", nv = " + std::to_string(model.nv()));
 }
+// docs/theory.md §4, leaf to root: f^J_lambda += lambdaX_j^* f^J_j, the world wrench at the roots, tau_j = S_j^T f^J_j.
+// Uses liMi, joint, fJ (starting as f); fills fJ, tau, fw. Shared by the reference and the RNEA unit.
+template <class S>
+void forceBackwardPass(const Model& model, RneaData<S>& ws) {
+  ws.fw.setZero();
+  for (int j = model.numLinks() - 1; j >= 0; --j) {
+    const Link& L = model.link(j);
+    const size_t u = static_cast<size_t>(j);
+    if (L.parent >= 0)
+      ws.fJ[static_cast<size_t>(L.parent)] += ws.liMi[u].actForce(ws.fJ[u]);
+    else
+      ws.fw += ws.liMi[u].actForce(ws.fJ[u]);  // a root's pose in the world is its liMi
+    projectJointForce<S>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
+  }
+}
 }  // namespace detail
 
 // docs/theory.md §3.1: v_j = jX_p v_p + nu_j, a_j = jX_p a_p + nudot_j + v_j x nu_j.
@@ -65,16 +80,7 @@ void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<
     ws.f[u] = M.apply<S>(Vec6<S>(ws.a[u] - gj)) + crossForce<S>(ws.v[u], M.apply<S>(ws.v[u]));
     ws.fJ[u] = ws.f[u];
   }
-  ws.fw.setZero();
-  for (int j = model.numLinks() - 1; j >= 0; --j) {
-    const Link& L = model.link(j);
-    const size_t u = static_cast<size_t>(j);
-    if (L.parent >= 0)
-      ws.fJ[static_cast<size_t>(L.parent)] += ws.liMi[u].actForce(ws.fJ[u]);
-    else
-      ws.fw += ws.oMi[u].actForce(ws.fJ[u]);
-    projectJointForce<S>(L, ws.joint[u], ws.fJ[u], ws.tau.data() + L.v_index);
-  }
+  detail::forceBackwardPass<S>(model, ws);
 }
 
 template <class S>
