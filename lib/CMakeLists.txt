@@ -30,8 +30,10 @@ cmtm_library(cmtm_core
   src/multibody/joint_jet.cpp
   src/dynamics/reference_dynamics_double.cpp
   src/dynamics/inverse_dynamics.cpp
+  src/dynamics/forward_dynamics.cpp
   src/derivatives/cmtm_derivatives.cpp
   src/derivatives/quantity.cpp
+  src/derivatives/forward_dynamics_derivatives.cpp
   src/derivatives/suleiman.cpp
   src/gradient/cost.cpp
   src/gradient/dgc.cpp

@@ -12,6 +12,8 @@ template void referenceForwardKinematics<double>(const Model&, const VectorXd&, 
                                                  const VectorXd&, RneaData<double>&);
 template void referenceInverseDynamics<double>(const Model&, const VectorXd&, const VectorXd&, const VectorXd&,
                                                const VectorXd&, RneaData<double>&);
+template void referenceForwardDynamics<double>(const Model&, const VectorXd&, const VectorXd&, const VectorXd&,
+                                               const VectorXd&, RneaData<double>&, VectorXd&);
 template double kineticEnergy<double>(const Model&, const RneaData<double>&);
 template double potentialEnergy<double>(const Model&, const RneaData<double>&);
 

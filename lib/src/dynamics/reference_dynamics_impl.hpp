@@ -67,12 +67,14 @@ void referenceForwardKinematics(const Model& model, const VectorXd& q, const Vec
   }
 }
 
-// docs/theory.md §4: f_j = M_j(a_j - g_j) + v_j x* M_j v_j;  f^J_j = f_j + sum_c X*_c f^J_c;  tau_j = S_j^T f^J_j.
+namespace detail {
+// docs/theory.md §4: f_j = M_j(a_j - g_j) + v_j x* M_j v_j;  f^J_j = f_j + sum_c X*_c f^J_c;  tau_j = S_j^T f^J_j,
+// in the gravity field `gravity` (the model's, or zero for the columns of the mass matrix).
 template <class S>
-void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
-                              const VecX<S>& delta, RneaData<S>& ws) {
+void referenceInverseDynamicsIn(const Model& model, const Vector3d& gravity, const VectorXd& q, const VecX<S>& dq,
+                                const VecX<S>& ddq, const VecX<S>& delta, RneaData<S>& ws) {
   referenceForwardKinematics<S>(model, q, dq, ddq, delta, ws);
-  const Vec3<S> g = model.gravity().cast<S>();
+  const Vec3<S> g = gravity.cast<S>();
   for (int j = 0; j < model.numLinks(); ++j) {
     const size_t u = static_cast<size_t>(j);
     const RigidInertia& M = model.link(j).inertia;
@@ -80,7 +82,57 @@ void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<
     ws.f[u] = M.apply<S>(Vec6<S>(ws.a[u] - gj)) + crossForce<S>(ws.v[u], M.apply<S>(ws.v[u]));
     ws.fJ[u] = ws.f[u];
   }
-  detail::forceBackwardPass<S>(model, ws);
+  forceBackwardPass<S>(model, ws);
+}
+}  // namespace detail
+
+template <class S>
+void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
+                              const VecX<S>& delta, RneaData<S>& ws) {
+  detail::referenceInverseDynamicsIn<S>(model, model.gravity(), q, dq, ddq, delta, ws);
+}
+
+// docs/theory.md §13, the reference route: b = RNEA(q, dq, 0) with gravity, column k of M = RNEA(q, 0, e_k) without
+// gravity (exact, no difference of two torques), then a dense Cholesky solve M ddq = tau - b. O(N^2) RNEA calls and
+// O(nv^3) in all: a reference, independent of the articulated-body algorithm.
+template <class S>
+void referenceForwardDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& tau,
+                              const VecX<S>& delta, RneaData<S>& ws, VecX<S>& ddq) {
+  using std::sqrt;
+  const int nv = model.nv();
+  if (tau.size() != nv) throw Error("reference forward dynamics: tau must have nv = " + std::to_string(nv) + " entries");
+  const VecX<S> zero = VecX<S>::Zero(nv);
+  detail::referenceInverseDynamicsIn<S>(model, model.gravity(), q, dq, zero, delta, ws);
+  VecX<S> rhs = tau - ws.tau;
+  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> M(nv, nv), L = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>::Zero(nv, nv);
+  VecX<S> unit = zero;
+  for (int k = 0; k < nv; ++k) {
+    unit[k] = S(1);
+    detail::referenceInverseDynamicsIn<S>(model, Vector3d::Zero(), q, zero, unit, delta, ws);
+    M.col(k) = ws.tau;
+    unit[k] = S(0);
+  }
+  for (int k = 0; k < nv; ++k) {  // M = L L^T
+    S d = M(k, k);
+    for (int m = 0; m < k; ++m) d -= L(k, m) * L(k, m);
+    if (!(d > S(0))) throw Error("reference forward dynamics: the mass matrix of model '" + model.name() +
+                                 "' is not positive definite (pivot " + std::to_string(k) + ")");
+    L(k, k) = sqrt(d);
+    for (int r = k + 1; r < nv; ++r) {
+      S s = M(r, k);
+      for (int m = 0; m < k; ++m) s -= L(r, m) * L(k, m);
+      L(r, k) = s / L(k, k);
+    }
+  }
+  for (int r = 0; r < nv; ++r) {  // L y = rhs
+    for (int m = 0; m < r; ++m) rhs[r] -= L(r, m) * rhs[m];
+    rhs[r] /= L(r, r);
+  }
+  for (int r = nv - 1; r >= 0; --r) {  // L^T ddq = y
+    for (int m = r + 1; m < nv; ++m) rhs[r] -= L(m, r) * rhs[m];
+    rhs[r] /= L(r, r);
+  }
+  ddq = rhs;
 }
 
 template <class S>

@@ -61,26 +61,40 @@ State randomState(const Model& model, std::uint64_t seed) {
   return s;
 }
 
-void validateState(const Model& model, const State& s) {
-  const auto checkVector = [](const VectorXd& x, const char* field, long expected) {
-    if (x.size() != expected)
-      throw Error(std::string("field '") + field + "': expected " + std::to_string(expected) + " values, got " +
-                  std::to_string(x.size()));
-    for (long k = 0; k < x.size(); ++k)
-      if (!std::isfinite(x[k]))
-        throw Error(std::string("field '") + field + "[" + std::to_string(k) + "]' is not finite");
-  };
-  checkVector(s.q, "q", model.nq());
-  checkVector(s.dq, "dq", model.nv());
-  checkVector(s.ddq, "ddq", model.nv());
+namespace {
+void checkVector(const VectorXd& x, const char* field, long expected) {
+  if (x.size() != expected)
+    throw Error(std::string("field '") + field + "': expected " + std::to_string(expected) + " values, got " +
+                std::to_string(x.size()));
+  for (long k = 0; k < x.size(); ++k)
+    if (!std::isfinite(x[k])) throw Error(std::string("field '") + field + "[" + std::to_string(k) + "]' is not finite");
+}
+
+void checkConfiguration(const Model& model, const VectorXd& q) {
+  checkVector(q, "q", model.nq());
   for (const Link& L : model.links()) {
     if (L.param != Parameterization::Tangent) continue;
     const int at = L.q_index + (L.type == JointType::Free ? 3 : 0);
-    const double norm = s.q.segment<4>(at).norm();
+    const double norm = q.segment<4>(at).norm();
     if (std::abs(norm - 1.0) > 1e-9)
       throw Error("field 'q[" + std::to_string(at) + ".." + std::to_string(at + 3) + "]': quaternion of joint '" +
                   L.joint_name + "' has norm " + std::to_string(norm) + ", not 1 (tolerance 1e-9)");
   }
+}
+}  // namespace
+
+void validateState(const Model& model, const State& s) {
+  checkVector(s.q, "q", model.nq());
+  checkVector(s.dq, "dq", model.nv());
+  checkVector(s.ddq, "ddq", model.nv());
+  checkConfiguration(model, s.q);
+}
+
+void validateForwardDynamicsInput(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau) {
+  checkVector(q, "q", model.nq());
+  checkVector(dq, "dq", model.nv());
+  checkVector(tau, "tau", model.nv());
+  checkConfiguration(model, q);
 }
 
 }  // namespace cmtm

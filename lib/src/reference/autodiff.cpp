@@ -13,18 +13,19 @@ namespace cmtm {
 using Jet = ceres::Jet<double, kAutodiffChunk>;
 
 namespace {
-// Seeds input directions c0 .. c0 + width of xi = [delta q | dq | ddq] (3 nv) into Jets; returns width.
-int seedChunk(const State& state, int c0, VecX<Jet>& delta, VecX<Jet>& dq, VecX<Jet>& ddq) {
-  const int nv = static_cast<int>(state.dq.size());
+// Seeds input directions c0 .. c0 + width of [delta q | dq | third] (3 nv) into Jets around (dq0, third0); returns
+// width. The third block is ddq for inverse dynamics and tau for forward dynamics.
+int seedChunk(const VectorXd& dq0, const VectorXd& third0, int c0, VecX<Jet>& delta, VecX<Jet>& dq, VecX<Jet>& third) {
+  const int nv = static_cast<int>(dq0.size());
   for (int k = 0; k < nv; ++k) {
     delta[k] = Jet(0.0);
-    dq[k] = Jet(state.dq[k]);
-    ddq[k] = Jet(state.ddq[k]);
+    dq[k] = Jet(dq0[k]);
+    third[k] = Jet(third0[k]);
   }
   const int width = std::min(kAutodiffChunk, 3 * nv - c0);
   for (int s = 0; s < width; ++s) {
     const int c = c0 + s, part = c / nv, k = c % nv;
-    (part == 0 ? delta : part == 1 ? dq : ddq)[k].v[s] = 1.0;
+    (part == 0 ? delta : part == 1 ? dq : third)[k].v[s] = 1.0;
   }
   return width;
 }
@@ -44,7 +45,7 @@ JacobianResult autodiffJacobian(const Model& model, const State& state, const Qu
   VecX<Jet> delta(nv), dq(nv), ddq(nv), raw;
   VectorXd d(r.value.size());
   for (int c0 = 0; c0 < 3 * nv; c0 += kAutodiffChunk) {
-    const int width = seedChunk(state, c0, delta, dq, ddq);
+    const int width = seedChunk(state.dq, state.ddq, c0, delta, dq, ddq);
     referenceInverseDynamics<Jet>(model, state.q, dq, ddq, delta, ws);
     referenceQuantityValue<Jet>(model, q, ws, raw);
     for (int s = 0; s < width; ++s) {
@@ -55,6 +56,26 @@ JacobianResult autodiffJacobian(const Model& model, const State& state, const Qu
   return r;
 }
 
+JacobianResult autodiffForwardDynamicsJacobian(const Model& model, const VectorXd& q, const VectorXd& dq,
+                                               const VectorXd& tau) {
+  validateForwardDynamicsInput(model, q, dq, tau);
+  const int nv = model.nv();
+  JacobianResult r;
+  {
+    RneaData<double> ws(model);
+    referenceForwardDynamics<double>(model, q, dq, tau, VectorXd(), ws, r.value);
+  }
+  r.jacobian.resize(nv, 3 * nv);
+  RneaData<Jet> ws(model);
+  VecX<Jet> delta(nv), v(nv), t(nv), ddq;
+  for (int c0 = 0; c0 < 3 * nv; c0 += kAutodiffChunk) {
+    const int width = seedChunk(dq, tau, c0, delta, v, t);
+    referenceForwardDynamics<Jet>(model, q, v, t, delta, ws, ddq);
+    for (int s = 0; s < width; ++s)
+      for (int i = 0; i < nv; ++i) r.jacobian(i, c0 + s) = ddq[i].v[s];
+  }
+  return r;
+}
 
 double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient) {
   validateState(model, state);
@@ -65,7 +86,7 @@ double autodiffGradient(const Model& model, const State& state, const Cost& cost
   VecX<Jet> delta(nv), dq(nv), ddq(nv);
   double h = 0.0;
   for (int c0 = 0; c0 < 3 * nv; c0 += kAutodiffChunk) {
-    const int width = seedChunk(state, c0, delta, dq, ddq);
+    const int width = seedChunk(state.dq, state.ddq, c0, delta, dq, ddq);
     referenceInverseDynamics<Jet>(model, state.q, dq, ddq, delta, ws);
     const Jet value = referenceCostValue<Jet>(model, cost, ws);
     h = value.a;

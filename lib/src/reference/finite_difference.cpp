@@ -47,6 +47,31 @@ JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, 
   return r;
 }
 
+JacobianResult finiteDifferenceForwardDynamicsJacobian(const Model& model, const VectorXd& q, const VectorXd& dq,
+                                                       const VectorXd& tau, double step) {
+  validateForwardDynamicsInput(model, q, dq, tau);
+  checkStep(step);
+  const int nv = model.nv();
+  RneaData<double> ws(model);
+  JacobianResult r;
+  referenceForwardDynamics<double>(model, q, dq, tau, VectorXd(), ws, r.value);
+  r.jacobian.resize(nv, 3 * nv);
+  VectorXd plus, minus, delta(nv), v, t;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    const auto evaluate = [&](double h, VectorXd& out) {
+      delta.setZero();
+      v = dq;
+      t = tau;
+      (part == 0 ? delta : part == 1 ? v : t)[k] += h;
+      referenceForwardDynamics<double>(model, q, v, t, delta, ws, out);
+    };
+    evaluate(step, plus);
+    evaluate(-step, minus);
+    r.jacobian.col(c) = (plus - minus) / (2.0 * step);
+  }
+  return r;
+}
 
 double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
                                 double step) {

@@ -37,6 +37,14 @@ template <class S>
 void referenceInverseDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& ddq,
                               const VecX<S>& delta, RneaData<S>& ws);
 
+// Reference forward dynamics ddq = M(q)^-1 (tau - b(q, dq)) (docs/theory.md §13) through the reference RNEA: the bias
+// with gravity, the mass matrix column by column without it, a dense Cholesky solve. At q (+) delta like the others.
+// O(nv) RNEA calls: the independent reference of the articulated-body algorithm and, for Jet, of its derivatives.
+// Throws cmtm::Error when M is not positive definite. Leaves ws at the last mass-matrix column.
+template <class S>
+void referenceForwardDynamics(const Model& model, const VectorXd& q, const VecX<S>& dq, const VecX<S>& tau,
+                              const VecX<S>& delta, RneaData<S>& ws, VecX<S>& ddq);
+
 // Kinetic energy sum_j 1/2 v_j^T M_j v_j and potential energy -sum_j m_j g . c_j(world), after forward kinematics.
 template <class S>
 S kineticEnergy(const Model& model, const RneaData<S>& ws);
@@ -57,6 +65,8 @@ extern template void referenceForwardKinematics<double>(const Model&, const Vect
                                                         RneaData<double>&);
 extern template void referenceInverseDynamics<double>(const Model&, const VectorXd&, const VectorXd&,
                                                       const VectorXd&, const VectorXd&, RneaData<double>&);
+extern template void referenceForwardDynamics<double>(const Model&, const VectorXd&, const VectorXd&,
+                                                      const VectorXd&, const VectorXd&, RneaData<double>&, VectorXd&);
 extern template double kineticEnergy<double>(const Model&, const RneaData<double>&);
 extern template double potentialEnergy<double>(const Model&, const RneaData<double>&);
 

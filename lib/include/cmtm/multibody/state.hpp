@@ -22,5 +22,7 @@ State neutralState(const Model& model);
 
 // Throws cmtm::Error naming the field and entry: wrong lengths, NaN/Inf, quaternions of norm off 1 by > 1e-9.
 void validateState(const Model& model, const State& state);
+// The same checks for the input of forward dynamics: q (nq), dq and tau (nv), fields named "q", "dq", "tau".
+void validateForwardDynamicsInput(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau);
 
 }  // namespace cmtm

@@ -14,6 +14,10 @@ inline constexpr int kAutodiffChunk = 8;
 // Jacobian of quantity `q` at `state` (rows x 3 nv) and its value.
 JacobianResult autodiffJacobian(const Model& model, const State& state, const Quantity& q);
 
+// ddq = FD(q, dq, tau) by the reference forward dynamics and its Jacobian (nv x 3 nv, [delta q | delta dq | delta tau]).
+JacobianResult autodiffForwardDynamicsJacobian(const Model& model, const VectorXd& q, const VectorXd& dq,
+                                               const VectorXd& tau);
+
 // Value of `cost` at `state`; fills `gradient` (3 nv), resizing it.
 double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient);
 

@@ -15,6 +15,11 @@ constexpr double kMinFiniteDifferenceStep = 1e-10;
 // Jacobian of quantity `q` at `state` (rows x 3 nv, columns [dq | d(dq) | d(ddq)]) and its value.
 JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, const Quantity& q, double step = 1e-6);
 
+// ddq = FD(q, dq, tau) by the reference forward dynamics (dynamics/reference_dynamics.hpp) and its Jacobian
+// (nv x 3 nv, columns [delta q | delta dq | delta tau]), same protocol: 2 (3 nv) reference forward dynamics.
+JacobianResult finiteDifferenceForwardDynamicsJacobian(const Model& model, const VectorXd& q, const VectorXd& dq,
+                                                       const VectorXd& tau, double step = 1e-6);
+
 // Value of `cost` at `state`; fills `gradient` (3 nv: [dh/dq | dh/ddq | dh/dddq]), resizing it.
 double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
                                 double step = 1e-6);

@@ -1,0 +1,55 @@
+// Derivatives of forward dynamics ddq = FD(q, dq, tau) through the CMTM torque derivatives (docs/theory.md §13):
+// tau(q, dq, FD(q, dq, tau)) = tau for all inputs, so at ddq = FD(q, dq, tau)
+//   d ddq/dq = -M^-1 dtau/dq,   d ddq/ddq = -M^-1 dtau/d(dq),   d ddq/dtau = M^-1,   M = dtau/d(ddq).
+// Column layout of every result (3 nv columns): [delta q (nv, tangent for tangent joints) | delta dq | delta tau].
+#pragma once
+
+#include <vector>
+
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/dynamics/forward_dynamics.hpp"
+#include "cmtm/gradient/dgc.hpp"
+
+namespace cmtm {
+
+// The buffers of the forward-dynamics derivatives, sized once for a model.
+struct ForwardDynamicsDerivativesData {
+  explicit ForwardDynamicsDerivativesData(const Model& model);
+
+  AbaData aba;                     // the forward dynamics and its articulated factors (O(N) solves with M)
+  State state;                     // (q, dq, ddq = FD(q, dq, tau)): where the torque derivatives are taken
+  CmtmData cmtm;                   // the CMTM pass at `state`
+  DgcData dgc;                     // the reverse pass of one row or one cost (seed g^tau = M^-1 mu)
+  Eigen::MatrixXd torque_jacobian; // [dtau/dq | dtau/d(dq) | M] at `state` (nv x 3 nv), full Jacobian only
+  // The tree-sparse factorization M = L^T D L (Featherstone, RBDA §6.5): D on the diagonal, L below it, nonzero
+  // only where the column's coordinate is an ancestor of the row's (no fill-in on a tree). Full Jacobian only.
+  Eigen::MatrixXd mass_factor;
+  std::vector<int> coordinate_parent;  // lambda(k): the velocity coordinate before k on its path to the root, or -1
+  Eigen::MatrixXd solved;              // scratch: the transposed right-hand sides (3 nv x nv)
+  Eigen::MatrixXd jacobian;            // output [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3 nv)
+  VectorXd lambda;                     // M^-1 mu of the last product
+  VectorXd seed, product;              // scratch of forwardDynamicsRow: mu = e_r and its product (3 nv)
+  std::uint64_t model_fingerprint = 0;
+};
+
+// ddq = FD(q, dq, tau) and its full Jacobian: the articulated-body algorithm, the CMTM preparation and torque
+// Jacobian at (q, dq, ddq), the tree-sparse factorization of M and 3 nv solves with it. O(N^2) plus the solves
+// (O(N d) each, d the tree depth). Uses model and the inputs (validated like forwardDynamics). Fills every member
+// of `data`; the result is data.aba.ddq and data.jacobian. No allocation.
+void computeForwardDynamicsDerivatives(const Model& model, const VectorXd& q, const VectorXd& dq,
+                                       const VectorXd& tau, ForwardDynamicsDerivativesData& data);
+
+// The product mu^T d ddq/d(q, dq, tau) (3 nv): the gradient of mu^T ddq, O(N) and no Jacobian. lambda = M^-1 mu by
+// the articulated factors; then [-lambda^T dtau/dq, -lambda^T dtau/d(dq)] by one DGC pass with the torque seed
+// lambda over the light pass at (q, dq, ddq), and lambda itself for tau. Fills data.aba, state, cmtm (light
+// pass), dgc, lambda and `out` (3 nv, checked). No allocation.
+void forwardDynamicsVectorJacobian(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                   const Eigen::Ref<const VectorXd>& mu, ForwardDynamicsDerivativesData& data,
+                                   Eigen::Ref<VectorXd> out);
+
+// The rows of d ddq/d(q, dq, tau) of the joint of `link` (nv_j x 3 nv, checked): forward dynamics and the light
+// pass once, then per row the product above with mu = e_r. O(N).
+void forwardDynamicsRow(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau, int link,
+                        ForwardDynamicsDerivativesData& data, Eigen::Ref<Eigen::MatrixXd> out);
+
+}  // namespace cmtm
