@@ -102,7 +102,9 @@ struct BenchMethod {
   JacobianFn jacobian = nullptr;
   ModelRefusalFn jacobian_refusal = nullptr;
   std::string validation_pair;  // e.g. "cmtm-pinocchio": the row of validate's table comparing CMTM with it
-  bool torque_quantities_only = false;  // its Jacobians are of torque and torque-row quantities only
+  // The quantities its Jacobians cover (nullptr: every quantity), e.g. isTorqueQuantity (derivatives/quantity.hpp).
+  bool (*handles_quantity)(QuantityKind) = nullptr;
+  bool handles(QuantityKind kind) const { return !handles_quantity || handles_quantity(kind); }
   // grad / validate: the gradient of any cost (nullptr: not offered).
   GradientFn gradient = nullptr;
   std::vector<std::string> aliases;  // other names the commands accept (eval's "pinocchio", grad's "jacobian")

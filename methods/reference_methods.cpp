@@ -146,7 +146,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.jacobian = suleimanQuantityJacobian;
   m.jacobian_refusal = suleimanModelRefusal;
   m.validation_pair = "cmtm-suleiman";
-  m.torque_quantities_only = true;
+  m.handles_quantity = isTorqueQuantity;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 }

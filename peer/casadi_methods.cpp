@@ -95,7 +95,7 @@ void addCasadiMethods(methods::MethodRegistry& r) {
   m.jacobian = quantityJacobian;
   m.jacobian_refusal = modelRefusal;
   m.validation_pair = "cmtm-casadi";
-  m.torque_quantities_only = true;
+  m.handles_quantity = isTorqueQuantity;
   m.aliases = {"casadi"};
   r.add(m);
 

@@ -87,7 +87,7 @@ void addGeneratedCmtmMethods(methods::MethodRegistry& r) {
   m.compared = Compared::FigureReference;
   m.refusal = refusal<F::Full>;
   m.jacobian = quantityJacobian;
-  m.torque_quantities_only = true;
+  m.handles_quantity = isTorqueQuantity;
   m.aliases = {"cmtm-gen"};
   r.add(m);
 

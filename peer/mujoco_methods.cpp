@@ -96,7 +96,7 @@ BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle
   m.reference = ourBlock;
   m.refusal = fdRefusal;
   m.jacobian = quantityJacobian<Centred, Tuned>;
-  m.torque_quantities_only = true;
+  m.handles_quantity = isTorqueQuantity;
   return m;
 }
 

@@ -48,7 +48,7 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
   r.add(m);
 
   m = BenchMethod("pinocchio-full", Computes::TorqueJacobian, "pinocchio",
-                  "Pinocchio's computeRNEADerivatives (eval and validate: torque and torque-row; tangent joints only)",
+                  "Pinocchio's computeRNEADerivatives (eval and validate: torque and torque-row; forward-dynamics and forward-dynamics-row by computeABADerivatives; tangent joints only)",
                   {"Pinocchio computeRNEADerivatives", "tab:green", "P"});
   m.timed = {timedFull, nullptr, nullptr};
   m.order = {2, 0, 0};
@@ -57,7 +57,7 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
   m.jacobian = quantityJacobian;
   m.jacobian_refusal = modelRefusal;
   m.validation_pair = "cmtm-pinocchio";
-  m.torque_quantities_only = true;
+  m.handles_quantity = [](QuantityKind k) { return isTorqueQuantity(k) || isForwardDynamicsQuantity(k); };
   m.aliases = {"pinocchio"};
   r.add(m);
 

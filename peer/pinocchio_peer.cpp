@@ -1,6 +1,8 @@
 // The only translation unit that includes Pinocchio. Links the precompiled libpinocchio_default.
 #include "pinocchio_peer.hpp"
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
+#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics-derivatives.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
@@ -18,6 +20,7 @@ struct PinocchioPeer::Impl {
   std::unique_ptr<pinocchio::Data> data;
   const std::vector<int>& v_ours;  // for each of our velocity indices, Pinocchio's
   Eigen::VectorXd q, v, a, tau, grad;
+  Eigen::VectorXd ddq;  // forward dynamics, our order
   explicit Impl(PinocchioModelOf b) : built(std::move(b)), model(built.model), v_ours(built.v_of_ours) {}
 };
 
@@ -118,8 +121,64 @@ void PinocchioPeer::torqueDerivatives(const State& s, Eigen::Ref<Eigen::MatrixXd
     }
 }
 
+void PinocchioPeer::prepareForward(const VectorXd& q, const VectorXd& dq, const VectorXd& tau) {
+  // Torques are tangent vectors like accelerations: the same index map (the `a` slot carries them).
+  Impl& p = *impl_;
+  p.built.toPinocchio(State{q, dq, tau}, p.q, p.v, p.a);
+}
+
+double PinocchioPeer::timedAba() {
+  Impl& p = *impl_;
+  return pinocchio::aba(p.model, *p.data, p.q, p.v, p.a, pinocchio::Convention::LOCAL)[0];
+}
+
+double PinocchioPeer::timedAbaDerivatives() {
+  Impl& p = *impl_;
+  pinocchio::computeABADerivatives(p.model, *p.data, p.q, p.v, p.a);
+  return p.data->ddq_dq(0, 0);
+}
+
+const VectorXd& PinocchioPeer::forwardDynamics(const VectorXd& q, const VectorXd& dq, const VectorXd& tau) {
+  Impl& p = *impl_;
+  prepareForward(q, dq, tau);
+  const Eigen::VectorXd ddq = pinocchio::aba(p.model, *p.data, p.q, p.v, p.a, pinocchio::Convention::LOCAL);
+  p.ddq.resize(static_cast<long>(p.v_ours.size()));
+  for (size_t k = 0; k < p.v_ours.size(); ++k) p.ddq[static_cast<long>(k)] = ddq[p.v_ours[k]];
+  return p.ddq;
+}
+
+void PinocchioPeer::forwardDynamicsDerivatives(const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                               Eigen::Ref<Eigen::MatrixXd> out) {
+  Impl& p = *impl_;
+  prepareForward(q, dq, tau);
+  pinocchio::computeABADerivatives(p.model, *p.data, p.q, p.v, p.a);
+  pinocchio::Data& d = *p.data;
+  // Only the upper triangle of Minv is filled (Pinocchio's documentation of computeABADerivatives).
+  d.Minv.triangularView<Eigen::StrictlyLower>() = d.Minv.transpose().triangularView<Eigen::StrictlyLower>();
+  const long nv = static_cast<long>(p.v_ours.size());
+  p.ddq.resize(nv);
+  for (long r = 0; r < nv; ++r) {
+    const int pr = p.v_ours[static_cast<size_t>(r)];
+    p.ddq[r] = d.ddq[pr];
+    for (long c = 0; c < nv; ++c) {
+      const int pc = p.v_ours[static_cast<size_t>(c)];
+      out(r, c) = d.ddq_dq(pr, pc);
+      out(r, nv + c) = d.ddq_dv(pr, pc);
+      out(r, 2 * nv + c) = d.Minv(pr, pc);
+    }
+  }
+}
+
 JacobianResult pinocchioJacobian(const Model& model, const State& state, const Quantity& q) {
-  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "pinocchio");
+  if (isForwardDynamicsQuantity(q.kind)) {  // at Pinocchio's own tau = rnea(state), like the other methods
+    PinocchioPeer pin(model);
+    const VectorXd tau = pin.rnea(state);
+    Eigen::MatrixXd full(model.nv(), 3 * model.nv());
+    pin.forwardDynamicsDerivatives(state.q, state.dq, tau, full);
+    const VectorXd ddq = pin.forwardDynamics(state.q, state.dq, tau);
+    return forwardDynamicsQuantity(model, q, ddq, full, "pinocchio");
+  }
+  if (!isTorqueQuantity(q.kind)) return torqueQuantity(model, q, {}, {}, "pinocchio");
   PinocchioPeer pin(model);
   Eigen::MatrixXd full(model.nv(), 3 * model.nv());
   pin.torqueDerivatives(state, full);

@@ -37,6 +37,16 @@ class PinocchioPeer : public Peer {
   // The same gradient mapped to our order ([q | dq | ddq], 3 nv).
   void allTorqueCostGradient(const State& state, VectorXd& gradient);
 
+  // Forward dynamics: Pinocchio's aba at (q, dq, tau), ddq in our order.
+  const VectorXd& forwardDynamics(const VectorXd& q, const VectorXd& dq, const VectorXd& tau);
+  // computeABADerivatives: [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3nv) in our order and column layout; ddq as well.
+  void forwardDynamicsDerivatives(const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                  Eigen::Ref<Eigen::MatrixXd> out);
+  // Timing helpers at the input of prepareForward (converted once).
+  void prepareForward(const VectorXd& q, const VectorXd& dq, const VectorXd& tau);
+  double timedAba();
+  double timedAbaDerivatives();
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

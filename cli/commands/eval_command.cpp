@@ -1,4 +1,4 @@
-// cmtm-bench eval: one quantity and its Jacobians w.r.t. q, dq, ddq at one state by one method, as JSON.
+// cmtm-bench eval: one quantity and its Jacobians w.r.t. q, dq, ddq (tau for forward dynamics) at one state by one method, as JSON.
 #include <fmt/core.h>
 
 #include <memory>
@@ -7,6 +7,7 @@
 #include "cmtm/core/error.hpp"
 #include "cmtm/io/json_model.hpp"
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
 #include "cmtm/core/finite.hpp"
@@ -35,6 +36,13 @@ int runEval(const EvalOptions& o) {
                             q.name, entries, kMaxEntries));
   const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesJacobians, "--method");
   method.requireWithinSize(model);
+  if (!method.handles(q.kind)) {
+    std::string able;
+    for (const methods::BenchMethod& m : methods::methodRegistry().methods())
+      if (m.jacobian && m.handles(q.kind)) able += (able.empty() ? "" : ", ") + m.name;
+    throw Error(fmt::format("--method {}: does not compute {} quantities (methods that do: {})", method.name,
+                            familyName(q.kind), able));
+  }
   const JacobianResult r = method.jacobian(model, state, q, o.fd_step);
   requireFinite(r.value, q.name + " value");
   requireFinite(r.jacobian, q.name + " Jacobian");
@@ -46,7 +54,13 @@ int runEval(const EvalOptions& o) {
   j["value"] = vectorJson(r.value);
   j["d_q"] = matrixJson(r.jacobian.leftCols(nv));
   j["d_dq"] = matrixJson(r.jacobian.middleCols(nv, nv));
-  j["d_ddq"] = matrixJson(r.jacobian.rightCols(nv));
+  // Forward dynamics is a function of (q, dq, tau), at the torques of the state (whose ddq it returns).
+  const bool forward = isForwardDynamicsQuantity(q.kind);
+  if (forward) {
+    RneaData<double> rnea(model);
+    j["tau"] = vectorJson(inverseDynamics(model, state, rnea));
+  }
+  j[forward ? "d_tau" : "d_ddq"] = matrixJson(r.jacobian.rightCols(nv));
   j["build"] = buildInfoJson();
   writeOutput(o.out, j);
   return kExitSuccess;
@@ -57,7 +71,9 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate one quantity and its Jacobians w.r.t. q, dq, ddq at one state; writes JSON.\n"
               "Quantities: torque, torque-row:JOINT, joint-force:JOINT, inertial-force:LINK, link:FRAME, "
-              "link-world:FRAME, wrench, zmp[:h]. d_q is w.r.t. the tangent variation for tangent joints.");
+              "link-world:FRAME, wrench, zmp[:h]; forward-dynamics, forward-dynamics-row:JOINT (ddq = FD(q, dq, tau) at "
+              "the state's torques tau = RNEA(q, dq, ddq): d_q, d_dq, d_tau). d_q is w.r.t. the tangent variation for "
+              "tangent joints.");
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
   cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required()->check(nonEmpty());

@@ -125,7 +125,8 @@ void compareJacobians(const Model& model, const State& s, int k, const std::vect
       r[1] = autodiffJacobian(model, s, q);
       r[2] = finiteDifferenceJacobian(model, s, q);
     } catch (const Error& e) {
-      if (q.kind != QuantityKind::Zmp) throw;
+      // Undefined at this state, not wrong: the ZMP without vertical force, forward dynamics with a singular M.
+      if (q.kind != QuantityKind::Zmp && !isForwardDynamicsQuantity(q.kind)) throw;
       skipped.push_back(fmt::format("{} at state {}: {}", q.name, k, e.what()));
       continue;
     }
@@ -135,9 +136,8 @@ void compareJacobians(const Model& model, const State& s, int k, const std::vect
     const Pair pairs[3] = {kCmtmAutodiff, kCmtmFd, kAutodiffFd};
     for (int p = 0; p < 3; ++p)
       accumulate(table[{familyName(q.kind), pairs[p]}], r[ab[p][0]].jacobian, r[ab[p][1]].jacobian, q.name);
-    const bool torque = q.kind == QuantityKind::Torque || q.kind == QuantityKind::TorqueRow;
     for (const Participant& p : with)
-      if (torque || !p.method->torque_quantities_only)
+      if (p.method->handles(q.kind))
         accumulate(table[{familyName(q.kind), p.pair}], r[0].jacobian,
                    p.method->jacobian(model, s, q, kDefaultFdStep).jacobian, q.name);
   }
@@ -170,7 +170,7 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
   bool passed = true;
   std::string text = fmt::format("validate {} (nv = {}, {} states from seed {})\n{}\n", model.name(), model.nv(),
                                  opt.states, opt.seed, buildInfoLine());
-  text += fmt::format("{:<16} {:<14} {:>6} {:>11} {:>11}  {:<8} {}\n", "quantity", "methods", "count", "max abs",
+  text += fmt::format("{:<20} {:<14} {:>6} {:>11} {:>11}  {:<8} {}\n", "quantity", "methods", "count", "max abs",
                       "max rel", "check", "worst");
   nlohmann::json rows = nlohmann::json::array();
   std::string csv = "model,family,pair,count,max_abs,max_rel,worst_quantity,check\n";
@@ -179,7 +179,7 @@ ValidationResult report(const Model& model, const ValidationOptions& opt, const 
     const bool ok = pair.tolerance < 0 || g.max_rel <= pair.tolerance;
     passed = passed && ok;
     const std::string check = pair.tolerance < 0 ? "-" : ok ? "ok" : "FAIL";
-    text += fmt::format("{:<16} {:<14} {:>6} {:>11.3e} {:>11.3e}  {:<8} {}\n", key.first, pair.name, g.count,
+    text += fmt::format("{:<20} {:<14} {:>6} {:>11.3e} {:>11.3e}  {:<8} {}\n", key.first, pair.name, g.count,
                         g.max_abs, g.max_rel, check, g.worst);
     rows.push_back({{"family", key.first},
                     {"pair", pair.name},

@@ -48,7 +48,8 @@ TEST_P(CmtmAgainstReferences, EveryQuantityMatchesAutodiffAndFiniteDifferences) 
     const JacobianResult c = cmtmJacobian(model, s, q, ws);
     const JacobianResult ad = autodiffJacobian(model, s, q);
     const JacobianResult fd = finiteDifferenceJacobian(model, s, q);
-    EXPECT_LT(relativeError(c.value, ad.value), 1e-12) << q.name;
+    // Forward dynamics solves with M, whose condition number (1e4 on spherical:5) scales the rounding of ddq.
+    EXPECT_LT(relativeError(c.value, ad.value), isForwardDynamicsQuantity(q.kind) ? 1e-10 : 1e-12) << q.name;
     const double e_ad = relativeError(c.jacobian, ad.jacobian), e_fd = relativeError(c.jacobian, fd.jacobian);
     EXPECT_LT(e_ad, 1e-10) << q.name;
     EXPECT_LT(e_fd, 1e-6) << q.name;

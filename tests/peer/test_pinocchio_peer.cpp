@@ -2,7 +2,12 @@
 // robots from example-robot-data and on our generators, to round-off. Runs under the ctest label `peer`.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
+#include "cmtm/core/random.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "pinocchio_peer.hpp"
 #include "cmtm/core/error.hpp"
@@ -16,6 +21,7 @@ namespace {
 struct Robot {
   std::string spec;
   bool floating;
+  bool singular_mass_matrix = false;  // massless moving links: forward dynamics undefined
 };
 
 std::string robot(const std::string& relative) { return std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/" + relative; }
@@ -57,6 +63,43 @@ TEST_P(PinocchioAgreement, TorquesTorqueJacobianAndAllTorqueGradient) {
   }
 }
 
+// Forward dynamics and its derivatives against Pinocchio's aba and computeABADerivatives, at generic torques (the
+// torques of a random state plus noise, so that ddq is not the state's).
+TEST_P(PinocchioAgreement, ForwardDynamicsAndItsDerivatives) {
+  ModelOptions o;
+  o.floating_base = GetParam().floating;
+  const Model model = loadModel(GetParam().spec, o);
+  peer::PinocchioPeer pin(model);
+  ForwardDynamicsDerivativesData ours(model);
+  RneaData<double> rnea(model);
+  Eigen::MatrixXd theirs(model.nv(), 3 * model.nv());
+  for (std::uint64_t seed : {3u, 4u}) {
+    const State s = randomState(model, seed);
+    VectorXd tau = inverseDynamics(model, s, rnea);
+    Rng rng(seed);
+    for (int k = 0; k < tau.size(); ++k) tau[k] += rng.uniform(-1, 1);
+    if (GetParam().singular_mass_matrix) {  // massless finger links: an error naming one, where Pinocchio divides
+      EXPECT_THROW(computeForwardDynamicsDerivatives(model, s.q, s.dq, tau, ours), Error);
+      EXPECT_FALSE(pin.forwardDynamics(s.q, s.dq, tau).allFinite());
+      continue;
+    }
+    computeForwardDynamicsDerivatives(model, s.q, s.dq, tau, ours);
+    // Both libraries' forward error grows with the condition number of M (icub's hands: 3e9, both 2e-9 from
+    // autodiff there): 1e-9 up to a condition of 1e8, in proportion beyond.
+    const Eigen::MatrixXd M = ours.torque_jacobian.rightCols(model.nv());
+    const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues();
+    const double tol = 1e-9 * std::max(1.0, eig.maxCoeff() / eig.minCoeff() / 1e8);
+    EXPECT_LT(relativeError(ours.aba.ddq, pin.forwardDynamics(s.q, s.dq, tau)), tol);
+    pin.forwardDynamicsDerivatives(s.q, s.dq, tau, theirs);
+    // Per block, relative to the block's own scale: M^-1 is orders of magnitude below d ddq/dq on a heavy robot.
+    for (int b = 0; b < 3; ++b)
+      EXPECT_LT(relativeError(ours.jacobian.middleCols(b * model.nv(), model.nv()),
+                              theirs.middleCols(b * model.nv(), model.nv())),
+                tol)
+          << "block " << b << " seed " << seed;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Robots, PinocchioAgreement,
     ::testing::Values(Robot{robot("ur_description/urdf/ur5_robot.urdf"), false},
@@ -66,7 +109,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Robot{robot("anymal_c_simple_description/urdf/anymal.urdf"), true},
                       Robot{robot("go2_description/urdf/go2.urdf"), true},
                       Robot{robot("talos_data/robots/talos_full_v2.urdf"), true},
-                      Robot{robot("romeo_description/urdf/romeo.urdf"), true},
+                      Robot{robot("romeo_description/urdf/romeo.urdf"), true, true},
                       Robot{robot("g1_description/urdf/g1_29dof_rev_1_0.urdf"), true},
                       Robot{robot("icub_description/robots/icub.urdf"), true}, Robot{"serial:40", false},
                       Robot{"tree:30:tangent", false}, Robot{"humanoid:tangent", false},

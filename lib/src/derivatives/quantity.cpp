@@ -4,6 +4,7 @@
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
 #include "cmtm/dynamics/reference_dynamics.hpp"
+#include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/derivatives/suleiman.hpp"
 #include "cmtm/gradient/dgc.hpp"
 
@@ -38,6 +39,14 @@ Quantity parseQuantity(const Model& model, const std::string& name) {
     q.kind = QuantityKind::TorqueRow;
     q.link = findJoint(model, arg, name);
     if (model.link(q.link).nv == 0) throw Error("quantity '" + name + "': joint '" + arg + "' is fixed (no torque)");
+  } else if (kind == "forward-dynamics" && arg.empty()) {
+    q.kind = QuantityKind::ForwardDynamics;
+  } else if (kind == "forward-dynamics-row") {
+    needArg();
+    q.kind = QuantityKind::ForwardDynamicsRow;
+    q.link = findJoint(model, arg, name);
+    if (model.link(q.link).nv == 0)
+      throw Error("quantity '" + name + "': joint '" + arg + "' is fixed (no acceleration)");
   } else if (kind == "joint-force") {
     needArg();
     q.kind = QuantityKind::JointForce;
@@ -64,15 +73,17 @@ Quantity parseQuantity(const Model& model, const std::string& name) {
   } else {
     throw Error("unknown quantity '" + name +
                 "' (expected torque, torque-row:JOINT, joint-force:JOINT, inertial-force:LINK, link:FRAME, "
-                "link-world:FRAME, wrench, zmp[:h])");
+                "link-world:FRAME, wrench, zmp[:h], forward-dynamics, forward-dynamics-row:JOINT)");
   }
   return q;
 }
 
 int jacobianRows(const Model& model, const Quantity& q) {
   switch (q.kind) {
-    case QuantityKind::Torque: return model.nv();
-    case QuantityKind::TorqueRow: return model.link(q.link).nv;
+    case QuantityKind::Torque:
+    case QuantityKind::ForwardDynamics: return model.nv();
+    case QuantityKind::TorqueRow:
+    case QuantityKind::ForwardDynamicsRow: return model.link(q.link).nv;
     case QuantityKind::Link: return 18;
     case QuantityKind::LinkWorld: return 9;
     case QuantityKind::Zmp: return 2;
@@ -85,9 +96,10 @@ int valueSize(const Model& model, const Quantity& q) {
 }
 
 std::vector<Quantity> allQuantities(const Model& model) {
-  std::vector<std::string> names = {"torque", "wrench", "zmp:0.05"};
+  std::vector<std::string> names = {"torque", "wrench", "zmp:0.05", "forward-dynamics"};
   for (const Link& L : model.links()) {
     if (L.nv > 0) names.push_back("torque-row:" + quoteName(L.joint_name));
+    if (L.nv > 0) names.push_back("forward-dynamics-row:" + quoteName(L.joint_name));
     names.push_back("joint-force:" + quoteName(L.joint_name));
     names.push_back("inertial-force:" + quoteName(L.name));
     names.push_back("link:" + quoteName(L.name));
@@ -102,20 +114,36 @@ std::vector<Quantity> allQuantities(const Model& model) {
   return out;
 }
 
-JacobianResult torqueQuantity(const Model& model, const Quantity& q, const VectorXd& tau, const Eigen::MatrixXd& full,
-                              const std::string& method) {
-  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
-    throw Error("method " + method + " computes the quantities torque and torque-row only, not '" + q.name + "'");
+namespace {
+// All joints' values and Jacobian, or one joint's rows of them.
+JacobianResult jointRows(const Model& model, const Quantity& q, bool all, const VectorXd& value,
+                         const Eigen::MatrixXd& full) {
   JacobianResult r;
-  if (q.kind == QuantityKind::Torque) {
-    r.value = tau;
+  if (all) {
+    r.value = value;
     r.jacobian = full;
   } else {
     const Link& L = model.link(q.link);
-    r.value = tau.segment(L.v_index, L.nv);
+    r.value = value.segment(L.v_index, L.nv);
     r.jacobian = full.middleRows(L.v_index, L.nv);
   }
   return r;
+}
+}  // namespace
+
+JacobianResult torqueQuantity(const Model& model, const Quantity& q, const VectorXd& tau, const Eigen::MatrixXd& full,
+                              const std::string& method) {
+  if (!isTorqueQuantity(q.kind))
+    throw Error("method " + method + " computes the quantities torque and torque-row only, not '" + q.name + "'");
+  return jointRows(model, q, q.kind == QuantityKind::Torque, tau, full);
+}
+
+JacobianResult forwardDynamicsQuantity(const Model& model, const Quantity& q, const VectorXd& ddq,
+                                       const Eigen::MatrixXd& full, const std::string& method) {
+  if (!isForwardDynamicsQuantity(q.kind))
+    throw Error("method " + method + " computes the quantities forward-dynamics and forward-dynamics-row only, not '" +
+                q.name + "'");
+  return jointRows(model, q, q.kind == QuantityKind::ForwardDynamics, ddq, full);
 }
 
 JacobianResult cmtmJacobian(const Model& model, const State& state, const Quantity& q, CmtmData& data) {
@@ -125,6 +153,21 @@ JacobianResult cmtmJacobian(const Model& model, const State& state, const Quanti
     r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
     torqueRowAdjoint(model, state, q.link, data, dgc, r.jacobian);
     r.value = data.tau.segment(model.link(q.link).v_index, model.link(q.link).nv);
+    return r;
+  }
+  if (isForwardDynamicsQuantity(q.kind)) {
+    model.requireOwnFingerprint(q.model_fingerprint, "the quantity");
+    validateState(model, state);
+    RneaData<double> rnea(model);
+    const VectorXd tau = inverseDynamics(model, state, rnea);
+    ForwardDynamicsDerivativesData fd(model);
+    if (q.kind == QuantityKind::ForwardDynamics) {
+      computeForwardDynamicsDerivatives(model, state.q, state.dq, tau, fd);
+      return forwardDynamicsQuantity(model, q, fd.aba.ddq, fd.jacobian, "cmtm");
+    }
+    r.jacobian.resize(jacobianRows(model, q), 3 * model.nv());
+    forwardDynamicsRow(model, state.q, state.dq, tau, q.link, fd, r.jacobian);
+    r.value = fd.aba.ddq.segment(model.link(q.link).v_index, model.link(q.link).nv);
     return r;
   }
   computeCmtmDerivatives(model, state, data);
@@ -183,6 +226,10 @@ void getQuantityJacobian(const Model& model, const CmtmData& data, const Quantit
       }
       break;
     }
+    case QuantityKind::ForwardDynamics:
+    case QuantityKind::ForwardDynamicsRow:
+      throw Error("quantity '" + q.name + "' is not read out of a CMTM pass: use cmtmJacobian or "
+                  "computeForwardDynamicsDerivatives (derivatives/forward_dynamics_derivatives.hpp)");
   }
 }
 
@@ -218,6 +265,8 @@ const char* familyName(QuantityKind kind) {
     case QuantityKind::LinkWorld: return "link-world";
     case QuantityKind::Wrench: return "wrench";
     case QuantityKind::Zmp: return "zmp";
+    case QuantityKind::ForwardDynamics: return "forward-dynamics";
+    case QuantityKind::ForwardDynamicsRow: return "forward-dynamics-row";
   }
   return "unknown";
 }
@@ -232,11 +281,19 @@ std::vector<std::string> rowLabels(const Model& model, const Quantity& q) {
     for (const char* p : prefixes)
       for (const char* a : axes) out.push_back(std::string(p) + "." + a);
   };
+  const auto accelerationRows = [&](const Link& L) {
+    for (int k = 0; k < L.nv; ++k)
+      out.push_back("ddq[" + L.joint_name + (L.nv > 1 ? "." + std::to_string(k) : "") + "]");
+  };
   switch (q.kind) {
     case QuantityKind::Torque:
       for (const Link& L : model.links()) jointRows(L);
       break;
     case QuantityKind::TorqueRow: jointRows(model.link(q.link)); break;
+    case QuantityKind::ForwardDynamics:
+      for (const Link& L : model.links()) accelerationRows(L);
+      break;
+    case QuantityKind::ForwardDynamicsRow: accelerationRows(model.link(q.link)); break;
     case QuantityKind::JointForce:
     case QuantityKind::InertialForce:
     case QuantityKind::Wrench: withPrefix({"F", "n"}, {"x", "y", "z"}); break;

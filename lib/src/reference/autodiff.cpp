@@ -33,6 +33,12 @@ int seedChunk(const VectorXd& dq0, const VectorXd& third0, int c0, VecX<Jet>& de
 
 JacobianResult autodiffJacobian(const Model& model, const State& state, const Quantity& q) {
   validateState(model, state);
+  if (isForwardDynamicsQuantity(q.kind)) {  // at tau = RNEA(state), like finiteDifferenceJacobian
+    RneaData<double> ws(model);
+    referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);
+    const JacobianResult all = autodiffForwardDynamicsJacobian(model, state.q, state.dq, ws.tau);
+    return forwardDynamicsQuantity(model, q, all.value, all.jacobian, "autodiff");
+  }
   const int nv = model.nv();
   JacobianResult r;
   {

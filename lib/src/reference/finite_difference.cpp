@@ -23,6 +23,12 @@ void checkStep(double step) {
 JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, const Quantity& q, double step) {
   validateState(model, state);
   checkStep(step);
+  if (isForwardDynamicsQuantity(q.kind)) {  // at tau = RNEA(state): the operating point's acceleration is state.ddq
+    RneaData<double> ws(model);
+    referenceInverseDynamics<double>(model, state.q, state.dq, state.ddq, VectorXd(), ws);
+    const JacobianResult all = finiteDifferenceForwardDynamicsJacobian(model, state.q, state.dq, ws.tau, step);
+    return forwardDynamicsQuantity(model, q, all.value, all.jacobian, "fd");
+  }
   const int nv = model.nv();
   RneaData<double> ws(model);
   JacobianResult r;

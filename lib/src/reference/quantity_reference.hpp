@@ -49,6 +49,9 @@ void referenceQuantityValue(const Model& model, const Quantity& q, const RneaDat
       }
       return;
     }
+    case QuantityKind::ForwardDynamics:
+    case QuantityKind::ForwardDynamicsRow:  // not a function of one RNEA: see referenceForwardDynamicsQuantity
+      throw Error("quantity '" + q.name + "' is not read out of the reference inverse dynamics");
     case QuantityKind::Zmp: {
       const S Fz = ws.fw[2];
       const double min_fz = zmpMinVerticalForce(model);
