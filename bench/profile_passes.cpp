@@ -2,7 +2,9 @@
 // which repeat exactly on a shared machine, unlike times):
 //   cmtm-profile PART MODEL ITERATIONS [floating] [--planted-slowdown PERCENT]
 // PART: rnea | dynamics (light CMTM pass) | derivatives (full pass) | row (full pass + one torque row) |
-//       row-adjoint | full (full pass + all rows) | dgc (all-torque cost) | dgc-one (first joint's torque cost).
+//       row-adjoint | full (full pass + all rows) | dgc (all-torque cost) | dgc-one (first joint's torque cost) |
+//       aba (forward dynamics) | fd-row (first joint's row of d ddq) | fd-full (all of d ddq) | fd-grad (1/2 |ddq|^2),
+//       forward dynamics at tau = RNEA(state), like the benchmarks' Fig. 6.
 // Prints the checksum of the results so that nothing is optimized away. docs/derivations.md records the counts;
 // scripts/instruction_gate.py compares them with a committed baseline. --planted-slowdown P evaluates the part once
 // more every 100/P iterations: exactly P % more work per evaluation, the slowdown the gate's own test must catch.
@@ -11,6 +13,7 @@
 #include <string>
 
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/io/model_source.hpp"
@@ -60,6 +63,9 @@ int main(int argc, char** argv) {
   const cmtm::Cost all = cmtm::parseCost(model, "torque");
   const cmtm::Cost one = cmtm::parseCost(model, "torque:" + model.link(first).joint_name);
   Eigen::MatrixXd full(model.nv(), 3 * model.nv()), row(model.link(first).nv, 3 * model.nv());
+  cmtm::ForwardDynamicsDerivativesData forward(model);
+  const cmtm::VectorXd tau = cmtm::inverseDynamics(model, x, rnea);
+  Eigen::VectorXd gradient(3 * model.nv());
   double checksum = 0;
   // One evaluation of the part; false for an unknown part.
   const auto evaluate = [&]() -> bool {
@@ -86,6 +92,16 @@ int main(int argc, char** argv) {
       checksum += cmtm::dgcGradient(model, x, all, data, dgc);
     } else if (part == "dgc-one") {
       checksum += cmtm::dgcGradient(model, x, one, data, dgc);
+    } else if (part == "aba") {
+      checksum += cmtm::forwardDynamics(model, x.q, x.dq, tau, forward.aba)[0];
+    } else if (part == "fd-row") {
+      cmtm::forwardDynamicsRow(model, x.q, x.dq, tau, first, forward, row);
+      checksum += row(0, 0);
+    } else if (part == "fd-full") {
+      cmtm::computeForwardDynamicsDerivatives(model, x.q, x.dq, tau, forward);
+      checksum += forward.jacobian(0, 0);
+    } else if (part == "fd-grad") {
+      checksum += cmtm::accelerationCostGradient(model, x.q, x.dq, tau, Eigen::VectorXd(), forward, gradient);
     } else {
       return false;
     }

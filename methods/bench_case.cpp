@@ -14,6 +14,10 @@ BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& re
   full.resize(model.nv(), 3 * model.nv());
   cost_one = parseCost(model, "torque:" + quoteName(model.link(first).joint_name));
   cost_all = parseCost(model, "torque");
+  tau = inverseDynamics(model, state, rnea);
+  grad = VectorXd::Zero(3 * model.nv());
+  fd_row_quantity = parseQuantity(model, "forward-dynamics-row:" + quoteName(model.link(first).joint_name));
+  fd_row.resize(model.link(first).nv, 3 * model.nv());
   try {
     suleiman = std::make_unique<SuleimanData>(model);
   } catch (const Error&) {
@@ -21,6 +25,11 @@ BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& re
   peers.resize(registry.peers().size());
   peer_refusals.resize(registry.peers().size());
   peer_opened.assign(registry.peers().size(), false);
+}
+
+ForwardDynamicsDerivativesData& BenchCase::forwardData() {
+  if (!forward) forward = std::make_unique<ForwardDynamicsDerivativesData>(model);
+  return *forward;
 }
 
 namespace {

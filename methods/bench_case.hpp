@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/derivatives/quantity.hpp"
 #include "cmtm/derivatives/suleiman.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
@@ -37,6 +38,13 @@ struct BenchCase {
   std::unique_ptr<SuleimanData> suleiman;  // null: the model has spherical or free joints
   Eigen::MatrixXd row, full;               // nv_first x 3nv, nv x 3nv
   VectorXd grad;                           // 3 nv, the references' gradients
+  // Fig. 6, forward dynamics at the operating point tau = RNEA(state), so that FD(q, dq, tau) = state.ddq.
+  VectorXd tau;
+  Quantity fd_row_quantity;  // forward-dynamics-row:<first joint>
+  Eigen::MatrixXd fd_row;  // nv_first x 3nv: the first joint's row of d ddq/d(q, dq, tau)
+  // Sized on first use (forwardData()): its O(nv^2) buffers only in runs that time Fig. 6.
+  std::unique_ptr<ForwardDynamicsDerivativesData> forward;
+  ForwardDynamicsDerivativesData& forwardData();
   // One session per peer of the registry, in its order, opened on the first method that needs it (a peer that
   // generates code compiles on opening) and prepared at `state`; null with the peer's reason.
   mutable std::vector<std::unique_ptr<peer::Peer>> peers;

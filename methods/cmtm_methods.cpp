@@ -67,6 +67,48 @@ Eigen::MatrixXd routeValue(BenchCase& b, peer::Peer* p, int figure) {
   return b.route.gradient;
 }
 
+// Fig. 6: forward dynamics at tau = RNEA(state) and its derivatives (docs/theory.md §13).
+double timedAba(BenchCase& b, peer::Peer*) {
+  return forwardDynamics(b.model, b.state.q, b.state.dq, b.tau, b.forwardData().aba)[0];
+}
+double timedForwardRow(BenchCase& b, peer::Peer*) {
+  forwardDynamicsRow(b.model, b.state.q, b.state.dq, b.tau, b.first, b.forwardData(), b.fd_row);
+  return b.fd_row(0, 0);
+}
+double timedForwardFull(BenchCase& b, peer::Peer*) {
+  ForwardDynamicsDerivativesData& f = b.forwardData();
+  computeForwardDynamicsDerivatives(b.model, b.state.q, b.state.dq, b.tau, f);
+  b.fd_row = f.jacobian.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+  return f.jacobian(0, 0);
+}
+double timedAccelerationGradient(BenchCase& b, peer::Peer*) {
+  return accelerationCostGradient(b.model, b.state.q, b.state.dq, b.tau, VectorXd(), b.forwardData(), b.grad);
+}
+Eigen::MatrixXd abaValue(BenchCase& b, peer::Peer* p, int) {
+  timedAba(b, p);
+  return b.forwardData().aba.ddq;
+}
+Eigen::MatrixXd forwardRowValue(BenchCase& b, peer::Peer* p, int) {
+  timedForwardRow(b, p);
+  return b.fd_row;
+}
+Eigen::MatrixXd forwardFullValue(BenchCase& b, peer::Peer* p, int) {
+  timedForwardFull(b, p);
+  return b.fd_row;
+}
+Eigen::MatrixXd accelerationGradientValue(BenchCase& b, peer::Peer* p, int) {
+  timedAccelerationGradient(b, p);
+  return b.grad;
+}
+// The reference of the O(N) gradient: the full Jacobian's transpose times ddq (the dense route).
+Eigen::MatrixXd accelerationGradientByFullJacobian(BenchCase& b, peer::Peer* p, int) {
+  timedForwardFull(b, p);
+  const ForwardDynamicsDerivativesData& f = b.forwardData();
+  return f.jacobian.transpose() * f.aba.ddq;
+}
+// The unit's check: FD(q, dq, RNEA(q, dq, ddq)) = ddq.
+Eigen::MatrixXd stateAcceleration(BenchCase& b, peer::Peer*, int) { return b.state.ddq; }
+
 JacobianResult cmtmQuantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
   CmtmData data(model);
   return cmtmJacobian(model, state, q, data);
@@ -95,8 +137,8 @@ void addCmtmMethods(MethodRegistry& r) {
                   "the reference Newton-Euler inverse dynamics (the time unit of every ratio)",
                   {"RNEA (one call)", "black", "o"});
   m.tolerance = Tolerance::Unchecked;
-  m.timed = {timedRnea, timedRnea, timedRnea};
-  m.order = {1, 1, 1};
+  m.timed = {timedRnea, timedRnea, timedRnea, timedRnea};
+  m.order = {1, 1, 1, 1};
   m.value = rneaValue;
   r.add(m);
 
@@ -148,6 +190,43 @@ void addCmtmMethods(MethodRegistry& r) {
   m.compared = Compared::FigureReference;
   m.gradient = routeCostGradient;
   m.aliases = {"jacobian"};
+  r.add(m);
+
+  m = BenchMethod("aba", Computes::ForwardDynamics, "cmtm",
+                  "forward dynamics by the articulated-body algorithm, gravity folded (forwardDynamics), O(N)",
+                  {"forward dynamics (ABA)", "dimgray", "o"});
+  m.timed = {nullptr, nullptr, nullptr, timedAba};
+  m.order = {0, 0, 0, 1};
+  m.value = abaValue;
+  m.compared = Compared::OwnReference;
+  m.reference = stateAcceleration;
+  r.add(m);
+
+  m = BenchMethod("cmtm-fd-row", Computes::ForwardDynamicsRow, "cmtm",
+                  "one row of d ddq/d(q, dq, tau): ABA, the light pass, one solve with M and one DGC reduction, O(N)",
+                  {"CMTM forward-dynamics row (DGC seed M^-1 e)", "navy", "*"});
+  m.timed = {nullptr, nullptr, nullptr, timedForwardRow};
+  m.order = {0, 0, 0, 1};
+  m.value = forwardRowValue;
+  r.add(m);
+
+  m = BenchMethod("cmtm-fd-full", Computes::ForwardDynamicsJacobian, "cmtm",
+                  "the full d ddq/d(q, dq, tau): ABA, the torque Jacobian, M's tree-sparse factorization and solves",
+                  {"CMTM forward-dynamics Jacobian", "tab:cyan", "^"});
+  m.timed = {nullptr, nullptr, nullptr, timedForwardFull};
+  m.order = {0, 0, 0, 2};
+  m.value = forwardFullValue;
+  m.compared = Compared::FigureReference;
+  r.add(m);
+
+  m = BenchMethod("cmtm-fd-grad", Computes::AccelerationCostGradient, "cmtm",
+                  "the gradient of 1/2 |ddq|^2 w.r.t. (q, dq, tau): one solve with M and one DGC pass, O(N)",
+                  {"CMTM gradient of 1/2 |ddq|^2", "tab:blue", "s"});
+  m.timed = {nullptr, nullptr, nullptr, timedAccelerationGradient};
+  m.order = {0, 0, 0, 1};
+  m.value = accelerationGradientValue;
+  m.compared = Compared::OwnReference;
+  m.reference = accelerationGradientByFullJacobian;
   r.add(m);
 
   m = BenchMethod("cmtm", Computes::AnyQuantity, "cmtm",

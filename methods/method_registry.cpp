@@ -12,6 +12,10 @@ const char* toString(Computes c) {
     case Computes::CostGradient: return "cost-gradient";
     case Computes::AllTorqueCostGradient: return "all-torque-cost-gradient";
     case Computes::AnyQuantity: return "any-quantity";
+    case Computes::ForwardDynamics: return "forward-dynamics";
+    case Computes::ForwardDynamicsRow: return "forward-dynamics-row";
+    case Computes::ForwardDynamicsJacobian: return "forward-dynamics-jacobian";
+    case Computes::AccelerationCostGradient: return "acceleration-cost-gradient";
   }
   return "unknown";
 }
@@ -36,7 +40,9 @@ const char* toString(Tolerance t) {
   return "unknown";
 }
 
-const char* figureReference(int figure) { return figure == 3 ? "cmtm-row" : "dgc"; }
+const char* figureReference(int figure) {
+  return figure == 3 ? "cmtm-row" : figure == 6 ? "cmtm-fd-row" : "dgc";
+}
 
 void BenchMethod::requireWithinSize(const Model& model) const {
   if (max_nv > 0 && model.nv() > max_nv)

@@ -29,6 +29,10 @@ enum class Computes {
   CostGradient,           // the gradient of the figure's cost: 1/2 tau_1^2 (Fig. 4) or 1/2 |tau|^2 (Fig. 5)
   AllTorqueCostGradient,  // the gradient of 1/2 |tau|^2 only (Fig. 5)
   AnyQuantity,            // no timed unit: the Jacobian of any quantity (eval, validate) or gradient of any cost (grad)
+  ForwardDynamics,        // ddq = FD(q, dq, tau), one forward-dynamics call (Fig. 6)
+  ForwardDynamicsRow,     // the Jacobian of the first 1-DOF joint's ddq w.r.t. (q, dq, tau) (Fig. 6)
+  ForwardDynamicsJacobian,  // all accelerations' Jacobian (nv x 3nv), compared on the first joint's row (Fig. 6)
+  AccelerationCostGradient, // the gradient of 1/2 |ddq|^2 w.r.t. (q, dq, tau) (Fig. 6)
 };
 const char* toString(Computes c);
 
@@ -71,9 +75,10 @@ enum class Compared {
   OwnReference,     // the entry's `reference` callable (a peer's block of our full Jacobian, our RNEA)
 };
 
-// The figures of the scaling study: 3, 4 and 5 of the paper, index figure - kFirstFigure.
-constexpr int kFirstFigure = 3, kFigures = 3;
-// Fig. 3's methods are checked against cmtm-row, Figs. 4-5's against dgc.
+// The figures of the scaling study: 3, 4 and 5 of the paper and 6, ours: the derivatives of forward dynamics at
+// tau = RNEA(state) (docs/theory.md §13); index figure - kFirstFigure.
+constexpr int kFirstFigure = 3, kFigures = 4;
+// Fig. 3's methods are checked against cmtm-row, Figs. 4-5's against dgc, Fig. 6's against cmtm-fd-row.
 const char* figureReference(int figure);
 
 struct BenchMethod {

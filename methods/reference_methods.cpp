@@ -26,6 +26,29 @@ double timedFdRow(BenchCase& b, peer::Peer*) {
   b.row = finiteDifferenceJacobian(b.model, b.state, b.row_quantity).jacobian;
   return b.row(0, 0);
 }
+// Fig. 6: the references differentiate the reference forward dynamics (nv + 1 reference RNEA calls and a dense
+// Cholesky solve per evaluation), so a row costs O(N^3): timed up to kMaxForwardReferenceNv.
+constexpr int kMaxForwardReferenceNv = 48;
+double timedAutodiffForwardRow(BenchCase& b, peer::Peer*) {
+  b.fd_row = autodiffJacobian(b.model, b.state, b.fd_row_quantity).jacobian;
+  return b.fd_row(0, 0);
+}
+double timedFdForwardRow(BenchCase& b, peer::Peer*) {
+  b.fd_row = finiteDifferenceJacobian(b.model, b.state, b.fd_row_quantity).jacobian;
+  return b.fd_row(0, 0);
+}
+template <TimedFn Row>
+Eigen::MatrixXd forwardRowValue(BenchCase& b, peer::Peer* p, int) {
+  Row(b, p);
+  return b.fd_row;
+}
+std::string forwardReferenceRefusal(const BenchCase& b, peer::Peer*) {
+  return b.model.nv() > kMaxForwardReferenceNv
+             ? "the forward-dynamics references cost O(nv^3) per row: timed up to nv = " +
+                   std::to_string(kMaxForwardReferenceNv)
+             : std::string();
+}
+
 template <int Figure>
 double timedAutodiffGrad(BenchCase& b, peer::Peer*) {
   return autodiffGradient(b.model, b.state, Figure == 4 ? b.cost_one : b.cost_all, b.grad);
@@ -104,6 +127,27 @@ void addReferenceMethods(MethodRegistry& r) {
   m.order = {2, 0, 0};
   m.value = rowValue<timedFdRow>;
   m.compared = Compared::FigureReference;
+  r.add(m);
+
+  m = BenchMethod("autodiff-fd-row", Computes::ForwardDynamicsRow, "reference",
+                  "one row of d ddq/d(q, dq, tau) by autodiff (ceres::Jet) of the reference forward dynamics",
+                  {"autodiff (ceres::Jet)", "tab:purple", "D"});
+  m.timed = {nullptr, nullptr, nullptr, timedAutodiffForwardRow};
+  m.order = {0, 0, 0, 3};
+  m.value = forwardRowValue<timedAutodiffForwardRow>;
+  m.compared = Compared::FigureReference;
+  m.refusal = forwardReferenceRefusal;
+  r.add(m);
+
+  m = BenchMethod("fd-fd-row", Computes::ForwardDynamicsRow, "reference",
+                  "one row of d ddq/d(q, dq, tau) by central finite differences (step 1e-6) of the reference forward dynamics",
+                  {"finite differences", "tab:gray", "x"});
+  m.tolerance = Tolerance::FiniteDifference;
+  m.timed = {nullptr, nullptr, nullptr, timedFdForwardRow};
+  m.order = {0, 0, 0, 3};
+  m.value = forwardRowValue<timedFdForwardRow>;
+  m.compared = Compared::FigureReference;
+  m.refusal = forwardReferenceRefusal;
   r.add(m);
 
   m = BenchMethod("autodiff-grad", Computes::CostGradient, "reference",

@@ -15,6 +15,8 @@ PinocchioPeer& pinocchio(Peer* p) { return *static_cast<PinocchioPeer*>(p); }
 double timedRnea(BenchCase&, Peer* p) { return pinocchio(p).timedRnea(); }
 double timedFull(BenchCase&, Peer* p) { return pinocchio(p).timedRneaDerivatives(); }
 double timedRoute(BenchCase&, Peer* p) { return pinocchio(p).timedAllTorqueCostGradient(); }
+double timedAba(BenchCase&, Peer* p) { return pinocchio(p).timedAba(); }
+double timedAbaDerivatives(BenchCase&, Peer* p) { return pinocchio(p).timedAbaDerivatives(); }
 
 Eigen::MatrixXd rneaValue(BenchCase& b, Peer* p, int) { return p->rnea(b.state); }
 // Mapped from Pinocchio's joint order; compared on the figure's row.
@@ -25,6 +27,14 @@ Eigen::MatrixXd fullValue(BenchCase& b, Peer* p, int) {
 Eigen::MatrixXd routeValue(BenchCase& b, Peer* p, int) {
   pinocchio(p).allTorqueCostGradient(b.state, b.grad);
   return b.grad;
+}
+
+// Fig. 6 at our operating point tau = RNEA(state) (ours; Pinocchio's own agrees to rounding), in our order.
+Eigen::MatrixXd abaValue(BenchCase& b, Peer* p, int) { return pinocchio(p).forwardDynamics(b.state.q, b.state.dq, b.tau); }
+Eigen::MatrixXd abaDerivativesValue(BenchCase& b, Peer* p, int) {
+  Eigen::MatrixXd full(b.model.nv(), 3 * b.model.nv());
+  pinocchio(p).forwardDynamicsDerivatives(b.state.q, b.state.dq, b.tau, full);
+  return full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
 }
 
 JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
@@ -59,6 +69,23 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
   m.validation_pair = "cmtm-pinocchio";
   m.handles_quantity = [](QuantityKind k) { return isTorqueQuantity(k) || isForwardDynamicsQuantity(k); };
   m.aliases = {"pinocchio"};
+  r.add(m);
+
+  m = BenchMethod("pinocchio-aba", Computes::ForwardDynamics, "pinocchio", "Pinocchio's aba (forward dynamics)",
+                  {"Pinocchio aba", "tab:olive", "o"});
+  m.tolerance = methods::Tolerance::Unchecked;
+  m.timed = {nullptr, nullptr, nullptr, timedAba};
+  m.order = {0, 0, 0, 1};
+  m.value = abaValue;
+  r.add(m);
+
+  m = BenchMethod("pinocchio-fd-full", Computes::ForwardDynamicsJacobian, "pinocchio",
+                  "Pinocchio's computeABADerivatives: d ddq/dq, d ddq/dv and M^-1 (compared on the first joint's row)",
+                  {"Pinocchio computeABADerivatives", "tab:green", "P"});
+  m.timed = {nullptr, nullptr, nullptr, timedAbaDerivatives};
+  m.order = {0, 0, 0, 2};
+  m.value = abaDerivativesValue;
+  m.compared = Compared::FigureReference;
   r.add(m);
 
   m = BenchMethod("pinocchio-route", Computes::AllTorqueCostGradient, "pinocchio",

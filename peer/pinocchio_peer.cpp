@@ -20,7 +20,8 @@ struct PinocchioPeer::Impl {
   std::unique_ptr<pinocchio::Data> data;
   const std::vector<int>& v_ours;  // for each of our velocity indices, Pinocchio's
   Eigen::VectorXd q, v, a, tau, grad;
-  Eigen::VectorXd ddq;  // forward dynamics, our order
+  Eigen::VectorXd ddq;     // forward dynamics, our order
+  Eigen::VectorXd tau_fd;  // the torques forward dynamics is timed at, Pinocchio's order
   explicit Impl(PinocchioModelOf b) : built(std::move(b)), model(built.model), v_ours(built.v_of_ours) {}
 };
 
@@ -39,6 +40,8 @@ PinocchioPeer::~PinocchioPeer() = default;
 void PinocchioPeer::prepare(const State& s) {
   Impl& p = *impl_;
   p.built.toPinocchio(s, p.q, p.v, p.a);
+  // Forward dynamics is timed at the state's own torques (Pinocchio's rnea), like ours at our RNEA's.
+  p.tau_fd = pinocchio::rnea(p.model, *p.data, p.q, p.v, p.a);
 }
 
 double PinocchioPeer::timedRnea() {
@@ -122,26 +125,26 @@ void PinocchioPeer::torqueDerivatives(const State& s, Eigen::Ref<Eigen::MatrixXd
 }
 
 void PinocchioPeer::prepareForward(const VectorXd& q, const VectorXd& dq, const VectorXd& tau) {
-  // Torques are tangent vectors like accelerations: the same index map (the `a` slot carries them).
+  // Torques are tangent vectors like accelerations: the same index map (through the acceleration slot).
   Impl& p = *impl_;
-  p.built.toPinocchio(State{q, dq, tau}, p.q, p.v, p.a);
+  p.built.toPinocchio(State{q, dq, tau}, p.q, p.v, p.tau_fd);
 }
 
 double PinocchioPeer::timedAba() {
   Impl& p = *impl_;
-  return pinocchio::aba(p.model, *p.data, p.q, p.v, p.a, pinocchio::Convention::LOCAL)[0];
+  return pinocchio::aba(p.model, *p.data, p.q, p.v, p.tau_fd, pinocchio::Convention::LOCAL)[0];
 }
 
 double PinocchioPeer::timedAbaDerivatives() {
   Impl& p = *impl_;
-  pinocchio::computeABADerivatives(p.model, *p.data, p.q, p.v, p.a);
+  pinocchio::computeABADerivatives(p.model, *p.data, p.q, p.v, p.tau_fd);
   return p.data->ddq_dq(0, 0);
 }
 
 const VectorXd& PinocchioPeer::forwardDynamics(const VectorXd& q, const VectorXd& dq, const VectorXd& tau) {
   Impl& p = *impl_;
   prepareForward(q, dq, tau);
-  const Eigen::VectorXd ddq = pinocchio::aba(p.model, *p.data, p.q, p.v, p.a, pinocchio::Convention::LOCAL);
+  const Eigen::VectorXd ddq = pinocchio::aba(p.model, *p.data, p.q, p.v, p.tau_fd, pinocchio::Convention::LOCAL);
   p.ddq.resize(static_cast<long>(p.v_ours.size()));
   for (size_t k = 0; k < p.v_ours.size(); ++k) p.ddq[static_cast<long>(k)] = ddq[p.v_ours[k]];
   return p.ddq;
@@ -151,7 +154,7 @@ void PinocchioPeer::forwardDynamicsDerivatives(const VectorXd& q, const VectorXd
                                                Eigen::Ref<Eigen::MatrixXd> out) {
   Impl& p = *impl_;
   prepareForward(q, dq, tau);
-  pinocchio::computeABADerivatives(p.model, *p.data, p.q, p.v, p.a);
+  pinocchio::computeABADerivatives(p.model, *p.data, p.q, p.v, p.tau_fd);
   pinocchio::Data& d = *p.data;
   // Only the upper triangle of Minv is filled (Pinocchio's documentation of computeABADerivatives).
   d.Minv.triangularView<Eigen::StrictlyLower>() = d.Minv.transpose().triangularView<Eigen::StrictlyLower>();

@@ -42,7 +42,8 @@ class PinocchioPeer : public Peer {
   // computeABADerivatives: [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3nv) in our order and column layout; ddq as well.
   void forwardDynamicsDerivatives(const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
                                   Eigen::Ref<Eigen::MatrixXd> out);
-  // Timing helpers at the input of prepareForward (converted once).
+  // Timing helpers at the input of prepareForward (converted once), or after prepare(state) at the state's torques
+  // (Pinocchio's rnea there), so that forward dynamics returns the state's ddq.
   void prepareForward(const VectorXd& q, const VectorXd& dq, const VectorXd& tau);
   double timedAba();
   double timedAbaDerivatives();

@@ -128,6 +128,13 @@ TEST_P(ForwardDynamicsOnEveryModel, RowsAndProductsEqualTheFullJacobian) {
   for (int k = 0; k < mu.size(); ++k) mu[k] = rng.uniform(-1, 1);
   forwardDynamicsVectorJacobian(model, in.q, in.dq, in.tau, mu, data, product);
   EXPECT_LT(relativeError(product, (mu.transpose() * full.jacobian).transpose()), 1e-11);
+  // 1/2 sum w ddq^2: its gradient is J^T (w .* ddq), J from autodiff (an independent reference of the whole chain).
+  const JacobianResult ad = autodiffForwardDynamicsJacobian(model, in.q, in.dq, in.tau);
+  const VectorXd w = mu.cwiseAbs();
+  VectorXd gradient(3 * model.nv());
+  const double h = accelerationCostGradient(model, in.q, in.dq, in.tau, w, data, gradient);
+  EXPECT_NEAR(h, 0.5 * ad.value.dot(w.cwiseProduct(ad.value)), 1e-10 * std::max(1.0, h));
+  EXPECT_LT(relativeError(gradient, ad.jacobian.transpose() * w.cwiseProduct(ad.value)), 1e-9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, ForwardDynamicsOnEveryModel, ::testing::ValuesIn(test::allModelSpecs()),

@@ -17,7 +17,7 @@ ForwardDynamicsDerivativesData::ForwardDynamicsDerivativesData(const Model& mode
       torque_jacobian(model.nv(), 3 * model.nv()),
       mass_factor(model.nv(), model.nv()),
       coordinate_parent(static_cast<size_t>(model.nv()), -1),
-      solved(3 * model.nv(), model.nv()),
+      inverse_pivot(VectorXd::Zero(model.nv())),
       jacobian(model.nv(), 3 * model.nv()),
       lambda(VectorXd::Zero(model.nv())),
       seed(VectorXd::Zero(model.nv())),
@@ -66,17 +66,39 @@ void factorTreeSparse(const Model& model, const std::vector<int>& parent, Eigen:
   }
 }
 
-// Solves M x = b for every column of X^T in place: X holds one right-hand side per row (so that the elimination
-// works on contiguous columns of X). L^T from the leaves, D, then L from the root.
-void solveTreeSparse(const std::vector<int>& parent, const Eigen::MatrixXd& H, Eigen::MatrixXd& X) {
+// Solves M X = B in place for the columns of X (nv x m, row-major), with M = L^T D L from factorTreeSparse. Per
+// block of W columns (16: eight SSE2 registers), held in registers: L^T from the leaves (each row, once final, scattered into its ancestors),
+// then D^-1 and L from the root (each row gathering its ancestors'). Per column O(sum_k d_k), d_k the depth.
+template <int W>
+void solveColumnBlock(const std::vector<int>& parent, const Eigen::MatrixXd& H, const VectorXd& inverse_pivot,
+                      double* X, long stride, long column, long width) {
+  using Block = Eigen::Matrix<double, W == Eigen::Dynamic ? Eigen::Dynamic : W, 1>;
+  using Row = Eigen::Map<Block, Eigen::Unaligned>;
   const int n = static_cast<int>(H.rows());
-  for (int i = n - 1; i >= 0; --i)
-    for (int j = parent[static_cast<size_t>(i)]; j >= 0; j = parent[static_cast<size_t>(j)])
-      X.col(j) -= H(i, j) * X.col(i);
-  for (int i = 0; i < n; ++i) X.col(i) /= H(i, i);
-  for (int i = 0; i < n; ++i)
-    for (int j = parent[static_cast<size_t>(i)]; j >= 0; j = parent[static_cast<size_t>(j)])
-      X.col(i) -= H(i, j) * X.col(j);
+  const auto row = [&](int i) { return Row(X + i * stride + column, width); };
+  for (int i = n - 1; i >= 0; --i) {
+    const Block zi = row(i);
+    // A zero row scatters nothing. The right-hand sides are tree-sparse (a column of dtau/dq lives on its
+    // coordinate's subtree and root path, a unit vector on one coordinate), so on a branched robot most rows of a
+    // block of neighbouring columns stay zero until the root path.
+    if ((zi.array() == 0.0).all()) continue;
+    for (int j = parent[static_cast<size_t>(i)]; j >= 0; j = parent[static_cast<size_t>(j)]) row(j) -= H(i, j) * zi;
+  }
+  for (int i = 0; i < n; ++i) {
+    Block xi = inverse_pivot[i] * row(i);
+    for (int j = parent[static_cast<size_t>(i)]; j >= 0; j = parent[static_cast<size_t>(j)]) xi -= H(i, j) * row(j);
+    row(i) = xi;
+  }
+}
+
+template <class RowMajorMatrix>
+void solveTreeSparse(const std::vector<int>& parent, const Eigen::MatrixXd& H, const VectorXd& inverse_pivot,
+                     RowMajorMatrix& X) {
+  constexpr long kBlock = 16;
+  const long m = X.cols();
+  long c = 0;
+  for (; c + kBlock <= m; c += kBlock) solveColumnBlock<kBlock>(parent, H, inverse_pivot, X.data(), m, c, kBlock);
+  if (c < m) solveColumnBlock<Eigen::Dynamic>(parent, H, inverse_pivot, X.data(), m, c, m - c);
 }
 
 // out = [-lambda^T dtau/dq, -lambda^T dtau/d(dq), lambda] with lambda = M^-1 mu, after forwardState and the light
@@ -102,11 +124,11 @@ void computeForwardDynamicsDerivatives(const Model& model, const VectorXd& q, co
   torqueJacobian(model, data.cmtm, data.torque_jacobian);
   data.mass_factor = data.torque_jacobian.rightCols(nv);
   factorTreeSparse(model, data.coordinate_parent, data.mass_factor);
-  // Right-hand sides, one per row of `solved`: -dtau/dq, -dtau/d(dq) (transposed) and the identity (M^-1).
-  data.solved.topRows(2 * nv) = -data.torque_jacobian.leftCols(2 * nv).transpose();
-  data.solved.bottomRows(nv).setIdentity();
-  solveTreeSparse(data.coordinate_parent, data.mass_factor, data.solved);
-  data.jacobian = data.solved.transpose();
+  data.inverse_pivot = data.mass_factor.diagonal().cwiseInverse();
+  // Right-hand sides, one per column: -dtau/dq, -dtau/d(dq) and the identity (for M^-1).
+  data.jacobian.leftCols(2 * nv) = -data.torque_jacobian.leftCols(2 * nv);
+  data.jacobian.rightCols(nv).setIdentity();
+  solveTreeSparse(data.coordinate_parent, data.mass_factor, data.inverse_pivot, data.jacobian);
 }
 
 void forwardDynamicsVectorJacobian(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
@@ -138,6 +160,25 @@ void forwardDynamicsRow(const Model& model, const VectorXd& q, const VectorXd& d
     productAtState(model, data.seed, data, data.product);
     out.row(r) = data.product.transpose();
   }
+}
+
+double accelerationCostGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                const VectorXd& weights, ForwardDynamicsDerivativesData& data, Eigen::Ref<VectorXd> out) {
+  const int nv = model.nv();
+  if ((weights.size() != 0 && weights.size() != nv) || out.size() != 3 * nv)
+    throw Error("accelerationCostGradient: weights must have nv = " + std::to_string(nv) +
+                " entries (or none) and out 3 nv = " + std::to_string(3 * nv));
+  for (int k = 0; k < weights.size(); ++k)
+    if (!std::isfinite(weights[k])) throw Error("accelerationCostGradient: weights[" + std::to_string(k) + "] is not finite");
+  forwardState(model, q, dq, tau, data);
+  computeCmtmDynamics(model, data.state, data.cmtm);
+  const VectorXd& ddq = data.aba.ddq;
+  if (weights.size())
+    data.seed = weights.cwiseProduct(ddq);
+  else
+    data.seed = ddq;
+  productAtState(model, data.seed, data, out);
+  return 0.5 * ddq.dot(data.seed);
 }
 
 }  // namespace cmtm

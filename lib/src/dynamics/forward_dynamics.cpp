@@ -15,6 +15,7 @@ AbaData::AbaData(const Model& model)
       v(joint.size(), Vector6d::Zero()),
       c(joint.size(), Vector6d::Zero()),
       a(joint.size(), Vector6d::Zero()),
+      body_inertia(joint.size(), Matrix6d::Zero()),
       IA(joint.size(), Matrix6d::Zero()),
       pA(joint.size(), Vector6d::Zero()),
       S(joint.size()),
@@ -33,6 +34,8 @@ AbaData::AbaData(const Model& model)
     S[u_].setZero(6, n);
     U[u_].setZero(6, n);
     Dinv[u_].setZero(n, n);
+    body_inertia[u_] = model.link(j).inertia.matrix();
+    if (n > 0 && !hasTorqueCorrection(model.link(j))) constantJointSubspace(model.link(j), S[u_]);
   }
 }
 
@@ -58,7 +61,7 @@ Matrix6d inertiaToParent(const Pose3d& X, const Matrix6d& I) {
 }
 
 // D^-1 of the joint's pivot block by a Cholesky factorization (n <= 6), refusing pivots that are not positive
-// beyond rounding relative to the articulated inertia's largest entry: such a pivot means M is singular (or, by
+// beyond rounding relative to `scale`, the articulated inertia's largest diagonal entry (which bounds every entry): such a pivot means M is singular (or, by
 // rounding, indefinite), and dividing by it would return a silent wrong answer.
 void invertPivot(const Model& model, int link, const JointSquare& D, double scale, JointSquare& Dinv) {
   const int n = static_cast<int>(D.rows());
@@ -116,16 +119,12 @@ const VectorXd& forwardDynamics(const Model& model, const VectorXd& q, const Vec
       data.v[u] = data.liMi[u].actMotionInverse(data.v[static_cast<size_t>(L.parent)]) + m.nu;
       data.c[u] = m.nudot + crossMotion<double>(data.v[u], m.nu);
     }
-    if (L.nv > 0) {
-      if (hasTorqueCorrection(L)) {  // S depends on q: from the joint jet (its S block only is read)
-        JointJet jet;
-        computeJointJet(L, q.data() + L.q_index, dq.data() + L.v_index, data.zero_nv.data() + L.v_index, m, jet);
-        data.S[u] = jet.S;
-      } else {
-        constantJointSubspace(L, data.S[u]);
-      }
-    }
-    data.IA[u] = L.inertia.matrix();
+    if (hasTorqueCorrection(L)) {  // S depends on q: from the joint jet (its S block only is read)
+      JointJet jet;
+      computeJointJet(L, q.data() + L.q_index, dq.data() + L.v_index, data.zero_nv.data() + L.v_index, m, jet);
+      data.S[u] = jet.S;
+    }  // a constant S (1-DOF and tangent joints) was set once by the constructor
+    data.IA[u] = data.body_inertia[u];
     data.pA[u] = crossForce<double>(data.v[u], L.inertia.apply<double>(data.v[u]));
   }
   // Leaf to root: articulated inertias and bias forces, the pivots D_i and u_i = tau_i - S_i^T p^A_i.
@@ -135,11 +134,29 @@ const VectorXd& forwardDynamics(const Model& model, const VectorXd& q, const Vec
     const Matrix6d& IA = data.IA[u];
     Matrix6d Ia = IA;
     Vector6d pa = data.pA[u] + IA * data.c[u];
-    if (L.nv > 0) {
+    if (L.nv == 1) {  // one DOF: U a 6-vector, D and its inverse scalars (most joints; no dynamic-size products)
+      const Vector6d s = data.S[u].col(0);
+      const Vector6d U = IA * s;
+      const double D = s.dot(U);
+      // |I_ij| <= max_k I_kk for a positive semi-definite I: its largest diagonal entry bounds every entry.
+      const double scale = IA.diagonal().maxCoeff();
+      if (!(D > 1e-12 * scale)) {
+        JointSquare Dm(1, 1);
+        Dm(0, 0) = D;
+        invertPivot(model, j, Dm, scale, data.Dinv[u]);  // throws, naming the joint
+      }
+      const double Dinv = 1.0 / D;
+      const double ui = tau[L.v_index] - s.dot(data.pA[u]);
+      data.U[u].col(0) = U;
+      data.Dinv[u](0, 0) = Dinv;
+      data.u[L.v_index] = ui;
+      Ia.noalias() -= (Dinv * U) * U.transpose();
+      pa += (Dinv * (ui - U.dot(data.c[u]))) * U;
+    } else if (L.nv > 0) {
       const int n = L.nv;
       data.U[u].noalias() = IA * data.S[u];
       const JointSquare D = data.S[u].transpose() * data.U[u];
-      invertPivot(model, j, D, IA.cwiseAbs().maxCoeff(), data.Dinv[u]);
+      invertPivot(model, j, D, IA.diagonal().maxCoeff(), data.Dinv[u]);
       data.u.segment(L.v_index, n) = tau.segment(L.v_index, n) - data.S[u].transpose() * data.pA[u];
       const JointSubspace UDinv = data.U[u] * data.Dinv[u];
       Ia.noalias() -= UDinv * data.U[u].transpose();
@@ -160,7 +177,11 @@ const VectorXd& forwardDynamics(const Model& model, const VectorXd& q, const Vec
     const size_t u = static_cast<size_t>(j);
     const Vector6d& parent_a = L.parent < 0 ? up : data.a[static_cast<size_t>(L.parent)];
     Vector6d a = data.liMi[u].actMotionInverse(parent_a) + data.c[u];
-    if (L.nv > 0) {
+    if (L.nv == 1) {
+      const double ddq = data.Dinv[u](0, 0) * (data.u[L.v_index] - data.U[u].col(0).dot(a));
+      data.ddq[L.v_index] = ddq;
+      a += ddq * data.S[u].col(0);
+    } else if (L.nv > 0) {
       const int n = L.nv;
       auto ddq = data.ddq.segment(L.v_index, n);
       ddq.noalias() = data.Dinv[u] * (data.u.segment(L.v_index, n) - data.U[u].transpose() * a);
@@ -184,7 +205,11 @@ void solveMassMatrix(const Model& model, AbaData& data, const Eigen::Ref<const V
     const Link& L = model.link(j);
     const size_t u = static_cast<size_t>(j);
     Vector6d pa = data.solve_force[u];
-    if (L.nv > 0) {
+    if (L.nv == 1) {
+      const double ui = b[L.v_index] - data.S[u].col(0).dot(pa);
+      data.solve_u[L.v_index] = ui;
+      pa += (data.Dinv[u](0, 0) * ui) * data.U[u].col(0);
+    } else if (L.nv > 0) {
       auto ui = data.solve_u.segment(L.v_index, L.nv);
       ui = b.segment(L.v_index, L.nv) - data.S[u].transpose() * pa;
       pa.noalias() += data.U[u] * (data.Dinv[u] * ui);
@@ -197,7 +222,11 @@ void solveMassMatrix(const Model& model, AbaData& data, const Eigen::Ref<const V
     const size_t u = static_cast<size_t>(j);
     Vector6d a = L.parent < 0 ? Vector6d::Zero()
                               : Vector6d(data.liMi[u].actMotionInverse(data.solve_acc[static_cast<size_t>(L.parent)]));
-    if (L.nv > 0) {
+    if (L.nv == 1) {
+      const double xi = data.Dinv[u](0, 0) * (data.solve_u[L.v_index] - data.U[u].col(0).dot(a));
+      x[L.v_index] = xi;
+      a += xi * data.S[u].col(0);
+    } else if (L.nv > 0) {
       auto xi = x.segment(L.v_index, L.nv);
       xi.noalias() = data.Dinv[u] * (data.solve_u.segment(L.v_index, L.nv) - data.U[u].transpose() * a);
       a.noalias() += data.S[u] * xi;

@@ -25,8 +25,10 @@ struct ForwardDynamicsDerivativesData {
   // only where the column's coordinate is an ancestor of the row's (no fill-in on a tree). Full Jacobian only.
   Eigen::MatrixXd mass_factor;
   std::vector<int> coordinate_parent;  // lambda(k): the velocity coordinate before k on its path to the root, or -1
-  Eigen::MatrixXd solved;              // scratch: the transposed right-hand sides (3 nv x nv)
-  Eigen::MatrixXd jacobian;            // output [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3 nv)
+  VectorXd inverse_pivot;              // 1 / D_k of the factorization
+  // Output [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3 nv), row-major: the solves run along its rows, one right-hand
+  // side per column, sixteen columns at a time in registers.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jacobian;
   VectorXd lambda;                     // M^-1 mu of the last product
   VectorXd seed, product;              // scratch of forwardDynamicsRow: mu = e_r and its product (3 nv)
   std::uint64_t model_fingerprint = 0;
@@ -51,5 +53,10 @@ void forwardDynamicsVectorJacobian(const Model& model, const VectorXd& q, const 
 // pass once, then per row the product above with mu = e_r. O(N).
 void forwardDynamicsRow(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau, int link,
                         ForwardDynamicsDerivativesData& data, Eigen::Ref<Eigen::MatrixXd> out);
+
+// h = 1/2 sum_k w_k ddq_k^2 at ddq = FD(q, dq, tau) (weights w, nv; empty: all 1) and its gradient w.r.t.
+// (q, dq, tau) (3 nv, checked): the product above with mu = w .* ddq, O(N). Fills what the product fills and `out`.
+double accelerationCostGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                const VectorXd& weights, ForwardDynamicsDerivativesData& data, Eigen::Ref<VectorXd> out);
 
 }  // namespace cmtm

@@ -23,6 +23,7 @@ struct AbaData {
   std::vector<Vector6d> v;                 // body twist
   std::vector<Vector6d> c;                 // velocity-product acceleration Sdot dq + v x nu
   std::vector<Vector6d> a;                 // a_i - g_i: body acceleration relative to free fall (gravity folded)
+  std::vector<Matrix6d> body_inertia;      // M_i as a 6 x 6 matrix (constant: formed once)
   std::vector<Matrix6d> IA;                // articulated inertia I^A_i (its own body plus its articulated subtree)
   std::vector<Vector6d> pA;                // articulated bias force p^A_i
   std::vector<JointSubspace> S;            // motion subspace S_i (6 x nv_i), child frame
