@@ -16,6 +16,12 @@ BenchCase::BenchCase(Model m, std::uint64_t state_seed, const MethodRegistry& re
   cost_all = parseCost(model, "torque");
   tau = inverseDynamics(model, state, rnea);
   grad = VectorXd::Zero(3 * model.nv());
+  try {  // forward dynamics is undefined where M is singular (massless moving links: romeo's fingers)
+    AbaData aba(model);
+    forwardDynamics(model, state.q, state.dq, tau, aba);
+  } catch (const Error& e) {
+    forward_refusal = e.what();
+  }
   fd_row_quantity = parseQuantity(model, "forward-dynamics-row:" + quoteName(model.link(first).joint_name));
   fd_row.resize(model.link(first).nv, 3 * model.nv());
   try {
@@ -73,6 +79,8 @@ std::string BenchCase::refusal(const BenchMethod& method, const MethodRegistry& 
   if (!reason.empty()) return reason;
   return method.refusal ? method.refusal(*this, p) : std::string();
 }
+
+std::string forwardDynamicsRefusal(const BenchCase& b, peer::Peer*) { return b.forward_refusal; }
 
 int figureLink(const Model& model) {
   for (int i = 0; i < model.numLinks(); ++i)

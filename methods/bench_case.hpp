@@ -40,6 +40,7 @@ struct BenchCase {
   VectorXd grad;                           // 3 nv, the references' gradients
   // Fig. 6, forward dynamics at the operating point tau = RNEA(state), so that FD(q, dq, tau) = state.ddq.
   VectorXd tau;
+  std::string forward_refusal;  // why Fig. 6 cannot run here ("" when it can): a singular mass matrix
   Quantity fd_row_quantity;  // forward-dynamics-row:<first joint>
   Eigen::MatrixXd fd_row;  // nv_first x 3nv: the first joint's row of d ddq/d(q, dq, tau)
   // Sized on first use (forwardData()): its O(nv^2) buffers only in runs that time Fig. 6.
@@ -56,6 +57,9 @@ struct BenchCase {
   // Why `method` cannot run on this case, "" when it can: its peer refused the model, or its own refusal.
   std::string refusal(const BenchMethod& method, const MethodRegistry& registry) const;
 };
+
+// The refusal of every Fig. 6 method: the bench case's forward_refusal.
+std::string forwardDynamicsRefusal(const BenchCase& b, peer::Peer*);
 
 // The link of the figures' scalar torque: the first 1-DOF joint's (the base joint of an arm, a hip or wheel joint of
 // a floating robot), the first moving joint's if there is none; -1 for a model without moving joints.

@@ -196,6 +196,7 @@ void addCmtmMethods(MethodRegistry& r) {
                   "forward dynamics by the articulated-body algorithm, gravity folded (forwardDynamics), O(N)",
                   {"forward dynamics (ABA)", "dimgray", "o"});
   m.timed = {nullptr, nullptr, nullptr, timedAba};
+  m.refusal = forwardDynamicsRefusal;
   m.order = {0, 0, 0, 1};
   m.value = abaValue;
   m.compared = Compared::OwnReference;
@@ -206,6 +207,7 @@ void addCmtmMethods(MethodRegistry& r) {
                   "one row of d ddq/d(q, dq, tau): ABA, the light pass, one solve with M and one DGC reduction, O(N)",
                   {"CMTM forward-dynamics row (DGC seed M^-1 e)", "navy", "*"});
   m.timed = {nullptr, nullptr, nullptr, timedForwardRow};
+  m.refusal = forwardDynamicsRefusal;
   m.order = {0, 0, 0, 1};
   m.value = forwardRowValue;
   r.add(m);
@@ -214,6 +216,7 @@ void addCmtmMethods(MethodRegistry& r) {
                   "the full d ddq/d(q, dq, tau): ABA, the torque Jacobian, M's tree-sparse factorization and solves",
                   {"CMTM forward-dynamics Jacobian", "tab:cyan", "^"});
   m.timed = {nullptr, nullptr, nullptr, timedForwardFull};
+  m.refusal = forwardDynamicsRefusal;
   m.order = {0, 0, 0, 2};
   m.value = forwardFullValue;
   m.compared = Compared::FigureReference;
@@ -223,6 +226,7 @@ void addCmtmMethods(MethodRegistry& r) {
                   "the gradient of 1/2 |ddq|^2 w.r.t. (q, dq, tau): one solve with M and one DGC pass, O(N)",
                   {"CMTM gradient of 1/2 |ddq|^2", "tab:blue", "s"});
   m.timed = {nullptr, nullptr, nullptr, timedAccelerationGradient};
+  m.refusal = forwardDynamicsRefusal;
   m.order = {0, 0, 0, 1};
   m.value = accelerationGradientValue;
   m.compared = Compared::OwnReference;

@@ -42,7 +42,8 @@ Eigen::MatrixXd forwardRowValue(BenchCase& b, peer::Peer* p, int) {
   Row(b, p);
   return b.fd_row;
 }
-std::string forwardReferenceRefusal(const BenchCase& b, peer::Peer*) {
+std::string forwardReferenceRefusal(const BenchCase& b, peer::Peer* p) {
+  if (!b.forward_refusal.empty()) return forwardDynamicsRefusal(b, p);
   return b.model.nv() > kMaxForwardReferenceNv
              ? "the forward-dynamics references cost O(nv^3) per row: timed up to nv = " +
                    std::to_string(kMaxForwardReferenceNv)

@@ -75,6 +75,7 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
                   {"Pinocchio aba", "tab:olive", "o"});
   m.tolerance = methods::Tolerance::Unchecked;
   m.timed = {nullptr, nullptr, nullptr, timedAba};
+  m.refusal = methods::forwardDynamicsRefusal;
   m.order = {0, 0, 0, 1};
   m.value = abaValue;
   r.add(m);
@@ -83,6 +84,7 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
                   "Pinocchio's computeABADerivatives: d ddq/dq, d ddq/dv and M^-1 (compared on the first joint's row)",
                   {"Pinocchio computeABADerivatives", "tab:green", "P"});
   m.timed = {nullptr, nullptr, nullptr, timedAbaDerivatives};
+  m.refusal = methods::forwardDynamicsRefusal;
   m.order = {0, 0, 0, 2};
   m.value = abaDerivativesValue;
   m.compared = Compared::FigureReference;

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Draws the paper's scaling figures from a `cmtm-bench scale` or `report` run.
 
-Usage: plot_scaling.py DIR   (reads DIR/scale.csv and DIR/methods.json, writes DIR/fig3.png, fig4.png, fig5.png and
-                              errors.png)
+Usage: plot_scaling.py DIR   (reads DIR/scale.csv and DIR/methods.json, writes DIR/fig3.png, fig4.png, fig5.png,
+                              fig6.png and errors.png)
 
 One log-log figure per paper figure: time per evaluation against the number of joints N, one line per method with
 its fitted slope in the legend, and dashed O(N) and O(N^2) reference lines. errors.png shows each method's maximum
-relative error against CMTM (Fig. 3) or DGC (Figs. 4-5). Labels, colours, markers and the legend order are the
+relative error against CMTM (Fig. 3), DGC (Figs. 4-5) or the CMTM forward-dynamics row (Fig. 6). Labels, colours, markers and the legend order are the
 method registry's, as the run wrote them into methods.json (`cmtm-bench methods --json` shows the whole registry).
 """
 import csv
@@ -24,6 +24,7 @@ TITLES = {
     3: "Fig. 3: Jacobian of the first joint's torque",
     4: "Fig. 4: gradient of a cost on one joint's torque",
     5: "Fig. 5: gradient of a cost on all N torques",
+    6: "Fig. 6 (ours): derivatives of forward dynamics",
 }
 
 

@@ -265,10 +265,12 @@ int runReport(const ReportOptions& o) {
   writeScaleOutputs(files, o.out, r, command_line);
   md += fmt::format("\n## Scaling (serial:N from model seed {}, state seed {}; CPU time per evaluation, median of {} "
                     "repetitions of at least {} s, one run)\n\n", sc.model_seed, sc.state_seed, sc.repetitions, sc.min_time);
-  md += "![Fig. 3](fig3.png) ![Fig. 4](fig4.png) ![Fig. 5](fig5.png)\n\n![errors](errors.png)\n\n";
+  md += "![Fig. 3](fig3.png) ![Fig. 4](fig4.png) ![Fig. 5](fig5.png) ![Fig. 6](fig6.png)\n\n![errors](errors.png)\n\n";
   md += "Fig. 3: Jacobian of the first joint's torque w.r.t. (q, dq, ddq). Fig. 4: gradient of 1/2 tau_1^2. "
-        "Fig. 5: gradient of 1/2 |tau|^2. `x rnea` is the ratio to one reference RNEA call at the same N, measured in "
-        "the same run.\n\n```\n" + scaleTable(r) + "```\n\n";
+        "Fig. 5: gradient of 1/2 |tau|^2. Fig. 6 (ours, not the paper's): forward dynamics at tau = RNEA(state) and its "
+        "derivatives w.r.t. (q, dq, tau): the first joint's row, the full Jacobian and the gradient of 1/2 |ddq|^2 "
+        "(docs/theory.md §13). `x rnea` is the ratio to one reference RNEA call at the same N, measured in the same "
+        "run.\n\n```\n" + scaleTable(r) + "```\n\n";
   const ScaleRow* row = findRow(r, 3, "cmtm-row", 160);
   const ScaleRow* sul = findRow(r, 3, "suleiman-row", 160);
   const ScaleRow* dgc = findRow(r, 5, "dgc", 160);
@@ -282,6 +284,17 @@ int runReport(const ReportOptions& o) {
     md += fmt::format("- Gradient of the all-torque cost at N = 160: DGC {:.0f} us ({:.1f}x one RNEA), Jacobian route "
                       "{:.0f} us ({:.1f}x DGC).\n", dgc->median_ns / 1e3, dgc->median_ns / rnea->median_ns,
                       route->median_ns / 1e3, route->median_ns / dgc->median_ns);
+  const ScaleRow* fd_grad = findRow(r, 6, "cmtm-fd-grad", 160);
+  const ScaleRow* rnea6 = findRow(r, 6, "rnea", 160);
+  const ScaleRow* fd_full = findRow(r, 6, "cmtm-fd-full", 160);
+  const ScaleRow* pin_fd_full = findRow(r, 6, "pinocchio-fd-full", 160);
+  if (fd_grad && rnea6)
+    md += fmt::format("- Fig. 6, gradient of 1/2 |ddq|^2 at N = 160: {:.0f} us, {:.1f}x one RNEA (forward dynamics, one "
+                      "solve with M, one DGC pass).\n", fd_grad->median_ns / 1e3, fd_grad->median_ns / rnea6->median_ns);
+  if (fd_full && pin_fd_full)
+    md += fmt::format("- Fig. 6, full d ddq/d(q, dq, tau) at N = 160: ours {:.0f} us, Pinocchio computeABADerivatives "
+                      "{:.0f} us ({:.2f}x): on a serial chain M is dense and both are O(N^3).\n",
+                      fd_full->median_ns / 1e3, pin_fd_full->median_ns / 1e3, fd_full->median_ns / pin_fd_full->median_ns);
   for (const SlopeFit& f : r.fits)
     if (f.expected_order == 2 && f.slope < 1.6)
       md += fmt::format("- Fig. {} {}: fitted slope {:.2f} over this N range, below the O(N^2) it is: its O(N) "
@@ -292,6 +305,7 @@ int runReport(const ReportOptions& o) {
     const RobotsTable robots = robotsTable(peer::exampleRobotDataDir(), o.out + "/robots", o.quick ? 0.01 : 0.05, RobotsOptions().repetitions, files);
     md += robots.markdown;
     md += performanceTargets(r, robots.rows);
+    md += robots.forward_markdown;
     if (!robots.casadi_markdown.empty()) md += reverseModeSummary(r, robots.rows) + robots.casadi_markdown;
     md += robots.generated_markdown;
   } else {
@@ -307,7 +321,7 @@ int runReport(const ReportOptions& o) {
 void registerReportCommand(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ReportOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "report", "The main job: validate every generator and fixture, measure Figs. 3-5, write report.md, "
+      "report", "The main job: validate every generator and fixture, measure Figs. 3-6, write report.md, "
                 "validation/*.json|csv and scale.json|csv into --out (plots: scripts/plot_scaling.py DIR)");
   cmd->add_option("-o,--out", o->out, "output directory")->capture_default_str();
   cmd->add_option("--fixtures", o->fixtures, "directory of the fixture models")->capture_default_str();

@@ -81,13 +81,19 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "generate + compile [s] | generated/CasADi generate + compile, same functions | max rel diff |\n|{}\n",
       "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::vector<std::string> gen_notes;
+  std::string fd_md = fmt::format(
+      "| robot | nv | our ABA [us] | Pinocchio aba [us] | ABA ours/pin | CMTM d ddq/d(q, dq, tau) [us] | Pinocchio "
+      "computeABADerivatives [us] | full ours/pin | CMTM row, O(N) [us] | row/RNEA | gradient of 1/2 |ddq|^2 [us] | "
+      "gradient/RNEA | gradient/pin rnea | max rel diff Pinocchio | max rel diff, ours |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
-    c.figures = {3, 5};
+    c.figures = {3, 5, 6};
     c.model = dir + "/" + r.path;
     c.floating_base = r.floating;
-    c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route"};
+    c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route",
+                 "aba", "cmtm-fd-row", "cmtm-fd-full", "cmtm-fd-grad", "pinocchio-aba", "pinocchio-fd-full"};
     if (mj >= 0) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
     if (ca) c.methods.insert(c.methods.end(), {"casadi-rnea", "casadi-full", "casadi-row", "casadi-grad", "casadi-vm-grad"});
     c.methods.insert(c.methods.end(), {"cmtm-gen-rnea", "cmtm-gen-full", "cmtm-gen-row", "cmtm-gen-grad"});
@@ -117,6 +123,37 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f},{:.3e},{:.3e}\n", csvField(r.name), rnea.n,
                        rnea.median_ns, prnea.median_ns, full.median_ns, pfull.median_ns, row.median_ns,
                        adjoint.median_ns, dgc.median_ns, proute.median_ns, pfull.max_rel_err, proute.max_rel_err);
+    // Fig. 6: forward dynamics and its derivatives at tau = RNEA(state), next to Pinocchio's aba and
+    // computeABADerivatives; absent where M is singular (the bench case says why).
+    nlohmann::json forward = nullptr;
+    {
+      const auto find = [&](const char* m) -> const ScaleRow* { return findRow(s, 6, m, rnea.n); };
+      const ScaleRow *aba = find("aba"), *paba = find("pinocchio-aba"), *ffull = find("cmtm-fd-full"),
+                     *pffull = find("pinocchio-fd-full"), *frow = find("cmtm-fd-row"), *fgrad = find("cmtm-fd-grad"),
+                     *rnea6 = find("rnea");
+      if (aba && paba && ffull && pffull && frow && fgrad && rnea6) {
+        const double err = std::max({aba->max_rel_err, ffull->max_rel_err, pffull->max_rel_err, fgrad->max_rel_err});
+        fd_md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} | {:.1f} | {:.2f} | {:.1f} | "
+                             "{:.2f} | {:.2f} | {:.1e} | {:.1e} |\n",
+                             r.name, rnea.n, aba->median_ns / 1e3, paba->median_ns / 1e3,
+                             aba->median_ns / paba->median_ns, ffull->median_ns / 1e3, pffull->median_ns / 1e3,
+                             ffull->median_ns / pffull->median_ns, frow->median_ns / 1e3,
+                             frow->median_ns / rnea6->median_ns, fgrad->median_ns / 1e3,
+                             fgrad->median_ns / rnea6->median_ns, fgrad->median_ns / prnea.median_ns,
+                             pffull->max_rel_err, err);
+        forward = {{"aba_ns", aba->median_ns}, {"pinocchio_aba_ns", paba->median_ns},
+                   {"cmtm_fd_full_ns", ffull->median_ns}, {"pinocchio_fd_full_ns", pffull->median_ns},
+                   {"cmtm_fd_row_ns", frow->median_ns}, {"cmtm_fd_grad_ns", fgrad->median_ns},
+                   {"rnea_fig6_ns", rnea6->median_ns}, {"pinocchio_max_rel_diff", pffull->max_rel_err},
+                   {"max_rel_diff", err}};
+      } else {
+        std::string why = "not measured";
+        for (const std::string& n : s.notes)
+          if (n.rfind("aba skipped", 0) == 0) why = n.substr(n.find(": ") + 2);
+        fd_md += fmt::format("| {} | {} | {} | | | | | | | | | | | | |\n", r.name, rnea.n, why);
+        forward = {{"refusal", why}};
+      }
+    }
     nlohmann::json mujoco = nullptr;
     if (mj >= 0) {
       const auto has = [&](const char* m) {
@@ -225,6 +262,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                     {"cmtm_row_adjoint_ns", adjoint.median_ns}, {"dgc_ns", dgc.median_ns},
                     {"rnea_fig5_ns", rnea5.median_ns}, {"pinocchio_route_ns", proute.median_ns},
                     {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
+    rows.back()["forward_dynamics"] = forward;
     if (!mujoco.is_null()) rows.back()["mujoco"] = mujoco;
     if (!casadi.is_null()) rows.back()["casadi"] = casadi;
     rows.back()["generated"] = generated;
@@ -248,6 +286,16 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                           "prebuilt library.\n\n{}",
                           registry.peers()[static_cast<size_t>(mj)].version, mj_md)
                     : std::string());
+  const std::string fd_doc = fmt::format(
+      "\n## Forward dynamics and its derivatives (docs/theory.md §13)\n\nAt the state's own torques tau = RNEA(q, dq, "
+      "ddq), so that forward dynamics returns the state's ddq. Ours: the articulated-body algorithm; the full "
+      "Jacobian [d ddq/dq | d ddq/d(dq) | M^-1] from the CMTM torque Jacobian, M's tree-sparse factorization and 3 nv "
+      "solves; the row of the first 1-DOF joint and the gradient of 1/2 |ddq|^2 by one solve with the articulated "
+      "factors and one DGC pass (O(N)). Pinocchio: aba and computeABADerivatives. RNEA: ours, in the same run. Max rel "
+      "diff Pinocchio: its first-joint row against ours; ours: ABA against the state's ddq, the full Jacobian against "
+      "the O(N) row, the gradient against the full Jacobian's transpose times ddq. A robot with massless moving links "
+      "has a singular M: no forward dynamics (Pinocchio returns NaN there).\n\n{}",
+      fd_md);
   std::string ca_doc;
   if (ca) {
     ca_doc = fmt::format(
@@ -275,10 +323,10 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       gen_md);
   for (const std::string& n : gen_notes) gen_doc += "\nnote: " + n + "  ";
   gen_doc += "\n";
-  files.add(out + "/robots.md", doc + ca_doc + gen_doc);
+  files.add(out + "/robots.md", doc + fd_doc + ca_doc + gen_doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
-  return RobotsTable{md, ca_doc, gen_doc, rows};
+  return RobotsTable{md, ca_doc, gen_doc, fd_doc, rows};
 }
 
 }  // namespace cmtm::cli

@@ -12,6 +12,7 @@ struct RobotsTable {
   std::string markdown;         // the table
   std::string casadi_markdown;  // CasADi's section (empty without the peer)
   std::string generated_markdown;  // our generated code's section, next to CasADi's generated code
+  std::string forward_markdown;    // forward dynamics and its derivatives, next to Pinocchio's
   nlohmann::json rows;          // per robot: nv and every time [ns], as in robots.json
 };
 

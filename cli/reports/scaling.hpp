@@ -17,7 +17,7 @@
 namespace cmtm::cli {
 
 struct ScaleConfig {
-  std::vector<int> figures = {3, 4, 5};
+  std::vector<int> figures = {3, 4, 5, 6};
   std::string model;                        // empty: serial:N for every N; otherwise this model as a single point
   bool floating_base = false;               // with `model`: add a free-floating base
   std::vector<int> sizes = {5, 10, 20, 40, 80, 160};

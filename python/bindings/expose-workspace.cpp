@@ -95,6 +95,47 @@ class Workspace {
     return gradientTuple(value, gradient, model_->nv());
   }
 
+  // Forward dynamics ddq = FD(q, dq, tau) and its derivatives (docs/theory.md §13), on buffers of their own (made on
+  // the first call), independent of compute_derivatives.
+  VectorXd forwardDynamics(const py::object& q, const py::object& dq, const py::object& tau) {
+    const ForwardInput in = forwardInput(q, dq, tau);
+    return exclusive([&] { return checked(cmtm::forwardDynamics(*model_, in.q, in.dq, in.tau, forward().aba), "ddq"); });
+  }
+  py::tuple forwardDynamicsJacobian(const py::object& q, const py::object& dq, const py::object& tau) {
+    const ForwardInput in = forwardInput(q, dq, tau);
+    const auto [ddq, J] = exclusive([&] {
+      ForwardDynamicsDerivativesData& f = forward();
+      computeForwardDynamicsDerivatives(*model_, in.q, in.dq, in.tau, f);
+      return std::make_pair(checked(f.aba.ddq, "ddq"), checked(Eigen::MatrixXd(f.jacobian), "forward_dynamics_jacobian"));
+    });
+    const long nv = model_->nv();
+    return py::make_tuple(ddq, Eigen::MatrixXd(J.leftCols(nv)), Eigen::MatrixXd(J.middleCols(nv, nv)),
+                          Eigen::MatrixXd(J.rightCols(nv)));
+  }
+  py::tuple forwardDynamicsVjp(const py::object& q, const py::object& dq, const py::object& tau, const py::object& mu) {
+    const ForwardInput in = forwardInput(q, dq, tau);
+    const VectorXd m = vectorArg(mu, "mu", model_->nv());
+    const VectorXd g = exclusive([&] {
+      VectorXd out(3 * model_->nv());
+      forwardDynamicsVectorJacobian(*model_, in.q, in.dq, in.tau, m, forward(), out);
+      return checked(out, "forward_dynamics_vjp");
+    });
+    const long nv = model_->nv();
+    return py::make_tuple(VectorXd(g.head(nv)), VectorXd(g.segment(nv, nv)), VectorXd(g.tail(nv)));
+  }
+  py::tuple accelerationCostGradient(const py::object& q, const py::object& dq, const py::object& tau,
+                                     const py::object& weights) {
+    const ForwardInput in = forwardInput(q, dq, tau);
+    const VectorXd w = weights.is_none() ? VectorXd() : vectorArg(weights, "weights", model_->nv());
+    const auto [value, g] = exclusive([&] {
+      VectorXd out(3 * model_->nv());
+      const double h = cmtm::accelerationCostGradient(*model_, in.q, in.dq, in.tau, w, forward(), out);
+      requireFiniteCostGradient(h, out, "1/2 sum w ddq^2");
+      return std::make_pair(h, out);
+    });
+    return gradientTuple(value, g, model_->nv());
+  }
+
   // Mean seconds of `repetitions` C++ calls doing what the Python getter `what` does (the output matrix allocated
   // and filled), for the call-overhead measurement (bench/python_overhead.py).
   double timeCpp(const std::string& what, int repetitions) const {
@@ -153,6 +194,24 @@ class Workspace {
     requireFinite(m, what);
     return m;
   }
+  static VectorXd checked(const VectorXd& v, const std::string& what) {
+    requireFinite(v, what);
+    return v;
+  }
+  struct ForwardInput {
+    VectorXd q, dq, tau;
+  };
+  // (q, dq, tau) checked like a state: sizes, finiteness, quaternion norms (ValueError naming the argument).
+  ForwardInput forwardInput(const py::object& q, const py::object& dq, const py::object& tau) const {
+    ForwardInput in{vectorArg(q, "q", model_->nq()), vectorArg(dq, "dq", model_->nv()),
+                    vectorArg(tau, "tau", model_->nv())};
+    validateForwardDynamicsInput(*model_, in.q, in.dq, in.tau);  // quaternion norms
+    return in;
+  }
+  ForwardDynamicsDerivativesData& forward() {
+    if (!forward_) forward_ = std::make_unique<ForwardDynamicsDerivativesData>(*model_);
+    return *forward_;
+  }
   static std::pair<double, VectorXd> finiteGradient(double value, const VectorXd& gradient, const Cost& cost) {
     requireFiniteCostGradient(value, gradient, cost.text);
     return {value, gradient};
@@ -162,6 +221,7 @@ class Workspace {
   CmtmData data_, cmtm_;
   DgcData dgc_;
   std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
+  std::unique_ptr<ForwardDynamicsDerivativesData> forward_;  // made on the first forward-dynamics call
   State state_;  // of the last compute_derivatives (for timeCpp)
   bool computed_ = false;
 };
@@ -216,6 +276,17 @@ void exposeWorkspace(py::module_& module) {
            "DGC: (value, d/dq, d/ddq, d/dddq) of the cost at (q, dq, ddq), in O(N) without forming Jacobians.")
       .def("jacobian_route_gradient", &Workspace::jacobianRouteGradient, py::arg("cost"), py::arg("q"), py::arg("dq"),
            py::arg("ddq"), "The same gradient by the Jacobian route (CMTM Jacobians times the cost's partials).")
+      .def("forward_dynamics", &Workspace::forwardDynamics, py::arg("q"), py::arg("dq"), py::arg("tau"),
+           "ddq = FD(q, dq, tau) by the articulated-body algorithm, O(N); ValueError naming the joint where the mass "
+           "matrix is singular")
+      .def("forward_dynamics_jacobian", &Workspace::forwardDynamicsJacobian, py::arg("q"), py::arg("dq"), py::arg("tau"),
+           "(ddq, d ddq/dq, d ddq/ddq, d ddq/dtau = M^-1), each nv x nv; d/dq w.r.t. the tangent variation for "
+           "tangent joints")
+      .def("forward_dynamics_vjp", &Workspace::forwardDynamicsVjp, py::arg("q"), py::arg("dq"), py::arg("tau"),
+           py::arg("mu"), "mu^T d ddq/d(q, dq, tau) as (g_q, g_dq, g_tau), O(N): the gradient of mu . ddq")
+      .def("acceleration_cost_gradient", &Workspace::accelerationCostGradient, py::arg("q"), py::arg("dq"),
+           py::arg("tau"), py::arg("weights") = py::none(),
+           "(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum_k w_k ddq_k^2 at ddq = FD(q, dq, tau), O(N); weights None: all 1")
       .def("_time_cpp", &Workspace::timeCpp, py::arg("what"), py::arg("repetitions"),
            "mean seconds of the C++ work behind 'compute_derivatives', 'torque_jacobian' or 'tau', for bench/python_overhead.py");
 }

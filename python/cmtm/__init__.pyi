@@ -99,7 +99,7 @@ class Workspace:
         """n_j x 3 nv"""
     def quantity(self, name: str) -> Tuple[Array, Array]:
         """(value, Jacobian) of torque, torque-row:J, joint-force:J, inertial-force:L, link:F, link-world:F, wrench,
-        zmp[:h]; a link value is [p, R row-major, v, a]"""
+        zmp[:h]; a link value is [p, R row-major, v, a] (forward dynamics: forward_dynamics_jacobian)"""
     def link_jacobian(self, frame: str) -> Array:
         """18 x 3 nv: body-frame pose variation, velocity, acceleration"""
     def link_world_jacobian(self, frame: str) -> Array:
@@ -120,6 +120,14 @@ class Workspace:
         """DGC, O(N), no Jacobian formed"""
     def jacobian_route_gradient(self, cost: Cost, q: Array, dq: Array, ddq: Array) -> Gradient:
         """the same gradient through CMTM Jacobians times the cost's partials"""
+    def forward_dynamics(self, q: Array, dq: Array, tau: Array) -> Array:
+        """ddq = FD(q, dq, tau), articulated-body algorithm, O(N); ValueError naming the joint if M is singular"""
+    def forward_dynamics_jacobian(self, q: Array, dq: Array, tau: Array) -> Tuple[Array, Array, Array, Array]:
+        """(ddq, d ddq/dq, d ddq/ddq, d ddq/dtau = M^-1), each nv x nv"""
+    def forward_dynamics_vjp(self, q: Array, dq: Array, tau: Array, mu: Array) -> Tuple[Array, Array, Array]:
+        """mu^T d ddq/d(q, dq, tau) as (g_q, g_dq, g_tau), O(N)"""
+    def acceleration_cost_gradient(self, q: Array, dq: Array, tau: Array, weights: Optional[Array] = None) -> Gradient:
+        """(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum w ddq^2 at ddq = FD(q, dq, tau), O(N)"""
     def _time_cpp(self, what: str, repetitions: int) -> float: ...
 
 class MotionScenario:

@@ -475,3 +475,28 @@ def test_threads_has_the_command_lines_bound():
     for threads in (100000, 257, -1):
         with pytest.raises(ValueError, match=r"threads: must be in \[0, 256\]"):
             cmtm.optimize_motion(scenario, threads=threads, max_iterations=1)
+
+
+@pytest.mark.parametrize("spec", ["serial:6", "humanoid:tangent", "spherical:3"])
+def test_forward_dynamics_and_its_derivatives_match_autodiff(spec):
+    """At tau = RNEA(state) forward dynamics returns the state's ddq; its Jacobian, products and the gradient of
+    1/2 |ddq|^2 against autodiff of the reference forward dynamics (reference_jacobian, quantity forward-dynamics)."""
+    model = cmtm.generate(spec)
+    q, dq, ddq = cmtm.random_state(model, 5)
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(q, dq, ddq)
+    tau = ws.tau()
+    assert np.abs(ws.forward_dynamics(q, dq, tau) - ddq).max() <= 1e-10
+    value, J = cmtm.reference_jacobian(model, "forward-dynamics", q, dq, ddq, "autodiff")
+    acc, d_q, d_dq, d_tau = ws.forward_dynamics_jacobian(q, dq, tau)
+    scale = max(1.0, np.abs(J).max())
+    assert np.abs(np.hstack([d_q, d_dq, d_tau]) - J).max() <= 1e-9 * scale
+    assert np.abs(acc - value).max() <= 1e-10
+    mu = np.linspace(-1.0, 1.0, model.nv)
+    g = np.concatenate(ws.forward_dynamics_vjp(q, dq, tau, mu))
+    assert np.abs(g - mu @ J).max() <= 1e-9 * scale
+    h, g_q, g_dq, g_tau = ws.acceleration_cost_gradient(q, dq, tau)
+    assert abs(h - 0.5 * value @ value) <= 1e-10 * max(1.0, h)
+    assert np.abs(np.concatenate([g_q, g_dq, g_tau]) - value @ J).max() <= 1e-9 * scale
+    with pytest.raises(ValueError, match="tau"):
+        ws.forward_dynamics(q, dq, np.full(model.nv, np.nan))
