@@ -201,6 +201,9 @@ void addCmtmMethods(MethodRegistry& r) {
   m.value = abaValue;
   m.compared = Compared::OwnReference;
   m.reference = stateAcceleration;
+  // FD(q, dq, RNEA(q, dq, ddq)) = ddq holds to cond(M) times the rounding of both (7.7e-10 at serial:160, whose M
+  // has a condition number near 1e7): checked at the finite-difference class, not the analytic one.
+  m.tolerance = Tolerance::FiniteDifference;
   r.add(m);
 
   m = BenchMethod("cmtm-fd-row", Computes::ForwardDynamicsRow, "cmtm",

@@ -210,3 +210,17 @@ TEST(ForwardDynamics, BadInputIsAnErrorNamingTheField) {
   VectorXd x(4);
   EXPECT_THROW(solveMassMatrix(model, fresh, ok, x), Error);  // no factors yet
 }
+
+// Long chains take the dense route (Cholesky and blocked solves, dense_mass_matrix); branched trees the sparse one.
+TEST(ForwardDynamics, DenseRouteOnLongChainsMatchesAutodiff) {
+  for (const char* spec : {"serial:24", "spherical:7", "spherical:7:tangent"}) {
+    const Model model = loadModel(spec);
+    ForwardDynamicsDerivativesData data(model);
+    EXPECT_TRUE(data.dense_mass_matrix) << spec;
+    const ForwardInput in = randomForwardInput(model, 31);
+    computeForwardDynamicsDerivatives(model, in.q, in.dq, in.tau, data);
+    const JacobianResult ad = autodiffForwardDynamicsJacobian(model, in.q, in.dq, in.tau);
+    EXPECT_LT(relativeError(data.jacobian, ad.jacobian), 1e-9) << spec;
+  }
+  EXPECT_FALSE(ForwardDynamicsDerivativesData(loadModel("humanoid")).dense_mass_matrix);
+}

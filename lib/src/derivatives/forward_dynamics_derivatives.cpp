@@ -35,6 +35,12 @@ ForwardDynamicsDerivativesData::ForwardDynamicsDerivativesData(const Model& mode
       }
     for (int k = 0; k < L.nv; ++k) coordinate_parent[static_cast<size_t>(L.v_index + k)] = k == 0 ? above : L.v_index + k - 1;
   }
+  double depths = 0;  // the strictly lower nonzeros of L: the number of ancestors of every coordinate
+  for (int k = 0; k < model.nv(); ++k)
+    for (int j = coordinate_parent[static_cast<size_t>(k)]; j >= 0; j = coordinate_parent[static_cast<size_t>(j)]) ++depths;
+  const double lower = 0.5 * model.nv() * (model.nv() - 1.0);
+  dense_mass_matrix = model.nv() > 16 && depths > 0.5 * lower;
+  if (dense_mass_matrix) dense_factor = Eigen::LLT<Eigen::MatrixXd>(model.nv());
 }
 
 namespace {
@@ -122,12 +128,19 @@ void computeForwardDynamicsDerivatives(const Model& model, const VectorXd& q, co
   const int nv = model.nv();
   computeCmtmDerivatives(model, data.state, data.cmtm);
   torqueJacobian(model, data.cmtm, data.torque_jacobian);
-  data.mass_factor = data.torque_jacobian.rightCols(nv);
-  factorTreeSparse(model, data.coordinate_parent, data.mass_factor);
-  data.inverse_pivot = data.mass_factor.diagonal().cwiseInverse();
   // Right-hand sides, one per column: -dtau/dq, -dtau/d(dq) and the identity (for M^-1).
   data.jacobian.leftCols(2 * nv) = -data.torque_jacobian.leftCols(2 * nv);
   data.jacobian.rightCols(nv).setIdentity();
+  if (data.dense_mass_matrix) {
+    data.dense_factor.compute(data.torque_jacobian.rightCols(nv));
+    if (data.dense_factor.info() != Eigen::Success)
+      throw Error("forward-dynamics derivatives: the mass matrix of model '" + model.name() + "' is not positive definite");
+    data.dense_factor.solveInPlace(data.jacobian);
+    return;
+  }
+  data.mass_factor = data.torque_jacobian.rightCols(nv);
+  factorTreeSparse(model, data.coordinate_parent, data.mass_factor);
+  data.inverse_pivot = data.mass_factor.diagonal().cwiseInverse();
   solveTreeSparse(data.coordinate_parent, data.mass_factor, data.inverse_pivot, data.jacobian);
 }
 

@@ -6,6 +6,8 @@
 
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/dynamics/forward_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
@@ -25,6 +27,11 @@ struct ForwardDynamicsDerivativesData {
   // only where the column's coordinate is an ancestor of the row's (no fill-in on a tree). Full Jacobian only.
   Eigen::MatrixXd mass_factor;
   std::vector<int> coordinate_parent;  // lambda(k): the velocity coordinate before k on its path to the root, or -1
+  // Whether M is mostly full (sum of the depths above half of nv (nv - 1) / 2: long chains): then a dense Cholesky
+  // factorization and Eigen's blocked triangular solves beat the tree-sparse ones (the same count of products, at
+  // matrix-product speed). Fixed by the model's structure.
+  bool dense_mass_matrix = false;
+  Eigen::LLT<Eigen::MatrixXd> dense_factor;
   VectorXd inverse_pivot;              // 1 / D_k of the factorization
   // Output [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3 nv), row-major: the solves run along its rows, one right-hand
   // side per column, sixteen columns at a time in registers.
@@ -35,9 +42,10 @@ struct ForwardDynamicsDerivativesData {
 };
 
 // ddq = FD(q, dq, tau) and its full Jacobian: the articulated-body algorithm, the CMTM preparation and torque
-// Jacobian at (q, dq, ddq), the tree-sparse factorization of M and 3 nv solves with it. O(N^2) plus the solves
-// (O(N d) each, d the tree depth). Uses model and the inputs (validated like forwardDynamics). Fills every member
-// of `data`; the result is data.aba.ddq and data.jacobian. No allocation.
+// Jacobian at (q, dq, ddq), the tree-sparse factorization of M and 3 nv solves with it (dense ones on a long chain,
+// dense_mass_matrix). O(N^2) plus the solves (O(N d) each, d the tree depth). Uses model and the inputs (validated
+// like forwardDynamics). Fills every member of `data`; the result is data.aba.ddq and data.jacobian. No allocation
+// on the tree-sparse route; Eigen's blocked solves of the dense one may allocate their buffers.
 void computeForwardDynamicsDerivatives(const Model& model, const VectorXd& q, const VectorXd& dq,
                                        const VectorXd& tau, ForwardDynamicsDerivativesData& data);
 
