@@ -41,7 +41,8 @@ void registerValidateCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--seed", o->options.seed, "seed of the first random state")->capture_default_str()->check(seedValue());
   cmd->add_option("--quantities", o->options.quantities,
-                  "families (torque, torque-row, joint-force, inertial-force, link, link-world, wrench, zmp) or "
+                  "families (torque, torque-row, joint-force, inertial-force, link, link-world, wrench, zmp, forward-dynamics, "
+                  "forward-dynamics-row) or "
                   "single quantities (default: all)")
       ->delimiter(',');
   cmd->add_flag("!--no-gradients", o->options.gradients, "skip the DGC gradient checks");

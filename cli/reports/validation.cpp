@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include <map>
+#include <optional>
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/quantity.hpp"
@@ -118,12 +119,23 @@ std::vector<Participant> participants(const Model& model) {
 void compareJacobians(const Model& model, const State& s, int k, const std::vector<Quantity>& quantities,
                       const std::vector<Participant>& with, CmtmData& data, AgreementTable& table,
                       std::vector<std::string>& skipped) {
+  // The references of forward-dynamics-row:J are rows of the full ones, computed once per state: the reference
+  // forward dynamics costs O(nv) RNEA calls, so one reference Jacobian per row made serial:30 take 79 s.
+  std::optional<JacobianResult> forward_ad, forward_fd;
+  const auto forwardReference = [&](const Quantity& q, std::optional<JacobianResult>& full, bool autodiff) {
+    if (!full) {
+      const Quantity all = parseQuantity(model, "forward-dynamics");
+      full = autodiff ? autodiffJacobian(model, s, all) : finiteDifferenceJacobian(model, s, all);
+    }
+    return forwardDynamicsQuantity(model, q, full->value, full->jacobian, autodiff ? "autodiff" : "fd");
+  };
   for (const Quantity& q : quantities) {
     JacobianResult r[3];
     try {
       r[0] = cmtmJacobian(model, s, q, data);
-      r[1] = autodiffJacobian(model, s, q);
-      r[2] = finiteDifferenceJacobian(model, s, q);
+      const bool row = q.kind == QuantityKind::ForwardDynamicsRow;
+      r[1] = row ? forwardReference(q, forward_ad, true) : autodiffJacobian(model, s, q);
+      r[2] = row ? forwardReference(q, forward_fd, false) : finiteDifferenceJacobian(model, s, q);
     } catch (const Error& e) {
       // Undefined at this state, not wrong: the ZMP without vertical force, forward dynamics with a singular M.
       if (q.kind != QuantityKind::Zmp && !isForwardDynamicsQuantity(q.kind)) throw;
