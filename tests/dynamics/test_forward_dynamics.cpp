@@ -209,6 +209,18 @@ TEST(ForwardDynamics, BadInputIsAnErrorNamingTheField) {
   AbaData fresh(model);
   VectorXd x(4);
   EXPECT_THROW(solveMassMatrix(model, fresh, ok, x), Error);  // no factors yet
+  // Nothing moves: empty results, not an error and not a read of an empty pivot.
+  ModelBuilder b("welded");
+  LinkSpec only;
+  only.name = "body";
+  only.inertia.mass = 1.0;
+  b.addLink(only);
+  const Model welded = std::move(b).build();
+  ForwardDynamicsDerivativesData data(welded);
+  const VectorXd none(0), q = VectorXd::Zero(welded.nq());
+  computeForwardDynamicsDerivatives(welded, q, none, none, data);
+  EXPECT_EQ(data.jacobian.size(), 0);
+  EXPECT_EQ(data.aba.ddq.size(), 0);
 }
 
 // Long chains take the dense route (Cholesky and blocked solves, dense_mass_matrix); branched trees the sparse one.

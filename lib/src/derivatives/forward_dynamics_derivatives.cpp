@@ -126,6 +126,7 @@ void computeForwardDynamicsDerivatives(const Model& model, const VectorXd& q, co
                                        const VectorXd& tau, ForwardDynamicsDerivativesData& data) {
   forwardState(model, q, dq, tau, data);
   const int nv = model.nv();
+  if (nv == 0) return;  // nothing moves: an empty Jacobian (and no pivot to scale by)
   computeCmtmDerivatives(model, data.state, data.cmtm);
   torqueJacobian(model, data.cmtm, data.torque_jacobian);
   // Right-hand sides, one per column: -dtau/dq, -dtau/d(dq) and the identity (for M^-1).
