@@ -28,12 +28,15 @@ cmtm_library(cmtm_core
   src/multibody/tangent_state.cpp
   src/multibody/generators.cpp
   src/multibody/joint_jet.cpp
+  src/multibody/configuration.cpp
   src/dynamics/reference_dynamics_double.cpp
   src/dynamics/inverse_dynamics.cpp
   src/dynamics/forward_dynamics.cpp
+  src/dynamics/simulation_step.cpp
   src/derivatives/cmtm_derivatives.cpp
   src/derivatives/quantity.cpp
   src/derivatives/forward_dynamics_derivatives.cpp
+  src/derivatives/step_derivatives.cpp
   src/derivatives/suleiman.cpp
   src/gradient/cost.cpp
   src/gradient/dgc.cpp

@@ -60,8 +60,9 @@ MujocoModel::MujocoModel(const Model& mdl, const SimulationGeometry* simulation)
   if (simulation) {  // contacts between link shapes (contype 1) and world shapes (conaffinity 1) only
     spec->option.timestep = simulation->timestep;
     spec->option.integrator = mjINT_RK4;
-  } else {
+  } else {  // the plain dynamics, and for mjd_transitionFD the semi-implicit Euler step of dynamics/simulation_step.hpp
     spec->option.disableflags |= mjDSBL_CONTACT | mjDSBL_CONSTRAINT;
+    spec->option.integrator = mjINT_EULER;
   }
   // MuJoCo refuses moving bodies without mass or inertia (our massless links, e.g. the base that a floating_base
   // option adds): it bounds them to 1e-12 kg and 1e-12 kg m^2, far below the round-off of any comparison here.
@@ -115,6 +116,19 @@ MujocoModel::MujocoModel(const Model& mdl, const SimulationGeometry* simulation)
                                                : mjJNT_FREE;
     for (int k = 0; k < 3; ++k) j->axis[k] = L.axis[k], j->pos[k] = 0.0;
     j->armature = 0.0;
+    if (!simulation)  // one motor per velocity coordinate (gear e_k, ctrl = MuJoCo's generalized force): the inputs
+      for (int k = 0; k < L.nv; ++k) {  // of mjd_transitionFD's B, in our coordinate order
+        mjsActuator* act = mjs_addActuator(spec, nullptr);
+        act->trntype = mjTRN_JOINT;
+        mjs_setString(act->target, L.joint_name.c_str());
+        for (int g = 0; g < 6; ++g) act->gear[g] = g == k ? 1.0 : 0.0;
+        act->gaintype = mjGAIN_FIXED;
+        act->gainprm[0] = 1.0;
+        act->biastype = mjBIAS_NONE;
+        act->dyntype = mjDYN_NONE;
+        act->ctrllimited = mjLIMITED_FALSE;
+        act->forcelimited = mjLIMITED_FALSE;
+      }
   }
   if (simulation) {
     const double mu = simulation->friction;

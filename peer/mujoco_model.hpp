@@ -34,6 +34,7 @@ struct MujocoModel {
   std::vector<JointMotion<double>> motion;  // per link, of the last converted state
   VectorXd tau;
   Eigen::MatrixXd DfDq, DfDv, DfDa, plus_q, plus_v, plus_a;  // MuJoCo's transposed nv x nv outputs
+  std::vector<double> transition_A, transition_B;  // mjd_transitionFD's row-major outputs
 
   // Builds and compiles the mjSpec of `mdl` (with the simulation's shapes, or none: then without contacts or
   // constraints, so that mj_inverse is the plain inverse dynamics). Throws cmtm::Error with MuJoCo's message if it

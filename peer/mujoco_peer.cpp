@@ -91,6 +91,89 @@ VectorXd MujocoPeer::forwardAcceleration(const State& state, const VectorXd& tau
   return ddq;
 }
 
+namespace {
+
+// MuJoCo's state describes ours one to one for a step when every joint is a hinge, a slide or a tangent ball joint.
+// A free joint is not: MuJoCo integrates its world-frame linear velocity, v_w' = v_w + h a_w, which in our body-frame
+// velocity is nu' = E^T (nu + h (nudot + omega x nu)) with E = exp(h omega'^), not nu + h nudot: the two steps differ
+// by h (omega - omega') x nu + O(h^2), so neither their values nor their Jacobians agree at FD accuracy.
+void requireStepComparable(const MujocoModel& I) {
+  for (const Link& L : I.model.links()) {
+    if (L.type == JointType::Free)
+      throw Error("mujoco: the simulation step of model '" + I.model.name() + "' is not compared: free joint '" +
+                  L.joint_name + "' (MuJoCo integrates its world-frame linear velocity, we its body-frame one)");
+    if (L.type == JointType::Spherical && L.param != Parameterization::Tangent)
+      throw Error("mujoco: the simulation step of model '" + I.model.name() + "' needs tangent spherical joints (joint '" +
+                  L.joint_name + "' is in rotation-vector coordinates)");
+  }
+}
+
+}  // namespace
+
+void MujocoPeer::prepareTransition(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h) {
+  MujocoModel& I = *impl_;
+  requireStepComparable(I);
+  I.setState(State{q, v, VectorXd::Zero(v.size())});
+  I.toMujocoForces(tau, I.qfrc);
+  for (int i = 0; i < I.model.numLinks(); ++i) {  // motor L.v_index + k drives MuJoCo's dof dof_adr + k
+    const Link& L = I.model.link(i);
+    for (int k = 0; k < L.nv; ++k) I.d->ctrl[L.v_index + k] = I.qfrc[I.dof_adr[static_cast<size_t>(i)] + k];
+  }
+  I.m->opt.timestep = h;
+  I.m->opt.integrator = mjINT_EULER;
+}
+
+double MujocoPeer::timedTransitionFD(double eps, bool centred) {
+  MujocoModel& I = *impl_;
+  const int n = 2 * I.m->nv;
+  I.transition_A.resize(static_cast<size_t>(n * n));
+  I.transition_B.resize(static_cast<size_t>(n * I.m->nu));
+  mjd_transitionFD(I.m, I.d, eps, centred ? 1 : 0, I.transition_A.data(), I.transition_B.data(), nullptr, nullptr);
+  return I.transition_A[0];
+}
+
+void MujocoPeer::step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next,
+                      VectorXd& v_next) {
+  MujocoModel& I = *impl_;
+  prepareTransition(q, v, tau, h);
+  mj_step(I.m, I.d);
+  q_next = q;
+  v_next.resize(I.model.nv());
+  for (int i = 0; i < I.model.numLinks(); ++i) {
+    const Link& L = I.model.link(i);
+    if (L.nv == 0) continue;
+    const double* qpos = I.d->qpos + I.qpos_adr[static_cast<size_t>(i)];
+    const double* qvel = I.d->qvel + I.dof_adr[static_cast<size_t>(i)];
+    for (int k = 0; k < L.nv; ++k) v_next[L.v_index + k] = qvel[k];
+    if (L.type == JointType::Spherical) {  // MuJoCo [w, x, y, z], ours [x, y, z, w]
+      q_next.segment<4>(L.q_index) << qpos[1], qpos[2], qpos[3], qpos[0];
+    } else {
+      q_next[L.q_index] = qpos[0];
+    }
+  }
+}
+
+void MujocoPeer::transitionFD(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, double eps,
+                              bool centred, Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B) {
+  MujocoModel& I = *impl_;
+  const int nv = I.model.nv();
+  if (A.rows() != 2 * nv || A.cols() != 2 * nv || B.rows() != 2 * nv || B.cols() != nv)
+    throw Error("mujoco: transition outputs must be 2 nv x 2 nv and 2 nv x nv");
+  prepareTransition(q, v, tau, h);
+  timedTransitionFD(eps, centred);
+  // MuJoCo's row-major A (2 nv x 2 nv) and B (2 nv x nu) over [dqpos | qvel] in its dof order, its motors in our
+  // coordinate order.
+  std::vector<int> dof(static_cast<size_t>(nv));
+  for (int i = 0; i < I.model.numLinks(); ++i)
+    for (int k = 0; k < I.model.link(i).nv; ++k)
+      dof[static_cast<size_t>(I.model.link(i).v_index + k)] = I.dof_adr[static_cast<size_t>(i)] + k;
+  const auto at = [&](int r) { return r < nv ? dof[static_cast<size_t>(r)] : nv + dof[static_cast<size_t>(r - nv)]; };
+  for (int r = 0; r < 2 * nv; ++r) {
+    for (int c = 0; c < 2 * nv; ++c) A(r, c) = I.transition_A[static_cast<size_t>(at(r) * 2 * nv + at(c))];
+    for (int c = 0; c < nv; ++c) B(r, c) = I.transition_B[static_cast<size_t>(at(r) * nv + c)];
+  }
+}
+
 JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, double eps, bool centred) {
   if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "mujoco-fd");
   MujocoPeer mj(model);

@@ -57,6 +57,19 @@ class MujocoPeer : public Peer {
   // The same gradient in our order ([q | dq | ddq], 3 nv); every coordinate must be comparable.
   void allTorqueCostGradient(const State& state, double eps, VectorXd& gradient);
 
+  // One step of MuJoCo's semi-implicit Euler integrator (mj_step, timestep h, the torques as the motors' controls)
+  // from (q, v): (q', v') in our coordinates. Hinges, slides and :tangent ball joints only: cmtm::Error naming the
+  // joint otherwise (a free joint's step differs from ours at O(h), mujoco_peer.cpp says why).
+  void step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next, VectorXd& v_next);
+  // mjd_transitionFD of that step with step eps, forward or centred (flg_centered): A = d(q', v')/d(q, v)
+  // (2 nv x 2 nv) and B = d(q', v')/dtau (2 nv x nv) in our order, the layout of StepDerivativesData.
+  void transitionFD(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, double eps, bool centred,
+                    Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B);
+  // Timing without conversions: prepareTransition sets the state, the controls and the step once; each
+  // timedTransitionFD call is one mjd_transitionFD.
+  void prepareTransition(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h);
+  double timedTransitionFD(double eps, bool centred);
+
   // MuJoCo's forward dynamics (mj_forward with tau applied) at (q, dq): ddq in our coordinates. With tau = our RNEA at
   // a state, it returns that state's ddq: the check of the force conversion the simulation uses.
   VectorXd forwardAcceleration(const State& state, const VectorXd& tau);

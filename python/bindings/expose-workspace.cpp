@@ -8,6 +8,7 @@
 
 #include "cmtm/core/finite.hpp"
 #include "cmtm/core/parse.hpp"
+#include "cmtm/derivatives/step_derivatives.hpp"
 
 namespace cmtm::python {
 
@@ -136,6 +137,69 @@ class Workspace {
     return gradientTuple(value, g, model_->nv());
   }
 
+  // One semi-implicit Euler step, its Jacobians and a rollout's adjoint gradient (docs/theory.md §14), on the
+  // forward-dynamics buffers' siblings (made on the first call).
+  py::tuple step(const py::object& q, const py::object& v, const py::object& tau, double h) {
+    const ForwardInput in = forwardInput(q, v, tau);
+    const auto [q_next, v_next] = exclusive([&] {
+      VectorXd qn, vn;
+      semiImplicitEulerStep(*model_, in.q, in.dq, in.tau, h, forward().aba, qn, vn);
+      requireFinite(vn, "v_next");
+      return std::make_pair(qn, vn);
+    });
+    return py::make_tuple(q_next, v_next);
+  }
+  py::tuple stepDerivatives(const py::object& q, const py::object& v, const py::object& tau, double h) {
+    const ForwardInput in = forwardInput(q, v, tau);
+    return exclusive([&] {
+      if (!step_) step_ = std::make_unique<StepDerivativesData>(*model_);
+      computeStepDerivatives(*model_, in.q, in.dq, in.tau, h, *step_);
+      requireFinite(step_->A, "A");
+      requireFinite(step_->B, "B");
+      py::gil_scoped_acquire gil;
+      return py::make_tuple(step_->q_next, step_->v_next, step_->A, step_->B);
+    });
+  }
+  // taus: K x nv (one row per step); returns qs (K + 1 x nq) and vs (K + 1 x nv), row 0 the start.
+  py::tuple rollout(const py::object& q0, const py::object& v0, const py::object& taus, double h) {
+    const VectorXd q = vectorArg(q0, "q0", model_->nq()), v = vectorArg(v0, "v0", model_->nv());
+    const Eigen::MatrixXd t = stepTorques(taus);
+    return exclusive([&] {
+      Eigen::MatrixXd qs, vs;
+      simulateRollout(*model_, q, v, t, h, forward().aba, qs, vs);
+      py::gil_scoped_acquire gil;
+      return py::make_tuple(Eigen::MatrixXd(qs.transpose()), Eigen::MatrixXd(vs.transpose()));
+    });
+  }
+  // cost(k, q_k, v_k) -> (l_k, grad_q, grad_v) for k = 1 .. K (grad_q in the delta convention, nv entries).
+  py::tuple rolloutGradient(const py::object& q0, const py::object& v0, const py::object& taus, double h,
+                            const py::object& cost) {
+    const VectorXd q = vectorArg(q0, "q0", model_->nq()), v = vectorArg(v0, "v0", model_->nv());
+    const Eigen::MatrixXd t = stepTorques(taus);
+    if (!PyCallable_Check(cost.ptr())) throw py::type_error("cost: must be a callable cost(k, q, v) -> (l, grad_q, grad_v)");
+    const long nv = model_->nv();
+    const RolloutStateCost state_cost = [&](int k, const VectorXd& qk, const VectorXd& vk, Eigen::Ref<VectorXd> gq,
+                                            Eigen::Ref<VectorXd> gv) {
+      py::gil_scoped_acquire gil;
+      const py::tuple r = cost(k, qk, vk).cast<py::tuple>();
+      if (r.size() != 3) throw py::value_error("cost: must return (l, grad_q, grad_v)");
+      gq = vectorArg(r[1], "cost's grad_q", nv);
+      gv = vectorArg(r[2], "cost's grad_v", nv);
+      return r[0].cast<double>();
+    };
+    return exclusive([&] {
+      if (!rollout_) rollout_ = std::make_unique<RolloutData>(*model_);
+      VectorXd grad_start;
+      Eigen::MatrixXd grad_taus;
+      const double c = rolloutCostGradient(*model_, q, v, t, h, state_cost, *rollout_, grad_start, grad_taus);
+      requireFinite(grad_start, "rollout gradient");
+      requireFinite(grad_taus, "rollout gradient");
+      py::gil_scoped_acquire gil;
+      return py::make_tuple(c, VectorXd(grad_start.head(nv)), VectorXd(grad_start.tail(nv)),
+                            Eigen::MatrixXd(grad_taus.transpose()));
+    });
+  }
+
   // Mean seconds of `repetitions` C++ calls doing what the Python getter `what` does (the output matrix allocated
   // and filled), for the call-overhead measurement (bench/python_overhead.py).
   double timeCpp(const std::string& what, int repetitions) const {
@@ -208,6 +272,13 @@ class Workspace {
     validateForwardDynamicsInput(*model_, in.q, in.dq, in.tau);  // quaternion norms
     return in;
   }
+  Eigen::MatrixXd stepTorques(const py::object& taus) const {
+    const Eigen::MatrixXd t = py::cast<Eigen::MatrixXd>(taus);
+    if (t.cols() != model_->nv())
+      throw py::value_error("taus: expected K x nv = K x " + std::to_string(model_->nv()) + ", got " +
+                            std::to_string(t.rows()) + " x " + std::to_string(t.cols()));
+    return t.transpose();
+  }
   ForwardDynamicsDerivativesData& forward() {
     if (!forward_) forward_ = std::make_unique<ForwardDynamicsDerivativesData>(*model_);
     return *forward_;
@@ -222,6 +293,8 @@ class Workspace {
   DgcData dgc_;
   std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
   std::unique_ptr<ForwardDynamicsDerivativesData> forward_;  // made on the first forward-dynamics call
+  std::unique_ptr<StepDerivativesData> step_;  // made on the first step_derivatives call
+  std::unique_ptr<RolloutData> rollout_;       // made on the first rollout_gradient call
   State state_;  // of the last compute_derivatives (for timeCpp)
   bool computed_ = false;
 };
@@ -287,6 +360,17 @@ void exposeWorkspace(py::module_& module) {
       .def("acceleration_cost_gradient", &Workspace::accelerationCostGradient, py::arg("q"), py::arg("dq"),
            py::arg("tau"), py::arg("weights") = py::none(),
            "(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum_k w_k ddq_k^2 at ddq = FD(q, dq, tau), O(N); weights None: all 1")
+      .def("step", &Workspace::step, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"),
+           "(q', v') of one semi-implicit Euler step (MuJoCo's rule): v' = v + h FD(q, v, tau), q' = q (+) h v'")
+      .def("step_derivatives", &Workspace::stepDerivatives, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"),
+           "(q', v', A, B): A = d(q', v')/d(q, v) (2 nv x 2 nv), B = d(q', v')/dtau (2 nv x nv), mjd_transitionFD's "
+           "layout, q rows and columns in the tangent (delta) convention")
+      .def("rollout", &Workspace::rollout, py::arg("q0"), py::arg("v0"), py::arg("taus"), py::arg("h"),
+           "(qs, vs) of K steps under taus (K x nv): (K + 1) x nq and (K + 1) x nv, row 0 the start")
+      .def("rollout_gradient", &Workspace::rolloutGradient, py::arg("q0"), py::arg("v0"), py::arg("taus"),
+           py::arg("h"), py::arg("cost"),
+           "(c, dc/dq0, dc/dv0, dc/dtaus) of c = sum_{k=1..K} l_k(q_k, v_k) along the rollout, by one backward sweep "
+           "(the discrete adjoint, O(N K)); cost(k, q, v) -> (l, grad_q, grad_v), grad_q in the delta convention")
       .def("_time_cpp", &Workspace::timeCpp, py::arg("what"), py::arg("repetitions"),
            "mean seconds of the C++ work behind 'compute_derivatives', 'torque_jacobian' or 'tau', for bench/python_overhead.py");
 }

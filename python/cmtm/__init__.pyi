@@ -128,6 +128,15 @@ class Workspace:
         """mu^T d ddq/d(q, dq, tau) as (g_q, g_dq, g_tau), O(N)"""
     def acceleration_cost_gradient(self, q: Array, dq: Array, tau: Array, weights: Optional[Array] = None) -> Gradient:
         """(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum w ddq^2 at ddq = FD(q, dq, tau), O(N)"""
+    def step(self, q: Array, v: Array, tau: Array, h: float) -> Tuple[Array, Array]:
+        """(q', v') of one semi-implicit Euler step: v' = v + h FD(q, v, tau), q' = q (+) h v'"""
+    def step_derivatives(self, q: Array, v: Array, tau: Array, h: float) -> Tuple[Array, Array, Array, Array]:
+        """(q', v', A, B): A = d(q', v')/d(q, v), B = d(q', v')/dtau (mjd_transitionFD's layout)"""
+    def rollout(self, q0: Array, v0: Array, taus: Array, h: float) -> Tuple[Array, Array]:
+        """(qs, vs): K steps under taus (K x nv), (K + 1) x nq and (K + 1) x nv, row 0 the start"""
+    def rollout_gradient(self, q0: Array, v0: Array, taus: Array, h: float,
+                         cost: Callable[[int, Array, Array], Tuple[float, Array, Array]]) -> Tuple[float, Array, Array, Array]:
+        """(c, dc/dq0, dc/dv0, dc/dtaus) of c = sum_k l_k(q_k, v_k), k = 1..K, by the discrete adjoint, O(N K)"""
     def _time_cpp(self, what: str, repetitions: int) -> float: ...
 
 class MotionScenario:

@@ -500,3 +500,50 @@ def test_forward_dynamics_and_its_derivatives_match_autodiff(spec):
     assert np.abs(np.concatenate([g_q, g_dq, g_tau]) - value @ J).max() <= 1e-9 * scale
     with pytest.raises(ValueError, match="tau"):
         ws.forward_dynamics(q, dq, np.full(model.nv, np.nan))
+
+
+@pytest.mark.parametrize("spec", ["serial:5", "humanoid:tangent", "spherical:3:tangent"])
+def test_step_derivatives_and_rollout_gradient_match_finite_differences(spec):
+    """One semi-implicit Euler step: v' = v + h ddq and (for the velocity rows) A, B = h dFD + [0 I 0] against autodiff
+    of the reference forward dynamics; a rollout's adjoint gradient against central differences of its cost (the
+    cost on velocities only, so that the configuration perturbation is the plain one on v0 and taus)."""
+    model = cmtm.generate(spec)
+    nv = model.nv
+    q, v, ddq = cmtm.random_state(model, 3)
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(q, v, ddq)
+    tau = ws.tau()
+    h = 0.01
+    q1, v1 = ws.step(q, v, tau, h)
+    assert np.abs(v1 - (v + h * ddq)).max() <= 1e-10
+    q1b, v1b, A, B = ws.step_derivatives(q, v, tau, h)
+    assert np.abs(q1b - q1).max() <= 1e-14 and np.abs(v1b - v1).max() <= 1e-14
+    _, J = cmtm.reference_jacobian(model, "forward-dynamics", q, v, ddq, "autodiff")
+    velocity_rows = h * J
+    velocity_rows[:, nv:2 * nv] += np.eye(nv)
+    assert np.abs(np.hstack([A, B])[nv:] - velocity_rows).max() <= 1e-9 * max(1.0, np.abs(velocity_rows).max())
+    K = 3
+    taus = np.tile(tau, (K, 1)) + np.linspace(-0.5, 0.5, K * nv).reshape(K, nv)
+
+    def cost(k, qk, vk):
+        return 0.5 * k * vk @ vk, np.zeros(nv), k * vk
+
+    def total(v0, ts):
+        _, vs = ws.rollout(q, v0, ts, h)
+        return sum(0.5 * k * vs[k] @ vs[k] for k in range(1, K + 1))
+
+    c, g_q0, g_v0, g_taus = ws.rollout_gradient(q, v, taus, h, cost)
+    assert abs(c - total(v, taus)) <= 1e-12 * max(1.0, abs(c))
+    assert g_q0.shape == (nv,) and g_taus.shape == (K, nv)
+    e = 1e-6
+    fd_v0 = np.array([(total(v + e * np.eye(nv)[j], taus) - total(v - e * np.eye(nv)[j], taus)) / (2 * e) for j in range(nv)])
+    assert np.abs(g_v0 - fd_v0).max() <= 1e-6 * max(1.0, np.abs(fd_v0).max())
+    bump = np.zeros_like(taus)
+    bump[1, 0] = e
+    fd_tau = (total(v, taus + bump) - total(v, taus - bump)) / (2 * e)
+    assert abs(g_taus[1, 0] - fd_tau) <= 1e-6 * max(1.0, abs(fd_tau))
+    with pytest.raises(ValueError, match="h:"):
+        ws.step(q, v, tau, 0.0)
+    with pytest.raises(ValueError, match="taus"):
+        ws.rollout(q, v, np.zeros((K, nv + 1)), h)
+

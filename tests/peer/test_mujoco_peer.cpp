@@ -5,6 +5,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/derivatives/step_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "mujoco_peer.hpp"
 #include "test_support.hpp"
@@ -96,6 +97,46 @@ TEST_P(MujocoAgreement, FiniteDifferencesApproachOurTorqueJacobian) {
   EXPECT_LT(e_forward, 1e-4);
   EXPECT_LT(e_centred, 1e-6);
   EXPECT_LT(e_centred, e_forward);
+}
+
+// One semi-implicit Euler step: MuJoCo's mj_step (integrator Euler, the torques as motor controls) equals ours to
+// rounding, and mjd_transitionFD approaches our analytic A and B, centred closer than forward. Free joints (MuJoCo
+// integrates their world-frame linear velocity, we the body-frame one) and rotation-vector joints are refused.
+TEST_P(MujocoAgreement, StepAndTransitionDerivativesMatchOurs) {
+  const Model model = load(GetParam());
+  peer::MujocoPeer mj(model);
+  const int nv = model.nv();
+  for (const Link& L : model.links())
+    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent)) {
+      VectorXd qn, vn;  // refused, with the reason
+      EXPECT_THROW(mj.step(randomState(model, 8).q, VectorXd::Zero(nv), VectorXd::Zero(nv), 0.002, qn, vn), Error);
+      GTEST_SKIP() << "a free or rotation-vector joint: MuJoCo's step of it is not ours";
+    }
+  for (const Link& L : model.links())
+    if (L.nv > 0 && L.inertia.mass == 0.0) GTEST_SKIP() << "massless moving link '" << L.name << "'";
+  const State s = randomState(model, 8);
+  RneaData<double> rnea(model);
+  const VectorXd tau = inverseDynamics(model, s, rnea) + VectorXd::Constant(nv, 0.5);
+  const double h = 0.002;
+  StepDerivativesData ours(model);
+  computeStepDerivatives(model, s.q, s.dq, tau, h, ours);
+  VectorXd q_next, v_next;
+  mj.step(s.q, s.dq, tau, h, q_next, v_next);
+  EXPECT_LT(relativeError(differenceConfiguration(model, ours.q_next, q_next), VectorXd::Zero(nv)), 1e-10);
+  EXPECT_LT(relativeError(v_next, ours.v_next), 1e-8);
+  Eigen::MatrixXd A_forward(2 * nv, 2 * nv), B_forward(2 * nv, nv), A_centred(2 * nv, 2 * nv), B_centred(2 * nv, nv);
+  mj.transitionFD(s.q, s.dq, tau, h, 1e-6, false, A_forward, B_forward);
+  mj.transitionFD(s.q, s.dq, tau, h, 1e-6, true, A_centred, B_centred);
+  const double eA_forward = relativeError(A_forward, ours.A), eA_centred = relativeError(A_centred, ours.A);
+  // B is h M^-1 (times h G on the configuration rows): relative to its own scale.
+  const double B_scale = ours.B.cwiseAbs().maxCoeff();
+  const double eB_forward = (B_forward - ours.B).cwiseAbs().maxCoeff() / B_scale;
+  const double eB_centred = (B_centred - ours.B).cwiseAbs().maxCoeff() / B_scale;
+  EXPECT_LT(eA_forward, 1e-4);
+  EXPECT_LT(eA_centred, 1e-6);
+  EXPECT_LT(eB_forward, 1e-4);
+  EXPECT_LT(eB_centred, 1e-6);
+  EXPECT_LE(eA_centred, eA_forward);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, MujocoAgreement, ::testing::ValuesIn(cases()),

@@ -4,6 +4,8 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
+#include "cmtm/dynamics/simulation_step.hpp"
+#include "cmtm/multibody/configuration.hpp"
 #include "reference/cost_reference.hpp"
 #include "reference/quantity_reference.hpp"
 
@@ -75,6 +77,46 @@ JacobianResult finiteDifferenceForwardDynamicsJacobian(const Model& model, const
     evaluate(step, plus);
     evaluate(-step, minus);
     r.jacobian.col(c) = (plus - minus) / (2.0 * step);
+  }
+  return r;
+}
+
+JacobianResult finiteDifferenceStepJacobian(const Model& model, const VectorXd& q, const VectorXd& v,
+                                            const VectorXd& tau, double h, double step) {
+  validateForwardDynamicsInput(model, q, v, tau);
+  validateStepSize(h);
+  checkStep(step);
+  const int nv = model.nv(), nq = model.nq();
+  RneaData<double> ws(model);
+  const VectorXd none;
+  VectorXd ddq;
+  // The step with the reference forward dynamics: v' = v + h ddq, q' = q (+)_step h v'.
+  const auto stepOf = [&](const VectorXd& qa, const VectorXd& va, const VectorXd& ta, VectorXd& q_next, VectorXd& v_next) {
+    referenceForwardDynamics<double>(model, qa, va, ta, none, ws, ddq);
+    v_next = va + h * ddq;
+    q_next = eulerConfigurationUpdate(model, qa, h * v_next);
+  };
+  JacobianResult r;
+  VectorXd q_next, v_next;
+  stepOf(q, v, tau, q_next, v_next);
+  r.value.resize(nq + nv);
+  r.value << q_next, v_next;
+  r.jacobian.resize(2 * nv, 3 * nv);
+  VectorXd delta(nv), va, ta, qp, vp, qm, vm;
+  for (int c = 0; c < 3 * nv; ++c) {
+    const int part = c / nv, k = c % nv;
+    const auto evaluate = [&](double e, VectorXd& q_out, VectorXd& v_out) {
+      delta.setZero();
+      va = v;
+      ta = tau;
+      (part == 0 ? delta : part == 1 ? va : ta)[k] += e;
+      stepOf(integrateConfiguration(model, q, delta), va, ta, q_out, v_out);
+    };
+    evaluate(step, qp, vp);
+    evaluate(-step, qm, vm);
+    r.jacobian.col(c) << (differenceConfiguration(model, q_next, qp) - differenceConfiguration(model, q_next, qm)) /
+                             (2.0 * step),
+        (vp - vm) / (2.0 * step);
   }
   return r;
 }

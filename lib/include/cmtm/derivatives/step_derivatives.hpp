@@ -1,0 +1,62 @@
+// Derivatives of one semi-implicit Euler step (dynamics/simulation_step.hpp) and of a cost over a rollout of K
+// steps (docs/theory.md §14). With F = FD(q, v, tau), u = h v' and the update Jacobians of
+// multibody/configuration.hpp (P = dq'/dq, G = dq'/du):
+//   dv'/dq = h F_q,          dv'/d(v) = I + h F_v,        dv'/dtau = h F_tau,
+//   dq'/dq = P + h G dv'/dq, dq'/d(v) = h G dv'/d(v),     dq'/dtau = h G dv'/dtau,
+// every q column and row in the delta convention (tangent joints: right-multiplicative). The rollout's gradient is
+// the discrete adjoint: one backward sweep of vector-Jacobian products, each one ABA, one light CMTM pass and one DGC
+// pass (forwardDynamicsVectorJacobian), O(N) per step and no Jacobian.
+#pragma once
+
+#include <functional>
+
+#include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
+#include "cmtm/dynamics/simulation_step.hpp"
+#include "cmtm/multibody/configuration.hpp"
+
+namespace cmtm {
+
+// The buffers of the step derivatives, sized once for a model.
+struct StepDerivativesData {
+  explicit StepDerivativesData(const Model& model);
+
+  ForwardDynamicsDerivativesData forward;  // FD(q, v, tau) and its Jacobian [F_q | F_v | F_tau]
+  EulerUpdateJacobians update;             // P and G at u = h v'
+  VectorXd q_next, v_next, increment;      // q', v' and u = h v'
+  // A = d(q', v')/d(q, v) (2 nv x 2 nv) and B = d(q', v')/dtau (2 nv x nv): rows [delta q' | v'], columns of A
+  // [delta q | v], the layout of MuJoCo's mjd_transitionFD (without actuator activations).
+  Eigen::MatrixXd A, B;
+  std::uint64_t model_fingerprint = 0;
+};
+
+// The step and its Jacobians A, B at (q, v, tau) with step h (validated like semiImplicitEulerStep). Fills every
+// member of `data`. O(N^2) plus the solves of the forward-dynamics Jacobian; the composition is O(nv^2) (P and G
+// are block diagonal).
+void computeStepDerivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
+                            StepDerivativesData& data);
+
+// The cost of one state of a rollout, l_k(q_k, v_k) for k = 1 .. K: returns its value and writes its gradient with
+// respect to q_k (delta convention, nv) and v_k (nv); both arrive zeroed.
+using RolloutStateCost = std::function<double(int k, const VectorXd& q, const VectorXd& v, Eigen::Ref<VectorXd> grad_q,
+                                              Eigen::Ref<VectorXd> grad_v)>;
+
+// The buffers of a rollout and its adjoint, sized once for a model.
+struct RolloutData {
+  explicit RolloutData(const Model& model);
+
+  ForwardDynamicsDerivativesData forward;  // the vector-Jacobian products of FD
+  Eigen::MatrixXd qs, vs;                  // the trajectory: nq x (K + 1) and nv x (K + 1), column 0 the start
+  VectorXd lambda_q, lambda_v;             // the adjoint of the state being swept (nv each)
+  VectorXd mu, product, gq, gu, cost_q, cost_v, increment;  // scratch of the sweep
+};
+
+// c = sum_{k=1..K} l_k(q_k, v_k) along the rollout of K = taus.cols() steps from (q0, v0) (simulateRollout) and its
+// gradient: grad_start = dc/d(q0, v0) (2 nv, [delta q0 | v0]) and grad_taus = dc/dtau_k per column (nv x K).
+// Backward sweep from lambda_K = grad l_K: at step k, gbar_v' = lambda_v + h G^T lambda_q, mu = h gbar_v', then
+// [g_q, g_v, g_tau] = mu^T dFD/d(q_k, v_k, tau_k) and lambda_q <- P^T lambda_q + g_q + grad_q l_k,
+// lambda_v <- gbar_v' + g_v + grad_v l_k, grad_tau_k = g_tau. Fills data; returns c.
+double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus,
+                           double h, const RolloutStateCost& cost, RolloutData& data, VectorXd& grad_start,
+                           Eigen::MatrixXd& grad_taus);
+
+}  // namespace cmtm

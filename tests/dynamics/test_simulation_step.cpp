@@ -1,0 +1,245 @@
+// One semi-implicit Euler step, its Jacobians A and B and the discrete adjoint of a rollout against independent
+// references: central finite differences of the step by the reference forward dynamics (mass matrix from the
+// reference RNEA, dense Cholesky), ceres::Jet autodiff of the reference forward dynamics for the velocity rows, and
+// finite differences of a whole rollout's cost. Every model covers every joint type and both parameterizations;
+// spherical:5 adds joints at |phi| = 1e-3 and tangent joints at rotations near the identity.
+#include <gtest/gtest.h>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/random.hpp"
+#include "cmtm/derivatives/step_derivatives.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/io/model_source.hpp"
+#include "cmtm/reference/autodiff.hpp"
+#include "cmtm/reference/finite_difference.hpp"
+#include "test_support.hpp"
+
+using namespace cmtm;
+using cmtm::test::relativeError;
+
+namespace {
+
+constexpr double kStep = 0.01;  // the simulation's h: large enough that the h^2 terms of A matter
+
+struct StepInput {
+  VectorXd q, v, tau;
+};
+// A random state with torques near the model's own (RNEA of the random state plus noise); with small_angles every
+// rotation sits 1e-3 from the identity (rotation vectors on J_r's series branch, quaternions near [0, 0, 0, 1]).
+StepInput randomStepInput(const Model& model, std::uint64_t seed, bool small_angles = false) {
+  State s = randomState(model, seed);
+  if (small_angles)
+    for (const Link& L : model.links()) {
+      const bool rotation = L.type == JointType::Spherical || L.type == JointType::Free;
+      if (!rotation) continue;
+      const int at = L.q_index + (L.type == JointType::Free ? 3 : 0);
+      const Vector3d phi = Vector3d(0.6, -0.48, 0.64).normalized() * 1e-3;
+      if (L.param == Parameterization::Coordinates) {
+        s.q.segment<3>(at) = phi;
+      } else {
+        const Eigen::Quaterniond r(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
+        s.q.segment<4>(at) << r.x(), r.y(), r.z(), r.w();
+      }
+    }
+  RneaData<double> rnea(model);
+  VectorXd tau = inverseDynamics(model, s, rnea);
+  Rng rng(seed + 77);
+  for (int k = 0; k < tau.size(); ++k) tau[k] += rng.uniform(-1, 1);
+  return {s.q, s.dq, tau};
+}
+
+VectorXd randomVector(int n, std::uint64_t seed, double scale = 1.0) {
+  Rng rng(seed);
+  VectorXd x(n);
+  for (int k = 0; k < n; ++k) x[k] = scale * rng.uniform(-1, 1);
+  return x;
+}
+
+}  // namespace
+
+class StepOnEveryModel : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StepOnEveryModel, ConfigurationDifferenceInvertsIntegration) {
+  const Model model = loadModel(GetParam());
+  const State s = randomState(model, 3);
+  const VectorXd delta = randomVector(model.nv(), 4, 0.7);
+  const VectorXd q1 = integrateConfiguration(model, s.q, delta);
+  EXPECT_LT(relativeError(differenceConfiguration(model, s.q, q1), delta), 1e-12);
+  EXPECT_NO_THROW(validateState(model, State{q1, s.dq, s.ddq}));  // quaternions stay unit
+}
+
+TEST_P(StepOnEveryModel, UpdateJacobiansMatchFiniteDifferencesOfTheUpdate) {
+  const Model model = loadModel(GetParam());
+  const int nv = model.nv();
+  for (bool small : {false, true}) {
+    const StepInput in = randomStepInput(model, 6, small);
+    const VectorXd u = randomVector(nv, 7, small ? 1e-3 : 0.5);
+    EulerUpdateJacobians J;
+    eulerUpdateJacobians(model, u, J);
+    const VectorXd q_next = eulerConfigurationUpdate(model, in.q, u);
+    Eigen::MatrixXd P(nv, nv), G(nv, nv);
+    const double e = 1e-6;
+    for (int c = 0; c < nv; ++c) {
+      const VectorXd d = VectorXd::Unit(nv, c) * e;
+      const auto moved = [&](const VectorXd& dq, const VectorXd& du) {
+        return differenceConfiguration(model, q_next,
+                                       eulerConfigurationUpdate(model, integrateConfiguration(model, in.q, dq), u + du));
+      };
+      const VectorXd zero = VectorXd::Zero(nv);
+      P.col(c) = (moved(d, zero) - moved(-d, zero)) / (2 * e);
+      G.col(c) = (moved(zero, d) - moved(zero, -d)) / (2 * e);
+    }
+    EXPECT_LT(relativeError(J.by_configuration, P), 1e-8) << "small " << small;
+    EXPECT_LT(relativeError(J.by_increment, G), 1e-8) << "small " << small;
+    // The transposed products are the transposes' products.
+    const VectorXd g = randomVector(nv, 8);
+    VectorXd gq(nv), gu(nv);
+    eulerUpdateTransposedProducts(model, u, g, gq, gu);
+    EXPECT_LT(relativeError(gq, J.by_configuration.transpose() * g), 1e-13);
+    EXPECT_LT(relativeError(gu, J.by_increment.transpose() * g), 1e-13);
+  }
+}
+
+TEST_P(StepOnEveryModel, StepJacobiansMatchFiniteDifferencesAndAutodiff) {
+  const Model model = loadModel(GetParam());
+  const int nv = model.nv();
+  StepDerivativesData data(model);
+  for (bool small : {false, true}) {
+    const StepInput in = randomStepInput(model, 11, small);
+    computeStepDerivatives(model, in.q, in.v, in.tau, kStep, data);
+    const JacobianResult fd = finiteDifferenceStepJacobian(model, in.q, in.v, in.tau, kStep);
+    EXPECT_LT(relativeError(data.q_next, fd.value.head(model.nq())), 1e-12) << "small " << small;
+    EXPECT_LT(relativeError(data.v_next, fd.value.tail(nv)), 1e-10) << "small " << small;
+    Eigen::MatrixXd AB(2 * nv, 3 * nv);
+    AB << data.A, data.B;
+    EXPECT_LT(relativeError(AB, fd.jacobian), 1e-6) << "small " << small;
+    // The velocity rows against autodiff of the reference forward dynamics: h dFD + [0 I 0].
+    const JacobianResult ad = autodiffForwardDynamicsJacobian(model, in.q, in.v, in.tau);
+    Eigen::MatrixXd velocity_rows = kStep * ad.jacobian;
+    velocity_rows.middleCols(nv, nv).diagonal().array() += 1.0;
+    EXPECT_LT(relativeError(AB.bottomRows(nv), velocity_rows), 1e-11) << "small " << small;
+    // Negative control: dropping the velocity's own identity (dv'/dv = h F_v, an explicit-rate confusion) must
+    // fail the finite differences.
+    Eigen::MatrixXd wrong = AB;
+    wrong.bottomRows(nv).middleCols(nv, nv).diagonal().array() -= 1.0;
+    EXPECT_GT(relativeError(wrong, fd.jacobian), 1e-3);
+  }
+}
+
+TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobians) {
+  const Model model = loadModel(GetParam());
+  const int nv = model.nv(), K = 4;
+  const StepInput in = randomStepInput(model, 21);
+  Eigen::MatrixXd taus(nv, K);
+  for (int k = 0; k < K; ++k) taus.col(k) = in.tau + randomVector(nv, 30 + static_cast<std::uint64_t>(k));
+  // l_k = 1/2 w_k |v_k|^2 + 1/2 sum over coordinate joints (q - 0.3)^2: exact in the delta convention, which is
+  // additive there; tangent joints enter through the velocities.
+  const RolloutStateCost cost = [&](int k, const VectorXd& q, const VectorXd& v, Eigen::Ref<VectorXd> gq,
+                                    Eigen::Ref<VectorXd> gv) {
+    const double w = 1.0 + k;
+    double c = 0.5 * w * v.squaredNorm();
+    gv = w * v;
+    for (const Link& L : model.links())
+      if (L.nv > 0 && L.param == Parameterization::Coordinates)
+        for (int j = 0; j < L.nv; ++j) {
+          const double e = q[L.q_index + j] - 0.3;
+          c += 0.5 * e * e;
+          gq[L.v_index + j] = e;
+        }
+    return c;
+  };
+  RolloutData data(model);
+  VectorXd grad_start;
+  Eigen::MatrixXd grad_taus;
+  const double c = rolloutCostGradient(model, in.q, in.v, taus, kStep, cost, data, grad_start, grad_taus);
+  // Finite differences of the rollout's cost, by the reference forward dynamics (simulateRollout uses ABA: its
+  // agreement with the reference route is the forward-dynamics tests').
+  AbaData aba(model);
+  const auto rolloutCost = [&](const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& t) {
+    Eigen::MatrixXd qs, vs;
+    simulateRollout(model, q0, v0, t, kStep, aba, qs, vs);
+    double total = 0;
+    VectorXd gq(nv), gv(nv);
+    for (int k = 1; k <= K; ++k) total += cost(k, qs.col(k), vs.col(k), gq, gv);
+    return total;
+  };
+  EXPECT_NEAR(c, rolloutCost(in.q, in.v, taus), 1e-12 * std::max(1.0, std::abs(c)));
+  const double e = 1e-6;
+  VectorXd fd_start(2 * nv);
+  Eigen::MatrixXd fd_taus(nv, K);
+  for (int j = 0; j < nv; ++j) {
+    const VectorXd d = VectorXd::Unit(nv, j) * e;
+    fd_start[j] = (rolloutCost(integrateConfiguration(model, in.q, d), in.v, taus) -
+                   rolloutCost(integrateConfiguration(model, in.q, -d), in.v, taus)) / (2 * e);
+    fd_start[nv + j] = (rolloutCost(in.q, in.v + d, taus) - rolloutCost(in.q, in.v - d, taus)) / (2 * e);
+    for (int k = 0; k < K; ++k) {
+      Eigen::MatrixXd plus = taus, minus = taus;
+      plus(j, k) += e;
+      minus(j, k) -= e;
+      fd_taus(j, k) = (rolloutCost(in.q, in.v, plus) - rolloutCost(in.q, in.v, minus)) / (2 * e);
+    }
+  }
+  const double scale = std::max(1.0, fd_start.cwiseAbs().maxCoeff());
+  EXPECT_LT((grad_start - fd_start).cwiseAbs().maxCoeff() / scale, 1e-6);
+  EXPECT_LT((grad_taus - fd_taus).cwiseAbs().maxCoeff() / scale, 1e-6);
+  // The same gradient by the chain of step Jacobians (lambda_k = A_k^T lambda_{k+1} + grad l_k): the adjoint sweep
+  // must equal the product of the matrices it never forms.
+  StepDerivativesData step(model);
+  VectorXd lq = VectorXd::Zero(nv), lv = VectorXd::Zero(nv), gq(nv), gv(nv);
+  std::vector<VectorXd> lambdas(static_cast<size_t>(K + 1));
+  Eigen::MatrixXd chain_taus(nv, K);
+  VectorXd lambda(2 * nv);
+  gq.setZero(), gv.setZero();
+  cost(K, data.qs.col(K), data.vs.col(K), gq, gv);
+  lambda << gq, gv;
+  for (int k = K - 1; k >= 0; --k) {
+    computeStepDerivatives(model, data.qs.col(k), data.vs.col(k), taus.col(k), kStep, step);
+    chain_taus.col(k) = step.B.transpose() * lambda;
+    lambda = (step.A.transpose() * lambda).eval();
+    if (k > 0) {
+      gq.setZero(), gv.setZero();
+      cost(k, data.qs.col(k), data.vs.col(k), gq, gv);
+      lambda.head(nv) += gq;
+      lambda.tail(nv) += gv;
+    }
+  }
+  EXPECT_LT(relativeError(grad_start, lambda), 1e-10);
+  EXPECT_LT(relativeError(grad_taus, chain_taus), 1e-10);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, StepOnEveryModel, ::testing::ValuesIn(test::allModelSpecs()),
+                         [](const auto& info) { return test::paramName(info.param); });
+
+TEST(SimulationStep, BadStepSizeIsAnError) {
+  const Model model = loadModel("serial:3");
+  const StepInput in = randomStepInput(model, 1);
+  AbaData aba(model);
+  StepDerivativesData data(model);
+  VectorXd qn, vn;
+  for (double h : {0.0, -1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EXPECT_THROW(semiImplicitEulerStep(model, in.q, in.v, in.tau, h, aba, qn, vn), Error) << h;
+    EXPECT_THROW(computeStepDerivatives(model, in.q, in.v, in.tau, h, data), Error) << h;
+  }
+  try {
+    semiImplicitEulerStep(model, in.q, in.v, in.tau, 0.0, aba, qn, vn);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("h:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SimulationStep, RolloutErrorsNameTheStepAndTheField) {
+  const Model model = loadModel("serial:3");
+  const StepInput in = randomStepInput(model, 1);
+  AbaData aba(model);
+  Eigen::MatrixXd qs, vs;
+  Eigen::MatrixXd taus = Eigen::MatrixXd::Zero(model.nv(), 3);
+  taus(1, 2) = std::nan("");
+  try {
+    simulateRollout(model, in.q, in.v, taus, kStep, aba, qs, vs);
+    ADD_FAILURE() << "a NaN torque was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rollout step 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tau"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(simulateRollout(model, in.q, in.v, Eigen::MatrixXd::Zero(2, 3), kStep, aba, qs, vs), Error);
+}
