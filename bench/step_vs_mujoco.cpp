@@ -2,12 +2,14 @@
 // (forward and centred differences of mj_step, integrator Euler) on the same contact-free model, side by side in
 // one run: median wall time of each over interleaved repetitions, and each's largest relative difference from ours
 // and from central differences of our reference step (finiteDifferenceStepJacobian). Models whose every joint MuJoCo
-// steps as we do (hinges, slides, tangent ball joints; docs/theory.md §14). Usage:
-//   cmtm-step-bench MODEL [MODEL ...]   (paths or generator specs; h = 2 ms, MuJoCo's default timestep)
+// steps as we do (hinges, slides, tangent ball and free joints; docs/theory.md §14). Usage:
+//   cmtm-step-bench [--floating] MODEL [MODEL ...]   (paths or generator specs; h = 2 ms, MuJoCo's default
+//                                                    timestep; --floating adds a free joint at each model's root)
 // Output: one CSV line per model on stdout (header first).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "cmtm/core/error.hpp"
@@ -40,15 +42,21 @@ double relative(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: cmtm-step-bench MODEL [MODEL ...]\n");
+  int first = 1;
+  ModelOptions options;
+  if (argc > 1 && std::string(argv[1]) == "--floating") {
+    options.floating_base = true;
+    first = 2;
+  }
+  if (argc <= first) {
+    std::fprintf(stderr, "usage: cmtm-step-bench [--floating] MODEL [MODEL ...]\n");
     return 2;
   }
   std::printf("model,nv,ours_us,mujoco_forward_us,mujoco_centred_us,forward_over_ours,ours_vs_fd,forward_vs_ours,"
               "centred_vs_ours\n");
-  for (int a = 1; a < argc; ++a) {
+  for (int a = first; a < argc; ++a) {
     try {
-      const Model model = loadModel(argv[a]);
+      const Model model = loadModel(argv[a], options);
       const int nv = model.nv();
       const double h = 0.002;
       const State s = randomState(model, 1);

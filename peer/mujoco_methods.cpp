@@ -47,13 +47,14 @@ Eigen::MatrixXd routeValue(BenchCase& b, Peer* p, int) {
 std::string routeRefusal(const BenchCase& b, Peer* p) {
   return static_cast<int>(p->comparableCoordinates().size()) == b.model.nv()
              ? std::string()
-             : "a free joint (MuJoCo's gradient is in other coordinates)";
+             : "a rotation-vector joint (MuJoCo has no derivative in its coordinates)";
 }
 
-// Whether every coordinate of the model is in MuJoCo's tangent convention (no free joint, no rotation-vector ball).
+// Whether MuJoCo's derivatives describe every coordinate of the model: no rotation-vector spherical or free joint
+// (a tangent free joint's world-frame tangent is mapped by the adapter).
 bool sharesMujocoCoordinates(const Model& model) {
   for (const Link& L : model.links())
-    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent)) return false;
+    if ((L.type == JointType::Free || L.type == JointType::Spherical) && L.param != Parameterization::Tangent) return false;
   return true;
 }
 
@@ -64,12 +65,12 @@ JacobianResult quantityJacobian(const Model& model, const State& state, const Qu
   if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow) return torqueQuantity(model, q, {}, {}, "mujoco-fd");
   if (!sharesMujocoCoordinates(model))
     throw Error("method mujoco-fd: model '" + model.name() +
-                "' has a free or a rotation-vector spherical joint, whose MuJoCo coordinates differ from ours (use a "
-                "fixed-base model, :tangent spherical joints, or the robots table, which compares the joint block)");
+                "' has a rotation-vector spherical or free joint, whose coordinates MuJoCo has no derivative in (use "
+                ":tangent joints, or the robots table, which compares the other coordinates' block)");
   return mujocoJacobian(model, state, q, Tuned ? kTunedStep : kStep, Centred != 0);
 }
 std::string modelRefusal(const Model& model) {
-  if (!sharesMujocoCoordinates(model)) return "a free or a rotation-vector spherical joint";
+  if (!sharesMujocoCoordinates(model)) return "a rotation-vector spherical or free joint";
   try {  // MuJoCo also refuses inertias that break the triangle inequality (some random generators make them)
     MujocoPeer check(model);
   } catch (const Error& e) {
@@ -78,10 +79,9 @@ std::string modelRefusal(const Model& model) {
   return "";
 }
 
-// MuJoCo's derivatives are compared on the coordinates whose conventions agree: none on a model of free and
-// rotation-vector joints only.
+// MuJoCo's derivatives are compared on the coordinates it describes: none on a model of rotation-vector joints only.
 std::string fdRefusal(const BenchCase&, Peer* p) {
-  return p->comparableCoordinates().empty() ? "no coordinate in MuJoCo's conventions (free or rotation-vector joints only)"
+  return p->comparableCoordinates().empty() ? "no coordinate in MuJoCo's conventions (rotation-vector joints only)"
                                             : std::string();
 }
 

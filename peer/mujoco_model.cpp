@@ -170,13 +170,12 @@ MujocoModel::MujocoModel(const Model& mdl, const SimulationGeometry* simulation)
       if (id < 0) throw Error("mujoco: joint '" + L.joint_name + "' lost in compilation");
       qpos_adr[static_cast<size_t>(i)] = m->jnt_qposadr[id];
       dof_adr[static_cast<size_t>(i)] = m->jnt_dofadr[id];
-      const bool same_tangent = L.type == JointType::Revolute || L.type == JointType::Prismatic ||
-                                (L.type == JointType::Spherical && L.param == Parameterization::Tangent);
-      if (same_tangent)
-        for (int k = 0; k < L.nv; ++k) {
-          comparable.push_back(L.v_index + k);
-          comparable_dof.push_back(dof_adr[static_cast<size_t>(i)] + k);
-        }
+      // Hinges, slides and tangent ball joints share MuJoCo's tangent; a tangent free joint's is mapped
+      // (MujocoPeer::inverseDerivativesFD); rotation-vector joints have no MuJoCo counterpart.
+      const bool comparable_joint = L.type == JointType::Revolute || L.type == JointType::Prismatic ||
+                                    L.param == Parameterization::Tangent;
+      if (comparable_joint)
+        for (int k = 0; k < L.nv; ++k) comparable.push_back(L.v_index + k);
     }
     if (m->nv != model.nv()) throw Error("mujoco: nv differs (" + std::to_string(m->nv) + " vs " + std::to_string(model.nv()) + ")");
   } catch (...) {

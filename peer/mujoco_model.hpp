@@ -23,8 +23,7 @@ struct MujocoModel {
   mjModel* m = nullptr;
   mjData* d = nullptr;
   std::vector<int> qpos_adr, dof_adr;     // per our link (-1: no moving joint)
-  std::vector<int> comparable;            // our velocity coordinates in MuJoCo's tangent convention, our order
-  std::vector<int> comparable_dof;        // MuJoCo's dof of each comparable coordinate
+  std::vector<int> comparable;            // our velocity coordinates MuJoCo's derivatives describe, our order
   std::vector<Pose3d> static_parent;      // of a free joint's link: the world pose of its (welded) parent
   std::vector<int> sites;                 // MuJoCo site ids of the tracked frames
   VectorXd qfrc;                          // MuJoCo forces of toMujocoForces

@@ -8,9 +8,10 @@
 //   - a free joint's qpos is the body's world pose, its qvel [world linear velocity of the body origin; body angular
 //     velocity] = [R nu; omega] of our body twist, its qacc [R (nudot + omega x nu); omegadot], its force
 //     [world force; body torque], and our torque is S^T [R^T F; n].
-// mjd_inverseFD differentiates in MuJoCo's tangent coordinates, which equal ours for hinge, slide and tangent ball
-// joints; a free joint's linear part is world-frame in MuJoCo and body-frame here, so its rows and columns (and those
-// of coordinate spherical and free joints) are left out of the derivative comparison (comparableCoordinates).
+// mjd_inverseFD and mjd_transitionFD differentiate in MuJoCo's tangent coordinates, which equal ours for hinge, slide
+// and tangent ball joints; a tangent free joint's linear part is world-frame in MuJoCo and body-frame here, and the
+// adapter maps its rows and columns by the chain rule (mujoco_peer.cpp). Rotation-vector spherical and free joints
+// have no MuJoCo counterpart: their rows and columns are left out (comparableCoordinates).
 #pragma once
 
 #include <memory>
@@ -38,8 +39,8 @@ class MujocoPeer : public Peer {
 
   // mj_inverse: the joint torques (nv) in our coordinates.
   const VectorXd& rnea(const State& state) override;
-  // Our velocity coordinates that mjd_inverseFD's derivatives describe in our sense (all but free joints and
-  // coordinate spherical joints), in our order.
+  // Our velocity coordinates that mjd_inverseFD's derivatives describe in our sense (all but rotation-vector
+  // spherical and free joints), in our order.
   const std::vector<int>& comparableCoordinates() const override;
   // inverseDerivativesFD with MuJoCo's usual step, 1e-6, forward.
   void torqueDerivatives(const State& state, Eigen::Ref<Eigen::MatrixXd> out) override;
@@ -58,8 +59,8 @@ class MujocoPeer : public Peer {
   void allTorqueCostGradient(const State& state, double eps, VectorXd& gradient);
 
   // One step of MuJoCo's semi-implicit Euler integrator (mj_step, timestep h, the torques as the motors' controls)
-  // from (q, v): (q', v') in our coordinates. Hinges, slides and :tangent ball joints only: cmtm::Error naming the
-  // joint otherwise (a free joint's step differs from ours at O(h), mujoco_peer.cpp says why).
+  // from (q, v): (q', v') in our coordinates. Hinges, slides, tangent ball and free joints: cmtm::Error naming a
+  // rotation-vector joint otherwise.
   void step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next, VectorXd& v_next);
   // mjd_transitionFD of that step with step eps, forward or centred (flg_centered): A = d(q', v')/d(q, v)
   // (2 nv x 2 nv) and B = d(q', v')/dtau (2 nv x nv) in our order, the layout of StepDerivativesData.
@@ -83,7 +84,7 @@ PeerInfo mujocoPeerInfo();
 
 // mjd_inverseFD for the torque and torque-row quantities, in our joint order and column layout (the `mujoco-fd`
 // methods of eval: step eps, forward or centred). Throws cmtm::Error for other quantities and for models with
-// coordinates outside MuJoCo's conventions (a free joint, rotation-vector spherical joints).
+// coordinates outside MuJoCo's conventions (rotation-vector spherical or free joints).
 JacobianResult mujocoJacobian(const Model& model, const State& state, const Quantity& q, double eps, bool centred);
 
 }  // namespace cmtm::peer

@@ -279,9 +279,9 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                           "\n## MuJoCo {} next to CMTM\n\nMuJoCo's derivatives of inverse dynamics are finite differences "
                           "(mjd_inverseFD: one mj_inverse per perturbed coordinate, forward differences; centred is the "
                           "mean of its steps +eps and -eps, twice the cost). Max rel diff: against CMTM's analytic torque "
-                          "Jacobian (which agrees with Pinocchio to the last column) over the coordinates whose conventions "
-                          "agree: all of a fixed-base robot; a floating robot's joints without the 6 base coordinates "
-                          "(MuJoCo's free joint uses the world-frame linear velocity). Steps: 1e-6 (MuJoCo's tests) and "
+                          "Jacobian (which agrees with Pinocchio to the last column) over every coordinate: a floating "
+                          "robot's 6 base rows and columns mapped from MuJoCo's free-joint tangent (world-frame linear "
+                          "velocity and force) by the chain rule. Steps: 1e-6 (MuJoCo's tests) and "
                           "1.5e-8 (sqrt of machine epsilon). Same compiler flags for our code; MuJoCo is the PyPI wheel's "
                           "prebuilt library.\n\n{}",
                           registry.peers()[static_cast<size_t>(mj)].version, mj_md)

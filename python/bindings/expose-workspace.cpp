@@ -165,8 +165,8 @@ class Workspace {
     const VectorXd q = vectorArg(q0, "q0", model_->nq()), v = vectorArg(v0, "v0", model_->nv());
     const Eigen::MatrixXd t = stepTorques(taus);
     return exclusive([&] {
-      Eigen::MatrixXd qs, vs;
-      simulateRollout(*model_, q, v, t, h, forward().aba, qs, vs);
+      Eigen::MatrixXd qs, vs, accelerations;
+      simulateRollout(*model_, q, v, t, h, forward().aba, qs, vs, accelerations);
       py::gil_scoped_acquire gil;
       return py::make_tuple(Eigen::MatrixXd(qs.transpose()), Eigen::MatrixXd(vs.transpose()));
     });

@@ -12,6 +12,8 @@
 #include "cmtm/io/model_source.hpp"
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/reference/finite_difference.hpp"
+#include "cmtm/multibody/configuration.hpp"
+#include "cmtm/spatial/so3.hpp"
 #include "test_support.hpp"
 
 using namespace cmtm;
@@ -55,6 +57,28 @@ VectorXd randomVector(int n, std::uint64_t seed, double scale = 1.0) {
   return x;
 }
 
+// The maps as nv x nv block-diagonal matrices.
+struct DenseStepMaps {
+  Eigen::MatrixXd Pq, Qv, Qa, Vv, Va;
+};
+DenseStepMaps densify(const Model& model, const EulerStepMaps& maps) {
+  const int nv = model.nv();
+  DenseStepMaps d;
+  for (Eigen::MatrixXd* m : {&d.Pq, &d.Qv, &d.Qa, &d.Vv, &d.Va}) m->setZero(nv, nv);
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const Link& L = model.link(i);
+    const size_t u = static_cast<size_t>(i);
+    const int k = L.v_index, n = L.nv;
+    if (n == 0) continue;
+    d.Pq.block(k, k, n, n) = maps.Pq[u].topLeftCorner(n, n);
+    d.Qv.block(k, k, n, n) = maps.Qv[u].topLeftCorner(n, n);
+    d.Qa.block(k, k, n, n) = maps.Qa[u].topLeftCorner(n, n);
+    d.Vv.block(k, k, n, n) = maps.Vv[u].topLeftCorner(n, n);
+    d.Va.block(k, k, n, n) = maps.Va[u].topLeftCorner(n, n);
+  }
+  return d;
+}
+
 }  // namespace
 
 class StepOnEveryModel : public ::testing::TestWithParam<std::string> {};
@@ -68,36 +92,96 @@ TEST_P(StepOnEveryModel, ConfigurationDifferenceInvertsIntegration) {
   EXPECT_NO_THROW(validateState(model, State{q1, s.dq, s.ddq}));  // quaternions stay unit
 }
 
-TEST_P(StepOnEveryModel, UpdateJacobiansMatchFiniteDifferencesOfTheUpdate) {
+TEST_P(StepOnEveryModel, StepMapsMatchFiniteDifferencesOfTheKinematicHalf) {
   const Model model = loadModel(GetParam());
   const int nv = model.nv();
   for (bool small : {false, true}) {
     const StepInput in = randomStepInput(model, 6, small);
-    const VectorXd u = randomVector(nv, 7, small ? 1e-3 : 0.5);
-    EulerUpdateJacobians J;
-    eulerUpdateJacobians(model, u, J);
-    const VectorXd q_next = eulerConfigurationUpdate(model, in.q, u);
-    Eigen::MatrixXd P(nv, nv), G(nv, nv);
+    const VectorXd ddq = randomVector(nv, 7, small ? 1e-1 : 30.0);
+    EulerStepMaps maps;
+    eulerStepMaps(model, in.v, ddq, kStep, maps);
+    const DenseStepMaps M = densify(model, maps);
+    VectorXd q_next, v_next;
+    eulerStepKinematics(model, in.q, in.v, ddq, kStep, q_next, v_next);
+    // Columns of [delta q | v | ddq] -> rows of [delta q' | v'], central differences.
+    Eigen::MatrixXd fd(2 * nv, 3 * nv);
     const double e = 1e-6;
-    for (int c = 0; c < nv; ++c) {
-      const VectorXd d = VectorXd::Unit(nv, c) * e;
-      const auto moved = [&](const VectorXd& dq, const VectorXd& du) {
-        return differenceConfiguration(model, q_next,
-                                       eulerConfigurationUpdate(model, integrateConfiguration(model, in.q, dq), u + du));
+    for (int c = 0; c < 3 * nv; ++c) {
+      const auto moved = [&](double sign) {
+        const VectorXd d = VectorXd::Unit(nv, c % nv) * (sign * e);
+        const VectorXd zero = VectorXd::Zero(nv);
+        const int part = c / nv;
+        VectorXd qn, vn;
+        eulerStepKinematics(model, integrateConfiguration(model, in.q, part == 0 ? d : zero),
+                            in.v + (part == 1 ? d : zero), ddq + (part == 2 ? d : zero), kStep, qn, vn);
+        VectorXd out(2 * nv);
+        out << differenceConfiguration(model, q_next, qn), vn;
+        return out;
       };
-      const VectorXd zero = VectorXd::Zero(nv);
-      P.col(c) = (moved(d, zero) - moved(-d, zero)) / (2 * e);
-      G.col(c) = (moved(zero, d) - moved(zero, -d)) / (2 * e);
+      fd.col(c) = (moved(1) - moved(-1)) / (2 * e);
     }
-    EXPECT_LT(relativeError(J.by_configuration, P), 1e-8) << "small " << small;
-    EXPECT_LT(relativeError(J.by_increment, G), 1e-8) << "small " << small;
+    Eigen::MatrixXd analytic = Eigen::MatrixXd::Zero(2 * nv, 3 * nv);
+    analytic.topLeftCorner(nv, nv) = M.Pq;
+    analytic.block(0, nv, nv, nv) = M.Qv;
+    analytic.block(0, 2 * nv, nv, nv) = M.Qa;
+    analytic.block(nv, nv, nv, nv) = M.Vv;
+    analytic.block(nv, 2 * nv, nv, nv) = M.Va;
+    EXPECT_LT(relativeError(analytic, fd), 1e-8) << "small " << small;
+    // Negative control: the free joint's transport term nu'^ J of dv'/domega' left out must be caught.
+    bool has_tangent_free = false;
+    EulerStepMaps wrong = maps;
+    for (int i = 0; i < model.numLinks(); ++i) {
+      const Link& L = model.link(i);
+      if (L.type != JointType::Free || L.param != Parameterization::Tangent) continue;
+      has_tangent_free = true;
+      const VectorXd vn = v_next.segment(L.v_index, 6);
+      wrong.Vv[static_cast<size_t>(i)].block<3, 3>(0, 3) -=
+          kStep * skew<double>(Vector3d(vn.head<3>())) * rightJacobian<double>(Vector3d(kStep * vn.tail<3>()));
+    }
+    if (has_tangent_free) {
+      const DenseStepMaps W = densify(model, wrong);
+      EXPECT_GT(relativeError(W.Vv, fd.block(nv, nv, nv, nv)), 1e-4) << "small " << small;
+    }
     // The transposed products are the transposes' products.
-    const VectorXd g = randomVector(nv, 8);
-    VectorXd gq(nv), gu(nv);
-    eulerUpdateTransposedProducts(model, u, g, gq, gu);
-    EXPECT_LT(relativeError(gq, J.by_configuration.transpose() * g), 1e-13);
-    EXPECT_LT(relativeError(gu, J.by_increment.transpose() * g), 1e-13);
+    const VectorXd gq = randomVector(nv, 8), gv = randomVector(nv, 9);
+    VectorXd out_q(nv), out_v(nv), out_ddq(nv);
+    eulerStepTransposedProducts(model, maps, gq, gv, out_q, out_v, out_ddq);
+    EXPECT_LT(relativeError(out_q, M.Pq.transpose() * gq), 1e-13);
+    EXPECT_LT(relativeError(out_v, M.Qv.transpose() * gq + M.Vv.transpose() * gv), 1e-13);
+    EXPECT_LT(relativeError(out_ddq, M.Qa.transpose() * gq + M.Va.transpose() * gv), 1e-13);
   }
+}
+
+// A tangent free joint's step restated in world-frame quantities, MuJoCo's own variables (world linear velocity of
+// the joint origin, body angular velocity): v_w = R nu, a_w = R (nudot + omega x nu) (the derivative of R nu),
+// v_w' = v_w + h a_w, p' = p + h v_w', R' = R exp(h omega'^), nu' = R'^T v_w'.
+TEST(SimulationStep, TangentFreeJointStepsLikeTheWorldFrameRule) {
+  const Model model = loadModel("humanoid:tangent");
+  const StepInput in = randomStepInput(model, 12);
+  const VectorXd ddq = randomVector(model.nv(), 13, 5.0);
+  VectorXd q_next, v_next;
+  eulerStepKinematics(model, in.q, in.v, ddq, kStep, q_next, v_next);
+  int checked = 0;
+  for (const Link& L : model.links()) {
+    if (L.type != JointType::Free || L.param != Parameterization::Tangent) continue;
+    const int iq = L.q_index, k = L.v_index;
+    const Eigen::Quaterniond r(in.q[iq + 6], in.q[iq + 3], in.q[iq + 4], in.q[iq + 5]);
+    const Matrix3d R = r.normalized().toRotationMatrix();
+    const Vector3d nu = in.v.segment<3>(k), omega = in.v.segment<3>(k + 3);
+    const Vector3d v_world = R * nu, a_world = R * (ddq.segment<3>(k) + omega.cross(nu));
+    const Vector3d omega_next = omega + kStep * ddq.segment<3>(k + 3);
+    const Vector3d v_world_next = v_world + kStep * a_world;
+    const Vector3d p_next = in.q.segment<3>(iq) + kStep * v_world_next;
+    const double angle = kStep * omega_next.norm();
+    const Matrix3d R_next = R * Eigen::AngleAxisd(angle, omega_next.normalized()).toRotationMatrix();
+    const Eigen::Quaterniond r_next(q_next[iq + 6], q_next[iq + 3], q_next[iq + 4], q_next[iq + 5]);
+    EXPECT_LT((q_next.segment<3>(iq) - p_next).norm(), 1e-14);
+    EXPECT_LT((r_next.toRotationMatrix() - R_next).norm(), 1e-14);
+    EXPECT_LT((v_next.segment<3>(k) - R_next.transpose() * v_world_next).norm(), 1e-12);
+    EXPECT_LT((v_next.segment<3>(k + 3) - omega_next).norm(), 1e-14);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 1);
 }
 
 TEST_P(StepOnEveryModel, StepJacobiansMatchFiniteDifferencesAndAutodiff) {
@@ -113,10 +197,12 @@ TEST_P(StepOnEveryModel, StepJacobiansMatchFiniteDifferencesAndAutodiff) {
     Eigen::MatrixXd AB(2 * nv, 3 * nv);
     AB << data.A, data.B;
     EXPECT_LT(relativeError(AB, fd.jacobian), 1e-6) << "small " << small;
-    // The velocity rows against autodiff of the reference forward dynamics: h dFD + [0 I 0].
+    // The velocity rows against autodiff of the reference forward dynamics through the step maps (themselves
+    // checked by finite differences above): Va dFD + [0 Vv 0].
     const JacobianResult ad = autodiffForwardDynamicsJacobian(model, in.q, in.v, in.tau);
-    Eigen::MatrixXd velocity_rows = kStep * ad.jacobian;
-    velocity_rows.middleCols(nv, nv).diagonal().array() += 1.0;
+    const DenseStepMaps M = densify(model, data.maps);
+    Eigen::MatrixXd velocity_rows = M.Va * ad.jacobian;
+    velocity_rows.middleCols(nv, nv) += M.Vv;
     EXPECT_LT(relativeError(AB.bottomRows(nv), velocity_rows), 1e-11) << "small " << small;
     // Negative control: dropping the velocity's own identity (dv'/dv = h F_v, an explicit-rate confusion) must
     // fail the finite differences.
@@ -156,8 +242,8 @@ TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobia
   // agreement with the reference route is the forward-dynamics tests').
   AbaData aba(model);
   const auto rolloutCost = [&](const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& t) {
-    Eigen::MatrixXd qs, vs;
-    simulateRollout(model, q0, v0, t, kStep, aba, qs, vs);
+    Eigen::MatrixXd qs, vs, accelerations;
+    simulateRollout(model, q0, v0, t, kStep, aba, qs, vs, accelerations);
     double total = 0;
     VectorXd gq(nv), gv(nv);
     for (int k = 1; k <= K; ++k) total += cost(k, qs.col(k), vs.col(k), gq, gv);
@@ -231,15 +317,15 @@ TEST(SimulationStep, RolloutErrorsNameTheStepAndTheField) {
   const Model model = loadModel("serial:3");
   const StepInput in = randomStepInput(model, 1);
   AbaData aba(model);
-  Eigen::MatrixXd qs, vs;
+  Eigen::MatrixXd qs, vs, accelerations;
   Eigen::MatrixXd taus = Eigen::MatrixXd::Zero(model.nv(), 3);
   taus(1, 2) = std::nan("");
   try {
-    simulateRollout(model, in.q, in.v, taus, kStep, aba, qs, vs);
+    simulateRollout(model, in.q, in.v, taus, kStep, aba, qs, vs, accelerations);
     ADD_FAILURE() << "a NaN torque was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("rollout step 2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("tau"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(simulateRollout(model, in.q, in.v, Eigen::MatrixXd::Zero(2, 3), kStep, aba, qs, vs), Error);
+  EXPECT_THROW(simulateRollout(model, in.q, in.v, Eigen::MatrixXd::Zero(2, 3), kStep, aba, qs, vs, accelerations), Error);
 }

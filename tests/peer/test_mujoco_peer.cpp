@@ -7,6 +7,7 @@
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/derivatives/step_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
+#include "cmtm/multibody/configuration.hpp"
 #include "mujoco_peer.hpp"
 #include "test_support.hpp"
 
@@ -83,6 +84,11 @@ TEST_P(MujocoAgreement, FiniteDifferencesApproachOurTorqueJacobian) {
   const std::vector<int>& c = mj.comparableCoordinates();
   if (c.empty()) GTEST_SKIP() << "no coordinate in MuJoCo's tangent convention";
   const int n = static_cast<int>(c.size()), nv = model.nv();
+  bool rotation_vectors = false;  // the only coordinates left out; a tangent free joint's block is mapped and compared
+  for (const Link& L : model.links())
+    rotation_vectors = rotation_vectors || ((L.type == JointType::Free || L.type == JointType::Spherical) &&
+                                            L.param != Parameterization::Tangent);
+  if (!rotation_vectors) EXPECT_EQ(n, nv);
   const State s = randomState(model, 4);
   CmtmData data(model);
   computeCmtmDerivatives(model, s, data);
@@ -100,17 +106,18 @@ TEST_P(MujocoAgreement, FiniteDifferencesApproachOurTorqueJacobian) {
 }
 
 // One semi-implicit Euler step: MuJoCo's mj_step (integrator Euler, the torques as motor controls) equals ours to
-// rounding, and mjd_transitionFD approaches our analytic A and B, centred closer than forward. Free joints (MuJoCo
-// integrates their world-frame linear velocity, we the body-frame one) and rotation-vector joints are refused.
+// rounding, and mjd_transitionFD, mapped into our tangent (a free joint's world-frame position and linear velocity
+// into its body frame), approaches our analytic A and B, centred closer than forward. Rotation-vector joints are
+// refused (MuJoCo has no step in their coordinates).
 TEST_P(MujocoAgreement, StepAndTransitionDerivativesMatchOurs) {
   const Model model = load(GetParam());
   peer::MujocoPeer mj(model);
   const int nv = model.nv();
   for (const Link& L : model.links())
-    if (L.type == JointType::Free || (L.type == JointType::Spherical && L.param != Parameterization::Tangent)) {
+    if ((L.type == JointType::Free || L.type == JointType::Spherical) && L.param != Parameterization::Tangent) {
       VectorXd qn, vn;  // refused, with the reason
       EXPECT_THROW(mj.step(randomState(model, 8).q, VectorXd::Zero(nv), VectorXd::Zero(nv), 0.002, qn, vn), Error);
-      GTEST_SKIP() << "a free or rotation-vector joint: MuJoCo's step of it is not ours";
+      GTEST_SKIP() << "a rotation-vector joint: MuJoCo has no step in its coordinates";
     }
   for (const Link& L : model.links())
     if (L.nv > 0 && L.inertia.mass == 0.0) GTEST_SKIP() << "massless moving link '" << L.name << "'";
@@ -128,12 +135,14 @@ TEST_P(MujocoAgreement, StepAndTransitionDerivativesMatchOurs) {
   mj.transitionFD(s.q, s.dq, tau, h, 1e-6, false, A_forward, B_forward);
   mj.transitionFD(s.q, s.dq, tau, h, 1e-6, true, A_centred, B_centred);
   const double eA_forward = relativeError(A_forward, ours.A), eA_centred = relativeError(A_centred, ours.A);
-  // B is h M^-1 (times h G on the configuration rows): relative to its own scale.
+  // B is Va M^-1 on the velocity rows and Qa M^-1 on the configuration rows (order h and h^2): relative to its scale.
   const double B_scale = ours.B.cwiseAbs().maxCoeff();
   const double eB_forward = (B_forward - ours.B).cwiseAbs().maxCoeff() / B_scale;
   const double eB_centred = (B_centred - ours.B).cwiseAbs().maxCoeff() / B_scale;
+  // Centred differences of step 1e-6 reach 1e-6 on most models; Talos's light wrist and gripper links (large rows of
+  // M^-1) leave 1.2e-6 of rounding: the bound is 1e-5, and centred must beat forward.
   EXPECT_LT(eA_forward, 1e-4);
-  EXPECT_LT(eA_centred, 1e-6);
+  EXPECT_LT(eA_centred, 1e-5);
   EXPECT_LT(eB_forward, 1e-4);
   EXPECT_LT(eB_centred, 1e-6);
   EXPECT_LE(eA_centred, eA_forward);

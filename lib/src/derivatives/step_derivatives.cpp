@@ -11,7 +11,6 @@ StepDerivativesData::StepDerivativesData(const Model& model)
     : forward(model),
       q_next(model.nq()),
       v_next(model.nv()),
-      increment(model.nv()),
       A(2 * model.nv(), 2 * model.nv()),
       B(2 * model.nv(), model.nv()),
       model_fingerprint(model.structureFingerprint()) {}
@@ -23,23 +22,24 @@ void computeStepDerivatives(const Model& model, const VectorXd& q, const VectorX
   computeForwardDynamicsDerivatives(model, q, v, tau, data.forward);
   const int nv = model.nv();
   const VectorXd& ddq = data.forward.aba.ddq;
-  data.v_next = v + h * ddq;
-  data.increment = h * data.v_next;
-  data.q_next = eulerConfigurationUpdate(model, q, data.increment);
-  eulerUpdateJacobians(model, data.increment, data.update);
+  eulerStepKinematics(model, q, v, ddq, h, data.q_next, data.v_next);
+  eulerStepMaps(model, v, ddq, h, data.maps);
   const auto& F = data.forward.jacobian;  // nv x 3 nv: [F_q | F_v | F_tau]
-  // The velocity rows: h F, plus I on the velocity block.
-  data.A.bottomRows(nv) = h * F.leftCols(2 * nv);
-  data.A.bottomRightCorner(nv, nv).diagonal().array() += 1.0;
-  data.B.bottomRows(nv) = h * F.rightCols(nv);
-  // The configuration rows: h G times the velocity rows (G block diagonal: a product per joint block), plus P.
-  for (const Link& L : model.links()) {
+  // Per joint block: the rows of A and B are the maps' acceleration blocks times F's rows, plus the direct blocks.
+  for (int link = 0; link < model.numLinks(); ++link) {
+    const Link& L = model.link(link);
     if (L.nv == 0) continue;
+    const size_t i = static_cast<size_t>(link);
     const int k = L.v_index, n = L.nv;
-    const auto G = data.update.by_increment.block(k, k, n, n);
-    data.A.block(k, 0, n, 2 * nv).noalias() = h * G * data.A.block(nv + k, 0, n, 2 * nv);
-    data.B.block(k, 0, n, nv).noalias() = h * G * data.B.block(nv + k, 0, n, nv);
-    data.A.block(k, k, n, n) += data.update.by_configuration.block(k, k, n, n);
+    const auto Qa = data.maps.Qa[i].topLeftCorner(n, n), Va = data.maps.Va[i].topLeftCorner(n, n);
+    const auto F_row = F.middleRows(k, n);
+    data.A.block(k, 0, n, 2 * nv).noalias() = Qa * F_row.leftCols(2 * nv);
+    data.A.block(nv + k, 0, n, 2 * nv).noalias() = Va * F_row.leftCols(2 * nv);
+    data.B.block(k, 0, n, nv).noalias() = Qa * F_row.rightCols(nv);
+    data.B.block(nv + k, 0, n, nv).noalias() = Va * F_row.rightCols(nv);
+    data.A.block(k, k, n, n) += data.maps.Pq[i].topLeftCorner(n, n);
+    data.A.block(k, nv + k, n, n) += data.maps.Qv[i].topLeftCorner(n, n);
+    data.A.block(nv + k, nv + k, n, n) += data.maps.Vv[i].topLeftCorner(n, n);
   }
 }
 
@@ -49,17 +49,16 @@ RolloutData::RolloutData(const Model& model)
       lambda_v(model.nv()),
       mu(model.nv()),
       product(3 * model.nv()),
-      gq(model.nv()),
-      gu(model.nv()),
+      through_q(model.nv()),
+      through_v(model.nv()),
       cost_q(model.nv()),
-      cost_v(model.nv()),
-      increment(model.nv()) {}
+      cost_v(model.nv()) {}
 
 double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus,
                            double h, const RolloutStateCost& cost, RolloutData& data, VectorXd& grad_start,
                            Eigen::MatrixXd& grad_taus) {
   if (!cost) throw Error("rolloutCostGradient: no state cost given");
-  simulateRollout(model, q0, v0, taus, h, data.forward.aba, data.qs, data.vs);
+  simulateRollout(model, q0, v0, taus, h, data.forward.aba, data.qs, data.vs, data.accelerations);
   const int nv = model.nv();
   const int K = static_cast<int>(taus.cols());
   grad_taus.resize(nv, K);
@@ -81,16 +80,15 @@ double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorX
   }
   VectorXd q, v, tau;
   for (int k = K - 1; k >= 0; --k) {
-    data.increment = h * data.vs.col(k + 1);
-    eulerUpdateTransposedProducts(model, data.increment, data.lambda_q, data.gq, data.gu);
-    data.lambda_v += h * data.gu;  // gbar_v': the next velocity's adjoint through v' and through q'
-    data.mu = h * data.lambda_v;
     q = data.qs.col(k);
     v = data.vs.col(k);
     tau = taus.col(k);
+    eulerStepMaps(model, v, data.accelerations.col(k), h, data.maps);
+    eulerStepTransposedProducts(model, data.maps, data.lambda_q, data.lambda_v, data.through_q, data.through_v,
+                                data.mu);
     forwardDynamicsVectorJacobian(model, q, v, tau, data.mu, data.forward, data.product);
-    data.lambda_q = data.gq + data.product.head(nv);
-    data.lambda_v += data.product.segment(nv, nv);
+    data.lambda_q = data.through_q + data.product.head(nv);
+    data.lambda_v = data.through_v + data.product.segment(nv, nv);
     grad_taus.col(k) = data.product.tail(nv);
     if (k > 0) {
       total += stateCost(k);

@@ -90,11 +90,10 @@ JacobianResult finiteDifferenceStepJacobian(const Model& model, const VectorXd& 
   RneaData<double> ws(model);
   const VectorXd none;
   VectorXd ddq;
-  // The step with the reference forward dynamics: v' = v + h ddq, q' = q (+)_step h v'.
+  // The step with the reference forward dynamics and the step's kinematic half.
   const auto stepOf = [&](const VectorXd& qa, const VectorXd& va, const VectorXd& ta, VectorXd& q_next, VectorXd& v_next) {
     referenceForwardDynamics<double>(model, qa, va, ta, none, ws, ddq);
-    v_next = va + h * ddq;
-    q_next = eulerConfigurationUpdate(model, qa, h * v_next);
+    eulerStepKinematics(model, qa, va, ddq, h, q_next, v_next);
   };
   JacobianResult r;
   VectorXd q_next, v_next;

@@ -1,8 +1,8 @@
 // Derivatives of one semi-implicit Euler step (dynamics/simulation_step.hpp) and of a cost over a rollout of K
-// steps (docs/theory.md §14). With F = FD(q, v, tau), u = h v' and the update Jacobians of
-// multibody/configuration.hpp (P = dq'/dq, G = dq'/du):
-//   dv'/dq = h F_q,          dv'/d(v) = I + h F_v,        dv'/dtau = h F_tau,
-//   dq'/dq = P + h G dv'/dq, dq'/d(v) = h G dv'/d(v),     dq'/dtau = h G dv'/dtau,
+// steps (docs/theory.md §14). With F = FD(q, v, tau) and the per-joint maps of the step's kinematic half
+// (eulerStepMaps: delta q' = Pq delta q + Qv dv + Qa d(ddq), dv' = Vv dv + Va d(ddq)):
+//   dv'/dq = Va F_q,        dv'/dv = Vv + Va F_v,        dv'/dtau = Va F_tau,
+//   dq'/dq = Pq + Qa F_q,   dq'/dv = Qv + Qa F_v,        dq'/dtau = Qa F_tau,
 // every q column and row in the delta convention (tangent joints: right-multiplicative). The rollout's gradient is
 // the discrete adjoint: one backward sweep of vector-Jacobian products, each one ABA, one light CMTM pass and one DGC
 // pass (forwardDynamicsVectorJacobian), O(N) per step and no Jacobian.
@@ -12,7 +12,6 @@
 
 #include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/dynamics/simulation_step.hpp"
-#include "cmtm/multibody/configuration.hpp"
 
 namespace cmtm {
 
@@ -21,8 +20,8 @@ struct StepDerivativesData {
   explicit StepDerivativesData(const Model& model);
 
   ForwardDynamicsDerivativesData forward;  // FD(q, v, tau) and its Jacobian [F_q | F_v | F_tau]
-  EulerUpdateJacobians update;             // P and G at u = h v'
-  VectorXd q_next, v_next, increment;      // q', v' and u = h v'
+  EulerStepMaps maps;                      // Pq, Qv, Qa, Vv, Va at (v, ddq, h)
+  VectorXd q_next, v_next;                 // q' and v'
   // A = d(q', v')/d(q, v) (2 nv x 2 nv) and B = d(q', v')/dtau (2 nv x nv): rows [delta q' | v'], columns of A
   // [delta q | v], the layout of MuJoCo's mjd_transitionFD (without actuator activations).
   Eigen::MatrixXd A, B;
@@ -30,7 +29,7 @@ struct StepDerivativesData {
 };
 
 // The step and its Jacobians A, B at (q, v, tau) with step h (validated like semiImplicitEulerStep). Fills every
-// member of `data`. O(N^2) plus the solves of the forward-dynamics Jacobian; the composition is O(nv^2) (P and G
+// member of `data`. O(N^2) plus the solves of the forward-dynamics Jacobian; the composition is O(nv^2) (the maps
 // are block diagonal).
 void computeStepDerivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
                             StepDerivativesData& data);
@@ -46,15 +45,18 @@ struct RolloutData {
 
   ForwardDynamicsDerivativesData forward;  // the vector-Jacobian products of FD
   Eigen::MatrixXd qs, vs;                  // the trajectory: nq x (K + 1) and nv x (K + 1), column 0 the start
+  Eigen::MatrixXd accelerations;           // ddq of each step, nv x K
+  EulerStepMaps maps;                      // the maps of the step being swept
   VectorXd lambda_q, lambda_v;             // the adjoint of the state being swept (nv each)
-  VectorXd mu, product, gq, gu, cost_q, cost_v, increment;  // scratch of the sweep
+  VectorXd mu, product, through_q, through_v, cost_q, cost_v;  // scratch of the sweep
 };
 
 // c = sum_{k=1..K} l_k(q_k, v_k) along the rollout of K = taus.cols() steps from (q0, v0) (simulateRollout) and its
 // gradient: grad_start = dc/d(q0, v0) (2 nv, [delta q0 | v0]) and grad_taus = dc/dtau_k per column (nv x K).
-// Backward sweep from lambda_K = grad l_K: at step k, gbar_v' = lambda_v + h G^T lambda_q, mu = h gbar_v', then
-// [g_q, g_v, g_tau] = mu^T dFD/d(q_k, v_k, tau_k) and lambda_q <- P^T lambda_q + g_q + grad_q l_k,
-// lambda_v <- gbar_v' + g_v + grad_v l_k, grad_tau_k = g_tau. Fills data; returns c.
+// Backward sweep from lambda_K = grad l_K: at step k (maps at v_k, ddq_k), mu = Qa^T lambda_q + Va^T lambda_v, then
+// [g_q, g_v, g_tau] = mu^T dFD/d(q_k, v_k, tau_k) and lambda_q <- Pq^T lambda_q + g_q + grad_q l_k,
+// lambda_v <- Qv^T lambda_q + Vv^T lambda_v + g_v + grad_v l_k (old lambdas on the right), grad_tau_k = g_tau.
+// Fills data; returns c.
 double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus,
                            double h, const RolloutStateCost& cost, RolloutData& data, VectorXd& grad_start,
                            Eigen::MatrixXd& grad_taus);
