@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
       ABf << Af, Bf;
       ABc << Ac, Bc;
       const JacobianResult fd = finiteDifferenceStepJacobian(model, s.q, s.dq, tau, h);
-      mj.prepareTransition(s.q, s.dq, tau, h);
+      mj.prepareTransition(s, tau, h);
       const int inner = std::max(1, 20000 / (nv * nv));
       double t_ours = 0, t_fwd = 0, t_ctr = 0, sink = 0;
       for (int round = 0; round < 3; ++round) {  // interleaved: the minimum of three medians per method

@@ -38,6 +38,11 @@ ForwardDynamicsDerivativesData& BenchCase::forwardData() {
   return *forward;
 }
 
+StepDerivativesData& BenchCase::stepData() {
+  if (!step) step = std::make_unique<StepDerivativesData>(model);
+  return *step;
+}
+
 namespace {
 
 // The session of the method's peer (nullptr for our methods, or with the reason when there is none).

@@ -10,6 +10,7 @@
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/derivatives/step_derivatives.hpp"
 #include "cmtm/derivatives/suleiman.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/cost.hpp"
@@ -46,6 +47,11 @@ struct BenchCase {
   // Sized on first use (forwardData()): its O(nv^2) buffers only in runs that time Fig. 6.
   std::unique_ptr<ForwardDynamicsDerivativesData> forward;
   ForwardDynamicsDerivativesData& forwardData();
+  // Fig. 7, one semi-implicit Euler step of kSimulationStep from the state under tau (docs/theory.md §14).
+  static constexpr double kSimulationStep = 0.002;  // MuJoCo's default timestep
+  Eigen::MatrixXd step_jacobian;                    // 2 nv x 3 nv: [A | B] of the references
+  std::unique_ptr<StepDerivativesData> step;        // sized on first use (stepData()), like `forward`
+  StepDerivativesData& stepData();
   // One session per peer of the registry, in its order, opened on the first method that needs it (a peer that
   // generates code compiles on opening) and prepared at `state`; null with the peer's reason.
   mutable std::vector<std::unique_ptr<peer::Peer>> peers;

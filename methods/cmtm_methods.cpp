@@ -106,6 +106,19 @@ Eigen::MatrixXd accelerationGradientByFullJacobian(BenchCase& b, peer::Peer* p, 
   const ForwardDynamicsDerivativesData& f = b.forwardData();
   return f.jacobian.transpose() * f.aba.ddq;
 }
+// Fig. 7: one simulation step's Jacobians [A | B] at (q, dq, tau = RNEA(state)) (docs/theory.md §14).
+double timedStep(BenchCase& b, peer::Peer*) {
+  StepDerivativesData& s = b.stepData();
+  computeStepDerivatives(b.model, b.state.q, b.state.dq, b.tau, BenchCase::kSimulationStep, s);
+  return s.A(0, 0);
+}
+Eigen::MatrixXd stepValue(BenchCase& b, peer::Peer* p, int) {
+  timedStep(b, p);
+  const StepDerivativesData& s = b.stepData();
+  Eigen::MatrixXd AB(s.A.rows(), s.A.cols() + s.B.cols());
+  AB << s.A, s.B;
+  return AB;
+}
 // The unit's check: FD(q, dq, RNEA(q, dq, ddq)) = ddq.
 Eigen::MatrixXd stateAcceleration(BenchCase& b, peer::Peer*, int) { return b.state.ddq; }
 
@@ -137,8 +150,8 @@ void addCmtmMethods(MethodRegistry& r) {
                   "the reference Newton-Euler inverse dynamics (the time unit of every ratio)",
                   {"RNEA (one call)", "black", "o"});
   m.tolerance = Tolerance::Unchecked;
-  m.timed = {timedRnea, timedRnea, timedRnea, timedRnea};
-  m.order = {1, 1, 1, 1};
+  m.timed = {timedRnea, timedRnea, timedRnea, timedRnea, timedRnea};
+  m.order = {1, 1, 1, 1, 1};
   m.value = rneaValue;
   r.add(m);
 
@@ -234,6 +247,16 @@ void addCmtmMethods(MethodRegistry& r) {
   m.value = accelerationGradientValue;
   m.compared = Compared::OwnReference;
   m.reference = accelerationGradientByFullJacobian;
+  r.add(m);
+
+  m = BenchMethod("cmtm-step", Computes::StepJacobians, "cmtm",
+                  "one semi-implicit Euler step's A and B (h = 2 ms): the forward-dynamics Jacobian through the step's "
+                  "per-joint maps, O(N^2)",
+                  {"CMTM step Jacobians A, B", "tab:blue", "s"});
+  m.timed = {nullptr, nullptr, nullptr, nullptr, timedStep};
+  m.refusal = forwardDynamicsRefusal;
+  m.order = {0, 0, 0, 0, 2};
+  m.value = stepValue;
   r.add(m);
 
   m = BenchMethod("cmtm", Computes::AnyQuantity, "cmtm",

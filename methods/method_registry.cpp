@@ -16,6 +16,7 @@ const char* toString(Computes c) {
     case Computes::ForwardDynamicsRow: return "forward-dynamics-row";
     case Computes::ForwardDynamicsJacobian: return "forward-dynamics-jacobian";
     case Computes::AccelerationCostGradient: return "acceleration-cost-gradient";
+    case Computes::StepJacobians: return "step-jacobians";
   }
   return "unknown";
 }
@@ -41,7 +42,7 @@ const char* toString(Tolerance t) {
 }
 
 const char* figureReference(int figure) {
-  return figure == 3 ? "cmtm-row" : figure == 6 ? "cmtm-fd-row" : "dgc";
+  return figure == 3 ? "cmtm-row" : figure == 6 ? "cmtm-fd-row" : figure == 7 ? "cmtm-step" : "dgc";
 }
 
 void BenchMethod::requireWithinSize(const Model& model) const {

@@ -33,6 +33,7 @@ enum class Computes {
   ForwardDynamicsRow,     // the Jacobian of the first 1-DOF joint's ddq w.r.t. (q, dq, tau) (Fig. 6)
   ForwardDynamicsJacobian,  // all accelerations' Jacobian (nv x 3nv), compared on the first joint's row (Fig. 6)
   AccelerationCostGradient, // the gradient of 1/2 |ddq|^2 w.r.t. (q, dq, tau) (Fig. 6)
+  StepJacobians,          // one simulation step's A = d(q', v')/d(q, v) and B = d(q', v')/dtau, [A | B] (Fig. 7)
 };
 const char* toString(Computes c);
 
@@ -75,10 +76,12 @@ enum class Compared {
   OwnReference,     // the entry's `reference` callable (a peer's block of our full Jacobian, our RNEA)
 };
 
-// The figures of the scaling study: 3, 4 and 5 of the paper and 6, ours: the derivatives of forward dynamics at
-// tau = RNEA(state) (docs/theory.md §13); index figure - kFirstFigure.
-constexpr int kFirstFigure = 3, kFigures = 4;
-// Fig. 3's methods are checked against cmtm-row, Figs. 4-5's against dgc, Fig. 6's against cmtm-fd-row.
+// The figures of the scaling study: 3, 4 and 5 of the paper and two of ours: 6, the derivatives of forward dynamics
+// at tau = RNEA(state) (docs/theory.md §13), and 7, the Jacobians of one semi-implicit Euler step of h = 2 ms under
+// the same torques (§14); index figure - kFirstFigure.
+constexpr int kFirstFigure = 3, kFigures = 5;
+// Fig. 3's methods are checked against cmtm-row, Figs. 4-5's against dgc, Fig. 6's against cmtm-fd-row, Fig. 7's
+// against cmtm-step.
 const char* figureReference(int figure);
 
 struct BenchMethod {

@@ -50,6 +50,17 @@ std::string forwardReferenceRefusal(const BenchCase& b, peer::Peer* p) {
              : std::string();
 }
 
+// Fig. 7: central differences (step 1e-6) of the step by the reference forward dynamics, 6 nv + 1 steps of O(N^3).
+double timedFdStep(BenchCase& b, peer::Peer*) {
+  b.step_jacobian =
+      finiteDifferenceStepJacobian(b.model, b.state.q, b.state.dq, b.tau, BenchCase::kSimulationStep).jacobian;
+  return b.step_jacobian(0, 0);
+}
+Eigen::MatrixXd fdStepValue(BenchCase& b, peer::Peer* p, int) {
+  timedFdStep(b, p);
+  return b.step_jacobian;
+}
+
 template <int Figure>
 double timedAutodiffGrad(BenchCase& b, peer::Peer*) {
   return autodiffGradient(b.model, b.state, Figure == 4 ? b.cost_one : b.cost_all, b.grad);
@@ -147,6 +158,17 @@ void addReferenceMethods(MethodRegistry& r) {
   m.timed = {nullptr, nullptr, nullptr, timedFdForwardRow};
   m.order = {0, 0, 0, 3};
   m.value = forwardRowValue<timedFdForwardRow>;
+  m.compared = Compared::FigureReference;
+  m.refusal = forwardReferenceRefusal;
+  r.add(m);
+
+  m = BenchMethod("fd-step", Computes::StepJacobians, "reference",
+                  "one step's A and B by central finite differences (step 1e-6) of the step with the reference forward dynamics",
+                  {"finite differences", "tab:gray", "x"});
+  m.tolerance = Tolerance::FiniteDifference;
+  m.timed = {nullptr, nullptr, nullptr, nullptr, timedFdStep};
+  m.order = {0, 0, 0, 0, 4};
+  m.value = fdStepValue;
   m.compared = Compared::FigureReference;
   m.refusal = forwardReferenceRefusal;
   r.add(m);

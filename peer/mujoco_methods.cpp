@@ -1,5 +1,6 @@
 // MuJoCo's methods in the registry: mj_inverse, mjd_inverseFD (its derivatives of inverse dynamics are finite
-// differences) with three step choices, and the route a MuJoCo user has to the gradient of 1/2 |tau|^2.
+// differences) with three step choices, the route a MuJoCo user has to the gradient of 1/2 |tau|^2, and
+// mjd_transitionFD, its finite differences of one simulation step (Fig. 7).
 #include "bench_case.hpp"
 #include "cmtm/core/error.hpp"
 #include "mujoco_peer.hpp"
@@ -85,6 +86,42 @@ std::string fdRefusal(const BenchCase&, Peer* p) {
                                             : std::string();
 }
 
+// Fig. 7: mjd_transitionFD of one mj_step (integrator Euler, h = 2 ms) at the bench state under tau = RNEA(state).
+// Each timed call sets MuJoCo's state and the motors' controls from ours first (O(N), as our method starts from
+// (q, dq, tau)), keeping the state's accelerations for the inverse-dynamics methods timed in the same run.
+template <int Centred>
+double timedTransition(BenchCase& b, Peer* p) {
+  mujoco(p).prepareTransition(b.state, b.tau, BenchCase::kSimulationStep);
+  return mujoco(p).timedTransitionFD(kStep, Centred != 0);
+}
+template <int Centred>
+Eigen::MatrixXd transitionValue(BenchCase& b, Peer* p, int) {
+  const int nv = b.model.nv();
+  Eigen::MatrixXd A(2 * nv, 2 * nv), B(2 * nv, nv), AB(2 * nv, 3 * nv);
+  mujoco(p).transitionFD(b.state.q, b.state.dq, b.tau, BenchCase::kSimulationStep, kStep, Centred != 0, A, B);
+  mujoco(p).prepare(b.state);
+  AB << A, B;
+  return AB;
+}
+std::string transitionRefusal(const BenchCase& b, Peer* p) {
+  if (!b.forward_refusal.empty()) return methods::forwardDynamicsRefusal(b, p);
+  for (const Link& L : b.model.links())
+    if ((L.type == JointType::Free || L.type == JointType::Spherical) && L.param != Parameterization::Tangent)
+      return "joint '" + L.joint_name + "' is in rotation-vector coordinates, in which MuJoCo has no step";
+  return "";
+}
+template <int Centred>
+BenchMethod transitionMethod(const char* name, const char* summary, methods::MethodStyle style) {
+  BenchMethod m(name, methods::Computes::StepJacobians, "mujoco", summary, style);
+  m.tolerance = methods::Tolerance::FiniteDifference;
+  m.timed = {nullptr, nullptr, nullptr, nullptr, timedTransition<Centred>};
+  m.order = {0, 0, 0, 0, 3};
+  m.value = transitionValue<Centred>;
+  m.compared = methods::Compared::FigureReference;
+  m.refusal = transitionRefusal;
+  return m;
+}
+
 template <int Centred, int Tuned>
 BenchMethod fdMethod(const char* name, const char* summary, methods::MethodStyle style) {
   BenchMethod m(name, methods::Computes::TorqueJacobian, "mujoco", summary, style);
@@ -134,6 +171,12 @@ void addMujocoMethods(methods::MethodRegistry& r) {
   m.compared = methods::Compared::FigureReference;
   m.refusal = routeRefusal;
   r.add(m);
+
+  r.add(transitionMethod<0>("mujoco-transition-fd",
+                            "MuJoCo's mjd_transitionFD of one mj_step (Euler, h = 2 ms), forward differences of step 1e-6",
+                            {"MuJoCo mjd_transitionFD (forward, 1e-6)", "tab:brown", "X"}));
+  r.add(transitionMethod<1>("mujoco-transition-fd-centred", "mjd_transitionFD centred (flg_centered, step 1e-6)",
+                            {"MuJoCo mjd_transitionFD (centred, 1e-6)", "sienna", "X"}));
 }
 
 }  // namespace cmtm::peer

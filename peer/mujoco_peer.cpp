@@ -173,10 +173,10 @@ Eigen::MatrixXd stepTangentMap(const MujocoModel& I, const VectorXd& q, const Ve
 
 }  // namespace
 
-void MujocoPeer::prepareTransition(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h) {
+void MujocoPeer::prepareTransition(const State& state, const VectorXd& tau, double h) {
   MujocoModel& I = *impl_;
   requireStepComparable(I);
-  I.setState(State{q, v, VectorXd::Zero(v.size())});
+  I.setState(state);
   I.toMujocoForces(tau, I.qfrc);
   for (int i = 0; i < I.model.numLinks(); ++i) {  // motor L.v_index + k drives MuJoCo's dof dof_adr + k
     const Link& L = I.model.link(i);
@@ -198,7 +198,7 @@ double MujocoPeer::timedTransitionFD(double eps, bool centred) {
 void MujocoPeer::step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next,
                       VectorXd& v_next) {
   MujocoModel& I = *impl_;
-  prepareTransition(q, v, tau, h);
+  prepareTransition(State{q, v, VectorXd::Zero(v.size())}, tau, h);
   mj_step(I.m, I.d);
   q_next = q;
   v_next.resize(I.model.nv());
@@ -231,7 +231,7 @@ void MujocoPeer::transitionFD(const VectorXd& q, const VectorXd& v, const Vector
     throw Error("mujoco: transition outputs must be 2 nv x 2 nv and 2 nv x nv");
   VectorXd q_next, v_next;  // MuJoCo's own next state, for the tangent map at the step's end
   step(q, v, tau, h, q_next, v_next);
-  prepareTransition(q, v, tau, h);
+  prepareTransition(State{q, v, VectorXd::Zero(v.size())}, tau, h);
   timedTransitionFD(eps, centred);
   // MuJoCo's row-major A (2 nv x 2 nv) and B (2 nv x nu) over [dqpos | qvel] in its dof order, its motors in our
   // coordinate order.

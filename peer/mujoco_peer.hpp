@@ -66,9 +66,9 @@ class MujocoPeer : public Peer {
   // (2 nv x 2 nv) and B = d(q', v')/dtau (2 nv x nv) in our order, the layout of StepDerivativesData.
   void transitionFD(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, double eps, bool centred,
                     Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B);
-  // Timing without conversions: prepareTransition sets the state, the controls and the step once; each
-  // timedTransitionFD call is one mjd_transitionFD.
-  void prepareTransition(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h);
+  // Timing without conversions: prepareTransition sets the state (its ddq as MuJoCo's qacc, which a step does not
+  // read), the controls and the step once; each timedTransitionFD call is one mjd_transitionFD.
+  void prepareTransition(const State& state, const VectorXd& tau, double h);
   double timedTransitionFD(double eps, bool centred);
 
   // MuJoCo's forward dynamics (mj_forward with tau applied) at (q, dq): ddq in our coordinates. With tau = our RNEA at

@@ -2,7 +2,7 @@
 """Draws the paper's scaling figures from a `cmtm-bench scale` or `report` run.
 
 Usage: plot_scaling.py DIR   (reads DIR/scale.csv and DIR/methods.json, writes DIR/fig3.png, fig4.png, fig5.png,
-                              fig6.png and errors.png)
+                              fig6.png, fig7.png and errors.png)
 
 One log-log figure per paper figure: time per evaluation against the number of joints N, one line per method with
 its fitted slope in the legend, and dashed O(N) and O(N^2) reference lines. errors.png shows each method's maximum
@@ -25,6 +25,7 @@ TITLES = {
     4: "Fig. 4: gradient of a cost on one joint's torque",
     5: "Fig. 5: gradient of a cost on all N torques",
     6: "Fig. 6 (ours): derivatives of forward dynamics",
+    7: "Fig. 7 (ours): Jacobians of one simulation step",
 }
 
 

@@ -265,11 +265,14 @@ int runReport(const ReportOptions& o) {
   writeScaleOutputs(files, o.out, r, command_line);
   md += fmt::format("\n## Scaling (serial:N from model seed {}, state seed {}; CPU time per evaluation, median of {} "
                     "repetitions of at least {} s, one run)\n\n", sc.model_seed, sc.state_seed, sc.repetitions, sc.min_time);
-  md += "![Fig. 3](fig3.png) ![Fig. 4](fig4.png) ![Fig. 5](fig5.png) ![Fig. 6](fig6.png)\n\n![errors](errors.png)\n\n";
+  md += "![Fig. 3](fig3.png) ![Fig. 4](fig4.png) ![Fig. 5](fig5.png) ![Fig. 6](fig6.png) ![Fig. 7](fig7.png)\n\n"
+        "![errors](errors.png)\n\n";
   md += "Fig. 3: Jacobian of the first joint's torque w.r.t. (q, dq, ddq). Fig. 4: gradient of 1/2 tau_1^2. "
         "Fig. 5: gradient of 1/2 |tau|^2. Fig. 6 (ours, not the paper's): forward dynamics at tau = RNEA(state) and its "
         "derivatives w.r.t. (q, dq, tau): the first joint's row, the full Jacobian and the gradient of 1/2 |ddq|^2 "
-        "(docs/theory.md §13). `x rnea` is the ratio to one reference RNEA call at the same N, measured in the same "
+        "(docs/theory.md §13). Fig. 7 (ours): one semi-implicit Euler step of h = 2 ms under the same torques, its "
+        "Jacobians A = d(q', dq')/d(q, dq) and B = d(q', dq')/dtau (docs/theory.md §14), ours against MuJoCo's "
+        "mjd_transitionFD. `x rnea` is the ratio to one reference RNEA call at the same N, measured in the same "
         "run.\n\n```\n" + scaleTable(r) + "```\n\n";
   const ScaleRow* row = findRow(r, 3, "cmtm-row", 160);
   const ScaleRow* sul = findRow(r, 3, "suleiman-row", 160);
@@ -295,6 +298,12 @@ int runReport(const ReportOptions& o) {
     md += fmt::format("- Fig. 6, full d ddq/d(q, dq, tau) at N = 160: ours {:.0f} us, Pinocchio computeABADerivatives "
                       "{:.0f} us ({:.2f}x): on a serial chain M is dense and both are O(N^3).\n",
                       fd_full->median_ns / 1e3, pin_fd_full->median_ns / 1e3, fd_full->median_ns / pin_fd_full->median_ns);
+  const ScaleRow* step = findRow(r, 7, "cmtm-step", 160);
+  const ScaleRow* mj_step = findRow(r, 7, "mujoco-transition-fd", 160);
+  if (step && mj_step)
+    md += fmt::format("- Fig. 7, one step's A and B at N = 160: ours {:.0f} us, MuJoCo mjd_transitionFD (forward) {:.0f} "
+                      "us ({:.1f}x ours), max rel diff {:.1e} against ours.\n", step->median_ns / 1e3,
+                      mj_step->median_ns / 1e3, mj_step->median_ns / step->median_ns, mj_step->max_rel_err);
   for (const SlopeFit& f : r.fits)
     if (f.expected_order == 2 && f.slope < 1.6)
       md += fmt::format("- Fig. {} {}: fitted slope {:.2f} over this N range, below the O(N^2) it is: its O(N) "
@@ -306,6 +315,7 @@ int runReport(const ReportOptions& o) {
     md += robots.markdown;
     md += performanceTargets(r, robots.rows);
     md += robots.forward_markdown;
+    md += robots.step_markdown;
     if (!robots.casadi_markdown.empty()) md += reverseModeSummary(r, robots.rows) + robots.casadi_markdown;
     md += robots.generated_markdown;
   } else {

@@ -86,15 +86,22 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "computeABADerivatives [us] | full ours/pin | CMTM row, O(N) [us] | row/RNEA | gradient of 1/2 |ddq|^2 [us] | "
       "gradient/RNEA | gradient/pin rnea | max rel diff Pinocchio | max rel diff, ours |\n|{}\n",
       "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+  std::string step_md = fmt::format(
+      "| robot | nv | CMTM A, B [us] | mjd_transitionFD, forward [us] | centred [us] | forward / CMTM | centred / CMTM "
+      "| max rel diff, forward 1e-6 | centred 1e-6 | our reference step, central differences |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|");
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
-    c.figures = {3, 5, 6};
+    c.figures = {3, 5, 6, 7};
     c.model = dir + "/" + r.path;
     c.floating_base = r.floating;
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route",
-                 "aba", "cmtm-fd-row", "cmtm-fd-full", "cmtm-fd-grad", "pinocchio-aba", "pinocchio-fd-full"};
-    if (mj >= 0) c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned"});
+                 "aba", "cmtm-fd-row", "cmtm-fd-full", "cmtm-fd-grad", "pinocchio-aba", "pinocchio-fd-full",
+                 "cmtm-step", "fd-step"};
+    if (mj >= 0)
+      c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned",
+                                         "mujoco-transition-fd", "mujoco-transition-fd-centred"});
     if (ca) c.methods.insert(c.methods.end(), {"casadi-rnea", "casadi-full", "casadi-row", "casadi-grad", "casadi-vm-grad"});
     c.methods.insert(c.methods.end(), {"cmtm-gen-rnea", "cmtm-gen-full", "cmtm-gen-row", "cmtm-gen-grad"});
     c.min_time = min_time;
@@ -176,6 +183,33 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                   {"mujoco_fd_tuned_max_rel_diff", tuned.max_rel_err}};
       } else {
         mj_md += fmt::format("| {} | {} | MuJoCo refused the model | | | | | | | | | |\n", r.name, rnea.n);
+      }
+    }
+    // Fig. 7: one semi-implicit Euler step's A and B at the same (q, dq, tau), next to MuJoCo's mjd_transitionFD.
+    nlohmann::json step = nullptr;
+    {
+      const auto find = [&](const char* m) -> const ScaleRow* { return findRow(s, 7, m, rnea.n); };
+      const ScaleRow *ours = find("cmtm-step"), *mf = find("mujoco-transition-fd"),
+                     *mc = find("mujoco-transition-fd-centred"), *fd = find("fd-step");
+      const auto err = [](const ScaleRow* x) { return x ? fmt::format("{:.1e}", x->max_rel_err) : std::string("-"); };
+      if (ours) {
+        const auto us = [](const ScaleRow* x) { return x ? fmt::format("{:.1f}", x->median_ns / 1e3) : std::string("-"); };
+        const auto ratio = [&](const ScaleRow* x) {
+          return x ? fmt::format("{:.1f}", x->median_ns / ours->median_ns) : std::string("-");
+        };
+        step_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, rnea.n, us(ours), us(mf),
+                               us(mc), ratio(mf), ratio(mc), err(mf), err(mc), err(fd));
+        const auto ns = [](const ScaleRow* x) { return x ? nlohmann::json(x->median_ns) : nlohmann::json(nullptr); };
+        const auto rel = [](const ScaleRow* x) { return x ? nlohmann::json(x->max_rel_err) : nlohmann::json(nullptr); };
+        step = {{"cmtm_step_ns", ours->median_ns}, {"mujoco_transition_fd_ns", ns(mf)},
+                {"mujoco_transition_fd_centred_ns", ns(mc)}, {"mujoco_transition_fd_max_rel_diff", rel(mf)},
+                {"mujoco_transition_fd_centred_max_rel_diff", rel(mc)}, {"fd_step_max_rel_diff", rel(fd)}};
+      } else {
+        std::string why = "not measured";
+        for (const std::string& n : s.notes)
+          if (n.rfind("cmtm-step skipped", 0) == 0) why = n.substr(n.find(": ") + 2);
+        step_md += fmt::format("| {} | {} | {} | | | | | | | |\n", r.name, rnea.n, why);
+        step = {{"refusal", why}};
       }
     }
     nlohmann::json casadi = nullptr;
@@ -263,6 +297,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                     {"rnea_fig5_ns", rnea5.median_ns}, {"pinocchio_route_ns", proute.median_ns},
                     {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
     rows.back()["forward_dynamics"] = forward;
+    rows.back()["step"] = step;
     if (!mujoco.is_null()) rows.back()["mujoco"] = mujoco;
     if (!casadi.is_null()) rows.back()["casadi"] = casadi;
     rows.back()["generated"] = generated;
@@ -296,6 +331,16 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "the O(N) row, the gradient against the full Jacobian's transpose times ddq. A robot with massless moving links "
       "has a singular M: no forward dynamics (Pinocchio returns NaN there).\n\n{}",
       fd_md);
+  const std::string step_doc = fmt::format(
+      "\n## One simulation step (docs/theory.md §14)\n\nThe semi-implicit Euler step of MuJoCo's default integrator "
+      "(h = 2 ms) from the same (q, dq) under tau = RNEA(q, dq, ddq), and its Jacobians A = d(q', dq')/d(q, dq) and "
+      "B = d(q', dq')/dtau. Ours: the forward-dynamics Jacobian through the step's per-joint maps. MuJoCo: "
+      "mjd_transitionFD on the same model (one motor per coordinate, integrator Euler), forward or centred "
+      "differences of step 1e-6, its rows and columns mapped into ours (a free joint's world-frame position, linear "
+      "velocity and force by the chain rule); each timed call includes setting MuJoCo's state and controls (O(N)). "
+      "Max rel diff: against ours; the last column is central differences of our reference step (reference forward "
+      "dynamics; up to nv = 48). A robot with massless moving links has a singular M: no step.\n\n{}",
+      step_md);
   std::string ca_doc;
   if (ca) {
     ca_doc = fmt::format(
@@ -323,10 +368,10 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       gen_md);
   for (const std::string& n : gen_notes) gen_doc += "\nnote: " + n + "  ";
   gen_doc += "\n";
-  files.add(out + "/robots.md", doc + fd_doc + ca_doc + gen_doc);
+  files.add(out + "/robots.md", doc + fd_doc + step_doc + ca_doc + gen_doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
-  return RobotsTable{md, ca_doc, gen_doc, fd_doc, rows};
+  return RobotsTable{md, ca_doc, gen_doc, fd_doc, step_doc, rows};
 }
 
 }  // namespace cmtm::cli

@@ -13,6 +13,7 @@ struct RobotsTable {
   std::string casadi_markdown;  // CasADi's section (empty without the peer)
   std::string generated_markdown;  // our generated code's section, next to CasADi's generated code
   std::string forward_markdown;    // forward dynamics and its derivatives, next to Pinocchio's
+  std::string step_markdown;       // one simulation step's Jacobians, next to MuJoCo's mjd_transitionFD
   nlohmann::json rows;          // per robot: nv and every time [ns], as in robots.json
 };
 

@@ -260,11 +260,11 @@ ScaleConfig scaleConfig(const std::string& figure, const std::string& model, con
                         const std::vector<std::string>& method_names, int repetitions, double min_time, bool quick) {
   ScaleConfig c;
   if (figure == "all")
-    c.figures = {3, 4, 5, 6};
-  else if (figure == "3" || figure == "4" || figure == "5" || figure == "6")
+    c.figures = {3, 4, 5, 6, 7};
+  else if (figure == "3" || figure == "4" || figure == "5" || figure == "6" || figure == "7")
     c.figures = {std::stoi(figure)};
   else
-    throw Error("--figure: expected 3, 4, 5, 6 or all, got '" + figure + "'");
+    throw Error("--figure: expected 3, 4, 5, 6, 7 or all, got '" + figure + "'");
   c.model = model;
   if (quick) {
     c.sizes = {10, 20, 40, 80, 160};

@@ -1,9 +1,11 @@
-// The scaling study of the paper's Figs. 3-5: every method of the registry (methods/method_registry.hpp) that is
+// The scaling study of the paper's Figs. 3-5 and our Figs. 6-7: every method of the registry (methods/method_registry.hpp) that is
 // part of a figure, at every N, timed side by side in one run (reports/benchmark_timing.hpp), each method's error
 // against its reference at each N, and log-log slopes (reports/slope_fit.hpp).
 //   Fig. 3  Jacobian of the first joint's torque w.r.t. (q, dq, ddq), against cmtm-row
 //   Fig. 4  gradient of 1/2 tau_1^2, against dgc
 //   Fig. 5  gradient of 1/2 |tau|^2, against dgc
+//   Fig. 6  derivatives of forward dynamics at tau = RNEA(state), against cmtm-fd-row
+//   Fig. 7  one simulation step's Jacobians [A | B] under the same torques, against cmtm-step
 // `cmtm-bench methods` lists which methods each figure has in this build.
 #pragma once
 
@@ -17,7 +19,7 @@
 namespace cmtm::cli {
 
 struct ScaleConfig {
-  std::vector<int> figures = {3, 4, 5, 6};
+  std::vector<int> figures = {3, 4, 5, 6, 7};
   std::string model;                        // empty: serial:N for every N; otherwise this model as a single point
   bool floating_base = false;               // with `model`: add a free-floating base
   std::vector<int> sizes = {5, 10, 20, 40, 80, 160};

@@ -191,7 +191,7 @@ contains "$TMP/scale/scale.csv" "figure,method,model,n,median_ns,min_ns,max_ns,s
 contains "$TMP/scale/scale.csv" "3,suleiman-row,serial:10,10," "scale csv row"
 contains "$TMP/scale/scale.json" '"benchmarks"' "Google Benchmark JSON"
 expect 2 "scale bad sizes" -- "$BIN" scale --n 5:1:x2 --out "$TMP/scale2"
-expect 2 "scale bad figure" -- "$BIN" scale --figure 7 --out "$TMP/scale2"
+expect 2 "scale bad figure" -- "$BIN" scale --figure 8 --out "$TMP/scale2"
 expect 2 "scale bad method" -- "$BIN" scale --methods magic --out "$TMP/scale2"
 
 # optimize: the small scenario converges (exit 0) and writes its files; --compare runs both routes; bad scenarios

@@ -88,7 +88,9 @@ TEST_P(MujocoAgreement, FiniteDifferencesApproachOurTorqueJacobian) {
   for (const Link& L : model.links())
     rotation_vectors = rotation_vectors || ((L.type == JointType::Free || L.type == JointType::Spherical) &&
                                             L.param != Parameterization::Tangent);
-  if (!rotation_vectors) EXPECT_EQ(n, nv);
+  if (!rotation_vectors) {
+    EXPECT_EQ(n, nv);
+  }
   const State s = randomState(model, 4);
   CmtmData data(model);
   computeCmtmDerivatives(model, s, data);
