@@ -41,6 +41,13 @@ nlohmann::json functionCostJson(const peer::PeerSetupCost& f) {
   return {{"generate_s", f.generate_s}, {"compile_s", f.compile_s}, {"code_bytes", f.code_bytes}, {"refusal", f.refusal}};
 }
 
+// Why `method` was not measured, from the run's notes ("<method> skipped on <model>: <reason>").
+std::string skipReason(const ScaleResult& s, const std::string& method) {
+  for (const std::string& n : s.notes)
+    if (n.rfind(method + " skipped", 0) == 0) return n.substr(n.find(": ") + 2);
+  return "not measured";
+}
+
 }  // namespace
 
 
@@ -154,9 +161,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                    {"rnea_fig6_ns", rnea6->median_ns}, {"pinocchio_max_rel_diff", pffull->max_rel_err},
                    {"max_rel_diff", err}};
       } else {
-        std::string why = "not measured";
-        for (const std::string& n : s.notes)
-          if (n.rfind("aba skipped", 0) == 0) why = n.substr(n.find(": ") + 2);
+        const std::string why = skipReason(s, "aba");
         fd_md += fmt::format("| {} | {} | {} | | | | | | | | | | | | |\n", r.name, rnea.n, why);
         forward = {{"refusal", why}};
       }
@@ -205,9 +210,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                 {"mujoco_transition_fd_centred_ns", ns(mc)}, {"mujoco_transition_fd_max_rel_diff", rel(mf)},
                 {"mujoco_transition_fd_centred_max_rel_diff", rel(mc)}, {"fd_step_max_rel_diff", rel(fd)}};
       } else {
-        std::string why = "not measured";
-        for (const std::string& n : s.notes)
-          if (n.rfind("cmtm-step skipped", 0) == 0) why = n.substr(n.find(": ") + 2);
+        const std::string why = skipReason(s, "cmtm-step");
         step_md += fmt::format("| {} | {} | {} | | | | | | | |\n", r.name, rnea.n, why);
         step = {{"refusal", why}};
       }

@@ -361,7 +361,8 @@ void exposeWorkspace(py::module_& module) {
            py::arg("tau"), py::arg("weights") = py::none(),
            "(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum_k w_k ddq_k^2 at ddq = FD(q, dq, tau), O(N); weights None: all 1")
       .def("step", &Workspace::step, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"),
-           "(q', v') of one semi-implicit Euler step (MuJoCo's rule): v' = v + h FD(q, v, tau), q' = q (+) h v'")
+           "(q', v') of one semi-implicit Euler step (MuJoCo's rule): v' = v + h FD(q, v, tau), q' = q (+) h v' per "
+           "joint; a tangent free joint integrates its world-frame linear velocity (docs/theory.md §14)")
       .def("step_derivatives", &Workspace::stepDerivatives, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"),
            "(q', v', A, B): A = d(q', v')/d(q, v) (2 nv x 2 nv), B = d(q', v')/dtau (2 nv x nv), mjd_transitionFD's "
            "layout, q rows and columns in the tangent (delta) convention")
