@@ -43,6 +43,11 @@ StepDerivativesData& BenchCase::stepData() {
   return *step;
 }
 
+RungeKutta4DerivativesData& BenchCase::rk4Data() {
+  if (!rk4) rk4 = std::make_unique<RungeKutta4DerivativesData>(model);
+  return *rk4;
+}
+
 namespace {
 
 // The session of the method's peer (nullptr for our methods, or with the reason when there is none).

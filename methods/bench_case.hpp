@@ -52,6 +52,8 @@ struct BenchCase {
   Eigen::MatrixXd step_jacobian;                    // 2 nv x 3 nv: [A | B] of the references
   std::unique_ptr<StepDerivativesData> step;        // sized on first use (stepData()), like `forward`
   StepDerivativesData& stepData();
+  std::unique_ptr<RungeKutta4DerivativesData> rk4;  // the same step by RK4, sized on first use (rk4Data())
+  RungeKutta4DerivativesData& rk4Data();
   // One session per peer of the registry, in its order, opened on the first method that needs it (a peer that
   // generates code compiles on opening) and prepared at `state`; null with the peer's reason.
   mutable std::vector<std::unique_ptr<peer::Peer>> peers;

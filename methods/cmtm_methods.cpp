@@ -2,6 +2,7 @@
 // (paper §4) and by reverse mode, the full torque Jacobian, DGC and the Jacobian route, and CMTM's Jacobian of any
 // quantity for eval and validate.
 #include "bench_case.hpp"
+#include "cmtm/multibody/configuration.hpp"
 
 namespace cmtm::methods {
 namespace {
@@ -117,6 +118,44 @@ Eigen::MatrixXd stepValue(BenchCase& b, peer::Peer* p, int) {
   const StepDerivativesData& s = b.stepData();
   Eigen::MatrixXd AB(s.A.rows(), s.A.cols() + s.B.cols());
   AB << s.A, s.B;
+  return AB;
+}
+// Fig. 7's RK4 row: the same step by MuJoCo's RK4, its A and B forward through the four stages (docs/theory.md §14).
+double timedRungeKutta4Step(BenchCase& b, peer::Peer*) {
+  RungeKutta4DerivativesData& s = b.rk4Data();
+  computeRungeKutta4Derivatives(b.model, b.state.q, b.state.dq, b.tau, BenchCase::kSimulationStep, s);
+  return s.A(0, 0);
+}
+Eigen::MatrixXd rungeKutta4StepValue(BenchCase& b, peer::Peer* p, int) {
+  timedRungeKutta4Step(b, p);
+  const RungeKutta4DerivativesData& s = b.rk4Data();
+  Eigen::MatrixXd AB(s.A.rows(), s.A.cols() + s.B.cols());
+  AB << s.A, s.B;
+  return AB;
+}
+// Its check: central differences (step 1e-6) of the RK4 step with ABA, 6 nv + 1 steps of four O(N) solves each
+// (the tests hold it to the reference forward dynamics too, test_simulation_step.cpp).
+Eigen::MatrixXd rungeKutta4StepByFiniteDifferences(BenchCase& b, peer::Peer*, int) {
+  const int nv = b.model.nv();
+  const double h = BenchCase::kSimulationStep, e = 1e-6;
+  AbaData aba(b.model);
+  RungeKutta4Stages stages;
+  VectorXd q_next, v_next, qp, vp, qm, vm, delta(nv), v, tau;
+  rungeKutta4Step(b.model, b.state.q, b.state.dq, b.tau, h, aba, stages, q_next, v_next);
+  Eigen::MatrixXd AB(2 * nv, 3 * nv);
+  for (int c = 0; c < 3 * nv; ++c) {
+    const auto run = [&](double sign, VectorXd& q_out, VectorXd& v_out) {
+      delta.setZero();
+      v = b.state.dq;
+      tau = b.tau;
+      (c < nv ? delta : c < 2 * nv ? v : tau)[c % nv] += sign * e;
+      rungeKutta4Step(b.model, integrateConfiguration(b.model, b.state.q, delta), v, tau, h, aba, stages, q_out, v_out);
+    };
+    run(1, qp, vp);
+    run(-1, qm, vm);
+    AB.col(c) << (differenceConfiguration(b.model, q_next, qp) - differenceConfiguration(b.model, q_next, qm)) / (2 * e),
+        (vp - vm) / (2 * e);
+  }
   return AB;
 }
 // The unit's check: FD(q, dq, RNEA(q, dq, ddq)) = ddq.
@@ -257,6 +296,19 @@ void addCmtmMethods(MethodRegistry& r) {
   m.refusal = forwardDynamicsRefusal;
   m.order = {0, 0, 0, 0, 2};
   m.value = stepValue;
+  r.add(m);
+
+  m = BenchMethod("cmtm-step-rk4", Computes::StepJacobians, "cmtm",
+                  "the same step by MuJoCo's RK4 (no MuJoCo derivative exists): A and B forward through the four "
+                  "stages, four forward-dynamics Jacobians, O(N^2 + nv^3)",
+                  {"CMTM RK4 step Jacobians A, B", "tab:olive", "P"});
+  m.timed = {nullptr, nullptr, nullptr, nullptr, timedRungeKutta4Step};
+  m.refusal = forwardDynamicsRefusal;
+  m.order = {0, 0, 0, 0, 3};
+  m.value = rungeKutta4StepValue;
+  m.compared = Compared::OwnReference;
+  m.reference = rungeKutta4StepByFiniteDifferences;
+  m.tolerance = Tolerance::FiniteDifference;
   r.add(m);
 
   m = BenchMethod("cmtm", Computes::AnyQuantity, "cmtm",

@@ -196,10 +196,12 @@ double MujocoPeer::timedTransitionFD(double eps, bool centred) {
 }
 
 void MujocoPeer::step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next,
-                      VectorXd& v_next) {
+                      VectorXd& v_next, Integrator integrator) {
   MujocoModel& I = *impl_;
   prepareTransition(State{q, v, VectorXd::Zero(v.size())}, tau, h);
+  if (integrator == Integrator::RungeKutta4) I.m->opt.integrator = mjINT_RK4;
   mj_step(I.m, I.d);
+  I.m->opt.integrator = mjINT_EULER;
   q_next = q;
   v_next.resize(I.model.nv());
   for (int i = 0; i < I.model.numLinks(); ++i) {

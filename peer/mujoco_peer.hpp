@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/dynamics/simulation_step.hpp"
 #include "peer.hpp"
 
 namespace cmtm::peer {
@@ -58,10 +59,11 @@ class MujocoPeer : public Peer {
   // The same gradient in our order ([q | dq | ddq], 3 nv); every coordinate must be comparable.
   void allTorqueCostGradient(const State& state, double eps, VectorXd& gradient);
 
-  // One step of MuJoCo's semi-implicit Euler integrator (mj_step, timestep h, the torques as the motors' controls)
-  // from (q, v): (q', v') in our coordinates. Hinges, slides, tangent ball and free joints: cmtm::Error naming a
-  // rotation-vector joint otherwise.
-  void step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next, VectorXd& v_next);
+  // One step of MuJoCo's semi-implicit Euler integrator, or of its RK4 (mj_step, timestep h, the torques as the
+  // motors' controls) from (q, v): (q', v') in our coordinates. Hinges, slides, tangent ball and free joints:
+  // cmtm::Error naming a rotation-vector joint otherwise.
+  void step(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, VectorXd& q_next, VectorXd& v_next,
+            Integrator integrator = Integrator::SemiImplicitEuler);
   // mjd_transitionFD of that step with step eps, forward or centred (flg_centered): A = d(q', v')/d(q, v)
   // (2 nv x 2 nv) and B = d(q', v')/dtau (2 nv x nv) in our order, the layout of StepDerivativesData.
   void transitionFD(const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h, double eps, bool centred,

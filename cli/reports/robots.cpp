@@ -95,8 +95,9 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::string step_md = fmt::format(
       "| robot | nv | CMTM A, B [us] | mjd_transitionFD, forward [us] | centred [us] | forward / CMTM | centred / CMTM "
-      "| max rel diff, forward 1e-6 | centred 1e-6 | our reference step, central differences |\n|{}\n",
-      "---|---|---|---|---|---|---|---|---|---|");
+      "| max rel diff, forward 1e-6 | centred 1e-6 | our reference step, central differences | CMTM RK4 A, B [us] | "
+      "RK4 / Euler | RK4 max rel diff, central differences |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|");
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
@@ -105,7 +106,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     c.floating_base = r.floating;
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route",
                  "aba", "cmtm-fd-row", "cmtm-fd-full", "cmtm-fd-grad", "pinocchio-aba", "pinocchio-fd-full",
-                 "cmtm-step", "fd-step"};
+                 "cmtm-step", "fd-step", "cmtm-step-rk4"};
     if (mj >= 0)
       c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned",
                                          "mujoco-transition-fd", "mujoco-transition-fd-centred"});
@@ -195,23 +196,25 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
     {
       const auto find = [&](const char* m) -> const ScaleRow* { return findRow(s, 7, m, rnea.n); };
       const ScaleRow *ours = find("cmtm-step"), *mf = find("mujoco-transition-fd"),
-                     *mc = find("mujoco-transition-fd-centred"), *fd = find("fd-step");
+                     *mc = find("mujoco-transition-fd-centred"), *fd = find("fd-step"), *rk4 = find("cmtm-step-rk4");
       const auto err = [](const ScaleRow* x) { return x ? fmt::format("{:.1e}", x->max_rel_err) : std::string("-"); };
       if (ours) {
         const auto us = [](const ScaleRow* x) { return x ? fmt::format("{:.1f}", x->median_ns / 1e3) : std::string("-"); };
         const auto ratio = [&](const ScaleRow* x) {
           return x ? fmt::format("{:.1f}", x->median_ns / ours->median_ns) : std::string("-");
         };
-        step_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, rnea.n, us(ours), us(mf),
-                               us(mc), ratio(mf), ratio(mc), err(mf), err(mc), err(fd));
+        step_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, rnea.n,
+                               us(ours), us(mf), us(mc), ratio(mf), ratio(mc), err(mf), err(mc), err(fd), us(rk4),
+                               ratio(rk4), err(rk4));
         const auto ns = [](const ScaleRow* x) { return x ? nlohmann::json(x->median_ns) : nlohmann::json(nullptr); };
         const auto rel = [](const ScaleRow* x) { return x ? nlohmann::json(x->max_rel_err) : nlohmann::json(nullptr); };
         step = {{"cmtm_step_ns", ours->median_ns}, {"mujoco_transition_fd_ns", ns(mf)},
                 {"mujoco_transition_fd_centred_ns", ns(mc)}, {"mujoco_transition_fd_max_rel_diff", rel(mf)},
-                {"mujoco_transition_fd_centred_max_rel_diff", rel(mc)}, {"fd_step_max_rel_diff", rel(fd)}};
+                {"mujoco_transition_fd_centred_max_rel_diff", rel(mc)}, {"fd_step_max_rel_diff", rel(fd)},
+                {"cmtm_step_rk4_ns", ns(rk4)}, {"cmtm_step_rk4_fd_max_rel_diff", rel(rk4)}};
       } else {
         const std::string why = skipReason(s, "cmtm-step");
-        step_md += fmt::format("| {} | {} | {} | | | | | | | |\n", r.name, rnea.n, why);
+        step_md += fmt::format("| {} | {} | {} | | | | | | | | | | |\n", r.name, rnea.n, why);
         step = {{"refusal", why}};
       }
     }
@@ -342,7 +345,9 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "differences of step 1e-6, its rows and columns mapped into ours (a free joint's world-frame position, linear "
       "velocity and force by the chain rule); each timed call includes setting MuJoCo's state and controls (O(N)). "
       "Max rel diff: against ours; the last column is central differences of our reference step (reference forward "
-      "dynamics; up to nv = 48). A robot with massless moving links has a singular M: no step.\n\n{}",
+      "dynamics; up to nv = 48). RK4: the same step by MuJoCo's RK4 (four forward dynamics; mjd_transitionFD refuses "
+      "RK4), its A and B forward through the stages, checked against central differences of our RK4 step. A robot "
+      "with massless moving links has a singular M: no step.\n\n{}",
       step_md);
   std::string ca_doc;
   if (ca) {

@@ -137,27 +137,45 @@ class Workspace {
     return gradientTuple(value, g, model_->nv());
   }
 
-  // One semi-implicit Euler step, its Jacobians and a rollout's adjoint gradient (docs/theory.md §14), on the
-  // forward-dynamics buffers' siblings (made on the first call).
-  py::tuple step(const py::object& q, const py::object& v, const py::object& tau, double h) {
+  // One step (semi-implicit Euler or RK4), its Jacobians and a rollout's adjoint gradient (docs/theory.md §14), on
+  // the forward-dynamics buffers' siblings (made on the first call).
+  py::tuple step(const py::object& q, const py::object& v, const py::object& tau, double h,
+                 const std::string& integrator) {
     const ForwardInput in = forwardInput(q, v, tau);
+    const Integrator rule = integratorArg(integrator);
     const auto [q_next, v_next] = exclusive([&] {
       VectorXd qn, vn;
-      semiImplicitEulerStep(*model_, in.q, in.dq, in.tau, h, forward().aba, qn, vn);
+      if (rule == Integrator::RungeKutta4) {
+        RungeKutta4Stages stages;
+        rungeKutta4Step(*model_, in.q, in.dq, in.tau, h, forward().aba, stages, qn, vn);
+      } else {
+        semiImplicitEulerStep(*model_, in.q, in.dq, in.tau, h, forward().aba, qn, vn);
+      }
       requireFinite(vn, "v_next");
       return std::make_pair(qn, vn);
     });
     return py::make_tuple(q_next, v_next);
   }
-  py::tuple stepDerivatives(const py::object& q, const py::object& v, const py::object& tau, double h) {
+  py::tuple stepDerivatives(const py::object& q, const py::object& v, const py::object& tau, double h,
+                            const std::string& integrator) {
     const ForwardInput in = forwardInput(q, v, tau);
+    const Integrator rule = integratorArg(integrator);
     return exclusive([&] {
-      if (!step_) step_ = std::make_unique<StepDerivativesData>(*model_);
-      computeStepDerivatives(*model_, in.q, in.dq, in.tau, h, *step_);
-      requireFinite(step_->A, "A");
-      requireFinite(step_->B, "B");
+      const Eigen::MatrixXd *A = nullptr, *B = nullptr;
+      const VectorXd *qn = nullptr, *vn = nullptr;
+      if (rule == Integrator::RungeKutta4) {
+        if (!rk4_) rk4_ = std::make_unique<RungeKutta4DerivativesData>(*model_);
+        computeRungeKutta4Derivatives(*model_, in.q, in.dq, in.tau, h, *rk4_);
+        A = &rk4_->A, B = &rk4_->B, qn = &rk4_->q_next, vn = &rk4_->v_next;
+      } else {
+        if (!step_) step_ = std::make_unique<StepDerivativesData>(*model_);
+        computeStepDerivatives(*model_, in.q, in.dq, in.tau, h, *step_);
+        A = &step_->A, B = &step_->B, qn = &step_->q_next, vn = &step_->v_next;
+      }
+      requireFinite(*A, "A");
+      requireFinite(*B, "B");
       py::gil_scoped_acquire gil;
-      return py::make_tuple(step_->q_next, step_->v_next, step_->A, step_->B);
+      return py::make_tuple(*qn, *vn, *A, *B);
     });
   }
   // taus: K x nv (one row per step); returns qs (K + 1 x nq) and vs (K + 1 x nv), row 0 the start.
@@ -272,6 +290,11 @@ class Workspace {
     validateForwardDynamicsInput(*model_, in.q, in.dq, in.tau);  // quaternion norms
     return in;
   }
+  static Integrator integratorArg(const std::string& name) {
+    const std::optional<Integrator> rule = parseIntegrator(name);
+    if (!rule) throw Error("integrator: unknown '" + name + "' (expected euler or rk4)");
+    return *rule;
+  }
   Eigen::MatrixXd stepTorques(const py::object& taus) const {
     const Eigen::MatrixXd t = py::cast<Eigen::MatrixXd>(taus);
     if (t.cols() != model_->nv())
@@ -294,6 +317,7 @@ class Workspace {
   std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
   std::unique_ptr<ForwardDynamicsDerivativesData> forward_;  // made on the first forward-dynamics call
   std::unique_ptr<StepDerivativesData> step_;  // made on the first step_derivatives call
+  std::unique_ptr<RungeKutta4DerivativesData> rk4_;  // made on the first step_derivatives(integrator="rk4") call
   std::unique_ptr<RolloutData> rollout_;       // made on the first rollout_gradient call
   State state_;  // of the last compute_derivatives (for timeCpp)
   bool computed_ = false;
@@ -361,11 +385,15 @@ void exposeWorkspace(py::module_& module) {
            py::arg("tau"), py::arg("weights") = py::none(),
            "(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum_k w_k ddq_k^2 at ddq = FD(q, dq, tau), O(N); weights None: all 1")
       .def("step", &Workspace::step, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"),
-           "(q', v') of one semi-implicit Euler step (MuJoCo's rule): v' = v + h FD(q, v, tau), q' = q (+) h v' per "
-           "joint; a tangent free joint integrates its world-frame linear velocity (docs/theory.md §14)")
+           py::arg("integrator") = "euler",
+           "(q', v') of one step. integrator 'euler': MuJoCo's semi-implicit Euler, v' = v + h FD(q, v, tau), "
+           "q' = q (+) h v' per joint, a tangent free joint integrating its world-frame linear velocity; 'rk4': "
+           "MuJoCo's RK4, four FD evaluations (docs/theory.md §14)")
       .def("step_derivatives", &Workspace::stepDerivatives, py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"),
+           py::arg("integrator") = "euler",
            "(q', v', A, B): A = d(q', v')/d(q, v) (2 nv x 2 nv), B = d(q', v')/dtau (2 nv x nv), mjd_transitionFD's "
-           "layout, q rows and columns in the tangent (delta) convention")
+           "layout, q rows and columns in the tangent (delta) convention; integrator 'euler' or 'rk4' (analytic "
+           "through the four stages)")
       .def("rollout", &Workspace::rollout, py::arg("q0"), py::arg("v0"), py::arg("taus"), py::arg("h"),
            "(qs, vs) of K steps under taus (K x nv): (K + 1) x nq and (K + 1) x nv, row 0 the start")
       .def("rollout_gradient", &Workspace::rolloutGradient, py::arg("q0"), py::arg("v0"), py::arg("taus"),

@@ -128,11 +128,13 @@ class Workspace:
         """mu^T d ddq/d(q, dq, tau) as (g_q, g_dq, g_tau), O(N)"""
     def acceleration_cost_gradient(self, q: Array, dq: Array, tau: Array, weights: Optional[Array] = None) -> Gradient:
         """(h, dh/dq, dh/ddq, dh/dtau) of h = 1/2 sum w ddq^2 at ddq = FD(q, dq, tau), O(N)"""
-    def step(self, q: Array, v: Array, tau: Array, h: float) -> Tuple[Array, Array]:
-        """(q', v') of one semi-implicit Euler step (MuJoCo's): v' = v + h FD(q, v, tau), q' = q (+) h v' per joint; a
-        tangent free joint integrates its world-frame linear velocity (docs/theory.md §14)"""
-    def step_derivatives(self, q: Array, v: Array, tau: Array, h: float) -> Tuple[Array, Array, Array, Array]:
-        """(q', v', A, B): A = d(q', v')/d(q, v), B = d(q', v')/dtau (mjd_transitionFD's layout)"""
+    def step(self, q: Array, v: Array, tau: Array, h: float, integrator: str = "euler") -> Tuple[Array, Array]:
+        """(q', v') of one step: 'euler' is MuJoCo's semi-implicit Euler, v' = v + h FD(q, v, tau), q' = q (+) h v' per
+        joint, a tangent free joint integrating its world-frame linear velocity; 'rk4' is MuJoCo's RK4 (docs/theory.md
+        §14)"""
+    def step_derivatives(self, q: Array, v: Array, tau: Array, h: float,
+                         integrator: str = "euler") -> Tuple[Array, Array, Array, Array]:
+        """(q', v', A, B): A = d(q', v')/d(q, v), B = d(q', v')/dtau (mjd_transitionFD's layout), 'euler' or 'rk4'"""
     def rollout(self, q0: Array, v0: Array, taus: Array, h: float) -> Tuple[Array, Array]:
         """(qs, vs): K steps under taus (K x nv), (K + 1) x nq and (K + 1) x nv, row 0 the start"""
     def rollout_gradient(self, q0: Array, v0: Array, taus: Array, h: float,

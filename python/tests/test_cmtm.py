@@ -563,3 +563,45 @@ def test_step_derivatives_and_rollout_gradient_match_finite_differences(spec):
     with pytest.raises(ValueError, match="taus"):
         ws.rollout(q, v, np.zeros((K, nv + 1)), h)
 
+
+def test_rk4_step_is_the_classic_tableau_and_its_jacobians_match_finite_differences():
+    """On a chain of hinges (coordinates, where MuJoCo's RK4 is the textbook one) the RK4 step equals the tableau
+    written out here over ws.forward_dynamics, and step_derivatives(integrator="rk4") equals central differences of
+    ws.step(integrator="rk4"); an unknown integrator is an error listing the valid names."""
+    model = cmtm.generate("serial:4")
+    nv = model.nv
+    q, v, ddq = cmtm.random_state(model, 5)
+    ws = cmtm.Workspace(model)
+    ws.compute_derivatives(q, v, ddq)
+    tau = ws.tau() + 0.3
+    h = 0.01
+
+    def f(qk, vk):
+        return ws.forward_dynamics(qk, vk, tau)
+
+    k1v, k1a = v, f(q, v)
+    k2v, k2a = v + 0.5 * h * k1a, f(q + 0.5 * h * k1v, v + 0.5 * h * k1a)
+    k3v, k3a = v + 0.5 * h * k2a, f(q + 0.5 * h * k2v, v + 0.5 * h * k2a)
+    k4v, k4a = v + h * k3a, f(q + h * k3v, v + h * k3a)
+    q_ref = q + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    v_ref = v + h / 6 * (k1a + 2 * k2a + 2 * k3a + k4a)
+    q1, v1 = ws.step(q, v, tau, h, integrator="rk4")
+    assert np.abs(q1 - q_ref).max() <= 1e-13 and np.abs(v1 - v_ref).max() <= 1e-11 * max(1.0, np.abs(v_ref).max())
+    q1e, v1e = ws.step(q, v, tau, h)
+    assert np.abs(v1e - v1).max() > 1e-6  # the default is still Euler
+    q1b, v1b, A, B = ws.step_derivatives(q, v, tau, h, integrator="rk4")
+    assert np.array_equal(q1b, q1) and np.array_equal(v1b, v1)
+    e = 1e-6
+    columns = []
+    for c in range(3 * nv):
+        d = np.zeros(3 * nv)
+        d[c] = e
+        qp, vp = ws.step(q + d[:nv], v + d[nv:2 * nv], tau + d[2 * nv:], h, integrator="rk4")
+        qm, vm = ws.step(q - d[:nv], v - d[nv:2 * nv], tau - d[2 * nv:], h, integrator="rk4")
+        columns.append(np.concatenate([qp - qm, vp - vm]) / (2 * e))
+    fd = np.array(columns).T
+    AB = np.hstack([A, B])
+    assert np.abs(AB - fd).max() <= 1e-6 * max(1.0, np.abs(fd).max())
+    with pytest.raises(ValueError, match="euler or rk4"):
+        ws.step(q, v, tau, h, integrator="rk5")
+

@@ -293,8 +293,72 @@ TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobia
   EXPECT_LT(relativeError(grad_taus, chain_taus), 1e-10);
 }
 
+// The RK4 step and its forward-mode Jacobians against central finite differences of the same rule by the reference
+// forward dynamics (four reference solves per evaluation), at random and near-identity rotations.
+TEST_P(StepOnEveryModel, RungeKutta4JacobiansMatchFiniteDifferences) {
+  const Model model = loadModel(GetParam());
+  const int nv = model.nv();
+  RungeKutta4DerivativesData data(model);
+  StepDerivativesData euler(model);
+  for (bool small : {false, true}) {
+    const StepInput in = randomStepInput(model, 12, small);
+    computeRungeKutta4Derivatives(model, in.q, in.v, in.tau, kStep, data);
+    const JacobianResult fd =
+        finiteDifferenceStepJacobian(model, in.q, in.v, in.tau, kStep, 1e-6, Integrator::RungeKutta4);
+    EXPECT_LT(relativeError(data.q_next, fd.value.head(model.nq())), 1e-12) << "small " << small;
+    EXPECT_LT(relativeError(data.v_next, fd.value.tail(nv)), 1e-10) << "small " << small;
+    // The value path of the derivatives is the plain step's.
+    AbaData aba(model);
+    RungeKutta4Stages stages;
+    VectorXd q_plain, v_plain;
+    rungeKutta4Step(model, in.q, in.v, in.tau, kStep, aba, stages, q_plain, v_plain);
+    EXPECT_EQ(q_plain, data.q_next);
+    EXPECT_EQ(v_plain, data.v_next);
+    Eigen::MatrixXd AB(2 * nv, 3 * nv);
+    AB << data.A, data.B;
+    EXPECT_LT(relativeError(AB, fd.jacobian), 1e-6) << "small " << small;
+    // Negative controls: the Euler step's Jacobians at the same point (a first-order rule), and RK4's with the
+    // velocity's own identity dropped, must both fail.
+    computeStepDerivatives(model, in.q, in.v, in.tau, kStep, euler);
+    Eigen::MatrixXd euler_AB(2 * nv, 3 * nv);
+    euler_AB << euler.A, euler.B;
+    EXPECT_GT(relativeError(euler_AB, fd.jacobian), 1e2 * relativeError(AB, fd.jacobian)) << "small " << small;
+    Eigen::MatrixXd wrong = AB;
+    wrong.bottomRows(nv).middleCols(nv, nv).diagonal().array() -= 1.0;
+    EXPECT_GT(relativeError(wrong, fd.jacobian), 1e-3);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, StepOnEveryModel, ::testing::ValuesIn(test::allModelSpecs()),
                          [](const auto& info) { return test::paramName(info.param); });
+
+// The tableau: on a chain of hinges (a vector space, where MuJoCo's rule is the classic RK4) one step's error against
+// 64 steps of h/64 falls by about 2^5 when h halves (local error O(h^5)); Euler's by about 2^2.
+TEST(SimulationStep, RungeKutta4IsFourthOrderOnCoordinates) {
+  const Model model = loadModel("serial:5");
+  const StepInput in = randomStepInput(model, 3);
+  AbaData aba(model);
+  RungeKutta4Stages stages;
+  const auto error = [&](double h, Integrator integrator) {
+    VectorXd q1, v1, q_fine = in.q, v_fine = in.v, qn, vn;
+    if (integrator == Integrator::RungeKutta4)
+      rungeKutta4Step(model, in.q, in.v, in.tau, h, aba, stages, q1, v1);
+    else
+      semiImplicitEulerStep(model, in.q, in.v, in.tau, h, aba, q1, v1);
+    for (int k = 0; k < 64; ++k) {
+      rungeKutta4Step(model, q_fine, v_fine, in.tau, h / 64, aba, stages, qn, vn);
+      q_fine = qn;
+      v_fine = vn;
+    }
+    return std::max((q1 - q_fine).cwiseAbs().maxCoeff(), (v1 - v_fine).cwiseAbs().maxCoeff());
+  };
+  const double rk_ratio = error(0.02, Integrator::RungeKutta4) / error(0.01, Integrator::RungeKutta4);
+  const double euler_ratio = error(0.02, Integrator::SemiImplicitEuler) / error(0.01, Integrator::SemiImplicitEuler);
+  EXPECT_GT(rk_ratio, 24.0);
+  EXPECT_LT(rk_ratio, 40.0);
+  EXPECT_GT(euler_ratio, 3.0);
+  EXPECT_LT(euler_ratio, 5.0);
+}
 
 TEST(SimulationStep, BadStepSizeIsAnError) {
   const Model model = loadModel("serial:3");
@@ -305,6 +369,10 @@ TEST(SimulationStep, BadStepSizeIsAnError) {
   for (double h : {0.0, -1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
     EXPECT_THROW(semiImplicitEulerStep(model, in.q, in.v, in.tau, h, aba, qn, vn), Error) << h;
     EXPECT_THROW(computeStepDerivatives(model, in.q, in.v, in.tau, h, data), Error) << h;
+    RungeKutta4Stages stages;
+    RungeKutta4DerivativesData rk(model);
+    EXPECT_THROW(rungeKutta4Step(model, in.q, in.v, in.tau, h, aba, stages, qn, vn), Error) << h;
+    EXPECT_THROW(computeRungeKutta4Derivatives(model, in.q, in.v, in.tau, h, rk), Error) << h;
   }
   try {
     semiImplicitEulerStep(model, in.q, in.v, in.tau, 0.0, aba, qn, vn);

@@ -150,6 +150,40 @@ TEST_P(MujocoAgreement, StepAndTransitionDerivativesMatchOurs) {
   EXPECT_LE(eA_centred, eA_forward);
 }
 
+// One RK4 step: MuJoCo's mj_step with integrator RK4 (four mj_forward, the classic tableau) equals our
+// rungeKutta4Step to rounding on hinges and slides. Ball and free joints are left out: our rule is mj_RungeKutta's
+// as its 3.x source writes it (stage positions by mj_integratePos from the start), while the MuJoCo 4.0 wheel we run
+// moves their quaternions otherwise (measured: 1.7e-6 apart at h = 20 ms on two balls; adding quaternion coordinates
+// and normalizing comes within 1e-10), and it holds a free joint's control as a world-frame force across the stages,
+// where we hold the body-frame tau (docs/theory.md §14). MuJoCo has no derivative of RK4 (mjd_transitionFD refuses
+// it); ours is checked by finite differences in test_simulation_step.cpp.
+TEST_P(MujocoAgreement, RungeKutta4StepMatchesOurs) {
+  const Model model = load(GetParam());
+  const int nv = model.nv();
+  for (const Link& L : model.links()) {
+    if (L.type == JointType::Free || L.type == JointType::Spherical)
+      GTEST_SKIP() << "a ball or free joint: MuJoCo 4.0's RK4 moves quaternions by another rule";
+    if (L.nv > 0 && L.inertia.mass == 0.0) GTEST_SKIP() << "massless moving link '" << L.name << "'";
+  }
+  peer::MujocoPeer mj(model);
+  const State s = randomState(model, 9);
+  RneaData<double> rnea(model);
+  const VectorXd tau = inverseDynamics(model, s, rnea) + VectorXd::Constant(nv, -0.3);
+  AbaData aba(model);
+  RungeKutta4Stages stages;
+  for (double h : {0.002, 0.02}) {
+    VectorXd q_ours, v_ours, q_mj, v_mj, q_euler, v_euler;
+    rungeKutta4Step(model, s.q, s.dq, tau, h, aba, stages, q_ours, v_ours);
+    mj.step(s.q, s.dq, tau, h, q_mj, v_mj, Integrator::RungeKutta4);
+    const double scale = std::max(1.0, v_ours.cwiseAbs().maxCoeff());
+    EXPECT_LT(differenceConfiguration(model, q_ours, q_mj).cwiseAbs().maxCoeff(), 1e-10 * scale) << "h " << h;
+    EXPECT_LT(relativeError(v_mj, v_ours), 1e-8) << "h " << h;
+    // Control: MuJoCo's Euler step from the same state is a different step (the comparison can tell them apart).
+    mj.step(s.q, s.dq, tau, h, q_euler, v_euler);
+    EXPECT_GT((v_euler - v_ours).cwiseAbs().maxCoeff(), 1e3 * (v_mj - v_ours).cwiseAbs().maxCoeff()) << "h " << h;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, MujocoAgreement, ::testing::ValuesIn(cases()),
                          [](const auto& info) {
                            return test::paramName(info.param.spec) + (info.param.floating ? "_floating" : "");

@@ -153,4 +153,105 @@ void simulateRollout(const Model& model, const VectorXd& q0, const VectorXd& v0,
   }
 }
 
+const char* integratorName(Integrator integrator) {
+  return integrator == Integrator::RungeKutta4 ? "rk4" : "euler";
+}
+
+std::optional<Integrator> parseIntegrator(const std::string& name) {
+  if (name == "euler") return Integrator::SemiImplicitEuler;
+  if (name == "rk4") return Integrator::RungeKutta4;
+  return std::nullopt;
+}
+
+namespace {
+
+bool tangentFree(const Link& L) { return L.nv > 0 && !coordinateRule(L) && L.type == JointType::Free; }
+
+}  // namespace
+
+void integrationRates(const Model& model, const VectorXd& q, const VectorXd& v, VectorXd& u) {
+  u = v;
+  for (const Link& L : model.links()) {
+    if (!tangentFree(L)) continue;
+    const Matrix3d R = quaternionToRotation<double>(q.data() + L.q_index + 3);
+    u.segment<3>(L.v_index) = R * v.segment<3>(L.v_index);
+  }
+}
+
+void integrationRateDerivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& ddq,
+                                VectorXd& udot) {
+  udot = ddq;
+  for (const Link& L : model.links()) {
+    if (!tangentFree(L)) continue;
+    const int k = L.v_index;
+    const Matrix3d R = quaternionToRotation<double>(q.data() + L.q_index + 3);
+    const Vector3d nu = v.segment<3>(k), omega = v.segment<3>(k + 3);
+    udot.segment<3>(k) = R * (ddq.segment<3>(k) + omega.cross(nu));
+  }
+}
+
+void velocityFromRates(const Model& model, const VectorXd& q, const VectorXd& u, VectorXd& v) {
+  v = u;
+  for (const Link& L : model.links()) {
+    if (!tangentFree(L)) continue;
+    const Matrix3d R = quaternionToRotation<double>(q.data() + L.q_index + 3);
+    v.segment<3>(L.v_index) = R.transpose() * u.segment<3>(L.v_index);
+  }
+}
+
+void advanceConfiguration(const Model& model, const VectorXd& q, const VectorXd& s, VectorXd& q_next) {
+  q_next = q;
+  for (const Link& L : model.links()) {
+    if (L.nv == 0) continue;
+    const int k = L.v_index, iq = L.q_index;
+    if (coordinateRule(L)) {
+      q_next.segment(iq, L.nq) += s.segment(k, L.nv);
+    } else if (L.type == JointType::Spherical) {
+      rotateQuaternion(q.data() + iq, s.segment<3>(k), q_next.data() + iq);
+    } else {
+      q_next.segment<3>(iq) += s.segment<3>(k);
+      rotateQuaternion(q.data() + iq + 3, s.segment<3>(k + 3), q_next.data() + iq + 3);
+    }
+  }
+}
+
+void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, double h, const StepDynamics& dynamics,
+                     RungeKutta4Stages& stages, VectorXd& q_next, VectorXd& v_next) {
+  validateStepSize(h);
+  const auto evaluate = [&](int i) {
+    dynamics(stages.q[i], stages.v[i], stages.ddq[i]);
+    integrationRateDerivatives(model, stages.q[i], stages.v[i], stages.ddq[i], stages.udot[i]);
+  };
+  stages.q[0] = q;
+  stages.v[0] = v;
+  integrationRates(model, q, v, stages.u[0]);
+  evaluate(0);
+  VectorXd s;
+  for (int i = 1; i < 4; ++i) {
+    const double ha = h * kRungeKutta4A[static_cast<size_t>(i - 1)];
+    s = ha * stages.u[i - 1];
+    advanceConfiguration(model, q, s, stages.q[i]);
+    stages.u[i] = stages.u[0] + ha * stages.udot[i - 1];
+    velocityFromRates(model, stages.q[i], stages.u[i], stages.v[i]);
+    evaluate(i);
+  }
+  s.setZero(model.nv());
+  VectorXd u_next = stages.u[0];
+  for (int j = 0; j < 4; ++j) {
+    const double hb = h * kRungeKutta4B[static_cast<size_t>(j)];
+    s += hb * stages.u[j];
+    u_next += hb * stages.udot[j];
+  }
+  advanceConfiguration(model, q, s, q_next);
+  velocityFromRates(model, q_next, u_next, v_next);
+}
+
+void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
+                     AbaData& data, RungeKutta4Stages& stages, VectorXd& q_next, VectorXd& v_next) {
+  const auto dynamics = [&](const VectorXd& qi, const VectorXd& vi, VectorXd& ddq) {
+    ddq = forwardDynamics(model, qi, vi, tau, data);
+  };
+  rungeKutta4Step(model, q, v, h, dynamics, stages, q_next, v_next);
+}
+
 }  // namespace cmtm

@@ -82,7 +82,7 @@ JacobianResult finiteDifferenceForwardDynamicsJacobian(const Model& model, const
 }
 
 JacobianResult finiteDifferenceStepJacobian(const Model& model, const VectorXd& q, const VectorXd& v,
-                                            const VectorXd& tau, double h, double step) {
+                                            const VectorXd& tau, double h, double step, Integrator integrator) {
   validateForwardDynamicsInput(model, q, v, tau);
   validateStepSize(h);
   checkStep(step);
@@ -90,10 +90,18 @@ JacobianResult finiteDifferenceStepJacobian(const Model& model, const VectorXd& 
   RneaData<double> ws(model);
   const VectorXd none;
   VectorXd ddq;
-  // The step with the reference forward dynamics and the step's kinematic half.
+  RungeKutta4Stages stages;
+  // The step with the reference forward dynamics: Euler's kinematic half, or RK4's stages.
   const auto stepOf = [&](const VectorXd& qa, const VectorXd& va, const VectorXd& ta, VectorXd& q_next, VectorXd& v_next) {
-    referenceForwardDynamics<double>(model, qa, va, ta, none, ws, ddq);
-    eulerStepKinematics(model, qa, va, ddq, h, q_next, v_next);
+    if (integrator == Integrator::SemiImplicitEuler) {
+      referenceForwardDynamics<double>(model, qa, va, ta, none, ws, ddq);
+      eulerStepKinematics(model, qa, va, ddq, h, q_next, v_next);
+      return;
+    }
+    const auto dynamics = [&](const VectorXd& qi, const VectorXd& vi, VectorXd& out) {
+      referenceForwardDynamics<double>(model, qi, vi, ta, none, ws, out);
+    };
+    rungeKutta4Step(model, qa, va, h, dynamics, stages, q_next, v_next);
   };
   JacobianResult r;
   VectorXd q_next, v_next;

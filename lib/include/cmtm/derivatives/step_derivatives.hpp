@@ -34,6 +34,32 @@ struct StepDerivativesData {
 void computeStepDerivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
                             StepDerivativesData& data);
 
+// The buffers of the RK4 step's derivatives (dynamics/simulation_step.hpp), sized once for a model.
+struct RungeKutta4DerivativesData {
+  explicit RungeKutta4DerivativesData(const Model& model);
+
+  ForwardDynamicsDerivativesData forward;  // FD and [F_q | F_v | F_tau] at the stage being differentiated
+  RungeKutta4Stages stages;                // the step's four stages
+  // Per stage i, the derivatives with respect to x = [delta q | v | tau] (nv x 3 nv each): of delta q_i (the delta
+  // convention at q_i), v_i, the rates U_i and their rates udot_i.
+  std::array<Eigen::MatrixXd, 4> dq, dv, du, dudot;
+  Eigen::MatrixXd d_increment, d_acceleration;  // scratch: d(s)/dx and d(ddq_i)/dx
+  VectorXd q_next, v_next;                      // q' and v'
+  Eigen::MatrixXd A, B;                         // as in StepDerivativesData, of the RK4 step
+  std::uint64_t model_fingerprint = 0;
+};
+
+// The RK4 step and its Jacobians A, B at (q, v, tau) with step h: forward-mode through the four stages, each one
+// forward-dynamics Jacobian (computeForwardDynamicsDerivatives) and the linear maps of the rates and of
+// advanceConfiguration (docs/theory.md §14):
+//   stage i: d(delta q_i) = G_q d(delta q) + G_s h a_i dU_{i-1},  dU_i = dU_0 + h a_i dudot_{i-1},
+//            dv_i = Phi^-1_q d(delta q_i) + Phi^-1_U dU_i,  d(ddq_i) = F^i [d(delta q_i); dv_i; dtau],
+//            dudot_i = Psi_q d(delta q_i) + Psi_v dv_i + Psi_a d(ddq_i),
+// and the step the same with the weights b. Four times the forward-dynamics Jacobian plus O(nv^3) products. Fills
+// every member of `data`. (MuJoCo's mjd_transitionFD refuses RK4: it differentiates its Euler and implicit steps.)
+void computeRungeKutta4Derivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau,
+                                   double h, RungeKutta4DerivativesData& data);
+
 // The cost of one state of a rollout, l_k(q_k, v_k) for k = 1 .. K: returns its value and writes its gradient with
 // respect to q_k (delta convention, nv) and v_k (nv); both arrive zeroed.
 using RolloutStateCost = std::function<double(int k, const VectorXd& q, const VectorXd& v, Eigen::Ref<VectorXd> grad_q,

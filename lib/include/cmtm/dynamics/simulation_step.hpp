@@ -6,8 +6,17 @@
 //                         velocity R w, seen in the old body frame), p' = p + h R w, R' = R exp(h omega'^),
 //                         nu' = E^T w with E = exp(h omega'^);
 // which is MuJoCo's mj_step with integrator Euler and no damping for hinges, slides, balls and free joints.
+//
+// And the classic Runge-Kutta step of MuJoCo's integrator RK4 as its 3.x source writes it (mj_RungeKutta): four
+// evaluations of FD, every stage integrated from (q, v) in MuJoCo's integration rates (rungeKutta4Step below). It is
+// MuJoCo 4.0's mj_step on hinges and slides; on ball and free joints 4.0 moves the quaternions by another rule
+// (docs/theory.md §14).
 #pragma once
 
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "cmtm/dynamics/forward_dynamics.hpp"
@@ -46,5 +55,47 @@ void eulerStepTransposedProducts(const Model& model, const EulerStepMaps& maps, 
 // velocities (nv x (K + 1)), column 0 the start, and the accelerations of each step (nv x K).
 void simulateRollout(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus, double h,
                      AbaData& data, Eigen::MatrixXd& qs, Eigen::MatrixXd& vs, Eigen::MatrixXd& accelerations);
+
+// The integrators of the step: MuJoCo's Euler (semi-implicit) and RK4.
+enum class Integrator { SemiImplicitEuler, RungeKutta4 };
+const char* integratorName(Integrator integrator);                    // "euler", "rk4"
+std::optional<Integrator> parseIntegrator(const std::string& name);  // the names above, or nullopt
+
+// The Butcher tableau of MuJoCo's RK4 (c = 0, 1/2, 1/2, 1): stage i > 0 moves from (q, v) by h a_i times stage
+// i - 1's rates, the step by h sum_j b_j times stage j's.
+constexpr std::array<double, 3> kRungeKutta4A = {0.5, 0.5, 1.0};
+constexpr std::array<double, 4> kRungeKutta4B = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+
+// MuJoCo's integration rates u = Phi(q, v), the velocity its RK4 adds up across stages (docs/theory.md §14): the
+// velocity itself for coordinate and spherical joints; for a tangent free joint (R nu, omega), its world-frame linear
+// velocity and body angular velocity. Their rates: Psi(q, v, ddq) = ddq, and (R (nudot + omega x nu), omegadot)
+// for a free joint. velocityFromRates inverts Phi at q; advanceConfiguration(q, s) moves q by the rate increment s:
+// q + s (coordinates), R exp(s^) (spherical), (p + s_lin, R exp(s_ang^)) (free), MuJoCo's mj_integratePos.
+void integrationRates(const Model& model, const VectorXd& q, const VectorXd& v, VectorXd& u);
+void integrationRateDerivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& ddq,
+                                VectorXd& udot);
+void velocityFromRates(const Model& model, const VectorXd& q, const VectorXd& u, VectorXd& v);
+void advanceConfiguration(const Model& model, const VectorXd& q, const VectorXd& s, VectorXd& q_next);
+
+// The stages of one RK4 step: stage i's (q_i, v_i), its accelerations ddq_i = FD(q_i, v_i, tau), its rates u_i and
+// their rates udot_i (stage 0 is the start).
+struct RungeKutta4Stages {
+  std::array<VectorXd, 4> q, v, ddq, u, udot;
+};
+
+// Forward dynamics at (q, v) under the step's torques, writing ddq: the step's one model-specific ingredient (ABA
+// for the library, the reference forward dynamics for the finite-difference reference).
+using StepDynamics = std::function<void(const VectorXd& q, const VectorXd& v, VectorXd& ddq)>;
+
+// One RK4 step from (q, v) with step h, MuJoCo's rule: U_0 = Phi(q, v); for i = 1, 2, 3: q_i = q (+) h a_i u_{i-1}
+// (advanceConfiguration), U_i = U_0 + h a_i udot_{i-1}, v_i = Phi^-1(q_i, U_i); then q' = q (+) h sum_j b_j u_j,
+// v' = Phi^-1(q', U_0 + h sum_j b_j udot_j). Fills stages, q_next and v_next. Validates h only (`dynamics` checks
+// its inputs).
+void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, double h, const StepDynamics& dynamics,
+                     RungeKutta4Stages& stages, VectorXd& q_next, VectorXd& v_next);
+
+// The same with ABA under tau (inputs validated like forwardDynamics). `data` holds the last stage's dynamics.
+void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
+                     AbaData& data, RungeKutta4Stages& stages, VectorXd& q_next, VectorXd& v_next);
 
 }  // namespace cmtm

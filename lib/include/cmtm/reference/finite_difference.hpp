@@ -5,6 +5,7 @@
 #pragma once
 
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/dynamics/simulation_step.hpp"
 #include "cmtm/gradient/cost.hpp"
 
 namespace cmtm {
@@ -20,11 +21,12 @@ JacobianResult finiteDifferenceJacobian(const Model& model, const State& state, 
 JacobianResult finiteDifferenceForwardDynamicsJacobian(const Model& model, const VectorXd& q, const VectorXd& dq,
                                                        const VectorXd& tau, double step = 1e-6);
 
-// One semi-implicit Euler step by the reference forward dynamics (dynamics/simulation_step.hpp's rule) and its
-// Jacobian [A | B] (2 nv x 3 nv: rows [delta q' | v'], columns [delta q | v | tau]), same protocol: the inputs moved
-// by q (+) delta (integrateConfiguration), the outputs compared by differenceConfiguration. Value: [q' (nq); v' (nv)].
+// One step (semi-implicit Euler or RK4, dynamics/simulation_step.hpp's rules) by the reference forward dynamics and
+// its Jacobian [A | B] (2 nv x 3 nv: rows [delta q' | v'], columns [delta q | v | tau]), same protocol: the inputs
+// moved by q (+) delta (integrateConfiguration), the outputs compared by differenceConfiguration. Value: [q' (nq); v' (nv)].
 JacobianResult finiteDifferenceStepJacobian(const Model& model, const VectorXd& q, const VectorXd& v,
-                                            const VectorXd& tau, double h, double step = 1e-6);
+                                            const VectorXd& tau, double h, double step = 1e-6,
+                                            Integrator integrator = Integrator::SemiImplicitEuler);
 
 // Value of `cost` at `state`; fills `gradient` (3 nv: [dh/dq | dh/ddq | dh/dddq]), resizing it.
 double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
