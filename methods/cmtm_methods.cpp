@@ -182,6 +182,23 @@ double routeCostGradient(const Model& model, const State& state, const Cost& cos
   return h;
 }
 
+// Acceleration costs: DGC with the torque seed M^-1 (w .* ddq), and the Jacobian route through the full
+// d ddq/d(q, dq, tau) (docs/theory.md §13).
+double dgcAccelerationGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                               const VectorXd& weights, VectorXd& gradient, double) {
+  ForwardDynamicsDerivativesData data(model);
+  gradient.resize(3 * model.nv());
+  return accelerationCostGradient(model, q, dq, tau, weights, data, gradient);
+}
+double routeAccelerationGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                 const VectorXd& weights, VectorXd& gradient, double) {
+  ForwardDynamicsDerivativesData data(model);
+  computeForwardDynamicsDerivatives(model, q, dq, tau, data);
+  const VectorXd seed = weights.cwiseProduct(data.aba.ddq);
+  gradient = data.jacobian.transpose() * seed;
+  return 0.5 * data.aba.ddq.dot(seed);
+}
+
 }  // namespace
 
 void addCmtmMethods(MethodRegistry& r) {
@@ -230,6 +247,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.order = {0, 1, 1};
   m.value = dgcValue;
   m.gradient = dgcCostGradient;
+  m.acceleration_gradient = dgcAccelerationGradient;
   m.ratio_band = 1.5;
   r.add(m);
 
@@ -241,6 +259,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.value = routeValue;
   m.compared = Compared::FigureReference;
   m.gradient = routeCostGradient;
+  m.acceleration_gradient = routeAccelerationGradient;
   m.aliases = {"jacobian"};
   r.add(m);
 

@@ -68,6 +68,10 @@ using ModelRefusalFn = std::string (*)(const Model& model);
 // The gradient of a cost at a state, 3 nv (grad, validate); returns the cost.
 using GradientFn = double (*)(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
                               double fd_step);
+// The gradient of an acceleration cost h = 1/2 sum_k w_k ddq_k^2, ddq = FD(q, dq, tau) (gradient/cost.hpp's
+// parseAccelerationCost), w.r.t. (q, dq, tau), 3 nv (grad, validate); returns h.
+using AccelerationGradientFn = double (*)(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                          const VectorXd& weights, VectorXd& gradient, double fd_step);
 
 // What each timed method is checked against, outside timing.
 enum class Compared {
@@ -115,6 +119,7 @@ struct BenchMethod {
   bool handles(QuantityKind kind) const { return !handles_quantity || handles_quantity(kind); }
   // grad / validate: the gradient of any cost (nullptr: not offered).
   GradientFn gradient = nullptr;
+  AccelerationGradientFn acceleration_gradient = nullptr;  // the same for a cost of forward dynamics
   std::vector<std::string> aliases;  // other names the commands accept (eval's "pinocchio", grad's "jacobian")
   // The largest nv eval, grad and validate run it on (0: no bound). The references cost O(nv^2) per Jacobian or
   // gradient (15 s at nv = 2000 here): serial:100000 by autodiff was half a day, indistinguishable from a hang.

@@ -61,6 +61,23 @@ Eigen::MatrixXd fdStepValue(BenchCase& b, peer::Peer* p, int) {
   return b.step_jacobian;
 }
 
+// Acceleration costs by the references: the product of their forward-dynamics Jacobian (central differences or
+// ceres::Jet through the reference forward dynamics) with w .* ddq.
+double fdAccelerationGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                              const VectorXd& weights, VectorXd& gradient, double fd_step) {
+  const JacobianResult r = finiteDifferenceForwardDynamicsJacobian(model, q, dq, tau, fd_step);
+  const VectorXd seed = weights.cwiseProduct(r.value);
+  gradient = r.jacobian.transpose() * seed;
+  return 0.5 * r.value.dot(seed);
+}
+double autodiffAccelerationGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
+                                    const VectorXd& weights, VectorXd& gradient, double) {
+  const JacobianResult r = autodiffForwardDynamicsJacobian(model, q, dq, tau);
+  const VectorXd seed = weights.cwiseProduct(r.value);
+  gradient = r.jacobian.transpose() * seed;
+  return 0.5 * r.value.dot(seed);
+}
+
 template <int Figure>
 double timedAutodiffGrad(BenchCase& b, peer::Peer*) {
   return autodiffGradient(b.model, b.state, Figure == 4 ? b.cost_one : b.cost_all, b.grad);
@@ -197,6 +214,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.tolerance = Tolerance::FiniteDifference;
   m.jacobian = fdJacobian;
   m.gradient = fdCostGradient;
+  m.acceleration_gradient = fdAccelerationGradient;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 
@@ -204,6 +222,7 @@ void addReferenceMethods(MethodRegistry& r) {
                   "forward-mode autodiff (ceres::Jet) of the reference dynamics: any quantity, any cost");
   m.jacobian = autodiffQuantityJacobian;
   m.gradient = autodiffCostGradient;
+  m.acceleration_gradient = autodiffAccelerationGradient;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 

@@ -1,8 +1,10 @@
 // cmtm-bench grad: a scalar cost and its gradient w.r.t. q, dq, ddq at one state, by DGC or a reference route.
 #include <memory>
+#include <optional>
 
 #include "output/build_info.hpp"
 #include "cmtm/core/error.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/io/json_model.hpp"
 #include "commands/commands.hpp"
 #include "output/exit_codes.hpp"
@@ -17,9 +19,40 @@
 
 namespace cmtm::cli {
 
+// A cost of forward dynamics (acceleration-fd terms): h(ddq = FD(q, dq, tau)) at the state's torques
+// tau = RNEA(q, dq, ddq), whose accelerations are the state's; its gradient is w.r.t. (q, dq, tau), like eval's
+// forward-dynamics quantities.
+int runAccelerationGrad(const GradOptions& o, const Model& model, const State& state, const VectorXd& weights) {
+  checkOutputsBeforeWork({{o.out}, {}});
+  const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesGradients, "--method");
+  if (!method.acceleration_gradient)
+    throw Error("--method " + method.name + ": no gradient of acceleration-fd costs (dgc, jacobian-route, fd and "
+                "autodiff have one)");
+  method.requireWithinSize(model);
+  RneaData<double> rnea(model);
+  const VectorXd tau = inverseDynamics(model, state, rnea);
+  VectorXd grad;
+  const double h = method.acceleration_gradient(model, state.q, state.dq, tau, weights, grad, o.fd_step);
+  requireFiniteCostGradient(h, grad, o.cost);
+  const int nv = model.nv();
+  nlohmann::json j = modelStateJson(model, state);
+  j["cost"] = o.cost;
+  j["method"] = method.name;
+  j["tau"] = vectorJson(tau);
+  j["value"] = h;
+  j["grad_q"] = vectorJson(grad.head(nv));
+  j["grad_dq"] = vectorJson(grad.segment(nv, nv));
+  j["grad_tau"] = vectorJson(grad.tail(nv));
+  j["build"] = buildInfoJson();
+  writeOutput(o.out, j);
+  return kExitSuccess;
+}
+
 int runGrad(const GradOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const State state = loadSelectedState(model, o.state);
+  if (const std::optional<VectorXd> weights = parseAccelerationCost(model, o.cost))
+    return runAccelerationGrad(o, model, state, *weights);
   const Cost cost = parseCost(model, o.cost);
   checkOutputsBeforeWork({{o.out}, {}});
   const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesGradients, "--method");
@@ -45,7 +78,9 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "grad", "Gradient of a scalar cost w.r.t. q, dq, ddq at one state; writes JSON.\nCost: comma-separated terms "
               "torque, torque:JOINT, joint-force:JOINT, position:FRAME:x,y,z, orientation:FRAME:r,p,y, "
-              "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W.");
+              "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W.\nOr a cost "
+              "of forward dynamics on its own: acceleration-fd (1/2 |ddq|^2), acceleration-fd:JOINT, each optionally "
+              "*W, at the state's torques tau = RNEA(q, dq, ddq): its gradient is w.r.t. q, dq, tau (grad_tau).");
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
   cmd->add_option("-c,--cost", o->cost, "cost specification, e.g. \"torque*0.01,zmp:0,0.05\"")->required()->check(nonEmpty());

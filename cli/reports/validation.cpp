@@ -10,6 +10,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/cost.hpp"
 #include "cmtm/reference/autodiff.hpp"
 #include "cmtm/reference/finite_difference.hpp"
@@ -156,22 +157,42 @@ void compareJacobians(const Model& model, const State& s, int k, const std::vect
 }
 
 // Step 2: every cost family's gradient by DGC against the Jacobian route, autodiff and FD.
+// The four routes of one cost's gradient (kGradientMethods), DGC compared with each; a route that refuses (a model
+// outside a reference's reach, a singular mass matrix) skips the cost with the reason.
+template <class Evaluate>
+void compareRoutes(const std::string& family, const std::string& text, int k, const Evaluate& evaluate,
+                   AgreementTable& table, std::vector<std::string>& skipped) {
+  VectorXd g[4];
+  try {
+    for (int m = 0; m < 4; ++m)
+      evaluate(methods::methodRegistry().get(kGradientMethods[m], methods::givesGradients, "validate"), g[m]);
+  } catch (const Error& e) {
+    skipped.push_back(fmt::format("cost {} at state {}: {}", text, k, e.what()));
+    return;
+  }
+  for (int m = 0; m < 4; ++m) requireFinite(g[m], fmt::format("gradient of {} by {} at state {}", text, kGradientMethods[m], k));
+  const Pair pairs[3] = {kDgcJacobian, kDgcAutodiff, kDgcFd};
+  for (int p = 0; p < 3; ++p) accumulate(table[{family, pairs[p]}], g[0], g[1 + p], text);
+}
+
 void compareGradients(const Model& model, const State& s, int k, AgreementTable& table,
                       std::vector<std::string>& skipped) {
   for (const std::string& text : validationCosts(model)) {
     const Cost cost = parseCost(model, text);
-    VectorXd g[4];
-    try {
-      for (int m = 0; m < 4; ++m)
-        methods::methodRegistry().get(kGradientMethods[m], methods::givesGradients, "validate").gradient(
-            model, s, cost, g[m], kDefaultFdStep);
-    } catch (const Error& e) {
-      skipped.push_back(fmt::format("cost {} at state {}: {}", text, k, e.what()));
-      continue;
-    }
-    for (int m = 0; m < 4; ++m) requireFinite(g[m], fmt::format("gradient of {} by {} at state {}", text, kGradientMethods[m], k));
-    const Pair pairs[3] = {kDgcJacobian, kDgcAutodiff, kDgcFd};
-    for (int p = 0; p < 3; ++p) accumulate(table[{costFamily(cost), pairs[p]}], g[0], g[1 + p], text);
+    compareRoutes(costFamily(cost), text, k,
+                  [&](const methods::BenchMethod& m, VectorXd& g) { m.gradient(model, s, cost, g, kDefaultFdStep); },
+                  table, skipped);
+  }
+  // The costs of forward dynamics (acceleration-fd) at the state's torques, whose accelerations are the state's.
+  RneaData<double> rnea(model);
+  const VectorXd tau = inverseDynamics(model, s, rnea);
+  for (const std::string& text : validationAccelerationCosts(model)) {
+    const VectorXd weights = *parseAccelerationCost(model, text);
+    compareRoutes("acceleration-fd", text, k,
+                  [&](const methods::BenchMethod& m, VectorXd& g) {
+                    m.acceleration_gradient(model, s.q, s.dq, tau, weights, g, kDefaultFdStep);
+                  },
+                  table, skipped);
   }
 }
 

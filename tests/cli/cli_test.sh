@@ -174,6 +174,26 @@ for method in dgc jacobian fd autodiff; do
     contains "$TMP/grad_$method.json" "$key" "grad $method key $key"
   done
 done
+# grad of a cost of forward dynamics: w.r.t. (q, dq, tau) at the state's torques; DGC equals autodiff and the Jacobian
+# route, and finite differences at their accuracy.
+for method in dgc jacobian fd autodiff; do
+  expect 0 "grad acceleration-fd $method" -- "$BIN" grad -m humanoid:tangent --seed 4 \
+    -c "acceleration-fd*0.5,acceleration-fd:r_upper_arm_joint*3" --method "$method" --out "$TMP/grad_fd_$method.json"
+  for key in '"grad_tau"' '"tau"' '"grad_q"' '"value"'; do
+    contains "$TMP/grad_fd_$method.json" "$key" "grad acceleration-fd $method key $key"
+  done
+done
+if python3 - "$TMP"/grad_fd_{dgc,jacobian,autodiff,fd}.json <<'PY'
+import json, sys
+dgc, *others = [json.load(open(f)) for f in sys.argv[1:]]
+for other, tol in zip(others, (1e-10, 1e-9, 1e-5)):
+    g = [x for k in ("grad_q", "grad_dq", "grad_tau") for x in dgc[k]]
+    h = [x for k in ("grad_q", "grad_dq", "grad_tau") for x in other[k]]
+    scale = max(1.0, max(abs(x) for x in h))
+    assert max(abs(a - b) for a, b in zip(g, h)) <= tol * scale, (other["method"], tol)
+    assert abs(dgc["value"] - other["value"]) <= tol * max(1.0, abs(other["value"]))
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: grad acceleration-fd routes disagree"; fi
 expect 2 "grad unknown term" -- "$BIN" grad -m serial:3 -c "torque,snap"
 contains "$TMP/err" "unknown cost term 'snap'" "unknown cost message"
 expect 2 "grad unknown method" -- "$BIN" grad -m serial:3 -c torque --method newton

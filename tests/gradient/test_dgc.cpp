@@ -2,6 +2,8 @@
 // baseline against CMTM; no allocation in the DGC pass.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
@@ -76,6 +78,44 @@ TEST(CostParser, ErrorsNameTheTerm) {
   ASSERT_EQ(c.terms.size(), 2u);
   EXPECT_EQ(c.terms[0].zmp_target, Eigen::Vector2d(0.1, 0.2));
   EXPECT_EQ(c.terms[1].weight, 3.0);
+}
+
+// Acceleration costs: weights per velocity coordinate, adding up across terms (a spherical joint's three together);
+// never mixed with the state's terms; unknown or fixed joints and bad weights name the term.
+TEST(CostParser, AccelerationCostWeights) {
+  const Model model = loadModel("humanoid:tangent");  // r_upper_arm_joint: spherical, v_index 28, 3 coordinates
+  EXPECT_FALSE(parseAccelerationCost(model, "torque,zmp:0.1,0.2").has_value());
+  const std::optional<VectorXd> all = parseAccelerationCost(model, "acceleration-fd");
+  ASSERT_TRUE(all.has_value());
+  EXPECT_EQ(*all, VectorXd::Ones(model.nv()));
+  const std::optional<VectorXd> mix =
+      parseAccelerationCost(model, "acceleration-fd*0.5,acceleration-fd:r_upper_arm_joint*3,acceleration-fd:chest_joint");
+  ASSERT_TRUE(mix.has_value());
+  VectorXd expected = VectorXd::Constant(model.nv(), 0.5);
+  expected.segment(28, 3).array() += 3.0;
+  expected[18] += 1.0;  // chest_joint's coordinate
+  EXPECT_EQ(*mix, expected);
+  const auto message = [&](const std::string& text) {
+    try {
+      parseAccelerationCost(model, text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("acceleration-fd,torque").find("cannot be mixed"), std::string::npos);
+  EXPECT_NE(message("torque,acceleration-fd:chest_joint").find("cannot be mixed"), std::string::npos);
+  EXPECT_NE(message("acceleration-fd:elbow").find("no joint named 'elbow'"), std::string::npos);
+  EXPECT_NE(message("acceleration-fd:camera_joint").find("joint is fixed"), std::string::npos);
+  EXPECT_NE(message("acceleration-fd*-2").find("weight must be"), std::string::npos);
+  EXPECT_NE(message("acceleration-fd,,acceleration-fd").find("empty term"), std::string::npos);
+  // The state's parser points to the family instead of calling it unknown without a hint.
+  try {
+    parseCost(model, "acceleration-fd");
+    ADD_FAILURE() << "parseCost accepted an acceleration-fd term";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("acceleration-fd[:JOINT]"), std::string::npos) << e.what();
+  }
 }
 
 class SuleimanAgainstCmtm : public ::testing::TestWithParam<std::string> {};

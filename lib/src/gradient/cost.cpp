@@ -1,6 +1,7 @@
 #include "cmtm/gradient/cost.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "cmtm/core/error.hpp"
@@ -84,7 +85,8 @@ CostTerm parseTerm(const Model& model, std::string text) {
   } else {
     throw Error("unknown cost term '" + t.text +
                 "' (expected torque, torque:JOINT, joint-force:JOINT, position:FRAME:x,y,z, orientation:FRAME:r,p,y, "
-                "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W)");
+                "velocity:FRAME:6 values, acceleration:FRAME:6 values, zmp:px,py[,h]; each optionally *W; or, as a cost "
+                "of forward dynamics on its own, acceleration-fd[:JOINT])");
   }
   return t;
 }
@@ -121,6 +123,68 @@ Cost parseCost(const Model& model, const std::string& text) {
   for (const std::string& p : pieces) cost.terms.push_back(parseTerm(model, p));
   if (cost.terms.empty()) throw Error("empty cost");
   return cost;
+}
+
+namespace {
+
+bool isAccelerationFdTerm(const std::string& term) {
+  const std::string kind = term.substr(0, std::min(findUnquoted(term, ':'), findLastUnquoted(term, '*')));
+  return kind == "acceleration-fd";
+}
+
+}  // namespace
+
+std::optional<VectorXd> parseAccelerationCost(const Model& model, const std::string& text) {
+  if (std::count(text.begin(), text.end(), '"') % 2 != 0)
+    throw Error("cost '" + text + "': a quoted name has no closing quote (a quote inside a name is written \"\")");
+  std::vector<std::string> terms;
+  for (size_t from = 0;;) {
+    const size_t comma = findUnquoted(text, ',', from);
+    const std::string item = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    if (item.empty()) throw Error("cost '" + text + "': empty term (a leading comma or two commas in a row)");
+    terms.push_back(item);
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  const size_t forward = static_cast<size_t>(std::count_if(terms.begin(), terms.end(), isAccelerationFdTerm));
+  if (forward == 0) return std::nullopt;
+  VectorXd weights = VectorXd::Zero(model.nv());
+  for (const std::string& term : terms) {
+    if (!isAccelerationFdTerm(term))
+      throw Error("cost '" + text + "': term '" + term +
+                  "' is a cost of the state (q, dq, ddq); acceleration-fd terms are costs of (q, dq, tau) and cannot "
+                  "be mixed with it");
+    std::string body = term;
+    double weight = 1.0;
+    const size_t star = findLastUnquoted(body, '*');
+    if (star != std::string::npos) {
+      const std::optional<double> w = parseDouble(body.substr(star + 1));
+      if (!w || !std::isfinite(*w) || *w < 0)
+        throw Error("cost term '" + term + "': weight must be one finite number >= 0");
+      weight = *w;
+      body = body.substr(0, star);
+    }
+    const size_t colon = findUnquoted(body, ':');
+    if (colon == std::string::npos) {
+      weights.array() += weight;
+      continue;
+    }
+    const int link = findJointLink(model, unquoteName(body.substr(colon + 1)), term);
+    const Link& L = model.link(link);
+    if (L.nv == 0) throw Error("cost term '" + term + "': joint is fixed");
+    weights.segment(L.v_index, L.nv).array() += weight;
+  }
+  return weights;
+}
+
+std::vector<std::string> validationAccelerationCosts(const Model& model) {
+  std::string joint;
+  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  for (int i = 0; i < model.numLinks() && joint.empty(); ++i)
+    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
+  joint = quoteName(joint);
+  return {"acceleration-fd", "acceleration-fd:" + joint, "acceleration-fd*0.1,acceleration-fd:" + joint + "*2"};
 }
 
 std::vector<std::string> validationCosts(const Model& model) {

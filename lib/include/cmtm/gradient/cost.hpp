@@ -10,8 +10,11 @@
 //   acceleration:FRAME:a1,..,a6 1/2 |a - a*|^2 (body acceleration)
 //   zmp:px,py[,h]               1/2 |p_zmp - p*|^2 on the plane z = h (default 0)
 // each optionally followed by *W (weight, default 1), e.g. "torque*0.01,zmp:0,0.05*10".
+// Costs of forward dynamics, functions of (q, dq, tau) rather than of a state, are a family of their own
+// (parseAccelerationCost): acceleration-fd and acceleration-fd:JOINT.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +51,18 @@ struct Cost {
 Cost parseCost(const Model& model, const std::string& text);
 // cmtm::Error when `cost` was parsed on a model of another structure (it would index links that are not there).
 void checkCostModel(const Model& model, const Cost& cost);
+
+// A cost of the accelerations ddq = FD(q, dq, tau) under given torques, h = 1/2 sum_k w_k ddq_k^2, written like the
+// costs above with the terms
+//   acceleration-fd             1/2 |ddq|^2 (every velocity coordinate)
+//   acceleration-fd:JOINT       1/2 |ddq_j|^2 of one joint's coordinates
+// each optionally *W; the weights of the terms add up per coordinate. Returns the weights w (nv), or nullopt when no
+// term is an acceleration-fd term; throws cmtm::Error naming the term when the text mixes the two families (their
+// gradients are w.r.t. (q, dq, tau) and (q, dq, ddq)), names an unknown or fixed joint or has a bad weight.
+std::optional<VectorXd> parseAccelerationCost(const Model& model, const std::string& text);
+
+// The acceleration costs `validate` checks on `model`: all coordinates, one middle joint, a weighted mix.
+std::vector<std::string> validationAccelerationCosts(const Model& model);
 
 // One cost of every family on `model` (its last link and frame, a middle joint, the ZMP) and a mixed one;
 // used by `validate` and the tests.
