@@ -5,6 +5,9 @@ target_link_libraries(cmtm-benchmarks PRIVATE cmtm cmtm_warnings benchmark::benc
 # Instruction-count profiles of one pass at a time (run under valgrind --tool=callgrind; docs/derivations.md).
 add_executable(cmtm-profile profile_passes.cpp)
 target_link_libraries(cmtm-profile PRIVATE cmtm_core cmtm_io cmtm_warnings)
+# Batch derivatives against the single calls, per state and per thread count (batch/batch_derivatives.hpp).
+add_executable(cmtm-batch-bench batch_speedup.cpp)
+target_link_libraries(cmtm-batch-bench PRIVATE cmtm_core cmtm_io cmtm_warnings)
 # One simulation step's Jacobians, ours against MuJoCo's mjd_transitionFD (docs/theory.md §14), when MuJoCo is built.
 if(TARGET cmtm_mujoco)
   add_executable(cmtm-step-bench step_vs_mujoco.cpp)

@@ -1,5 +1,5 @@
 # The cmtm library, in four targets by dependency (docs/architecture.md):
-#   cmtm_core       core, spatial, multibody, dynamics, derivatives, gradient,  Eigen only
+#   cmtm_core       core, spatial, multibody, dynamics, derivatives, gradient, batch,  Eigen only
 #                   identification
 #   cmtm_io         URDF, JSON models and states, model names                     + urdfdom (private), nlohmann-json
 #   cmtm_reference  finite differences and ceres::Jet autodiff of the reference   + Ceres (Jet)
@@ -42,6 +42,7 @@ cmtm_library(cmtm_core
   src/gradient/dgc.cpp
   src/gradient/jacobian_route.cpp
   src/gradient/gradient_data.cpp
+  src/batch/batch_derivatives.cpp
   src/codegen/expression_graph.cpp
   src/codegen/cmtm_codegen.cpp
   src/identification/regressor.cpp

@@ -113,12 +113,15 @@ double timedStep(BenchCase& b, peer::Peer*) {
   computeStepDerivatives(b.model, b.state.q, b.state.dq, b.tau, BenchCase::kSimulationStep, s);
   return s.A(0, 0);
 }
+// [A | B], the figure's compared value.
+Eigen::MatrixXd sideBySide(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  Eigen::MatrixXd AB(A.rows(), A.cols() + B.cols());
+  AB << A, B;
+  return AB;
+}
 Eigen::MatrixXd stepValue(BenchCase& b, peer::Peer* p, int) {
   timedStep(b, p);
-  const StepDerivativesData& s = b.stepData();
-  Eigen::MatrixXd AB(s.A.rows(), s.A.cols() + s.B.cols());
-  AB << s.A, s.B;
-  return AB;
+  return sideBySide(b.stepData().A, b.stepData().B);
 }
 // Fig. 7's RK4 row: the same step by MuJoCo's RK4, its A and B forward through the four stages (docs/theory.md §14).
 double timedRungeKutta4Step(BenchCase& b, peer::Peer*) {
@@ -128,10 +131,7 @@ double timedRungeKutta4Step(BenchCase& b, peer::Peer*) {
 }
 Eigen::MatrixXd rungeKutta4StepValue(BenchCase& b, peer::Peer* p, int) {
   timedRungeKutta4Step(b, p);
-  const RungeKutta4DerivativesData& s = b.rk4Data();
-  Eigen::MatrixXd AB(s.A.rows(), s.A.cols() + s.B.cols());
-  AB << s.A, s.B;
-  return AB;
+  return sideBySide(b.rk4Data().A, b.rk4Data().B);
 }
 // Its check: central differences (step 1e-6) of the RK4 step with ABA, 6 nv + 1 steps of four O(N) solves each
 // (the tests hold it to the reference forward dynamics too, test_simulation_step.cpp).

@@ -7,7 +7,8 @@ endif()
 find_package(pybind11 CONFIG REQUIRED)
 # One translation unit per concept (bindings/expose-*.cpp), as Pinocchio's bindings are.
 pybind11_add_module(_cmtm cmtm_module.cpp bindings/conversions.cpp bindings/expose-model.cpp bindings/expose-workspace.cpp
-                    bindings/expose-references.cpp bindings/expose-motion.cpp bindings/expose-identification.cpp)
+                    bindings/expose-references.cpp bindings/expose-motion.cpp bindings/expose-identification.cpp
+                    bindings/expose-batch.cpp)
 target_include_directories(_cmtm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_cmtm PRIVATE cmtm)
 set_target_properties(_cmtm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cmtm)

@@ -32,4 +32,5 @@ PYBIND11_MODULE(_cmtm, mod) {
   exposeWorkspace(mod);
   exposeMotion(mod);
   exposeIdentification(mod);
+  exposeBatch(mod);
 }

@@ -15,6 +15,7 @@ cmtm_add_test(test_so3 spatial/test_so3.cpp)
 cmtm_add_test(test_reference_dynamics dynamics/test_reference_dynamics.cpp)
 cmtm_add_test(test_forward_dynamics dynamics/test_forward_dynamics.cpp)
 cmtm_add_test(test_simulation_step dynamics/test_simulation_step.cpp)
+cmtm_add_test(test_batch batch/test_batch.cpp)
 cmtm_add_test(test_model_io multibody/test_model_io.cpp)
 cmtm_add_test(test_tangent_state multibody/test_tangent_state.cpp)
 

@@ -19,6 +19,22 @@
 
 namespace cmtm::cli {
 
+// The output of grad: the model and state, the cost, the method, the value and the gradient's three parts (the last,
+// w.r.t. ddq or, for a cost of forward dynamics, tau, named `last`).
+nlohmann::json gradientJson(const Model& model, const State& state, const std::string& cost, const std::string& method,
+                            double value, const VectorXd& grad, const char* last) {
+  const int nv = model.nv();
+  nlohmann::json j = modelStateJson(model, state);
+  j["cost"] = cost;
+  j["method"] = method;
+  j["value"] = value;
+  j["grad_q"] = vectorJson(grad.head(nv));
+  j["grad_dq"] = vectorJson(grad.segment(nv, nv));
+  j[last] = vectorJson(grad.tail(nv));
+  j["build"] = buildInfoJson();
+  return j;
+}
+
 // A cost of forward dynamics (acceleration-fd terms): h(ddq = FD(q, dq, tau)) at the state's torques
 // tau = RNEA(q, dq, ddq), whose accelerations are the state's; its gradient is w.r.t. (q, dq, tau), like eval's
 // forward-dynamics quantities.
@@ -34,16 +50,8 @@ int runAccelerationGrad(const GradOptions& o, const Model& model, const State& s
   VectorXd grad;
   const double h = method.acceleration_gradient(model, state.q, state.dq, tau, weights, grad, o.fd_step);
   requireFiniteCostGradient(h, grad, o.cost);
-  const int nv = model.nv();
-  nlohmann::json j = modelStateJson(model, state);
-  j["cost"] = o.cost;
-  j["method"] = method.name;
+  nlohmann::json j = gradientJson(model, state, o.cost, method.name, h, grad, "grad_tau");
   j["tau"] = vectorJson(tau);
-  j["value"] = h;
-  j["grad_q"] = vectorJson(grad.head(nv));
-  j["grad_dq"] = vectorJson(grad.segment(nv, nv));
-  j["grad_tau"] = vectorJson(grad.tail(nv));
-  j["build"] = buildInfoJson();
   writeOutput(o.out, j);
   return kExitSuccess;
 }
@@ -60,16 +68,7 @@ int runGrad(const GradOptions& o) {
   VectorXd grad;
   const double h = method.gradient(model, state, cost, grad, o.fd_step);
   requireFiniteCostGradient(h, grad, cost.text);
-  const int nv = model.nv();
-  nlohmann::json j = modelStateJson(model, state);
-  j["cost"] = cost.text;
-  j["method"] = method.name;
-  j["value"] = h;
-  j["grad_q"] = vectorJson(grad.head(nv));
-  j["grad_dq"] = vectorJson(grad.segment(nv, nv));
-  j["grad_ddq"] = vectorJson(grad.tail(nv));
-  j["build"] = buildInfoJson();
-  writeOutput(o.out, j);
+  writeOutput(o.out, gradientJson(model, state, cost.text, method.name, h, grad, "grad_ddq"));
   return kExitSuccess;
 }
 

@@ -3,11 +3,14 @@
 #include "output/csv.hpp"
 #include "reports/robots.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <filesystem>
 #include <map>
 #include <fmt/core.h>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/derivatives/cmtm_derivatives.hpp"
+#include "cmtm/io/model_source.hpp"
 #include "output/build_info.hpp"
 #include "output/output_file.hpp"
 #include "output/progress.hpp"
@@ -42,6 +45,24 @@ nlohmann::json functionCostJson(const peer::PeerSetupCost& f) {
 }
 
 // Why `method` was not measured, from the run's notes ("<method> skipped on <model>: <reason>").
+// The condition number of M at the table's state (the largest over the smallest eigenvalue; 0 when M is singular or
+// indefinite): what every double-precision forward-dynamics method's accuracy is limited by. M is the ddq block of
+// the CMTM torque Jacobian.
+double massMatrixCondition(const ScaleConfig& c) {
+  ModelOptions options;
+  options.floating_base = c.floating_base;
+  const Model model = loadModel(c.model, options);
+  const State state = randomState(model, c.state_seed);
+  CmtmData data(model);
+  computeCmtmDerivatives(model, state, data);
+  Eigen::MatrixXd full(model.nv(), 3 * model.nv());
+  torqueJacobian(model, data, full);
+  const Eigen::MatrixXd M = full.rightCols(model.nv());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly);
+  const double low = eigen.eigenvalues().minCoeff(), high = eigen.eigenvalues().maxCoeff();
+  return low > 0 ? high / low : 0.0;
+}
+
 std::string skipReason(const ScaleResult& s, const std::string& method) {
   for (const std::string& n : s.notes)
     if (n.rfind(method + " skipped", 0) == 0) return n.substr(n.find(": ") + 2);
@@ -91,8 +112,8 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
   std::string fd_md = fmt::format(
       "| robot | nv | our ABA [us] | Pinocchio aba [us] | ABA ours/pin | CMTM d ddq/d(q, dq, tau) [us] | Pinocchio "
       "computeABADerivatives [us] | full ours/pin | CMTM row, O(N) [us] | row/RNEA | gradient of 1/2 |ddq|^2 [us] | "
-      "gradient/RNEA | gradient/pin rnea | max rel diff Pinocchio | max rel diff, ours |\n|{}\n",
-      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+      "gradient/RNEA | gradient/pin rnea | max rel diff Pinocchio | max rel diff, ours | cond(M) |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
   std::string step_md = fmt::format(
       "| robot | nv | CMTM A, B [us] | mjd_transitionFD, forward [us] | centred [us] | forward / CMTM | centred / CMTM "
       "| max rel diff, forward 1e-6 | centred 1e-6 | our reference step, central differences | CMTM RK4 A, B [us] | "
@@ -148,22 +169,23 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                      *rnea6 = find("rnea");
       if (aba && paba && ffull && pffull && frow && fgrad && rnea6) {
         const double err = std::max({aba->max_rel_err, ffull->max_rel_err, pffull->max_rel_err, fgrad->max_rel_err});
+        const double condition = massMatrixCondition(c);
         fd_md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.2f} | {:.1f} | {:.1f} | {:.2f} | {:.1f} | {:.2f} | {:.1f} | "
-                             "{:.2f} | {:.2f} | {:.1e} | {:.1e} |\n",
+                             "{:.2f} | {:.2f} | {:.1e} | {:.1e} | {:.1e} |\n",
                              r.name, rnea.n, aba->median_ns / 1e3, paba->median_ns / 1e3,
                              aba->median_ns / paba->median_ns, ffull->median_ns / 1e3, pffull->median_ns / 1e3,
                              ffull->median_ns / pffull->median_ns, frow->median_ns / 1e3,
                              frow->median_ns / rnea6->median_ns, fgrad->median_ns / 1e3,
                              fgrad->median_ns / rnea6->median_ns, fgrad->median_ns / prnea.median_ns,
-                             pffull->max_rel_err, err);
+                             pffull->max_rel_err, err, condition);
         forward = {{"aba_ns", aba->median_ns}, {"pinocchio_aba_ns", paba->median_ns},
                    {"cmtm_fd_full_ns", ffull->median_ns}, {"pinocchio_fd_full_ns", pffull->median_ns},
                    {"cmtm_fd_row_ns", frow->median_ns}, {"cmtm_fd_grad_ns", fgrad->median_ns},
                    {"rnea_fig6_ns", rnea6->median_ns}, {"pinocchio_max_rel_diff", pffull->max_rel_err},
-                   {"max_rel_diff", err}};
+                   {"max_rel_diff", err}, {"mass_matrix_condition", condition}};
       } else {
         const std::string why = skipReason(s, "aba");
-        fd_md += fmt::format("| {} | {} | {} | | | | | | | | | | | | |\n", r.name, rnea.n, why);
+        fd_md += fmt::format("| {} | {} | {} | | | | | | | | | | | | | |\n", r.name, rnea.n, why);
         forward = {{"refusal", why}};
       }
     }
@@ -335,7 +357,8 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "factors and one DGC pass (O(N)). Pinocchio: aba and computeABADerivatives. RNEA: ours, in the same run. Max rel "
       "diff Pinocchio: its first-joint row against ours; ours: ABA against the state's ddq, the full Jacobian against "
       "the O(N) row, the gradient against the full Jacobian's transpose times ddq. A robot with massless moving links "
-      "has a singular M: no forward dynamics (Pinocchio returns NaN there).\n\n{}",
+      "has a singular M: no forward dynamics (Pinocchio returns NaN there). cond(M): M's condition number at the "
+      "table's state, which bounds what any double-precision method can agree to.\n\n{}",
       fd_md);
   const std::string step_doc = fmt::format(
       "\n## One simulation step (docs/theory.md §14)\n\nThe semi-implicit Euler step of MuJoCo's default integrator "

@@ -40,5 +40,6 @@ void exposeWorkspace(py::module_& module);       // Workspace: the CMTM pass, ev
 void exposeReferences(py::module_& module);      // reference_jacobian, reference_gradient
 void exposeMotion(py::module_& module);          // MotionScenario, optimize_motion (§6.3)
 void exposeIdentification(py::module_& module);  // IdentificationScenario, optimize_identification (§6.4)
+void exposeBatch(py::module_& module);           // Batch: many states in one call on a thread pool
 
 }  // namespace cmtm::python

@@ -179,21 +179,24 @@ class Workspace {
     });
   }
   // taus: K x nv (one row per step); returns qs (K + 1 x nq) and vs (K + 1 x nv), row 0 the start.
-  py::tuple rollout(const py::object& q0, const py::object& v0, const py::object& taus, double h) {
+  py::tuple rollout(const py::object& q0, const py::object& v0, const py::object& taus, double h,
+                    const std::string& integrator) {
     const VectorXd q = vectorArg(q0, "q0", model_->nq()), v = vectorArg(v0, "v0", model_->nv());
     const Eigen::MatrixXd t = stepTorques(taus);
+    const Integrator rule = integratorArg(integrator);
     return exclusive([&] {
       Eigen::MatrixXd qs, vs, accelerations;
-      simulateRollout(*model_, q, v, t, h, forward().aba, qs, vs, accelerations);
+      simulateRollout(*model_, q, v, t, h, forward().aba, qs, vs, accelerations, rule);
       py::gil_scoped_acquire gil;
       return py::make_tuple(Eigen::MatrixXd(qs.transpose()), Eigen::MatrixXd(vs.transpose()));
     });
   }
   // cost(k, q_k, v_k) -> (l_k, grad_q, grad_v) for k = 1 .. K (grad_q in the delta convention, nv entries).
   py::tuple rolloutGradient(const py::object& q0, const py::object& v0, const py::object& taus, double h,
-                            const py::object& cost) {
+                            const py::object& cost, const std::string& integrator) {
     const VectorXd q = vectorArg(q0, "q0", model_->nq()), v = vectorArg(v0, "v0", model_->nv());
     const Eigen::MatrixXd t = stepTorques(taus);
+    const Integrator rule = integratorArg(integrator);
     if (!PyCallable_Check(cost.ptr())) throw py::type_error("cost: must be a callable cost(k, q, v) -> (l, grad_q, grad_v)");
     const long nv = model_->nv();
     const RolloutStateCost state_cost = [&](int k, const VectorXd& qk, const VectorXd& vk, Eigen::Ref<VectorXd> gq,
@@ -209,7 +212,7 @@ class Workspace {
       if (!rollout_) rollout_ = std::make_unique<RolloutData>(*model_);
       VectorXd grad_start;
       Eigen::MatrixXd grad_taus;
-      const double c = rolloutCostGradient(*model_, q, v, t, h, state_cost, *rollout_, grad_start, grad_taus);
+      const double c = rolloutCostGradient(*model_, q, v, t, h, state_cost, *rollout_, grad_start, grad_taus, rule);
       requireFinite(grad_start, "rollout gradient");
       requireFinite(grad_taus, "rollout gradient");
       py::gil_scoped_acquire gil;
@@ -395,9 +398,10 @@ void exposeWorkspace(py::module_& module) {
            "layout, q rows and columns in the tangent (delta) convention; integrator 'euler' or 'rk4' (analytic "
            "through the four stages)")
       .def("rollout", &Workspace::rollout, py::arg("q0"), py::arg("v0"), py::arg("taus"), py::arg("h"),
+           py::arg("integrator") = "euler",
            "(qs, vs) of K steps under taus (K x nv): (K + 1) x nq and (K + 1) x nv, row 0 the start")
       .def("rollout_gradient", &Workspace::rolloutGradient, py::arg("q0"), py::arg("v0"), py::arg("taus"),
-           py::arg("h"), py::arg("cost"),
+           py::arg("h"), py::arg("cost"), py::arg("integrator") = "euler",
            "(c, dc/dq0, dc/dv0, dc/dtaus) of c = sum_{k=1..K} l_k(q_k, v_k) along the rollout, by one backward sweep "
            "(the discrete adjoint, O(N K)); cost(k, q, v) -> (l, grad_q, grad_v), grad_q in the delta convention")
       .def("_time_cpp", &Workspace::timeCpp, py::arg("what"), py::arg("repetitions"),

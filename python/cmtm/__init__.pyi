@@ -135,12 +135,29 @@ class Workspace:
     def step_derivatives(self, q: Array, v: Array, tau: Array, h: float,
                          integrator: str = "euler") -> Tuple[Array, Array, Array, Array]:
         """(q', v', A, B): A = d(q', v')/d(q, v), B = d(q', v')/dtau (mjd_transitionFD's layout), 'euler' or 'rk4'"""
-    def rollout(self, q0: Array, v0: Array, taus: Array, h: float) -> Tuple[Array, Array]:
+    def rollout(self, q0: Array, v0: Array, taus: Array, h: float, integrator: str = "euler") -> Tuple[Array, Array]:
         """(qs, vs): K steps under taus (K x nv), (K + 1) x nq and (K + 1) x nv, row 0 the start"""
     def rollout_gradient(self, q0: Array, v0: Array, taus: Array, h: float,
-                         cost: Callable[[int, Array, Array], Tuple[float, Array, Array]]) -> Tuple[float, Array, Array, Array]:
-        """(c, dc/dq0, dc/dv0, dc/dtaus) of c = sum_k l_k(q_k, v_k), k = 1..K, by the discrete adjoint, O(N K)"""
+                         cost: Callable[[int, Array, Array], Tuple[float, Array, Array]],
+                         integrator: str = "euler") -> Tuple[float, Array, Array, Array]:
+        """(c, dc/dq0, dc/dv0, dc/dtaus) of c = sum_k l_k(q_k, v_k), k = 1..K, by the discrete adjoint, O(N K);
+        'euler' or 'rk4' (reverse mode through the four stages)"""
     def _time_cpp(self, what: str, repetitions: int) -> float: ...
+
+class Batch:
+    """Derivatives of B states in one call on a thread pool: states (B, nq), (B, nv), (B, nv); results (B, ...), bitwise
+    equal to the Workspace's single calls whatever the thread count; an error names the first bad state."""
+    def __init__(self, model: Model, threads: int = 0) -> None: ...
+    @property
+    def threads(self) -> int: ...
+    def inverse_dynamics(self, q: Array, dq: Array, ddq: Array) -> Array:
+        """tau per state, (B, nv)"""
+    def torque_jacobians(self, q: Array, dq: Array, ddq: Array) -> Array:
+        """[dtau/dq | dtau/ddq | dtau/dddq] per state, (B, nv, 3 nv)"""
+    def torque_rows(self, q: Array, dq: Array, ddq: Array, joint: str) -> Array:
+        """one joint's torque rows per state by reverse mode, (B, nv_j, 3 nv)"""
+    def cost_gradients(self, q: Array, dq: Array, ddq: Array, cost: str) -> Tuple[Array, Array]:
+        """(values (B,), gradients (B, 3 nv)) of a cost by DGC per state"""
 
 class MotionScenario:
     """A §6.3 motion-optimization scenario (docs/scenario-format.md)."""

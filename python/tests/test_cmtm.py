@@ -566,8 +566,9 @@ def test_step_derivatives_and_rollout_gradient_match_finite_differences(spec):
 
 def test_rk4_step_is_the_classic_tableau_and_its_jacobians_match_finite_differences():
     """On a chain of hinges (coordinates, where MuJoCo's RK4 is the textbook one) the RK4 step equals the tableau
-    written out here over ws.forward_dynamics, and step_derivatives(integrator="rk4") equals central differences of
-    ws.step(integrator="rk4"); an unknown integrator is an error listing the valid names."""
+    written out here over ws.forward_dynamics, step_derivatives(integrator="rk4") equals central differences of
+    ws.step(integrator="rk4"), and so does a rollout's adjoint gradient those of the rollout's cost; an unknown
+    integrator is an error listing the valid names."""
     model = cmtm.generate("serial:4")
     nv = model.nv
     q, v, ddq = cmtm.random_state(model, 5)
@@ -602,6 +603,70 @@ def test_rk4_step_is_the_classic_tableau_and_its_jacobians_match_finite_differen
     fd = np.array(columns).T
     AB = np.hstack([A, B])
     assert np.abs(AB - fd).max() <= 1e-6 * max(1.0, np.abs(fd).max())
+    # A rollout's adjoint gradient through RK4 against central differences of the RK4 rollout's cost.
+    K = 3
+    taus = np.tile(tau, (K, 1)) + np.linspace(-0.4, 0.4, K * nv).reshape(K, nv)
+
+    def cost(k, qk, vk):
+        return 0.5 * k * (vk @ vk + qk @ qk), k * qk, k * vk
+
+    def total(q0, v0, ts):
+        qs, vs = ws.rollout(q0, v0, ts, h, integrator="rk4")
+        return sum(0.5 * k * (vs[k] @ vs[k] + qs[k] @ qs[k]) for k in range(1, K + 1))
+
+    c, g_q0, g_v0, g_taus = ws.rollout_gradient(q, v, taus, h, cost, integrator="rk4")
+    assert abs(c - total(q, v, taus)) <= 1e-12 * max(1.0, abs(c))
+    I = np.eye(nv)
+    fd_q0 = np.array([(total(q + e * I[j], v, taus) - total(q - e * I[j], v, taus)) / (2 * e) for j in range(nv)])
+    fd_v0 = np.array([(total(q, v + e * I[j], taus) - total(q, v - e * I[j], taus)) / (2 * e) for j in range(nv)])
+    fd_taus = np.zeros((K, nv))
+    for k in range(K):
+        for j in range(nv):
+            bump = np.zeros_like(taus)
+            bump[k, j] = e
+            fd_taus[k, j] = (total(q, v, taus + bump) - total(q, v, taus - bump)) / (2 * e)
+    scale = max(1.0, np.abs(fd_v0).max(), np.abs(fd_q0).max())
+    assert np.abs(g_q0 - fd_q0).max() <= 1e-6 * scale
+    assert np.abs(g_v0 - fd_v0).max() <= 1e-6 * scale
+    assert np.abs(g_taus - fd_taus).max() <= 1e-6 * scale
     with pytest.raises(ValueError, match="euler or rk4"):
         ws.step(q, v, tau, h, integrator="rk5")
 
+
+
+def test_batch_equals_the_single_calls_for_every_thread_count():
+    """cmtm.Batch on (B, n) arrays: the full torque Jacobians and DGC gradients bitwise those of the Workspace's single
+    calls, the torque rows (reverse mode) and torques equal to the Workspace's composite rows and CMTM torques to
+    rounding, every result the same bitwise on 1 and 2 threads; a bad state is a ValueError naming its index."""
+    model = cmtm.generate("humanoid:tangent")
+    nv, B = model.nv, 11
+    states = [cmtm.random_state(model, 60 + b) for b in range(B)]
+    Q, DQ, DDQ = (np.array([s[i] for s in states]) for i in range(3))
+    cost = "torque*0.01,zmp:0.05,0,position:l_sole:0,0.1,0"
+    ws = cmtm.Workspace(model)
+    parsed = cmtm.Cost.parse(model, cost)
+    results = {}
+    for threads in (1, 2):
+        batch = cmtm.Batch(model, threads)
+        assert batch.threads == threads
+        results[threads] = (batch.inverse_dynamics(Q, DQ, DDQ), batch.torque_jacobians(Q, DQ, DDQ),
+                            batch.torque_rows(Q, DQ, DDQ, "r_upper_arm_joint"), *batch.cost_gradients(Q, DQ, DDQ, cost))
+    for a, b in zip(results[1], results[2]):
+        assert np.array_equal(a, b)
+    tau, J, rows, values, gradients = results[2]
+    assert tau.shape == (B, nv) and J.shape == (B, nv, 3 * nv) and rows.shape == (B, 3, 3 * nv)
+    assert values.shape == (B,) and gradients.shape == (B, 3 * nv)
+    for b in range(B):
+        ws.compute_derivatives(Q[b], DQ[b], DDQ[b])
+        assert np.array_equal(J[b], ws.torque_jacobian())
+        assert np.abs(tau[b] - ws.tau()).max() <= 1e-12 * max(1.0, np.abs(tau[b]).max())
+        row = ws.torque_row("r_upper_arm_joint")
+        assert np.abs(rows[b] - row).max() <= 1e-12 * max(1.0, np.abs(row).max())
+        h, g_q, g_dq, g_ddq = ws.dgc_gradient(parsed, Q[b], DQ[b], DDQ[b])
+        assert values[b] == h and np.array_equal(gradients[b], np.concatenate([g_q, g_dq, g_ddq]))
+    bad = DQ.copy()
+    bad[7, 2] = np.nan
+    with pytest.raises(ValueError, match="state 7: "):
+        cmtm.Batch(model, 2).torque_jacobians(Q, bad, DDQ)
+    with pytest.raises(ValueError, match="shape"):
+        cmtm.Batch(model, 1).inverse_dynamics(Q[:, :-1], DQ, DDQ)

@@ -212,8 +212,9 @@ TEST_P(StepOnEveryModel, StepJacobiansMatchFiniteDifferencesAndAutodiff) {
   }
 }
 
-TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobians) {
-  const Model model = loadModel(GetParam());
+static void checkRolloutAdjoint(const std::string& spec, Integrator integrator) {
+  SCOPED_TRACE(integratorName(integrator));
+  const Model model = loadModel(spec);
   const int nv = model.nv(), K = 4;
   const StepInput in = randomStepInput(model, 21);
   Eigen::MatrixXd taus(nv, K);
@@ -237,13 +238,13 @@ TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobia
   RolloutData data(model);
   VectorXd grad_start;
   Eigen::MatrixXd grad_taus;
-  const double c = rolloutCostGradient(model, in.q, in.v, taus, kStep, cost, data, grad_start, grad_taus);
+  const double c = rolloutCostGradient(model, in.q, in.v, taus, kStep, cost, data, grad_start, grad_taus, integrator);
   // Finite differences of the rollout's cost, by the reference forward dynamics (simulateRollout uses ABA: its
   // agreement with the reference route is the forward-dynamics tests').
   AbaData aba(model);
   const auto rolloutCost = [&](const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& t) {
     Eigen::MatrixXd qs, vs, accelerations;
-    simulateRollout(model, q0, v0, t, kStep, aba, qs, vs, accelerations);
+    simulateRollout(model, q0, v0, t, kStep, aba, qs, vs, accelerations, integrator);
     double total = 0;
     VectorXd gq(nv), gv(nv);
     for (int k = 1; k <= K; ++k) total += cost(k, qs.col(k), vs.col(k), gq, gv);
@@ -271,6 +272,7 @@ TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobia
   // The same gradient by the chain of step Jacobians (lambda_k = A_k^T lambda_{k+1} + grad l_k): the adjoint sweep
   // must equal the product of the matrices it never forms.
   StepDerivativesData step(model);
+  RungeKutta4DerivativesData rk4(model);
   VectorXd lq = VectorXd::Zero(nv), lv = VectorXd::Zero(nv), gq(nv), gv(nv);
   std::vector<VectorXd> lambdas(static_cast<size_t>(K + 1));
   Eigen::MatrixXd chain_taus(nv, K);
@@ -279,9 +281,15 @@ TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobia
   cost(K, data.qs.col(K), data.vs.col(K), gq, gv);
   lambda << gq, gv;
   for (int k = K - 1; k >= 0; --k) {
-    computeStepDerivatives(model, data.qs.col(k), data.vs.col(k), taus.col(k), kStep, step);
-    chain_taus.col(k) = step.B.transpose() * lambda;
-    lambda = (step.A.transpose() * lambda).eval();
+    const Eigen::MatrixXd *A = &step.A, *B = &step.B;
+    if (integrator == Integrator::RungeKutta4) {
+      computeRungeKutta4Derivatives(model, data.qs.col(k), data.vs.col(k), taus.col(k), kStep, rk4);
+      A = &rk4.A, B = &rk4.B;
+    } else {
+      computeStepDerivatives(model, data.qs.col(k), data.vs.col(k), taus.col(k), kStep, step);
+    }
+    chain_taus.col(k) = B->transpose() * lambda;
+    lambda = (A->transpose() * lambda).eval();
     if (k > 0) {
       gq.setZero(), gv.setZero();
       cost(k, data.qs.col(k), data.vs.col(k), gq, gv);
@@ -291,6 +299,12 @@ TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobia
   }
   EXPECT_LT(relativeError(grad_start, lambda), 1e-10);
   EXPECT_LT(relativeError(grad_taus, chain_taus), 1e-10);
+}
+
+// For both integrators: RK4's sweep is rungeKutta4VectorJacobian, reverse mode through the stages.
+TEST_P(StepOnEveryModel, RolloutAdjointMatchesFiniteDifferencesAndTheStepJacobians) {
+  for (Integrator integrator : {Integrator::SemiImplicitEuler, Integrator::RungeKutta4})
+    checkRolloutAdjoint(GetParam(), integrator);
 }
 
 // The RK4 step and its forward-mode Jacobians against central finite differences of the same rule by the reference

@@ -123,7 +123,151 @@ void advancedDerivative(const Model& model, const VectorXd& q_s, const VectorXd&
   }
 }
 
+// The transposes of the maps above on co-vectors (reverse mode), accumulating into the outputs.
+
+// lambda_q += Phi_q^T lu, lambda_v += Phi_v^T lu at (q, v).
+void ratesTransposed(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& lu, VectorXd& lambda_q,
+                     Eigen::Ref<VectorXd> lambda_v) {
+  for (const Link& L : model.links()) {
+    if (L.nv == 0) continue;
+    const int k = L.v_index;
+    if (!tangentFreeJoint(L)) {
+      lambda_v.segment(k, L.nv) += lu.segment(k, L.nv);
+      continue;
+    }
+    const Vector3d back = rotationAt(q, L).transpose() * lu.segment<3>(k);
+    lambda_v.segment<3>(k) += back;
+    lambda_v.segment<3>(k + 3) += lu.segment<3>(k + 3);
+    lambda_q.segment<3>(k + 3) += skew<double>(v.segment<3>(k)) * back;
+  }
+}
+
+// lambda_q += Psi_q^T lud, lambda_v += Psi_v^T lud, lambda_a += Psi_a^T lud at (q, v, ddq).
+void rateDerivativesTransposed(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& ddq,
+                               const VectorXd& lud, VectorXd& lambda_q, VectorXd& lambda_v, VectorXd& lambda_a) {
+  for (const Link& L : model.links()) {
+    if (L.nv == 0) continue;
+    const int k = L.v_index;
+    if (!tangentFreeJoint(L)) {
+      lambda_a.segment(k, L.nv) += lud.segment(k, L.nv);
+      continue;
+    }
+    const Vector3d nu = v.segment<3>(k), omega = v.segment<3>(k + 3);
+    const Vector3d linear = ddq.segment<3>(k) + omega.cross(nu);
+    const Vector3d back = rotationAt(q, L).transpose() * lud.segment<3>(k);
+    lambda_a.segment<3>(k) += back;
+    lambda_a.segment<3>(k + 3) += lud.segment<3>(k + 3);
+    lambda_v.segment<3>(k) -= skew<double>(omega) * back;
+    lambda_v.segment<3>(k + 3) += skew<double>(nu) * back;
+    lambda_q.segment<3>(k + 3) += skew<double>(linear) * back;
+  }
+}
+
+// lambda_q += (Phi^-1_q)^T lv, lambda_u += (Phi^-1_U)^T lv at (q, v = Phi^-1(q, U)).
+void velocityTransposed(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& lv,
+                        VectorXd& lambda_q, VectorXd& lambda_u) {
+  for (const Link& L : model.links()) {
+    if (L.nv == 0) continue;
+    const int k = L.v_index;
+    if (!tangentFreeJoint(L)) {
+      lambda_u.segment(k, L.nv) += lv.segment(k, L.nv);
+      continue;
+    }
+    lambda_u.segment<3>(k) += rotationAt(q, L) * lv.segment<3>(k);
+    lambda_u.segment<3>(k + 3) += lv.segment<3>(k + 3);
+    lambda_q.segment<3>(k + 3) -= skew<double>(v.segment<3>(k)) * lv.segment<3>(k);
+  }
+}
+
+// Of q_s = advanceConfiguration(q, s): lambda_q += G_q^T lq_s and ls = G_s^T lq_s.
+void advancedTransposed(const Model& model, const VectorXd& q_s, const VectorXd& s, const VectorXd& lq_s,
+                        Eigen::Ref<VectorXd> lambda_q, VectorXd& ls) {
+  ls = lq_s;
+  for (const Link& L : model.links()) {
+    if (L.nv == 0) continue;
+    const int k = L.v_index;
+    if (tangentSphericalJoint(L)) {
+      const Vector3d phi = s.segment<3>(k);
+      lambda_q.segment<3>(k) += expSO3<double>(phi) * lq_s.segment<3>(k);
+      ls.segment<3>(k) = rightJacobian<double>(phi).transpose() * lq_s.segment<3>(k);
+    } else if (tangentFreeJoint(L)) {
+      const Vector3d phi = s.segment<3>(k + 3);
+      const Matrix3d E = expSO3<double>(phi);
+      lambda_q.segment<3>(k) += E * lq_s.segment<3>(k);
+      lambda_q.segment<3>(k + 3) += E * lq_s.segment<3>(k + 3);
+      ls.segment<3>(k) = rotationAt(q_s, L) * lq_s.segment<3>(k);
+      ls.segment<3>(k + 3) = rightJacobian<double>(phi).transpose() * lq_s.segment<3>(k + 3);
+    } else {
+      lambda_q.segment(k, L.nv) += lq_s.segment(k, L.nv);
+    }
+  }
+}
+
 }  // namespace
+
+RungeKutta4AdjointData::RungeKutta4AdjointData(const Model& model)
+    : forward(model),
+      lambda_qi(model.nv()),
+      lambda_vi(model.nv()),
+      lambda_a(model.nv()),
+      product(3 * model.nv()) {}
+
+void rungeKutta4VectorJacobian(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
+                               const Eigen::Ref<const VectorXd>& gq, const Eigen::Ref<const VectorXd>& gv,
+                               RungeKutta4AdjointData& data, Eigen::Ref<VectorXd> out_q, Eigen::Ref<VectorXd> out_v,
+                               Eigen::Ref<VectorXd> out_tau) {
+  const int nv = model.nv();
+  if (gq.size() != nv || gv.size() != nv || out_q.size() != nv || out_v.size() != nv || out_tau.size() != nv)
+    throw Error("rungeKutta4VectorJacobian: co-vectors and outputs must have nv = " + std::to_string(nv) + " entries");
+  rungeKutta4Step(model, q, v, tau, h, data.forward.aba, data.stages, data.q_next, data.v_next);
+  const RungeKutta4Stages& st = data.stages;
+  for (size_t i = 0; i < 4; ++i) {
+    data.lambda_u[i].setZero(nv);
+    data.lambda_udot[i].setZero(nv);
+  }
+  out_q.setZero();
+  out_v.setZero();
+  out_tau.setZero();
+  // The step: q' = q (+) s with s = h sum_j b_j U_j, v' = Phi^-1(q', U'), U' = U_0 + h sum_j b_j udot_j.
+  VectorXd s = VectorXd::Zero(nv), ls(nv), lu_next = VectorXd::Zero(nv);
+  for (size_t j = 0; j < 4; ++j) s += h * kRungeKutta4B[j] * st.u[j];
+  data.lambda_qi = gq;
+  velocityTransposed(model, data.q_next, data.v_next, gv, data.lambda_qi, lu_next);
+  advancedTransposed(model, data.q_next, s, data.lambda_qi, out_q, ls);
+  for (size_t j = 0; j < 4; ++j) {
+    data.lambda_u[j] += h * kRungeKutta4B[j] * ls;
+    data.lambda_udot[j] += h * kRungeKutta4B[j] * lu_next;
+  }
+  data.lambda_u[0] += lu_next;
+  // The stages backwards: stage i's adjoints are complete once stages i + 1 .. 3 are done.
+  for (int stage = 3; stage >= 0; --stage) {
+    const size_t i = static_cast<size_t>(stage);
+    data.lambda_qi.setZero(nv);
+    data.lambda_vi.setZero(nv);
+    data.lambda_a.setZero(nv);
+    rateDerivativesTransposed(model, st.q[i], st.v[i], st.ddq[i], data.lambda_udot[i], data.lambda_qi, data.lambda_vi,
+                              data.lambda_a);
+    forwardDynamicsVectorJacobian(model, st.q[i], st.v[i], tau, data.lambda_a, data.forward, data.product);
+    data.lambda_qi += data.product.head(nv);
+    data.lambda_vi += data.product.segment(nv, nv);
+    out_tau += data.product.tail(nv);
+    if (stage == 0) {  // (q_0, v_0) = (q, v)
+      out_q += data.lambda_qi;
+      out_v += data.lambda_vi;
+      break;
+    }
+    const double ha = h * kRungeKutta4A[i - 1];
+    velocityTransposed(model, st.q[i], st.v[i], data.lambda_vi, data.lambda_qi, data.lambda_u[i]);
+    data.lambda_u[0] += data.lambda_u[i];                // U_i = U_0 + h a_i udot_{i-1}
+    data.lambda_udot[i - 1] += ha * data.lambda_u[i];
+    s = ha * st.u[i - 1];                                // q_i = q (+) h a_i U_{i-1}
+    advancedTransposed(model, st.q[i], s, data.lambda_qi, out_q, ls);
+    data.lambda_u[i - 1] += ha * ls;
+  }
+  data.lambda_qi.setZero(nv);  // U_0 = Phi(q, v)
+  ratesTransposed(model, q, v, data.lambda_u[0], data.lambda_qi, out_v);
+  out_q += data.lambda_qi;
+}
 
 RungeKutta4DerivativesData::RungeKutta4DerivativesData(const Model& model)
     : forward(model),
@@ -203,9 +347,10 @@ RolloutData::RolloutData(const Model& model)
 
 double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus,
                            double h, const RolloutStateCost& cost, RolloutData& data, VectorXd& grad_start,
-                           Eigen::MatrixXd& grad_taus) {
+                           Eigen::MatrixXd& grad_taus, Integrator integrator) {
   if (!cost) throw Error("rolloutCostGradient: no state cost given");
-  simulateRollout(model, q0, v0, taus, h, data.forward.aba, data.qs, data.vs, data.accelerations);
+  simulateRollout(model, q0, v0, taus, h, data.forward.aba, data.qs, data.vs, data.accelerations, integrator);
+  if (integrator == Integrator::RungeKutta4 && !data.rk4) data.rk4 = std::make_unique<RungeKutta4AdjointData>(model);
   const int nv = model.nv();
   const int K = static_cast<int>(taus.cols());
   grad_taus.resize(nv, K);
@@ -230,13 +375,20 @@ double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorX
     q = data.qs.col(k);
     v = data.vs.col(k);
     tau = taus.col(k);
-    eulerStepMaps(model, v, data.accelerations.col(k), h, data.maps);
-    eulerStepTransposedProducts(model, data.maps, data.lambda_q, data.lambda_v, data.through_q, data.through_v,
-                                data.mu);
-    forwardDynamicsVectorJacobian(model, q, v, tau, data.mu, data.forward, data.product);
-    data.lambda_q = data.through_q + data.product.head(nv);
-    data.lambda_v = data.through_v + data.product.segment(nv, nv);
-    grad_taus.col(k) = data.product.tail(nv);
+    if (integrator == Integrator::RungeKutta4) {
+      rungeKutta4VectorJacobian(model, q, v, tau, h, data.lambda_q, data.lambda_v, *data.rk4, data.through_q,
+                                data.through_v, grad_taus.col(k));
+      data.lambda_q = data.through_q;
+      data.lambda_v = data.through_v;
+    } else {
+      eulerStepMaps(model, v, data.accelerations.col(k), h, data.maps);
+      eulerStepTransposedProducts(model, data.maps, data.lambda_q, data.lambda_v, data.through_q, data.through_v,
+                                  data.mu);
+      forwardDynamicsVectorJacobian(model, q, v, tau, data.mu, data.forward, data.product);
+      data.lambda_q = data.through_q + data.product.head(nv);
+      data.lambda_v = data.through_v + data.product.segment(nv, nv);
+      grad_taus.col(k) = data.product.tail(nv);
+    }
     if (k > 0) {
       total += stateCost(k);
       data.lambda_q += data.cost_q;

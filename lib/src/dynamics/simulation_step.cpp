@@ -125,33 +125,6 @@ void eulerStepTransposedProducts(const Model& model, const EulerStepMaps& maps, 
   }
 }
 
-void simulateRollout(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus, double h,
-                     AbaData& data, Eigen::MatrixXd& qs, Eigen::MatrixXd& vs, Eigen::MatrixXd& accelerations) {
-  validateStepSize(h);
-  if (taus.rows() != model.nv())
-    throw Error("taus: expected " + std::to_string(model.nv()) + " rows (one torque vector per column), got " +
-                std::to_string(taus.rows()));
-  const Eigen::Index K = taus.cols();
-  qs.resize(model.nq(), K + 1);
-  vs.resize(model.nv(), K + 1);
-  accelerations.resize(model.nv(), K);
-  qs.col(0) = q0;
-  vs.col(0) = v0;
-  VectorXd q = q0, v = v0, tau, q_next, v_next;
-  for (Eigen::Index k = 0; k < K; ++k) {
-    tau = taus.col(k);
-    try {
-      semiImplicitEulerStep(model, q, v, tau, h, data, q_next, v_next);
-    } catch (const Error& e) {
-      throw Error("rollout step " + std::to_string(k) + ": " + e.what());
-    }
-    accelerations.col(k) = data.ddq;
-    q = q_next;
-    v = v_next;
-    qs.col(k + 1) = q;
-    vs.col(k + 1) = v;
-  }
-}
 
 const char* integratorName(Integrator integrator) {
   return integrator == Integrator::RungeKutta4 ? "rk4" : "euler";
@@ -252,6 +225,41 @@ void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, c
     ddq = forwardDynamics(model, qi, vi, tau, data);
   };
   rungeKutta4Step(model, q, v, h, dynamics, stages, q_next, v_next);
+}
+
+void simulateRollout(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus, double h,
+                     AbaData& data, Eigen::MatrixXd& qs, Eigen::MatrixXd& vs, Eigen::MatrixXd& accelerations,
+                     Integrator integrator) {
+  validateStepSize(h);
+  if (taus.rows() != model.nv())
+    throw Error("taus: expected " + std::to_string(model.nv()) + " rows (one torque vector per column), got " +
+                std::to_string(taus.rows()));
+  const Eigen::Index K = taus.cols();
+  qs.resize(model.nq(), K + 1);
+  vs.resize(model.nv(), K + 1);
+  accelerations.resize(model.nv(), K);
+  qs.col(0) = q0;
+  vs.col(0) = v0;
+  VectorXd q = q0, v = v0, tau, q_next, v_next;
+  RungeKutta4Stages stages;
+  for (Eigen::Index k = 0; k < K; ++k) {
+    tau = taus.col(k);
+    try {
+      if (integrator == Integrator::RungeKutta4) {
+        rungeKutta4Step(model, q, v, tau, h, data, stages, q_next, v_next);
+        accelerations.col(k) = stages.ddq[0];
+      } else {
+        semiImplicitEulerStep(model, q, v, tau, h, data, q_next, v_next);
+        accelerations.col(k) = data.ddq;
+      }
+    } catch (const Error& e) {
+      throw Error("rollout step " + std::to_string(k) + ": " + e.what());
+    }
+    q = q_next;
+    v = v_next;
+    qs.col(k + 1) = q;
+    vs.col(k + 1) = v;
+  }
 }
 
 }  // namespace cmtm

@@ -5,10 +5,12 @@
 //   dq'/dq = Pq + Qa F_q,   dq'/dv = Qv + Qa F_v,        dq'/dtau = Qa F_tau,
 // every q column and row in the delta convention (tangent joints: right-multiplicative). The rollout's gradient is
 // the discrete adjoint: one backward sweep of vector-Jacobian products, each one ABA, one light CMTM pass and one DGC
-// pass (forwardDynamicsVectorJacobian), O(N) per step and no Jacobian.
+// pass (forwardDynamicsVectorJacobian), O(N) per step and no Jacobian. The RK4 step's A, B (forward mode through its
+// stages) and its transposed products (reverse mode, for the rollout) follow below.
 #pragma once
 
 #include <functional>
+#include <memory>
 
 #include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/dynamics/simulation_step.hpp"
@@ -60,6 +62,24 @@ struct RungeKutta4DerivativesData {
 void computeRungeKutta4Derivatives(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau,
                                    double h, RungeKutta4DerivativesData& data);
 
+// The transposed products of one RK4 step's Jacobians with the co-vectors (gq', gv') of (delta q', v'), without
+// forming A or B: [out_q; out_v] = A^T [gq'; gv'] and out_tau = B^T [gq'; gv']. Reverse mode through the stages of
+// computeRungeKutta4Derivatives (the transposes of the same per-joint maps) with one forward-dynamics
+// vector-Jacobian product per stage (forwardDynamicsVectorJacobian): the step again (four ABA) and four products,
+// O(N). `stages` and `forward` are scratch; the step's stages are recomputed from (q, v, tau).
+struct RungeKutta4AdjointData {
+  explicit RungeKutta4AdjointData(const Model& model);
+  ForwardDynamicsDerivativesData forward;
+  RungeKutta4Stages stages;
+  std::array<VectorXd, 4> lambda_u, lambda_udot;      // adjoints of U_i and udot_i
+  VectorXd lambda_qi, lambda_vi, lambda_a, product;  // scratch of one stage
+  VectorXd q_next, v_next;
+};
+void rungeKutta4VectorJacobian(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
+                               const Eigen::Ref<const VectorXd>& gq, const Eigen::Ref<const VectorXd>& gv,
+                               RungeKutta4AdjointData& data, Eigen::Ref<VectorXd> out_q, Eigen::Ref<VectorXd> out_v,
+                               Eigen::Ref<VectorXd> out_tau);
+
 // The cost of one state of a rollout, l_k(q_k, v_k) for k = 1 .. K: returns its value and writes its gradient with
 // respect to q_k (delta convention, nv) and v_k (nv); both arrive zeroed.
 using RolloutStateCost = std::function<double(int k, const VectorXd& q, const VectorXd& v, Eigen::Ref<VectorXd> grad_q,
@@ -75,6 +95,7 @@ struct RolloutData {
   EulerStepMaps maps;                      // the maps of the step being swept
   VectorXd lambda_q, lambda_v;             // the adjoint of the state being swept (nv each)
   VectorXd mu, product, through_q, through_v, cost_q, cost_v;  // scratch of the sweep
+  std::unique_ptr<RungeKutta4AdjointData> rk4;  // the RK4 sweep's buffers, made on its first use
 };
 
 // c = sum_{k=1..K} l_k(q_k, v_k) along the rollout of K = taus.cols() steps from (q0, v0) (simulateRollout) and its
@@ -83,8 +104,9 @@ struct RolloutData {
 // [g_q, g_v, g_tau] = mu^T dFD/d(q_k, v_k, tau_k) and lambda_q <- Pq^T lambda_q + g_q + grad_q l_k,
 // lambda_v <- Qv^T lambda_q + Vv^T lambda_v + g_v + grad_v l_k (old lambdas on the right), grad_tau_k = g_tau.
 // Fills data; returns c.
+// With integrator RK4 each step's products are rungeKutta4VectorJacobian's (O(N) per stage).
 double rolloutCostGradient(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus,
                            double h, const RolloutStateCost& cost, RolloutData& data, VectorXd& grad_start,
-                           Eigen::MatrixXd& grad_taus);
+                           Eigen::MatrixXd& grad_taus, Integrator integrator = Integrator::SemiImplicitEuler);
 
 }  // namespace cmtm

@@ -51,10 +51,7 @@ void eulerStepTransposedProducts(const Model& model, const EulerStepMaps& maps, 
                                  const Eigen::Ref<const VectorXd>& gv, Eigen::Ref<VectorXd> out_q,
                                  Eigen::Ref<VectorXd> out_v, Eigen::Ref<VectorXd> out_ddq);
 
-// K = taus.cols() steps from (q0, v0) with the torques of column k at step k: the configurations (nq x (K + 1)),
-// velocities (nv x (K + 1)), column 0 the start, and the accelerations of each step (nv x K).
-void simulateRollout(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus, double h,
-                     AbaData& data, Eigen::MatrixXd& qs, Eigen::MatrixXd& vs, Eigen::MatrixXd& accelerations);
+
 
 // The integrators of the step: MuJoCo's Euler (semi-implicit) and RK4.
 enum class Integrator { SemiImplicitEuler, RungeKutta4 };
@@ -97,5 +94,12 @@ void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, d
 // The same with ABA under tau (inputs validated like forwardDynamics). `data` holds the last stage's dynamics.
 void rungeKutta4Step(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
                      AbaData& data, RungeKutta4Stages& stages, VectorXd& q_next, VectorXd& v_next);
+
+// K = taus.cols() steps from (q0, v0) with the torques of column k at step k, by `integrator`: the configurations
+// (nq x (K + 1)), velocities (nv x (K + 1)), column 0 the start, and the accelerations of each step at its start
+// state (nv x K; RK4's stage 0).
+void simulateRollout(const Model& model, const VectorXd& q0, const VectorXd& v0, const Eigen::MatrixXd& taus, double h,
+                     AbaData& data, Eigen::MatrixXd& qs, Eigen::MatrixXd& vs, Eigen::MatrixXd& accelerations,
+                     Integrator integrator = Integrator::SemiImplicitEuler);
 
 }  // namespace cmtm
