@@ -27,6 +27,8 @@ struct CheckOptions {
 struct EvalOptions {
   ModelSelection model;
   StateSelection state;
+  std::string states;  // a CSV of many states (one per line: q, dq, ddq), evaluated as one batch
+  int threads = 0;     // the batch's workers (0: one per core)
   std::string quantity;
   std::string method = "cmtm";
   double fd_step = 1e-6;

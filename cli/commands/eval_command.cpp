@@ -2,6 +2,13 @@
 #include <fmt/core.h>
 
 #include <memory>
+#include <optional>
+#include <sstream>
+#include <vector>
+
+#include "cmtm/batch/batch_derivatives.hpp"
+#include "cmtm/core/parse.hpp"
+#include "cmtm/io/input_file.hpp"
 
 #include "output/build_info.hpp"
 #include "cmtm/core/error.hpp"
@@ -21,8 +28,125 @@
 
 namespace cmtm::cli {
 
+// The states of a batch from a CSV file: one state per line, nq + 2 nv numbers (q, then dq, then ddq), comma-
+// separated; blank lines, lines starting with '#' and a first line of which no field is a number (a header) are
+// skipped.
+// Every error names the file and line. Returns the states as the columns of Q, DQ, DDQ.
+struct StateColumns {
+  Eigen::MatrixXd Q, DQ, DDQ;
+  std::vector<int> lines;  // the file line of each state
+};
+// A header names columns: no field of it is a number (a first line "nan,1,2" is a bad state, not a header).
+bool isHeader(const std::string& line) {
+  std::stringstream fields(line);
+  std::string field;
+  while (std::getline(fields, field, ','))
+    if (parseDouble(field)) return false;
+  return true;
+}
+StateColumns readStatesCsv(const Model& model, const std::string& path) {
+  const std::string text = readInputFile(path, "--states");
+  const int nq = model.nq(), nv = model.nv(), width = nq + 2 * nv;
+  std::vector<VectorXd> rows;
+  StateColumns out;
+  std::stringstream lines(text);
+  std::string line;
+  bool header_seen = false;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (rows.empty() && !header_seen && isHeader(line)) {
+      header_seen = true;
+      continue;
+    }
+    VectorXd x(width);
+    std::stringstream fields(line);
+    std::string field;
+    int count = 0;
+    while (std::getline(fields, field, ',')) {
+      const size_t a = field.find_first_not_of(" \t"), z = field.find_last_not_of(" \t");
+      field = a == std::string::npos ? std::string() : field.substr(a, z - a + 1);
+      const std::optional<double> v = parseDouble(field);
+      if (!v)
+        throw Error(fmt::format("{}:{}: field {}: '{}' is not a number", path, number, count + 1, field));
+      if (count < width) x[count] = *v;
+      ++count;
+    }
+    if (count != width)
+      throw Error(fmt::format("{}:{}: expected nq + 2 nv = {} + 2 x {} = {} numbers (q, dq, ddq), got {}", path,
+                              number, nq, nv, width, count));
+    try {
+      validateState(model, State{x.head(nq), x.segment(nq, nv), x.tail(nv)});
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}:{}: {}", path, number, e.what()));
+    }
+    rows.push_back(x);
+    out.lines.push_back(number);
+  }
+  if (rows.empty()) throw Error(path + ": no states (one per line: q, dq, ddq, comma-separated)");
+  const int B = static_cast<int>(rows.size());
+  out.Q.resize(nq, B), out.DQ.resize(nv, B), out.DDQ.resize(nv, B);
+  for (int b = 0; b < B; ++b) {
+    const VectorXd& x = rows[static_cast<size_t>(b)];
+    out.Q.col(b) = x.head(nq), out.DQ.col(b) = x.segment(nq, nv), out.DDQ.col(b) = x.tail(nv);
+  }
+  return out;
+}
+
+// eval --states: the torque Jacobian or one joint's torque rows of every state of the file, by the batch calls
+// (batch/batch_derivatives.hpp, CMTM only), into one JSON: per state its values and d_q, d_dq, d_ddq.
+int runBatchEval(const EvalOptions& o, const Model& model) {
+  const Quantity q = parseQuantity(model, o.quantity);
+  if (q.kind != QuantityKind::Torque && q.kind != QuantityKind::TorqueRow)
+    throw Error("--states: a batch evaluates torque and torque-row:JOINT (got '" + o.quantity + "')");
+  if (o.method != "cmtm") throw Error("--states: a batch is evaluated by --method cmtm (got '" + o.method + "')");
+  const StateColumns s = readStatesCsv(model, o.states);
+  checkOutputsBeforeWork({{o.out}, {}});
+  const int nv = model.nv(), B = static_cast<int>(s.Q.cols());
+  const int rows = jacobianRows(model, q);
+  constexpr double kMaxEntries = 1e8;  // as for one state: JSON text of about 25 bytes an entry
+  if (static_cast<double>(B) * rows * 3.0 * nv > kMaxEntries)
+    throw Error(fmt::format("--states: {} states of {} x {} Jacobian entries are more than the {:.0e} eval writes as "
+                            "JSON", B, rows, 3 * nv, kMaxEntries));
+  BatchDerivatives batch(model, o.threads);
+  std::vector<double> jacobians(static_cast<size_t>(B) * rows * 3 * nv);
+  Eigen::MatrixXd tau(nv, B);
+  try {
+    batch.inverseDynamics(s.Q, s.DQ, s.DDQ, tau);
+    if (q.kind == QuantityKind::Torque)
+      batch.torqueJacobians(s.Q, s.DQ, s.DDQ, jacobians.data());
+    else
+      batch.torqueRows(s.Q, s.DQ, s.DDQ, q.link, jacobians.data());
+  } catch (const Error& e) {  // "state b: ...": name the file's line too
+    const std::string what = e.what();
+    const size_t colon = what.find(':');
+    const std::optional<long> b = what.rfind("state ", 0) == 0 ? parseInteger(what.substr(6, colon - 6)) : std::nullopt;
+    if (b && *b >= 0 && *b < B)
+      throw Error(fmt::format("{}:{}: {}", o.states, s.lines[static_cast<size_t>(*b)], what));
+    throw;
+  }
+  nlohmann::json values = nlohmann::json::array(), dq = nlohmann::json::array(), ddq_ = nlohmann::json::array(),
+                 d3 = nlohmann::json::array();
+  const Link& L = q.kind == QuantityKind::TorqueRow ? model.link(q.link) : model.link(0);
+  for (int b = 0; b < B; ++b) {
+    const Eigen::Map<const Eigen::MatrixXd> J(jacobians.data() + static_cast<size_t>(b) * rows * 3 * nv, rows, 3 * nv);
+    values.push_back(vectorJson(q.kind == QuantityKind::Torque ? VectorXd(tau.col(b)) : VectorXd(tau.col(b).segment(L.v_index, rows))));
+    dq.push_back(matrixJson(J.leftCols(nv)));
+    ddq_.push_back(matrixJson(J.middleCols(nv, nv)));
+    d3.push_back(matrixJson(J.rightCols(nv)));
+  }
+  nlohmann::json j{{"model", model.name()}, {"nq", model.nq()}, {"nv", nv}, {"joints", jointTableJson(model)},
+                   {"quantity", q.name}, {"method", "cmtm"}, {"states", B}, {"threads", batch.threads()},
+                   {"rows", rowLabels(model, q)}, {"values", values}, {"d_q", dq}, {"d_dq", ddq_}, {"d_ddq", d3},
+                   {"build", buildInfoJson()}};
+  writeOutput(o.out, j);
+  return kExitSuccess;
+}
+
 int runEval(const EvalOptions& o) {
   const Model model = loadSelectedModel(o.model);
+  if (!o.states.empty()) return runBatchEval(o, model);
   const State state = loadSelectedState(model, o.state);
   const Quantity q = parseQuantity(model, o.quantity);
   checkOutputsBeforeWork({{o.out}, {}});
@@ -76,6 +200,17 @@ void registerEvalCommand(CLI::App& app, int& exit_code) {
               "tangent joints.");
   addModelOptions(*cmd, o->model, false, "--model-seed");
   addStateOptions(*cmd, o->state);
+  cmd->add_option("--states", o->states,
+                  "a CSV of many states, one per line (nq + 2 nv numbers: q, dq, ddq; '#' lines and a header line "
+                  "skipped): torque or torque-row:JOINT of every state in one batch on --threads, one JSON whose "
+                  "values and d_q, d_dq, d_ddq hold one entry per state")
+      ->check(nonEmpty())
+      ->excludes("--state")
+      ->excludes("--seed");
+  cmd->add_option("--threads", o->threads, "workers of a --states batch (0: one per core; results are bitwise the "
+                                           "same for any count)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, kMaxThreads));
   cmd->add_option("-q,--quantity", o->quantity, "quantity to differentiate")->required()->check(nonEmpty());
   cmd->add_option("--method", o->method,
                   "one of: " + methods::methodRegistry().names(methods::givesJacobians) +

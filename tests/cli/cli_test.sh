@@ -194,6 +194,41 @@ for other, tol in zip(others, (1e-10, 1e-9, 1e-5)):
     assert abs(dgc["value"] - other["value"]) <= tol * max(1.0, abs(other["value"]))
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: grad acceleration-fd routes disagree"; fi
+# eval --states: a batch from a CSV (a header, a comment) equals one eval per state, bitwise through JSON; every
+# (state, quantity) pair of both quantities; --states excludes --seed.
+for k in 1 2 3; do
+  for quantity in torque torque-row:r_upper_arm_joint; do
+    expect 0 "eval state $k $quantity" -- "$BIN" eval -m humanoid:tangent --seed "$k" -q "$quantity" \
+      --out "$TMP/single_${k}_${quantity%%:*}.json"
+  done
+done
+python3 - "$TMP" <<'PY'
+import json, sys
+tmp = sys.argv[1]
+with open(f"{tmp}/states.csv", "w") as f:
+    f.write("q...,dq...,ddq...\n# three states of humanoid:tangent\n")
+    for k in (1, 2, 3):
+        s = json.load(open(f"{tmp}/single_{k}_torque.json"))["state"]
+        f.write(",".join(repr(x) for x in s["q"] + s["dq"] + s["ddq"]) + "\n")
+PY
+for quantity in torque torque-row:r_upper_arm_joint; do
+  expect 0 "eval --states $quantity" -- "$BIN" eval -m humanoid:tangent --states "$TMP/states.csv" -q "$quantity" \
+    --threads 2 --out "$TMP/batch_${quantity%%:*}.json"
+  if python3 - "$TMP" "${quantity%%:*}" <<'PY'
+import json, sys
+tmp, q = sys.argv[1], sys.argv[2]
+batch = json.load(open(f"{tmp}/batch_{q}.json"))
+assert batch["states"] == 3 and batch["threads"] == 2
+for b, k in enumerate((1, 2, 3)):
+    single = json.load(open(f"{tmp}/single_{k}_{q}.json"))
+    assert batch["rows"] == single["rows"]
+    for key in ("d_q", "d_dq", "d_ddq"):
+        assert batch[key][b] == single[key], (k, key)
+    assert max(abs(a - c) for a, c in zip(batch["values"][b], single["value"])) <= 1e-12 * max(1.0, max(map(abs, single["value"])))
+PY
+  then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: eval --states $quantity differs from single evals"; fi
+done
+expect 2 "eval --states excludes --seed" -- "$BIN" eval -m humanoid:tangent --states "$TMP/states.csv" --seed 2 -q torque
 expect 2 "grad unknown term" -- "$BIN" grad -m serial:3 -c "torque,snap"
 contains "$TMP/err" "unknown cost term 'snap'" "unknown cost message"
 expect 2 "grad unknown method" -- "$BIN" grad -m serial:3 -c torque --method newton
