@@ -194,9 +194,7 @@ double routeAccelerationGradient(const Model& model, const VectorXd& q, const Ve
                                  const VectorXd& weights, VectorXd& gradient, double) {
   ForwardDynamicsDerivativesData data(model);
   computeForwardDynamicsDerivatives(model, q, dq, tau, data);
-  const VectorXd seed = weights.cwiseProduct(data.aba.ddq);
-  gradient = data.jacobian.transpose() * seed;
-  return 0.5 * data.aba.ddq.dot(seed);
+  return accelerationCostFromJacobian(data.jacobian, data.aba.ddq, weights, gradient);
 }
 
 }  // namespace

@@ -66,16 +66,12 @@ Eigen::MatrixXd fdStepValue(BenchCase& b, peer::Peer* p, int) {
 double fdAccelerationGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
                               const VectorXd& weights, VectorXd& gradient, double fd_step) {
   const JacobianResult r = finiteDifferenceForwardDynamicsJacobian(model, q, dq, tau, fd_step);
-  const VectorXd seed = weights.cwiseProduct(r.value);
-  gradient = r.jacobian.transpose() * seed;
-  return 0.5 * r.value.dot(seed);
+  return accelerationCostFromJacobian(r.jacobian, r.value, weights, gradient);
 }
 double autodiffAccelerationGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
                                     const VectorXd& weights, VectorXd& gradient, double) {
   const JacobianResult r = autodiffForwardDynamicsJacobian(model, q, dq, tau);
-  const VectorXd seed = weights.cwiseProduct(r.value);
-  gradient = r.jacobian.transpose() * seed;
-  return 0.5 * r.value.dot(seed);
+  return accelerationCostFromJacobian(r.jacobian, r.value, weights, gradient);
 }
 
 template <int Figure>

@@ -118,13 +118,8 @@ int runBatchEval(const EvalOptions& o, const Model& model) {
       batch.torqueJacobians(s.Q, s.DQ, s.DDQ, jacobians.data());
     else
       batch.torqueRows(s.Q, s.DQ, s.DDQ, q.link, jacobians.data());
-  } catch (const Error& e) {  // "state b: ...": name the file's line too
-    const std::string what = e.what();
-    const size_t colon = what.find(':');
-    const std::optional<long> b = what.rfind("state ", 0) == 0 ? parseInteger(what.substr(6, colon - 6)) : std::nullopt;
-    if (b && *b >= 0 && *b < B)
-      throw Error(fmt::format("{}:{}: {}", o.states, s.lines[static_cast<size_t>(*b)], what));
-    throw;
+  } catch (const BatchStateError& e) {  // name the file's line too
+    throw Error(fmt::format("{}:{}: {}", o.states, s.lines.at(static_cast<size_t>(e.state)), e.what()));
   }
   nlohmann::json values = nlohmann::json::array(), dq = nlohmann::json::array(), ddq_ = nlohmann::json::array(),
                  d3 = nlohmann::json::array();

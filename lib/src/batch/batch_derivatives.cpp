@@ -48,7 +48,7 @@ int BatchDerivatives::checkStates(const Eigen::Ref<const Eigen::MatrixXd>& Q, co
     try {
       validateState(model_, s);
     } catch (const Error& e) {
-      throw Error("state " + std::to_string(b) + ": " + e.what());
+      throw BatchStateError(static_cast<int>(b), e.what());
     }
   }
   return static_cast<int>(B);
@@ -80,7 +80,7 @@ void BatchDerivatives::forEachState(const Eigen::Ref<const Eigen::MatrixXd>& Q,
   std::string message;
   for (size_t i = 0; i < failed.size(); ++i)
     if (failed[i] >= 0 && (first < 0 || failed[i] < first)) first = failed[i], message = messages[i];
-  if (first >= 0) throw Error("state " + std::to_string(first) + ": " + message);
+  if (first >= 0) throw BatchStateError(first, message);
 }
 
 namespace {

@@ -195,4 +195,13 @@ double accelerationCostGradient(const Model& model, const VectorXd& q, const Vec
   return 0.5 * ddq.dot(data.seed);
 }
 
+double accelerationCostFromJacobian(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const VectorXd& ddq,
+                                    const VectorXd& weights, VectorXd& gradient) {
+  if (jacobian.rows() != ddq.size() || jacobian.cols() != 3 * ddq.size() || weights.size() != ddq.size())
+    throw Error("accelerationCostFromJacobian: the Jacobian must be nv x 3 nv and the weights have nv entries");
+  const VectorXd seed = weights.cwiseProduct(ddq);
+  gradient = jacobian.transpose() * seed;
+  return 0.5 * ddq.dot(seed);
+}
+
 }  // namespace cmtm

@@ -210,7 +210,10 @@ RungeKutta4AdjointData::RungeKutta4AdjointData(const Model& model)
       lambda_qi(model.nv()),
       lambda_vi(model.nv()),
       lambda_a(model.nv()),
-      product(3 * model.nv()) {}
+      product(3 * model.nv()),
+      increment(model.nv()),
+      lambda_increment(model.nv()),
+      lambda_u_next(model.nv()) {}
 
 void rungeKutta4VectorJacobian(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
                                const Eigen::Ref<const VectorXd>& gq, const Eigen::Ref<const VectorXd>& gv,
@@ -229,7 +232,9 @@ void rungeKutta4VectorJacobian(const Model& model, const VectorXd& q, const Vect
   out_v.setZero();
   out_tau.setZero();
   // The step: q' = q (+) s with s = h sum_j b_j U_j, v' = Phi^-1(q', U'), U' = U_0 + h sum_j b_j udot_j.
-  VectorXd s = VectorXd::Zero(nv), ls(nv), lu_next = VectorXd::Zero(nv);
+  VectorXd &s = data.increment, &ls = data.lambda_increment, &lu_next = data.lambda_u_next;
+  s.setZero(nv);
+  lu_next.setZero(nv);
   for (size_t j = 0; j < 4; ++j) s += h * kRungeKutta4B[j] * st.u[j];
   data.lambda_qi = gq;
   velocityTransposed(model, data.q_next, data.v_next, gv, data.lambda_qi, lu_next);

@@ -99,15 +99,13 @@ void checkCostModel(const Model& model, const Cost& cost) {
                 "' (a cost holds its model's link indices: parse it again on this model)");
 }
 
-Cost parseCost(const Model& model, const std::string& text) {
-  Cost cost;
-  cost.text = text;
-  cost.model_fingerprint = model.structureFingerprint();
-  cost.model_name = model.name();
+namespace {
+
+// The terms of a cost's text: split on commas outside quoted names; a piece that does not start with a letter
+// continues the previous term's number list. Throws on an unclosed quote and on empty terms.
+std::vector<std::string> splitCostTerms(const std::string& text) {
   if (std::count(text.begin(), text.end(), '"') % 2 != 0)
     throw Error("cost '" + text + "': a quoted name has no closing quote (a quote inside a name is written \"\")");
-  // Split on commas outside quoted names; a piece that does not start with a letter continues the previous term's
-  // number list.
   std::vector<std::string> pieces;
   for (size_t from = 0;;) {
     const size_t comma = findUnquoted(text, ',', from);
@@ -120,6 +118,26 @@ Cost parseCost(const Model& model, const std::string& text) {
     if (comma == std::string::npos) break;
     from = comma + 1;
   }
+  return pieces;
+}
+
+// The joint the validation costs name: the first moving one from the middle of the link list, else the first.
+std::string middleMovingJoint(const Model& model) {
+  for (int i = model.numLinks() / 2; i < model.numLinks(); ++i)
+    if (model.link(i).nv > 0) return model.link(i).joint_name;
+  for (int i = 0; i < model.numLinks(); ++i)
+    if (model.link(i).nv > 0) return model.link(i).joint_name;
+  return std::string();
+}
+
+}  // namespace
+
+Cost parseCost(const Model& model, const std::string& text) {
+  Cost cost;
+  cost.text = text;
+  cost.model_fingerprint = model.structureFingerprint();
+  cost.model_name = model.name();
+  const std::vector<std::string> pieces = splitCostTerms(text);
   for (const std::string& p : pieces) cost.terms.push_back(parseTerm(model, p));
   if (cost.terms.empty()) throw Error("empty cost");
   return cost;
@@ -135,17 +153,7 @@ bool isAccelerationFdTerm(const std::string& term) {
 }  // namespace
 
 std::optional<VectorXd> parseAccelerationCost(const Model& model, const std::string& text) {
-  if (std::count(text.begin(), text.end(), '"') % 2 != 0)
-    throw Error("cost '" + text + "': a quoted name has no closing quote (a quote inside a name is written \"\")");
-  std::vector<std::string> terms;
-  for (size_t from = 0;;) {
-    const size_t comma = findUnquoted(text, ',', from);
-    const std::string item = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
-    if (item.empty()) throw Error("cost '" + text + "': empty term (a leading comma or two commas in a row)");
-    terms.push_back(item);
-    if (comma == std::string::npos) break;
-    from = comma + 1;
-  }
+  const std::vector<std::string> terms = splitCostTerms(text);
   const size_t forward = static_cast<size_t>(std::count_if(terms.begin(), terms.end(), isAccelerationFdTerm));
   if (forward == 0) return std::nullopt;
   VectorXd weights = VectorXd::Zero(model.nv());
@@ -178,25 +186,15 @@ std::optional<VectorXd> parseAccelerationCost(const Model& model, const std::str
 }
 
 std::vector<std::string> validationAccelerationCosts(const Model& model) {
-  std::string joint;
-  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
-    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
-  for (int i = 0; i < model.numLinks() && joint.empty(); ++i)
-    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
-  joint = quoteName(joint);
+  const std::string joint = quoteName(middleMovingJoint(model));
   return {"acceleration-fd", "acceleration-fd:" + joint, "acceleration-fd*0.1,acceleration-fd:" + joint + "*2"};
 }
 
 std::vector<std::string> validationCosts(const Model& model) {
   const Link& last = model.link(model.numLinks() - 1);
-  std::string joint;
-  for (int i = model.numLinks() / 2; i < model.numLinks() && joint.empty(); ++i)
-    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
-  for (int i = 0; i < model.numLinks() && joint.empty(); ++i)
-    if (model.link(i).nv > 0) joint = model.link(i).joint_name;
   // Names quoted where they hold a separator (a link "x*2"): these specs are built here, not typed.
   const std::string frame = quoteName(model.frames().empty() ? last.name : model.frames().back().name);
-  joint = quoteName(joint);
+  const std::string joint = quoteName(middleMovingJoint(model));
   const std::string last_link = quoteName(last.name);
   return {"torque",
           "torque:" + joint,

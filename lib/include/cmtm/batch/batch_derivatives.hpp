@@ -4,19 +4,30 @@
 // the single call's (inverseDynamics, computeCmtmDerivatives + torqueJacobian, torqueRowAdjoint, dgcGradient) on its
 // worker's own buffers, and the states are split into contiguous blocks, so every output is bitwise the single
 // call's, whatever the thread count. Outputs go to caller-provided contiguous buffers, nothing is allocated per
-// state. All states are checked before any work (cmtm::Error "state b: ..." naming the first bad one and its field);
-// a non-finite result is an error naming its state, and then the outputs' contents are unspecified.
+// state. All states are checked before any work (BatchStateError "state b: ..." naming the first bad one and its
+// field); a non-finite result is an error naming its state, and then the outputs' contents are unspecified.
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "cmtm/core/error.hpp"
 #include "cmtm/core/thread_pool.hpp"
 #include "cmtm/gradient/cost.hpp"
 #include "cmtm/multibody/model.hpp"
 #include "cmtm/multibody/state.hpp"
 
 namespace cmtm {
+
+// The error of a batch call about one state ("state b: ..."), with that state's index for callers that map it back
+// to their own numbering (a file's line).
+class BatchStateError : public Error {
+ public:
+  BatchStateError(int state_index, const std::string& message)
+      : Error("state " + std::to_string(state_index) + ": " + message), state(state_index) {}
+  int state;
+};
 
 class BatchDerivatives {
  public:

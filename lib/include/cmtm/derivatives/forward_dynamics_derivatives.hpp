@@ -67,4 +67,9 @@ void forwardDynamicsRow(const Model& model, const VectorXd& q, const VectorXd& d
 double accelerationCostGradient(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
                                 const VectorXd& weights, ForwardDynamicsDerivativesData& data, Eigen::Ref<VectorXd> out);
 
+// The same cost by the Jacobian route: h = 1/2 ddq . (w .* ddq) and gradient = J^T (w .* ddq) from a Jacobian J of
+// ddq w.r.t. (q, dq, tau) (nv x 3 nv: ours, or a reference's) and the accelerations it was taken at; w has nv entries.
+double accelerationCostFromJacobian(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const VectorXd& ddq,
+                                    const VectorXd& weights, VectorXd& gradient);
+
 }  // namespace cmtm

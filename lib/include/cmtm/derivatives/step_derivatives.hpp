@@ -73,6 +73,7 @@ struct RungeKutta4AdjointData {
   RungeKutta4Stages stages;
   std::array<VectorXd, 4> lambda_u, lambda_udot;      // adjoints of U_i and udot_i
   VectorXd lambda_qi, lambda_vi, lambda_a, product;  // scratch of one stage
+  VectorXd increment, lambda_increment, lambda_u_next;  // s, its co-vector, the co-vector of U'
   VectorXd q_next, v_next;
 };
 void rungeKutta4VectorJacobian(const Model& model, const VectorXd& q, const VectorXd& v, const VectorXd& tau, double h,
