@@ -12,7 +12,7 @@ pybind11_add_module(_cmtm cmtm_module.cpp bindings/conversions.cpp bindings/expo
 target_include_directories(_cmtm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(_cmtm PRIVATE cmtm)
 set_target_properties(_cmtm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cmtm)
-set(CMTM_PYTHON_FILES cmtm/__init__.py cmtm/__init__.pyi cmtm/pinocchio.py cmtm/py.typed)
+set(CMTM_PYTHON_FILES cmtm/__init__.py cmtm/__init__.pyi cmtm/pinocchio.py cmtm/study.py cmtm/py.typed)
 foreach(f ${CMTM_PYTHON_FILES})  # copied at configure time; an edit re-runs the configuration
   configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/${f} COPYONLY)
 endforeach()

@@ -4,7 +4,7 @@
 #   --sanitizers  also install clang-14 and its sanitizer and libFuzzer runtimes (scripts/sanitize.sh)
 #   --peers  also install the peer libraries Pinocchio (C++ library from PyPI's `pin`), example-robot-data,
 #            MuJoCo (C library and headers from PyPI's `mujoco-core`), CasADi (PyPI's `casadi`) and JAX with
-#            adam-robotics (bench/jax_ad.py)
+#            adam-robotics (bench/jax_ad.py), and Dask (python/cmtm/study.py)
 #            into .venv; CMake finds them there (CMTM_WITH_PINOCCHIO, CMTM_WITH_MUJOCO, CMTM_WITH_CASADI =
 #            AUTO|ON|OFF)
 set -euo pipefail
@@ -89,6 +89,11 @@ if [ "$WITH_PEERS" -eq 1 ]; then
     .venv/bin/pip install --quiet --disable-pip-version-check "jax==0.6.0" "jaxlib==0.6.0" "adam-robotics==0.5.0"
   fi
   echo "setup: JAX ready in .venv"
+  # Dask for the multi-start driver python/cmtm/study.py and its LocalCluster test (pinned: the versions tested here).
+  if ! .venv/bin/python -c "import dask, distributed; assert dask.__version__ == '2026.11.0'" >/dev/null 2>&1; then
+    echo "setup: installing dask and distributed into .venv"
+    .venv/bin/pip install --quiet --disable-pip-version-check "dask==2026.11.0" "distributed==2026.11.0"
+  fi
   # The Python module's build and test tools (scripts/test.sh builds it with CMTM_PYTHON=ON and runs its pytest).
   if ! .venv/bin/python -c "import pybind11, pytest" >/dev/null 2>&1; then
     echo "setup: installing pybind11 and pytest into .venv"

@@ -93,6 +93,9 @@ struct IdentifyOptions {
   bool compare = false;
   bool codegen = false;  // gradients by the model's generated jet-seed-vjp (docs/theory.md §12)
   bool quiet = false;
+  int starts = 1;         // initial guesses from seeds seed, seed + 1, ...; the best result is kept
+  long long seed = -1;    // the first start's initial-guess seed; -1: the scenario's
+  int noise_seeds = 20;   // noise draws of the synthetic identification (median and range)
 };
 
 // cmtm-bench report: validation of every model, the scaling figures, the robots table, report.md.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <sstream>
 
@@ -108,7 +109,8 @@ nlohmann::json runJson(const Run& r) {
 // gradient evaluation (the gradients must be bitwise equal).
 struct Checks {
   IdentificationReport initial_fine, final_fine;
-  SyntheticIdentification initial_id, final_id;
+  SyntheticIdentification initial_id, final_id;  // noise seed 1
+  NoiseStatistics initial_noise, final_noise;    // noise seeds 1 .. --noise-seeds
   ThreadTiming threads;
 };
 
@@ -119,6 +121,10 @@ Checks checkResult(const IdentificationScenario& s, IdentificationProblem& probe
   c.final_fine = probe.constraints(x.data(), 4);
   c.initial_id = syntheticIdentification(s.model, s.base, probe.sampleStates(x0.data()), 0.01, 1, s.whole_body);
   c.final_id = syntheticIdentification(s.model, s.base, probe.sampleStates(x.data()), 0.01, 1, s.whole_body);
+  c.initial_noise = syntheticIdentificationOverSeeds(s.model, s.base, probe.sampleStates(x0.data()), 0.01, 1,
+                                                     o.noise_seeds, s.whole_body);
+  c.final_noise = syntheticIdentificationOverSeeds(s.model, s.base, probe.sampleStates(x.data()), 0.01, 1,
+                                                   o.noise_seeds, s.whole_body);
   c.threads = timeThreads<IdentificationProblem>(s, o.threads, x);
   return c;
 }
@@ -143,10 +149,11 @@ void printSummary(const IdentificationScenario& s, const std::vector<Run>& runs,
              "margin {:.1f} N, normal-force margin {:.1f} N, swing room {:.4f} m, limit excess {:.3g} / {:.3g}{}\n",
              f.grid, f.foot_position_error, f.foot_rotation_error, f.zmp_margin, f.friction_margin,
              f.normal_force_margin, f.swing_clearance, f.joint_limit_excess, f.velocity_excess, extraMargins(f));
-  fmt::print("synthetic identification, 1% wrench noise: base-parameter error {:.3g} (initial motion) -> {:.3g} "
-             "(optimized), worst parameter {:.3g} -> {:.3g}\n",
-             c.initial_id.relative_error, c.final_id.relative_error, c.initial_id.worst_parameter,
-             c.final_id.worst_parameter);
+  fmt::print("synthetic identification, 1% wrench noise, {} seeds: base-parameter error {:.3g} [{:.3g}, {:.3g}] "
+             "(initial motion) -> {:.3g} [{:.3g}, {:.3g}] (optimized; median [range]), worst parameter {:.3g} -> {:.3g}\n",
+             c.final_noise.seeds, c.initial_noise.error_median, c.initial_noise.error_min, c.initial_noise.error_max,
+             c.final_noise.error_median, c.final_noise.error_min, c.final_noise.error_max, c.initial_noise.worst_median,
+             c.final_noise.worst_median);
   const ThreadTiming& tt = c.threads;
   fmt::print("threads: one gradient evaluation {:.1f} ms with 1, {:.1f} ms with {} ({:.2f}x), gradients {}\n",
              1e3 * tt.seconds_1, 1e3 * tt.seconds_n, tt.threads, tt.seconds_1 / tt.seconds_n,
@@ -164,8 +171,15 @@ void printSummary(const IdentificationScenario& s, const std::vector<Run>& runs,
 
 nlohmann::json summaryJson(const IdentificationScenario& s, const IdentificationProblem& probe,
                            const std::vector<Run>& runs, const Checks& c) {
-  const auto identification = [](const SyntheticIdentification& id) {
-    return nlohmann::json{{"relative_error", id.relative_error}, {"worst_parameter", id.worst_parameter}, {"kappa", id.kappa}};
+  // Seed 1's draw (as before) and the statistics over the noise seeds.
+  const auto identification = [](const SyntheticIdentification& id, const NoiseStatistics& st) {
+    return nlohmann::json{{"relative_error", id.relative_error},
+                          {"worst_parameter", id.worst_parameter},
+                          {"kappa", id.kappa},
+                          {"over_seeds",
+                           {{"seeds", st.seeds},
+                            {"relative_error", {{"median", st.error_median}, {"min", st.error_min}, {"max", st.error_max}}},
+                            {"worst_parameter", {{"median", st.worst_median}, {"min", st.worst_min}, {"max", st.worst_max}}}}}};
   };
   const ThreadTiming& tt = c.threads;
   nlohmann::json summary{{"scenario", s.name},
@@ -183,7 +197,9 @@ nlohmann::json summaryJson(const IdentificationScenario& s, const Identification
                          {"initial_check", reportJson(c.initial_fine)},
                          {"final_check", reportJson(c.final_fine)},
                          {"identification",
-                          {{"noise", 0.01}, {"initial", identification(c.initial_id)}, {"optimized", identification(c.final_id)}}},
+                          {{"noise", 0.01},
+                           {"initial", identification(c.initial_id, c.initial_noise)},
+                           {"optimized", identification(c.final_id, c.final_noise)}}},
                          {"threads", {{"count", tt.threads}, {"ms_1", 1e3 * tt.seconds_1}, {"ms_n", 1e3 * tt.seconds_n},
                                       {"speedup", tt.seconds_1 / tt.seconds_n}, {"bitwise_identical", tt.bitwise}}},
                          {"build", buildInfoJson()}};
@@ -249,10 +265,78 @@ std::string iterationsCsv(const std::vector<Run>& runs) {
   return it.str();
 }
 
+// --starts: every start's run and its check on the 4x grid.
+struct StartRecord {
+  int start = 0;
+  std::uint64_t seed = 0;  // of the initial guess
+  VectorXd x0;
+  Run run;
+  IdentificationReport check;  // at the start's result, 4x grid, reference RNEA
+};
+
+std::vector<StartRecord> runStarts(const IdentificationScenario& s, IdentificationProblem& probe, GradientRoute route,
+                                   const IdentifyOptions& o, const std::shared_ptr<const SpecializedPass>& generated) {
+  std::vector<StartRecord> starts;
+  IdentifyOptions quiet = o;
+  quiet.quiet = true;
+  for (int i = 0; i < o.starts; ++i) {
+    IdentificationScenario si = s;
+    si.guess_seed = s.guess_seed + static_cast<std::uint64_t>(i);
+    StartRecord r;
+    r.start = i, r.seed = si.guess_seed;
+    r.x0 = IdentificationProblem(si, 1).initialGuess();
+    r.run = runOnce(si, route, r.x0, quiet, generated);
+    r.check = probe.constraints(r.run.result.x.data(), 4);
+    fmt::print("[{}/{}] start {} (seed {}): kappa {:.4g} -> {:.4g}, {}, {} iterations, {:.1f} s\n", i + 1, o.starts, i, r.seed,
+               r.run.result.initial.kappa, r.check.kappa, r.check.feasible() ? "feasible" : "NOT feasible",
+               r.run.result.iterations, r.run.result.total_seconds);
+    std::fflush(stdout);
+    starts.push_back(std::move(r));
+  }
+  return starts;
+}
+
+// starts.csv: one line per start, the kept one marked.
+std::string startsCsv(const std::vector<StartRecord>& starts, int kept) {
+  std::ostringstream t;
+  t << "start,seed,initial_kappa,kappa,feasible,final_cost,iterations,seconds,kept\n";
+  for (const StartRecord& r : starts)
+    t << fmt::format("{},{},{:.10g},{:.10g},{},{:.10g},{},{:.3f},{}\n", r.start, r.seed, r.run.result.initial.kappa,
+                     r.check.kappa, r.check.feasible() ? 1 : 0, r.run.result.final_cost, r.run.result.iterations,
+                     r.run.result.total_seconds, r.start == kept ? 1 : 0);
+  return t.str();
+}
+
+nlohmann::json startsJson(const std::vector<StartRecord>& starts, int kept) {
+  nlohmann::json list = nlohmann::json::array();
+  std::vector<double> kappas;
+  for (const StartRecord& r : starts) {
+    list.push_back({{"start", r.start},
+                    {"seed", r.seed},
+                    {"initial_kappa", r.run.result.initial.kappa},
+                    {"kappa", r.check.kappa},
+                    {"feasible", r.check.feasible()},
+                    {"final_cost", r.run.result.final_cost},
+                    {"iterations", r.run.result.iterations},
+                    {"seconds", r.run.result.total_seconds}});
+    kappas.push_back(r.check.kappa);
+  }
+  std::sort(kappas.begin(), kappas.end());
+  const size_t n = kappas.size();
+  return {{"count", n},
+          {"best_start", kept},
+          {"rule", "feasible first, then the smallest kappa on the 4x grid, then the lowest start"},
+          {"kappa", {{"min", kappas.front()}, {"median", n % 2 ? kappas[n / 2] : 0.5 * (kappas[n / 2 - 1] + kappas[n / 2])},
+                     {"max", kappas.back()}}},
+          {"runs", list}};
+}
+
 // Every file of --out, moved into place together.
 void writeOutputs(const std::string& dir, const IdentificationScenario& s, IdentificationProblem& probe,
-                  const VectorXd& x, const std::vector<Run>& runs, const nlohmann::json& summary) {
+                  const VectorXd& x, const std::vector<Run>& runs, const std::vector<StartRecord>& starts, int kept,
+                  const nlohmann::json& summary) {
   OutputBatch files;
+  if (!starts.empty()) files.add(dir + "/starts.csv", startsCsv(starts, kept));
   const IdentificationTrajectory tr = probe.trajectory(x.data(), 1);
   files.add(dir + "/trajectory.csv", trajectoryCsv(s.model, tr));
   files.add(dir + "/control_points.csv", controlPointsCsv(s.model, probe.controlPoints(x.data())));  // for simulate
@@ -274,8 +358,11 @@ int runIdentify(const IdentifyOptions& o) {
   const GradientRoute route = parseRoute(o.gradient);
   if (o.max_iterations == 0 || o.max_iterations < -1) throw Error("--max-iterations: must be >= 1");
   if (!o.out.empty()) checkOutputsBeforeWork({{}, {o.out}});
+  if (o.starts < 1) throw Error("--starts: must be >= 1");
+  if (o.starts > 1 && o.compare) throw Error("--starts: runs one gradient route per start; drop --compare or --starts");
+  if (o.noise_seeds < 1) throw Error("--noise-seeds: must be >= 1");
+  if (o.seed >= 0) s.guess_seed = static_cast<std::uint64_t>(o.seed);
   IdentificationProblem probe(s, o.threads);
-  const VectorXd x0 = probe.initialGuess();
   fmt::print("scenario {}: model {} (nv = {}, {} links, {} inertial parameters, {} base parameters), {} samples, "
              "{} control points x {} coordinates = {} variables, {} thread(s)\n",
              s.name, s.model.name(), s.model.nv(), s.model.numLinks(), 10 * s.model.numLinks(), s.base.rank(),
@@ -287,12 +374,28 @@ int runIdentify(const IdentifyOptions& o) {
   const std::shared_ptr<const SpecializedPass> generated = gen.pass;
   nlohmann::json& codegen_json = gen.json;
   std::vector<Run> runs;
-  runs.push_back(runOnce(s, first, x0, o, generated));
-  if (o.compare) runs.push_back(runOnce(s, second, x0, o, generated));
+  VectorXd x0 = probe.initialGuess();
+  std::vector<StartRecord> starts;
+  int kept = 0;  // the start whose result is reported
+  if (o.starts == 1) {
+    runs.push_back(runOnce(s, first, x0, o, generated));
+    if (o.compare) runs.push_back(runOnce(s, second, x0, o, generated));
+  } else {
+    starts = runStarts(s, probe, first, o, generated);
+    std::vector<StartOutcome> outcomes;
+    for (const StartRecord& r : starts) outcomes.push_back({r.check.kappa, r.check.feasible()});
+    kept = bestStart(outcomes);
+    const StartRecord& best = starts[static_cast<size_t>(kept)];
+    fmt::print("best start: {} (seed {}), kappa {:.4g}{}\n", best.start, best.seed, best.check.kappa,
+               best.check.feasible() ? "" : " (no start is feasible)");
+    x0 = best.x0;
+    runs.push_back(best.run);
+  }
   const VectorXd& x = runs.front().result.x;
   const Checks checks = checkResult(s, probe, x0, x, o);
   printSummary(s, runs, checks);
   nlohmann::json summary = summaryJson(s, probe, runs, checks);
+  if (!starts.empty()) summary["starts"] = startsJson(starts, kept);
   if (first == GradientRoute::Generated) {
     const RouteTiming rt = timeGeneratedAgainstDgc<IdentificationProblem>(s, generated, x, kRouteTimingReps);
     fmt::print("generated / dgc, one gradient evaluation on 1 thread (median of {} interleaved): {:.2f} ({:.2f} ms / "
@@ -302,7 +405,7 @@ int runIdentify(const IdentifyOptions& o) {
         {"dgc_ms", 1e3 * rt.dgc_s}, {"generated_ms", 1e3 * rt.generated_s}, {"ratio", rt.generated_s / rt.dgc_s}};
   }
   if (codegen_json.is_object()) summary["codegen"] = codegen_json;
-  if (!o.out.empty()) writeOutputs(o.out, s, probe, x, runs, summary);
+  if (!o.out.empty()) writeOutputs(o.out, s, probe, x, runs, starts, kept, summary);
   return checks.final_fine.feasible() && checks.final_fine.kappa < runs.front().result.initial.kappa ? kExitSuccess
                                                                                                      : kExitCheckFailed;
 }
@@ -332,6 +435,15 @@ void registerIdentifyCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--codegen", o->codegen, "gradients by CMTM code generated and compiled for the model (jet-seed-vjp behind "
                                          "the generic light pass, cached; docs/theory.md §12), falling back to --gradient's "
                                          "route when it is over the size cap or the compile budget");
+  cmd->add_option("--starts", o->starts, "optimize from this many initial guesses (seeds --seed, --seed + 1, ...), keep the "
+                                         "best (feasible first, then the smallest kappa) and report all in starts.csv")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--seed", o->seed, "seed of the (first) initial guess (default: the scenario's initial_guess.seed)")
+      ->check(CLI::Range(0LL, 1LL << 30));
+  cmd->add_option("--noise-seeds", o->noise_seeds, "noise draws of the synthetic identification, reported as median and range")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   cmd->add_flag("-q,--quiet", o->quiet, "no per-iteration lines");
   cmd->callback([o, &exit_code] { exit_code = runIdentify(*o); });
 }

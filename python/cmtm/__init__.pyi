@@ -200,11 +200,19 @@ class IdentificationScenario:
     def base_parameters(self) -> int: ...
     whole_body: bool
     """the regressor: the base link's (False) or the whole body's (True)"""
+    guess_seed: int
+    """the seed of the initial guess's random joint offsets (initial_guess.seed; identify --seed)"""
 
 def optimize_identification(scenario: IdentificationScenario, route: str = "dgc", threads: int = 0,
                             max_iterations: int = -1,
-                            progress: Optional[Callable[[int, int, float, float, float], None]] = None) -> Dict[str, Any]:
+                            progress: Optional[Callable[[int, int, float, float, float], None]] = None,
+                            noise_seeds: int = 20) -> Dict[str, Any]:
     """L-BFGS on log kappa in penalty rounds (as cmtm-bench identify); progress(round, iteration, cost, kappa,
     gradient_norm). Returns x, x0, control_points, t, q, dq, ddq, wrench, zmp, stance, swing, torque_ratio,
     iterations, rounds, initial_cost, final_cost, initial_kappa, kappa, seconds, gradient_seconds,
-    gradient_evaluations, constraints, check (4x finer grid), identification, identification_initial."""
+    gradient_evaluations, constraints, check (4x finer grid), identification, identification_initial (noise seed 1;
+    over_seeds: median, min and max over seeds 1 .. noise_seeds)."""
+
+def best_start(kappas: List[float], feasible: List[bool]) -> int:
+    """The best of several optimized starts as identify --starts keeps it: feasible first, then the smallest kappa,
+    then the lowest index; -1 for none."""

@@ -302,6 +302,20 @@ expect 1 "identify codegen compare" -- env CMTM_CODEGEN_FLAGS=-O1 CMTM_CODEGEN_C
 contains "$TMP/out" "codegen jet-seed-vjp: generated in" "identify codegen set-up line"
 contains "$TMP/out" "generated / dgc, one gradient evaluation on 1 thread" "identify codegen side-by-side timing"
 contains "$TMP/id-gen/summary.json" '"per_gradient_ratio_generated_over_dgc"' "identify codegen compare in summary.json"
+# identify --starts: every start in starts.csv (seeds from --seed), the best one kept, the noise statistics in
+# summary.json; with --compare it is refused before any work.
+expect 1 "identify starts" -- "$BIN" identify -s "$FIX/scenarios/humanoid-pe.json" -q --starts 2 --seed 3 \
+  --max-iterations 3 --noise-seeds 4 --out "$TMP/id-starts"
+contains "$TMP/id-starts/starts.csv" "start,seed,initial_kappa,kappa,feasible" "identify starts.csv header"
+contains "$TMP/id-starts/starts.csv" "1,4," "identify second start's seed"
+contains "$TMP/id-starts/summary.json" '"best_start"' "identify starts in summary.json"
+contains "$TMP/id-starts/summary.json" '"seeds": 4' "identify noise statistics in summary.json"
+contains "$TMP/out" "[2/2] start 1 (seed 4)" "identify progress per start"
+expect 2 "identify starts with compare" -- "$BIN" identify -s "$FIX/scenarios/humanoid-pe.json" -q --starts 2 --compare \
+  --out "$TMP/id-starts-compare"
+contains "$TMP/err" "drop --compare or --starts" "identify starts with compare says why"
+absent "$TMP/id-starts-compare" "identify starts with compare"
+expect 2 "identify zero starts" -- "$BIN" identify -s "$FIX/scenarios/humanoid-pe.json" --starts 0
 no_compiler() {  # no_compiler SUBCOMMAND SCENARIO
   expect 2 "$1 codegen without a compiler" -- env CMTM_CODEGEN_CC=/nonexistent/cc CMTM_CODEGEN_CACHE="$TMP/gen-none" \
     "$BIN" "$1" -s "$2" -q --codegen --max-iterations 3 --out "$TMP/no-cc"

@@ -3,6 +3,9 @@
 // kappa over a trajectory's samples by DGC matches central FD of the reference regressor and the Jacobian route.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include "cmtm/core/random.hpp"
 #include "cmtm/identification/excitation.hpp"
 #include "cmtm/identification/regressor.hpp"
@@ -91,6 +94,61 @@ TEST(BaseParameters, ReductionKeepsTheWrenchAtNewStates) {
     ExcitationData ex(model, base, K);
     const double kappa = excitationConditionNumber(model, base, states, GradientRoute::Dgc, ex);
     EXPECT_LT(kappa, 1e6) << spec << " rank " << base.rank();
+  }
+}
+
+// Y_B stacked over `states` random states from `seed`, as computeBaseParameters forms it.
+static Eigen::MatrixXd stackedRegressor(const Model& model, int states, std::uint64_t seed) {
+  Eigen::MatrixXd Y(6 * states, 10 * model.numLinks());
+  CmtmData data(model);
+  for (int k = 0; k < states; ++k) {
+    computeCmtmDynamics(model, randomState(model, seed + static_cast<std::uint64_t>(k)), data);
+    baseRegressor(model, data, Y.middleRows(6 * k, 6));
+  }
+  return Y;
+}
+
+TEST(BaseParameters, AColumnPermutationOfTheRegressorChoosesTheSameParameters) {
+  // The pivots of the reduction do not depend on the order of the columns (the links' order in a model): ties,
+  // which after the 1/RMS scaling every first step is, go to the parameter first by label.
+  for (const char* spec : {"humanoid:tangent", "tree:8"}) {
+    const Model model = spec == std::string("humanoid:tangent") ? loadModel(spec) : floating(spec);
+    const int p = 10 * model.numLinks();
+    const Eigen::MatrixXd Y = stackedRegressor(model, 60, 1);
+    const std::vector<int> tie = parameterTieOrder(model);
+    const BaseParameters base = baseParametersFromRegressor(Y, tie);
+    ASSERT_EQ(base.rank(), computeBaseParameters(model).rank()) << spec;
+    std::vector<int> perm(static_cast<size_t>(p));
+    for (int c = 0; c < p; ++c) perm[static_cast<size_t>(c)] = c;
+    std::mt19937_64 engine(7);
+    std::shuffle(perm.begin(), perm.end(), engine);
+    Eigen::MatrixXd Yp(Y.rows(), p);
+    std::vector<int> tie_p(static_cast<size_t>(p)), identity(static_cast<size_t>(p));
+    for (int c = 0; c < p; ++c) {
+      Yp.col(c) = Y.col(perm[static_cast<size_t>(c)]);
+      tie_p[static_cast<size_t>(c)] = tie[static_cast<size_t>(perm[static_cast<size_t>(c)])];
+      identity[static_cast<size_t>(c)] = c;
+    }
+    const BaseParameters base_p = baseParametersFromRegressor(Yp, tie_p);
+    ASSERT_EQ(base_p.rank(), base.rank()) << spec;
+    for (int i = 0; i < base.rank(); ++i) {
+      EXPECT_EQ(perm[static_cast<size_t>(base_p.columns[static_cast<size_t>(i)])], base.columns[static_cast<size_t>(i)])
+          << spec << " pivot " << i;
+      EXPECT_DOUBLE_EQ(base_p.scale[i], base.scale[i]) << spec;
+    }
+    for (int c = 0; c < p; ++c)
+      EXPECT_LE((base_p.combination.col(c) - base.combination.col(perm[static_cast<size_t>(c)])).norm(), 1e-9) << spec;
+    // The same kappa of the reduced regressor on new states.
+    const Eigen::MatrixXd Z = stackedRegressor(model, 60, 900);
+    Eigen::MatrixXd Zp(Z.rows(), p), Zbar(Z.rows(), base.rank()), Zbar_p(Z.rows(), base.rank());
+    for (int c = 0; c < p; ++c) Zp.col(c) = Z.col(perm[static_cast<size_t>(c)]);
+    reducedRegressor(base, Z, Zbar);
+    reducedRegressor(base_p, Zp, Zbar_p);
+    EXPECT_LE(std::abs(conditionNumber(Zbar_p) / conditionNumber(Zbar) - 1.0), 1e-9) << spec;
+    // Control: ties broken by column position instead of label pick another first pivot, so the ties are real and
+    // the test above can fail.
+    const BaseParameters by_position = baseParametersFromRegressor(Yp, identity);
+    EXPECT_NE(perm[static_cast<size_t>(by_position.columns[0])], base.columns[0]) << spec;
   }
 }
 

@@ -3,6 +3,8 @@
 // bad fields, and the synthetic identification recovers the parameters exactly without noise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "cmtm/core/error.hpp"
@@ -245,4 +247,33 @@ TEST(SyntheticIdentification, ExactWithoutNoiseAndDegradesWithIt) {
   EXPECT_LE(whole_clean.relative_error, 1e-8);
   const SyntheticIdentification whole_noisy = syntheticIdentification(s.model, s.base, states, 0.01, 1, true);
   EXPECT_LT(whole_noisy.relative_error, noisy.relative_error);
+}
+
+TEST(SyntheticIdentification, StatisticsOverSeedsAreThoseOfTheSingleDraws) {
+  const IdentificationScenario s = load(smallScenario());
+  std::vector<State> states;
+  for (std::uint64_t k = 0; k < 80; ++k) states.push_back(randomState(s.model, 100 + k));
+  // Five draws one by one (seeds 11..15), sorted by hand: the median is the third.
+  std::vector<double> errors, worst;
+  for (std::uint64_t seed = 11; seed < 16; ++seed) {
+    const SyntheticIdentification r = syntheticIdentification(s.model, s.base, states, 0.01, seed);
+    errors.push_back(r.relative_error), worst.push_back(r.worst_parameter);
+  }
+  std::sort(errors.begin(), errors.end()), std::sort(worst.begin(), worst.end());
+  const NoiseStatistics st = syntheticIdentificationOverSeeds(s.model, s.base, states, 0.01, 11, 5);
+  EXPECT_EQ(st.seeds, 5);
+  EXPECT_EQ(st.error_median, errors[2]);
+  EXPECT_EQ(st.error_min, errors[0]);
+  EXPECT_EQ(st.error_max, errors[4]);
+  EXPECT_EQ(st.worst_median, worst[2]);
+  EXPECT_EQ(st.worst_max, worst[4]);
+  EXPECT_LT(st.error_min, st.error_max);  // the draws differ
+  // An even count: the mean of the middle two (seeds 11..14).
+  const NoiseStatistics four = syntheticIdentificationOverSeeds(s.model, s.base, states, 0.01, 11, 4);
+  std::vector<double> first4;
+  for (std::uint64_t seed = 11; seed < 15; ++seed)
+    first4.push_back(syntheticIdentification(s.model, s.base, states, 0.01, seed).relative_error);
+  std::sort(first4.begin(), first4.end());
+  EXPECT_EQ(four.error_median, 0.5 * (first4[1] + first4[2]));
+  EXPECT_THROW(syntheticIdentificationOverSeeds(s.model, s.base, states, 0.01, 1, 0), Error);
 }

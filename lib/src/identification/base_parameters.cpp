@@ -2,7 +2,9 @@
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <optional>
+#include <string>
 #include <limits>
 #include <cmath>
 
@@ -13,46 +15,116 @@
 
 namespace cmtm {
 
-BaseParameters computeBaseParameters(const Model& model, int states, std::uint64_t seed, double tolerance) {
-  if (states < 1) throw Error("base parameters: need at least one random state");
-  const int p = 10 * model.numLinks();
-  Eigen::MatrixXd Y(6 * states, p);
-  CmtmData data(model);
-  for (int k = 0; k < states; ++k) {
-    computeCmtmDynamics(model, randomState(model, seed + static_cast<std::uint64_t>(k)), data);
-    baseRegressor(model, data, Y.middleRows(6 * k, 6));
+namespace {
+
+// The relative gap under which two remaining column norms count as tied (docs/theory.md §10): far above the rounding
+// of the norms (about sqrt(rows) eps, 1e-14 here) and far below the gaps between columns that are not symmetric.
+constexpr double kPivotTieTolerance = 1e-9;
+
+}  // namespace
+
+PivotedQr pivotedQr(const Eigen::Ref<const Eigen::MatrixXd>& A, const std::vector<int>& tie_order, double tolerance) {
+  const Eigen::Index m = A.rows(), p = A.cols();
+  if (static_cast<Eigen::Index>(tie_order.size()) != p) throw Error("pivotedQr: one tie rank per column");
+  PivotedQr out;
+  Eigen::MatrixXd W = A;
+  out.pivots.resize(static_cast<size_t>(p));
+  for (Eigen::Index c = 0; c < p; ++c) out.pivots[static_cast<size_t>(c)] = static_cast<int>(c);
+  VectorXd norms(p);
+  double first = 0.0;
+  Eigen::Index k = 0;
+  for (; k < std::min(m, p); ++k) {
+    // Exact norms of the remaining parts, recomputed at every step (no downdating, whose error would decide ties).
+    for (Eigen::Index c = k; c < p; ++c) norms[c] = W.col(c).tail(m - k).norm();
+    const double best = norms.segment(k, p - k).maxCoeff();
+    if (k == 0) first = best;
+    if (!(best > tolerance * first) || !(best > 0.0)) break;
+    Eigen::Index chosen = -1;
+    for (Eigen::Index c = k; c < p; ++c)
+      if (norms[c] >= best * (1.0 - kPivotTieTolerance) &&
+          (chosen < 0 || tie_order[static_cast<size_t>(out.pivots[static_cast<size_t>(c)])] <
+                             tie_order[static_cast<size_t>(out.pivots[static_cast<size_t>(chosen)])]))
+        chosen = c;
+    if (chosen != k) {
+      W.col(k).swap(W.col(chosen));
+      std::swap(out.pivots[static_cast<size_t>(k)], out.pivots[static_cast<size_t>(chosen)]);
+    }
+    // Householder reflection H = I - tau v v^T with v = [1; x_tail / (x_0 - alpha)], taking x to [alpha; 0].
+    auto x = W.col(k).tail(m - k);
+    const double norm_x = x.norm();
+    const double beta = x[0] > 0 ? -norm_x : norm_x;
+    if (m - k > 1) {
+      VectorXd v = x;
+      v[0] -= beta;
+      const double vv = v.squaredNorm();
+      if (vv > 0.0) {
+        auto block = W.block(k, k + 1, m - k, p - k - 1);
+        const Eigen::RowVectorXd w = (v.transpose() * block) * (2.0 / vv);
+        block.noalias() -= v * w;
+      }
+    }
+    x.setZero();
+    x[0] = beta;
   }
+  out.rank = static_cast<int>(k);
+  out.R = W.topRows(std::min(m, p)).triangularView<Eigen::Upper>();
+  return out;
+}
+
+BaseParameters baseParametersFromRegressor(const Eigen::Ref<const Eigen::MatrixXd>& Y, const std::vector<int>& tie_order,
+                                           double tolerance) {
+  const Eigen::Index p = Y.cols();
+  if (Y.rows() < 1 || p < 1) throw Error("base parameters: the stacked regressor is empty");
   // RMS of every column; columns that never act (a massless world-fixed link, say) stay at zero scale.
   VectorXd rms = Y.colwise().norm().transpose() / std::sqrt(static_cast<double>(Y.rows()));
   const double largest = rms.maxCoeff();
   if (!(largest > 0.0)) throw Error("base parameters: the regressor is zero at every state (no mass can act)");
   VectorXd inv(p);
-  for (int c = 0; c < p; ++c) inv[c] = rms[c] > 1e-12 * largest ? 1.0 / rms[c] : 0.0;
-  const Eigen::MatrixXd Ys = Y * inv.asDiagonal();
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Ys);
-  qr.setThreshold(tolerance);
-  const int r = static_cast<int>(qr.rank());
-  const Eigen::VectorXi pivots = qr.colsPermutation().indices();
+  for (Eigen::Index c = 0; c < p; ++c) inv[c] = rms[c] > 1e-12 * largest ? 1.0 / rms[c] : 0.0;
+  const PivotedQr qr = pivotedQr(Y * inv.asDiagonal(), tie_order, tolerance);
+  const int r = qr.rank;
+  const auto pivot = [&qr](Eigen::Index i) { return qr.pivots[static_cast<size_t>(i)]; };
   BaseParameters base;
-  base.columns.resize(static_cast<size_t>(r));
+  base.columns.assign(qr.pivots.begin(), qr.pivots.begin() + r);
   base.scale.resize(r);
-  for (int i = 0; i < r; ++i) {
-    base.columns[static_cast<size_t>(i)] = pivots[i];
-    base.scale[i] = inv[pivots[i]];
-  }
-  // beta_s = R11^-1 R12 in scaled columns; beta = diag(1/rms_1)^-1 ... i.e. Y_2 = Y_1 diag(inv_1) beta_s diag(rms_2).
-  const Eigen::MatrixXd R = qr.matrixR().topRows(r).template triangularView<Eigen::Upper>();
+  for (int i = 0; i < r; ++i) base.scale[i] = inv[pivot(i)];
+  // beta_s = R11^-1 R12 in scaled columns, i.e. Y_2 = Y_1 diag(inv_1) beta_s diag(rms_2).
+  const Eigen::MatrixXd R = qr.R.topRows(r);
   // (Only when some columns depend on others: a triangular solve with an empty right-hand side makes Eigen bind a
   // reference to null data, which UBSan reports; found by the sanitizer build on a free body, rank 10 of 10.)
   const Eigen::MatrixXd beta_s = r < p ? Eigen::MatrixXd(R.leftCols(r).triangularView<Eigen::Upper>().solve(R.rightCols(p - r)))
                                        : Eigen::MatrixXd(r, 0);
   base.combination = Eigen::MatrixXd::Zero(r, p);
-  for (int i = 0; i < r; ++i) base.combination(i, pivots[i]) = 1.0;
-  for (int j = 0; j < p - r; ++j) {
-    const int c = pivots[r + j];
-    for (int i = 0; i < r; ++i) base.combination(i, c) = inv[pivots[i]] * beta_s(i, j) * rms[c];
+  for (int i = 0; i < r; ++i) base.combination(i, pivot(i)) = 1.0;
+  for (Eigen::Index j = 0; j < p - r; ++j) {
+    const int c = pivot(r + j);
+    for (int i = 0; i < r; ++i) base.combination(i, c) = inv[pivot(i)] * beta_s(i, j) * rms[c];
   }
   return base;
+}
+
+std::vector<int> parameterTieOrder(const Model& model) {
+  const int p = 10 * model.numLinks();
+  std::vector<int> by_label(static_cast<size_t>(p));
+  for (int c = 0; c < p; ++c) by_label[static_cast<size_t>(c)] = c;
+  std::sort(by_label.begin(), by_label.end(), [&model](int a, int b) {
+    const std::string &la = model.link(a / 10).name, &lb = model.link(b / 10).name;
+    return la != lb ? la < lb : a % 10 < b % 10;
+  });
+  std::vector<int> tie_order(static_cast<size_t>(p));
+  for (int i = 0; i < p; ++i) tie_order[static_cast<size_t>(by_label[static_cast<size_t>(i)])] = i;
+  return tie_order;
+}
+
+BaseParameters computeBaseParameters(const Model& model, int states, std::uint64_t seed, double tolerance) {
+  if (states < 1) throw Error("base parameters: need at least one random state");
+  Eigen::MatrixXd Y(6 * states, 10 * model.numLinks());
+  CmtmData data(model);
+  for (int k = 0; k < states; ++k) {
+    computeCmtmDynamics(model, randomState(model, seed + static_cast<std::uint64_t>(k)), data);
+    baseRegressor(model, data, Y.middleRows(6 * k, 6));
+  }
+  return baseParametersFromRegressor(Y, parameterTieOrder(model), tolerance);
 }
 
 void reducedRegressor(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::Ref<Eigen::MatrixXd> Ybar) {

@@ -1,6 +1,7 @@
 #include "cmtm/motion/identification_optimizer.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "cmtm/core/error.hpp"
 #include "motion/ceres_glue.hpp"
@@ -38,6 +39,21 @@ IdentificationResult optimizeIdentification(IdentificationProblem& problem, cons
   r.total_seconds = detail::seconds(start, detail::Clock::now());
   r.final_weights = problem.weights();
   return r;
+}
+
+int bestStart(const std::vector<StartOutcome>& starts) {
+  int best = -1;
+  for (int i = 0; i < static_cast<int>(starts.size()); ++i) {
+    const StartOutcome& c = starts[static_cast<size_t>(i)];
+    if (best < 0) {
+      best = i;
+      continue;
+    }
+    const StartOutcome& b = starts[static_cast<size_t>(best)];
+    const bool smaller = std::isnan(b.kappa) ? !std::isnan(c.kappa) : c.kappa < b.kappa;  // a NaN kappa loses
+    if (c.feasible != b.feasible ? c.feasible : smaller) best = i;
+  }
+  return best;
 }
 
 }  // namespace cmtm

@@ -4,7 +4,9 @@
 // Reduction, once per model: Y_B stacked over random states, every column scaled by the inverse of its RMS value
 // (so that kilograms, kg m and kg m^2 compare), then a column-pivoted QR: the first r pivots are the independent
 // columns; the other columns are combinations of them, Y_2 = Y_1 beta, so Y_B phi = Y_1 (phi_1 + beta phi_2) and the
-// base parameters are phi_B = K phi = phi_1 + beta phi_2. The reduced regressor is Ybar = Y_1 diag(scale) (6 x r),
+// base parameters are phi_B = K phi = phi_1 + beta phi_2. The pivot is the remaining column of largest norm; norms
+// within a relative 1e-9 of it count as tied and the tie goes to the parameter first by (link name, parameter slot):
+// the choice depends neither on the order of the links in the model nor on the linear-algebra library's rounding. The reduced regressor is Ybar = Y_1 diag(scale) (6 x r),
 // with Ybar (diag(scale)^-1 phi_B) = Y_B phi; columns, scale and K stay fixed during an optimization.
 #pragma once
 
@@ -24,9 +26,29 @@ struct BaseParameters {
   int rank() const { return static_cast<int>(columns.size()); }
 };
 
+// A column-pivoted Householder QR of A (m x p) with deterministic pivots: at step k the remaining column norms are
+// recomputed exactly and, among those within a relative 1e-9 of the largest, the column with the smallest
+// tie_order[column] is taken. Stops when the largest remaining norm is not above `tolerance` times the first pivot's.
+// Fills R (min(m, p) x p, upper triangular in pivot order; rows past `rank` hold the unreduced rest), pivots (the
+// original column of each position) and rank.
+struct PivotedQr {
+  Eigen::MatrixXd R;
+  std::vector<int> pivots;
+  int rank = 0;
+};
+PivotedQr pivotedQr(const Eigen::Ref<const Eigen::MatrixXd>& A, const std::vector<int>& tie_order, double tolerance);
+
 // Reduction from Y_B at `states` random states of `model` (seed `seed`); a column is independent when its pivot
 // exceeds `tolerance` times the largest (relative to the scaled columns).
 BaseParameters computeBaseParameters(const Model& model, int states = 60, std::uint64_t seed = 1, double tolerance = 1e-8);
+
+// The same reduction of a given stacked regressor Y (rows x 10 N), ties broken by tie_order (one rank per column,
+// smaller first; computeBaseParameters passes parameterTieOrder).
+BaseParameters baseParametersFromRegressor(const Eigen::Ref<const Eigen::MatrixXd>& Y, const std::vector<int>& tie_order,
+                                           double tolerance = 1e-8);
+
+// The rank of every inertial parameter's column when sorted by (link name, parameter slot m, mcx, ..., Izz).
+std::vector<int> parameterTieOrder(const Model& model);
 
 // Ybar = Y_B(:, columns) diag(scale): 6 x r from 6 x 10 N (also for several samples stacked: 6K rows).
 void reducedRegressor(const BaseParameters& base, const Eigen::Ref<const Eigen::MatrixXd>& Y, Eigen::Ref<Eigen::MatrixXd> Ybar);

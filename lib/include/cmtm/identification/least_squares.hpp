@@ -25,4 +25,17 @@ SyntheticIdentification syntheticIdentification(const Model& model, const BasePa
                                                 const std::vector<State>& states, double noise, std::uint64_t seed,
                                                 bool whole_body = false);
 
+// The synthetic identification over noise seeds first_seed, ..., first_seed + seeds - 1 (one draw says little: the
+// error of one trajectory moves by about 2x between draws): median (of an even count, the mean of the middle two),
+// smallest and largest relative error and worst-parameter error. The regressor is formed once.
+struct NoiseStatistics {
+  int seeds = 0;
+  double noise = 0;
+  double error_median = 0, error_min = 0, error_max = 0;  // relative_error
+  double worst_median = 0, worst_min = 0, worst_max = 0;  // worst_parameter
+};
+NoiseStatistics syntheticIdentificationOverSeeds(const Model& model, const BaseParameters& base,
+                                                 const std::vector<State>& states, double noise,
+                                                 std::uint64_t first_seed, int seeds, bool whole_body = false);
+
 }  // namespace cmtm

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <vector>
 
 #include "cmtm/motion/identification_problem.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
@@ -24,5 +25,14 @@ struct IdentificationResult : OptimizerStats {
 
 IdentificationResult optimizeIdentification(IdentificationProblem& problem, const VectorXd& x0,
                                             const IdentificationOptimizerOptions& options);
+
+// The best of several optimized starts (identify --starts, python/cmtm/study.py): a feasible start before an
+// infeasible one, then the smaller kappa (on the check grid), then the smaller index, so that any order of finishing
+// (threads, a cluster) keeps the same one. -1 for an empty list.
+struct StartOutcome {
+  double kappa = 0;
+  bool feasible = false;
+};
+int bestStart(const std::vector<StartOutcome>& starts);
 
 }  // namespace cmtm
