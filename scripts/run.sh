@@ -4,7 +4,8 @@
 # the plots (CasADi's generated code among the peers), then the §6.3 trajectory optimization (results/optimization/,
 # and with the generated code, results/optimization-codegen/) and its MuJoCo simulation check
 # (results/simulation/arm/), and the §6.4 identification trajectory (results/identification/, and with the
-# generated code, results/identification-codegen/), all in results/
+# generated code, results/identification-codegen/; Talos from 8 starts, and a Dask run of a multi-start study),
+# all in results/
 # (override with OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -45,9 +46,19 @@ build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --quie
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/talos-pe.json \
   --control-points "$OUT/identification-talos/control_points.csv" --out "$OUT/simulation/talos" || true
 .venv/bin/python scripts/plot_simulation.py "$OUT/simulation/talos"
+# §6.4 from 8 starts on Talos (identify --starts: seeds 1..8, each checked on the 4x grid, the best kept, every start
+# in starts.csv), the spread of kappa that equally valid starts give.
+build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --starts 8 --seed 1 --quiet \
+  --out "$OUT/identification-talos-starts" || status=$?
+.venv/bin/python scripts/plot_identification.py "$OUT/identification-talos-starts"
+# The same kind of study fanned out as Dask tasks (python -m cmtm.study's run_study on a 2-worker LocalCluster)
+# against the serial run: 8 shorter starts of the humanoid, the speed-up and the tables' equality.
+.venv/bin/python bench/dask_starts.py --out "$OUT/dask" || status=$?
 # Reverse-mode AD in JAX (adam-robotics' JAX backend, jit and vmap) next to CMTM and DGC on the robots, fixed bases.
 .venv/bin/python bench/jax_ad.py --out "$OUT/ad" || status=$?
 # The Python module's call overhead (the package setup.sh installed into .venv) against the same C++ work, on Talos.
 .venv/bin/python bench/python_overhead.py --out "$OUT/python" || status=$?
+# cmtm.Batch from Python against the same C++ batch work, and the batch RNEA against Pinocchio's rneaInParallel.
+.venv/bin/python bench/batch_python.py --out "$OUT/python" || status=$?
 echo "open $OUT/report.md"
 exit $status

@@ -150,14 +150,16 @@ class Batch:
     def __init__(self, model: Model, threads: int = 0) -> None: ...
     @property
     def threads(self) -> int: ...
-    def inverse_dynamics(self, q: Array, dq: Array, ddq: Array) -> Array:
-        """tau per state, (B, nv)"""
-    def torque_jacobians(self, q: Array, dq: Array, ddq: Array) -> Array:
-        """[dtau/dq | dtau/ddq | dtau/dddq] per state, (B, nv, 3 nv)"""
-    def torque_rows(self, q: Array, dq: Array, ddq: Array, joint: str) -> Array:
-        """one joint's torque rows per state by reverse mode, (B, nv_j, 3 nv)"""
-    def cost_gradients(self, q: Array, dq: Array, ddq: Array, cost: str) -> Tuple[Array, Array]:
-        """(values (B,), gradients (B, 3 nv)) of a cost by DGC per state"""
+    def inverse_dynamics(self, q: Array, dq: Array, ddq: Array, out: Optional[Array] = None) -> Array:
+        """tau per state, (B, nv); out: an array of that shape and layout (a previous result) to write into"""
+    def torque_jacobians(self, q: Array, dq: Array, ddq: Array, out: Optional[Array] = None) -> Array:
+        """[dtau/dq | dtau/ddq | dtau/dddq] per state, (B, nv, 3 nv), each block column-major; out: a previous result
+        or np.empty((B, 3 nv, nv)).transpose(0, 2, 1)"""
+    def torque_rows(self, q: Array, dq: Array, ddq: Array, joint: str, out: Optional[Array] = None) -> Array:
+        """one joint's torque rows per state by reverse mode, (B, nv_j, 3 nv); out as for torque_jacobians"""
+    def cost_gradients(self, q: Array, dq: Array, ddq: Array, cost: str,
+                       out: Optional[Tuple[Array, Array]] = None) -> Tuple[Array, Array]:
+        """(values (B,), gradients (B, 3 nv)) of a cost by DGC per state; out: a previous (values, gradients)"""
 
 class MotionScenario:
     """A §6.3 motion-optimization scenario (docs/scenario-format.md)."""

@@ -670,3 +670,40 @@ def test_batch_equals_the_single_calls_for_every_thread_count():
         cmtm.Batch(model, 2).torque_jacobians(Q, bad, DDQ)
     with pytest.raises(ValueError, match="shape"):
         cmtm.Batch(model, 1).inverse_dynamics(Q[:, :-1], DQ, DDQ)
+
+
+def test_batch_writes_into_given_outputs():
+    """out=: the library writes into the caller's array (a previous result, or the documented transposed layout) and
+    returns it, bitwise what a fresh call returns; a wrong shape, layout, dtype or a read-only array is a ValueError
+    saying which."""
+    model = cmtm.generate("tree:6")
+    nv, B = model.nv, 5
+    states = [cmtm.random_state(model, 80 + b) for b in range(B)]
+    Q, DQ, DDQ = (np.array([s[i] for s in states]) for i in range(3))
+    batch = cmtm.Batch(model, 2)
+    joint = model.joints[2]["name"]
+    fresh = (batch.inverse_dynamics(Q, DQ, DDQ), batch.torque_jacobians(Q, DQ, DDQ), batch.torque_rows(Q, DQ, DDQ, joint),
+             batch.cost_gradients(Q, DQ, DDQ, "torque"))
+    tau = np.full((B, nv), np.nan)
+    J = np.full((B, 3 * nv, nv), np.nan).transpose(0, 2, 1)  # column-major blocks, as documented
+    rows = np.full_like(fresh[2], np.nan)
+    values, gradients = np.full(B, np.nan), np.full((B, 3 * nv), np.nan)
+    assert batch.inverse_dynamics(Q, DQ, DDQ, out=tau) is tau
+    assert batch.torque_jacobians(Q, DQ, DDQ, out=J) is J
+    assert batch.torque_rows(Q, DQ, DDQ, joint, out=rows) is rows
+    v, g = batch.cost_gradients(Q, DQ, DDQ, "torque", out=(values, gradients))
+    assert v is values and g is gradients
+    assert np.array_equal(tau, fresh[0]) and np.array_equal(J, fresh[1]) and np.array_equal(rows, fresh[2])
+    assert np.array_equal(values, fresh[3][0]) and np.array_equal(gradients, fresh[3][1])
+    with pytest.raises(ValueError, match=r"out: expected shape \(5, %d\), got \(4, %d\)" % (nv, nv)):
+        batch.inverse_dynamics(Q, DQ, DDQ, out=np.zeros((4, nv)))
+    with pytest.raises(ValueError, match="memory layout of this call's own result"):
+        batch.torque_jacobians(Q, DQ, DDQ, out=np.zeros((B, nv, 3 * nv)))  # C order: blocks row-major
+    with pytest.raises(ValueError, match="float64"):
+        batch.inverse_dynamics(Q, DQ, DDQ, out=np.zeros((B, nv), dtype=np.float32))
+    frozen = np.zeros((B, nv))
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError, match="read-only"):
+        batch.inverse_dynamics(Q, DQ, DDQ, out=frozen)
+    with pytest.raises(ValueError, match=r"tuple \(values, gradients\)"):
+        batch.cost_gradients(Q, DQ, DDQ, "torque", out=(values,))
