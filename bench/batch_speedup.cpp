@@ -29,6 +29,11 @@ namespace {
 // Median seconds of each function over 15 rounds, the functions interleaved within a round (a loaded machine then
 // slows all of them alike).
 std::vector<double> interleavedMedians(const std::vector<std::function<void()>>& fs) {
+  // Warm-up, 50 ms at least: a pool's new thread starts on its creator's core and stays there until the scheduler
+  // moves it (measured: the first function of a run, RNEA at B = 64, came out 0.7-1.0x on 2 threads without this).
+  const auto warm = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+  while (std::chrono::steady_clock::now() < warm)
+    for (const auto& f : fs) f();
   std::vector<std::vector<double>> t(fs.size());
   for (int r = 0; r < 15; ++r)
     for (size_t i = 0; i < fs.size(); ++i) {

@@ -31,9 +31,14 @@ build/cli/cmtm-bench simulate --scenario fixtures/scenarios/spherical-arm.json \
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --compare --quiet \
   --out "$OUT/identification" || status=$?
 .venv/bin/python scripts/plot_identification.py "$OUT/identification"
-# The same with the model's generated jet-seed-vjp (identify --codegen) against DGC from the same start.
+# The same with the model's generated jet-seed-vjp (identify --codegen) against DGC from the same start. A timing
+# comparison: its motion's feasibility is reported, not required (the generated gradients differ from DGC's by
+# rounding, which 2000 iterations of a non-convex problem turn into another motion), so its exit 1 (not feasible)
+# does not fail the job; exit 2 (an error) does.
+codegen_rc=0
 build/cli/cmtm-bench identify --scenario fixtures/scenarios/humanoid-pe.json --codegen --compare --quiet \
-  --out "$OUT/identification-codegen" || status=$?
+  --out "$OUT/identification-codegen" || codegen_rc=$?
+[ "$codegen_rc" -le 1 ] || status=$codegen_rc
 # The same motion in MuJoCo on a floor (exit 1 if the robot falls: reported in its summary, not a failure of the
 # main job).
 build/cli/cmtm-bench simulate --scenario fixtures/scenarios/humanoid-pe.json \

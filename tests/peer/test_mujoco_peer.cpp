@@ -3,11 +3,17 @@
 // approach our analytic torque Jacobian, centred closer than forward. Runs under the ctest label `peer`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "cmtm/core/error.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/derivatives/step_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/multibody/configuration.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
+#include "cmtm/reference/autodiff.hpp"
 #include "mujoco_peer.hpp"
 #include "test_support.hpp"
 
@@ -31,6 +37,7 @@ std::vector<Case> cases() {
   c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/ur_description/urdf/ur5_robot.urdf", false});
   c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/solo_description/robots/solo12.urdf", true});
   c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/talos_data/robots/talos_full_v2.urdf", true});
+  c.push_back({std::string(CMTM_EXAMPLE_ROBOT_DATA) + "/talos_data/robots/talos_reduced.urdf", false});  // hinges only
 #endif
   return c;
 }
@@ -148,6 +155,57 @@ TEST_P(MujocoAgreement, StepAndTransitionDerivativesMatchOurs) {
   EXPECT_LT(eB_forward, 1e-4);
   EXPECT_LT(eB_centred, 1e-6);
   EXPECT_LE(eA_centred, eA_forward);
+}
+
+// How many digits our analytic A, B hold beyond MuJoCo's finite differences, against an exact reference: on a fixed
+// base of hinges and slides the step is v' = v + h F(q, v, tau), q' = q + h v', so A = [I + h^2 F_q, h I + h^2 F_v;
+// h F_q, I + h F_v] and B = [h^2 F_tau; h F_tau] with F's Jacobian by forward-mode autodiff (ceres::Jet) of the
+// reference forward dynamics (mass matrix from the reference RNEA, dense Cholesky): exact to rounding and independent
+// of our code. Ours must equal it to 1e-12; mjd_transitionFD's forward differences (step 1e-6) are 6 or more digits
+// behind on A (docs/results.md, "One simulation step", has the measured digits).
+TEST_P(MujocoAgreement, OnHingesOurStepDerivativesAreExactAndMujocosDifferencesAreNot) {
+  const Model model = load(GetParam());
+  for (const Link& L : model.links()) {
+    if (L.nv > 0 && !isConstantAxisJoint(L)) GTEST_SKIP() << "joint '" << L.name << "' is not a hinge or a slide";
+    if (L.nv > 0 && L.inertia.mass == 0.0) GTEST_SKIP() << "massless moving link '" << L.name << "'";
+  }
+  const int nv = model.nv();
+  const State s = randomState(model, 8);
+  RneaData<double> rnea(model);
+  const VectorXd tau = inverseDynamics(model, s, rnea) + VectorXd::Constant(nv, 0.5);
+  const double h = 0.002;
+  const JacobianResult F = autodiffForwardDynamicsJacobian(model, s.q, s.dq, tau);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nv, nv);
+  const auto Fq = F.jacobian.leftCols(nv), Fv = F.jacobian.middleCols(nv, nv), Ft = F.jacobian.rightCols(nv);
+  Eigen::MatrixXd A_exact(2 * nv, 2 * nv), B_exact(2 * nv, nv);
+  A_exact << I + h * h * Fq, h * I + h * h * Fv, h * Fq, I + h * Fv;
+  B_exact << h * h * Ft, h * Ft;
+  StepDerivativesData ours(model);
+  computeStepDerivatives(model, s.q, s.dq, tau, h, ours);
+  peer::MujocoPeer mj(model);
+  Eigen::MatrixXd A_forward(2 * nv, 2 * nv), B_forward(2 * nv, nv), A_centred(2 * nv, 2 * nv), B_centred(2 * nv, nv);
+  mj.transitionFD(s.q, s.dq, tau, h, 1e-6, false, A_forward, B_forward);
+  mj.transitionFD(s.q, s.dq, tau, h, 1e-6, true, A_centred, B_centred);
+  // Relative to each matrix's largest entry (B's rows are of order h and h^2).
+  const auto error = [](const Eigen::MatrixXd& X, const Eigen::MatrixXd& exact) {
+    return (X - exact).cwiseAbs().maxCoeff() / exact.cwiseAbs().maxCoeff();
+  };
+  const double ours_A = error(ours.A, A_exact), ours_B = error(ours.B, B_exact);
+  const double mj_A = error(A_forward, A_exact), mj_B = error(B_forward, B_exact);
+  const double mj_A_centred = error(A_centred, A_exact), mj_B_centred = error(B_centred, B_exact);
+  EXPECT_LE(ours_A, 1e-12);
+  EXPECT_LE(ours_B, 1e-12);
+  // A: forward differences carry their truncation error, 6 digits and more behind ours (measured 7.5-8.8). B: the
+  // step is linear in tau, so only the differences' rounding (about 1e-16 / 1e-6) is left: 1-3 digits behind.
+  EXPECT_GE(mj_A, 1e6 * std::max(ours_A, 1e-16));
+  EXPECT_GE(mj_B, 10 * std::max(ours_B, 1e-16));
+  const auto digits = [](double theirs, double mine) { return std::log10(theirs / std::max(mine, 1e-17)); };
+  RecordProperty("digits_A_forward", std::to_string(digits(mj_A, ours_A)));
+  RecordProperty("digits_B_forward", std::to_string(digits(mj_B, ours_B)));
+  std::printf("%s: error against autodiff, A / B: ours %.1e / %.1e, mjd_transitionFD forward %.1e / %.1e (%.1f / %.1f "
+              "digits more for ours), centred %.1e / %.1e\n",
+              GetParam().spec.c_str(), ours_A, ours_B, mj_A, mj_B, digits(mj_A, ours_A), digits(mj_B, ours_B),
+              mj_A_centred, mj_B_centred);
 }
 
 // One RK4 step: MuJoCo's mj_step with integrator RK4 (four mj_forward, the classic tableau) equals our

@@ -1,6 +1,7 @@
 #include "cmtm/core/thread_pool.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 #include <system_error>
 
@@ -37,29 +38,58 @@ void ThreadPool::stopWorkers() noexcept {
 }
 
 void ThreadPool::runBlock(int worker) {
-  // Contiguous blocks: worker w takes [w n / size, (w + 1) n / size).
-  const long first = static_cast<long>(worker) * n_ / size(), last = static_cast<long>(worker + 1) * n_ / size();
+  // Chunks claimed from the shared counter until none is left; a body that throws ends this worker's claims.
   try {
-    for (long i = first; i < last; ++i) invoke_(body_, static_cast<int>(i), worker);
+    for (;;) {
+      const long first = next_.fetch_add(chunk_, std::memory_order_relaxed);
+      if (first >= n_) break;
+      const long last = std::min<long>(first + chunk_, n_);
+      for (long i = first; i < last; ++i) invoke_(body_, static_cast<int>(i), worker);
+    }
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!error_) error_ = std::current_exception();
   }
 }
 
+namespace {
+
+// How long a thread that is done spins on an atomic before it sleeps on a condition variable. A wake-up through the
+// kernel costs tens of microseconds on this VM, a large part of a 2-thread batch call of B = 64 states (RNEA on Talos:
+// 270 us on one thread); a thread still spinning when the next call comes needs none. Measured with cmtm-batch-bench
+// (B = 64, four runs each, its calls interleaved with single-thread work): 2-thread speed-ups 1.50-1.70 (Talos) and
+// 1.62-1.84 (serial:80) by median with fixed blocks and no spin, 1.74-1.82 / 1.79-1.86 with chunks and 100 us,
+// 1.85-1.94 / 1.75-1.87 with 1 ms. The cost is up to 1 ms of a core after each parallel loop.
+constexpr std::chrono::microseconds kSpin{1000};
+
+template <class Ready>
+bool spinUntil(const Ready& ready) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (int k = 0;; ++k) {
+    if (ready()) return true;
+    if ((k & 63) == 63 && std::chrono::steady_clock::now() > until) return false;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+}
+
+}  // namespace
+
 void ThreadPool::work(int worker) {
   long seen = 0;
   for (;;) {
+    spinUntil([&] { return generation_.load(std::memory_order_acquire) != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      start_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load(std::memory_order_relaxed);
     }
     runBlock(worker);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (--pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) done_.notify_one();
     }
   }
 }
@@ -75,14 +105,17 @@ void ThreadPool::run(int n, Invoke invoke, void* body) {
     invoke_ = invoke;
     body_ = body;
     n_ = n;
+    chunk_ = std::max<long>(1, n / (16L * size()));
+    next_.store(0, std::memory_order_relaxed);  // published to the workers by the mutex and the wake-up
     error_ = nullptr;
-    pending_ = static_cast<int>(workers_.size());
-    ++generation_;
+    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
   }
   start_.notify_all();
   runBlock(0);
+  spinUntil([&] { return pending_.load(std::memory_order_acquire) == 0; });
   std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [&] { return pending_ == 0; });
+  done_.wait(lock, [&] { return pending_.load(std::memory_order_relaxed) == 0; });
   body_ = nullptr;
   if (error_) std::rethrow_exception(error_);
 }

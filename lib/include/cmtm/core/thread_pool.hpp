@@ -1,10 +1,13 @@
 // A fixed pool of worker threads for loops over independent samples (trajectory evaluations, docs/architecture.md).
 // parallelFor(n, body) calls body(i, worker) once for every i in [0, n), worker in [0, size()), and returns when all
-// are done; the caller's thread is worker 0. Indices are split into contiguous blocks, one per worker, so each
-// worker owns its workspace and the work of index i never depends on the thread count: a caller that reduces the
-// per-index results in index order gets bitwise the same answer with 1 or N threads.
+// are done; the caller's thread is worker 0. Workers claim contiguous chunks of indices in rising order from a shared
+// counter (about 16 chunks per worker: a worker slowed by the machine takes fewer, where fixed blocks made the whole
+// loop wait for it), so which worker runs index i depends on timing, but its work never does: each worker owns its
+// workspace as scratch only, and a caller that reduces the per-index results in index order gets bitwise the same
+// answer with 1 or N threads. The indices one worker runs within a call still rise.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <exception>
 #include <type_traits>
@@ -49,8 +52,11 @@ class ThreadPool {
   Invoke invoke_ = nullptr;
   void* body_ = nullptr;
   int n_ = 0;
-  long generation_ = 0;
-  int pending_ = 0;
+  long chunk_ = 1;                 // indices per claim
+  std::atomic<long> next_{0};      // the first unclaimed index
+  // Written under mutex_; atomic so that a thread done with its work can spin on them briefly before it sleeps.
+  std::atomic<long> generation_{0};
+  std::atomic<int> pending_{0};
   bool stop_ = false;
   std::exception_ptr error_;
 };
