@@ -5,9 +5,7 @@ loop), with fresh outputs and with out= buffers, on 1 thread; and the batch RNEA
 range. Writes OUT/batch_python.json (machine, compiler, flags, git revision) and prints tables. Models: Talos
 (example-robot-data, fixed base, as cmtm-batch-bench) and serial:80 (ours only: Pinocchio has no generator for it)."""
 import argparse
-import json
 import os
-import platform
 import statistics
 import sys
 import time
@@ -16,7 +14,7 @@ import numpy as np
 
 import cmtm
 import cmtm.pinocchio
-from bench_env import cpu_model, robots_dir
+from bench_env import machine, robots_dir, write_report
 
 
 def talos_path():
@@ -109,7 +107,7 @@ def main():
         print("batch_python: example-robot-data is not in .venv (scripts/setup.sh --peers)", file=sys.stderr)
         return 2
     report = {"states": args.states, "rounds": args.rounds, "models": {},
-              "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
+              "machine": machine(),
               "python": sys.version.split()[0], "numpy": np.__version__, "build": cmtm.build_info()}
     for name, model in (("talos_reduced", cmtm.Model.from_urdf(path)), ("serial:80", cmtm.generate("serial:80"))):
         Q, DQ, DDQ = states(model, args.states)
@@ -136,12 +134,7 @@ def main():
         print("batch_python: our batch RNEA and Pinocchio's disagree", file=sys.stderr)
         return 1
     if args.out:
-        os.makedirs(args.out, exist_ok=True)
-        target = os.path.join(args.out, "batch_python.json")
-        with open(target + ".tmp", "w") as f:
-            json.dump(report, f, indent=1)
-        os.replace(target + ".tmp", target)
-        print(f"wrote {target}")
+        write_report(args.out, "batch_python.json", report)
     return 0
 
 

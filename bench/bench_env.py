@@ -1,5 +1,7 @@
-"""What the Python benchmarks share: where example-robot-data is in the project's .venv and what CPU this is."""
+"""What the Python benchmarks share: where example-robot-data is in the project's .venv, what machine this is, and
+how a report is written."""
 import glob
+import json
 import os
 import platform
 
@@ -20,3 +22,18 @@ def cpu_model():
             return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
     except (OSError, StopIteration):
         return platform.processor()
+
+
+def machine():
+    """The machine facts every report records."""
+    return {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()}
+
+
+def write_report(directory, name, report):
+    """report as JSON in directory/name, written whole or not at all (a temporary file moved into place)."""
+    os.makedirs(directory, exist_ok=True)
+    target = os.path.join(directory, name)
+    with open(target + ".tmp", "w") as f:
+        json.dump(report, f, indent=1)
+    os.replace(target + ".tmp", target)
+    print(f"wrote {target}")

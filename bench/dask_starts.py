@@ -4,15 +4,13 @@ wall time of each, the speed-up, the cluster's start-up time (not in the speed-u
 table bitwise. Each start's optimization runs on 1 thread on both sides. Writes OUT/dask_starts.json and
 OUT/starts.csv (the table) with machine, compiler, flags and git revision."""
 import argparse
-import json
 import os
-import platform
 import sys
 import time
 
 import cmtm
 from cmtm import study
-from bench_env import ROOT, cpu_model
+from bench_env import ROOT, machine, write_report
 
 
 def main():
@@ -50,16 +48,13 @@ def main():
               "serial_seconds": serial["seconds"], "dask_seconds": spread["seconds"], "speedup": speedup,
               "cluster_startup_seconds": startup, "tables_identical": same, "best_start": spread["best"],
               "missing": spread["missing"], "rows": spread["rows"],
-              "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
+              "machine": machine(),
               "python": sys.version.split()[0], "build": cmtm.build_info()}
     if args.out:
         os.makedirs(args.out, exist_ok=True)
+        os.makedirs(args.out, exist_ok=True)
         study.write_table(spread, os.path.join(args.out, "starts.csv"))
-        target = os.path.join(args.out, "dask_starts.json")
-        with open(target + ".tmp", "w") as f:
-            json.dump(report, f, indent=1)
-        os.replace(target + ".tmp", target)
-        print(f"wrote {target}")
+        write_report(args.out, "dask_starts.json", report)
     return 0 if same and not spread["missing"] else 1
 
 

@@ -4,9 +4,7 @@ inside the library (Workspace._time_cpp: the output allocated and filled, no Pyt
 interleaved rounds on one robot. Writes OUT/overhead.json (with machine, compiler, flags and git revision) and prints
 a table. Default robot: Talos of example-robot-data with a floating base (as in cmtm-bench robots)."""
 import argparse
-import json
 import os
-import platform
 import statistics
 import sys
 import timeit
@@ -14,7 +12,7 @@ import timeit
 import numpy as np
 
 import cmtm
-from bench_env import cpu_model, robots_dir
+from bench_env import machine, robots_dir, write_report
 
 
 
@@ -64,7 +62,7 @@ def main():
     report = {
         "robot": os.path.basename(robot), "floating_base": not args.fixed_base, "nv": model.nv,
         "torque_jacobian_shape": list(shape), "rounds": args.rounds, "calls": rows,
-        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
+        "machine": machine(),
         "python": sys.version.split()[0], "numpy": np.__version__, "build": cmtm.build_info(),
     }
     print(f"{os.path.basename(robot)} (nv = {model.nv}), median of {args.rounds} interleaved rounds:")
@@ -72,12 +70,7 @@ def main():
     for name, r in rows.items():
         print(f"{name:>20} {r['python_us']:12.2f} {r['cpp_us']:10.2f} {r['overhead_us']:14.2f}")
     if args.out:
-        os.makedirs(args.out, exist_ok=True)
-        path = os.path.join(args.out, "overhead.json")
-        with open(path + ".tmp", "w") as f:
-            json.dump(report, f, indent=1)
-        os.replace(path + ".tmp", path)
-        print(f"wrote {path}")
+        write_report(args.out, "overhead.json", report)
     return 0
 
 
