@@ -14,7 +14,9 @@ thread count either, so the Dask table equals the serial one bitwise. Workers mu
 its model at the same absolute paths (a shared file system or the same checkout) and import cmtm.
 
 A task that fails (an exception in the optimization, or a worker that died under it: distributed's KilledWorker) is
-listed under "missing" with its message; the other starts are kept. Exit code of the command: 0 if every start ran
+listed under "missing" with its message; the other starts are kept. A worker holds one task at a time
+(SCHEDULER_CONFIG: worker-saturation 1.0; the default 1.1 gives a single-threaded worker a second, waiting task, which
+a dying worker takes down with it); set the same on a cluster's scheduler. Exit code of the command: 0 if every start ran
 and the best is feasible, 1 if a start is missing or none is feasible, 2 on bad arguments.
 """
 from __future__ import annotations
@@ -27,6 +29,10 @@ import time
 from typing import Any, Callable, Dict, List, Optional
 
 import cmtm
+
+# Scheduler settings of the LocalCluster: one task per worker thread at a time (starts last minutes; nothing is gained
+# by queueing on the workers, and a worker that dies fails every task it holds).
+SCHEDULER_CONFIG = {"distributed.scheduler.worker-saturation": 1.0}
 
 COLUMNS = ["start", "seed", "initial_kappa", "kappa", "feasible", "final_cost", "iterations", "seconds", "error_median",
            "error_min", "error_max"]
@@ -139,12 +145,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     if a.serial:
         study = run_study(a.scenario, a.starts, **options)
     else:
+        import dask
         from dask.distributed import Client, LocalCluster
         if a.scheduler:
             with Client(a.scheduler) as client:
                 study = run_study(a.scenario, a.starts, client=client, **options)
         else:
-            with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \
+            with dask.config.set(SCHEDULER_CONFIG), \
+                    LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \
                     Client(cluster) as client:
                 study = run_study(a.scenario, a.starts, client=client, **options)
     _print(study)
