@@ -28,9 +28,7 @@ def main():
     options = dict(seed=args.seed, max_iterations=args.max_iterations, threads=1)
     serial = study.run_study(args.scenario, args.starts, **options)
     t0 = time.perf_counter()
-    import dask
-    with dask.config.set(study.SCHEDULER_CONFIG), \
-            LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         client.run(lambda: __import__("cmtm") and None)  # workers import the module before the clock starts
         startup = time.perf_counter() - t0

@@ -14,25 +14,23 @@ thread count either, so the Dask table equals the serial one bitwise. Workers mu
 its model at the same absolute paths (a shared file system or the same checkout) and import cmtm.
 
 A task that fails (an exception in the optimization, or a worker that died under it: distributed's KilledWorker) is
-listed under "missing" with its message; the other starts are kept. A worker holds one task at a time
-(SCHEDULER_CONFIG: worker-saturation 1.0; the default 1.1 gives a single-threaded worker a second, waiting task, which
-a dying worker takes down with it); set the same on a cluster's scheduler. Exit code of the command: 0 if every start ran
+listed under "missing" with its message; the other starts are kept. At most as many starts are in flight as the
+cluster has worker threads, the next one submitted when one finishes: a worker then holds only the start it runs (a
+group of a few tasks is not queued by Dask's scheduler but handed to the workers at once, and a worker that died took
+its waiting start down with it). Exit code of the command: 0 if every start ran
 and the best is feasible, 1 if a start is missing or none is feasible, 2 on bad arguments.
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import os
 import sys
 import time
 from typing import Any, Callable, Dict, List, Optional
 
 import cmtm
-
-# Scheduler settings of the LocalCluster: one task per worker thread at a time (starts last minutes; nothing is gained
-# by queueing on the workers, and a worker that dies fails every task it holds).
-SCHEDULER_CONFIG = {"distributed.scheduler.worker-saturation": 1.0}
 
 COLUMNS = ["start", "seed", "initial_kappa", "kappa", "feasible", "final_cost", "iterations", "seconds", "error_median",
            "error_min", "error_max"]
@@ -78,14 +76,30 @@ def run_study(scenario_path: str, starts: int, seed: Optional[int] = None, max_i
             except Exception as e:  # noqa: BLE001 -- reported per start, as a worker's failure is
                 missing.append({"start": a[1], "seed": a[2], "error": _failure(e)})
     else:
-        futures = [client.submit(task, *a, pure=False) for a in arguments]
-        for a, f in zip(arguments, futures):
+        from dask.distributed import as_completed
+        slots = max(1, sum(client.nthreads().values()))
+        waiting = iter(arguments)
+        in_flight: Dict[Any, tuple] = {}
+
+        def submit(a):
+            f = client.submit(task, *a, pure=False)
+            in_flight[f] = a
+            return f
+
+        done = as_completed([submit(a) for a in itertools.islice(waiting, slots)])
+        for f in done:
+            a = in_flight.pop(f)
             try:
                 rows.append(f.result())
             except Exception as e:  # noqa: BLE001 -- the task's exception or distributed.KilledWorker
                 missing.append({"start": a[1], "seed": a[2], "error": _failure(e)})
+            f.release()  # its result is here now: nothing to recompute if its worker dies later
+            following = next(waiting, None)
+            if following is not None:
+                done.add(submit(following))
     seconds = time.perf_counter() - began
     rows.sort(key=lambda r: r["start"])
+    missing.sort(key=lambda m: m["start"])
     index = cmtm.best_start([r["kappa"] for r in rows], [r["feasible"] for r in rows])
     return {"rows": rows, "missing": missing, "best": rows[index]["start"] if index >= 0 else None, "seconds": seconds}
 
@@ -145,14 +159,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     if a.serial:
         study = run_study(a.scenario, a.starts, **options)
     else:
-        import dask
         from dask.distributed import Client, LocalCluster
         if a.scheduler:
             with Client(a.scheduler) as client:
                 study = run_study(a.scenario, a.starts, client=client, **options)
         else:
-            with dask.config.set(SCHEDULER_CONFIG), \
-                    LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \
+            with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \
                     Client(cluster) as client:
                 study = run_study(a.scenario, a.starts, client=client, **options)
     _print(study)

@@ -41,9 +41,8 @@ def without_seconds(rows):
 
 @pytest.fixture(scope="module")
 def client():
-    # One attempt per task: a worker that dies fails its task at once (the default retries it on others 3 times); and
-    # the study's one task per worker (without it a waiting start on the dying worker failed too: seen in CI).
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0, **study.SCHEDULER_CONFIG}):
+    # One attempt per task: a worker that dies fails its task at once (the default retries it on others 3 times).
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
                 Client(cluster) as c:
             yield c

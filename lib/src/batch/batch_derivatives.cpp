@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/finite.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
@@ -85,11 +86,9 @@ void BatchDerivatives::forEachState(const Eigen::Ref<const Eigen::MatrixXd>& Q,
 
 namespace {
 
-// A sum is finite only if every term is (an inf or NaN term makes it inf or NaN), and one vectorized reduction costs
-// a fifth of allFinite's pass over a Jacobian; allFinite settles the rare non-finite sum (an overflow of finite terms).
 template <class Block>
 void requireFiniteOutput(const Block& x) {
-  if (!std::isfinite(x.sum()) && !x.allFinite()) throw Error("the result is not finite");
+  if (!allEntriesFinite(x)) throw Error("the result is not finite");  // (a sum first: cmtm/core/finite.hpp)
 }
 
 }  // namespace
