@@ -18,7 +18,8 @@ listed under "missing" with its message; the other starts are kept. At most as m
 cluster has worker threads, the next one submitted when one finishes: a worker then holds only the start it runs (a
 group of a few tasks is not queued by Dask's scheduler but handed to the workers at once, and a worker that died took
 its waiting start down with it). Exit code of the command: 0 if every start ran
-and the best is feasible, 1 if a start is missing or none is feasible, 2 on bad arguments.
+and the best is feasible, 1 if a start is missing or none is feasible, 2 on bad arguments (an unreadable scenario, an
+--out directory that does not exist, a scheduler that cannot be reached), before any work.
 """
 from __future__ import annotations
 
@@ -106,7 +107,7 @@ def run_study(scenario_path: str, starts: int, seed: Optional[int] = None, max_i
 
 def write_table(study: Dict[str, Any], path: str) -> None:
     """The study as CSV: COLUMNS, then kept (1 for the best start); missing starts as comment lines at the end."""
-    with open(path, "w", newline="") as f:
+    with open(path + ".tmp", "w", newline="") as f:  # moved into place when complete
         w = csv.writer(f)
         w.writerow(COLUMNS + ["kept"])
         for r in study["rows"]:
@@ -115,6 +116,7 @@ def write_table(study: Dict[str, Any], path: str) -> None:
                        [1 if r["start"] == study["best"] else 0])
         for m in study["missing"]:
             f.write(f"# missing start {m['start']} (seed {m['seed']}): {m['error']}\n")
+    os.replace(path + ".tmp", path)
 
 
 def _print(study: Dict[str, Any]) -> None:
@@ -155,13 +157,23 @@ def main(argv: Optional[List[str]] = None) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    if a.out:  # before any work: a study must not end in a traceback for want of a directory
+        directory = os.path.dirname(os.path.abspath(a.out))
+        if not os.path.isdir(directory) or not os.access(directory, os.W_OK):
+            print(f"error: --out {a.out}: the directory '{directory}' does not exist or is not writable", file=sys.stderr)
+            return 2
     options = dict(seed=a.seed, max_iterations=a.max_iterations, threads=a.threads, noise_seeds=a.noise_seeds)
     if a.serial:
         study = run_study(a.scenario, a.starts, **options)
     else:
         from dask.distributed import Client, LocalCluster
         if a.scheduler:
-            with Client(a.scheduler) as client:
+            try:
+                client = Client(a.scheduler)  # waits up to distributed.comm.timeouts.connect
+            except (OSError, ValueError) as e:  # refused, timed out (TimeoutError is an OSError), bad address
+                print(f"error: --scheduler {a.scheduler}: cannot connect ({type(e).__name__}: {e})", file=sys.stderr)
+                return 2
+            with client:
                 study = run_study(a.scenario, a.starts, client=client, **options)
         else:
             with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True) as cluster, \

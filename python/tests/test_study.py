@@ -104,3 +104,14 @@ def test_a_failing_start_and_a_dead_worker_are_reported_missing(client, tmp_path
     assert bad.returncode == 2 and "--starts: must be >= 1" in bad.stderr
     with pytest.raises(ValueError, match="starts"):
         study.run_study(SCENARIO, 0)
+    missing_dir = tmp_path / "no" / "table.csv"
+    bad = subprocess.run([sys.executable, "-m", "cmtm.study", SCENARIO, "--serial", "--out", str(missing_dir)],
+                         capture_output=True, text=True, env=env)
+    assert bad.returncode == 2 and "does not exist or is not writable" in bad.stderr
+    assert not (tmp_path / "no").exists()
+    # An unreachable scheduler (nothing listens on port 1): exit 2 naming the address, after a short connect timeout.
+    quick = dict(env, DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s")
+    bad = subprocess.run([sys.executable, "-m", "cmtm.study", SCENARIO, "--scheduler", "tcp://127.0.0.1:1"],
+                         capture_output=True, text=True, env=quick, timeout=120)
+    assert bad.returncode == 2, bad.stderr
+    assert "--scheduler tcp://127.0.0.1:1: cannot connect" in bad.stderr
