@@ -49,7 +49,8 @@ PivotedQr pivotedQr(const Eigen::Ref<const Eigen::MatrixXd>& A, const std::vecto
       W.col(k).swap(W.col(chosen));
       std::swap(out.pivots[static_cast<size_t>(k)], out.pivots[static_cast<size_t>(chosen)]);
     }
-    // Householder reflection H = I - tau v v^T with v = [1; x_tail / (x_0 - alpha)], taking x to [alpha; 0].
+    // Householder reflection H = I - 2 v v^T / (v^T v) with v = x - beta e_1, beta = -sign(x_0) |x| (no cancellation
+    // in v_0): it takes x to [beta; 0] and is applied to the remaining columns as W -= v (2 v^T W / v^T v).
     auto x = W.col(k).tail(m - k);
     const double norm_x = x.norm();
     const double beta = x[0] > 0 ? -norm_x : norm_x;
