@@ -42,6 +42,7 @@ cmtm_library(cmtm_core
   src/gradient/dgc.cpp
   src/gradient/jacobian_route.cpp
   src/gradient/gradient_data.cpp
+  src/gradient/hessian.cpp
   src/batch/batch_derivatives.cpp
   src/codegen/expression_graph.cpp
   src/codegen/cmtm_codegen.cpp
@@ -70,6 +71,7 @@ target_link_libraries(cmtm_io PUBLIC cmtm_core nlohmann_json::nlohmann_json
 cmtm_library(cmtm_reference
   src/reference/finite_difference.cpp
   src/reference/autodiff.cpp
+  src/reference/autodiff_second_order.cpp
   src/reference/method.cpp
 )
 # Only ceres/jet.h (header-only) is used here: the include path, not the solver library.

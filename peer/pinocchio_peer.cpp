@@ -6,6 +6,7 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics-derivatives.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
+#include <pinocchio/algorithm/rnea-second-order-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
@@ -121,6 +122,47 @@ void PinocchioPeer::torqueDerivatives(const State& s, Eigen::Ref<Eigen::MatrixXd
       out(r, c) = d.dtau_dq(pr, pc);
       out(r, nv + c) = d.dtau_dv(pr, pc);
       out(r, 2 * nv + c) = d.M(pr, pc);
+    }
+}
+
+double PinocchioPeer::timedRneaSecondOrder() {
+  Impl& p = *impl_;
+  pinocchio::ComputeRNEASecondOrderDerivatives(p.model, *p.data, p.q, p.v, p.a);
+  return p.data->d2tau_dqdq(0, 0, 0);
+}
+
+void PinocchioPeer::contractedTorqueHessian(const State& s, const VectorXd& lambda, Eigen::Ref<Eigen::MatrixXd> out) {
+  Impl& p = *impl_;
+  const long nv = static_cast<long>(p.v_ours.size());
+  if (lambda.size() != nv || out.rows() != 3 * nv || out.cols() != 3 * nv)
+    throw Error("pinocchio peer: contractedTorqueHessian needs lambda of nv entries and a 3 nv x 3 nv output");
+  prepare(s);
+  pinocchio::Data& d = *p.data;
+  // The tensors accumulate: Pinocchio requires them zeroed first.
+  d.d2tau_dqdq.setZero();
+  d.d2tau_dvdv.setZero();
+  d.d2tau_dqdv.setZero();
+  d.d2tau_dadq.setZero();
+  pinocchio::ComputeRNEASecondOrderDerivatives(p.model, d, p.q, p.v, p.a);
+  out.setZero();
+  for (long j = 0; j < nv; ++j)
+    for (long k = 0; k < nv; ++k) {
+      const int pj = p.v_ours[static_cast<size_t>(j)], pk = p.v_ours[static_cast<size_t>(k)];
+      double qq = 0, vv = 0, qv = 0, aq = 0;
+      for (long i = 0; i < nv; ++i) {
+        const int pi = p.v_ours[static_cast<size_t>(i)];
+        qq += lambda[i] * d.d2tau_dqdq(pi, pj, pk);
+        vv += lambda[i] * d.d2tau_dvdv(pi, pj, pk);
+        qv += lambda[i] * d.d2tau_dqdv(pi, pj, pk);  // rows tau, columns q, pages v (measured: the header's
+                                                      // remark says columns v, pages q)
+        aq += lambda[i] * d.d2tau_dadq(pi, pj, pk);  // rows tau, columns a, pages q: dM/dq
+      }
+      out(j, k) = qq;
+      out(nv + j, nv + k) = vv;
+      out(j, nv + k) = qv;          // d^2 / d q_j d dq_k
+      out(nv + k, j) = qv;
+      out(2 * nv + j, k) = aq;      // d^2 / d ddq_j d q_k
+      out(k, 2 * nv + j) = aq;
     }
 }
 

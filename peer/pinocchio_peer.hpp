@@ -37,6 +37,15 @@ class PinocchioPeer : public Peer {
   // The same gradient mapped to our order ([q | dq | ddq], 3 nv).
   void allTorqueCostGradient(const State& state, VectorXd& gradient);
 
+  // ComputeRNEASecondOrderDerivatives at the state, contracted with lambda (our order) into the Hessian of
+  // lambda^T tau in our layout (3 nv x 3 nv, [q | dq | ddq]): from d2tau/dq2, d2tau/dv2, d(dtau/dq)/dv and dM/dq
+  // (Pinocchio's four tensors; the ddq-ddq and ddq-dq blocks are zero). The q blocks are Pinocchio's, which
+  // differentiates dtau/dq in its local frame at each configuration: they equal the fixed chart's only for
+  // coordinate joints (docs/theory.md §15). Not symmetrized.
+  void contractedTorqueHessian(const State& state, const VectorXd& lambda, Eigen::Ref<Eigen::MatrixXd> out);
+  // The four tensors alone, after prepare() (the timed unit of the second-order comparison).
+  double timedRneaSecondOrder();
+
   // Forward dynamics: Pinocchio's aba at (q, dq, tau), ddq in our order.
   const VectorXd& forwardDynamics(const VectorXd& q, const VectorXd& dq, const VectorXd& tau);
   // computeABADerivatives: [d ddq/dq | d ddq/d(dq) | M^-1] (nv x 3nv) in our order and column layout; ddq as well.

@@ -46,6 +46,7 @@ else()
   set_tests_properties(NoAllocation.skipped_under_sanitizers PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 cmtm_add_test(test_dgc gradient/test_dgc.cpp)
+cmtm_add_test(test_hessian gradient/test_hessian.cpp)
 
 # Agreement with the Pinocchio peer (only when it is built in); ctest -L peer runs these alone.
 if(TARGET cmtm_pinocchio)

@@ -9,6 +9,7 @@
 #include "cmtm/core/finite.hpp"
 #include "cmtm/core/parse.hpp"
 #include "cmtm/derivatives/step_derivatives.hpp"
+#include "cmtm/gradient/hessian.hpp"
 
 namespace cmtm::python {
 
@@ -94,6 +95,47 @@ class Workspace {
       return finiteGradient(v, route_->gradient, cost);
     });
     return gradientTuple(value, gradient, model_->nv());
+  }
+
+  // Second order (docs/theory.md §15), on buffers of their own (made on the first call): H v of a cost or of
+  // lambda^T tau along v = [delta q | dq | ddq] (3 nv), and the Hessians (3 nv x 3 nv, symmetric).
+  py::tuple hessianVector(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq,
+                          const py::object& v) {
+    const State s = makeState(*model_, q, dq, ddq);
+    const VectorXd direction = vectorArg(v, "v", 3 * model_->nv());
+    const auto [value, Hv] = exclusive([&] {
+      const double h = costHessianVector(*model_, s, cost, direction, hessian());
+      return std::make_pair(h, checked(hessian().hessian_vector, "hessian_vector(" + cost.text + ")"));
+    });
+    return py::make_tuple(value, Hv);
+  }
+  py::tuple torqueHessianVector(const py::object& lambda, const py::object& q, const py::object& dq,
+                                const py::object& ddq, const py::object& v) {
+    const State s = makeState(*model_, q, dq, ddq);
+    const VectorXd l = vectorArg(lambda, "lam", model_->nv()), direction = vectorArg(v, "v", 3 * model_->nv());
+    const auto [value, Hv] = exclusive([&] {
+      const double h = cmtm::torqueHessianVector(*model_, s, l, direction, hessian());
+      return std::make_pair(h, checked(hessian().hessian_vector, "torque_hessian_vector"));
+    });
+    return py::make_tuple(value, Hv);
+  }
+  Eigen::MatrixXd costHessianOf(const Cost& cost, const py::object& q, const py::object& dq, const py::object& ddq) {
+    const State s = makeState(*model_, q, dq, ddq);
+    return exclusive([&] {
+      Eigen::MatrixXd H(3 * model_->nv(), 3 * model_->nv());
+      costHessian(*model_, s, cost, hessian(), H);
+      return checked(H, "cost_hessian(" + cost.text + ")");
+    });
+  }
+  Eigen::MatrixXd torqueHessianOf(const py::object& lambda, const py::object& q, const py::object& dq,
+                                  const py::object& ddq) {
+    const State s = makeState(*model_, q, dq, ddq);
+    const VectorXd l = vectorArg(lambda, "lam", model_->nv());
+    return exclusive([&] {
+      Eigen::MatrixXd H(3 * model_->nv(), 3 * model_->nv());
+      torqueHessian(*model_, s, l, hessian(), H);
+      return checked(H, "torque_hessian");
+    });
   }
 
   // Forward dynamics ddq = FD(q, dq, tau) and its derivatives (docs/theory.md §13), on buffers of their own (made on
@@ -305,6 +347,10 @@ class Workspace {
                             std::to_string(t.rows()) + " x " + std::to_string(t.cols()));
     return t.transpose();
   }
+  HessianData& hessian() {
+    if (!hessian_) hessian_ = std::make_unique<HessianData>(*model_);
+    return *hessian_;
+  }
   ForwardDynamicsDerivativesData& forward() {
     if (!forward_) forward_ = std::make_unique<ForwardDynamicsDerivativesData>(*model_);
     return *forward_;
@@ -319,6 +365,7 @@ class Workspace {
   DgcData dgc_;
   std::unique_ptr<JacobianRouteData> route_;  // made on the first jacobian_route_gradient
   std::unique_ptr<ForwardDynamicsDerivativesData> forward_;  // made on the first forward-dynamics call
+  std::unique_ptr<HessianData> hessian_;  // made on the first second-order call
   std::unique_ptr<StepDerivativesData> step_;  // made on the first step_derivatives call
   std::unique_ptr<RungeKutta4DerivativesData> rk4_;  // made on the first step_derivatives(integrator="rk4") call
   std::unique_ptr<RolloutData> rollout_;       // made on the first rollout_gradient call
@@ -376,6 +423,17 @@ void exposeWorkspace(py::module_& module) {
            "DGC: (value, d/dq, d/ddq, d/dddq) of the cost at (q, dq, ddq), in O(N) without forming Jacobians.")
       .def("jacobian_route_gradient", &Workspace::jacobianRouteGradient, py::arg("cost"), py::arg("q"), py::arg("dq"),
            py::arg("ddq"), "The same gradient by the Jacobian route (CMTM Jacobians times the cost's partials).")
+      .def("hessian_vector", &Workspace::hessianVector, py::arg("cost"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           py::arg("v"),
+           "(value, H v): the cost's Hessian w.r.t. [delta q, dq, ddq] times v (3 nv) by forward mode over the reverse "
+           "pass, O(N). delta q moves q as q (+) delta (right multiplication on tangent joints).")
+      .def("torque_hessian_vector", &Workspace::torqueHessianVector, py::arg("lam"), py::arg("q"), py::arg("dq"),
+           py::arg("ddq"), py::arg("v"), "(lam . tau, H v) for the Hessian of lam^T tau, O(N)")
+      .def("cost_hessian", &Workspace::costHessianOf, py::arg("cost"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           "the cost's Hessian (3 nv x 3 nv, symmetric), 3 nv products, O(N^2)")
+      .def("torque_hessian", &Workspace::torqueHessianOf, py::arg("lam"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           "the contracted Hessian of lam^T tau (3 nv x 3 nv, symmetric; zero ddq-ddq and dq-ddq blocks, the q-ddq "
+           "block lam^T dM/dq), 2 nv products, O(N^2)")
       .def("forward_dynamics", &Workspace::forwardDynamics, py::arg("q"), py::arg("dq"), py::arg("tau"),
            "ddq = FD(q, dq, tau) by the articulated-body algorithm, O(N); ValueError naming the joint where the mass "
            "matrix is singular")

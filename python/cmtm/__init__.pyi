@@ -120,6 +120,14 @@ class Workspace:
         """DGC, O(N), no Jacobian formed"""
     def jacobian_route_gradient(self, cost: Cost, q: Array, dq: Array, ddq: Array) -> Gradient:
         """the same gradient through CMTM Jacobians times the cost's partials"""
+    def hessian_vector(self, cost: Cost, q: Array, dq: Array, ddq: Array, v: Array) -> Tuple[float, Array]:
+        """(h, H v): Hessian of the cost w.r.t. [delta q, dq, ddq] times v (3 nv), forward over reverse, O(N)"""
+    def torque_hessian_vector(self, lam: Array, q: Array, dq: Array, ddq: Array, v: Array) -> Tuple[float, Array]:
+        """(lam . tau, H v) for the Hessian of lam^T tau, O(N)"""
+    def cost_hessian(self, cost: Cost, q: Array, dq: Array, ddq: Array) -> Array:
+        """the cost's Hessian, 3 nv x 3 nv, symmetric, O(N^2)"""
+    def torque_hessian(self, lam: Array, q: Array, dq: Array, ddq: Array) -> Array:
+        """the contracted Hessian of lam^T tau, 3 nv x 3 nv, symmetric, O(N^2)"""
     def forward_dynamics(self, q: Array, dq: Array, tau: Array) -> Array:
         """ddq = FD(q, dq, tau), articulated-body algorithm, O(N); ValueError naming the joint if M is singular"""
     def forward_dynamics_jacobian(self, q: Array, dq: Array, tau: Array) -> Tuple[Array, Array, Array, Array]:

@@ -103,6 +103,36 @@ def test_dgc_gradient_matches_finite_differences_of_its_cost():
     assert np.abs(g - np.array(fd)).max() <= 1e-6 * max(1.0, np.abs(g).max())
 
 
+def test_hessian_matches_differences_of_the_dgc_gradient():
+    """H v by forward over reverse against central differences of DGC's gradient (a model of hinges: its q moves
+    additively, so differences of the gradient are the Hessian's chart); the Hessians are symmetric and agree with
+    the products; the torque Hessian's ddq-ddq block is zero."""
+    model = cmtm.generate("tree:8")
+    q, dq, ddq = cmtm.random_state(model, 7)
+    nv = model.nv
+    cost = cmtm.Cost.parse(model, "torque*0.01,zmp:0,0.05*10")
+    ws = cmtm.Workspace(model)
+    v = np.random.default_rng(8).uniform(-1, 1, 3 * nv)
+    value, Hv = ws.hessian_vector(cost, q, dq, ddq, v)
+    assert value == ws.dgc_gradient(cost, q, dq, ddq)[0]
+    step, g = 1e-6, []
+    for sign in (1.0, -1.0):
+        x = [q + sign * step * v[:nv], dq + sign * step * v[nv:2 * nv], ddq + sign * step * v[2 * nv:]]
+        g.append(np.concatenate(ws.dgc_gradient(cost, *x)[1:]))
+    fd = (g[0] - g[1]) / (2 * step)
+    assert np.abs(Hv - fd).max() <= 1e-5 * max(1.0, np.abs(Hv).max())
+    H = ws.cost_hessian(cost, q, dq, ddq)
+    assert H.shape == (3 * nv, 3 * nv) and np.array_equal(H, H.T)
+    assert np.abs(H @ v - Hv).max() <= 1e-10 * max(1.0, np.abs(Hv).max())
+    lam = np.random.default_rng(9).uniform(-1, 1, nv)
+    T = ws.torque_hessian(lam, q, dq, ddq)
+    assert np.array_equal(T, T.T) and not T[2 * nv:, 2 * nv:].any()
+    tv, THv = ws.torque_hessian_vector(lam, q, dq, ddq, v)
+    assert np.abs(T @ v - THv).max() <= 1e-10 * max(1.0, np.abs(THv).max())
+    with pytest.raises(ValueError):
+        ws.hessian_vector(cost, q, dq, ddq, v[:-1])
+
+
 def robot_path(relative):
     """A URDF of example-robot-data in .venv (installed with the peers), or skip."""
     found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",

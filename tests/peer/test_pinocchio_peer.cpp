@@ -9,6 +9,8 @@
 #include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/hessian.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
 #include "pinocchio_peer.hpp"
 #include "cmtm/core/error.hpp"
 #include "test_support.hpp"
@@ -118,4 +120,36 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(PinocchioPeer, RefusesRotationVectorJoints) {
   EXPECT_THROW(peer::PinocchioPeer(loadModel("spherical:3")), Error);
+}
+
+// The contracted Hessian of lambda^T tau against Pinocchio's ComputeRNEASecondOrderDerivatives contracted with the
+// same lambda. Pinocchio differentiates dtau/dq in the local frame at each configuration: on coordinate joints that is
+// the Hessian; on a tangent joint's q rows it differs from the fixed chart by the chart term of docs/theory.md §15,
+// 1/2 e_k x* g (g = dtau/dq^T lambda, the joint's entries), which is taken off ours before the comparison.
+TEST_P(PinocchioAgreement, ContractedTorqueHessian) {
+  ModelOptions o;
+  o.floating_base = GetParam().floating;
+  const Model model = loadModel(GetParam().spec, o);
+  const int nv = model.nv(), n = 3 * nv;
+  peer::PinocchioPeer pin(model);
+  HessianData data(model);
+  Rng rng(1561);
+  VectorXd lambda(nv);
+  for (int k = 0; k < nv; ++k) lambda[k] = rng.uniform(-1.0, 1.0);
+  const State s = randomState(model, 1562);
+  Eigen::MatrixXd ours(n, n), theirs(n, n);
+  torqueHessian(model, s, lambda, data, ours);
+  pin.contractedTorqueHessian(s, lambda, theirs);
+  torqueHessianVector(model, s, lambda, VectorXd::Zero(n), data);  // data.gradient = dtau/dx^T lambda
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    if (!isTangentJoint(L)) continue;
+    for (int k = 0; k < L.nv; ++k) {
+      Vector6d e = Vector6d::Zero(), g = Vector6d::Zero();
+      e[6 - L.nv + k] = 1.0;
+      g.tail(L.nv) = data.gradient.segment(L.v_index, L.nv);
+      ours.block(L.v_index, L.v_index + k, L.nv, 1) -= 0.5 * crossForce<double>(e, g).tail(L.nv);
+    }
+  }
+  EXPECT_LT(relativeError(ours, theirs), 1e-9);
 }

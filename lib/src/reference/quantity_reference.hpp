@@ -9,10 +9,11 @@
 
 namespace cmtm {
 
+// The value of a double, a Jet or a dual of Jets (the value of the value, for nested types).
 inline double scalarPart(double x) { return x; }
 template <class J>
-auto scalarPart(const J& x) -> decltype(x.a) {
-  return x.a;
+double scalarPart(const J& x) {
+  return scalarPart(x.a);
 }
 
 template <class S>

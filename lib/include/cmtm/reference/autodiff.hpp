@@ -21,4 +21,11 @@ JacobianResult autodiffForwardDynamicsJacobian(const Model& model, const VectorX
 // Value of `cost` at `state`; fills `gradient` (3 nv), resizing it.
 double autodiffGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient);
 
+// The Hessian (3 nv x 3 nv) of `cost` at `state`, that of h(q (+) delta, dq, ddq) at delta = 0, by forward over
+// forward mode (a dual number of ceres::Jet through the reference dynamics; 3 nv x 3 nv / kAutodiffChunk sweeps): the reference of
+// gradient/hessian.hpp. Not symmetrized: both triangles are computed.
+Eigen::MatrixXd autodiffCostHessian(const Model& model, const State& state, const Cost& cost);
+// The same for lambda^T tau(state).
+Eigen::MatrixXd autodiffTorqueHessian(const Model& model, const State& state, const VectorXd& lambda);
+
 }  // namespace cmtm

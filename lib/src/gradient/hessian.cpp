@@ -1,0 +1,392 @@
+// Second-order derivatives by forward mode over the reverse pass (docs/theory.md §15). The light pass is the
+// reference recursion of §4 on Dual<double> (reference_dynamics_impl.hpp, instantiated here), the cost's seeds are
+// those of cost.cpp written on its quantities, and the reverse pass is the adjoint of the light pass of §12 for every
+// seed of §6 (torques, joint forces, link poses, velocities, accelerations, the world wrench), written once on the
+// scalar. With the tangent of every input set to the direction v, the value part of the reverse pass is the
+// gradient and its tangent the derivative of the gradient along v, H v after the chart term of the tangent joints.
+#include "cmtm/gradient/hessian.hpp"
+
+#include <array>
+
+#include "cmtm/core/error.hpp"
+#include "cmtm/core/finite.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
+#include "core/dual.hpp"
+#include "dynamics/reference_dynamics_impl.hpp"
+
+namespace cmtm {
+
+namespace {
+
+using D = Dual<double>;
+using D2 = Dual<D>;  // rotation-vector joints: partials of the joint's own expressions, along v
+
+template <class S>
+using Subspace = Eigen::Matrix<S, 6, Eigen::Dynamic, 0, 6, 6>;
+
+// S(q) of the joint (docs/theory.md §3.2) from its motion: the axis, [0; I] and I for tangent joints, [0; J_r(phi)]
+// and blkdiag(R^T, J_r(phi)) in rotation-vector coordinates.
+template <class S>
+Subspace<S> motionSubspace(const Link& L, const JointMotion<S>& m) {
+  Subspace<S> s = Subspace<S>::Zero(6, L.nv);
+  switch (L.type) {
+    case JointType::Fixed: break;
+    case JointType::Revolute: s.template block<3, 1>(3, 0) = L.axis.cast<S>(); break;
+    case JointType::Prismatic: s.template block<3, 1>(0, 0) = L.axis.cast<S>(); break;
+    case JointType::Spherical:
+      if (L.param == Parameterization::Tangent)
+        s.template bottomRows<3>().setIdentity();
+      else
+        s.template bottomRows<3>() = m.Jr;
+      break;
+    case JointType::Free:
+      if (L.param == Parameterization::Tangent) {
+        s.setIdentity();
+      } else {
+        s.template topLeftCorner<3, 3>() = m.T.R.transpose();
+        s.template bottomRightCorner<3, 3>() = m.Jr;
+      }
+      break;
+  }
+  return s;
+}
+
+// bar(h) z = [F x z_w; F x z_v + n x z_w] (cmtm_algebra.hpp's applyForceBar on any scalar).
+template <class S>
+Vec6<S> forceBar(const Vec6<S>& h, const Vec6<S>& z) {
+  const Vec3<S> F = linear(h), n = angular(h);
+  return stack<S>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
+}
+
+// The partials of a cost w.r.t. the light pass's quantities (CostSeeds' members of the same names, body frames):
+// torques, joint forces, link pose variations, velocities, accelerations and the world wrench.
+template <class S>
+struct Seeds {
+  explicit Seeds(const Model& m)
+      : lambda(VecX<S>::Zero(m.nv())), gJ(static_cast<size_t>(m.numLinks()), Vec6<S>::Zero()), gx(gJ), gv(gJ), ga(gJ) {}
+  void clear() {
+    lambda.setZero();
+    for (size_t u = 0; u < gJ.size(); ++u) gJ[u].setZero(), gx[u].setZero(), gv[u].setZero(), ga[u].setZero();
+    gw.setZero();
+  }
+  VecX<S> lambda;
+  std::vector<Vec6<S>> gJ, gx, gv, ga;
+  Vec6<S> gw = Vec6<S>::Zero();
+};
+
+// h(state) and its seeds from the reference light pass: cost.cpp's evaluateCost on these quantities (the same
+// partials: pointPositionSeed, the 2 vee(R^T R*) of an orientation, a frame's twist mapped to its link by X*(off),
+// the ZMP's partials w.r.t. the wrench). Throws cmtm::Error where the ZMP is undefined, as evaluateCost does.
+template <class S>
+S costSeeds(const Model& model, const Cost& cost, const RneaData<S>& ws, Seeds<S>& s) {
+  S h(0);
+  for (const CostTerm& t : cost.terms) {
+    const S w(t.weight);
+    const size_t u = static_cast<size_t>(t.link);
+    switch (t.kind) {
+      case CostKind::Torque:
+        h += S(0.5) * w * ws.tau.squaredNorm();
+        s.lambda += w * ws.tau;
+        break;
+      case CostKind::TorqueJoint: {
+        const Link& L = model.link(t.link);
+        h += S(0.5) * w * ws.tau.segment(L.v_index, L.nv).squaredNorm();
+        s.lambda.segment(L.v_index, L.nv) += w * ws.tau.segment(L.v_index, L.nv);
+        break;
+      }
+      case CostKind::JointForce:
+        h += S(0.5) * w * ws.fJ[u].squaredNorm();
+        s.gJ[u] += w * ws.fJ[u];
+        break;
+      case CostKind::Position:
+      case CostKind::Orientation:
+      case CostKind::Velocity:
+      case CostKind::Acceleration: {
+        const Pose<S> off = t.frame.offset.template cast<S>();
+        if (t.kind == CostKind::Position) {
+          const Mat3<S>& R = ws.oMi[u].R;
+          const Vec3<S> e = R * off.p + ws.oMi[u].p - t.target3.cast<S>();
+          h += S(0.5) * w * e.squaredNorm();
+          const Vec3<S> f = R.transpose() * (w * e);
+          s.gx[u] += stack<S>(f, off.p.cross(f));
+        } else if (t.kind == CostKind::Orientation) {
+          const Mat3<S> RF = ws.oMi[u].R * off.R;
+          h += S(0.5) * w * (RF - t.target_rotation.cast<S>()).squaredNorm();
+          const Mat3<S> B = RF.transpose() * t.target_rotation.cast<S>();
+          const Vec3<S> vee(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));
+          s.gx[u] += off.actForce(stack<S>(Vec3<S>::Zero(), Vec3<S>(-w * vee)));
+        } else {
+          const Vec6<S> e = off.actMotionInverse(t.kind == CostKind::Velocity ? ws.v[u] : ws.a[u]) -
+                            t.target6.cast<S>();
+          h += S(0.5) * w * e.squaredNorm();
+          (t.kind == CostKind::Velocity ? s.gv : s.ga)[u] += off.actForce(Vec6<S>(w * e));
+        }
+        break;
+      }
+      case CostKind::Zmp: {
+        const double min_fz = zmpMinVerticalForce(model);
+        Vector6d fw_value;
+        for (int c = 0; c < 6; ++c) fw_value[c] = valueOf(ws.fw[c]);
+        zmpOnPlane(fw_value, t.zmp_height, min_fz);  // throws where the ZMP is undefined
+        const S Fz = ws.fw[2], z(t.zmp_height);
+        const S px = (z * ws.fw[0] - ws.fw[4]) / Fz, py = (ws.fw[3] + z * ws.fw[1]) / Fz;
+        const S ex = px - S(t.zmp_target.x()), ey = py - S(t.zmp_target.y());
+        h += S(0.5) * w * (ex * ex + ey * ey);
+        const S gx = w * ex / Fz, gy = w * ey / Fz;  // (w e)^T dp/dfw, dp/dfw as zmpPartial
+        s.gw[0] += z * gx;
+        s.gw[1] += z * gy;
+        s.gw[2] -= gx * px + gy * py;
+        s.gw[3] += gy;
+        s.gw[4] -= gx;
+        break;
+      }
+    }
+  }
+  return h;
+}
+
+// The co-vectors of the reverse pass, per link: eta (joint forces, root to leaf), gJ = S lambda + g^J, and leaf to
+// root vbar, abar (velocity, acceleration), gbar (body gravity), W (pose-seed subtree sums); grad is 3 nv.
+template <class S>
+struct Adjoint {
+  explicit Adjoint(const Model& m)
+      : eta(static_cast<size_t>(m.numLinks()), Vec6<S>::Zero()), gJ(eta), vbar(eta), abar(eta), W(eta),
+        gbar(eta.size(), Vec3<S>::Zero()), grad(VecX<S>::Zero(3 * m.nv())) {}
+  std::vector<Vec6<S>> eta, gJ, vbar, abar, W;
+  std::vector<Vec3<S>> gbar;
+  VecX<S> grad;
+};
+
+// The gradient of the seeded cost (3 nv) by the adjoint of the light pass (docs/theory.md §12, §15), for every joint
+// type: root to leaf eta_j = S_j lambda_j + g^J_j + jX_p eta_p (a root's parent co-vector is X_r^-1 g^w); leaf to
+// root, with u = jX_p v_p, y = jX_p a_p and ubar = vbar + nu x* abar,
+//   ddq: S^T abar,  dq: S^T (vbar - u x* abar),
+//   q:   S^T (bar(fJ)(eta - gJ) - u x* ubar - y x* abar + [0; gbar x g_B] + W),
+// then vbar_p += X^T ubar, abar_p += X^T abar, gbar_p += R gbar, W_p += X^T W. Joints whose S depends on q add the
+// partials of their own nu, nudot and S (`correction`). Uses ws (the light pass) and s; fills a.
+template <class S, class Correction>
+void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, Adjoint<S>& a,
+                      const Correction& correction) {
+  const int N = m.numLinks(), nv = m.nv();
+  const Vec3<S> g = m.gravity().cast<S>();
+  for (int j = 0; j < N; ++j) {
+    const size_t u = static_cast<size_t>(j);
+    const Link& L = m.link(j);
+    a.gJ[u] = s.gJ[u];
+    if (L.nv) a.gJ[u] += motionSubspace<S>(L, ws.joint[u]) * s.lambda.segment(L.v_index, L.nv);
+    const Vec6<S>& above = L.parent >= 0 ? a.eta[static_cast<size_t>(L.parent)] : s.gw;
+    a.eta[u] = a.gJ[u] + ws.liMi[u].actMotionInverse(above);
+    a.vbar[u] = s.gv[u];
+    a.abar[u] = s.ga[u];
+    a.W[u] = s.gx[u];
+    a.gbar[u].setZero();
+  }
+  for (int j = N - 1; j >= 0; --j) {
+    const size_t i = static_cast<size_t>(j);
+    const Link& L = m.link(j);
+    const RigidInertia& in = L.inertia;
+    const Vec6<S> Meta = in.apply<S>(a.eta[i]);
+    a.abar[i] += Meta;
+    a.vbar[i] += forceBar<S>(in.apply<S>(ws.v[i]), a.eta[i]) - in.apply<S>(Vec6<S>(crossMotion<S>(ws.v[i], a.eta[i])));
+    a.gbar[i] -= linear(Meta);
+    const bool child = L.parent >= 0;
+    const size_t p = child ? static_cast<size_t>(L.parent) : 0;
+    const Vec6<S> uv = child ? Vec6<S>(ws.liMi[i].actMotionInverse(ws.v[p])) : Vec6<S>::Zero();
+    const Vec6<S> ubar = a.vbar[i] + crossForce<S>(ws.joint[i].nu, a.abar[i]);
+    if (L.nv > 0) {
+      const Vec6<S> ya = child ? Vec6<S>(ws.liMi[i].actMotionInverse(ws.a[p])) : Vec6<S>::Zero();
+      const Vec6<S> nubar = a.vbar[i] - crossForce<S>(uv, a.abar[i]);
+      Vec6<S> pose = forceBar<S>(ws.fJ[i], Vec6<S>(a.eta[i] - a.gJ[i])) - crossForce<S>(uv, ubar) -
+                     crossForce<S>(ya, a.abar[i]) + a.W[i];
+      pose.template tail<3>() += a.gbar[i].cross(Vec3<S>(ws.oMi[i].R.transpose() * g));
+      const Subspace<S> sub = motionSubspace<S>(L, ws.joint[i]);
+      a.grad.segment(L.v_index, L.nv) = sub.transpose() * pose;
+      a.grad.segment(nv + L.v_index, L.nv) = sub.transpose() * nubar;
+      a.grad.segment(2 * nv + L.v_index, L.nv) = sub.transpose() * a.abar[i];
+      if (hasTorqueCorrection(L)) correction(L, i, nubar, a.abar[i], ws.fJ[i], s.lambda, a.grad);
+    }
+    if (child) {
+      a.vbar[p] += ws.liMi[i].actForce(ubar);
+      a.abar[p] += ws.liMi[i].actForce(a.abar[i]);
+      a.gbar[p] += ws.liMi[i].R * a.gbar[i];
+      a.W[p] += ws.liMi[i].actForce(a.W[i]);
+    }
+  }
+}
+
+}  // namespace
+
+struct HessianData::Passes {
+  explicit Passes(const Model& m)
+      : fingerprint(m.structureFingerprint()), ws(m), delta(m.nv()), dq(m.nv()), ddq(m.nv()), seeds(m), adjoint(m),
+        unit(VectorXd::Zero(3 * m.nv())) {}
+  std::uint64_t fingerprint;
+  RneaData<D> ws;
+  VecX<D> delta, dq, ddq;
+  Seeds<D> seeds;
+  Adjoint<D> adjoint;
+  VectorXd unit;  // the direction of one Hessian column
+};
+
+HessianData::HessianData(const Model& model)
+    : gradient(VectorXd::Zero(3 * model.nv())),
+      hessian_vector(VectorXd::Zero(3 * model.nv())),
+      passes(std::make_unique<Passes>(model)) {}
+HessianData::~HessianData() = default;
+HessianData::HessianData(HessianData&&) noexcept = default;
+HessianData& HessianData::operator=(HessianData&&) noexcept = default;
+
+namespace {
+
+// The rotation-vector joints' terms (docs/theory.md §12) along v: with nubar and abar held fixed,
+// dq/dq_k += nubar . dnu/dq_k + abar . dnudot/dq_k + fJ . (dS/dq_k lambda_j) and d/ddq_k = nubar . dnu/ddq_k +
+// abar . dnudot/ddq_k (which replaces S^T nubar). The partials of the joint's own expressions are the second level of
+// a nested dual through computeJointMotion, whose first level carries v like the rest of the pass.
+struct RotationVectorCorrection {
+  const Model& model;
+  const State& state;
+  const VectorXd& v;
+  void operator()(const Link& L, size_t, const Vec6<D>& nubar, const Vec6<D>& abar, const Vec6<D>& fJ,
+                  const VecX<D>& lambda, VecX<D>& grad) const {
+    const int n = L.nv, nv = model.nv();
+    std::array<D2, 6> delta, dq, ddq;
+    JointMotion<D2> m;
+    for (int k = 0; k < n; ++k) {
+      for (int z = 0; z < 2; ++z) {  // z = 0: d/dq_k, z = 1: d/ddq_k
+        for (int i = 0; i < n; ++i) {
+          const int c = L.v_index + i;
+          const double unit = i == k ? 1.0 : 0.0;
+          delta[static_cast<size_t>(i)] = D2(D(0.0, v[c]), D(z == 0 ? unit : 0.0, 0.0));
+          dq[static_cast<size_t>(i)] = D2(D(state.dq[c], v[nv + c]), D(z == 1 ? unit : 0.0, 0.0));
+          ddq[static_cast<size_t>(i)] = D2(D(state.ddq[c], v[2 * nv + c]));
+        }
+        computeJointMotion<D2>(L, state.q.data() + L.q_index, dq.data(), ddq.data(), delta.data(), m);
+        D contraction(0.0);
+        for (int c = 0; c < 6; ++c) contraction += nubar[c] * m.nu[c].e + abar[c] * m.nudot[c].e;
+        if (z == 1) {
+          grad[nv + L.v_index + k] = contraction;
+          continue;
+        }
+        const Subspace<D2> S = motionSubspace<D2>(L, m);
+        D dtau(0.0);
+        for (int c = 0; c < 6; ++c)
+          for (int r = 0; r < n; ++r) dtau += fJ[c] * S(c, r).e * lambda[L.v_index + r];
+        grad[L.v_index + k] += contraction + dtau;
+      }
+    }
+  }
+};
+
+// One product: the light pass, the seeds `fill` writes, the reverse pass, all along v; then the chart term.
+template <class Fill>
+double secondOrderProduct(const Model& model, const State& state, const VectorXd& v, HessianData& data,
+                          const Fill& fill) {
+  validateState(model, state);
+  HessianData::Passes& P = *data.passes;
+  model.requireOwnFingerprint(P.fingerprint, "HessianData");
+  const int nv = model.nv();
+  if (v.size() != 3 * nv)
+    throw Error("Hessian-vector product: the direction must have 3 nv = " + std::to_string(3 * nv) + " entries, not " +
+                std::to_string(v.size()));
+  if (!allEntriesFinite(v)) throw Error("Hessian-vector product: the direction has a non-finite entry");
+  for (int k = 0; k < nv; ++k) {
+    P.delta[k] = D(0.0, v[k]);
+    P.dq[k] = D(state.dq[k], v[nv + k]);
+    P.ddq[k] = D(state.ddq[k], v[2 * nv + k]);
+  }
+  referenceInverseDynamics<D>(model, state.q, P.dq, P.ddq, P.delta, P.ws);
+  P.seeds.clear();
+  const D h = fill(P.ws, P.seeds);
+  lightPassAdjoint<D>(model, P.ws, P.seeds, P.adjoint, RotationVectorCorrection{model, state, v});
+  for (int i = 0; i < 3 * nv; ++i) {
+    data.gradient[i] = P.adjoint.grad[i].a;
+    data.hessian_vector[i] = P.adjoint.grad[i].e;
+  }
+  // The chart term (docs/theory.md §15): at a tangent joint the reverse pass differentiates in the frame moved along
+  // q (+) eps v, whose gradient is J_r(eps v)^T times the fixed chart's; d/d eps J_r(eps v)^T g = 1/2 v x* g.
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    if (!isTangentJoint(L)) continue;
+    Vector6d vq = Vector6d::Zero(), g = Vector6d::Zero();
+    vq.tail(L.nv) = v.segment(L.v_index, L.nv);
+    g.tail(L.nv) = data.gradient.segment(L.v_index, L.nv);
+    data.hessian_vector.segment(L.v_index, L.nv) += 0.5 * crossForce<double>(vq, g).tail(L.nv);
+  }
+  return h.a;
+}
+
+void checkHessianOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, const char* what) {
+  const int n = 3 * model.nv();
+  if (out.rows() != n || out.cols() != n)
+    throw Error(std::string(what) + ": output must be " + std::to_string(n) + " x " + std::to_string(n));
+}
+
+// (H + H^T) / 2 in place.
+void symmetrize(Eigen::Ref<Eigen::MatrixXd> H) {
+  for (int c = 0; c < H.cols(); ++c)
+    for (int r = c + 1; r < H.rows(); ++r) H(r, c) = H(c, r) = 0.5 * (H(r, c) + H(c, r));
+}
+
+void checkLambda(const Model& model, const VectorXd& lambda) {
+  if (lambda.size() != model.nv())
+    throw Error("torque Hessian: lambda must have nv = " + std::to_string(model.nv()) + " entries, not " +
+                std::to_string(lambda.size()));
+  if (!allEntriesFinite(lambda)) throw Error("torque Hessian: lambda has a non-finite entry");
+}
+
+}  // namespace
+
+double costHessianVector(const Model& model, const State& state, const Cost& cost, const VectorXd& v,
+                         HessianData& data) {
+  checkCostModel(model, cost);
+  return secondOrderProduct(model, state, v, data, [&](const RneaData<D>& ws, Seeds<D>& s) {
+    return costSeeds<D>(model, cost, ws, s);
+  });
+}
+
+double torqueHessianVector(const Model& model, const State& state, const VectorXd& lambda, const VectorXd& v,
+                           HessianData& data) {
+  checkLambda(model, lambda);
+  return secondOrderProduct(model, state, v, data, [&](const RneaData<D>& ws, Seeds<D>& s) {
+    D h(0.0);
+    for (int k = 0; k < model.nv(); ++k) {
+      s.lambda[k] = D(lambda[k]);
+      h += s.lambda[k] * ws.tau[k];
+    }
+    return h;
+  });
+}
+
+void costHessian(const Model& model, const State& state, const Cost& cost, HessianData& data,
+                 Eigen::Ref<Eigen::MatrixXd> out) {
+  checkHessianOut(model, out, "costHessian");
+  VectorXd& e = data.passes->unit;
+  for (int c = 0; c < 3 * model.nv(); ++c) {
+    e.setZero();
+    e[c] = 1.0;
+    costHessianVector(model, state, cost, e, data);
+    out.col(c) = data.hessian_vector;
+  }
+  symmetrize(out);
+}
+
+void torqueHessian(const Model& model, const State& state, const VectorXd& lambda, HessianData& data,
+                   Eigen::Ref<Eigen::MatrixXd> out) {
+  checkHessianOut(model, out, "torqueHessian");
+  const int nv = model.nv();
+  VectorXd& e = data.passes->unit;
+  for (int c = 0; c < 2 * nv; ++c) {
+    e.setZero();
+    e[c] = 1.0;
+    torqueHessianVector(model, state, lambda, e, data);
+    out.col(c) = data.hessian_vector;
+  }
+  // tau = M(q) ddq + b(q, dq): column ddq_m is row ddq_m of the q columns, zero elsewhere.
+  for (int m = 0; m < nv; ++m) {
+    out.col(2 * nv + m).setZero();
+    out.col(2 * nv + m).head(nv) = out.row(2 * nv + m).head(nv).transpose();
+  }
+  symmetrize(out);
+}
+
+}  // namespace cmtm
