@@ -2,6 +2,7 @@
 // (paper §4) and by reverse mode, the full torque Jacobian, DGC and the Jacobian route, and CMTM's Jacobian of any
 // quantity for eval and validate.
 #include "bench_case.hpp"
+#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/multibody/configuration.hpp"
 
 namespace cmtm::methods {
@@ -174,6 +175,14 @@ double dgcCostGradient(const Model& model, const State& state, const Cost& cost,
   return h;
 }
 
+// Forward mode over the reverse pass (gradient/hessian.hpp).
+double dgcCostHessian(const Model& model, const State& state, const Cost& cost, Eigen::MatrixXd& hessian, double) {
+  HessianData data(model);
+  hessian.resize(3 * model.nv(), 3 * model.nv());
+  costHessian(model, state, cost, data, hessian);
+  return costHessianVector(model, state, cost, VectorXd::Zero(3 * model.nv()), data);
+}
+
 double routeCostGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient, double) {
   CmtmData cmtm(model);
   JacobianRouteData route(model);
@@ -246,6 +255,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.value = dgcValue;
   m.gradient = dgcCostGradient;
   m.acceleration_gradient = dgcAccelerationGradient;
+  m.hessian = dgcCostHessian;
   m.ratio_band = 1.5;
   r.add(m);
 

@@ -117,5 +117,6 @@ bool isTimed(const BenchMethod& m) {
 }
 bool givesJacobians(const BenchMethod& m) { return m.jacobian != nullptr; }
 bool givesGradients(const BenchMethod& m) { return m.gradient != nullptr; }
+bool givesHessians(const BenchMethod& m) { return m.hessian != nullptr; }
 
 }  // namespace cmtm::methods

@@ -70,6 +70,10 @@ using GradientFn = double (*)(const Model& model, const State& state, const Cost
                               double fd_step);
 // The gradient of an acceleration cost h = 1/2 sum_k w_k ddq_k^2, ddq = FD(q, dq, tau) (gradient/cost.hpp's
 // parseAccelerationCost), w.r.t. (q, dq, tau), 3 nv (grad, validate); returns h.
+// The Hessian of a cost at a state, 3 nv x 3 nv (grad --hessian), in gradient/hessian.hpp's chart; returns the cost.
+// The step is that of second differences (fd only).
+using HessianFn = double (*)(const Model& model, const State& state, const Cost& cost, Eigen::MatrixXd& hessian,
+                             double fd_step);
 using AccelerationGradientFn = double (*)(const Model& model, const VectorXd& q, const VectorXd& dq, const VectorXd& tau,
                                           const VectorXd& weights, VectorXd& gradient, double fd_step);
 
@@ -120,6 +124,7 @@ struct BenchMethod {
   // grad / validate: the gradient of any cost (nullptr: not offered).
   GradientFn gradient = nullptr;
   AccelerationGradientFn acceleration_gradient = nullptr;  // the same for a cost of forward dynamics
+  HessianFn hessian = nullptr;  // grad --hessian: the cost's Hessian (nullptr: not offered)
   std::vector<std::string> aliases;  // other names the commands accept (eval's "pinocchio", grad's "jacobian")
   // The largest nv eval, grad and validate run it on (0: no bound). The references cost O(nv^2) per Jacobian or
   // gradient (15 s at nv = 2000 here): serial:100000 by autodiff was half a day, indistinguishable from a hang.
@@ -166,6 +171,7 @@ class MethodRegistry {
 bool isTimed(const BenchMethod& m);
 bool givesJacobians(const BenchMethod& m);
 bool givesGradients(const BenchMethod& m);
+bool givesHessians(const BenchMethod& m);
 
 // The providers' entries, in display order (the registration point calls them; see peer/registration.hpp).
 void addCmtmMethods(MethodRegistry& registry);

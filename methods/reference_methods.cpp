@@ -121,6 +121,18 @@ double fdCostGradient(const Model& model, const State& state, const Cost& cost, 
 double autodiffCostGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient, double) {
   return autodiffGradient(model, state, cost, gradient);
 }
+// Second differences of the cost's value (step: grad --hessian's, 1e-4 unless --fd-step is given) and forward over
+// forward mode; the value from the same reference dynamics.
+double fdCostHessian(const Model& model, const State& state, const Cost& cost, Eigen::MatrixXd& hessian, double step) {
+  hessian = finiteDifferenceCostHessian(model, state, cost, step);
+  VectorXd gradient;
+  return finiteDifferenceGradient(model, state, cost, gradient, step);
+}
+double autodiffCostHessian(const Model& model, const State& state, const Cost& cost, Eigen::MatrixXd& hessian, double) {
+  hessian = cmtm::autodiffCostHessian(model, state, cost);
+  VectorXd gradient;
+  return autodiffGradient(model, state, cost, gradient);
+}
 
 }  // namespace
 
@@ -211,6 +223,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.jacobian = fdJacobian;
   m.gradient = fdCostGradient;
   m.acceleration_gradient = fdAccelerationGradient;
+  m.hessian = fdCostHessian;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 
@@ -219,6 +232,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.jacobian = autodiffQuantityJacobian;
   m.gradient = autodiffCostGradient;
   m.acceleration_gradient = autodiffAccelerationGradient;
+  m.hessian = autodiffCostHessian;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 

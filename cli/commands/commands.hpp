@@ -42,6 +42,8 @@ struct GradOptions {
   std::string cost;
   std::string method = "dgc";
   double fd_step = 1e-6;
+  bool fd_step_given = false;  // --fd-step on the command line (--hessian's second differences default to 1e-4)
+  bool hessian = false;        // --hessian: also the cost's Hessian
   std::string out = "-";
 };
 

@@ -59,16 +59,39 @@ int runAccelerationGrad(const GradOptions& o, const Model& model, const State& s
 int runGrad(const GradOptions& o) {
   const Model model = loadSelectedModel(o.model);
   const State state = loadSelectedState(model, o.state);
-  if (const std::optional<VectorXd> weights = parseAccelerationCost(model, o.cost))
+  if (const std::optional<VectorXd> weights = parseAccelerationCost(model, o.cost)) {
+    if (o.hessian)
+      throw Error("--hessian: costs of forward dynamics (acceleration-fd) have no Hessian in this version; the costs of "
+                  "inverse dynamics do");
     return runAccelerationGrad(o, model, state, *weights);
+  }
   const Cost cost = parseCost(model, o.cost);
   checkOutputsBeforeWork({{o.out}, {}});
   const methods::BenchMethod& method = methods::methodRegistry().get(o.method, methods::givesGradients, "--method");
   method.requireWithinSize(model);
   VectorXd grad;
+  if (o.hessian) {
+    if (!method.hessian)
+      throw Error("--hessian: --method " + method.name + " gives no Hessian; use one of: " +
+                  methods::methodRegistry().names(methods::givesHessians));
+    // The Hessian is (3 nv)^2 numbers of JSON, 3 nv products (ours, O(N^2)) or (3 nv)^2 / 8 sweeps and 2 (3 nv)^2
+    // evaluations (the references, O(N^3)): past these sizes a run is minutes to hours, and would look like a hang.
+    const int bound = method.provider == "cmtm" ? 500 : 100;
+    if (model.nv() > bound)
+      throw Error("--hessian: --method " + method.name + " is limited to nv <= " + std::to_string(bound) +
+                  "; model '" + model.name() + "' has nv = " + std::to_string(model.nv()));
+  }
   const double h = method.gradient(model, state, cost, grad, o.fd_step);
   requireFiniteCostGradient(h, grad, cost.text);
-  writeOutput(o.out, gradientJson(model, state, cost.text, method.name, h, grad, "grad_ddq"));
+  nlohmann::json j = gradientJson(model, state, cost.text, method.name, h, grad, "grad_ddq");
+  if (o.hessian) {
+    Eigen::MatrixXd H;
+    method.hessian(model, state, cost, H, o.fd_step_given ? o.fd_step : 1e-4);
+    requireFinite(H, "the Hessian of " + cost.text);
+    j["hessian"] = matrixJson(H);
+    j["hessian_layout"] = "3 nv x 3 nv, rows and columns [delta q | dq | ddq], q moved as q (+) delta (docs/theory.md §15)";
+  }
+  writeOutput(o.out, j);
   return kExitSuccess;
 }
 
@@ -87,7 +110,14 @@ void registerGradCommand(CLI::App& app, int& exit_code) {
                   "one of: " + methods::methodRegistry().names(methods::givesGradients) +
                       " (dgc: the decomposed gradient, O(N); cmtm-bench methods says what each computes)")
       ->capture_default_str();
-  cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1]")->capture_default_str()->check(fdStep());
+  cmd->add_option("--fd-step", o->fd_step, "finite-difference step, in (0, 1] (with --hessian and --method fd: the "
+                                            "step of the second differences, 1e-4 when not given)")
+      ->capture_default_str()
+      ->check(fdStep())
+      ->each([o](const std::string&) { o->fd_step_given = true; });
+  cmd->add_flag("--hessian", o->hessian,
+                "also write the cost's Hessian w.r.t. (q, dq, ddq), 3 nv x 3 nv: dgc by forward mode over the reverse "
+                "pass (O(N^2)), autodiff by forward over forward mode, fd by second differences of the value");
   cmd->add_option("-o,--out", o->out, "output file ('-' = standard output)")->capture_default_str()->check(nonEmpty());
   cmd->callback([o, &exit_code] { exit_code = runGrad(*o); });
 }

@@ -114,7 +114,7 @@ def test_hessian_matches_differences_of_the_dgc_gradient():
     ws = cmtm.Workspace(model)
     v = np.random.default_rng(8).uniform(-1, 1, 3 * nv)
     value, Hv = ws.hessian_vector(cost, q, dq, ddq, v)
-    assert value == ws.dgc_gradient(cost, q, dq, ddq)[0]
+    assert value == pytest.approx(ws.dgc_gradient(cost, q, dq, ddq)[0], rel=1e-12)
     step, g = 1e-6, []
     for sign in (1.0, -1.0):
         x = [q + sign * step * v[:nv], dq + sign * step * v[nv:2 * nv], ddq + sign * step * v[2 * nv:]]

@@ -194,6 +194,30 @@ for other, tol in zip(others, (1e-10, 1e-9, 1e-5)):
     assert abs(dgc["value"] - other["value"]) <= tol * max(1.0, abs(other["value"]))
 PY
 then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: grad acceleration-fd routes disagree"; fi
+# grad --hessian: ours (forward over reverse) equals forward-over-forward autodiff and second differences at their
+# accuracy, symmetric; refused for a method without one, a cost of forward dynamics and past the size bound (exit 2).
+for method in dgc autodiff fd; do
+  expect 0 "grad --hessian $method" -- "$BIN" grad -m humanoid:tangent --seed 4 --hessian \
+    -c "torque*0.01,zmp:0.05,0,position:l_sole:0,0.1,0" --method "$method" --out "$TMP/hessian_$method.json"
+done
+if python3 - "$TMP"/hessian_{dgc,autodiff,fd}.json <<'PY'
+import json, sys
+ours, *others = [json.load(open(f)) for f in sys.argv[1:]]
+H = ours["hessian"]
+n = len(H)
+assert n == 3 * len(ours["grad_q"]) and all(len(r) == n for r in H)
+assert all(H[i][j] == H[j][i] for i in range(n) for j in range(n))
+for other, tol in zip(others, (1e-9, 1e-5)):
+    G = other["hessian"]
+    scale = max(1.0, max(abs(x) for r in G for x in r))
+    assert max(abs(a - b) for r, s in zip(H, G) for a, b in zip(r, s)) <= tol * scale, (other["method"], tol)
+PY
+then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: grad --hessian routes disagree"; fi
+expect 2 "grad --hessian without a Hessian" -- "$BIN" grad -m serial:3 -c torque --hessian --method jacobian-route \
+  --out "$TMP/hessian_refused.json"
+absent "$TMP/hessian_refused.json" "grad --hessian refused"
+expect 2 "grad --hessian of acceleration-fd" -- "$BIN" grad -m serial:3 -c acceleration-fd --hessian
+expect 2 "grad --hessian past the bound" -- "$BIN" grad -m serial:101 -c torque --hessian --method autodiff
 # eval --states: a batch from a CSV (a header, a comment) equals one eval per state, bitwise through JSON; every
 # (state, quantity) pair of both quantities; --states excludes --seed.
 for k in 1 2 3; do

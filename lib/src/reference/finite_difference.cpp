@@ -154,4 +154,31 @@ double finiteDifferenceGradient(const Model& model, const State& state, const Co
   return h;
 }
 
+Eigen::MatrixXd finiteDifferenceCostHessian(const Model& model, const State& state, const Cost& cost, double step) {
+  validateState(model, state);
+  checkStep(step);
+  checkCostModel(model, cost);
+  const int nv = model.nv(), n = 3 * nv;
+  RneaData<double> ws(model);
+  VectorXd delta(nv), dq, ddq;
+  // h at x + a e_r + b e_c, the configuration moved once, q (+) (a e_r + b e_c) (the fixed chart of the Hessian).
+  const auto value = [&](int r, double a, int c, double b) {
+    delta.setZero();
+    dq = state.dq;
+    ddq = state.ddq;
+    const auto add = [&](int i, double e) { (i < nv ? delta : i < 2 * nv ? dq : ddq)[i % nv] += e; };
+    add(r, a);
+    add(c, b);
+    referenceInverseDynamics<double>(model, state.q, dq, ddq, delta, ws);
+    return referenceCostValue<double>(model, cost, ws);
+  };
+  Eigen::MatrixXd H(n, n);
+  for (int c = 0; c < n; ++c)
+    for (int r = c; r < n; ++r) {
+      H(r, c) = H(c, r) = (value(r, step, c, step) - value(r, step, c, -step) - value(r, -step, c, step) +
+                           value(r, -step, c, -step)) / (4.0 * step * step);
+    }
+  return H;
+}
+
 }  // namespace cmtm

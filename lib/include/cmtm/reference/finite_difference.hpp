@@ -32,4 +32,11 @@ JacobianResult finiteDifferenceStepJacobian(const Model& model, const VectorXd& 
 double finiteDifferenceGradient(const Model& model, const State& state, const Cost& cost, VectorXd& gradient,
                                 double step = 1e-6);
 
+// The Hessian (3 nv x 3 nv) of `cost` by second differences of its value through the reference dynamics,
+// [h(x+te_r+te_c) - h(x+te_r-te_c) - h(x-te_r+te_c) + h(x-te_r-te_c)] / 4t^2 with the configuration moved once,
+// q (+) (+-t e_r +-t e_c), the chart of gradient/hessian.hpp. Truncation ~t^2 h^(4), rounding ~1e-16 h / t^2: t = 1e-4
+// gives ~1e-7 relative; symmetric by construction. 2 (3 nv)^2 cost evaluations.
+Eigen::MatrixXd finiteDifferenceCostHessian(const Model& model, const State& state, const Cost& cost,
+                                            double step = 1e-4);
+
 }  // namespace cmtm
