@@ -2,7 +2,8 @@
 // our RNEA, DGC's gradient of 1/2 |tau|^2, the Hessian-vector product of that cost and of lambda^T tau, the contracted
 // Hessian of lambda^T tau, our full first-order torque Jacobian and, with Pinocchio built, its rnea,
 // computeRNEADerivatives and ComputeRNEASecondOrderDerivatives (the four tensors). Median of 15 rounds of interleaved
-// repetitions per method. Usage:
+// repetitions per method, and the largest relative difference of our contracted Hessian from Pinocchio's tensors
+// contracted with the same lambda (in Pinocchio's local-frame convention, toLocalFrameHessian). Usage:
 //   cmtm-hessian-bench MODEL [MODEL ...]   (paths or generator specs; "+float:PATH" adds a free joint at the root)
 // Output: one CSV line per model on stdout (header first); times in microseconds.
 #include <algorithm>
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
   }
   std::printf("model,nv,rnea_us,dgc_us,hvp_cost_us,hvp_torque_us,torque_hessian_us,full_jacobian_us,pin_rnea_us,"
               "pin_rnea_derivatives_us,pin_second_order_us,hvp_per_rnea,torque_hessian_per_full_jacobian,"
-              "pin_second_order_per_torque_hessian\n");
+              "pin_second_order_per_torque_hessian,max_rel_diff_pinocchio\n");
   for (int a = 1; a < argc; ++a) {
     try {
       std::string spec = argv[a];
@@ -101,12 +102,24 @@ int main(int argc, char** argv) {
         fs.push_back([&] { return pin->timedRneaSecondOrder(); });
       }
 #endif
+      double agreement = -1;
+#ifdef CMTM_HAVE_PINOCCHIO
+      if (pin) {
+        Eigen::MatrixXd theirs(3 * nv, 3 * nv);
+        torqueHessian(model, s, lambda, hessian, H);
+        torqueHessianVector(model, s, lambda, VectorXd::Zero(3 * nv), hessian);
+        toLocalFrameHessian(model, hessian.gradient, H);
+        pin->contractedTorqueHessian(s, lambda, theirs);
+        agreement = (H - theirs).cwiseAbs().maxCoeff() / std::max(1.0, theirs.cwiseAbs().maxCoeff());
+        pin->prepare(s);
+      }
+#endif
       const int inner = std::max(1, 20000 / (nv * nv + 10));
       const std::vector<double> t = interleavedMedians(fs, inner);
       const auto us = [&](size_t i) { return i < t.size() ? t[i] * 1e6 : -1.0; };
-      std::printf("%s,%d,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.2f\n", argv[a], nv, us(0), us(1), us(2),
-                  us(3), us(4), us(5), us(6), us(7), us(8), t[2] / t[0], t[4] / t[5],
-                  t.size() > 8 ? t[8] / t[4] : -1.0);
+      std::printf("%s,%d,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.3f,%.2g\n", argv[a], nv, us(0), us(1),
+                  us(2), us(3), us(4), us(5), us(6), us(7), us(8), t[2] / t[0], t[4] / t[5],
+                  t.size() > 8 ? t[8] / t[4] : -1.0, agreement);
       std::fflush(stdout);
     } catch (const Error& e) {
       std::fprintf(stderr, "cmtm-hessian-bench: %s: %s\n", argv[a], e.what());

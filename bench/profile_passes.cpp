@@ -4,7 +4,8 @@
 // PART: rnea | dynamics (light CMTM pass) | derivatives (full pass) | row (full pass + one torque row) |
 //       row-adjoint | full (full pass + all rows) | dgc (all-torque cost) | dgc-one (first joint's torque cost) |
 //       aba (forward dynamics) | fd-row (first joint's row of d ddq) | fd-full (all of d ddq) | fd-grad (1/2 |ddq|^2),
-//       forward dynamics at tau = RNEA(state), like the benchmarks' Fig. 6.
+//       forward dynamics at tau = RNEA(state), like the benchmarks' Fig. 6 | hvp (Hessian-vector product of the
+//       all-torque cost) | torque-hessian (the contracted Hessian of lambda^T tau), lambda and v from a fixed seed.
 // Prints the checksum of the results so that nothing is optimized away. docs/derivations.md records the counts;
 // scripts/instruction_gate.py compares them with a committed baseline. --planted-slowdown P evaluates the part once
 // more every 100/P iterations: exactly P % more work per evaluation, the slowdown the gate's own test must catch.
@@ -12,10 +13,12 @@
 #include <cstdlib>
 #include <string>
 
+#include "cmtm/core/random.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/derivatives/forward_dynamics_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/io/model_source.hpp"
 
 int main(int argc, char** argv) {
@@ -66,6 +69,12 @@ int main(int argc, char** argv) {
   cmtm::ForwardDynamicsDerivativesData forward(model);
   const cmtm::VectorXd tau = cmtm::inverseDynamics(model, x, rnea);
   Eigen::VectorXd gradient(3 * model.nv());
+  cmtm::HessianData hessian(model);
+  cmtm::Rng rng(8);
+  Eigen::VectorXd direction(3 * model.nv()), lambda(model.nv());
+  for (int i = 0; i < direction.size(); ++i) direction[i] = rng.uniform(-1.0, 1.0);
+  for (int i = 0; i < lambda.size(); ++i) lambda[i] = rng.uniform(-1.0, 1.0);
+  Eigen::MatrixXd torque_hessian(3 * model.nv(), 3 * model.nv());
   double checksum = 0;
   // One evaluation of the part; false for an unknown part.
   const auto evaluate = [&]() -> bool {
@@ -102,6 +111,11 @@ int main(int argc, char** argv) {
       checksum += forward.jacobian(0, 0);
     } else if (part == "fd-grad") {
       checksum += cmtm::accelerationCostGradient(model, x.q, x.dq, tau, Eigen::VectorXd(), forward, gradient);
+    } else if (part == "hvp") {
+      checksum += cmtm::costHessianVector(model, x, all, direction, hessian);
+    } else if (part == "torque-hessian") {
+      cmtm::torqueHessian(model, x, lambda, hessian, torque_hessian);
+      checksum += torque_hessian(0, 0);
     } else {
       return false;
     }

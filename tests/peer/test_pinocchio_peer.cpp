@@ -10,7 +10,6 @@
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/gradient/hessian.hpp"
-#include "cmtm/multibody/joint_jet.hpp"
 #include "pinocchio_peer.hpp"
 #include "cmtm/core/error.hpp"
 #include "test_support.hpp"
@@ -141,15 +140,6 @@ TEST_P(PinocchioAgreement, ContractedTorqueHessian) {
   torqueHessian(model, s, lambda, data, ours);
   pin.contractedTorqueHessian(s, lambda, theirs);
   torqueHessianVector(model, s, lambda, VectorXd::Zero(n), data);  // data.gradient = dtau/dx^T lambda
-  for (int j = 0; j < model.numLinks(); ++j) {
-    const Link& L = model.link(j);
-    if (!isTangentJoint(L)) continue;
-    for (int k = 0; k < L.nv; ++k) {
-      Vector6d e = Vector6d::Zero(), g = Vector6d::Zero();
-      e[6 - L.nv + k] = 1.0;
-      g.tail(L.nv) = data.gradient.segment(L.v_index, L.nv);
-      ours.block(L.v_index, L.v_index + k, L.nv, 1) -= 0.5 * crossForce<double>(e, g).tail(L.nv);
-    }
-  }
+  toLocalFrameHessian(model, data.gradient, ours);
   EXPECT_LT(relativeError(ours, theirs), 1e-9);
 }

@@ -68,10 +68,11 @@ struct Dual {
   }
 };
 
-// The value and the tangent of a double, for code written once for double and duals.
+// The value of a double or of a dual, for code written once for double and duals.
 inline double valueOf(double x) { return x; }
 template <class T>
 auto valueOf(const Dual<T>& x) { return valueOf(x.a); }
+
 
 }  // namespace cmtm
 

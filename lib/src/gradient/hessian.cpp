@@ -19,7 +19,6 @@ namespace cmtm {
 namespace {
 
 using D = Dual<double>;
-using D2 = Dual<D>;  // rotation-vector joints: partials of the joint's own expressions, along v
 
 template <class S>
 using Subspace = Eigen::Matrix<S, 6, Eigen::Dynamic, 0, 6, 6>;
@@ -49,6 +48,29 @@ Subspace<S> motionSubspace(const Link& L, const JointMotion<S>& m) {
       break;
   }
   return s;
+}
+
+// S x for the joint's coordinates x (x of size L.nv, at out[0..]), and S^T f written to out[0 .. L.nv): the axis
+// of a revolute or prismatic joint (three products, not a 6 x n product), the general S otherwise.
+template <class S>
+Vec6<S> applySubspace(const Link& L, const JointMotion<S>& m, const S* x) {
+  Vec6<S> r = Vec6<S>::Zero();
+  if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+    const int o = L.type == JointType::Revolute ? 3 : 0;
+    for (int c = 0; c < 3; ++c) r[o + c] = S(L.axis[c]) * x[0];
+    return r;
+  }
+  for (int k = 0; k < L.nv; ++k) r += motionSubspace<S>(L, m).col(k) * x[k];
+  return r;
+}
+template <class S>
+void projectOnSubspace(const Link& L, const Subspace<S>& sub, const Vec6<S>& f, S* out) {
+  if (L.type == JointType::Revolute || L.type == JointType::Prismatic) {
+    const int o = L.type == JointType::Revolute ? 3 : 0;
+    out[0] = S(L.axis[0]) * f[o] + S(L.axis[1]) * f[o + 1] + S(L.axis[2]) * f[o + 2];
+    return;
+  }
+  for (int k = 0; k < L.nv; ++k) out[k] = sub.col(k).dot(f);
 }
 
 // bar(h) z = [F x z_w; F x z_v + n x z_w] (cmtm_algebra.hpp's applyForceBar on any scalar).
@@ -173,7 +195,7 @@ void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, 
     const size_t u = static_cast<size_t>(j);
     const Link& L = m.link(j);
     a.gJ[u] = s.gJ[u];
-    if (L.nv) a.gJ[u] += motionSubspace<S>(L, ws.joint[u]) * s.lambda.segment(L.v_index, L.nv);
+    if (L.nv) a.gJ[u] += applySubspace<S>(L, ws.joint[u], s.lambda.data() + L.v_index);
     const Vec6<S>& above = L.parent >= 0 ? a.eta[static_cast<size_t>(L.parent)] : s.gw;
     a.eta[u] = a.gJ[u] + ws.liMi[u].actMotionInverse(above);
     a.vbar[u] = s.gv[u];
@@ -191,18 +213,20 @@ void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, 
     a.gbar[i] -= linear(Meta);
     const bool child = L.parent >= 0;
     const size_t p = child ? static_cast<size_t>(L.parent) : 0;
-    const Vec6<S> uv = child ? Vec6<S>(ws.liMi[i].actMotionInverse(ws.v[p])) : Vec6<S>::Zero();
+    // u = jX_p v_p and y = jX_p a_p from the light pass's v = u + nu and a = y + nudot + v x nu (no transform).
+    const Vec6<S> uv = child ? Vec6<S>(ws.v[i] - ws.joint[i].nu) : Vec6<S>::Zero();
     const Vec6<S> ubar = a.vbar[i] + crossForce<S>(ws.joint[i].nu, a.abar[i]);
     if (L.nv > 0) {
-      const Vec6<S> ya = child ? Vec6<S>(ws.liMi[i].actMotionInverse(ws.a[p])) : Vec6<S>::Zero();
+      const Vec6<S> ya = child ? Vec6<S>(ws.a[i] - ws.joint[i].nudot - crossMotion<S>(ws.v[i], ws.joint[i].nu))
+                               : Vec6<S>::Zero();
       const Vec6<S> nubar = a.vbar[i] - crossForce<S>(uv, a.abar[i]);
       Vec6<S> pose = forceBar<S>(ws.fJ[i], Vec6<S>(a.eta[i] - a.gJ[i])) - crossForce<S>(uv, ubar) -
                      crossForce<S>(ya, a.abar[i]) + a.W[i];
       pose.template tail<3>() += a.gbar[i].cross(Vec3<S>(ws.oMi[i].R.transpose() * g));
-      const Subspace<S> sub = motionSubspace<S>(L, ws.joint[i]);
-      a.grad.segment(L.v_index, L.nv) = sub.transpose() * pose;
-      a.grad.segment(nv + L.v_index, L.nv) = sub.transpose() * nubar;
-      a.grad.segment(2 * nv + L.v_index, L.nv) = sub.transpose() * a.abar[i];
+      const Subspace<S> sub = isConstantAxisJoint(L) ? Subspace<S>() : motionSubspace<S>(L, ws.joint[i]);
+      projectOnSubspace<S>(L, sub, pose, a.grad.data() + L.v_index);
+      projectOnSubspace<S>(L, sub, nubar, a.grad.data() + nv + L.v_index);
+      projectOnSubspace<S>(L, sub, a.abar[i], a.grad.data() + 2 * nv + L.v_index);
       if (hasTorqueCorrection(L)) correction(L, i, nubar, a.abar[i], ws.fJ[i], s.lambda, a.grad);
     }
     if (child) {
@@ -214,18 +238,36 @@ void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, 
   }
 }
 
+
+// The input x + eps V(row, 0) of a pass along the direction V (3 nv x 1). Kept generic in the scalar: a dual of K
+// tangents per pass (the value computed once per K columns of a Hessian) was measured and dropped (docs/derivations.md,
+// "Second order").
+template <class S>
+S seeded(double value, const Eigen::MatrixXd& V, int row);
+template <>
+D seeded<D>(double value, const Eigen::MatrixXd& V, int row) {
+  return D(value, V(row, 0));
+}
+double tangent(const D& x, int) { return x.e; }
+
+// The buffers of one kind of pass: the dual light pass, the seeds and the reverse pass's co-vectors.
+template <class S>
+struct PassBuffers {
+  explicit PassBuffers(const Model& m) : ws(m), delta(m.nv()), dq(m.nv()), ddq(m.nv()), seeds(m), adjoint(m) {}
+  RneaData<S> ws;
+  VecX<S> delta, dq, ddq;
+  Seeds<S> seeds;
+  Adjoint<S> adjoint;
+};
+
 }  // namespace
 
 struct HessianData::Passes {
   explicit Passes(const Model& m)
-      : fingerprint(m.structureFingerprint()), ws(m), delta(m.nv()), dq(m.nv()), ddq(m.nv()), seeds(m), adjoint(m),
-        unit(VectorXd::Zero(3 * m.nv())) {}
+      : fingerprint(m.structureFingerprint()), one(m), direction(3 * m.nv(), 1), product(3 * m.nv(), 1) {}
   std::uint64_t fingerprint;
-  RneaData<D> ws;
-  VecX<D> delta, dq, ddq;
-  Seeds<D> seeds;
-  Adjoint<D> adjoint;
-  VectorXd unit;  // the direction of one Hessian column
+  PassBuffers<D> one;
+  Eigen::MatrixXd direction, product;  // 3 nv x 1: the direction of a product and H times it
 };
 
 HessianData::HessianData(const Model& model)
@@ -238,81 +280,114 @@ HessianData& HessianData::operator=(HessianData&&) noexcept = default;
 
 namespace {
 
-// The rotation-vector joints' terms (docs/theory.md §12) along v: with nubar and abar held fixed,
-// dq/dq_k += nubar . dnu/dq_k + abar . dnudot/dq_k + fJ . (dS/dq_k lambda_j) and d/ddq_k = nubar . dnu/ddq_k +
+// The rotation-vector joints' terms (docs/theory.md §12) along the directions: with nubar and abar held fixed,
+// d/dq_k += nubar . dnu/dq_k + abar . dnudot/dq_k + fJ . (dS/dq_k lambda_j) and d/ddq_k = nubar . dnu/ddq_k +
 // abar . dnudot/ddq_k (which replaces S^T nubar). The partials of the joint's own expressions are the second level of
-// a nested dual through computeJointMotion, whose first level carries v like the rest of the pass.
+// a nested dual through computeJointMotion, whose first level carries the directions like the rest of the pass.
+template <class S>
 struct RotationVectorCorrection {
+  using S2 = Dual<S>;
   const Model& model;
   const State& state;
-  const VectorXd& v;
-  void operator()(const Link& L, size_t, const Vec6<D>& nubar, const Vec6<D>& abar, const Vec6<D>& fJ,
-                  const VecX<D>& lambda, VecX<D>& grad) const {
+  const Eigen::MatrixXd& V;
+  void operator()(const Link& L, size_t, const Vec6<S>& nubar, const Vec6<S>& abar, const Vec6<S>& fJ,
+                  const VecX<S>& lambda, VecX<S>& grad) const {
     const int n = L.nv, nv = model.nv();
-    std::array<D2, 6> delta, dq, ddq;
-    JointMotion<D2> m;
+    std::array<S2, 6> delta, dq, ddq;
+    JointMotion<S2> m;
     for (int k = 0; k < n; ++k) {
       for (int z = 0; z < 2; ++z) {  // z = 0: d/dq_k, z = 1: d/ddq_k
         for (int i = 0; i < n; ++i) {
           const int c = L.v_index + i;
           const double unit = i == k ? 1.0 : 0.0;
-          delta[static_cast<size_t>(i)] = D2(D(0.0, v[c]), D(z == 0 ? unit : 0.0, 0.0));
-          dq[static_cast<size_t>(i)] = D2(D(state.dq[c], v[nv + c]), D(z == 1 ? unit : 0.0, 0.0));
-          ddq[static_cast<size_t>(i)] = D2(D(state.ddq[c], v[2 * nv + c]));
+          delta[static_cast<size_t>(i)] = S2(seeded<S>(0.0, V, c), S(z == 0 ? unit : 0.0));
+          dq[static_cast<size_t>(i)] = S2(seeded<S>(state.dq[c], V, nv + c), S(z == 1 ? unit : 0.0));
+          ddq[static_cast<size_t>(i)] = S2(seeded<S>(state.ddq[c], V, 2 * nv + c));
         }
-        computeJointMotion<D2>(L, state.q.data() + L.q_index, dq.data(), ddq.data(), delta.data(), m);
-        D contraction(0.0);
+        computeJointMotion<S2>(L, state.q.data() + L.q_index, dq.data(), ddq.data(), delta.data(), m);
+        S contraction(0.0);
         for (int c = 0; c < 6; ++c) contraction += nubar[c] * m.nu[c].e + abar[c] * m.nudot[c].e;
         if (z == 1) {
           grad[nv + L.v_index + k] = contraction;
           continue;
         }
-        const Subspace<D2> S = motionSubspace<D2>(L, m);
-        D dtau(0.0);
+        const Subspace<S2> Sq = motionSubspace<S2>(L, m);
+        S dtau(0.0);
         for (int c = 0; c < 6; ++c)
-          for (int r = 0; r < n; ++r) dtau += fJ[c] * S(c, r).e * lambda[L.v_index + r];
+          for (int r = 0; r < n; ++r) dtau += fJ[c] * Sq(c, r).e * lambda[L.v_index + r];
         grad[L.v_index + k] += contraction + dtau;
       }
     }
   }
 };
 
-// One product: the light pass, the seeds `fill` writes, the reverse pass, all along v; then the chart term.
-template <class Fill>
-double secondOrderProduct(const Model& model, const State& state, const VectorXd& v, HessianData& data,
-                          const Fill& fill) {
-  validateState(model, state);
-  HessianData::Passes& P = *data.passes;
-  model.requireOwnFingerprint(P.fingerprint, "HessianData");
+// The passes along the columns of V (3 nv x cols, cols <= the pass's directions): the light pass, the seeds `fill`
+// writes, the reverse pass; then the chart term. Fills `gradient` (the value part) and HV (3 nv x cols). Returns h.
+template <class S, class Fill>
+double secondOrderPass(const Model& model, const State& state, const Eigen::MatrixXd& V, PassBuffers<S>& P,
+                       const Fill& fill, VectorXd& gradient, Eigen::MatrixXd& HV) {
   const int nv = model.nv();
-  if (v.size() != 3 * nv)
-    throw Error("Hessian-vector product: the direction must have 3 nv = " + std::to_string(3 * nv) + " entries, not " +
-                std::to_string(v.size()));
-  if (!allEntriesFinite(v)) throw Error("Hessian-vector product: the direction has a non-finite entry");
   for (int k = 0; k < nv; ++k) {
-    P.delta[k] = D(0.0, v[k]);
-    P.dq[k] = D(state.dq[k], v[nv + k]);
-    P.ddq[k] = D(state.ddq[k], v[2 * nv + k]);
+    P.delta[k] = seeded<S>(0.0, V, k);
+    P.dq[k] = seeded<S>(state.dq[k], V, nv + k);
+    P.ddq[k] = seeded<S>(state.ddq[k], V, 2 * nv + k);
   }
-  referenceInverseDynamics<D>(model, state.q, P.dq, P.ddq, P.delta, P.ws);
+  referenceInverseDynamics<S>(model, state.q, P.dq, P.ddq, P.delta, P.ws);
   P.seeds.clear();
-  const D h = fill(P.ws, P.seeds);
-  lightPassAdjoint<D>(model, P.ws, P.seeds, P.adjoint, RotationVectorCorrection{model, state, v});
+  const S h = fill(P.ws, P.seeds);
+  lightPassAdjoint<S>(model, P.ws, P.seeds, P.adjoint, RotationVectorCorrection<S>{model, state, V});
   for (int i = 0; i < 3 * nv; ++i) {
-    data.gradient[i] = P.adjoint.grad[i].a;
-    data.hessian_vector[i] = P.adjoint.grad[i].e;
+    gradient[i] = valueOf(P.adjoint.grad[i]);
+    for (int j = 0; j < V.cols(); ++j) HV(i, j) = tangent(P.adjoint.grad[i], j);
   }
   // The chart term (docs/theory.md §15): at a tangent joint the reverse pass differentiates in the frame moved along
   // q (+) eps v, whose gradient is J_r(eps v)^T times the fixed chart's; d/d eps J_r(eps v)^T g = 1/2 v x* g.
   for (int j = 0; j < model.numLinks(); ++j) {
     const Link& L = model.link(j);
     if (!isTangentJoint(L)) continue;
-    Vector6d vq = Vector6d::Zero(), g = Vector6d::Zero();
-    vq.tail(L.nv) = v.segment(L.v_index, L.nv);
-    g.tail(L.nv) = data.gradient.segment(L.v_index, L.nv);
-    data.hessian_vector.segment(L.v_index, L.nv) += 0.5 * crossForce<double>(vq, g).tail(L.nv);
+    Vector6d g = Vector6d::Zero();
+    g.tail(L.nv) = gradient.segment(L.v_index, L.nv);
+    for (int c = 0; c < V.cols(); ++c) {
+      Vector6d vq = Vector6d::Zero();
+      vq.tail(L.nv) = V.col(c).segment(L.v_index, L.nv);
+      HV.col(c).segment(L.v_index, L.nv) += 0.5 * crossForce<double>(vq, g).tail(L.nv);
+    }
   }
-  return h.a;
+  return valueOf(h);
+}
+
+void checkState(const Model& model, const State& state, const HessianData& data) {
+  validateState(model, state);
+  model.requireOwnFingerprint(data.passes->fingerprint, "HessianData");
+}
+
+// One product along v: checks v, runs the single-direction pass.
+template <class Fill>
+double productAlong(const Model& model, const State& state, const VectorXd& v, HessianData& data, const Fill& fill) {
+  checkState(model, state, data);
+  const int nv = model.nv();
+  if (v.size() != 3 * nv)
+    throw Error("Hessian-vector product: the direction must have 3 nv = " + std::to_string(3 * nv) + " entries, not " +
+                std::to_string(v.size()));
+  if (!allEntriesFinite(v)) throw Error("Hessian-vector product: the direction has a non-finite entry");
+  HessianData::Passes& P = *data.passes;
+  P.direction.col(0) = v;
+  const double h = secondOrderPass<D>(model, state, P.direction, P.one, fill, data.gradient, P.product);
+  data.hessian_vector = P.product.col(0);
+  return h;
+}
+
+// Columns first .. first + count - 1 of the Hessian into out, one product per unit direction.
+template <class Fill>
+void hessianColumns(const Model& model, const State& state, int first, int count, HessianData& data, const Fill& fill,
+                    Eigen::Ref<Eigen::MatrixXd> out) {
+  HessianData::Passes& P = *data.passes;
+  for (int c = first; c < first + count; ++c) {
+    P.direction.setZero();
+    P.direction(c, 0) = 1.0;
+    secondOrderPass<D>(model, state, P.direction, P.one, fill, data.gradient, P.product);
+    out.col(c) = P.product.col(0);
+  }
 }
 
 void checkHessianOut(const Model& model, const Eigen::Ref<Eigen::MatrixXd>& out, const char* what) {
@@ -334,59 +409,81 @@ void checkLambda(const Model& model, const VectorXd& lambda) {
   if (!allEntriesFinite(lambda)) throw Error("torque Hessian: lambda has a non-finite entry");
 }
 
+// The seeds of a cost, and those of lambda^T tau, on any scalar.
+struct CostFill {
+  const Model& model;
+  const Cost& cost;
+  template <class S>
+  S operator()(const RneaData<S>& ws, Seeds<S>& s) const {
+    return costSeeds<S>(model, cost, ws, s);
+  }
+};
+struct TorqueFill {
+  const Model& model;
+  const VectorXd& lambda;
+  template <class S>
+  S operator()(const RneaData<S>& ws, Seeds<S>& s) const {
+    S h(0.0);
+    for (int k = 0; k < model.nv(); ++k) {
+      s.lambda[k] = S(lambda[k]);
+      h += s.lambda[k] * ws.tau[k];
+    }
+    return h;
+  }
+};
+
 }  // namespace
 
 double costHessianVector(const Model& model, const State& state, const Cost& cost, const VectorXd& v,
                          HessianData& data) {
   checkCostModel(model, cost);
-  return secondOrderProduct(model, state, v, data, [&](const RneaData<D>& ws, Seeds<D>& s) {
-    return costSeeds<D>(model, cost, ws, s);
-  });
+  return productAlong(model, state, v, data, CostFill{model, cost});
 }
 
 double torqueHessianVector(const Model& model, const State& state, const VectorXd& lambda, const VectorXd& v,
                            HessianData& data) {
   checkLambda(model, lambda);
-  return secondOrderProduct(model, state, v, data, [&](const RneaData<D>& ws, Seeds<D>& s) {
-    D h(0.0);
-    for (int k = 0; k < model.nv(); ++k) {
-      s.lambda[k] = D(lambda[k]);
-      h += s.lambda[k] * ws.tau[k];
-    }
-    return h;
-  });
+  return productAlong(model, state, v, data, TorqueFill{model, lambda});
 }
 
 void costHessian(const Model& model, const State& state, const Cost& cost, HessianData& data,
                  Eigen::Ref<Eigen::MatrixXd> out) {
   checkHessianOut(model, out, "costHessian");
-  VectorXd& e = data.passes->unit;
-  for (int c = 0; c < 3 * model.nv(); ++c) {
-    e.setZero();
-    e[c] = 1.0;
-    costHessianVector(model, state, cost, e, data);
-    out.col(c) = data.hessian_vector;
-  }
+  checkCostModel(model, cost);
+  checkState(model, state, data);
+  hessianColumns(model, state, 0, 3 * model.nv(), data, CostFill{model, cost}, out);
   symmetrize(out);
 }
 
 void torqueHessian(const Model& model, const State& state, const VectorXd& lambda, HessianData& data,
                    Eigen::Ref<Eigen::MatrixXd> out) {
   checkHessianOut(model, out, "torqueHessian");
+  checkLambda(model, lambda);
+  checkState(model, state, data);
   const int nv = model.nv();
-  VectorXd& e = data.passes->unit;
-  for (int c = 0; c < 2 * nv; ++c) {
-    e.setZero();
-    e[c] = 1.0;
-    torqueHessianVector(model, state, lambda, e, data);
-    out.col(c) = data.hessian_vector;
-  }
+  hessianColumns(model, state, 0, 2 * nv, data, TorqueFill{model, lambda}, out);
   // tau = M(q) ddq + b(q, dq): column ddq_m is row ddq_m of the q columns, zero elsewhere.
   for (int m = 0; m < nv; ++m) {
     out.col(2 * nv + m).setZero();
     out.col(2 * nv + m).head(nv) = out.row(2 * nv + m).head(nv).transpose();
   }
   symmetrize(out);
+}
+
+void toLocalFrameHessian(const Model& model, const VectorXd& gradient, Eigen::Ref<Eigen::MatrixXd> hessian) {
+  checkHessianOut(model, hessian, "toLocalFrameHessian");
+  if (gradient.size() != 3 * model.nv()) throw Error("toLocalFrameHessian: the gradient must have 3 nv entries");
+  for (int j = 0; j < model.numLinks(); ++j) {
+    const Link& L = model.link(j);
+    if (!isTangentJoint(L)) continue;
+    Vector6d g = Vector6d::Zero();
+    g.tail(L.nv) = gradient.segment(L.v_index, L.nv);
+    for (int k = 0; k < L.nv; ++k) {
+      Vector6d e = Vector6d::Zero();
+      e[6 - L.nv + k] = 1.0;
+      hessian.block(L.v_index, L.v_index + k, L.nv, 1) -= 0.5 * crossForce<double>(e, g).tail(L.nv);
+    }
+  }
 }
 
 }  // namespace cmtm

@@ -58,4 +58,10 @@ void costHessian(const Model& model, const State& state, const Cost& cost, Hessi
 void torqueHessian(const Model& model, const State& state, const VectorXd& lambda, HessianData& data,
                    Eigen::Ref<Eigen::MatrixXd> out);
 
+// A Hessian in the convention of libraries that differentiate the gradient in the local frame at each configuration
+// (Pinocchio's ComputeRNEASecondOrderDerivatives): H minus the chart term of docs/theory.md §15, 1/2 e_k x* g in the
+// rows and columns of each tangent joint's q (g: that joint's entries of the gradient, 3 nv like H's). Not symmetric.
+// Coordinate joints are unchanged.
+void toLocalFrameHessian(const Model& model, const VectorXd& gradient, Eigen::Ref<Eigen::MatrixXd> hessian);
+
 }  // namespace cmtm
