@@ -5,7 +5,8 @@
 // repetitions per method, and the largest relative difference of our contracted Hessian from Pinocchio's tensors
 // contracted with the same lambda (in Pinocchio's local-frame convention, toLocalFrameHessian). Usage:
 //   cmtm-hessian-bench MODEL [MODEL ...]   (paths or generator specs; "+float:PATH" adds a free joint at the root)
-// Output: one CSV line per model on stdout (header first); times in microseconds.
+// Output: a comment line with the build (revision, compiler and flags), then one CSV line per model on stdout (header
+// first); times in microseconds.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +16,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/random.hpp"
+#include "cmtm/core/version.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: cmtm-hessian-bench MODEL [MODEL ...]\n");
     return 2;
   }
+  std::printf("# cmtm %s, revision %s, %s, %s\n", version(), gitRevision(), compilerDescription(), buildType());
   std::printf("model,nv,rnea_us,dgc_us,hvp_cost_us,hvp_torque_us,torque_hessian_us,full_jacobian_us,pin_rnea_us,"
               "pin_rnea_derivatives_us,pin_second_order_us,hvp_per_rnea,torque_hessian_per_full_jacobian,"
               "pin_second_order_per_torque_hessian,max_rel_diff_pinocchio\n");

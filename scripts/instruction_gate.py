@@ -33,7 +33,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PARTS = ["rnea", "row-adjoint", "dgc", "full", "fd-grad", "fd-full"]
+PARTS = ["rnea", "row-adjoint", "dgc", "full", "fd-grad", "fd-full", "hvp"]
 # (case name, model argument, floating base)
 MODELS = [("talos", "robots:talos_data/robots/talos_full_v2.urdf", True), ("serial:80", "serial:80", False)]
 ITERATIONS = 10  # the lower count; the upper one is ITERATIONS + 100

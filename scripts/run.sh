@@ -63,6 +63,10 @@ build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --star
 .venv/bin/python bench/jax_ad.py --out "$OUT/ad" || status=$?
 # The Python module's call overhead (the package setup.sh installed into .venv) against the same C++ work, on Talos.
 .venv/bin/python bench/python_overhead.py --out "$OUT/python" || status=$?
+# Second order (docs/theory.md §15): Hessian-vector products and the contracted Hessian of lambda^T tau against our
+# RNEA and full first-order Jacobian and against Pinocchio's ComputeRNEASecondOrderDerivatives, on the ten robots and
+# serial:N (Fig. 8); exit 1 if a contracted Hessian disagrees with Pinocchio's beyond 1e-9.
+.venv/bin/python bench/second_order.py --out "$OUT/second-order" || status=$?
 # cmtm.Batch from Python against the same C++ batch work, and the batch RNEA against Pinocchio's rneaInParallel.
 .venv/bin/python bench/batch_python.py --out "$OUT/python" || status=$?
 echo "open $OUT/report.md"

@@ -196,6 +196,36 @@ void compareGradients(const Model& model, const State& s, int k, AgreementTable&
   }
 }
 
+// The largest model whose Hessians validate compares: the references cost (3 nv)^2 / 8 sweeps and 2 (3 nv)^2
+// evaluations, O(N^3) (humanoid, nv 38: 1.5 s), and 0.2 s of ours.
+constexpr int kMaxHessianValidationNv = 40;
+
+// Step 2b: the Hessian of the mixed validation cost (docs/theory.md §15), ours (forward over reverse, "dgc") against
+// forward-over-forward autodiff and second differences (step 1e-4), in the rows "hessian:mixed" of the gradient pairs.
+void compareHessians(const Model& model, const State& s, int k, AgreementTable& table,
+                     std::vector<std::string>& skipped) {
+  const std::string text = validationCosts(model).back();
+  if (model.nv() > kMaxHessianValidationNv) {
+    if (k == 0)
+      skipped.push_back(fmt::format("the Hessian of {}: nv = {} > {} (the references are O(N^3))", text, model.nv(),
+                                    kMaxHessianValidationNv));
+    return;
+  }
+  const Cost cost = parseCost(model, text);
+  const char* const by[3] = {"dgc", "autodiff", "fd"};
+  Eigen::MatrixXd H[3];
+  try {
+    for (int m = 0; m < 3; ++m)
+      methods::methodRegistry().get(by[m], methods::givesHessians, "validate").hessian(model, s, cost, H[m], 1e-4);
+  } catch (const Error& e) {  // the ZMP undefined at this state
+    skipped.push_back(fmt::format("the Hessian of {} at state {}: {}", text, k, e.what()));
+    return;
+  }
+  for (int m = 0; m < 3; ++m) requireFinite(H[m], fmt::format("Hessian of {} by {} at state {}", text, by[m], k));
+  accumulate(table[{"hessian:mixed", kDgcAutodiff}], H[0], H[1], text);
+  accumulate(table[{"hessian:mixed", kDgcFd}], H[0], H[2], text);
+}
+
 // Step 3: the table as text, CSV and JSON, checked against each pair's tolerance.
 ValidationResult report(const Model& model, const ValidationOptions& opt, const AgreementTable& table,
                         const std::vector<std::string>& skipped) {
@@ -261,7 +291,10 @@ ValidationResult runValidation(const Model& model, const ValidationOptions& opt)
     progress("validate {}: state {}/{}, {} quantities", model.name(), k + 1, opt.states, quantities.size());
     const State s = randomState(model, opt.seed + static_cast<std::uint64_t>(k));
     compareJacobians(model, s, k, quantities, with, data, table, skipped);
-    if (opt.gradients) compareGradients(model, s, k, table, skipped);
+    if (opt.gradients) {
+      compareGradients(model, s, k, table, skipped);
+      compareHessians(model, s, k, table, skipped);
+    }
   }
   progressDone();
   return report(model, opt, table, skipped);
