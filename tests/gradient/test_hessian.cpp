@@ -51,7 +51,10 @@ TEST_P(HessianAgainstReferences, EveryCostFamily) {
   CmtmData cmtm(model);
   DgcData dgc(model);
   const VectorXd v = randomDirection(n, 1502), u = randomDirection(n, 1503);
-  for (const std::string& text : validationCosts(model)) {
+  const std::vector<std::string> costs = validationCosts(model);
+  for (const std::string& text : costs) {
+    // Under the sanitizers (ten times slower) the mixed cost only: every seed kind, the same code paths.
+    if (test::kSanitized && text != costs.back()) continue;
     const Cost cost = parseCost(model, text);
     const Eigen::MatrixXd ref = autodiffCostHessian(model, s, cost);
     EXPECT_LT(relativeError(ref, ref.transpose()), 1e-12) << text << ": the reference is not symmetric";
