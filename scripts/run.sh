@@ -67,6 +67,9 @@ build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --star
 # RNEA and full first-order Jacobian and against Pinocchio's ComputeRNEASecondOrderDerivatives, on the ten robots and
 # serial:N (Fig. 8); exit 1 if a contracted Hessian disagrees with Pinocchio's beyond 1e-9.
 .venv/bin/python bench/second_order.py --out "$OUT/second-order" || status=$?
+# Newton-type steps with those products (scipy trust-krylov, Newton-CG, trust-exact) against L-BFGS on a static
+# problem of the Panda's dynamics: iterations, evaluations and time to the same cost.
+.venv/bin/python bench/newton_vs_lbfgs.py --out "$OUT/second-order" || status=$?
 # cmtm.Batch from Python against the same C++ batch work, and the batch RNEA against Pinocchio's rneaInParallel.
 .venv/bin/python bench/batch_python.py --out "$OUT/python" || status=$?
 echo "open $OUT/report.md"

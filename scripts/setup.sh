@@ -94,6 +94,12 @@ if [ "$WITH_PEERS" -eq 1 ]; then
     echo "setup: installing dask and distributed into .venv"
     .venv/bin/pip install --quiet --disable-pip-version-check "dask==2026.11.0" "distributed==2026.11.0"
   fi
+  # SciPy for bench/newton_vs_lbfgs.py (trust-krylov and Newton-CG with Workspace.hessian_vector), pinned like the
+  # rest (JAX brings a SciPy too; this one is the version the bench was measured with).
+  if ! .venv/bin/python -c "import scipy; assert scipy.__version__ == '1.17.1'" >/dev/null 2>&1; then
+    echo "setup: installing SciPy into .venv"
+    .venv/bin/pip install --quiet --disable-pip-version-check "scipy==1.17.1"
+  fi
   # The Python module's build and test tools (scripts/test.sh builds it with CMTM_PYTHON=ON and runs its pytest).
   if ! .venv/bin/python -c "import pybind11, pytest" >/dev/null 2>&1; then
     echo "setup: installing pybind11 and pytest into .venv"
