@@ -77,6 +77,30 @@ class Batch {
     exclusive([&] { batch_.costGradients(columns(s.q), columns(s.dq), columns(s.ddq), cost, v, g); });
     return py::make_tuple(values, gradients);
   }
+  py::tuple costHessianVectors(const py::object& q, const py::object& dq, const py::object& ddq,
+                               const std::string& text, const py::object& v, const py::object& out_arg) {
+    const Cost cost = parseCost(*model_, text);
+    const States s = states(q, dq, ddq);
+    const int n3 = 3 * model_->nv();
+    const py::array_t<double, py::array::c_style> directions = statesArg(v, "v", n3);
+    if (directions.shape(0) != s.count)
+      throw Error("v: expected one direction (row) per state, " + std::to_string(s.count) + ", got " +
+                  std::to_string(directions.shape(0)));
+    py::object values_arg = py::none(), products_arg = py::none();
+    if (!out_arg.is_none()) {
+      const py::tuple t = py::reinterpret_borrow<py::object>(out_arg).cast<py::tuple>();
+      if (t.size() != 2) throw Error("out: expected a tuple (values, products)");
+      values_arg = t[0], products_arg = t[1];
+    }
+    const py::ssize_t d = static_cast<py::ssize_t>(sizeof(double));
+    py::array_t<double> values = output(values_arg, {s.count}, {d});
+    py::array_t<double> products = output(products_arg, {s.count, static_cast<py::ssize_t>(n3)}, rowMajor(n3));
+    Eigen::Map<VectorXd> val(values.mutable_data(), s.count);
+    Eigen::Map<Eigen::MatrixXd> out(products.mutable_data(), n3, s.count);
+    const Eigen::Map<const Eigen::MatrixXd> V(directions.data(), n3, s.count);
+    exclusive([&] { batch_.costHessianVectors(columns(s.q), columns(s.dq), columns(s.ddq), cost, V, val, out); });
+    return py::make_tuple(values, products);
+  }
   // Mean seconds of one batch call's C++ work on these states into buffers allocated once (bench/batch_python.py):
   // 'inverse_dynamics', 'torque_jacobians', 'torque_rows' (of `argument`, a joint) or 'cost_gradients' (`argument`,
   // a cost).
@@ -204,6 +228,10 @@ void exposeBatch(py::module_& module) {
            py::arg("out") = py::none(),
            "(values (B,), gradients (B, 3 nv)) of a cost (grad's syntax) by DGC per state; out: a previous (values, "
            "gradients) to write into")
+      .def("cost_hessian_vectors", &Batch::costHessianVectors, py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           py::arg("cost"), py::arg("v"), py::arg("out") = py::none(),
+           "(values (B,), products (B, 3 nv)): per state the cost's Hessian times that state's direction v[b] (v of "
+           "shape (B, 3 nv)), forward mode over the reverse pass, O(N) each; out: a previous (values, products)")
       .def("_time_cpp", &Batch::timeCpp, py::arg("what"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
            py::arg("argument") = "", py::arg("repetitions") = 1,
            "mean seconds of one call's C++ work into buffers allocated once, for bench/batch_python.py");

@@ -168,6 +168,9 @@ class Batch:
     def cost_gradients(self, q: Array, dq: Array, ddq: Array, cost: str,
                        out: Optional[Tuple[Array, Array]] = None) -> Tuple[Array, Array]:
         """(values (B,), gradients (B, 3 nv)) of a cost by DGC per state; out: a previous (values, gradients)"""
+    def cost_hessian_vectors(self, q: Array, dq: Array, ddq: Array, cost: str, v: Array,
+                             out: Optional[Tuple[Array, Array]] = None) -> Tuple[Array, Array]:
+        """(values (B,), products (B, 3 nv)): per state the cost's Hessian times v[b], O(N) each"""
 
 class MotionScenario:
     """A §6.3 motion-optimization scenario (docs/scenario-format.md)."""

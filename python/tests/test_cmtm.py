@@ -133,6 +133,25 @@ def test_hessian_matches_differences_of_the_dgc_gradient():
         ws.hessian_vector(cost, q, dq, ddq, v[:-1])
 
 
+def test_batch_hessian_vectors_equal_the_single_products_bitwise():
+    model = cmtm.generate("humanoid:tangent")
+    B, nv = 7, model.nv
+    rng = np.random.default_rng(10)
+    states = [cmtm.random_state(model, 20 + b) for b in range(B)]
+    Q, DQ, DDQ = (np.array([s[i] for s in states]) for i in range(3))
+    V = rng.uniform(-1, 1, (B, 3 * nv))
+    cost = "torque*0.01,position:l_sole:0.1,0,0"
+    ws = cmtm.Workspace(model)
+    for threads in (1, 2):
+        values, products = cmtm.Batch(model, threads=threads).cost_hessian_vectors(Q, DQ, DDQ, cost, V)
+        for b in range(B):
+            value, Hv = ws.hessian_vector(cmtm.Cost.parse(model, cost), Q[b], DQ[b], DDQ[b], V[b])
+            assert values[b] == value and np.array_equal(products[b], Hv)
+    V[3, 2] = np.nan
+    with pytest.raises(ValueError, match="state 3"):
+        cmtm.Batch(model, threads=2).cost_hessian_vectors(Q, DQ, DDQ, cost, V)
+
+
 def robot_path(relative):
     """A URDF of example-robot-data in .venv (installed with the peers), or skip."""
     found = glob.glob(os.path.join(ROOT, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share",

@@ -8,9 +8,11 @@
 
 #include "cmtm/batch/batch_derivatives.hpp"
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/random.hpp"
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/io/model_source.hpp"
 #include "test_support.hpp"
 
@@ -58,8 +60,11 @@ TEST_P(BatchOnEveryModel, BitwiseEqualsTheSingleCallsForEveryThreadCount) {
   RneaData<double> rnea(model);
   CmtmData cmtm(model);
   DgcData dgc(model);
-  Eigen::MatrixXd tau(nv, B), gradients(3 * nv, B);
-  VectorXd values(B);
+  HessianData hessian(model);
+  Eigen::MatrixXd tau(nv, B), gradients(3 * nv, B), products(3 * nv, B), V(3 * nv, B);
+  Rng rng(41);
+  for (int i = 0; i < V.size(); ++i) V.data()[i] = rng.uniform(-1.0, 1.0);
+  VectorXd values(B), hvp_values(B);
   std::vector<double> jacobians(static_cast<size_t>(B) * nv * 3 * nv), row_blocks(static_cast<size_t>(B) * rows * 3 * nv);
   for (int k = 0; k < B; ++k) {
     const State s = stateOf(in, k);
@@ -71,6 +76,8 @@ TEST_P(BatchOnEveryModel, BitwiseEqualsTheSingleCallsForEveryThreadCount) {
     torqueRowAdjoint(model, s, link, cmtm, dgc, R);
     values[k] = dgcGradient(model, s, cost, cmtm, dgc);
     gradients.col(k) = dgc.gradient;
+    hvp_values[k] = costHessianVector(model, s, cost, V.col(k), hessian);
+    products.col(k) = hessian.hessian_vector;
   }
   for (int threads : {1, 2, 3}) {
     SCOPED_TRACE(threads);
@@ -83,6 +90,11 @@ TEST_P(BatchOnEveryModel, BitwiseEqualsTheSingleCallsForEveryThreadCount) {
     batch.torqueJacobians(in.Q, in.DQ, in.DDQ, jacobians_b.data());
     batch.torqueRows(in.Q, in.DQ, in.DDQ, link, rows_b.data());
     batch.costGradients(in.Q, in.DQ, in.DDQ, cost, values_b, gradients_b);
+    Eigen::MatrixXd products_b(3 * nv, B);
+    VectorXd hvp_values_b(B);
+    batch.costHessianVectors(in.Q, in.DQ, in.DDQ, cost, V, hvp_values_b, products_b);
+    EXPECT_TRUE(products_b == products);
+    EXPECT_TRUE(hvp_values_b == hvp_values);
     EXPECT_TRUE(tau_b == tau);
     EXPECT_TRUE(jacobians_b == jacobians);
     EXPECT_TRUE(rows_b == row_blocks);
@@ -121,6 +133,16 @@ TEST(Batch, BadStatesAreErrorsNamingTheFirstIndexBeforeAnyWork) {
   VectorXd values(B);
   Eigen::MatrixXd gradients(3 * nv, B);
   EXPECT_THROW(batch.costGradients(in.Q, in.DQ, in.DDQ, other, values, gradients), Error);  // another model's cost
+  // A non-finite direction names its state, before any work.
+  Batch good = randomBatch(model, B, 3);
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(3 * nv, B), products(3 * nv, B);
+  V(1, 5) = std::numeric_limits<double>::infinity();
+  try {
+    batch.costHessianVectors(good.Q, good.DQ, good.DDQ, parseCost(model, "torque"), V, values, products);
+    ADD_FAILURE() << "a non-finite direction was accepted";
+  } catch (const BatchStateError& e) {
+    EXPECT_EQ(e.state, 5);
+  }
 }
 
 TEST(Batch, NonFiniteResultNamesTheLowestFailingState) {

@@ -9,12 +9,13 @@
 #include "cmtm/derivatives/cmtm_derivatives.hpp"
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/hessian.hpp"
 
 namespace cmtm {
 
 // One worker's buffers: the single calls' data objects and the state being evaluated.
 struct BatchDerivatives::Worker {
-  explicit Worker(const Model& model) : rnea(model), cmtm(model), dgc(model) {
+  explicit Worker(const Model& model) : rnea(model), cmtm(model), dgc(model), hessian(model) {
     state.q.resize(model.nq());
     state.dq.resize(model.nv());
     state.ddq.resize(model.nv());
@@ -22,6 +23,8 @@ struct BatchDerivatives::Worker {
   RneaData<double> rnea;
   CmtmData cmtm;
   DgcData dgc;
+  HessianData hessian;
+  VectorXd direction;  // v_b of costHessianVectors
   State state;
 };
 
@@ -145,6 +148,26 @@ void BatchDerivatives::costGradients(const Eigen::Ref<const Eigen::MatrixXd>& Q,
     gradients.col(b) = w.dgc.gradient;
     if (!std::isfinite(values[b])) throw Error("the cost is not finite");
     requireFiniteOutput(gradients.col(b));
+  });
+}
+
+void BatchDerivatives::costHessianVectors(const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& DQ,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& DDQ, const Cost& cost,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& V, Eigen::Ref<VectorXd> values,
+                                          Eigen::Ref<Eigen::MatrixXd> products) {
+  checkCostModel(model_, cost);
+  const int B = checkStates(Q, DQ, DDQ), n = 3 * model_.nv();
+  if (V.rows() != n || V.cols() != B || values.size() != B || products.rows() != n || products.cols() != B)
+    throw Error("batch: the directions must be 3 nv x B, values have B entries and products be 3 nv x B");
+  for (int b = 0; b < B; ++b)
+    if (!allEntriesFinite(V.col(b))) throw BatchStateError(b, "the direction v has a non-finite entry");
+  forEachState(Q, DQ, DDQ, B, [&](int b, Worker& w) {
+    w.direction = V.col(b);
+    values[b] = costHessianVector(model_, w.state, cost, w.direction, w.hessian);
+    products.col(b) = w.hessian.hessian_vector;
+    if (!std::isfinite(values[b])) throw Error("the cost is not finite");
+    requireFiniteOutput(products.col(b));
   });
 }
 

@@ -1,5 +1,6 @@
 // Derivatives of many states in one call, on a thread pool (core/thread_pool.hpp): RNEA, the full torque Jacobian,
-// one joint's torque rows and the DGC gradient of one cost for B states. The states are the columns of Q (nq x B),
+// one joint's torque rows, the DGC gradient of one cost and its Hessian-vector products (gradient/hessian.hpp) for B
+// states. The states are the columns of Q (nq x B),
 // DQ and DDQ (nv x B) — a numpy array of shape (B, nq), row-major, is exactly such a matrix. Each state's work is
 // the single call's (inverseDynamics, computeCmtmDerivatives + torqueJacobian, torqueRowAdjoint, dgcGradient) on its
 // worker's own buffers, and the states are split into contiguous blocks, so every output is bitwise the single
@@ -55,6 +56,13 @@ class BatchDerivatives {
   void costGradients(const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& DQ,
                      const Eigen::Ref<const Eigen::MatrixXd>& DDQ, const Cost& cost, Eigen::Ref<VectorXd> values,
                      Eigen::Ref<Eigen::MatrixXd> gradients);
+  // The cost's value (values[b]) and Hessian-vector product H_b v_b (column b of products, 3 nv x B) per state, v_b
+  // column b of V (3 nv x B; each finite: BatchStateError otherwise). Forward mode over the reverse pass, O(N) per
+  // state: the sum over samples of a trajectory's Newton-CG step.
+  void costHessianVectors(const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& DQ,
+                          const Eigen::Ref<const Eigen::MatrixXd>& DDQ, const Cost& cost,
+                          const Eigen::Ref<const Eigen::MatrixXd>& V, Eigen::Ref<VectorXd> values,
+                          Eigen::Ref<Eigen::MatrixXd> products);
 
  private:
   struct Worker;
