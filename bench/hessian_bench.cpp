@@ -1,6 +1,7 @@
 // Second-order derivatives (gradient/hessian.hpp, docs/theory.md §15) against their units, side by side in one run:
 // our RNEA, DGC's gradient of 1/2 |tau|^2, the Hessian-vector product of that cost and of lambda^T tau, the contracted
-// Hessian of lambda^T tau, our full first-order torque Jacobian and, with Pinocchio built, its rnea,
+// Hessian of lambda^T tau, our full first-order torque Jacobian, our four full tensors (torqueSecondDerivatives, one
+// contracted Hessian per torque; timed up to nv 64, -1 beyond) and, with Pinocchio built, its rnea,
 // computeRNEADerivatives and ComputeRNEASecondOrderDerivatives (the four tensors). Median of 15 rounds of interleaved
 // repetitions per method, and the largest relative difference of our contracted Hessian from Pinocchio's tensors
 // contracted with the same lambda (in Pinocchio's local-frame convention, toLocalFrameHessian). Usage:
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
   std::printf("# cmtm %s, revision %s, %s, %s\n", version(), gitRevision(), compilerDescription(), buildType());
   std::printf("model,nv,rnea_us,dgc_us,hvp_cost_us,hvp_torque_us,torque_hessian_us,full_jacobian_us,pin_rnea_us,"
               "pin_rnea_derivatives_us,pin_second_order_us,hvp_per_rnea,torque_hessian_per_full_jacobian,"
-              "pin_second_order_per_torque_hessian,max_rel_diff_pinocchio\n");
+              "pin_second_order_per_torque_hessian,max_rel_diff_pinocchio,our_tensors_us,our_tensors_per_pin\n");
   for (int a = 1; a < argc; ++a) {
     try {
       std::string spec = argv[a];
@@ -118,11 +119,22 @@ int main(int argc, char** argv) {
       }
 #endif
       const int inner = std::max(1, 20000 / (nv * nv + 10));
-      const std::vector<double> t = interleavedMedians(fs, inner);
+      std::vector<double> t = interleavedMedians(fs, inner);
+      // Our full tensors (nv contracted Hessians) on their own: slower by a factor nv, timed with fewer rounds' worth.
+      double tensors = -1;
+      if (nv <= 64) {
+        TorqueTensors T;
+        tensors = interleavedMedians({[&] {
+                                        torqueSecondDerivatives(model, s, hessian, T);
+                                        return T.dqdq(0, 0);
+                                      }},
+                                     1)[0];
+      }
       const auto us = [&](size_t i) { return i < t.size() ? t[i] * 1e6 : -1.0; };
-      std::printf("%s,%d,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.3f,%.2g\n", argv[a], nv, us(0), us(1),
-                  us(2), us(3), us(4), us(5), us(6), us(7), us(8), t[2] / t[0], t[4] / t[5],
-                  t.size() > 8 ? t[8] / t[4] : -1.0, agreement);
+      std::printf("%s,%d,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.3f,%.2g,%.1f,%.1f\n", argv[a], nv, us(0),
+                  us(1), us(2), us(3), us(4), us(5), us(6), us(7), us(8), t[2] / t[0], t[4] / t[5],
+                  t.size() > 8 ? t[8] / t[4] : -1.0, agreement, tensors > 0 ? tensors * 1e6 : -1.0,
+                  tensors > 0 && t.size() > 8 ? tensors / t[8] : -1.0);
       std::fflush(stdout);
     } catch (const Error& e) {
       std::fprintf(stderr, "cmtm-hessian-bench: %s: %s\n", argv[a], e.what());

@@ -1,6 +1,6 @@
 """Second-order derivatives on the ten robots and serial:N (docs/theory.md §15): runs cmtm-hessian-bench (our RNEA,
 DGC, the Hessian-vector product of 1/2 |tau|^2 and of lambda^T tau, the contracted Hessian of lambda^T tau, our full
-first-order torque Jacobian, Pinocchio's rnea, computeRNEADerivatives and ComputeRNEASecondOrderDerivatives, and the
+first-order torque Jacobian, our four full tensors (up to nv 64), Pinocchio's rnea, computeRNEADerivatives and ComputeRNEASecondOrderDerivatives, and the
 agreement of the contracted Hessians), fits the slopes of log time against log N on serial:N, and writes
 OUT/second_order.csv, OUT/second_order.json (machine, build, rows, slopes), OUT/second_order.md and OUT/fig8.png.
 Usage: .venv/bin/python bench/second_order.py [--out results/second-order] [--bench build/bench/cmtm-hessian-bench]
@@ -76,13 +76,16 @@ def main():
     md = ["# Second-order derivatives (docs/theory.md §15)", "", f"Build: {build}. Machine: {machine()['cpu']}, "
           f"{machine()['cores']} cores.", "",
           "| model | nv | our RNEA [us] | HVP [us] | HVP / RNEA | contracted Hessian [us] | full 1st-order J [us] | "
-          "Hessian / J | Pinocchio 2nd-order tensors [us] | Pinocchio / ours | agreement |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "Hessian / J | Pinocchio 2nd-order tensors [us] | Pinocchio / ours | agreement | our tensors [us] | "
+          "our tensors / Pinocchio's |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['model']} | {int(r['nv'])} | {r['rnea_us']:.2f} | {r['hvp_cost_us']:.1f} | "
                   f"{r['hvp_per_rnea']:.2f} | {r['torque_hessian_us']:.0f} | {r['full_jacobian_us']:.1f} | "
                   f"{r['torque_hessian_per_full_jacobian']:.0f} | {r['pin_second_order_us']:.0f} | "
-                  f"{r['pin_second_order_per_torque_hessian']:.2f} | {r['max_rel_diff_pinocchio']:.1e} |")
+                  f"{r['pin_second_order_per_torque_hessian']:.2f} | {r['max_rel_diff_pinocchio']:.1e} | "
+                  + (f"{r['our_tensors_us']:.0f} | {r['our_tensors_per_pin']:.0f} |" if r["our_tensors_us"] > 0
+                     else "- | - |"))
     md += ["", "Slopes of log time against log N on serial:N (N = " + ", ".join(map(str, SERIAL)) + "):", ""]
     md += [f"- {label}: {slopes[key]:.2f}" for key, label in SLOPES if key in slopes]
     with open(os.path.join(args.out, "second_order.md"), "w") as f:

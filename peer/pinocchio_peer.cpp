@@ -131,6 +131,29 @@ double PinocchioPeer::timedRneaSecondOrder() {
   return p.data->d2tau_dqdq(0, 0, 0);
 }
 
+void PinocchioPeer::torqueSecondDerivatives(const State& s, TorqueTensors& out) {
+  Impl& p = *impl_;
+  const long nv = static_cast<long>(p.v_ours.size());
+  prepare(s);
+  pinocchio::Data& d = *p.data;
+  d.d2tau_dqdq.setZero();
+  d.d2tau_dvdv.setZero();
+  d.d2tau_dqdv.setZero();
+  d.d2tau_dadq.setZero();
+  pinocchio::ComputeRNEASecondOrderDerivatives(p.model, d, p.q, p.v, p.a);
+  for (Eigen::MatrixXd* m : {&out.dqdq, &out.dvdv, &out.dqdv, &out.dadq}) m->resize(nv, nv * nv);
+  for (long i = 0; i < nv; ++i)
+    for (long j = 0; j < nv; ++j)
+      for (long k = 0; k < nv; ++k) {
+        const int pi = p.v_ours[static_cast<size_t>(i)], pj = p.v_ours[static_cast<size_t>(j)],
+                  pk = p.v_ours[static_cast<size_t>(k)];
+        out.dqdq(i, j + nv * k) = d.d2tau_dqdq(pi, pj, pk);
+        out.dvdv(i, j + nv * k) = d.d2tau_dvdv(pi, pj, pk);
+        out.dqdv(i, j + nv * k) = d.d2tau_dqdv(pi, pj, pk);  // rows tau, columns q, pages v (measured)
+        out.dadq(i, j + nv * k) = d.d2tau_dadq(pi, pj, pk);
+      }
+}
+
 void PinocchioPeer::contractedTorqueHessian(const State& s, const VectorXd& lambda, Eigen::Ref<Eigen::MatrixXd> out) {
   Impl& p = *impl_;
   const long nv = static_cast<long>(p.v_ours.size());

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cmtm/derivatives/quantity.hpp"
+#include "cmtm/gradient/hessian.hpp"
 #include "peer.hpp"
 
 namespace cmtm::peer {
@@ -43,6 +44,9 @@ class PinocchioPeer : public Peer {
   // differentiates dtau/dq in its local frame at each configuration: they equal the fixed chart's only for
   // coordinate joints (docs/theory.md §15). Not symmetrized.
   void contractedTorqueHessian(const State& state, const VectorXd& lambda, Eigen::Ref<Eigen::MatrixXd> out);
+  // The four tensors themselves in our order and layout (gradient/hessian.hpp's TorqueTensors), Pinocchio's
+  // local-frame convention.
+  void torqueSecondDerivatives(const State& state, TorqueTensors& out);
   // The four tensors alone, after prepare() (the timed unit of the second-order comparison).
   double timedRneaSecondOrder();
 

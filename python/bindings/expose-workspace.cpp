@@ -138,6 +138,23 @@ class Workspace {
     });
   }
 
+  // The four second-order tensors of tau as (nv, nv, nv) arrays [i, j, k] (gradient/hessian.hpp's TorqueTensors).
+  py::tuple torqueTensors(const py::object& q, const py::object& dq, const py::object& ddq, bool local_frame) {
+    const State s = makeState(*model_, q, dq, ddq);
+    TorqueTensors T;
+    exclusive([&] {
+      torqueSecondDerivatives(*model_, s, hessian(), T, local_frame);
+      for (const Eigen::MatrixXd* m : {&T.dqdq, &T.dvdv, &T.dqdv, &T.dadq}) checked(*m, "torque_tensors");
+    });
+    const py::ssize_t n = model_->nv(), d = static_cast<py::ssize_t>(sizeof(double));
+    const auto tensor = [&](const Eigen::MatrixXd& m) {  // column-major nv x nv^2: entry (i, j + nv k) at i + nv j + nv^2 k
+      py::array_t<double> a({n, n, n}, {d, d * n, d * n * n});
+      std::copy(m.data(), m.data() + m.size(), a.mutable_data());
+      return a;
+    };
+    return py::make_tuple(tensor(T.dqdq), tensor(T.dvdv), tensor(T.dqdv), tensor(T.dadq));
+  }
+
   // Forward dynamics ddq = FD(q, dq, tau) and its derivatives (docs/theory.md §13), on buffers of their own (made on
   // the first call), independent of compute_derivatives.
   VectorXd forwardDynamics(const py::object& q, const py::object& dq, const py::object& tau) {
@@ -434,6 +451,11 @@ void exposeWorkspace(py::module_& module) {
       .def("torque_hessian", &Workspace::torqueHessianOf, py::arg("lam"), py::arg("q"), py::arg("dq"), py::arg("ddq"),
            "the contracted Hessian of lam^T tau (3 nv x 3 nv, symmetric; zero ddq-ddq and dq-ddq blocks, the q-ddq "
            "block lam^T dM/dq), 2 nv products, O(N^2)")
+      .def("torque_tensors", &Workspace::torqueTensors, py::arg("q"), py::arg("dq"), py::arg("ddq"),
+           py::arg("local_frame") = false,
+           "(d2tau/dq2, d2tau/ddq2, d2tau/dq ddq, dM/dq), each (nv, nv, nv) indexed [i, j, k] as Pinocchio's "
+           "ComputeRNEASecondOrderDerivatives (dadq[i, j, k] = dM_ij/dq_k); local_frame: Pinocchio's convention on "
+           "tangent joints. One contracted Hessian per torque, O(N^3)")
       .def("forward_dynamics", &Workspace::forwardDynamics, py::arg("q"), py::arg("dq"), py::arg("tau"),
            "ddq = FD(q, dq, tau) by the articulated-body algorithm, O(N); ValueError naming the joint where the mass "
            "matrix is singular")

@@ -128,6 +128,9 @@ class Workspace:
         """the cost's Hessian, 3 nv x 3 nv, symmetric, O(N^2)"""
     def torque_hessian(self, lam: Array, q: Array, dq: Array, ddq: Array) -> Array:
         """the contracted Hessian of lam^T tau, 3 nv x 3 nv, symmetric, O(N^2)"""
+    def torque_tensors(self, q: Array, dq: Array, ddq: Array,
+                       local_frame: bool = False) -> Tuple[Array, Array, Array, Array]:
+        """(d2tau/dq2, d2tau/ddq2, d2tau/dq ddq, dM/dq), each (nv, nv, nv) [i, j, k], Pinocchio's layout, O(N^3)"""
     def forward_dynamics(self, q: Array, dq: Array, tau: Array) -> Array:
         """ddq = FD(q, dq, tau), articulated-body algorithm, O(N); ValueError naming the joint if M is singular"""
     def forward_dynamics_jacobian(self, q: Array, dq: Array, tau: Array) -> Tuple[Array, Array, Array, Array]:

@@ -133,6 +133,33 @@ def test_hessian_matches_differences_of_the_dgc_gradient():
         ws.hessian_vector(cost, q, dq, ddq, v[:-1])
 
 
+def test_torque_tensors_contract_to_the_torque_hessian():
+    """The four tensors contracted with lambda are the blocks of torque_hessian (an independent assembly: one Hessian
+    per torque against one for lambda)."""
+    model = cmtm.generate("tree:8")
+    q, dq, ddq = cmtm.random_state(model, 11)
+    nv = model.nv
+    lam = np.random.default_rng(12).uniform(-1, 1, nv)
+    ws = cmtm.Workspace(model)
+    qq, vv, qv, aq = ws.torque_tensors(q, dq, ddq)
+    assert qq.shape == (nv, nv, nv)
+    H = ws.torque_hessian(lam, q, dq, ddq)
+    scale = max(1.0, np.abs(H).max())
+    for block, rows, cols in ((qq, slice(0, nv), slice(0, nv)), (vv, slice(nv, 2 * nv), slice(nv, 2 * nv)),
+                              (qv, slice(0, nv), slice(nv, 2 * nv))):
+        assert np.abs(np.einsum("i,ijk->jk", lam, block) - H[rows, cols]).max() <= 1e-12 * scale
+    assert np.abs(np.einsum("i,ijk->jk", lam, aq) - H[2 * nv:, :nv]).max() <= 1e-12 * scale
+    # dM/dq against differences of the mass matrix (the torque Jacobian's ddq block) along q_k.
+    k, step = 3, 1e-6
+    M = []
+    for sign in (1.0, -1.0):
+        x = q.copy()
+        x[k] += sign * step
+        ws.compute_derivatives(x, dq, ddq)
+        M.append(ws.torque_jacobian()[:, 2 * nv:])
+    assert np.abs((M[0] - M[1]) / (2 * step) - aq[:, :, k]).max() <= 1e-6 * max(1.0, np.abs(aq).max())
+
+
 def test_batch_hessian_vectors_equal_the_single_products_bitwise():
     model = cmtm.generate("humanoid:tangent")
     B, nv = 7, model.nv

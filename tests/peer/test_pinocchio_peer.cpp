@@ -10,6 +10,7 @@
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/gradient/hessian.hpp"
+#include "cmtm/multibody/joint_jet.hpp"
 #include "pinocchio_peer.hpp"
 #include "cmtm/core/error.hpp"
 #include "test_support.hpp"
@@ -143,3 +144,30 @@ TEST_P(PinocchioAgreement, ContractedTorqueHessian) {
   toLocalFrameHessian(model, data.gradient, ours);
   EXPECT_LT(relativeError(ours, theirs), 1e-9);
 }
+
+// The four tensors entry by entry (ours: one contracted Hessian per torque, in Pinocchio's local-frame convention).
+TEST_P(PinocchioAgreement, SecondOrderTensorsEntryByEntry) {
+  ModelOptions o;
+  o.floating_base = GetParam().floating;
+  const Model model = loadModel(GetParam().spec, o);
+  if (model.nv() > 64) GTEST_SKIP() << "nv > 64: ours is O(N^3) with 2 nv^2 products";
+  peer::PinocchioPeer pin(model);
+  HessianData data(model);
+  const State s = randomState(model, 1571);
+  TorqueTensors ours, theirs;
+  torqueSecondDerivatives(model, s, data, ours, true);
+  pin.torqueSecondDerivatives(s, theirs);
+  EXPECT_LT(relativeError(ours.dqdq, theirs.dqdq), 1e-9);
+  EXPECT_LT(relativeError(ours.dvdv, theirs.dvdv), 1e-9);
+  EXPECT_LT(relativeError(ours.dqdv, theirs.dqdv), 1e-9);
+  EXPECT_LT(relativeError(ours.dadq, theirs.dadq), 1e-9);
+  // Control: in the fixed chart a floating or quaternion model's q-q tensor is not Pinocchio's.
+  bool tangent = false;
+  for (int j = 0; j < model.numLinks(); ++j) tangent = tangent || isTangentJoint(model.link(j));
+  if (tangent) {
+    TorqueTensors fixed;
+    torqueSecondDerivatives(model, s, data, fixed, false);
+    EXPECT_GT(relativeError(fixed.dqdq, theirs.dqdq), 1e-6);
+  }
+}
+

@@ -486,4 +486,25 @@ void toLocalFrameHessian(const Model& model, const VectorXd& gradient, Eigen::Re
   }
 }
 
+void torqueSecondDerivatives(const Model& model, const State& state, HessianData& data, TorqueTensors& out,
+                             bool local_frame) {
+  const int nv = model.nv();
+  for (Eigen::MatrixXd* m : {&out.dqdq, &out.dvdv, &out.dqdv, &out.dadq}) m->resize(nv, nv * nv);
+  Eigen::MatrixXd H(3 * nv, 3 * nv);
+  VectorXd e = VectorXd::Zero(nv);
+  for (int i = 0; i < nv; ++i) {
+    e.setZero();
+    e[i] = 1.0;
+    torqueHessian(model, state, e, data, H);
+    if (local_frame) toLocalFrameHessian(model, data.gradient, H);  // data.gradient: row i of dtau/dx
+    for (int k = 0; k < nv; ++k)
+      for (int j = 0; j < nv; ++j) {
+        out.dqdq(i, j + nv * k) = H(j, k);
+        out.dvdv(i, j + nv * k) = H(nv + j, nv + k);
+        out.dqdv(i, j + nv * k) = H(j, nv + k);
+        out.dadq(i, j + nv * k) = H(2 * nv + j, k);
+      }
+  }
+}
+
 }  // namespace cmtm

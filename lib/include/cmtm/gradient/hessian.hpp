@@ -58,6 +58,19 @@ void costHessian(const Model& model, const State& state, const Cost& cost, Hessi
 void torqueHessian(const Model& model, const State& state, const VectorXd& lambda, HessianData& data,
                    Eigen::Ref<Eigen::MatrixXd> out);
 
+// The second derivatives of every torque, in the layout of Pinocchio's ComputeRNEASecondOrderDerivatives: four
+// nv x nv x nv tensors, each stored as an nv x nv^2 matrix with entry (i, j + nv k) =
+//   dqdq:   d^2 tau_i / dq_j dq_k        dvdv: d^2 tau_i / ddq_j ddq_k (velocities)
+//   dqdv:   d^2 tau_i / dq_j d(dq)_k     dadq: d^2 tau_i / dddq_j dq_k = dM_ij / dq_k
+// (the other combinations are zero). One contracted Hessian per torque (lambda = e_i), O(N^3) in all: for the
+// comparison with Pinocchio's tensors, not for speed. In the fixed chart like everything here; `local_frame` gives
+// Pinocchio's convention instead (toLocalFrameHessian per torque).
+struct TorqueTensors {
+  Eigen::MatrixXd dqdq, dvdv, dqdv, dadq;
+};
+void torqueSecondDerivatives(const Model& model, const State& state, HessianData& data, TorqueTensors& out,
+                             bool local_frame = false);
+
 // A Hessian in the convention of libraries that differentiate the gradient in the local frame at each configuration
 // (Pinocchio's ComputeRNEASecondOrderDerivatives): H minus the chart term of docs/theory.md §15, 1/2 e_k x* g in the
 // rows and columns of each tangent joint's q (g: that joint's entries of the gradient, 3 nv like H's). Not symmetric.
