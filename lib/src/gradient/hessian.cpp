@@ -260,14 +260,38 @@ struct PassBuffers {
   Adjoint<S> adjoint;
 };
 
+// The velocity coordinates by depth, the number of coordinates on the path from the root to one, itself included
+// (a joint's own coordinates count in order): two coordinates of one depth belong to joints neither of which is an
+// ancestor of the other (docs/theory.md §15, the compressed torque Hessian).
+std::vector<std::vector<int>> coordinatesByDepth(const Model& m) {
+  std::vector<int> above(static_cast<size_t>(m.numLinks()), 0);  // coordinates on the path above each link
+  std::vector<std::vector<int>> classes;
+  for (int j = 0; j < m.numLinks(); ++j) {
+    const Link& L = m.link(j);
+    const int base = L.parent >= 0 ? above[static_cast<size_t>(L.parent)] + m.link(L.parent).nv : 0;
+    above[static_cast<size_t>(j)] = base;
+    for (int r = 0; r < L.nv; ++r) {
+      if (static_cast<int>(classes.size()) <= base + r) classes.resize(static_cast<size_t>(base + r + 1));
+      classes[static_cast<size_t>(base + r)].push_back(L.v_index + r);
+    }
+  }
+  return classes;
+}
+
 }  // namespace
 
 struct HessianData::Passes {
   explicit Passes(const Model& m)
-      : fingerprint(m.structureFingerprint()), one(m), direction(3 * m.nv(), 1), product(3 * m.nv(), 1) {}
+      : fingerprint(m.structureFingerprint()), one(m), direction(3 * m.nv(), 1), product(3 * m.nv(), 1),
+        depth_classes(coordinatesByDepth(m)), link_of(static_cast<size_t>(m.nv())) {
+    for (int j = 0; j < m.numLinks(); ++j)
+      for (int r = 0; r < m.link(j).nv; ++r) link_of[static_cast<size_t>(m.link(j).v_index + r)] = j;
+  }
   std::uint64_t fingerprint;
   PassBuffers<D> one;
   Eigen::MatrixXd direction, product;  // 3 nv x 1: the direction of a product and H times it
+  std::vector<std::vector<int>> depth_classes;  // coordinatesByDepth
+  std::vector<int> link_of;                     // the link of each velocity coordinate
 };
 
 HessianData::HessianData(const Model& model)
@@ -461,7 +485,36 @@ void torqueHessian(const Model& model, const State& state, const VectorXd& lambd
   checkLambda(model, lambda);
   checkState(model, state, data);
   const int nv = model.nv();
-  hessianColumns(model, state, 0, 2 * nv, data, TorqueFill{model, lambda}, out);
+  const TorqueFill fill{model, lambda};
+  HessianData::Passes& P = *data.passes;
+  const int depth = static_cast<int>(P.depth_classes.size());
+  if (3 * depth < 2 * nv) {
+    // Compressed (docs/theory.md §15): one product per depth class and block of directions (q, dq, ddq) gives each
+    // column's rows in its joint's subtree, exactly, because lambda^T tau adds the branches' contributions and so
+    // has no term mixing two branches; the rows above the joint follow by symmetry.
+    out.setZero();
+    for (int block = 0; block < 3; ++block)
+      for (const std::vector<int>& coordinates : P.depth_classes) {
+        P.direction.setZero();
+        for (int k : coordinates) P.direction(block * nv + k, 0) = 1.0;
+        secondOrderPass<D>(model, state, P.direction, P.one, fill, data.gradient, P.product);
+        for (int k : coordinates)
+          for (const Model::VelocityRun& run : model.subtreeVelocityRuns(P.link_of[static_cast<size_t>(k)]))
+            for (int rb = 0; rb < 3; ++rb)
+              out.col(block * nv + k).segment(rb * nv + run.begin, run.end - run.begin) =
+                  P.product.col(0).segment(rb * nv + run.begin, run.end - run.begin);
+      }
+    for (int c = 0; c < 3 * nv; ++c) {
+      const int link_c = P.link_of[static_cast<size_t>(c % nv)];
+      for (int r = 0; r < 3 * nv; ++r) {
+        const int link_r = P.link_of[static_cast<size_t>(r % nv)];
+        if (link_r != link_c && model.inSubtree(link_c, link_r)) out(r, c) = out(c, r);  // r's joint above c's
+      }
+    }
+    symmetrize(out);
+    return;
+  }
+  hessianColumns(model, state, 0, 2 * nv, data, fill, out);
   // tau = M(q) ddq + b(q, dq): column ddq_m is row ddq_m of the q columns, zero elsewhere.
   for (int m = 0; m < nv; ++m) {
     out.col(2 * nv + m).setZero();
