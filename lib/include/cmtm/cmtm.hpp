@@ -30,6 +30,7 @@
 #include "cmtm/gradient/dgc.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "cmtm/gradient/gradient_data.hpp"
+#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/batch/batch_derivatives.hpp"
 #include "cmtm/codegen/cmtm_codegen.hpp"
 // cmtm_io
