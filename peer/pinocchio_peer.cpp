@@ -136,6 +136,8 @@ void PinocchioPeer::torqueSecondDerivatives(const State& s, TorqueTensors& out) 
   const long nv = static_cast<long>(p.v_ours.size());
   prepare(s);
   pinocchio::Data& d = *p.data;
+  // Pinocchio assigns every entry it computes (its .hxx) and leaves the structural zeros alone: zeroed here, so that a
+  // previous model's or call's values cannot remain (the timed unit skips this, as a user zeroing once would).
   d.d2tau_dqdq.setZero();
   d.d2tau_dvdv.setZero();
   d.d2tau_dqdv.setZero();
@@ -149,42 +151,29 @@ void PinocchioPeer::torqueSecondDerivatives(const State& s, TorqueTensors& out) 
                   pk = p.v_ours[static_cast<size_t>(k)];
         out.dqdq(i, j + nv * k) = d.d2tau_dqdq(pi, pj, pk);
         out.dvdv(i, j + nv * k) = d.d2tau_dvdv(pi, pj, pk);
-        out.dqdv(i, j + nv * k) = d.d2tau_dqdv(pi, pj, pk);  // rows tau, columns q, pages v (measured)
-        out.dadq(i, j + nv * k) = d.d2tau_dadq(pi, pj, pk);
+        out.dqdv(i, j + nv * k) = d.d2tau_dqdv(pi, pj, pk);  // rows tau, columns q, pages v (measured; the header's
+                                                              // remark says columns v, pages q)
+        out.dadq(i, j + nv * k) = d.d2tau_dadq(pi, pj, pk);  // rows tau, columns a, pages q: dM/dq
       }
 }
 
 void PinocchioPeer::contractedTorqueHessian(const State& s, const VectorXd& lambda, Eigen::Ref<Eigen::MatrixXd> out) {
-  Impl& p = *impl_;
-  const long nv = static_cast<long>(p.v_ours.size());
+  const long nv = static_cast<long>(impl_->v_ours.size());
   if (lambda.size() != nv || out.rows() != 3 * nv || out.cols() != 3 * nv)
     throw Error("pinocchio peer: contractedTorqueHessian needs lambda of nv entries and a 3 nv x 3 nv output");
-  prepare(s);
-  pinocchio::Data& d = *p.data;
-  // The tensors accumulate: Pinocchio requires them zeroed first.
-  d.d2tau_dqdq.setZero();
-  d.d2tau_dvdv.setZero();
-  d.d2tau_dqdv.setZero();
-  d.d2tau_dadq.setZero();
-  pinocchio::ComputeRNEASecondOrderDerivatives(p.model, d, p.q, p.v, p.a);
+  TorqueTensors T;
+  torqueSecondDerivatives(s, T);
   out.setZero();
   for (long j = 0; j < nv; ++j)
     for (long k = 0; k < nv; ++k) {
-      const int pj = p.v_ours[static_cast<size_t>(j)], pk = p.v_ours[static_cast<size_t>(k)];
-      double qq = 0, vv = 0, qv = 0, aq = 0;
-      for (long i = 0; i < nv; ++i) {
-        const int pi = p.v_ours[static_cast<size_t>(i)];
-        qq += lambda[i] * d.d2tau_dqdq(pi, pj, pk);
-        vv += lambda[i] * d.d2tau_dvdv(pi, pj, pk);
-        qv += lambda[i] * d.d2tau_dqdv(pi, pj, pk);  // rows tau, columns q, pages v (measured: the header's
-                                                      // remark says columns v, pages q)
-        aq += lambda[i] * d.d2tau_dadq(pi, pj, pk);  // rows tau, columns a, pages q: dM/dq
-      }
+      const long c = j + nv * k;
+      const double qq = lambda.dot(T.dqdq.col(c)), vv = lambda.dot(T.dvdv.col(c)), qv = lambda.dot(T.dqdv.col(c)),
+                   aq = lambda.dot(T.dadq.col(c));
       out(j, k) = qq;
       out(nv + j, nv + k) = vv;
-      out(j, nv + k) = qv;          // d^2 / d q_j d dq_k
+      out(j, nv + k) = qv;  // d^2 / d q_j d dq_k
       out(nv + k, j) = qv;
-      out(2 * nv + j, k) = aq;      // d^2 / d ddq_j d q_k
+      out(2 * nv + j, k) = aq;  // d^2 / d ddq_j d q_k
       out(k, 2 * nv + j) = aq;
     }
 }
