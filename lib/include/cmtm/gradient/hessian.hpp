@@ -8,8 +8,9 @@
 // How: forward mode over the reverse pass (forward-over-reverse). The light pass and the adjoint of the light pass
 // (the reverse pass of §12, for every seed of §6) run once on dual numbers whose tangent is the direction v; the
 // tangent of the gradient is H v, after the chart term of the tangent joints (§15). O(N) per product; the Hessians are
-// 2 nv (lambda^T tau: its ddq-ddq and dq-ddq blocks are zero, its ddq-q block lambda^T dM/dq is the transpose of the
-// q-ddq one) or 3 nv products, O(N^2).
+// 3 nv products (a cost) or, for lambda^T tau, 2 nv (its ddq-ddq and dq-ddq blocks are zero, its ddq-q block
+// lambda^T dM/dq is the transpose of the q-ddq one) or, on a branched tree, 3 d (d its depth in coordinates: one
+// product per depth class, §15), O(N^2).
 // References: nested ceres::Jet of the reference dynamics (reference/autodiff.hpp, autodiffCostHessian) and central
 // differences of the DGC gradient (reference/finite_difference.hpp).
 #pragma once
@@ -52,9 +53,10 @@ double torqueHessianVector(const Model& model, const State& state, const VectorX
 void costHessian(const Model& model, const State& state, const Cost& cost, HessianData& data,
                  Eigen::Ref<Eigen::MatrixXd> out);
 
-// The contracted Hessian of lambda^T tau (3 nv x 3 nv): 2 nv products along q and dq; the ddq columns follow from
-// tau being linear in ddq (zero ddq-ddq and ddq-dq blocks, the ddq-q block the transpose of the q-ddq one).
-// Symmetrized like costHessian. O(N^2).
+// The contracted Hessian of lambda^T tau (3 nv x 3 nv): 2 nv products along q and dq, the ddq columns following from
+// tau being linear in ddq (zero ddq-ddq and ddq-dq blocks, the ddq-q block the transpose of the q-ddq one); or, when
+// 3 d < 2 nv, 3 d products along the sums of each depth class's q, dq and ddq directions, each column read on its
+// joint's subtree and completed by symmetry (docs/theory.md §15). Symmetrized like costHessian. O(N^2).
 void torqueHessian(const Model& model, const State& state, const VectorXd& lambda, HessianData& data,
                    Eigen::Ref<Eigen::MatrixXd> out);
 
