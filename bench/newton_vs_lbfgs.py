@@ -1,6 +1,7 @@
 """Newton-type steps with our Hessian-vector products against L-BFGS with our gradients, on a static problem of the
-robot's dynamics (docs/theory.md §15): the configuration q of the Panda arm (example-robot-data, nv 9) that puts its
-hand at a target while holding the least gravity torque, h(q) = 1/2 w_p |p_hand(q) - p*|^2 + 1/2 w_t |tau(q, 0, 0)|^2.
+robot's dynamics (docs/theory.md §15): the configuration q that puts a tool frame at a target while holding the
+least gravity torque, h(q) = 1/2 w_p |p_tool(q) - p*|^2 + 1/2 w_t |tau(q, 0, 0)|^2, on the Panda arm (example-robot-
+data, nv 9, its hand) and on serial:30 (its last link), where L-BFGS needs hundreds of iterations.
 8 cases: a configuration q* (cmtm.random_state seeds 1..8) gives a reachable target p* = p_hand(q*), and every
 method starts from q* + 0.3 rad of uniform noise (fixed seed), so that they meet the same local minimum: a
 comparison of local convergence. Not the paper's §6.3 trajectory: its clearance penalties need second derivatives of
@@ -65,22 +66,8 @@ class Counted:
         return self.ws.cost_hessian(self.cost, q, self.zero, self.zero)[: self.nv, : self.nv]
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", default=os.path.join(ROOT, "results", "second-order"))
-    args = ap.parse_args()
-    base = robots_dir()
-    try:
-        import cmtm
-        from scipy.optimize import minimize
-        import scipy
-    except ImportError as e:
-        print(f"newton_vs_lbfgs: {e} (bash scripts/setup.sh --peers)", file=sys.stderr)
-        return 2
-    if base is None:
-        print("newton_vs_lbfgs: example-robot-data is not in .venv (bash scripts/setup.sh --peers)", file=sys.stderr)
-        return 2
-    model = cmtm.Model.from_urdf(os.path.join(base, "panda_description", "urdf", "panda.urdf"))
+def study(cmtm, minimize, model, frame):
+    """The methods from STARTS starts on one model: (runs, per-method medians, starts solved by every method)."""
     rng = np.random.default_rng(2026)
     runs, breakdowns = [], {m: 0 for m in METHODS}
     probe = cmtm.Workspace(model)
@@ -88,9 +75,9 @@ def main():
     for start in range(1, STARTS + 1):
         q_star = cmtm.random_state(model, start)[0]
         probe.compute_derivatives(q_star, zero, zero)
-        target = np.asarray(probe.link_pose("panda_hand")[1])
+        target = np.asarray(probe.link_pose(frame)[1])
         q0 = q_star + rng.uniform(-0.3, 0.3, model.nv)
-        text = f"position:panda_hand:{target[0]:.6f},{target[1]:.6f},{target[2]:.6f}*{W_POSITION},torque*{W_TORQUE}"
+        text = f"position:{frame}:{target[0]:.6f},{target[1]:.6f},{target[2]:.6f}*{W_POSITION},torque*{W_TORQUE}"
         cost = cmtm.Cost.parse(model, text)
         per = {}
         for method in METHODS:
@@ -143,22 +130,53 @@ def main():
                            "iterations": med("iterations"), "gradient_evaluations": med("gradient_evaluations"),
                            "hessian_vector_products": med("hessian_vector_products"), "hessians": med("hessians"),
                            "time_to_best_ms": 1e3 * med("time_to_best_s") if rows else None,
-                           "wall_ms": 1e3 * med("wall_s") if rows else None}
-    report = {"machine": machine(), "build": cmtm.build_info(), "scipy": scipy.__version__, "model": "panda (nv 9)",
-              "weights": {"position": W_POSITION, "torque": W_TORQUE}, "starts": STARTS,
-              "solved_by_all": len(solved), "summary": summary, "runs": runs}
-    write_report(args.out, "newton.json", report)
+                           "wall_ms": 1e3 * med("wall_s") if rows else None,
+                           # over every start, whichever minimum each method ended in
+                           "all_final_h": float(np.median([r["methods"][method]["final_h"] for r in runs])),
+                           "all_iterations": float(np.median([r["methods"][method]["iterations"] or 0 for r in runs])),
+                           "all_wall_ms": 1e3 * float(np.median([r["methods"][method]["wall_s"] for r in runs]))}
+    return runs, summary, len(solved)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.join(ROOT, "results", "second-order"))
+    args = ap.parse_args()
+    base = robots_dir()
+    try:
+        import cmtm
+        from scipy.optimize import minimize
+        import scipy
+    except ImportError as e:
+        print(f"newton_vs_lbfgs: {e} (bash scripts/setup.sh --peers)", file=sys.stderr)
+        return 2
+    if base is None:
+        print("newton_vs_lbfgs: example-robot-data is not in .venv (bash scripts/setup.sh --peers)", file=sys.stderr)
+        return 2
+    problems = [("panda", cmtm.Model.from_urdf(os.path.join(base, "panda_description", "urdf", "panda.urdf")),
+                 "panda_hand"), ("serial:30", cmtm.generate("serial:30"), None)]
+    report = {"machine": machine(), "build": cmtm.build_info(), "scipy": scipy.__version__,
+              "weights": {"position": W_POSITION, "torque": W_TORQUE}, "starts": STARTS, "problems": {}}
     md = ["# Newton-type steps with Hessian-vector products against L-BFGS (docs/theory.md §15)", "",
-          f"Panda (nv 9): q minimizing 1/2 {W_POSITION} |p_hand - p*|^2 + 1/2 {W_TORQUE} |tau(q, 0, 0)|^2, "
-          f"{STARTS} starts and targets; medians over the {len(solved)} starts on which every method reached the best "
-          "final cost (within 1e-8 relative). SciPy " + scipy.__version__ + ".", "",
-          "| method | reached the best | solver breakdowns | iterations | gradients | Hessian-vector products | "
-          "full Hessians | time to the best [ms] | wall [ms] |", "|---|---|---|---|---|---|---|---|---|"]
-    fmt = lambda x, spec: "-" if x is None else format(x, spec)
-    for method, s in summary.items():
-        md.append(f"| {method} | {s['reached_best']}/{STARTS} | {s['breakdowns']} | {fmt(s['iterations'], '.0f')} | "
-                  f"{fmt(s['gradient_evaluations'], '.0f')} | {fmt(s['hessian_vector_products'], '.0f')} | "
-                  f"{fmt(s['hessians'], '.0f')} | {fmt(s['time_to_best_ms'], '.2f')} | {fmt(s['wall_ms'], '.2f')} |")
+          f"q minimizing 1/2 {W_POSITION} |p_tool - p*|^2 + 1/2 {W_TORQUE} |tau(q, 0, 0)|^2, {STARTS} starts 0.3 rad from "
+          "a configuration reaching the target; medians over the starts on which every method reached the best final "
+          "cost (within 1e-8 relative), and the medians over all starts whichever minimum each method ended in. SciPy "
+          + scipy.__version__ + "."]
+    for name, model, frame in problems:
+        runs, summary, solved = study(cmtm, minimize, model, frame or model.frames[-1])
+        report["problems"][name] = {"nv": model.nv, "frame": frame or model.frames[-1], "solved_by_all": solved,
+                                    "summary": summary, "runs": runs}
+        md += ["", f"## {name} (nv {model.nv}), {solved} of {STARTS} starts solved by every method", "",
+               "| method | reached the best | solver breakdowns | iterations | gradients | Hessian-vector products | "
+               "full Hessians | time to the best [ms] | wall [ms] | all starts: final h | iterations | wall [ms] |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        fmt = lambda x, spec: "-" if x is None else format(x, spec)
+        for method, s in summary.items():
+            md.append(f"| {method} | {s['reached_best']}/{STARTS} | {s['breakdowns']} | {fmt(s['iterations'], '.0f')} | "
+                      f"{fmt(s['gradient_evaluations'], '.0f')} | {fmt(s['hessian_vector_products'], '.0f')} | "
+                      f"{fmt(s['hessians'], '.0f')} | {fmt(s['time_to_best_ms'], '.2f')} | {fmt(s['wall_ms'], '.2f')} | "
+                      f"{s['all_final_h']:.4g} | {s['all_iterations']:.0f} | {s['all_wall_ms']:.1f} |")
+    write_report(args.out, "newton.json", report)
     with open(os.path.join(args.out, "newton.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print("\n".join(md))
