@@ -256,6 +256,7 @@ void addCmtmMethods(MethodRegistry& r) {
   m.gradient = dgcCostGradient;
   m.acceleration_gradient = dgcAccelerationGradient;
   m.hessian = dgcCostHessian;
+  m.max_hessian_nv = 500;
   m.ratio_band = 1.5;
   r.add(m);
 

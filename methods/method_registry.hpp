@@ -125,6 +125,9 @@ struct BenchMethod {
   GradientFn gradient = nullptr;
   AccelerationGradientFn acceleration_gradient = nullptr;  // the same for a cost of forward dynamics
   HessianFn hessian = nullptr;  // grad --hessian: the cost's Hessian (nullptr: not offered)
+  // The largest nv grad --hessian runs it on: (3 nv)^2 numbers of output, and 3 nv O(N) products (ours) or O(N^3)
+  // sweeps (the references); past it a run is minutes to hours, indistinguishable from a hang.
+  int max_hessian_nv = 0;
   std::vector<std::string> aliases;  // other names the commands accept (eval's "pinocchio", grad's "jacobian")
   // The largest nv eval, grad and validate run it on (0: no bound). The references cost O(nv^2) per Jacobian or
   // gradient (15 s at nv = 2000 here): serial:100000 by autodiff was half a day, indistinguishable from a hang.

@@ -224,6 +224,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.gradient = fdCostGradient;
   m.acceleration_gradient = fdAccelerationGradient;
   m.hessian = fdCostHessian;
+  m.max_hessian_nv = 100;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 
@@ -233,6 +234,7 @@ void addReferenceMethods(MethodRegistry& r) {
   m.gradient = autodiffCostGradient;
   m.acceleration_gradient = autodiffAccelerationGradient;
   m.hessian = autodiffCostHessian;
+  m.max_hessian_nv = 100;
   m.max_nv = kMaxReferenceNv;
   r.add(m);
 

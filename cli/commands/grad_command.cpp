@@ -74,9 +74,7 @@ int runGrad(const GradOptions& o) {
     if (!method.hessian)
       throw Error("--hessian: --method " + method.name + " gives no Hessian; use one of: " +
                   methods::methodRegistry().names(methods::givesHessians));
-    // The Hessian is (3 nv)^2 numbers of JSON, 3 nv products (ours, O(N^2)) or (3 nv)^2 / 8 sweeps and 2 (3 nv)^2
-    // evaluations (the references, O(N^3)): past these sizes a run is minutes to hours, and would look like a hang.
-    const int bound = method.provider == "cmtm" ? 500 : 100;
+    const int bound = method.max_hessian_nv;  // the registry's (method_registry.hpp)
     if (model.nv() > bound)
       throw Error("--hessian: --method " + method.name + " is limited to nv <= " + std::to_string(bound) +
                   "; model '" + model.name() + "' has nv = " + std::to_string(model.nv()));

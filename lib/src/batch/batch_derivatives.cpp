@@ -15,7 +15,8 @@ namespace cmtm {
 
 // One worker's buffers: the single calls' data objects and the state being evaluated.
 struct BatchDerivatives::Worker {
-  explicit Worker(const Model& model) : rnea(model), cmtm(model), dgc(model), hessian(model) {
+  explicit Worker(const Model& model)
+      : rnea(model), cmtm(model), dgc(model), hessian(model), direction(VectorXd::Zero(3 * model.nv())) {
     state.q.resize(model.nq());
     state.dq.resize(model.nv());
     state.ddq.resize(model.nv());

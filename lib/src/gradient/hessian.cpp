@@ -60,7 +60,8 @@ Vec6<S> applySubspace(const Link& L, const JointMotion<S>& m, const S* x) {
     for (int c = 0; c < 3; ++c) r[o + c] = S(L.axis[c]) * x[0];
     return r;
   }
-  for (int k = 0; k < L.nv; ++k) r += motionSubspace<S>(L, m).col(k) * x[k];
+  const Subspace<S> sub = motionSubspace<S>(L, m);
+  for (int k = 0; k < L.nv; ++k) r += sub.col(k) * x[k];
   return r;
 }
 template <class S>
@@ -239,25 +240,14 @@ void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, 
 }
 
 
-// The input x + eps V(row, 0) of a pass along the direction V (3 nv x 1). Kept generic in the scalar: a dual of K
-// tangents per pass (the value computed once per K columns of a Hessian) was measured and dropped (docs/derivations.md,
-// "Second order").
-template <class S>
-S seeded(double value, const Eigen::MatrixXd& V, int row);
-template <>
-D seeded<D>(double value, const Eigen::MatrixXd& V, int row) {
-  return D(value, V(row, 0));
-}
-double tangent(const D& x, int) { return x.e; }
-
-// The buffers of one kind of pass: the dual light pass, the seeds and the reverse pass's co-vectors.
-template <class S>
+// The buffers of one pass: the dual light pass, the seeds and the reverse pass's co-vectors. (A dual of K tangents
+// per pass was measured and dropped: docs/derivations.md, "Profile of the second-order derivatives".)
 struct PassBuffers {
   explicit PassBuffers(const Model& m) : ws(m), delta(m.nv()), dq(m.nv()), ddq(m.nv()), seeds(m), adjoint(m) {}
-  RneaData<S> ws;
-  VecX<S> delta, dq, ddq;
-  Seeds<S> seeds;
-  Adjoint<S> adjoint;
+  RneaData<D> ws;
+  VecX<D> delta, dq, ddq;
+  Seeds<D> seeds;
+  Adjoint<D> adjoint;
 };
 
 // The velocity coordinates by depth, the number of coordinates on the path from the root to one, itself included
@@ -282,14 +272,14 @@ std::vector<std::vector<int>> coordinatesByDepth(const Model& m) {
 
 struct HessianData::Passes {
   explicit Passes(const Model& m)
-      : fingerprint(m.structureFingerprint()), one(m), direction(3 * m.nv(), 1), product(3 * m.nv(), 1),
+      : fingerprint(m.structureFingerprint()), one(m), direction(VectorXd::Zero(3 * m.nv())),
         depth_classes(coordinatesByDepth(m)), link_of(static_cast<size_t>(m.nv())) {
     for (int j = 0; j < m.numLinks(); ++j)
       for (int r = 0; r < m.link(j).nv; ++r) link_of[static_cast<size_t>(m.link(j).v_index + r)] = j;
   }
   std::uint64_t fingerprint;
-  PassBuffers<D> one;
-  Eigen::MatrixXd direction, product;  // 3 nv x 1: the direction of a product and H times it
+  PassBuffers one;
+  VectorXd direction;  // the unit or class direction of a Hessian's product
   std::vector<std::vector<int>> depth_classes;  // coordinatesByDepth
   std::vector<int> link_of;                     // the link of each velocity coordinate
 };
@@ -307,13 +297,13 @@ namespace {
 // The rotation-vector joints' terms (docs/theory.md §12) along the directions: with nubar and abar held fixed,
 // d/dq_k += nubar . dnu/dq_k + abar . dnudot/dq_k + fJ . (dS/dq_k lambda_j) and d/ddq_k = nubar . dnu/ddq_k +
 // abar . dnudot/ddq_k (which replaces S^T nubar). The partials of the joint's own expressions are the second level of
-// a nested dual through computeJointMotion, whose first level carries the directions like the rest of the pass.
-template <class S>
+// a nested dual through computeJointMotion, whose first level carries the direction v like the rest of the pass.
 struct RotationVectorCorrection {
-  using S2 = Dual<S>;
+  using S = D;
+  using S2 = Dual<D>;
   const Model& model;
   const State& state;
-  const Eigen::MatrixXd& V;
+  const VectorXd& v;
   void operator()(const Link& L, size_t, const Vec6<S>& nubar, const Vec6<S>& abar, const Vec6<S>& fJ,
                   const VecX<S>& lambda, VecX<S>& grad) const {
     const int n = L.nv, nv = model.nv();
@@ -324,9 +314,9 @@ struct RotationVectorCorrection {
         for (int i = 0; i < n; ++i) {
           const int c = L.v_index + i;
           const double unit = i == k ? 1.0 : 0.0;
-          delta[static_cast<size_t>(i)] = S2(seeded<S>(0.0, V, c), S(z == 0 ? unit : 0.0));
-          dq[static_cast<size_t>(i)] = S2(seeded<S>(state.dq[c], V, nv + c), S(z == 1 ? unit : 0.0));
-          ddq[static_cast<size_t>(i)] = S2(seeded<S>(state.ddq[c], V, 2 * nv + c));
+          delta[static_cast<size_t>(i)] = S2(D(0.0, v[c]), S(z == 0 ? unit : 0.0));
+          dq[static_cast<size_t>(i)] = S2(D(state.dq[c], v[nv + c]), S(z == 1 ? unit : 0.0));
+          ddq[static_cast<size_t>(i)] = S2(D(state.ddq[c], v[2 * nv + c]));
         }
         computeJointMotion<S2>(L, state.q.data() + L.q_index, dq.data(), ddq.data(), delta.data(), m);
         S contraction(0.0);
@@ -345,39 +335,36 @@ struct RotationVectorCorrection {
   }
 };
 
-// The passes along the columns of V (3 nv x cols, cols <= the pass's directions): the light pass, the seeds `fill`
-// writes, the reverse pass; then the chart term. Fills `gradient` (the value part) and HV (3 nv x cols). Returns h.
-template <class S, class Fill>
-double secondOrderPass(const Model& model, const State& state, const Eigen::MatrixXd& V, PassBuffers<S>& P,
-                       const Fill& fill, VectorXd& gradient, Eigen::MatrixXd& HV) {
+// One pass along v (3 nv): the light pass, the seeds `fill` writes, the reverse pass; then the chart term. Fills
+// `gradient` (the value part) and Hv. Returns h.
+template <class Fill>
+double secondOrderPass(const Model& model, const State& state, const VectorXd& v, PassBuffers& P, const Fill& fill,
+                       VectorXd& gradient, VectorXd& Hv) {
   const int nv = model.nv();
   for (int k = 0; k < nv; ++k) {
-    P.delta[k] = seeded<S>(0.0, V, k);
-    P.dq[k] = seeded<S>(state.dq[k], V, nv + k);
-    P.ddq[k] = seeded<S>(state.ddq[k], V, 2 * nv + k);
+    P.delta[k] = D(0.0, v[k]);
+    P.dq[k] = D(state.dq[k], v[nv + k]);
+    P.ddq[k] = D(state.ddq[k], v[2 * nv + k]);
   }
-  referenceInverseDynamics<S>(model, state.q, P.dq, P.ddq, P.delta, P.ws);
+  referenceInverseDynamics<D>(model, state.q, P.dq, P.ddq, P.delta, P.ws);
   P.seeds.clear();
-  const S h = fill(P.ws, P.seeds);
-  lightPassAdjoint<S>(model, P.ws, P.seeds, P.adjoint, RotationVectorCorrection<S>{model, state, V});
+  const D h = fill(P.ws, P.seeds);
+  lightPassAdjoint<D>(model, P.ws, P.seeds, P.adjoint, RotationVectorCorrection{model, state, v});
   for (int i = 0; i < 3 * nv; ++i) {
-    gradient[i] = valueOf(P.adjoint.grad[i]);
-    for (int j = 0; j < V.cols(); ++j) HV(i, j) = tangent(P.adjoint.grad[i], j);
+    gradient[i] = P.adjoint.grad[i].a;
+    Hv[i] = P.adjoint.grad[i].e;
   }
   // The chart term (docs/theory.md §15): at a tangent joint the reverse pass differentiates in the frame moved along
   // q (+) eps v, whose gradient is J_r(eps v)^T times the fixed chart's; d/d eps J_r(eps v)^T g = 1/2 v x* g.
   for (int j = 0; j < model.numLinks(); ++j) {
     const Link& L = model.link(j);
     if (!isTangentJoint(L)) continue;
-    Vector6d g = Vector6d::Zero();
+    Vector6d g = Vector6d::Zero(), vq = Vector6d::Zero();
     g.tail(L.nv) = gradient.segment(L.v_index, L.nv);
-    for (int c = 0; c < V.cols(); ++c) {
-      Vector6d vq = Vector6d::Zero();
-      vq.tail(L.nv) = V.col(c).segment(L.v_index, L.nv);
-      HV.col(c).segment(L.v_index, L.nv) += 0.5 * crossForce<double>(vq, g).tail(L.nv);
-    }
+    vq.tail(L.nv) = v.segment(L.v_index, L.nv);
+    Hv.segment(L.v_index, L.nv) += 0.5 * crossForce<double>(vq, g).tail(L.nv);
   }
-  return valueOf(h);
+  return h.a;
 }
 
 void checkState(const Model& model, const State& state, const HessianData& data) {
@@ -394,11 +381,7 @@ double productAlong(const Model& model, const State& state, const VectorXd& v, H
     throw Error("Hessian-vector product: the direction must have 3 nv = " + std::to_string(3 * nv) + " entries, not " +
                 std::to_string(v.size()));
   if (!allEntriesFinite(v)) throw Error("Hessian-vector product: the direction has a non-finite entry");
-  HessianData::Passes& P = *data.passes;
-  P.direction.col(0) = v;
-  const double h = secondOrderPass<D>(model, state, P.direction, P.one, fill, data.gradient, P.product);
-  data.hessian_vector = P.product.col(0);
-  return h;
+  return secondOrderPass(model, state, v, data.passes->one, fill, data.gradient, data.hessian_vector);
 }
 
 // Columns first .. first + count - 1 of the Hessian into out, one product per unit direction.
@@ -408,9 +391,9 @@ void hessianColumns(const Model& model, const State& state, int first, int count
   HessianData::Passes& P = *data.passes;
   for (int c = first; c < first + count; ++c) {
     P.direction.setZero();
-    P.direction(c, 0) = 1.0;
-    secondOrderPass<D>(model, state, P.direction, P.one, fill, data.gradient, P.product);
-    out.col(c) = P.product.col(0);
+    P.direction[c] = 1.0;
+    secondOrderPass(model, state, P.direction, P.one, fill, data.gradient, data.hessian_vector);
+    out.col(c) = data.hessian_vector;
   }
 }
 
@@ -496,13 +479,13 @@ void torqueHessian(const Model& model, const State& state, const VectorXd& lambd
     for (int block = 0; block < 3; ++block)
       for (const std::vector<int>& coordinates : P.depth_classes) {
         P.direction.setZero();
-        for (int k : coordinates) P.direction(block * nv + k, 0) = 1.0;
-        secondOrderPass<D>(model, state, P.direction, P.one, fill, data.gradient, P.product);
+        for (int k : coordinates) P.direction[block * nv + k] = 1.0;
+        secondOrderPass(model, state, P.direction, P.one, fill, data.gradient, data.hessian_vector);
         for (int k : coordinates)
           for (const Model::VelocityRun& run : model.subtreeVelocityRuns(P.link_of[static_cast<size_t>(k)]))
             for (int rb = 0; rb < 3; ++rb)
               out.col(block * nv + k).segment(rb * nv + run.begin, run.end - run.begin) =
-                  P.product.col(0).segment(rb * nv + run.begin, run.end - run.begin);
+                  data.hessian_vector.segment(rb * nv + run.begin, run.end - run.begin);
       }
     for (int c = 0; c < 3 * nv; ++c) {
       const int link_c = P.link_of[static_cast<size_t>(c % nv)];
