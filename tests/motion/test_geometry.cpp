@@ -143,6 +143,70 @@ TEST(CapsuleDistance, TouchingAndDeepPenetration) {
   EXPECT_LT(capsuleDistance(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C).distance, -0.15);
 }
 
+// The tangent of the capsule distance along a motion (da, db) of the end points, against central differences of
+// capsuleDistance's value and gradient (an independent path: the golden-section minimizer re-run at a +- e da,
+// b +- e db), on random configurations of every shape kind, then on the deep-penetration cases of the test above:
+// the sphere's interior, the box's two-face tie, the capsule's interior. Returns the largest error relative to the
+// gradient's derivative, so that a caller can also check that a broken term is seen.
+double tangentError(const Vector3d& a, const Vector3d& b, double r, const Shape& shape, const Vector3d& da,
+                    const Vector3d& db, bool drop_minimizer_motion = false) {
+  const CapsuleDistance at = capsuleDistance(a, b, r, shape);
+  CapsuleDistanceTangent t = capsuleDistanceTangent(a, b, shape, at, da, db);
+  if (drop_minimizer_motion) {  // the negative control: keep dn, drop the minimizer's motion ds n
+    const Vector3d dn = t.grad_a + t.grad_b, ds_n = t.grad_b - at.s * dn;
+    t.grad_a += ds_n, t.grad_b -= ds_n;
+  }
+  // The step: golden-section search locates s only to about sqrt(machine epsilon) relative (it compares values near a
+  // flat minimum), so the gradient at a +- e da carries ~1e-8 of noise; 1e-3 keeps it below 1e-5 of the difference.
+  const double e = 1e-3;
+  const CapsuleDistance p = capsuleDistance(a + e * da, b + e * db, r, shape);
+  const CapsuleDistance m = capsuleDistance(a - e * da, b - e * db, r, shape);
+  const double fd = (p.distance - m.distance) / (2 * e);
+  const Vector3d fa = (p.grad_a - m.grad_a) / (2 * e), fb = (p.grad_b - m.grad_b) / (2 * e);
+  EXPECT_NEAR(t.distance, fd, 1e-6);
+  const double scale = std::max(1.0, std::max(fa.norm(), fb.norm()));
+  return std::max((t.grad_a - fa).norm(), (t.grad_b - fb).norm()) / scale;
+}
+
+TEST(CapsuleDistanceTangent, MatchesFiniteDifferencesOfTheGradient) {
+  Rng rng(21);
+  int moving = 0;  // configurations with an interior minimizer, where ds matters
+  for (int trial = 0; trial < 40; ++trial) {
+    const Vector3d a = rng.vector3(-1, 1), b = rng.vector3(-1, 1), da = rng.vector3(-1, 1), db = rng.vector3(-1, 1);
+    const Shape shapes[3] = {sphere(rng.vector3(-0.5, 0.5), 0.3),
+                             capsule(rng.vector3(-0.5, 0.5), rng.vector3(-0.5, 0.5), 0.2),
+                             box(rng.vector3(-0.5, 0.5), rng.rotation(), rng.vector3(0.1, 0.5))};
+    for (const Shape& shape : shapes) {
+      const double s = capsuleDistance(a, b, 0.05, shape).s;
+      const double err = tangentError(a, b, 0.05, shape, da, db);
+      if (s > 1e-3 && s < 1 - 1e-3) ++moving;
+      EXPECT_LT(err, 1e-4) << "trial " << trial << " kind " << static_cast<int>(shape.kind) << " s " << s;
+    }
+  }
+  EXPECT_GT(moving, 20);
+  const double r = 0.05;
+  const Vector3d d = Vector3d(0.3, -0.7, 0.2).normalized(), da(0.2, -0.4, 0.7), db(-0.5, 0.3, 0.1);
+  const Shape S = sphere(Vector3d(0.1, 0.2, 0.3), 0.4);
+  const Vector3d t = Vector3d(1, 2, -0.5).normalized().unitOrthogonal();
+  const Vector3d p = S.center + 0.05 * t;
+  EXPECT_LT(tangentError(p - 0.6 * d, p + 0.7 * d, r, S, da, db), 1e-4) << "sphere deep";
+  const Shape B = box(Vector3d(0.2, -0.1, 0.4), rotZ(0.3), Vector3d(0.3, 0.2, 0.5));
+  const Vector3d q = B.center + Vector3d(0.04, -0.03, 0.1);
+  EXPECT_LT(tangentError(q - 0.8 * d, q + 0.9 * d, r, B, da, db), 1e-4) << "box, opposite faces tie";
+  // Inside the box where a face of x and one of y tie (local frame: depths x - 0.3 and y - 0.2 meet at s = 0.28).
+  const Vector3d corner_a = B.center + rotZ(0.3) * Vector3d(0.28, 0.0, 0.1);
+  const Vector3d corner_b = B.center + rotZ(0.3) * Vector3d(-0.12, 0.25, 0.1);
+  EXPECT_NEAR(capsuleDistance(corner_a, corner_b, r, B).s, 0.18 / 0.65, 1e-9);
+  EXPECT_LT(tangentError(corner_a, corner_b, r, B, da, db), 1e-4) << "box, two axes tie";
+  const Shape C = capsule(Vector3d(-0.5, 0, 0), Vector3d(0.5, 0.1, 0), 0.2);
+  EXPECT_LT(tangentError(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C, da, db), 1e-4) << "capsule deep";
+  // The control: without the minimizer's motion the tangent is wrong where the minimizer is interior.
+  EXPECT_GT(tangentError(p - 0.6 * d, p + 0.7 * d, r, S, da, db, true), 1e-2) << "sphere deep, no ds";
+  EXPECT_GT(tangentError(corner_a, corner_b, r, B, da, db, true), 1e-2) << "box, two axes tie, no ds";
+  EXPECT_GT(tangentError(Vector3d(0.1, -0.5, 0.03), Vector3d(-0.1, 0.6, 0.08), r, C, da, db, true), 1e-2)
+      << "capsule deep, no ds";
+}
+
 // The closed-form capsule pair: against a brute-force scan of both segments (a grid in s with the exact closest
 // point on the other segment, from pointDistance of a zero-radius capsule), and its four end-point gradients
 // against central differences; crossing, skew, parallel, collinear and point-like segments.

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cmtm/core/error.hpp"
+#include "cmtm/core/random.hpp"
 #include "cmtm/motion/inverse_kinematics.hpp"
 #include "io/json_read.hpp"
 #include "cmtm/motion/motion_optimizer.hpp"
@@ -47,6 +48,57 @@ TEST(MotionProblem, GradientMatchesFiniteDifferencesWithEveryPenaltyActive) {
     fd[i] = (p.evaluate(xp.data(), nullptr, GradientRoute::Dgc) - p.evaluate(xm.data(), nullptr, GradientRoute::Dgc)) / (2 * e);
   }
   EXPECT_LT(test::relativeError(g_dgc, fd), 1e-6);
+}
+
+// The Hessian-vector product of the whole penalized cost against central differences of its DGC gradient along the
+// direction (an independent path: the first-order passes and the golden-section distances re-run at x +- e v), with
+// every penalty family active at the initial guess (collisions, torque limits, via points); and its gradient part
+// against DGC's. Without the clearance terms the product is exact to 1e-8 (the rest is smooth between the hinges'
+// switches); with them the differences carry the golden-section search's noise (s to about 1e-8, so the gradient's
+// noise over e = 1e-5 is about 1e-5 of the product, measured 4e-6; e = 1e-4 already crosses hinge switches, 3e-2).
+// The control: the product without the clearance terms differs from the full one by more than 1 %.
+TEST(MotionProblem, HessianVectorMatchesDifferencesOfTheGradient) {
+  const Scenario s = smallScenario();
+  Rng rng(31);
+  const auto differences = [](MotionProblem& p, const VectorXd& x, const VectorXd& v, double e) {
+    VectorXd gp(p.numParameters()), gm(p.numParameters());
+    const VectorXd xp = x + e * v, xm = x - e * v;
+    p.evaluate(xp.data(), gp.data(), GradientRoute::Dgc);
+    p.evaluate(xm.data(), gm.data(), GradientRoute::Dgc);
+    return VectorXd((gp - gm) / (2 * e));
+  };
+  for (const double clearance : {s.penalty.clearance, 0.0}) {
+    MotionProblem p(s);
+    p.weights().via_margin = 0.99;
+    p.weights().smoothness = 1e-3;
+    p.weights().clearance = clearance;
+    const VectorXd x = p.initialGuess();
+    const int n = p.numParameters();
+    VectorXd g(n), g_dgc(n), hv(n);
+    p.evaluate(x.data(), g_dgc.data(), GradientRoute::Dgc);
+    for (int trial = 0; trial < 3; ++trial) {
+      VectorXd v(n);
+      for (int i = 0; i < n; ++i) v[i] = rng.uniform(-1, 1);
+      const double h = p.hessianVector(x.data(), v.data(), g.data(), hv.data());
+      EXPECT_NEAR(h, p.evaluate(x.data(), nullptr, GradientRoute::Dgc), 1e-12 * std::abs(h));
+      EXPECT_LT(test::relativeError(g, g_dgc), 1e-12);
+      if (clearance > 0) {
+        EXPECT_LT(test::relativeError(hv, differences(p, x, v, 1e-5)), 1e-4) << "trial " << trial;
+        MotionProblem blind(s);
+        blind.weights() = p.weights();
+        blind.weights().clearance = 0.0;
+        VectorXd hv_blind(n);
+        blind.hessianVector(x.data(), v.data(), nullptr, hv_blind.data());
+        EXPECT_GT(test::relativeError(hv_blind, hv), 1e-2) << "trial " << trial;
+      } else {
+        EXPECT_LT(test::relativeError(hv, differences(p, x, v, 1e-6)), 1e-8) << "no clearance, trial " << trial;
+      }
+    }
+    // Bad input: a non-finite direction is refused.
+    VectorXd bad = VectorXd::Zero(n);
+    bad[0] = std::nan("");
+    EXPECT_THROW(p.hessianVector(x.data(), bad.data(), nullptr, hv.data()), Error);
+  }
 }
 
 TEST(MotionProblem, ThreadsGiveBitwiseTheSerialCostAndGradient) {

@@ -11,8 +11,8 @@
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/finite.hpp"
 #include "cmtm/multibody/joint_jet.hpp"
-#include "core/dual.hpp"
 #include "dynamics/reference_dynamics_impl.hpp"
+#include "gradient/second_order_pass.hpp"
 
 namespace cmtm {
 
@@ -80,22 +80,6 @@ Vec6<S> forceBar(const Vec6<S>& h, const Vec6<S>& z) {
   const Vec3<S> F = linear(h), n = angular(h);
   return stack<S>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
 }
-
-// The partials of a cost w.r.t. the light pass's quantities (CostSeeds' members of the same names, body frames):
-// torques, joint forces, link pose variations, velocities, accelerations and the world wrench.
-template <class S>
-struct Seeds {
-  explicit Seeds(const Model& m)
-      : lambda(VecX<S>::Zero(m.nv())), gJ(static_cast<size_t>(m.numLinks()), Vec6<S>::Zero()), gx(gJ), gv(gJ), ga(gJ) {}
-  void clear() {
-    lambda.setZero();
-    for (size_t u = 0; u < gJ.size(); ++u) gJ[u].setZero(), gx[u].setZero(), gv[u].setZero(), ga[u].setZero();
-    gw.setZero();
-  }
-  VecX<S> lambda;
-  std::vector<Vec6<S>> gJ, gx, gv, ga;
-  Vec6<S> gw = Vec6<S>::Zero();
-};
 
 // h(state) and its seeds from the reference light pass: cost.cpp's evaluateCost on these quantities (the same
 // partials: pointPositionSeed, the 2 vee(R^T R*) of an orientation, a frame's twist mapped to its link by X*(off),
@@ -439,7 +423,18 @@ struct TorqueFill {
   }
 };
 
+// A DualSampleCost as a fill.
+struct SampleCostFill {
+  const DualSampleCost& cost;
+  D operator()(const RneaData<D>& ws, Seeds<D>& s) const { return cost(ws, s); }
+};
+
 }  // namespace
+
+double sampleCostHessianVector(const Model& model, const State& state, const DualSampleCost& cost, const VectorXd& v,
+                               HessianData& data) {
+  return productAlong(model, state, v, data, SampleCostFill{cost});
+}
 
 double costHessianVector(const Model& model, const State& state, const Cost& cost, const VectorXd& v,
                          HessianData& data) {

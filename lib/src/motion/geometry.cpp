@@ -26,8 +26,14 @@ Vector3d unitFrom(const Vector3d& y, const Vector3d& x, const Vector3d& axis = V
 // Inside a box the signed distance is the max of the six face depths +-x_k - h_k (box frame), so along a segment
 // that crosses the interior its minimum usually sits where two faces tie: opposite faces of one axis (the
 // mid-plane, where the distance is locally constant) or faces of two axes. There the envelope gradient is not
-// either face's normal but the combination lambda n_i + (1 - lambda) n_j whose slope along the segment is zero.
-Vector3d boxInteriorNormal(const Shape& box, const Vector3d& x, const Vector3d& d) {
+// either face's normal but the combination lambda n_down + (1 - lambda) n_up whose slope along the segment is zero
+// (`tie`); otherwise the face with the smaller slope.
+struct BoxInteriorNormal {
+  Vector3d normal, down, up;  // the envelope normal, and at a tie the two faces' normals
+  double slope_down = 0.0, slope_up = 0.0;  // n_f . d of the two faces
+  bool tie = false;
+};
+BoxInteriorNormal boxInteriorNormal(const Shape& box, const Vector3d& x, const Vector3d& d) {
   const Vector3d xl = box.rotation.transpose() * (x - box.center);
   const Vector3d dl = box.rotation.transpose() * d;
   double depth[6], slope[6];
@@ -45,9 +51,58 @@ Vector3d boxInteriorNormal(const Shape& box, const Vector3d& x, const Vector3d& 
     if (up < 0 || slope[f] > slope[up]) up = f;
   }
   const auto normal = [&](int f) { return Vector3d(box.rotation.col(f / 2) * (f % 2 ? -1.0 : 1.0)); };
-  if (!(slope[down] < 0 && slope[up] > 0)) return normal(slope[down] >= 0 ? down : up);
+  BoxInteriorNormal r;
+  r.tie = slope[down] < 0 && slope[up] > 0;
+  if (!r.tie) {
+    r.normal = normal(slope[down] >= 0 ? down : up);
+    return r;
+  }
+  r.down = normal(down), r.up = normal(up);
+  r.slope_down = slope[down], r.slope_up = slope[up];
   const double lambda = slope[up] / (slope[up] - slope[down]);
-  return lambda * normal(down) + (1.0 - lambda) * normal(up);
+  r.normal = lambda * r.down + (1.0 - lambda) * r.up;
+  return r;
+}
+
+// Whether capsuleDistance takes the box-interior normal at parameter s.
+bool insideBox(const Shape& shape, double s, double point_distance) {
+  return shape.kind == ShapeKind::Box && s > 0 && s < 1 && point_distance < 0;
+}
+
+// G xdot: the derivative of pointDistance's gradient n(x) along xdot, G the Hessian of the signed distance (zero
+// inside a box and on its faces' regions, where the distance is affine).
+Vector3d normalTangent(const Shape& shape, const Vector3d& x, const Vector3d& xdot) {
+  // n = r / |r| with r the offset from the closest point: dn = (dr - n (n . dr)) / |r|.
+  const auto unitTangent = [](const Vector3d& r, const Vector3d& rdot) {
+    const double len = r.norm();
+    if (!(len > 1e-300)) return Vector3d(Vector3d::Zero());  // at the centre or on the axis: no curvature defined
+    const Vector3d n = r / len;
+    return Vector3d((rdot - n * n.dot(rdot)) / len);
+  };
+  switch (shape.kind) {
+    case ShapeKind::Sphere: return unitTangent(x - shape.center, xdot);
+    case ShapeKind::Capsule: {
+      const Vector3d axis = shape.b - shape.a;
+      const double s = segmentParameter(shape.a, shape.b, x);
+      // The closest point slides along the axis when it is interior: dr = xdot minus its axial part.
+      const Vector3d rdot = s > 0 && s < 1 ? Vector3d(xdot - axis * (axis.dot(xdot) / axis.squaredNorm())) : xdot;
+      return unitTangent(x - (shape.a + s * axis), rdot);
+    }
+    case ShapeKind::Box: {
+      const Vector3d xl = shape.rotation.transpose() * (x - shape.center);
+      const Vector3d xl_dot = shape.rotation.transpose() * xdot;
+      const Vector3d q = xl.cwiseAbs() - shape.half_extents;
+      if (!(q.maxCoeff() > 0)) return Vector3d::Zero();  // inside: a face normal, constant
+      Vector3d w, w_dot;  // sign(x) max(q, 0): the offset from the clamped point, box frame
+      for (int k = 0; k < 3; ++k) {
+        const bool out = q[k] > 0;
+        w[k] = out ? (xl[k] < 0 ? -q[k] : q[k]) : 0.0;
+        w_dot[k] = out ? xl_dot[k] : 0.0;
+      }
+      return shape.rotation * unitTangent(w, w_dot);
+    }
+  }
+  return Vector3d::Zero();
 }
 
 }  // namespace
@@ -128,12 +183,52 @@ CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double rad
   Vector3d n;
   r.s = s;
   r.distance = pointDistance(shape, a + s * d, n) - radius;
-  if (shape.kind == ShapeKind::Box && s > 0 && s < 1 && r.distance + radius < 0) n = boxInteriorNormal(shape, a + s * d, d);
+  if (insideBox(shape, s, r.distance + radius)) n = boxInteriorNormal(shape, a + s * d, d).normal;
   r.grad_a = (1.0 - s) * n;
   r.grad_b = s * n;
   return r;
 }
 
+
+CapsuleDistanceTangent capsuleDistanceTangent(const Vector3d& a, const Vector3d& b, const Shape& shape,
+                                              const CapsuleDistance& at, const Vector3d& da, const Vector3d& db) {
+  const Vector3d d = b - a, dd = db - da;
+  const double s = at.s;
+  const Vector3d x = a + s * d, x_dot = (1.0 - s) * da + s * db;  // the closest point, and its motion at fixed s
+  Vector3d n, n_dot;
+  double s_dot = 0.0;  // at s = 0 or 1 the minimizer stays at the end (the active set is kept)
+  const double point_distance = pointDistance(shape, x, n);
+  if (insideBox(shape, s, point_distance)) {
+    const BoxInteriorNormal box = boxInteriorNormal(shape, x, d);
+    n = box.normal;
+    n_dot.setZero();
+    if (box.tie) {
+      // The minimizer follows the tie (n_down - n_up) . x = const; lambda = sigma_up / (sigma_up - sigma_down) with
+      // sigma_f = n_f . d follows d.
+      const double gap = box.slope_down - box.slope_up;
+      s_dot = -(box.down - box.up).dot(x_dot) / gap;
+      const double sd_dot = box.down.dot(dd), su_dot = box.up.dot(dd);
+      const double lambda_dot = (box.slope_up * sd_dot - box.slope_down * su_dot) / (gap * gap);
+      n_dot = lambda_dot * (box.down - box.up);
+    }
+  } else {
+    n_dot = normalTangent(shape, x, x_dot);
+    if (s > 0 && s < 1) {
+      // The minimizer keeps n(x(s)) . d = 0: s_dot = -(d . G x_dot + n . dd) / (d . G d), unless f is flat along d.
+      const Vector3d n_along = normalTangent(shape, x, d);
+      const double curvature = d.dot(n_along);
+      if (curvature > 1e-12 * d.squaredNorm()) {
+        s_dot = -(d.dot(n_dot) + n.dot(dd)) / curvature;
+        n_dot += s_dot * n_along;
+      }
+    }
+  }
+  CapsuleDistanceTangent r;
+  r.distance = n.dot(x_dot);  // the envelope theorem: s's motion does not change the value to first order
+  r.grad_a = (1.0 - s) * n_dot - s_dot * n;
+  r.grad_b = s * n_dot + s_dot * n;
+  return r;
+}
 
 CapsulePairDistance capsulePairDistance(const Vector3d& a1, const Vector3d& b1, double r1, const Vector3d& a2,
                                         const Vector3d& b2, double r2) {

@@ -7,6 +7,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/motion/inverse_kinematics.hpp"
+#include "gradient/second_order_pass.hpp"
 
 namespace cmtm {
 
@@ -20,7 +21,12 @@ MotionProblem::MotionProblem(const Scenario& scenario, int threads)
       ws_(scenario.model, threads, static_cast<int>(std::lround(scenario.horizon / scenario.sample_period)) + 1 +
                                        static_cast<int>(scenario.numWaypoints())),
       control_(K_, n_),
-      gradient_(K_, n_) {
+      gradient_(K_, n_),
+      direction_(K_, n_),
+      hessian_control_(K_, n_),
+      direction_state_{VectorXd::Zero(n_), VectorXd::Zero(n_), VectorXd::Zero(n_)},
+      sample_direction_(3 * n_),
+      hessian_data_(scenario.model) {
   const int count = static_cast<int>(std::lround(s_.horizon / s_.sample_period));
   for (int i = 0; i <= count; ++i) times_.push_back(std::min(i * s_.sample_period, s_.horizon));
   running_ = static_cast<int>(times_.size());
@@ -75,12 +81,14 @@ double MotionProblem::evaluate(const double* x, double* gradient, GradientRoute 
   Eigen::MatrixXd* G = gradient ? &gradient_ : nullptr;
   double total = trajectoryCost(s_.model, spline_, control_, times_, *this, route, ws_, G);
   total += splineSmoothness(control_, spline_.horizon() / (K_ - 3), w_.smoothness, G);
-  if (gradient) {
-    Eigen::Map<Eigen::MatrixXd> out(gradient, n_, free_rows_);  // column r = free row r
-    out = gradient_.middleRows(3, free_rows_).transpose();
-    out.col(free_rows_ - 1) += (gradient_.row(K_ - 2) + gradient_.row(K_ - 1)).transpose();
-  }
+  if (gradient) reduceToFree(gradient_, gradient);
   return total;
+}
+
+void MotionProblem::reduceToFree(const Eigen::MatrixXd& per_control_point, double* out) const {
+  Eigen::Map<Eigen::MatrixXd> free(out, n_, free_rows_);  // column r = free row r
+  free = per_control_point.middleRows(3, free_rows_).transpose();
+  free.col(free_rows_ - 1) += (per_control_point.row(K_ - 2) + per_control_point.row(K_ - 1)).transpose();
 }
 
 void MotionProblem::useSpecializedPass(std::shared_ptr<const SpecializedPass> pass) {
@@ -88,48 +96,138 @@ void MotionProblem::useSpecializedPass(std::shared_ptr<const SpecializedPass> pa
   for (auto& w : ws_.workers) w->specialized = specialized_.get();
 }
 
+namespace {
+
+// The capsule distance and its gradient w.r.t. the segment's end points on doubles, and on duals (the tangents from
+// capsuleDistanceTangent along the end points' tangents): what the sample terms below need of geometry.hpp.
+template <class S>
+struct DistanceOn {
+  S distance;
+  Vec3<S> grad_a, grad_b;
+};
+DistanceOn<double> distanceOn(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape) {
+  const CapsuleDistance d = capsuleDistance(a, b, radius, shape);
+  return {d.distance, d.grad_a, d.grad_b};
+}
+DistanceOn<Dual<double>> distanceOn(const Vec3<Dual<double>>& a, const Vec3<Dual<double>>& b, double radius,
+                                    const Shape& shape) {
+  const auto value = [](const Vec3<Dual<double>>& x) { return Vector3d(x[0].a, x[1].a, x[2].a); };
+  const auto tangent = [](const Vec3<Dual<double>>& x) { return Vector3d(x[0].e, x[1].e, x[2].e); };
+  const CapsuleDistance d = capsuleDistance(value(a), value(b), radius, shape);
+  const CapsuleDistanceTangent t = capsuleDistanceTangent(value(a), value(b), shape, d, tangent(a), tangent(b));
+  DistanceOn<Dual<double>> r;
+  r.distance = Dual<double>(d.distance, t.distance);
+  for (int k = 0; k < 3; ++k) {
+    r.grad_a[k] = Dual<double>(d.grad_a[k], t.grad_a[k]);
+    r.grad_b[k] = Dual<double>(d.grad_b[k], t.grad_b[k]);
+  }
+  return r;
+}
+
+// The sample cost of motion_problem.hpp on any scalar: doubles for the cost and its DGC seeds, duals for the
+// Hessian-vector product (the same expressions, so that the second derivatives are those of the cost minimized).
+// Reads the torques and the links' world poses `pose(j)` only; adds to the seeds of the torques and the link poses
+// only (readsPosesAndTorquesOnly).
+template <class S, class PoseOf>
+S sampleTerms(const Scenario& s, const PenaltySettings& w, int index, int running, const VecX<S>& tau,
+              const PoseOf& pose, VecX<S>& g_tau, std::vector<Vec6<S>>& g_x) {
+  using std::sqrt;
+  S h(0.0);
+  if (index >= running) {  // via point or target: squared hinge on the end-effector position error
+    const ViaPoint& via = s.waypoint(static_cast<size_t>(index - running));
+    const size_t link = static_cast<size_t>(s.end_effector.link);
+    const Pose<S>& T = pose(link);
+    const Vec3<S> e = T.p + T.R * s.end_effector.offset.p.cast<S>() - via.position.cast<S>();
+    const S distance = sqrt(e.squaredNorm());
+    const S excess = distance - S((1.0 - w.via_margin) * via.tolerance);
+    if (excess <= S(0.0)) return h;
+    g_x[link] += pointPositionSeed<S>(T.R, s.end_effector.offset.p, (S(w.via) * excess / distance) * e);
+    return S(0.5 * w.via) * excess * excess;
+  }
+  const int n = static_cast<int>(tau.size());
+  const double dt = s.sample_period;
+  h += S(0.5 * w.effort * dt) * tau.squaredNorm();
+  g_tau += S(w.effort * dt) * tau;
+  for (int i = 0; i < n; ++i) {
+    const S excess = (tau[i] < S(0.0) ? -tau[i] : tau[i]) - S((1.0 - w.torque_margin) * s.torque_limit[i]);
+    if (!(excess > S(0.0))) continue;  // also skips unlimited coordinates (inf)
+    h += S(0.5 * w.torque_limit) * excess * excess;
+    g_tau[i] += S(w.torque_limit) * excess * S(tau[i] < S(0.0) ? -1.0 : 1.0);
+  }
+  const double threshold = s.clearance + w.clearance_margin;
+  for (const LinkCapsule& c : s.capsules) {
+    const size_t link = static_cast<size_t>(c.link);
+    const Pose<S>& T = pose(link);
+    const Vec3<S> pa = T.p + T.R * c.a.cast<S>(), pb = T.p + T.R * c.b.cast<S>();
+    for (const Obstacle& o : s.obstacles)
+      for (const Shape& shape : o.shapes) {
+        const Vector3d va(valueOf(pa[0]), valueOf(pa[1]), valueOf(pa[2]));
+        const Vector3d vb(valueOf(pb[0]), valueOf(pb[1]), valueOf(pb[2]));
+        if (capsuleDistanceLowerBound(va, vb, c.radius, shape) >= threshold) continue;
+        const DistanceOn<S> d = distanceOn(pa, pb, c.radius, shape);
+        const S excess = S(threshold) - d.distance;
+        if (excess <= S(0.0)) continue;
+        h += S(0.5 * w.clearance) * excess * excess;
+        const S dh_dd = -S(w.clearance) * excess;
+        g_x[link] += pointPositionSeed<S>(T.R, c.a, dh_dd * d.grad_a) + pointPositionSeed<S>(T.R, c.b, dh_dd * d.grad_b);
+      }
+  }
+  return h;
+}
+
+}  // namespace
+
 // Reads data.tau, data.oXi[j].T and the end effector's frame pose only (readsPosesAndTorquesOnly), and writes the
 // seeds g_tau and g_x only: what a SpecializedPass computes and reads.
 double MotionProblem::evaluate(int index, double, const State&, const CmtmData& data, CostSeeds& seeds) {
-  double h = 0.0;
-  if (index >= running_) {  // via point or target: squared hinge on the end-effector position error
-    const ViaPoint& via = s_.waypoint(static_cast<size_t>(index - running_));
-    const Cmtm C = frameCmtm(data, s_.end_effector);
-    const Vector3d e = C.T.p - via.position;
-    const double excess = e.norm() - (1.0 - w_.via_margin) * via.tolerance;
-    if (excess <= 0) return 0.0;
-    const size_t link = static_cast<size_t>(s_.end_effector.link);
-    seeds.g_x[link] += pointPositionSeed(data.oXi[link].T.R, s_.end_effector.offset.p, w_.via * excess * e / e.norm());
-    return 0.5 * w_.via * excess * excess;
-  }
-  const double dt = s_.sample_period;
-  h += 0.5 * w_.effort * dt * data.tau.squaredNorm();
-  seeds.g_tau += (w_.effort * dt) * data.tau;
-  for (int i = 0; i < n_; ++i) {
-    const double excess = std::abs(data.tau[i]) - (1.0 - w_.torque_margin) * s_.torque_limit[i];
-    if (!(excess > 0)) continue;  // also skips unlimited coordinates (inf)
-    h += 0.5 * w_.torque_limit * excess * excess;
-    seeds.g_tau[i] += w_.torque_limit * excess * (data.tau[i] < 0 ? -1.0 : 1.0);
-  }
   const auto t0 = std::chrono::steady_clock::now();
-  const double threshold = s_.clearance + w_.clearance_margin;
-  for (const LinkCapsule& c : s_.capsules) {
-    const Pose3d& T = data.oXi[static_cast<size_t>(c.link)].T;
-    const Vector3d pa = T.p + T.R * c.a, pb = T.p + T.R * c.b;
-    for (const Obstacle& o : s_.obstacles)
-      for (const Shape& shape : o.shapes) {
-        if (capsuleDistanceLowerBound(pa, pb, c.radius, shape) >= threshold) continue;
-        const CapsuleDistance d = capsuleDistance(pa, pb, c.radius, shape);
-        const double excess = threshold - d.distance;
-        if (excess <= 0) continue;
-        h += 0.5 * w_.clearance * excess * excess;
-        const double dh_dd = -w_.clearance * excess;
-        seeds.g_x[static_cast<size_t>(c.link)] +=
-            pointPositionSeed(T.R, c.a, dh_dd * d.grad_a) + pointPositionSeed(T.R, c.b, dh_dd * d.grad_b);
-      }
-  }
+  const double h = sampleTerms<double>(s_, w_, index, running_, data.tau,
+                                       [&](size_t j) -> const Pose3d& { return data.oXi[j].T; }, seeds.g_tau, seeds.g_x);
   geometry_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
   return h;
+}
+
+// The sample cost at one sample on the dual light pass, for sampleCostHessianVector.
+struct MotionProblem::DualSample : DualSampleCost {
+  const MotionProblem& problem;
+  int index = 0;
+  explicit DualSample(const MotionProblem& p) : problem(p) {}
+  Dual<double> operator()(const RneaData<Dual<double>>& ws, Seeds<Dual<double>>& seeds) const override {
+    return sampleTerms<Dual<double>>(problem.s_, problem.w_, index, problem.running_, ws.tau,
+                                     [&](size_t j) -> const Pose<Dual<double>>& { return ws.oMi[j]; }, seeds.lambda,
+                                     seeds.gx);
+  }
+};
+
+double MotionProblem::hessianVector(const double* x, const double* v, double* gradient, double* hessian_vector) {
+  fillControlPoints(x, control_);
+  // The direction's control points: the held first three rows do not move, the last three move together.
+  direction_.setZero();
+  for (int r = 0; r < free_rows_; ++r) direction_.row(3 + r) = Eigen::Map<const Eigen::RowVectorXd>(v + r * n_, n_);
+  for (int k = K_ - 2; k < K_; ++k) direction_.row(k) = direction_.row(K_ - 3);
+  gradient_.setZero();
+  hessian_control_.setZero();
+  TrajectoryData& w0 = *ws_.workers[0];
+  DualSample sample(*this);
+  double total = 0.0;
+  for (size_t i = 0; i < times_.size(); ++i) {
+    const double t = times_[i];
+    spline_.sample(control_, t, w0.state);
+    spline_.sample(direction_, t, direction_state_);
+    // The spline is linear in the control points: the sample's direction is the spline of the direction's.
+    sample_direction_ << direction_state_.q, direction_state_.dq, direction_state_.ddq;
+    sample.index = static_cast<int>(i);
+    total += sampleCostHessianVector(s_.model, w0.state, sample, sample_direction_, hessian_data_);
+    spline_.accumulateGradient(t, hessian_data_.gradient, gradient_);
+    spline_.accumulateGradient(t, hessian_data_.hessian_vector, hessian_control_);
+  }
+  // The smoothness is quadratic in the control points: its gradient at the direction is its Hessian times it.
+  const double h = spline_.horizon() / (K_ - 3);
+  total += splineSmoothness(control_, h, w_.smoothness, &gradient_);
+  splineSmoothness(direction_, h, w_.smoothness, &hessian_control_);
+  if (gradient) reduceToFree(gradient_, gradient);
+  reduceToFree(hessian_control_, hessian_vector);
+  return total;
 }
 
 double MotionProblem::minDistance(const CmtmData& data) const {

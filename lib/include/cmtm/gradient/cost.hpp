@@ -15,6 +15,7 @@
 #pragma once
 
 #include <optional>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -84,9 +85,11 @@ struct CostSeeds {
 // Link-pose seed of a partial g (world frame) w.r.t. the world position of a point fixed at `point` in the frame
 // of a link with world rotation R: the point p + R a moves by R (dnu + dtheta x a) under the body pose variation,
 // so the seed is [R^T g; a x R^T g].
-inline Vector6d pointPositionSeed(const Matrix3d& R, const Vector3d& point, const Vector3d& g) {
-  const Vector3d f = R.transpose() * g;
-  return stack<double>(f, point.cross(f));
+// On any scalar S (the rotation's; g is converted to it).
+template <class S = double>
+Vec6<S> pointPositionSeed(const Mat3<S>& R, const Vector3d& point, const std::common_type_t<Vec3<S>>& g) {
+  const Vec3<S> f = R.transpose() * g;
+  return stack<S>(f, point.cast<S>().cross(f));
 }
 
 // Value of the cost after computeCmtmDynamics, and its seeds (accumulated into `seeds`, which is cleared first).

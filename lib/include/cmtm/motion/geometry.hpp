@@ -44,6 +44,22 @@ struct CapsuleDistance {
   Vector3d grad_a = Vector3d::Zero(), grad_b = Vector3d::Zero();
 };
 CapsuleDistance capsuleDistance(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape);
+// The derivative of capsuleDistance (`at`, its result at a, b) along a motion (da, db) of the end points: the
+// tangents of the distance and of its gradient, for second-order derivatives of clearance costs (the motion
+// problem's Hessian-vector product). With x = a + s (b - a) the closest point, n its normal and G the Hessian of the
+// shape's signed distance at x (docs/theory.md §15, "The clearance terms"):
+//   distance:  n . ((1 - s) da + s db)                                  (the envelope theorem)
+//   grad_a:    (1 - s) dn - ds n,   grad_b: s dn + ds n,   dn = G ((1 - s) da + s db + ds (b - a))
+// where ds = 0 at s = 0 or 1 and otherwise keeps the minimum's condition n . (b - a) = 0 (implicit differentiation);
+// inside a box, where G = 0, it keeps the tie of the two active faces instead, and the envelope normal's weight
+// follows the faces' slopes. Where the minimizer is not unique (f flat along the segment) ds = 0: one of the
+// one-sided derivatives, a set of measure zero.
+struct CapsuleDistanceTangent {
+  double distance = 0.0;
+  Vector3d grad_a = Vector3d::Zero(), grad_b = Vector3d::Zero();
+};
+CapsuleDistanceTangent capsuleDistanceTangent(const Vector3d& a, const Vector3d& b, const Shape& shape,
+                                              const CapsuleDistance& at, const Vector3d& da, const Vector3d& db);
 // A cheap lower bound of capsuleDistance(...).distance from the shape's bounding sphere, to skip far pairs.
 double capsuleDistanceLowerBound(const Vector3d& a, const Vector3d& b, double radius, const Shape& shape);
 

@@ -16,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/motion/scenario.hpp"
 #include "cmtm/motion/trajectory.hpp"
 
@@ -72,11 +73,21 @@ class MotionProblem : private SampleCost {
   // Current penalty weights (the optimizer raises those of violated constraints between rounds).
   PenaltySettings& weights() { return w_; }
 
+  // The cost at x, its gradient into `gradient` (numParameters) unless null, and into `hessian_vector` the product
+  // of its Hessian with v (numParameters): per sample, the second-order pass of gradient/hessian.hpp on the sample
+  // cost (docs/theory.md §15, the clearance terms through capsuleDistanceTangent), chained to the control points like
+  // the gradient; the smoothness term exactly. About 3.4 gradients' work per product (one dual light pass and one dual
+  // reverse pass per sample), serial (the problem's threads are not used). Not thread-safe. The hinges' second
+  // derivatives are those of the active set at x (a squared hinge has no second derivative where it switches on).
+  double hessianVector(const double* x, const double* v, double* gradient, double* hessian_vector);
+
   ConstraintReport constraints(const double* x);
   SampledTrajectory sampled(const double* x);
 
  private:
   double evaluate(int index, double t, const State& state, const CmtmData& data, CostSeeds& seeds) override;
+  struct DualSample;  // the sample cost on the dual light pass (motion_problem.cpp)
+  void reduceToFree(const Eigen::MatrixXd& per_control_point, double* out) const;  // K x n -> the free rows
   bool readsPosesAndTorquesOnly() const override { return true; }
   void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
   double minDistance(const CmtmData& data) const;
@@ -91,6 +102,11 @@ class MotionProblem : private SampleCost {
   ParallelTrajectoryData ws_;
   std::shared_ptr<const SpecializedPass> specialized_;
   Eigen::MatrixXd control_, gradient_;
+  // hessianVector's buffers: the direction's control points, their product, one sample's state and direction.
+  Eigen::MatrixXd direction_, hessian_control_;
+  State direction_state_;
+  VectorXd sample_direction_;
+  HessianData hessian_data_;
 };
 
 }  // namespace cmtm
