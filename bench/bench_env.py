@@ -1,5 +1,5 @@
-"""What the Python benchmarks share: where example-robot-data is in the project's .venv, what machine this is, and
-how a report is written."""
+"""What the Python benchmarks share: where example-robot-data is in the project's .venv, what machine this is, how a
+report is written, and a SciPy objective that counts its calls."""
 import glob
 import json
 import os
@@ -37,3 +37,40 @@ def write_report(directory, name, report):
         json.dump(report, f, indent=1)
     os.replace(target + ".tmp", target)
     print(f"wrote {target}")
+
+
+class CountedObjective:
+    """A cost for scipy.optimize.minimize whose fun, jac, hessp and hess count their calls (self.calls). The value and
+    the gradient come from one evaluation per new point, the subclass's value_and_gradient(x), which new_point(x,
+    value) then sees (to record a trace); product(x, v) and hessian(x) are the subclass's second derivatives."""
+
+    def __init__(self):
+        self.calls = {"h": 0, "grad": 0, "hessp": 0, "hess": 0}
+        self._x, self._value, self._grad = None, None, None
+
+    def _evaluate(self, x):
+        import numpy as np
+        if self._x is None or not np.array_equal(x, self._x):
+            self._value, self._grad = self.value_and_gradient(x)
+            self._x = x.copy()
+            self.new_point(self._x, self._value)
+        return self._value, self._grad
+
+    def new_point(self, x, value):
+        pass
+
+    def fun(self, x):
+        self.calls["h"] += 1
+        return self._evaluate(x)[0]
+
+    def jac(self, x):
+        self.calls["grad"] += 1
+        return self._evaluate(x)[1]
+
+    def hessp(self, x, v):
+        self.calls["hessp"] += 1
+        return self.product(x, v)
+
+    def hess(self, x):
+        self.calls["hess"] += 1
+        return self.hessian(x)

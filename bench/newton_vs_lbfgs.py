@@ -25,44 +25,33 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")  # before numpy: one BLAS thread for every method alike
 import numpy as np  # noqa: E402
 
-from bench_env import ROOT, machine, robots_dir, write_report
+from bench_env import ROOT, CountedObjective, machine, robots_dir, write_report
 
 W_POSITION, W_TORQUE, STARTS = 100.0, 0.01, 8
 METHODS = ["L-BFGS-B", "trust-krylov", "Newton-CG", "trust-exact"]
 
 
-class Counted:
-    """h, its gradient and products at q (dq = ddq = 0), counting calls and recording (time, h) after each."""
+class Counted(CountedObjective):
+    """h, its gradient and products at q (dq = ddq = 0), recording (time, h) at each new point."""
 
     def __init__(self, cmtm, ws, model, cost):
+        super().__init__()
         self.ws, self.cost, self.nv = ws, cost, model.nv
         self.zero = np.zeros(model.nv)
-        self.calls = {"h": 0, "grad": 0, "hessp": 0, "hess": 0}
         self.trace, self.t0 = [], time.perf_counter()
-        self._x, self._value, self._grad = None, None, None
 
-    def _evaluate(self, q):
-        if self._x is None or not np.array_equal(q, self._x):
-            value, gq, _, _ = self.ws.dgc_gradient(self.cost, q, self.zero, self.zero)
-            self._x, self._value, self._grad = q.copy(), value, gq
-            self.trace.append((time.perf_counter() - self.t0, value))
-        return self._value, self._grad
+    def value_and_gradient(self, q):
+        value, gq, _, _ = self.ws.dgc_gradient(self.cost, q, self.zero, self.zero)
+        return value, gq
 
-    def fun(self, q):
-        self.calls["h"] += 1
-        return self._evaluate(q)[0]
+    def new_point(self, q, value):
+        self.trace.append((time.perf_counter() - self.t0, value))
 
-    def jac(self, q):
-        self.calls["grad"] += 1
-        return self._evaluate(q)[1]
-
-    def hessp(self, q, p):
-        self.calls["hessp"] += 1
+    def product(self, q, p):
         v = np.concatenate([p, self.zero, self.zero])
         return self.ws.hessian_vector(self.cost, q, self.zero, self.zero, v)[1][: self.nv]
 
-    def hess(self, q):
-        self.calls["hess"] += 1
+    def hessian(self, q):
         return self.ws.cost_hessian(self.cost, q, self.zero, self.zero)[: self.nv, : self.nv]
 
 

@@ -70,6 +70,9 @@ build/cli/cmtm-bench identify --scenario fixtures/scenarios/talos-pe.json --star
 # Newton-type steps with those products (scipy trust-krylov, Newton-CG, trust-exact) against L-BFGS on a static
 # problem of the Panda's dynamics: iterations, evaluations and time to the same cost.
 .venv/bin/python bench/newton_vs_lbfgs.py --out "$OUT/second-order" || status=$?
+# The same on the §6.3 trajectory optimization itself (MotionProblem.hessian_vector, the capsule distances' second
+# derivatives included) against today's L-BFGS from the scenario's start: rounds, evaluations, time, feasibility.
+.venv/bin/python bench/newton_motion.py --out "$OUT/second-order" || status=$?
 # cmtm.Batch from Python against the same C++ batch work, and the batch RNEA against Pinocchio's rneaInParallel.
 .venv/bin/python bench/batch_python.py --out "$OUT/python" || status=$?
 echo "open $OUT/report.md"

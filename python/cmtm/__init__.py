@@ -9,10 +9,10 @@
 
 cmtm.pinocchio converts states and torques to and from a Pinocchio model's vectors.
 """
-from ._cmtm import (Batch, Cost, best_start, IdentificationScenario, Model, MotionScenario, Workspace, __version__, build_info,
+from ._cmtm import (Batch, Cost, best_start, IdentificationScenario, Model, MotionProblem, MotionScenario, Workspace, __version__, build_info,
                     from_tangent_state, from_tangent_torque, generate, optimize_identification, optimize_motion,
                     random_state, reference_gradient, reference_jacobian, to_tangent_state, to_tangent_torque)
 
-__all__ = ["Batch", "Cost", "best_start", "IdentificationScenario", "Model", "MotionScenario", "Workspace", "__version__", "build_info", "from_tangent_state",
+__all__ = ["Batch", "Cost", "best_start", "IdentificationScenario", "Model", "MotionProblem", "MotionScenario", "Workspace", "__version__", "build_info", "from_tangent_state",
            "from_tangent_torque", "generate", "optimize_identification", "optimize_motion", "random_state", "reference_gradient",
            "reference_jacobian", "to_tangent_state", "to_tangent_torque"]

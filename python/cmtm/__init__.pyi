@@ -194,11 +194,28 @@ class MotionScenario:
     @property
     def start(self) -> Array: ...
 
+class MotionProblem:
+    """The §6.3 trajectory-optimization problem of a scenario: the penalized cost of the free B-spline control points
+    x, for one's own solver (e.g. scipy.optimize.minimize with jac and hessp)."""
+    def __init__(self, scenario: MotionScenario, threads: int = 1) -> None: ...
+    @property
+    def size(self) -> int: ...
+    def initial_guess(self) -> Array: ...
+    def cost(self, x: Array) -> float: ...
+    def cost_and_gradient(self, x: Array) -> Tuple[float, Array]: ...
+    def hessian_vector(self, x: Array, v: Array) -> Array:
+        """The cost's Hessian at x times v (analytic, the capsule distances' second derivatives included)."""
+    def constraints(self, x: Array) -> Dict[str, Any]: ...
+    @property
+    def weights(self) -> Dict[str, float]: ...
+    @weights.setter
+    def weights(self, values: Dict[str, float]) -> None: ...
+
 def optimize_motion(scenario: MotionScenario, route: str = "dgc", threads: int = 1, max_iterations: int = -1,
                     progress: Optional[Callable[[int, int, float, float], None]] = None) -> Dict[str, Any]:
     """L-BFGS in penalty rounds (as cmtm-bench optimize); returns x, x0, control_points, t, q, dq, ddq, tau,
     end_effector, min_distance, iterations, rounds, initial_cost, final_cost, seconds, gradient_seconds,
-    gradient_evaluations, constraints, initial_constraints."""
+    gradient_evaluations, final_weights, constraints, initial_constraints."""
 
 class IdentificationScenario:
     """A §6.4 excitation-trajectory scenario (cmtm-identification, docs/scenario-format.md)."""

@@ -348,6 +348,39 @@ def test_motion_optimization_equals_the_command_line(tmp_path):
         cmtm.MotionScenario.from_json(json.dumps(dict(text, horizon=-1.0)), os.path.dirname(scenario_path))
 
 
+def test_motion_problem_for_ones_own_solver():
+    # The §6.3 problem as functions of x: the cost and gradient equal optimize_motion's at its start (the same x0 and
+    # cost), the product equals differences of the gradient (independent: two gradient calls), weights by name.
+    scenario = cmtm.MotionScenario.load(os.path.join(ROOT, "fixtures", "scenarios", "small-arm.json"))
+    problem = cmtm.MotionProblem(scenario)
+    x = problem.initial_guess()
+    assert x.shape == (problem.size,)
+    result = cmtm.optimize_motion(scenario, max_iterations=1)
+    assert np.array_equal(result["x0"], x)
+    assert problem.cost(x) == result["initial_cost"]
+    assert set(result["final_weights"]) == set(problem.weights)
+    problem.weights = {"clearance": 0.0}  # the differences cross no golden-section noise without the clearances
+    assert problem.weights["clearance"] == 0.0 and problem.weights["via"] == scenario_weight(scenario, "via")
+    h, g = problem.cost_and_gradient(x)
+    assert h == problem.cost(x) and g.shape == x.shape
+    v = np.random.default_rng(3).uniform(-1, 1, problem.size)
+    hv = problem.hessian_vector(x, v)
+    e = 1e-6
+    fd = (problem.cost_and_gradient(x + e * v)[1] - problem.cost_and_gradient(x - e * v)[1]) / (2 * e)
+    assert np.linalg.norm(hv - fd) <= 1e-7 * np.linalg.norm(fd)
+    with pytest.raises(KeyError, match="valid: effort, smoothness"):
+        problem.weights = {"clearence": 1.0}
+    with pytest.raises(ValueError, match="x"):
+        problem.cost(x[:-1])
+    with pytest.raises(ValueError, match="v"):
+        problem.hessian_vector(x, np.full(problem.size, np.nan))
+    assert problem.constraints(x)["feasible"] in (True, False)
+
+
+def scenario_weight(scenario, name):
+    return cmtm.MotionProblem(scenario).weights[name]
+
+
 def test_long_calls_release_the_gil():
     # A counting thread keeps counting while the main thread is inside a long library call that released the GIL;
     # with the GIL held it stalls for the whole call (the interpreter cannot switch threads inside C++). The control:

@@ -161,7 +161,10 @@ double tangentError(const Vector3d& a, const Vector3d& b, double r, const Shape&
   const double e = 1e-3;
   const CapsuleDistance p = capsuleDistance(a + e * da, b + e * db, r, shape);
   const CapsuleDistance m = capsuleDistance(a - e * da, b - e * db, r, shape);
-  const double fd = (p.distance - m.distance) / (2 * e);
+  // The value is not noisy (an error in s changes it to second order only): a small step for its derivative.
+  const double ed = 1e-6;
+  const double fd = (capsuleDistance(a + ed * da, b + ed * db, r, shape).distance -
+                     capsuleDistance(a - ed * da, b - ed * db, r, shape).distance) / (2 * ed);
   const Vector3d fa = (p.grad_a - m.grad_a) / (2 * e), fb = (p.grad_b - m.grad_b) / (2 * e);
   EXPECT_NEAR(t.distance, fd, 1e-6);
   const double scale = std::max(1.0, std::max(fa.norm(), fb.norm()));
