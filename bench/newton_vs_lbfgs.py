@@ -4,8 +4,7 @@ least gravity torque, h(q) = 1/2 w_p |p_tool(q) - p*|^2 + 1/2 w_t |tau(q, 0, 0)|
 data, nv 9, its hand) and on serial:30 (its last link), where L-BFGS needs hundreds of iterations.
 8 cases: a configuration q* (cmtm.random_state seeds 1..8) gives a reachable target p* = p_hand(q*), and every
 method starts from q* + 0.3 rad of uniform noise (fixed seed), so that they meet the same local minimum: a
-comparison of local convergence. Not the paper's §6.3 trajectory: its clearance penalties need second derivatives of
-the capsule distances, which this library does not have yet. BLAS runs on one thread (OPENBLAS_NUM_THREADS=1): with
+comparison of local convergence. The paper's §6.3 trajectory is bench/newton_motion.py. BLAS runs on one thread (OPENBLAS_NUM_THREADS=1): with
 its threads on a busy 2-core machine, scipy's L-BFGS-B took 3.4 ms per step instead of 0.03 ms.
 
 Methods (scipy.optimize.minimize, the same h and gradient, DGC's, for all): L-BFGS-B (gradient only), trust-krylov
