@@ -86,7 +86,12 @@ class MotionProblemPy {
         for (const auto& f : fields) valid += std::string(valid.empty() ? "" : ", ") + f.first;
         throw py::key_error("weights: unknown name '" + name + "'; valid: " + valid);
       }
-      const double x = py::cast<double>(value);
+      double x = 0.0;
+      try {
+        x = py::cast<double>(value);
+      } catch (const py::cast_error&) {
+        throw py::type_error("weights: '" + name + "' must be a number");
+      }
       if (!std::isfinite(x) || x < 0) throw py::value_error("weights: '" + name + "' must be finite and >= 0");
       w.*(it->second) = x;
     }

@@ -370,6 +370,11 @@ def test_motion_problem_for_ones_own_solver():
     assert np.linalg.norm(hv - fd) <= 1e-7 * np.linalg.norm(fd)
     with pytest.raises(KeyError, match="valid: effort, smoothness"):
         problem.weights = {"clearence": 1.0}
+    with pytest.raises(TypeError, match="'via' must be a number"):
+        problem.weights = {"via": "high"}
+    with pytest.raises(ValueError, match="'via' must be finite"):
+        problem.weights = {"via": float("inf")}
+    assert problem.weights["via"] == scenario_weight(scenario, "via")  # a refused dict changes nothing
     with pytest.raises(ValueError, match="x"):
         problem.cost(x[:-1])
     with pytest.raises(ValueError, match="v"):

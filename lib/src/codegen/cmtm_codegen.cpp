@@ -82,12 +82,6 @@ using V3 = Vec3<E>;
 using V6 = Vec6<E>;
 using PoseE = Pose<E>;
 
-// bar(h) z = [F x z_w; F x z_v + n x z_w] (cmtm_algebra.hpp's applyForceBar, on expressions).
-V6 forceBar(const V6& h, const V6& z) {
-  const V3 F = linear(h), n = angular(h);
-  return stack<E>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
-}
-
 // The seeds of a cost beyond the torques' (CostSeeds' members of the same names): per link the body-frame
 // partials w.r.t. its pose variation (g_x), velocity (g_v) and acceleration (g_a), and the world external wrench's
 // (g_w). A function without a kind of seed has it zero (folded away).
@@ -351,7 +345,7 @@ std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vec
     // f = M (a - [g_B; 0]) + v x* M v, so abar += M eta, vbar += bar(h) eta - M (v x eta), gbar -= (M eta)_linear.
     const V6 Meta = in.apply<E>(eta[i]);
     abar[i] += Meta;
-    vbar[i] += forceBar(lp.h[i], eta[i]) - in.apply<E>(V6(crossMotion<E>(lp.v[i], eta[i])));
+    vbar[i] += applyForceBar<E>(lp.h[i], eta[i]) - in.apply<E>(V6(crossMotion<E>(lp.v[i], eta[i])));
     gbar[i] -= linear(Meta);
     const bool child = L.parent >= 0;
     const size_t p = child ? static_cast<size_t>(L.parent) : 0;
@@ -361,7 +355,7 @@ std::vector<E> torqueAdjoint(const Model& m, const LightPass& lp, const std::vec
     const V6 ubar = vbar[i] + crossForce<E>(lp.nu[i], abar[i]);
     if (L.nv > 0) {
       const V6 nubar = vbar[i] - crossForce<E>(uv, abar[i]);
-      V6 pose = forceBar(lp.fJ[i], V6(eta[i] - gJ[i])) - crossForce<E>(uv, ubar) - crossForce<E>(ya, abar[i]);
+      V6 pose = applyForceBar<E>(lp.fJ[i], V6(eta[i] - gJ[i])) - crossForce<E>(uv, ubar) - crossForce<E>(ya, abar[i]);
       pose.tail<3>() += gbar[i].cross(lp.gB[i]);
       pose += W[i];
       for (int k = 0; k < L.nv; ++k) {

@@ -74,13 +74,6 @@ void projectOnSubspace(const Link& L, const Subspace<S>& sub, const Vec6<S>& f, 
   for (int k = 0; k < L.nv; ++k) out[k] = sub.col(k).dot(f);
 }
 
-// bar(h) z = [F x z_w; F x z_v + n x z_w] (cmtm_algebra.hpp's applyForceBar on any scalar).
-template <class S>
-Vec6<S> forceBar(const Vec6<S>& h, const Vec6<S>& z) {
-  const Vec3<S> F = linear(h), n = angular(h);
-  return stack<S>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
-}
-
 // h(state) and its seeds from the reference light pass: cost.cpp's evaluateCost on these quantities (the same
 // partials: pointPositionSeed, the 2 vee(R^T R*) of an orientation, a frame's twist mapped to its link by X*(off),
 // the ZMP's partials w.r.t. the wrench). Throws cmtm::Error where the ZMP is undefined, as evaluateCost does.
@@ -194,7 +187,7 @@ void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, 
     const RigidInertia& in = L.inertia;
     const Vec6<S> Meta = in.apply<S>(a.eta[i]);
     a.abar[i] += Meta;
-    a.vbar[i] += forceBar<S>(in.apply<S>(ws.v[i]), a.eta[i]) - in.apply<S>(Vec6<S>(crossMotion<S>(ws.v[i], a.eta[i])));
+    a.vbar[i] += applyForceBar<S>(in.apply<S>(ws.v[i]), a.eta[i]) - in.apply<S>(Vec6<S>(crossMotion<S>(ws.v[i], a.eta[i])));
     a.gbar[i] -= linear(Meta);
     const bool child = L.parent >= 0;
     const size_t p = child ? static_cast<size_t>(L.parent) : 0;
@@ -205,7 +198,7 @@ void lightPassAdjoint(const Model& m, const RneaData<S>& ws, const Seeds<S>& s, 
       const Vec6<S> ya = child ? Vec6<S>(ws.a[i] - ws.joint[i].nudot - crossMotion<S>(ws.v[i], ws.joint[i].nu))
                                : Vec6<S>::Zero();
       const Vec6<S> nubar = a.vbar[i] - crossForce<S>(uv, a.abar[i]);
-      Vec6<S> pose = forceBar<S>(ws.fJ[i], Vec6<S>(a.eta[i] - a.gJ[i])) - crossForce<S>(uv, ubar) -
+      Vec6<S> pose = applyForceBar<S>(ws.fJ[i], Vec6<S>(a.eta[i] - a.gJ[i])) - crossForce<S>(uv, ubar) -
                      crossForce<S>(ya, a.abar[i]) + a.W[i];
       pose.template tail<3>() += a.gbar[i].cross(Vec3<S>(ws.oMi[i].R.transpose() * g));
       const Subspace<S> sub = isConstantAxisJoint(L) ? Subspace<S>() : motionSubspace<S>(L, ws.joint[i]);

@@ -18,10 +18,7 @@ Matrix6d forceCrossMatrix(const Vector6d& v);
 // Force "swap" operator: [a x]* h = -bar(h) a, bar(h) = [0 F^; F^ n^] for h = [F; n] (docs/theory.md §1).
 Matrix6d forceBar(const Vector6d& h);
 // bar(h) z = [F x z_w; F x z_v + n x z_w] without forming the matrix.
-CMTM_INLINE Vector6d applyForceBar(const Vector6d& h, const Vector6d& z) {
-  const Vector3d F = linear(h), n = angular(h);
-  return stack<double>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
-}
+CMTM_INLINE Vector6d applyForceBar(const Vector6d& h, const Vector6d& z) { return applyForceBar<double>(h, z); }
 // Ad_T = [R p^R; 0 R] (B-motion to A-motion), as a matrix.
 Matrix6d motionTransform(const Pose3d& T);
 

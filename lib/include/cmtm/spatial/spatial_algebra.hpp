@@ -62,6 +62,15 @@ CMTM_INLINE Vec6<S> crossForce(const Vec6<S>& v, const Vec6<S>& f) {
   return stack<S>(w.cross(linear(f)), nu.cross(linear(f)) + w.cross(angular(f)));
 }
 
+// bar(h) z = [F x z_w; F x z_v + n x z_w] for h = [F; n], z = [z_v; z_w]: the force "swap" operator of
+// cmtm_algebra.hpp's forceBar applied without forming the matrix ([z x]* h = -bar(h) z), on any scalar (doubles,
+// the second-order passes' duals, the code generator's expressions).
+template <class S>
+CMTM_INLINE Vec6<S> applyForceBar(const Vec6<S>& h, const Vec6<S>& z) {
+  const Vec3<S> F = linear(h), n = angular(h);
+  return stack<S>(F.cross(angular(z)), F.cross(linear(z)) + n.cross(angular(z)));
+}
+
 // Gravity seen in a body frame whose world rotation is R: g_B = X^-1 [g; 0] = [R^T g; 0] (docs/theory.md §1).
 template <class S>
 CMTM_INLINE Vec6<S> bodyGravity(const Mat3<S>& R, const Vec3<S>& g) {
