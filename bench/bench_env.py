@@ -39,6 +39,19 @@ def write_report(directory, name, report):
     print(f"wrote {target}")
 
 
+def write_reports(directory, stem, report, md_lines):
+    """report as directory/stem.json (write_report) and md_lines as directory/stem.md, which is also printed."""
+    write_report(directory, stem + ".json", report)
+    with open(os.path.join(directory, stem + ".md"), "w") as f:
+        f.write("\n".join(md_lines) + "\n")
+    print("\n".join(md_lines))
+
+
+def optional(x, spec):
+    """x formatted by spec, or "-" for None (a value not measured)."""
+    return "-" if x is None else format(x, spec)
+
+
 class CountedObjective:
     """A cost for scipy.optimize.minimize whose fun, jac, hessp and hess count their calls (self.calls). The value and
     the gradient come from one evaluation per new point, the subclass's value_and_gradient(x), which new_point(x,

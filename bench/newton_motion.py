@@ -28,7 +28,7 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")  # before numpy: one BLAS thread for every method alike
 import numpy as np  # noqa: E402
 
-from bench_env import ROOT, CountedObjective, machine, write_report
+from bench_env import ROOT, CountedObjective, machine, optional, write_reports
 
 SCENARIO = os.path.join(ROOT, "fixtures", "scenarios", "spherical-arm.json")
 METHODS = ["ceres-lbfgs", "L-BFGS-B", "trust-krylov", "Newton-CG"]
@@ -207,7 +207,6 @@ def main():
     report = {"machine": machine(), "build": cmtm.build_info(), "scipy": scipy.__version__, "scenario": SCENARIO,
               "settings": settings, "budget": budget, "seconds_budget": seconds_budget, "final_weights": final_weights, "target_cost": target,
               "unit": unit, "round1_level": level, "methods": results}
-    fmt = lambda x, spec: "-" if x is None else format(x, spec)
     stopped = [m for m, r in results.items() if r.get("out_of_time")]
     md = ["# Newton-type steps against L-BFGS on the §6.3 trajectory optimization (spherical arm)", "",
           f"{scenario.name}: {judge.size} parameters, penalty rounds as `cmtm-bench optimize` (at most "
@@ -221,12 +220,9 @@ def main():
     for m, r in results.items():
         md.append(f"| {m} | {r['rounds']} | {r['iterations']} | {r['gradient_evaluations']} | "
                   f"{r['hessian_vector_evaluations']} | {r['wall_s']:.2f} | {r['final_cost']:.6g} | "
-                  f"{'yes' if r['feasible'] else 'no'} | {r['min_clearance']:.4f} | {fmt(r['time_to_target_s'], '.2f')} | "
-                  f"{fmt(r['round1_final_cost'], '.4g')} | {fmt(r['round1_time_to_level_s'], '.2f')} |")
-    write_report(args.out, "newton_motion.json", report)
-    with open(os.path.join(args.out, "newton_motion.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
-    print("\n".join(md))
+                  f"{'yes' if r['feasible'] else 'no'} | {r['min_clearance']:.4f} | {optional(r['time_to_target_s'], '.2f')} | "
+                  f"{optional(r['round1_final_cost'], '.4g')} | {optional(r['round1_time_to_level_s'], '.2f')} |")
+    write_reports(args.out, "newton_motion", report, md)
     return 0
 
 

@@ -24,7 +24,7 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")  # before numpy: one BLAS thread for every method alike
 import numpy as np  # noqa: E402
 
-from bench_env import ROOT, CountedObjective, machine, robots_dir, write_report
+from bench_env import ROOT, CountedObjective, machine, optional, robots_dir, write_reports
 
 W_POSITION, W_TORQUE, STARTS = 100.0, 0.01, 8
 METHODS = ["L-BFGS-B", "trust-krylov", "Newton-CG", "trust-exact"]
@@ -158,16 +158,12 @@ def main():
                "| method | reached the best | solver breakdowns | iterations | gradients | Hessian-vector products | "
                "full Hessians | time to the best [ms] | wall [ms] | all starts: final h | iterations | wall [ms] |",
                "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        fmt = lambda x, spec: "-" if x is None else format(x, spec)
         for method, s in summary.items():
-            md.append(f"| {method} | {s['reached_best']}/{STARTS} | {s['breakdowns']} | {fmt(s['iterations'], '.0f')} | "
-                      f"{fmt(s['gradient_evaluations'], '.0f')} | {fmt(s['hessian_vector_products'], '.0f')} | "
-                      f"{fmt(s['hessians'], '.0f')} | {fmt(s['time_to_best_ms'], '.2f')} | {fmt(s['wall_ms'], '.2f')} | "
+            md.append(f"| {method} | {s['reached_best']}/{STARTS} | {s['breakdowns']} | {optional(s['iterations'], '.0f')} | "
+                      f"{optional(s['gradient_evaluations'], '.0f')} | {optional(s['hessian_vector_products'], '.0f')} | "
+                      f"{optional(s['hessians'], '.0f')} | {optional(s['time_to_best_ms'], '.2f')} | {optional(s['wall_ms'], '.2f')} | "
                       f"{s['all_final_h']:.4g} | {s['all_iterations']:.0f} | {s['all_wall_ms']:.1f} |")
-    write_report(args.out, "newton.json", report)
-    with open(os.path.join(args.out, "newton.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
-    print("\n".join(md))
+    write_reports(args.out, "newton", report, md)
     return 0
 
 
