@@ -182,8 +182,8 @@ void exposeMotion(py::module_& module) {
                               "The §6.3 trajectory-optimization problem of a scenario: the penalized cost of the free "
                               "B-spline control points x, for one's own solver.")
       .def(py::init<ScenarioPtr, int>(), py::arg("scenario"), py::arg("threads") = 1,
-           "threads: workers of the cost and gradient's sample loop (0: one per core); the Hessian-vector product is "
-           "serial")
+           "threads: workers of the sample loop of the cost, the gradient and the product (0: one per core); 1 and N "
+           "give bitwise the same results")
       .def_property_readonly("size", &MotionProblemPy::size, "the number of free parameters")
       .def("initial_guess", &MotionProblemPy::initialGuess, "the scenario's initial guess of x")
       .def("cost", &MotionProblemPy::cost, py::arg("x"), "the penalized cost at x")

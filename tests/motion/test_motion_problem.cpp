@@ -112,6 +112,16 @@ TEST(MotionProblem, ThreadsGiveBitwiseTheSerialCostAndGradient) {
     EXPECT_TRUE(std::equal(g1.data(), g1.data() + g1.size(), g3.data())) << toString(route);
   }
   EXPECT_EQ(three.threads(), 3);
+  // The Hessian-vector product too (per-sample results reduced in sample order).
+  const int n = one.numParameters();
+  VectorXd v(n), hv1(n), hv3(n), g1(n), g3(n);
+  for (int i = 0; i < n; ++i) v[i] = std::sin(0.7 * i);
+  for (int call = 0; call < 2; ++call) {  // the second call reuses the workers' buffers
+    EXPECT_EQ(one.hessianVector(x.data(), v.data(), g1.data(), hv1.data()),
+              three.hessianVector(x.data(), v.data(), g3.data(), hv3.data()));
+    EXPECT_TRUE(std::equal(hv1.data(), hv1.data() + n, hv3.data())) << "call " << call;
+    EXPECT_TRUE(std::equal(g1.data(), g1.data() + n, g3.data())) << "call " << call;
+  }
 }
 
 TEST(MotionProblem, StartsAndEndsAtRest) {

@@ -23,14 +23,12 @@ MotionProblem::MotionProblem(const Scenario& scenario, int threads)
       control_(K_, n_),
       gradient_(K_, n_),
       direction_(K_, n_),
-      hessian_control_(K_, n_),
-      direction_state_{VectorXd::Zero(n_), VectorXd::Zero(n_), VectorXd::Zero(n_)},
-      sample_direction_(3 * n_),
-      hessian_data_(scenario.model) {
+      hessian_control_(K_, n_) {
   const int count = static_cast<int>(std::lround(s_.horizon / s_.sample_period));
   for (int i = 0; i <= count; ++i) times_.push_back(std::min(i * s_.sample_period, s_.horizon));
   running_ = static_cast<int>(times_.size());
   for (size_t v = 0; v < s_.numWaypoints(); ++v) times_.push_back(s_.waypoint(v).time);
+  hessian_partials_.resize(3 * n_, static_cast<Eigen::Index>(times_.size()));
 }
 
 void MotionProblem::fillControlPoints(const double* x, Eigen::MatrixXd& c) const {
@@ -199,27 +197,51 @@ struct MotionProblem::DualSample : DualSampleCost {
   }
 };
 
+// One worker's buffers of hessianVector: its second-order pass, the sample's state and direction.
+struct MotionProblem::HessianWorker {
+  HessianWorker(const MotionProblem& p, int n)
+      : data(p.s_.model), sample(p), state{VectorXd::Zero(n), VectorXd::Zero(n), VectorXd::Zero(n)},
+        direction_state(state), direction(3 * n) {}
+  HessianData data;
+  DualSample sample;
+  State state, direction_state;
+  VectorXd direction;
+};
+
+MotionProblem::~MotionProblem() = default;
+
 double MotionProblem::hessianVector(const double* x, const double* v, double* gradient, double* hessian_vector) {
   fillControlPoints(x, control_);
   // The direction's control points: the held first three rows do not move, the last three move together.
   direction_.setZero();
   for (int r = 0; r < free_rows_; ++r) direction_.row(3 + r) = Eigen::Map<const Eigen::RowVectorXd>(v + r * n_, n_);
   for (int k = K_ - 2; k < K_; ++k) direction_.row(k) = direction_.row(K_ - 3);
+  if (hessian_workers_.empty())
+    for (int w = 0; w < ws_.pool.size(); ++w) hessian_workers_.push_back(std::make_unique<HessianWorker>(*this, n_));
+  const int samples = static_cast<int>(times_.size());
+  // Per sample on the pool (the spline is linear in the control points: the sample's direction is the spline of the
+  // direction's), then reduced in sample order: 1 and N threads give bitwise the same result.
+  ws_.pool.parallelFor(samples, [&](int i, int worker) {
+    HessianWorker& w = *hessian_workers_[static_cast<size_t>(worker)];
+    const double t = times_[static_cast<size_t>(i)];
+    spline_.sample(control_, t, w.state);
+    spline_.sample(direction_, t, w.direction_state);
+    w.direction << w.direction_state.q, w.direction_state.dq, w.direction_state.ddq;
+    w.sample.index = i;
+    ws_.values[i] = sampleCostHessianVector(s_.model, w.state, w.sample, w.direction, w.data);
+    ws_.partials.col(i) = w.data.gradient;
+    hessian_partials_.col(i) = w.data.hessian_vector;
+  });
   gradient_.setZero();
   hessian_control_.setZero();
-  TrajectoryData& w0 = *ws_.workers[0];
-  DualSample sample(*this);
   double total = 0.0;
-  for (size_t i = 0; i < times_.size(); ++i) {
-    const double t = times_[i];
-    spline_.sample(control_, t, w0.state);
-    spline_.sample(direction_, t, direction_state_);
-    // The spline is linear in the control points: the sample's direction is the spline of the direction's.
-    sample_direction_ << direction_state_.q, direction_state_.dq, direction_state_.ddq;
-    sample.index = static_cast<int>(i);
-    total += sampleCostHessianVector(s_.model, w0.state, sample, sample_direction_, hessian_data_);
-    spline_.accumulateGradient(t, hessian_data_.gradient, gradient_);
-    spline_.accumulateGradient(t, hessian_data_.hessian_vector, hessian_control_);
+  for (int i = 0; i < samples; ++i) {
+    const double t = times_[static_cast<size_t>(i)];
+    total += ws_.values[i];
+    ws_.g = ws_.partials.col(i);
+    spline_.accumulateGradient(t, ws_.g, gradient_);
+    ws_.g = hessian_partials_.col(i);
+    spline_.accumulateGradient(t, ws_.g, hessian_control_);
   }
   // The smoothness is quadratic in the control points: its gradient at the direction is its Hessian times it.
   const double h = spline_.horizon() / (K_ - 3);

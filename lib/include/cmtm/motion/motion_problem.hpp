@@ -16,7 +16,6 @@
 #include <memory>
 #include <vector>
 
-#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/motion/scenario.hpp"
 #include "cmtm/motion/trajectory.hpp"
 
@@ -47,6 +46,7 @@ class MotionProblem : private SampleCost {
  public:
   // `threads`: workers of the sample loop (0: one per core); 1 and N give bitwise the same cost and gradient.
   explicit MotionProblem(const Scenario& scenario, int threads = 1);
+  ~MotionProblem();
   int threads() const { return ws_.pool.size(); }
   const Scenario& scenario() const { return s_; }
   const SplineTrajectory& spline() const { return spline_; }
@@ -76,8 +76,9 @@ class MotionProblem : private SampleCost {
   // The cost at x, its gradient into `gradient` (numParameters) unless null, and into `hessian_vector` the product
   // of its Hessian with v (numParameters): per sample, the second-order pass of gradient/hessian.hpp on the sample
   // cost (docs/theory.md §15, the clearance terms through capsuleDistanceTangent), chained to the control points like
-  // the gradient; the smoothness term exactly. About 3.4 gradients' work per product (one dual light pass and one dual
-  // reverse pass per sample), serial (the problem's threads are not used). Not thread-safe. The hinges' second
+  // the gradient; the smoothness term exactly. One dual light pass and one dual reverse pass per sample (7-8 gradients'
+  // work on the rotation-vector arm of §6.3), on the problem's threads: 1 and N give bitwise the same product. Not
+  // thread-safe (uses workspaces). The hinges' second
   // derivatives are those of the active set at x (a squared hinge has no second derivative where it switches on).
   double hessianVector(const double* x, const double* v, double* gradient, double* hessian_vector);
 
@@ -102,11 +103,11 @@ class MotionProblem : private SampleCost {
   ParallelTrajectoryData ws_;
   std::shared_ptr<const SpecializedPass> specialized_;
   Eigen::MatrixXd control_, gradient_;
-  // hessianVector's buffers: the direction's control points, their product, one sample's state and direction.
-  Eigen::MatrixXd direction_, hessian_control_;
-  State direction_state_;
-  VectorXd sample_direction_;
-  HessianData hessian_data_;
+  // hessianVector's buffers: the direction's control points, their product, each sample's H v (3 nv x samples), and
+  // per pool worker its second-order pass (made at the first call).
+  Eigen::MatrixXd direction_, hessian_control_, hessian_partials_;
+  struct HessianWorker;
+  std::vector<std::unique_ptr<HessianWorker>> hessian_workers_;
 };
 
 }  // namespace cmtm
