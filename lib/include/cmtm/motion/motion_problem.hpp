@@ -66,8 +66,9 @@ class MotionProblem : private SampleCost {
   // and DGC. Kept alive by the problem; every worker uses it.
   void useSpecializedPass(std::shared_ptr<const SpecializedPass> pass);
 
-  // Seconds spent in the clearance terms (distances and their seeds) since construction: the part of an
-  // evaluation that is the same for both gradient routes. CPU seconds summed over the threads.
+  // Seconds spent in the sample costs since construction (almost all of it the clearance terms' distances and
+  // seeds; the effort, torque and via terms are a few dozen operations): the part of an evaluation that is the same
+  // for both gradient routes. CPU seconds summed over the threads. The Hessian-vector product does not add to it.
   double geometrySeconds() const { return 1e-9 * static_cast<double>(geometry_ns_.load()); }
 
   // Current penalty weights (the optimizer raises those of violated constraints between rounds).
