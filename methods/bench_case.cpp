@@ -2,6 +2,7 @@
 
 #include "cmtm/core/error.hpp"
 #include "cmtm/core/parse.hpp"
+#include "cmtm/core/random.hpp"
 
 namespace cmtm::methods {
 
@@ -41,6 +42,18 @@ ForwardDynamicsDerivativesData& BenchCase::forwardData() {
 StepDerivativesData& BenchCase::stepData() {
   if (!step) step = std::make_unique<StepDerivativesData>(model);
   return *step;
+}
+
+BenchCase::SecondOrder::SecondOrder(const Model& model)
+    : data(model), lambda(model.nv()), direction(3 * model.nv()), hessian(3 * model.nv(), 3 * model.nv()) {
+  Rng rng(8);
+  for (int k = 0; k < lambda.size(); ++k) lambda[k] = rng.uniform(-1, 1);
+  for (int k = 0; k < direction.size(); ++k) direction[k] = rng.uniform(-1, 1);
+}
+
+BenchCase::SecondOrder& BenchCase::secondOrder() {
+  if (!second_order) second_order = std::make_unique<SecondOrder>(model);
+  return *second_order;
 }
 
 RungeKutta4DerivativesData& BenchCase::rk4Data() {

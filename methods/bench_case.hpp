@@ -15,6 +15,7 @@
 #include "cmtm/dynamics/inverse_dynamics.hpp"
 #include "cmtm/gradient/cost.hpp"
 #include "cmtm/gradient/dgc.hpp"
+#include "cmtm/gradient/hessian.hpp"
 #include "cmtm/gradient/jacobian_route.hpp"
 #include "method_registry.hpp"
 
@@ -54,6 +55,16 @@ struct BenchCase {
   StepDerivativesData& stepData();
   std::unique_ptr<RungeKutta4DerivativesData> rk4;  // the same step by RK4, sized on first use (rk4Data())
   RungeKutta4DerivativesData& rk4Data();
+  // Fig. 8, second order at the state (docs/theory.md §15): lambda (nv) and the product's direction (3 nv), uniform
+  // in [-1, 1] from a fixed seed, and the contracted Hessian of lambda^T tau (3 nv x 3 nv); sized on first use.
+  struct SecondOrder {
+    explicit SecondOrder(const Model& model);
+    HessianData data;
+    VectorXd lambda, direction;
+    Eigen::MatrixXd hessian;
+  };
+  std::unique_ptr<SecondOrder> second_order;
+  SecondOrder& secondOrder();
   // One session per peer of the registry, in its order, opened on the first method that needs it (a peer that
   // generates code compiles on opening) and prepared at `state`; null with the peer's reason.
   mutable std::vector<std::unique_ptr<peer::Peer>> peers;

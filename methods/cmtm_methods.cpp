@@ -159,6 +159,30 @@ Eigen::MatrixXd rungeKutta4StepByFiniteDifferences(BenchCase& b, peer::Peer*, in
   }
   return AB;
 }
+// Fig. 8: second order (docs/theory.md §15). One product H v of the Hessian of lambda^T tau, O(N), and the
+// contracted Hessian itself, O(N^2) (2 nv products, or 3 d by depth classes on a branched tree).
+double timedTorqueHessianVector(BenchCase& b, peer::Peer*) {
+  BenchCase::SecondOrder& s = b.secondOrder();
+  return torqueHessianVector(b.model, b.state, s.lambda, s.direction, s.data);
+}
+Eigen::MatrixXd torqueHessianVectorValue(BenchCase& b, peer::Peer* p, int) {
+  timedTorqueHessianVector(b, p);
+  return b.secondOrder().data.hessian_vector;
+}
+double timedTorqueHessian(BenchCase& b, peer::Peer*) {
+  BenchCase::SecondOrder& s = b.secondOrder();
+  torqueHessian(b.model, b.state, s.lambda, s.data, s.hessian);
+  return s.hessian(0, 0);
+}
+Eigen::MatrixXd torqueHessianValue(BenchCase& b, peer::Peer* p, int) {
+  timedTorqueHessian(b, p);
+  return b.secondOrder().hessian;
+}
+// The product's check: the contracted Hessian times the direction.
+Eigen::MatrixXd torqueHessianTimesDirection(BenchCase& b, peer::Peer* p, int) {
+  timedTorqueHessian(b, p);
+  return b.secondOrder().hessian * b.secondOrder().direction;
+}
 // The unit's check: FD(q, dq, RNEA(q, dq, ddq)) = ddq.
 Eigen::MatrixXd stateAcceleration(BenchCase& b, peer::Peer*, int) { return b.state.ddq; }
 
@@ -213,8 +237,8 @@ void addCmtmMethods(MethodRegistry& r) {
                   "the reference Newton-Euler inverse dynamics (the time unit of every ratio)",
                   {"RNEA (one call)", "black", "o"});
   m.tolerance = Tolerance::Unchecked;
-  m.timed = {timedRnea, timedRnea, timedRnea, timedRnea, timedRnea};
-  m.order = {1, 1, 1, 1, 1};
+  m.timed = {timedRnea, timedRnea, timedRnea, timedRnea, timedRnea, timedRnea};
+  m.order = {1, 1, 1, 1, 1, 1};
   m.value = rneaValue;
   r.add(m);
 
@@ -337,6 +361,25 @@ void addCmtmMethods(MethodRegistry& r) {
   m.compared = Compared::OwnReference;
   m.reference = rungeKutta4StepByFiniteDifferences;
   m.tolerance = Tolerance::FiniteDifference;
+  r.add(m);
+
+  m = BenchMethod("cmtm-torque-hessian", Computes::TorqueHessian, "cmtm",
+                  "the contracted Hessian of lambda^T tau w.r.t. (q, dq, ddq) by forward mode over the reverse pass: "
+                  "2 nv products, or 3 d by depth classes on a branched tree, O(N^2) (docs/theory.md §15)",
+                  {"CMTM contracted Hessian of lambda^T tau", "tab:blue", "s"});
+  m.timed = {nullptr, nullptr, nullptr, nullptr, nullptr, timedTorqueHessian};
+  m.order = {0, 0, 0, 0, 0, 2};
+  m.value = torqueHessianValue;
+  r.add(m);
+
+  m = BenchMethod("cmtm-hvp", Computes::TorqueHessianVector, "cmtm",
+                  "one Hessian-vector product of lambda^T tau, forward mode over the reverse pass, O(N)",
+                  {"CMTM Hessian-vector product", "tab:cyan", "^"});
+  m.timed = {nullptr, nullptr, nullptr, nullptr, nullptr, timedTorqueHessianVector};
+  m.order = {0, 0, 0, 0, 0, 1};
+  m.value = torqueHessianVectorValue;
+  m.compared = Compared::OwnReference;
+  m.reference = torqueHessianTimesDirection;
   r.add(m);
 
   m = BenchMethod("cmtm", Computes::AnyQuantity, "cmtm",

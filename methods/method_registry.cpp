@@ -17,6 +17,8 @@ const char* toString(Computes c) {
     case Computes::ForwardDynamicsJacobian: return "forward-dynamics-jacobian";
     case Computes::AccelerationCostGradient: return "acceleration-cost-gradient";
     case Computes::StepJacobians: return "step-jacobians";
+    case Computes::TorqueHessianVector: return "torque-hessian-vector";
+    case Computes::TorqueHessian: return "torque-hessian";
   }
   return "unknown";
 }
@@ -42,7 +44,11 @@ const char* toString(Tolerance t) {
 }
 
 const char* figureReference(int figure) {
-  return figure == 3 ? "cmtm-row" : figure == 6 ? "cmtm-fd-row" : figure == 7 ? "cmtm-step" : "dgc";
+  return figure == 3   ? "cmtm-row"
+         : figure == 6 ? "cmtm-fd-row"
+         : figure == 7 ? "cmtm-step"
+         : figure == 8 ? "cmtm-torque-hessian"
+                       : "dgc";
 }
 
 void BenchMethod::requireWithinSize(const Model& model) const {

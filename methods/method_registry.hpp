@@ -34,6 +34,8 @@ enum class Computes {
   ForwardDynamicsJacobian,  // all accelerations' Jacobian (nv x 3nv), compared on the first joint's row (Fig. 6)
   AccelerationCostGradient, // the gradient of 1/2 |ddq|^2 w.r.t. (q, dq, tau) (Fig. 6)
   StepJacobians,          // one simulation step's A = d(q', v')/d(q, v) and B = d(q', v')/dtau, [A | B] (Fig. 7)
+  TorqueHessianVector,    // H v for the Hessian of lambda^T tau w.r.t. (q, dq, ddq) along a fixed v (Fig. 8)
+  TorqueHessian,          // the contracted Hessian of lambda^T tau (3nv x 3nv), in the fixed chart (Fig. 8)
 };
 const char* toString(Computes c);
 
@@ -84,12 +86,13 @@ enum class Compared {
   OwnReference,     // the entry's `reference` callable (a peer's block of our full Jacobian, our RNEA)
 };
 
-// The figures of the scaling study: 3, 4 and 5 of the paper and two of ours: 6, the derivatives of forward dynamics
-// at tau = RNEA(state) (docs/theory.md §13), and 7, the Jacobians of one semi-implicit Euler step of h = 2 ms under
-// the same torques (§14); index figure - kFirstFigure.
-constexpr int kFirstFigure = 3, kFigures = 5;
+// The figures of the scaling study: 3, 4 and 5 of the paper and three of ours: 6, the derivatives of forward
+// dynamics at tau = RNEA(state) (docs/theory.md §13), 7, the Jacobians of one semi-implicit Euler step of h = 2 ms
+// under the same torques (§14), and 8, second order: the contracted Hessian of lambda^T tau and its products (§15);
+// index figure - kFirstFigure.
+constexpr int kFirstFigure = 3, kFigures = 6;
 // Fig. 3's methods are checked against cmtm-row, Figs. 4-5's against dgc, Fig. 6's against cmtm-fd-row, Fig. 7's
-// against cmtm-step.
+// against cmtm-step, Fig. 8's against cmtm-torque-hessian.
 const char* figureReference(int figure);
 
 struct BenchMethod {

@@ -17,6 +17,7 @@ double timedFull(BenchCase&, Peer* p) { return pinocchio(p).timedRneaDerivatives
 double timedRoute(BenchCase&, Peer* p) { return pinocchio(p).timedAllTorqueCostGradient(); }
 double timedAba(BenchCase&, Peer* p) { return pinocchio(p).timedAba(); }
 double timedAbaDerivatives(BenchCase&, Peer* p) { return pinocchio(p).timedAbaDerivatives(); }
+double timedSecondOrder(BenchCase&, Peer* p) { return pinocchio(p).timedRneaSecondOrder(); }
 
 Eigen::MatrixXd rneaValue(BenchCase& b, Peer* p, int) { return p->rnea(b.state); }
 // Mapped from Pinocchio's joint order; compared on the figure's row.
@@ -35,6 +36,18 @@ Eigen::MatrixXd abaDerivativesValue(BenchCase& b, Peer* p, int) {
   Eigen::MatrixXd full(b.model.nv(), 3 * b.model.nv());
   pinocchio(p).forwardDynamicsDerivatives(b.state.q, b.state.dq, b.tau, full);
   return full.middleRows(b.model.link(b.first).v_index, b.model.link(b.first).nv);
+}
+
+// Fig. 8: ComputeRNEASecondOrderDerivatives contracted with the bench's lambda, moved from Pinocchio's local frame
+// to the fixed chart of ours (plus the chart term, toLocalFrameHessian with the gradient's sign flipped: the term is
+// linear in the gradient of lambda^T tau, which our product's value part gives).
+Eigen::MatrixXd secondOrderValue(BenchCase& b, Peer* p, int) {
+  methods::BenchCase::SecondOrder& s = b.secondOrder();
+  Eigen::MatrixXd H(3 * b.model.nv(), 3 * b.model.nv());
+  pinocchio(p).contractedTorqueHessian(b.state, s.lambda, H);
+  torqueHessianVector(b.model, b.state, s.lambda, s.direction, s.data);
+  toLocalFrameHessian(b.model, -s.data.gradient, H);
+  return H;
 }
 
 JacobianResult quantityJacobian(const Model& model, const State& state, const Quantity& q, double) {
@@ -69,6 +82,16 @@ void addPinocchioMethods(methods::MethodRegistry& r) {
   m.validation_pair = "cmtm-pinocchio";
   m.handles_quantity = [](QuantityKind k) { return isTorqueQuantity(k) || isForwardDynamicsQuantity(k); };
   m.aliases = {"pinocchio"};
+  r.add(m);
+
+  m = BenchMethod("pinocchio-second-order", Computes::TorqueHessian, "pinocchio",
+                  "Pinocchio's ComputeRNEASecondOrderDerivatives (its four nv x nv x nv tensors), compared contracted "
+                  "with lambda in the fixed chart",
+                  {"Pinocchio ComputeRNEASecondOrderDerivatives", "tab:green", "P"});
+  m.timed = {nullptr, nullptr, nullptr, nullptr, nullptr, timedSecondOrder};
+  m.order = {0, 0, 0, 0, 0, 3};
+  m.value = secondOrderValue;
+  m.compared = Compared::FigureReference;
   r.add(m);
 
   m = BenchMethod("pinocchio-aba", Computes::ForwardDynamics, "pinocchio", "Pinocchio's aba (forward dynamics)",

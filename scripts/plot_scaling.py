@@ -26,6 +26,7 @@ TITLES = {
     5: "Fig. 5: gradient of a cost on all N torques",
     6: "Fig. 6 (ours): derivatives of forward dynamics",
     7: "Fig. 7 (ours): Jacobians of one simulation step",
+    8: "Fig. 8 (ours): second order, the contracted Hessian of lambda^T tau",
 }
 
 

@@ -316,6 +316,7 @@ int runReport(const ReportOptions& o) {
     md += performanceTargets(r, robots.rows);
     md += robots.forward_markdown;
     md += robots.step_markdown;
+    md += robots.second_order_markdown;
     if (!robots.casadi_markdown.empty()) md += reverseModeSummary(r, robots.rows) + robots.casadi_markdown;
     md += robots.generated_markdown;
   } else {

@@ -31,7 +31,7 @@ void registerScaleCommand(CLI::App& app, int& exit_code) {
       "scale", "Measure the paper's Figs. 3-5 (torque row, one-joint and all-joint torque-cost gradients) for every "
                "method on serial:N, side by side in one run; writes scale.json (Google Benchmark format), scale.csv "
                "and summary.md into --out");
-  cmd->add_option("--figure", o->figure, "3, 4, 5 (the paper's), 6 (forward-dynamics derivatives), 7 (one simulation step's Jacobians) or all")->capture_default_str();
+  cmd->add_option("--figure", o->figure, "3, 4, 5 (the paper's), 6 (forward-dynamics derivatives), 7 (one simulation step's Jacobians), 8 (second order: the contracted Hessian of lambda^T tau, its products, Pinocchio's tensors) or all (3-7)")->capture_default_str();
   cmd->add_option("-m,--model", o->model, "measure this model as a single point instead of serial:N");
   cmd->add_option("--n", o->sizes, "sizes: a list 5,10,20 or A:B:xK (default 5:160:x2)")->check(nonEmpty());
   cmd->add_option("--methods", o->methods,

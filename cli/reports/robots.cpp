@@ -119,15 +119,20 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "| max rel diff, forward 1e-6 | centred 1e-6 | our reference step, central differences | CMTM RK4 A, B [us] | "
       "RK4 / Euler | RK4 max rel diff, central differences |\n|{}\n",
       "---|---|---|---|---|---|---|---|---|---|---|---|---|");
+  std::string so_md = fmt::format(
+      "| robot | nv | our RNEA [us] | HVP of lambda^T tau [us] | HVP/RNEA | contracted Hessian [us] | contracted / "
+      "CMTM full Jacobian | Pinocchio ComputeRNEASecondOrderDerivatives [us] | Pinocchio / our contracted | max rel "
+      "diff Pinocchio | max rel diff HVP |\n|{}\n",
+      "---|---|---|---|---|---|---|---|---|---|---|");
   nlohmann::json rows = nlohmann::json::array();
   for (const RobotEntry& r : kRobots) {
     ScaleConfig c;
-    c.figures = {3, 5, 6, 7};
+    c.figures = {3, 5, 6, 7, 8};
     c.model = dir + "/" + r.path;
     c.floating_base = r.floating;
     c.methods = {"cmtm-row", "cmtm-row-adjoint", "cmtm-full", "dgc", "pinocchio-rnea", "pinocchio-full", "pinocchio-route",
                  "aba", "cmtm-fd-row", "cmtm-fd-full", "cmtm-fd-grad", "pinocchio-aba", "pinocchio-fd-full",
-                 "cmtm-step", "fd-step", "cmtm-step-rk4"};
+                 "cmtm-step", "fd-step", "cmtm-step-rk4", "cmtm-hvp", "cmtm-torque-hessian", "pinocchio-second-order"};
     if (mj >= 0)
       c.methods.insert(c.methods.end(), {"mujoco-rnea", "mujoco-fd", "mujoco-fd-centred", "mujoco-fd-tuned",
                                          "mujoco-transition-fd", "mujoco-transition-fd-centred"});
@@ -240,6 +245,27 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
         step = {{"refusal", why}};
       }
     }
+    // Fig. 8: second order at the same state, next to Pinocchio's ComputeRNEASecondOrderDerivatives.
+    nlohmann::json second_order = nullptr;
+    {
+      const auto find = [&](const char* m) -> const ScaleRow* { return findRow(s, 8, m, rnea.n); };
+      const ScaleRow *rnea8 = find("rnea"), *hvp = find("cmtm-hvp"), *contracted = find("cmtm-torque-hessian"),
+                     *pso = find("pinocchio-second-order");
+      const auto us = [](const ScaleRow* x) { return x ? fmt::format("{:.1f}", x->median_ns / 1e3) : std::string("-"); };
+      const auto ratio = [](const ScaleRow* a, const ScaleRow* b) {
+        return a && b ? fmt::format("{:.2f}", a->median_ns / b->median_ns) : std::string("-");
+      };
+      const auto err = [](const ScaleRow* x) { return x ? fmt::format("{:.1e}", x->max_rel_err) : std::string("-"); };
+      so_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, rnea.n, us(rnea8),
+                           us(hvp), ratio(hvp, rnea8), us(contracted), ratio(contracted, &full), us(pso),
+                           ratio(pso, contracted), err(pso), err(hvp));
+      const auto ns = [](const ScaleRow* x) { return x ? nlohmann::json(x->median_ns) : nlohmann::json(nullptr); };
+      const auto rel = [](const ScaleRow* x) { return x ? nlohmann::json(x->max_rel_err) : nlohmann::json(nullptr); };
+      second_order = {{"rnea_ns", ns(rnea8)}, {"hessian_vector_ns", ns(hvp)}, {"contracted_hessian_ns", ns(contracted)},
+                      {"pinocchio_second_order_ns", ns(pso)}, {"pinocchio_max_rel_diff", rel(pso)},
+                      {"hessian_vector_max_rel_diff", rel(hvp)}};
+      if (!pso) second_order["pinocchio_refusal"] = skipReason(s, "pinocchio-second-order");
+    }
     nlohmann::json casadi = nullptr;
     if (ca) {
       const auto find = [&](int fig, const char* m) -> const ScaleRow* { return findRow(s, fig, m, rnea.n); };
@@ -326,6 +352,7 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
                     {"jacobian_max_rel_diff", pfull.max_rel_err}, {"gradient_max_rel_diff", proute.max_rel_err}});
     rows.back()["forward_dynamics"] = forward;
     rows.back()["step"] = step;
+    rows.back()["second_order"] = second_order;
     if (!mujoco.is_null()) rows.back()["mujoco"] = mujoco;
     if (!casadi.is_null()) rows.back()["casadi"] = casadi;
     rows.back()["generated"] = generated;
@@ -372,6 +399,15 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       "RK4), its A and B forward through the stages, checked against central differences of our RK4 step. A robot "
       "with massless moving links has a singular M: no step.\n\n{}",
       step_md);
+  const std::string second_order_doc = fmt::format(
+      "\n## Second order (docs/theory.md §15)\n\nAt the same state, lambda uniform in [-1, 1] (fixed seed). Ours: one "
+      "Hessian-vector product of lambda^T tau (forward mode over the reverse pass, O(N); its check: the contracted "
+      "Hessian times the direction), and the contracted Hessian of lambda^T tau, 3 nv x 3 nv (2 nv products, or 3 d "
+      "by depth classes on a branched tree). Pinocchio: ComputeRNEASecondOrderDerivatives, its four nv x nv x nv "
+      "tensors (more than the contracted Hessian: a time for what a Pinocchio user calls, not like for like); its max "
+      "rel diff is its tensors contracted with lambda, moved from its local frame to our fixed chart, against our "
+      "contracted Hessian. Ratios: to our RNEA and our full first-order Jacobian of the same run.\n\n{}",
+      so_md);
   std::string ca_doc;
   if (ca) {
     ca_doc = fmt::format(
@@ -399,10 +435,10 @@ RobotsTable robotsTable(const std::string& dir, const std::string& out, double m
       gen_md);
   for (const std::string& n : gen_notes) gen_doc += "\nnote: " + n + "  ";
   gen_doc += "\n";
-  files.add(out + "/robots.md", doc + fd_doc + step_doc + ca_doc + gen_doc);
+  files.add(out + "/robots.md", doc + fd_doc + step_doc + second_order_doc + ca_doc + gen_doc);
   files.add(out + "/robots.csv", csv);
   files.add(out + "/robots.json", nlohmann::json{{"robots", rows}, {"build", buildInfoJson()}});
-  return RobotsTable{md, ca_doc, gen_doc, fd_doc, step_doc, rows};
+  return RobotsTable{md, ca_doc, gen_doc, fd_doc, step_doc, second_order_doc, rows};
 }
 
 }  // namespace cmtm::cli

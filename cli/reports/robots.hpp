@@ -14,6 +14,7 @@ struct RobotsTable {
   std::string generated_markdown;  // our generated code's section, next to CasADi's generated code
   std::string forward_markdown;    // forward dynamics and its derivatives, next to Pinocchio's
   std::string step_markdown;       // one simulation step's Jacobians, next to MuJoCo's mjd_transitionFD
+  std::string second_order_markdown;  // the product and the contracted Hessian, next to Pinocchio's tensors
   nlohmann::json rows;          // per robot: nv and every time [ns], as in robots.json
 };
 

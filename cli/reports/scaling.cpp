@@ -261,10 +261,10 @@ ScaleConfig scaleConfig(const std::string& figure, const std::string& model, con
   ScaleConfig c;
   if (figure == "all")
     c.figures = {3, 4, 5, 6, 7};
-  else if (figure == "3" || figure == "4" || figure == "5" || figure == "6" || figure == "7")
+  else if (figure == "3" || figure == "4" || figure == "5" || figure == "6" || figure == "7" || figure == "8")
     c.figures = {std::stoi(figure)};
   else
-    throw Error("--figure: expected 3, 4, 5, 6, 7 or all, got '" + figure + "'");
+    throw Error("--figure: expected 3, 4, 5, 6, 7, 8 or all (3-7), got '" + figure + "'");
   c.model = model;
   if (quick) {
     c.sizes = {10, 20, 40, 80, 160};

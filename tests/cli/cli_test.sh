@@ -270,7 +270,12 @@ contains "$TMP/scale/scale.csv" "figure,method,model,n,median_ns,min_ns,max_ns,s
 contains "$TMP/scale/scale.csv" "3,suleiman-row,serial:10,10," "scale csv row"
 contains "$TMP/scale/scale.json" '"benchmarks"' "Google Benchmark JSON"
 expect 2 "scale bad sizes" -- "$BIN" scale --n 5:1:x2 --out "$TMP/scale2"
-expect 2 "scale bad figure" -- "$BIN" scale --figure 8 --out "$TMP/scale2"
+expect 2 "scale bad figure" -- "$BIN" scale --figure 9 --out "$TMP/scale2"
+# Fig. 8 (second order) is its own figure, not part of all: the product is checked against the contracted Hessian.
+expect 0 "scale figure 8" -- "$BIN" scale --figure 8 --n 5 --methods cmtm-hvp,cmtm-torque-hessian --repetitions 1 \
+  --min-time 0.001 --out "$TMP/scale8"
+contains "$TMP/scale8/scale.csv" "8,cmtm-hvp,serial:5,5," "scale figure 8 csv row"
+contains "$TMP/scale8/scale.csv" "8,cmtm-torque-hessian,serial:5,5," "scale figure 8 contracted Hessian row"
 expect 2 "scale bad method" -- "$BIN" scale --methods magic --out "$TMP/scale2"
 
 # optimize: the small scenario converges (exit 0) and writes its files; --compare runs both routes; bad scenarios
