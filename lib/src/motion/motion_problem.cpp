@@ -31,8 +31,13 @@ MotionProblem::MotionProblem(const Scenario& scenario, int threads)
   hessian_partials_.resize(3 * n_, static_cast<Eigen::Index>(times_.size()));
 }
 
-void MotionProblem::fillControlPoints(const double* x, Eigen::MatrixXd& c) const {
-  for (int k = 0; k < 3; ++k) c.row(k) = s_.start.transpose();
+void MotionProblem::fillControlPoints(const double* x, Eigen::MatrixXd& c, bool direction) const {
+  for (int k = 0; k < 3; ++k) {  // held at the start; a direction does not move them
+    if (direction)
+      c.row(k).setZero();
+    else
+      c.row(k) = s_.start.transpose();
+  }
   for (int r = 0; r < free_rows_; ++r) c.row(3 + r) = Eigen::Map<const Eigen::RowVectorXd>(x + r * n_, n_);
   for (int k = K_ - 2; k < K_; ++k) c.row(k) = c.row(K_ - 3);  // the last free row is shared by three points
 }
@@ -212,10 +217,7 @@ MotionProblem::~MotionProblem() = default;
 
 double MotionProblem::hessianVector(const double* x, const double* v, double* gradient, double* hessian_vector) {
   fillControlPoints(x, control_);
-  // The direction's control points: the held first three rows do not move, the last three move together.
-  direction_.setZero();
-  for (int r = 0; r < free_rows_; ++r) direction_.row(3 + r) = Eigen::Map<const Eigen::RowVectorXd>(v + r * n_, n_);
-  for (int k = K_ - 2; k < K_; ++k) direction_.row(k) = direction_.row(K_ - 3);
+  fillControlPoints(v, direction_, true);
   if (hessian_workers_.empty())
     for (int w = 0; w < ws_.pool.size(); ++w) hessian_workers_.push_back(std::make_unique<HessianWorker>(*this, n_));
   const int samples = static_cast<int>(times_.size());

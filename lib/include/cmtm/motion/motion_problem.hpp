@@ -91,7 +91,8 @@ class MotionProblem : private SampleCost {
   struct DualSample;  // the sample cost on the dual light pass (motion_problem.cpp)
   void reduceToFree(const Eigen::MatrixXd& per_control_point, double* out) const;  // K x n -> the free rows
   bool readsPosesAndTorquesOnly() const override { return true; }
-  void fillControlPoints(const double* x, Eigen::MatrixXd& control) const;
+  // The K x nv control points of x; with `direction`, those of a direction of x (the held rows zero).
+  void fillControlPoints(const double* x, Eigen::MatrixXd& control, bool direction = false) const;
   double minDistance(const CmtmData& data) const;
 
   const Scenario& s_;
