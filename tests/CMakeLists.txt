@@ -18,6 +18,7 @@ cmtm_add_test(test_simulation_step dynamics/test_simulation_step.cpp)
 cmtm_add_test(test_batch batch/test_batch.cpp)
 cmtm_add_test(test_model_io multibody/test_model_io.cpp)
 cmtm_add_test(test_tangent_state multibody/test_tangent_state.cpp)
+cmtm_add_test(test_joint_model multibody/test_joint_model.cpp)
 
 # End-to-end checks of the command line (exit codes, errors, outputs).
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cmtm-bench> ${CMTM_FIXTURES_DIR})

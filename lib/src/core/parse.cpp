@@ -39,8 +39,8 @@ std::string formatNumber(double x) {
 }
 
 std::string quoteName(const std::string& name) {
-  const bool quote = name.empty() || name.find_first_of(",:*\"") != std::string::npos || name.front() == ' ' ||
-                     name.back() == ' ';
+  // Whitespace anywhere too: the names also fill columns of whitespace-aligned tables (validate's worst case).
+  const bool quote = name.empty() || name.find_first_of(",:*\" \t") != std::string::npos;
   if (!quote) return name;
   std::string out = "\"";
   for (const char c : name) out += c == '"' ? std::string("\"\"") : std::string(1, c);

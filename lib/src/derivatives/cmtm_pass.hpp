@@ -41,7 +41,8 @@ void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& 
   const size_t u = static_cast<size_t>(j);
   const Link& L = model.link(j);
   const double *q = x.q.data() + L.q_index, *dq = x.dq.data() + L.v_index, *ddq = x.ddq.data() + L.v_index;
-  computeJointMotion<double>(L, q, dq, ddq, nullptr, data.joint[u]);
+  Cmtm& X = data.liXi[u];
+  computeJointPlacement(L, q, dq, ddq, data.joint[u], X.T);
   if (isConstantAxisJoint(L) || isTangentJoint(L)) {
     // S alone: the rest of a constant-axis jet is implied, a tangent jet map is formed by the preparation pass
     // when it is needed (cmtm_data.hpp).
@@ -51,8 +52,20 @@ void kinematicsForwardStep(const Model& model, const State& x, int j, CmtmData& 
   }
   if constexpr (P::enabled)
     if (pit.naive_joint_jet && !isConstantAxisJoint(L) && !isTangentJoint(L) && L.nv > 0) makeNaiveJointJet(L.nv, data.jet[u]);
-  data.liXi[u] = Cmtm{L.offset * data.joint[u].T, data.joint[u].nu, data.joint[u].nudot};
-  data.oXi[u] = L.parent < 0 ? data.liXi[u] : data.oXi[static_cast<size_t>(L.parent)] * data.liXi[u];
+  X.v = data.joint[u].nu;
+  X.a = data.joint[u].nudot;
+  if (L.parent < 0) {
+    data.oXi[u] = X;
+    return;
+  }
+  // oXi = oXi_parent * X (Cmtm::operator*) with the joint's own v x nu (addCrossJointMotion).
+  const Cmtm& Cp = data.oXi[static_cast<size_t>(L.parent)];
+  Cmtm& C = data.oXi[u];
+  C.T = Cp.T * X.T;
+  const Vector6d v1 = X.T.actMotionInverse(Cp.v);
+  C.v = v1 + X.v;
+  C.a = X.T.actMotionInverse(Cp.a) + X.a;
+  addCrossJointMotion(L, v1, X.v, C.a);
 }
 
 // Inertial force of link j, body frame (§4): f_j = M_j (a_j - g_j) + v_j x* M_j v_j; fJ_j starts as f_j.

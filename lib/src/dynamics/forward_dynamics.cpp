@@ -109,15 +109,15 @@ const VectorXd& forwardDynamics(const Model& model, const VectorXd& q, const Vec
     const Link& L = model.link(j);
     const size_t u = static_cast<size_t>(j);
     JointMotion<double>& m = data.joint[u];
-    computeJointMotion<double>(L, q.data() + L.q_index, dq.data() + L.v_index, data.zero_nv.data() + L.v_index,
-                               nullptr, m);
-    data.liMi[u] = L.offset * m.T;
+    computeJointPlacement(L, q.data() + L.q_index, dq.data() + L.v_index, data.zero_nv.data() + L.v_index, m,
+                          data.liMi[u]);
     if (L.parent < 0) {
       data.v[u] = m.nu;
       data.c[u] = m.nudot;  // v x nu = nu x nu = 0
     } else {
       data.v[u] = data.liMi[u].actMotionInverse(data.v[static_cast<size_t>(L.parent)]) + m.nu;
-      data.c[u] = m.nudot + crossMotion<double>(data.v[u], m.nu);
+      data.c[u] = m.nudot;
+      addCrossJointMotion(L, data.v[u], m.nu, data.c[u]);
     }
     if (hasTorqueCorrection(L)) {  // S depends on q: from the joint jet (its S block only is read)
       JointJet jet;

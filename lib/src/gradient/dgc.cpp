@@ -42,6 +42,34 @@ CMTM_INLINE Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cm
   return r;
 }
 
+// w e_k x* f = [w e_k x f_F; w e_k x f_n] for an angular motion along +-e_k (e_k x x = x_i e_j - x_j e_i, (k, i, j)
+// cyclic): four products where crossForce takes eighteen.
+CMTM_INLINE Vector6d axisCrossForce(int k, double w, const Vector6d& f) {
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  Vector6d r;
+  r[k] = 0.0;
+  r[i] = -w * f[j];
+  r[j] = w * f[i];
+  r[3 + k] = 0.0;
+  r[3 + i] = -w * f[3 + j];
+  r[3 + j] = w * f[3 + i];
+  return r;
+}
+
+// (liXi^-1)^T G, the co-jet passed to the parent (Cmtm::applyInverseTranspose): for a revolute joint about +-e_k,
+// liXi's v = nu and a = nudot are angular along e_k (coordinateAxisJointPlacement), and each of its four v x* and
+// a x* is axisCrossForce.
+CMTM_INLINE Vector18d coJetToParent(const Link& L, const Cmtm& X, const Vector18d& G) {
+  const int k = L.axis_coordinate;
+  if (k < 0) return X.applyInverseTranspose(G);
+  const double w = X.v[3 + k], al = X.a[3 + k];
+  const Vector6d g1 = G.segment<6>(6), g2 = G.segment<6>(12);
+  const Vector6d vg2 = axisCrossForce(k, w, g2);
+  const Vector6d c0 = G.segment<6>(0) + axisCrossForce(k, w, g1) +
+                      0.5 * (axisCrossForce(k, al, g2) + axisCrossForce(k, w, vg2));
+  return X.applyForceTransforms(c0, g1 + vg2, g2);
+}
+
 }  // namespace
 
 double dgcGradient(const Model& model, const State& state, const Cost& cost, CmtmData& data, DgcData& dgc) {
@@ -135,10 +163,18 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       continue;
     }
     if (L.parent >= 0) {
-      ws.Gamma[static_cast<size_t>(L.parent)] += data.liXi[u].applyInverseTranspose(G);
+      ws.Gamma[static_cast<size_t>(L.parent)] += coJetToParent(L, data.liXi[u], G);
       ws.gamma_live[static_cast<size_t>(L.parent)] = 1;
     }
     if (n == 0) continue;
+    if (L.axis_coordinate >= 0) {  // Sbar = diag(S, S, S/2), S = [0; +-e_k]
+      const int k = L.axis_coordinate;
+      const double sign = L.axis[k];
+      ws.gradient[L.v_index] = sign * G[3 + k];
+      ws.gradient[nv + L.v_index] = sign * G[9 + k];
+      ws.gradient[2 * nv + L.v_index] = 0.5 * sign * G[15 + k];
+      continue;
+    }
     if (isConstantAxisJoint(L)) {  // Sbar = diag(S, S, S/2)
       const Eigen::Map<const Vector6d> S(data.jet[u].S.data());
       ws.gradient[L.v_index] = S.dot(G.segment<6>(0));

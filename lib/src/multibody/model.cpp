@@ -178,6 +178,12 @@ ModelBuilder& ModelBuilder::addLink(const LinkSpec& spec) {
     if (!(scale > 0.0) || (spec.axis / scale).norm() * scale < 1e-12)
       throw Error(where + ": joint '" + link.joint_name + "' has a zero or non-finite axis");
     link.axis = std::isfinite(spec.axis.squaredNorm()) ? spec.axis.normalized() : (spec.axis / scale).normalized();
+    if (spec.type == JointType::Revolute)
+      for (int k = 0; k < 3; ++k)
+        if (link.axis[(k + 1) % 3] == 0.0 && link.axis[(k + 2) % 3] == 0.0) {
+          link.axis_coordinate = k;
+          link.axis = (link.axis[k] > 0 ? 1.0 : -1.0) * Vector3d::Unit(k);  // exactly +-1, whatever the rounding
+        }
   }
   if (spec.limits.any()) {
     const JointLimits& l = spec.limits;

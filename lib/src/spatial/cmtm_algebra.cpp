@@ -104,11 +104,15 @@ Vector18d Cmtm::applyTranspose(const Vector18d& g) const {
 Vector18d Cmtm::applyInverseTranspose(const Vector18d& g) const {
   const Vector6d g1 = g.segment<6>(6), g2 = g.segment<6>(12);
   const Vector6d vg2 = crossForce<double>(v, g2);
-  // The three force transforms X^* c_k share R: one 3x3 by 3x6 product for the forces and moments of all three.
   const Vector6d c0 = g.segment<6>(0) + crossForce<double>(v, g1) +
                       0.5 * (crossForce<double>(a, g2) + crossForce<double>(v, vg2));
   const Vector6d c1 = g1 + vg2;
-  const Eigen::Matrix<double, 3, 6> Rc = T.R * splitParts(c0, c1, g2);
+  return applyForceTransforms(c0, c1, g2);
+}
+
+Vector18d Cmtm::applyForceTransforms(const Vector6d& c0, const Vector6d& c1, const Vector6d& c2) const {
+  // The three force transforms share R: one 3x3 by 3x6 product for the forces and moments of all three.
+  const Eigen::Matrix<double, 3, 6> Rc = T.R * splitParts(c0, c1, c2);
   Vector18d r;
   for (int k = 0; k < 3; ++k) {
     r.segment<3>(6 * k) = Rc.col(k);

@@ -11,7 +11,7 @@ std::optional<double> parseDouble(const std::string& text);
 std::optional<long> parseInteger(const std::string& text);
 
 // Names inside quantity and cost specifications ("torque:JOINT", "position:FRAME:x,y,z*W"): a name holding one of
-// the separators ',', ':', '*' or a double quote, or starting or ending with a space, is written in double quotes
+// the separators ',', ':', '*', a double quote or whitespace is written in double quotes
 // with its quotes doubled (the CSV rule): a link "x*2" is position:"x*2":0,0,1. Any other name may be written bare.
 // quoteName gives the form to write (bare when it can be); unquoteName reads either form and throws cmtm::Error for
 // an unterminated quote.

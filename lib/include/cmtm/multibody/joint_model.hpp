@@ -110,6 +110,64 @@ void computeJointMotion(const Link& link, const double* q, const S* dq, const S*
   }
 }
 
+// The fast passes' joint step for a revolute joint about +-e_k (Link::axis_coordinate = k >= 0): computeJointMotion
+// and liMi = T_off T_J(q) (parent frame to child frame). T_J = (R_k(+-q), 0), whose product with T_off mixes two
+// columns of R_off and keeps p_off: 12 multiplications, where Rodrigues' formula and the pose product take about 70.
+// The references (reference_dynamics_impl.hpp, the autodiff and finite-difference paths) keep the general formula.
+CMTM_INLINE void coordinateAxisJointPlacement(const Link& link, const double* q, const double* dq, const double* ddq,
+                                              JointMotion<double>& m, Pose3d& liMi) {
+  // R_k(th) e_i = c e_i + s e_j and R_k(th) e_j = c e_j - s e_i for (k, i, j) cyclic, s = sign sin(q).
+  const int k = link.axis_coordinate, i = (k + 1) % 3, j = (k + 2) % 3;
+  const double sign = link.axis[k], c = std::cos(q[0]), s = sign * std::sin(q[0]);
+  m.T.R.setZero();
+  m.T.R(k, k) = 1.0;
+  m.T.R(i, i) = c;
+  m.T.R(j, j) = c;
+  m.T.R(j, i) = s;
+  m.T.R(i, j) = -s;
+  m.T.p.setZero();
+  const Matrix3d& Ro = link.offset.R;
+  liMi.R.col(k) = Ro.col(k);
+  liMi.R.col(i) = c * Ro.col(i) + s * Ro.col(j);
+  liMi.R.col(j) = c * Ro.col(j) - s * Ro.col(i);
+  liMi.p = link.offset.p;
+  m.nu.setZero();
+  m.nudot.setZero();
+  m.nu[3 + k] = sign * dq[0];
+  m.nudot[3 + k] = sign * ddq[0];
+}
+
+// computeJointMotion and liMi = T_off T_J(q), by coordinateAxisJointPlacement where it applies.
+CMTM_INLINE void computeJointPlacement(const Link& link, const double* q, const double* dq, const double* ddq,
+                                       JointMotion<double>& m, Pose3d& liMi) {
+  if (link.axis_coordinate >= 0) {
+    coordinateAxisJointPlacement(link, q, dq, ddq, m, liMi);
+    return;
+  }
+  computeJointMotion<double>(link, q, dq, ddq, nullptr, m);
+  liMi = link.offset * m.T;
+}
+
+// out += v x nu for the joint motion nu = [0; w e_k] of a revolute joint about +-e_k: v x nu = [nu_v x e_k; w_v x e_k] w,
+// whose entries are entries of v (x x e_k = x_j e_i - x_i e_j for (k, i, j) cyclic): 4 multiplications instead of the
+// 18 of crossMotion.
+CMTM_INLINE void addCoordinateAxisCross(const Link& link, const Vector6d& v, const Vector6d& nu, Vector6d& out) {
+  const int k = link.axis_coordinate, i = (k + 1) % 3, j = (k + 2) % 3;
+  const double w = nu[3 + k];
+  out[i] += w * v[j];
+  out[j] -= w * v[i];
+  out[3 + i] += w * v[3 + j];
+  out[3 + j] -= w * v[3 + i];
+}
+
+// out += v x nu for the joint motion nu of `link`, by addCoordinateAxisCross where it applies.
+CMTM_INLINE void addCrossJointMotion(const Link& link, const Vector6d& v, const Vector6d& nu, Vector6d& out) {
+  if (link.axis_coordinate >= 0)
+    addCoordinateAxisCross(link, v, nu, out);
+  else
+    out += crossMotion<double>(v, nu);
+}
+
 // tau = S(q)^T f for the joint of `link`, written to tau[0 .. nv).
 template <class S>
 void projectJointForce(const Link& link, const JointMotion<S>& m, const Vec6<S>& f, S* tau) {

@@ -54,6 +54,9 @@ struct Link {
   Parameterization param = Parameterization::Coordinates;
   Pose3d offset;                  // constant T_off from the parent frame to the joint frame
   Vector3d axis = Vector3d::UnitZ();  // unit axis of a revolute or prismatic joint (child frame)
+  // k when a revolute joint's axis is exactly +-e_k (then axis[k] is its sign), else -1; set by ModelBuilder. The
+  // fast passes rotate two columns of the offset for such a joint instead of composing poses (joint_model.hpp).
+  int axis_coordinate = -1;
   JointLimits limits;                 // of a revolute or prismatic joint
 
   RigidInertia inertia;  // mass, COM and rotational inertia about the COM, in the link frame

@@ -45,6 +45,9 @@ struct Cmtm {
   // (X^-1)^T g without forming the inverse: [X^*(g0 + v x* g1 + 1/2 (a x* g2 + v x* (v x* g2))); X^*(g1 + v x* g2);
   // X^* g2] (docs/theory.md §2.2). The DGC backward pass applies it once per link.
   Vector18d applyInverseTranspose(const Vector18d& g) const;
+  // [X^* c0; X^* c1; X^* c2] for the pose's force transform X^* = [R 0; p^ R R]: applyInverseTranspose's last step,
+  // for callers that form c0, c1 from a sparser v and a (the DGC backward pass at a coordinate-axis joint).
+  Vector18d applyForceTransforms(const Vector6d& c0, const Vector6d& c1, const Vector6d& c2) const;
   // Right product B X for a 6x18 row operator B = [B0 B1 B2]: [B0 X0 + B1 X1 + B2 X2, B1 X0 + B2 X1, B2 X0].
   Matrix6x18d rightMultiply(const Matrix6x18d& B) const;
   // The dense 18x18 matrix (tests only).
