@@ -112,19 +112,27 @@ inline void linkOperatorStep(const Model& model, int j, CmtmData& data) {
   CmtmDataInternals::WorldComposite& K = CmtmDataInternals::composites(data)[u];
   K.m = m;
   K.mc = m * c;
-  // Rotational inertia about the world origin, I_c + m (|c|^2 I - c c^T).
-  K.Io.noalias() = R * in.inertia_com * R.transpose();
-  K.Io.noalias() -= K.mc * c.transpose();
-  K.Io.diagonal().array() += K.mc.dot(c);
+  // Rotational inertia about the world origin, R I_c R^T + m (|c|^2 I - c c^T): symmetric, so its upper triangle
+  // only (the rows of R I_c against the rows of R).
+  const Matrix3d RI = R * in.inertia_com;
+  const double mcc = K.mc.dot(c);
+  for (int r = 0; r < 3; ++r)
+    for (int k = r; k < 3; ++k) {
+      const double e = RI.row(r).dot(R.row(k)) - K.mc[r] * c[k] + (r == k ? mcc : 0.0);
+      K.Io(r, k) = e;
+      K.Io(k, r) = e;
+    }
   const Vector6d v = Cj.T.actMotion(Cj.v);
   const Vector3d nu = linear(v), w = angular(v);
   K.fw = Cj.T.actForce(data.f[u]);
   K.hF = m * (nu + w.cross(c));
   const Vector3d hn = K.mc.cross(nu) + K.Io * w;
-  const Matrix3d Wh = skew<double>(w);
-  K.C = -m * (skewProduct(nu, c) + skewProduct(c, nu)) - skew<double>(hn);
-  K.C.noalias() += Wh * K.Io;
-  K.C.noalias() -= K.Io * Wh;
+  // C = -m (nu^ c^ + c^ nu^) - hn^ + [w^, I_o] with nu^ c^ + c^ nu^ = c nu^T + nu c^T - 2 (nu . c) I and, I_o being
+  // symmetric, [w^, I_o] = w^ I_o + (w^ I_o)^T: one product (w crossed with I_o's columns) and two symmetric sums.
+  Matrix3d P;  // w^ I_o - m c nu^T
+  for (int k = 0; k < 3; ++k) P.col(k) = w.cross(Vector3d(K.Io.col(k))) - (m * nu[k]) * c;
+  K.C = P + P.transpose() - skew<double>(hn);
+  K.C.diagonal().array() += 2.0 * m * nu.dot(c);
 }
 
 // Composite backward step (§5.3 Eq. 42 in world coordinates): the sub(j) terms added to the parent's, a plain sum.
@@ -172,6 +180,39 @@ void compositeOperatorStep(const Model& model, int j, CmtmData& data, const P& p
   W.block<3, 3>(3, 15) = 2.0 * K.Io;
 }
 
+// X [s; 0; 0] (Cmtm::applyFirstBlock) for s = [0; sign e_k], a revolute joint about a coordinate axis
+// (Link::axis_coordinate): v x s and a x s are entries of v and a (x x e_k = x_j e_i - x_i e_j for (k, i, j)
+// cyclic), and R s is a column of R, so the three motion transforms share one 3x3 by 3x4 product.
+inline Vector18d coordinateAxisWorldJet(const Cmtm& C, int k, double sign) {
+  const int i = (k + 1) % 3, j = (k + 2) % 3;
+  const auto crossAxis = [&](const double* x, double* out) {  // out = x x (sign e_k)
+    out[k] = 0.0;
+    out[i] = sign * x[j];
+    out[j] = -sign * x[i];
+  };
+  Vector6d vs, as;  // v x s, a x s
+  crossAxis(C.v.data(), vs.data());
+  crossAxis(C.v.data() + 3, vs.data() + 3);
+  crossAxis(C.a.data(), as.data());
+  crossAxis(C.a.data() + 3, as.data() + 3);
+  const Vector6d c2 = 0.5 * (as + crossMotion<double>(C.v, vs));
+  Eigen::Matrix<double, 3, 4> B;  // linear and angular parts of v x s and c2
+  B.col(0) = linear(vs);
+  B.col(1) = linear(c2);
+  B.col(2) = angular(vs);
+  B.col(3) = angular(c2);
+  const Eigen::Matrix<double, 3, 4> RB = C.T.R * B;
+  const Vector3d Rs = sign * C.T.R.col(k);
+  Vector18d z;
+  z.segment<3>(0) = C.T.p.cross(Rs);
+  z.segment<3>(3) = Rs;
+  z.segment<3>(6) = RB.col(0) + C.T.p.cross(Vector3d(RB.col(2)));
+  z.segment<3>(9) = RB.col(2);
+  z.segment<3>(12) = RB.col(1) + C.T.p.cross(Vector3d(RB.col(3)));
+  z.segment<3>(15) = RB.col(3);
+  return z;
+}
+
 // Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oSG = oS^T (oW + bar(X^* fJ) E0), D.
 template <class P>
 void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data, const P& pit) {
@@ -197,7 +238,8 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
   if (isConstantAxisJoint(L)) {
     // Sbar = diag(S, S, S/2): oZ's columns are z = X (S, 0, 0), its shift [0; z_0; z_1] and [0; 0; z_0 / 2], and
     // oS = X S = z_0.
-    const Vector18d z = C.applyFirstBlock(jt.S.col(0));
+    const Vector18d z = L.axis_coordinate >= 0 ? coordinateAxisWorldJet(C, L.axis_coordinate, L.axis[L.axis_coordinate])
+                                               : C.applyFirstBlock(jt.S.col(0));
     // (segment assignments: GCC does not inline Eigen's comma initializer here)
     data.oZ[u].col(0) = z;
     data.oZ[u].col(1).head<6>().setZero();
