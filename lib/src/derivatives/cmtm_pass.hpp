@@ -302,12 +302,17 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
   Eigen::MatrixXd& Ft = CmtmDataInternals::stackedForces(data);
   const int nv = model.nv();
   for (int r = 0; r < n; ++r) {
-    const int row = L.v_index + r;
-    for (int c = 0; c < 18; ++c) panels[CmtmDataInternals::panelRowOffset(row) + 2 * c] = data.oSG[u](r, c);
+    double* dst = panels + CmtmDataInternals::panelRowOffset(L.v_index + r);
+    const double* src = data.oSG[u].data() + r;  // row r of the column-major n x 18 operator
+    for (int c = 0; c < 18; ++c) dst[2 * c] = src[c * n];
   }
+  const Eigen::Index ld = Ft.outerStride();
   for (int k = 0; k < 3; ++k)
-    for (int c = 0; c < n; ++c)
-      for (int m = 0; m < 6; ++m) Ft(k * nv + L.v_index + c, m) = data.oF[u](m, k * n + c);
+    for (int c = 0; c < n; ++c) {
+      double* dst = Ft.data() + k * nv + L.v_index + c;
+      const double* src = data.oF[u].data() + 6 * (k * n + c);  // column k n + c of the 6 x 3n force map
+      for (int m = 0; m < 6; ++m) dst[m * ld] = src[m];
+    }
 }
 
 // The light pass: kinematics root to leaf, inertial forces, joint forces and torques leaf to root.
