@@ -50,8 +50,13 @@ CMTM_INLINE void forwardStep(const Model& model, const State& state, int j, cons
 // the roots with a_0 = -g (world) instead of adding -M_j g_j per link. Every link then carries a_j - g_j, and the
 // world rotation R_j that g_j = R_j^T g needs per link is not formed: the forward step is one pose product (liMi)
 // and two motion transforms per link, and the world poses are chained only when asked for.
-__attribute__((flatten)) const VectorXd& inverseDynamics(const Model& model, const State& state,
-                                                         RneaData<double>& data, const RneaOptions& options) {
+// Everything it calls is inlined (flatten): with both kinds of step in one loop GCC otherwise leaves
+// computeJointMotion out of line, 30 instructions more per general joint.
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
+const VectorXd& inverseDynamics(const Model& model, const State& state, RneaData<double>& data,
+                                const RneaOptions& options) {
   detail::checkSizes(model, state.q, state.dq, state.ddq, VectorXd());
   Vector6d up = Vector6d::Zero();
   up.head<3>() = -model.gravity();

@@ -1,5 +1,8 @@
 #include "cmtm/gradient/dgc.hpp"
 
+#include <cstdint>
+#include <cstring>
+
 #include "cmtm/core/error.hpp"
 
 namespace cmtm {
@@ -40,6 +43,22 @@ CMTM_INLINE Vector18d inertialOperatorTranspose(const RigidInertia& in, const Cm
   r.segment<3>(12) = 2.0 * MzF;
   r.segment<3>(15) = 2.0 * Mzn;
   return r;
+}
+
+// Whether any entry of the 6-vectors is not +0.0, by OR-ing their bits (the compiler vectorizes it) where Eigen's
+// any() compares entry by entry. A -0.0 counts as set: it only costs the terms it would have skipped, never a wrong
+// result.
+template <class... V>
+CMTM_INLINE bool anyBitsSet(const V&... vectors) {
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 6; ++k) {
+    for (const Vector6d* v : {&vectors...}) {
+      std::uint64_t word;
+      std::memcpy(&word, v->data() + k, sizeof word);
+      bits |= word;
+    }
+  }
+  return bits != 0;
 }
 
 // w e_k x* f = [w e_k x f_F; w e_k x f_n] for an angular motion along +-e_k (e_k x x = x_i e_j - x_j e_i, (k, i, j)
@@ -119,7 +138,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
     bool live = false;                        // whether gamma_j may be non-zero
     ws.eta_live[u] = 0;
     if (forces) {
-      const bool g_J = s.g_J[u].any();
+      const bool g_J = anyBitsSet(s.g_J[u]);
       if (L.parent >= 0 && ws.eta_live[static_cast<size_t>(L.parent)]) {
         ws.eta[u] = s.g_J[u] + data.liXi[u].T.actMotionInverse(ws.eta[static_cast<size_t>(L.parent)]);
         ws.eta_live[u] = 1;
@@ -135,7 +154,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       }
       if (g_J) frame_terms -= applyForceBar(data.fJ[u], s.g_J[u]);
     }
-    if (z.any()) {
+    if (anyBitsSet(z)) {
       G = inertialOperatorTranspose(L.inertia, C, data.h[u], Vector3d(C.T.R.transpose() * g), z);
       G.segment<6>(0) += frame_terms;
       live = true;
@@ -144,7 +163,7 @@ void dgcGradientFromSeeds(const Model& model, const State& state, const CmtmData
       G.segment<6>(0) = frame_terms;
       live = live || frame_terms.any();
     }
-    if (s.g_x[u].any() || s.g_v[u].any() || s.g_a[u].any()) {
+    if (anyBitsSet(s.g_x[u], s.g_v[u], s.g_a[u])) {
       live = true;
       G.segment<6>(0) += s.g_x[u] - crossForce<double>(C.v, s.g_v[u]) - crossForce<double>(C.a, s.g_a[u]);
       G.segment<6>(6) += s.g_v[u] - crossForce<double>(C.v, s.g_a[u]);
