@@ -101,7 +101,7 @@ TEST(CoordinateAxis, PlacementAndCrossEqualTheGeneralFormulas) {
       computeJointMotion<double>(L, &q, &dq, &ddq, nullptr, general);
       const Pose3d expected = L.offset * general.T;
       Pose3d placed;
-      coordinateAxisJointPlacement(L, &q, &dq, &ddq, fast, placed);
+      computeJointPlacement(L, &q, &dq, &ddq, fast, placed);  // the coordinate-axis path (axis_coordinate >= 0)
       EXPECT_LT((placed.R - expected.R).cwiseAbs().maxCoeff(), 1e-15) << L.name << " q " << q;
       EXPECT_EQ(placed.p, expected.p) << L.name;
       EXPECT_LT((fast.T.R - general.T.R).cwiseAbs().maxCoeff(), 1e-15) << L.name << " q " << q;
@@ -109,7 +109,7 @@ TEST(CoordinateAxis, PlacementAndCrossEqualTheGeneralFormulas) {
       EXPECT_EQ(fast.nudot, general.nudot) << L.name;
       const Vector6d v = (Vector6d() << rng.vector3(-2, 2), rng.vector3(-2, 2)).finished();
       Vector6d out = Vector6d::Zero();
-      addCoordinateAxisCross(L, v, fast.nu, out);
+      addCrossJointMotion(L, v, fast.nu, out);
       EXPECT_LT((out - crossMotion<double>(v, general.nu)).cwiseAbs().maxCoeff(), 1e-15) << L.name;
     }
   }

@@ -180,15 +180,16 @@ void compositeOperatorStep(const Model& model, int j, CmtmData& data, const P& p
   W.block<3, 3>(3, 15) = 2.0 * K.Io;
 }
 
-// X [s; 0; 0] (Cmtm::applyFirstBlock) for s = [0; sign e_k], a revolute joint about a coordinate axis
-// (Link::axis_coordinate): v x s and a x s are entries of v and a (x x e_k = x_j e_i - x_i e_j for (k, i, j)
+// X [s; 0; 0] (Cmtm::applyFirstBlock) for s = [0; sign e_K], a revolute joint about a coordinate axis
+// (Link::axis_coordinate = K): v x s and a x s are entries of v and a (x x e_K = x_J e_I - x_I e_J for (K, I, J)
 // cyclic), and R s is a column of R, so the three motion transforms share one 3x3 by 3x4 product.
-inline Vector18d coordinateAxisWorldJet(const Cmtm& C, int k, double sign) {
-  const int i = (k + 1) % 3, j = (k + 2) % 3;
-  const auto crossAxis = [&](const double* x, double* out) {  // out = x x (sign e_k)
-    out[k] = 0.0;
-    out[i] = sign * x[j];
-    out[j] = -sign * x[i];
+template <int K>
+CMTM_INLINE Vector18d coordinateAxisWorldJet(const Cmtm& C, double sign) {
+  constexpr int I = (K + 1) % 3, J = (K + 2) % 3;
+  const auto crossAxis = [&](const double* x, double* out) {  // out = x x (sign e_K)
+    out[K] = 0.0;
+    out[I] = sign * x[J];
+    out[J] = -sign * x[I];
   };
   Vector6d vs, as;  // v x s, a x s
   crossAxis(C.v.data(), vs.data());
@@ -202,7 +203,7 @@ inline Vector18d coordinateAxisWorldJet(const Cmtm& C, int k, double sign) {
   B.col(2) = angular(vs);
   B.col(3) = angular(c2);
   const Eigen::Matrix<double, 3, 4> RB = C.T.R * B;
-  const Vector3d Rs = sign * C.T.R.col(k);
+  const Vector3d Rs = sign * C.T.R.col(K);
   Vector18d z;
   z.segment<3>(0) = C.T.p.cross(Rs);
   z.segment<3>(3) = Rs;
@@ -211,6 +212,16 @@ inline Vector18d coordinateAxisWorldJet(const Cmtm& C, int k, double sign) {
   z.segment<3>(12) = RB.col(1) + C.T.p.cross(Vector3d(RB.col(3)));
   z.segment<3>(15) = RB.col(3);
   return z;
+}
+
+// X [s; 0; 0] for a constant-axis joint's S = s (coordinateAxisWorldJet where it applies).
+inline Vector18d constantAxisWorldJet(const Link& L, const Cmtm& C, const Vector6d& s) {
+  switch (L.axis_coordinate) {
+    case 0: return coordinateAxisWorldJet<0>(C, L.axis[0]);
+    case 1: return coordinateAxisWorldJet<1>(C, L.axis[1]);
+    case 2: return coordinateAxisWorldJet<2>(C, L.axis[2]);
+    default: return C.applyFirstBlock(s);
+  }
 }
 
 // Joint operators of link j (§7): oZ = X Sbar, oF = oW oZ, oS = X S, oSG = oS^T (oW + bar(X^* fJ) E0), D.
@@ -238,8 +249,7 @@ void jointOperatorStep(const Model& model, const State& x, int j, CmtmData& data
   if (isConstantAxisJoint(L)) {
     // Sbar = diag(S, S, S/2): oZ's columns are z = X (S, 0, 0), its shift [0; z_0; z_1] and [0; 0; z_0 / 2], and
     // oS = X S = z_0.
-    const Vector18d z = L.axis_coordinate >= 0 ? coordinateAxisWorldJet(C, L.axis_coordinate, L.axis[L.axis_coordinate])
-                                               : C.applyFirstBlock(jt.S.col(0));
+    const Vector18d z = constantAxisWorldJet(L, C, jt.S.col(0));
     // (segment assignments: GCC does not inline Eigen's comma initializer here)
     data.oZ[u].col(0) = z;
     data.oZ[u].col(1).head<6>().setZero();

@@ -7,18 +7,18 @@ namespace cmtm {
 
 namespace {
 
-// One forward step of link j. CoordinateAxis: the joint is revolute about +-e_k (joint_model.hpp's fast path),
-// resolved at compile time so that both kinds of joint get straight-line code (one function with run-time tests
-// cost a general joint 50 instructions more per link, with GCC 12 at -O3).
-template <bool CoordinateAxis>
+// One forward step of link j. Axis = K >= 0: the joint is revolute about +-e_K (joint_model.hpp's fast path); -1:
+// any other joint. Resolved at compile time so that each kind of joint gets straight-line code (one function with
+// run-time tests cost a general joint 50 instructions more per link, with GCC 12 at -O3).
+template <int Axis>
 CMTM_INLINE void forwardStep(const Model& model, const State& state, int j, const Vector6d& up, RneaData<double>& data,
                              const RneaOptions& options) {
   const Link& L = model.link(j);
   const size_t u = static_cast<size_t>(j);
   JointMotion<double>& m = data.joint[u];
   const double *q = state.q.data() + L.q_index, *dq = state.dq.data() + L.v_index, *ddq = state.ddq.data() + L.v_index;
-  if constexpr (CoordinateAxis) {
-    coordinateAxisJointPlacement(L, q, dq, ddq, m, data.liMi[u]);
+  if constexpr (Axis >= 0) {
+    coordinateAxisJointPlacement<Axis>(L, q, dq, ddq, m, data.liMi[u]);
   } else {
     computeJointMotion<double>(L, q, dq, ddq, nullptr, m);
     data.liMi[u] = L.offset * m.T;
@@ -31,9 +31,9 @@ CMTM_INLINE void forwardStep(const Model& model, const State& state, int j, cons
   } else {
     const size_t p = static_cast<size_t>(L.parent);
     data.v[u] = X.actMotionInverse(data.v[p]) + m.nu;
-    if constexpr (CoordinateAxis) {
+    if constexpr (Axis >= 0) {
       data.a[u] = X.actMotionInverse(data.a[p]) + m.nudot;
-      addCoordinateAxisCross(L, data.v[u], m.nu, data.a[u]);
+      addCoordinateAxisCross<Axis>(data.v[u], m.nu, data.a[u]);
     } else {
       data.a[u] = X.actMotionInverse(data.a[p]) + m.nudot + crossMotion<double>(data.v[u], m.nu);
     }
@@ -61,10 +61,12 @@ const VectorXd& inverseDynamics(const Model& model, const State& state, RneaData
   Vector6d up = Vector6d::Zero();
   up.head<3>() = -model.gravity();
   for (int j = 0; j < model.numLinks(); ++j) {
-    if (model.link(j).axis_coordinate >= 0)
-      forwardStep<true>(model, state, j, up, data, options);
-    else
-      forwardStep<false>(model, state, j, up, data, options);
+    switch (model.link(j).axis_coordinate) {
+      case 0: forwardStep<0>(model, state, j, up, data, options); break;
+      case 1: forwardStep<1>(model, state, j, up, data, options); break;
+      case 2: forwardStep<2>(model, state, j, up, data, options); break;
+      default: forwardStep<-1>(model, state, j, up, data, options);
+    }
   }
   detail::forceBackwardPass<double>(model, data);
   return data.tau;

@@ -61,32 +61,41 @@ CMTM_INLINE bool anyBitsSet(const V&... vectors) {
   return bits != 0;
 }
 
-// w e_k x* f = [w e_k x f_F; w e_k x f_n] for an angular motion along +-e_k (e_k x x = x_i e_j - x_j e_i, (k, i, j)
+// w e_K x* f = [w e_K x f_F; w e_K x f_n] for an angular motion along +-e_K (e_K x x = x_I e_J - x_J e_I, (K, I, J)
 // cyclic): four products where crossForce takes eighteen.
-CMTM_INLINE Vector6d axisCrossForce(int k, double w, const Vector6d& f) {
-  const int i = (k + 1) % 3, j = (k + 2) % 3;
+template <int K>
+CMTM_INLINE Vector6d axisCrossForce(double w, const Vector6d& f) {
+  constexpr int I = (K + 1) % 3, J = (K + 2) % 3;
   Vector6d r;
-  r[k] = 0.0;
-  r[i] = -w * f[j];
-  r[j] = w * f[i];
-  r[3 + k] = 0.0;
-  r[3 + i] = -w * f[3 + j];
-  r[3 + j] = w * f[3 + i];
+  r[K] = 0.0;
+  r[I] = -w * f[J];
+  r[J] = w * f[I];
+  r[3 + K] = 0.0;
+  r[3 + I] = -w * f[3 + J];
+  r[3 + J] = w * f[3 + I];
   return r;
 }
 
-// (liXi^-1)^T G, the co-jet passed to the parent (Cmtm::applyInverseTranspose): for a revolute joint about +-e_k,
-// liXi's v = nu and a = nudot are angular along e_k (coordinateAxisJointPlacement), and each of its four v x* and
+// (liXi^-1)^T G, the co-jet passed to the parent (Cmtm::applyInverseTranspose), for a revolute joint about +-e_K:
+// liXi's v = nu and a = nudot are angular along e_K (coordinateAxisJointPlacement), and each of its four v x* and
 // a x* is axisCrossForce.
-CMTM_INLINE Vector18d coJetToParent(const Link& L, const Cmtm& X, const Vector18d& G) {
-  const int k = L.axis_coordinate;
-  if (k < 0) return X.applyInverseTranspose(G);
-  const double w = X.v[3 + k], al = X.a[3 + k];
+template <int K>
+CMTM_INLINE Vector18d coordinateAxisCoJetToParent(const Cmtm& X, const Vector18d& G) {
+  const double w = X.v[3 + K], al = X.a[3 + K];
   const Vector6d g1 = G.segment<6>(6), g2 = G.segment<6>(12);
-  const Vector6d vg2 = axisCrossForce(k, w, g2);
-  const Vector6d c0 = G.segment<6>(0) + axisCrossForce(k, w, g1) +
-                      0.5 * (axisCrossForce(k, al, g2) + axisCrossForce(k, w, vg2));
+  const Vector6d vg2 = axisCrossForce<K>(w, g2);
+  const Vector6d c0 =
+      G.segment<6>(0) + axisCrossForce<K>(w, g1) + 0.5 * (axisCrossForce<K>(al, g2) + axisCrossForce<K>(w, vg2));
   return X.applyForceTransforms(c0, g1 + vg2, g2);
+}
+
+CMTM_INLINE Vector18d coJetToParent(const Link& L, const Cmtm& X, const Vector18d& G) {
+  switch (L.axis_coordinate) {
+    case 0: return coordinateAxisCoJetToParent<0>(X, G);
+    case 1: return coordinateAxisCoJetToParent<1>(X, G);
+    case 2: return coordinateAxisCoJetToParent<2>(X, G);
+    default: return X.applyInverseTranspose(G);
+  }
 }
 
 }  // namespace

@@ -110,62 +110,69 @@ void computeJointMotion(const Link& link, const double* q, const S* dq, const S*
   }
 }
 
-// The fast passes' joint step for a revolute joint about +-e_k (Link::axis_coordinate = k >= 0): computeJointMotion
-// and liMi = T_off T_J(q) (parent frame to child frame). T_J = (R_k(+-q), 0), whose product with T_off mixes two
-// columns of R_off and keeps p_off: 12 multiplications, where Rodrigues' formula and the pose product take about 70.
+// The fast passes' joint step for a revolute joint about +-e_K (Link::axis_coordinate = K): computeJointMotion and
+// liMi = T_off T_J(q) (parent frame to child frame). T_J = (R_K(+-q), 0), whose product with T_off mixes two columns
+// of R_off and keeps p_off: 12 multiplications, where Rodrigues' formula and the pose product take about 70. K is a
+// template argument so that every index is a constant (with run-time indices the entries go through memory).
 // The references (reference_dynamics_impl.hpp, the autodiff and finite-difference paths) keep the general formula.
+template <int K>
 CMTM_INLINE void coordinateAxisJointPlacement(const Link& link, const double* q, const double* dq, const double* ddq,
                                               JointMotion<double>& m, Pose3d& liMi) {
-  // R_k(th) e_i = c e_i + s e_j and R_k(th) e_j = c e_j - s e_i for (k, i, j) cyclic, s = sign sin(q).
-  const int k = link.axis_coordinate, i = (k + 1) % 3, j = (k + 2) % 3;
-  const double sign = link.axis[k], c = std::cos(q[0]), s = sign * std::sin(q[0]);
+  // R_K(th) e_I = c e_I + s e_J and R_K(th) e_J = c e_J - s e_I for (K, I, J) cyclic, s = sign sin(q).
+  constexpr int I = (K + 1) % 3, J = (K + 2) % 3;
+  const double sign = link.axis[K], c = std::cos(q[0]), s = sign * std::sin(q[0]);
   m.T.R.setZero();
-  m.T.R(k, k) = 1.0;
-  m.T.R(i, i) = c;
-  m.T.R(j, j) = c;
-  m.T.R(j, i) = s;
-  m.T.R(i, j) = -s;
+  m.T.R(K, K) = 1.0;
+  m.T.R(I, I) = c;
+  m.T.R(J, J) = c;
+  m.T.R(J, I) = s;
+  m.T.R(I, J) = -s;
   m.T.p.setZero();
   const Matrix3d& Ro = link.offset.R;
-  liMi.R.col(k) = Ro.col(k);
-  liMi.R.col(i) = c * Ro.col(i) + s * Ro.col(j);
-  liMi.R.col(j) = c * Ro.col(j) - s * Ro.col(i);
+  liMi.R.col(K) = Ro.col(K);
+  liMi.R.col(I) = c * Ro.col(I) + s * Ro.col(J);
+  liMi.R.col(J) = c * Ro.col(J) - s * Ro.col(I);
   liMi.p = link.offset.p;
   m.nu.setZero();
   m.nudot.setZero();
-  m.nu[3 + k] = sign * dq[0];
-  m.nudot[3 + k] = sign * ddq[0];
+  m.nu[3 + K] = sign * dq[0];
+  m.nudot[3 + K] = sign * ddq[0];
+}
+
+// out += v x nu for the joint motion nu = [0; w e_K] of a revolute joint about +-e_K: v x nu = [nu_v x e_K; w_v x e_K] w,
+// whose entries are entries of v (x x e_K = x_J e_I - x_I e_J for (K, I, J) cyclic): 4 multiplications instead of the
+// 18 of crossMotion.
+template <int K>
+CMTM_INLINE void addCoordinateAxisCross(const Vector6d& v, const Vector6d& nu, Vector6d& out) {
+  constexpr int I = (K + 1) % 3, J = (K + 2) % 3;
+  const double w = nu[3 + K];
+  out[I] += w * v[J];
+  out[J] -= w * v[I];
+  out[3 + I] += w * v[3 + J];
+  out[3 + J] -= w * v[3 + I];
 }
 
 // computeJointMotion and liMi = T_off T_J(q), by coordinateAxisJointPlacement where it applies.
 CMTM_INLINE void computeJointPlacement(const Link& link, const double* q, const double* dq, const double* ddq,
                                        JointMotion<double>& m, Pose3d& liMi) {
-  if (link.axis_coordinate >= 0) {
-    coordinateAxisJointPlacement(link, q, dq, ddq, m, liMi);
-    return;
+  switch (link.axis_coordinate) {
+    case 0: return coordinateAxisJointPlacement<0>(link, q, dq, ddq, m, liMi);
+    case 1: return coordinateAxisJointPlacement<1>(link, q, dq, ddq, m, liMi);
+    case 2: return coordinateAxisJointPlacement<2>(link, q, dq, ddq, m, liMi);
+    default:
+      computeJointMotion<double>(link, q, dq, ddq, nullptr, m);
+      liMi = link.offset * m.T;
   }
-  computeJointMotion<double>(link, q, dq, ddq, nullptr, m);
-  liMi = link.offset * m.T;
-}
-
-// out += v x nu for the joint motion nu = [0; w e_k] of a revolute joint about +-e_k: v x nu = [nu_v x e_k; w_v x e_k] w,
-// whose entries are entries of v (x x e_k = x_j e_i - x_i e_j for (k, i, j) cyclic): 4 multiplications instead of the
-// 18 of crossMotion.
-CMTM_INLINE void addCoordinateAxisCross(const Link& link, const Vector6d& v, const Vector6d& nu, Vector6d& out) {
-  const int k = link.axis_coordinate, i = (k + 1) % 3, j = (k + 2) % 3;
-  const double w = nu[3 + k];
-  out[i] += w * v[j];
-  out[j] -= w * v[i];
-  out[3 + i] += w * v[3 + j];
-  out[3 + j] -= w * v[3 + i];
 }
 
 // out += v x nu for the joint motion nu of `link`, by addCoordinateAxisCross where it applies.
 CMTM_INLINE void addCrossJointMotion(const Link& link, const Vector6d& v, const Vector6d& nu, Vector6d& out) {
-  if (link.axis_coordinate >= 0)
-    addCoordinateAxisCross(link, v, nu, out);
-  else
-    out += crossMotion<double>(v, nu);
+  switch (link.axis_coordinate) {
+    case 0: return addCoordinateAxisCross<0>(v, nu, out);
+    case 1: return addCoordinateAxisCross<1>(v, nu, out);
+    case 2: return addCoordinateAxisCross<2>(v, nu, out);
+    default: out += crossMotion<double>(v, nu);
+  }
 }
 
 // tau = S(q)^T f for the joint of `link`, written to tau[0 .. nv).
